@@ -1,0 +1,64 @@
+cmake_minimum_required(VERSION 3.25)
+project(gazedrop VERSION 0.1.0 LANGUAGES CXX)
+
+# gazedrop: review and annotate recorded drives with the driver's gaze, and train/run the
+# gaze-modulated-dropout imitation model (Chen et al., IROS 2019). See README.md and docs/.
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(GAZEDROP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(GAZEDROP_NATIVE "Compile for the build machine's CPU (-march=native, enables AVX-512 kernels)" ON)
+option(GAZEDROP_BUILD_TESTS "Build the test suite" ON)
+option(GAZEDROP_BUILD_BENCH "Build the benchmarks" ON)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+endif()
+
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+set(CURSES_NEED_NCURSES TRUE)
+set(CURSES_NEED_WIDE TRUE)
+find_package(Curses REQUIRED)
+
+# Flags for our own targets only (not for third-party code).
+add_library(gazedrop_flags INTERFACE)
+target_compile_options(gazedrop_flags INTERFACE -Wall -Wextra -Wpedantic)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  # GCC 12 warns falsely inside libstdc++ on std::string concatenation (GCC bug 105329).
+  target_compile_options(gazedrop_flags INTERFACE -Wno-restrict)
+endif()
+if(GAZEDROP_NATIVE)
+  target_compile_options(gazedrop_flags INTERFACE -march=native)
+endif()
+if(GAZEDROP_SANITIZE)
+  target_compile_options(gazedrop_flags INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
+  target_link_options(gazedrop_flags INTERFACE -fsanitize=address,undefined)
+endif()
+# The source tree's sample_data, the last place `gazedrop` with no argument looks.
+target_compile_definitions(gazedrop_flags INTERFACE GAZEDROP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+add_subdirectory(core)
+add_subdirectory(views)
+add_subdirectory(app)
+add_subdirectory(tools)
+
+if(GAZEDROP_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(GAZEDROP_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

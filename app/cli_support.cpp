@@ -1,0 +1,76 @@
+#include "app/cli_support.hpp"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+
+#include "core/util/fs.hpp"
+
+namespace gd::app {
+
+int CommandTable::run_parsed() const {
+  // Deepest parsed subcommand first, so that `gaze compare` runs compare, not gaze.
+  const Entry* best = nullptr;
+  int best_depth = -1;
+  for (const auto& e : entries_) {
+    if (!e.sub->parsed()) continue;
+    int depth = 0;
+    for (const CLI::App* p = e.sub->get_parent(); p; p = p->get_parent()) ++depth;
+    if (depth > best_depth) { best = &e; best_depth = depth; }
+  }
+  return best ? best->run() : -1;
+}
+
+void print_problems(const Problems& problems) {
+  for (const auto& line : problems.lines()) std::cerr << line << "\n";
+}
+
+int guarded(const std::function<int()>& body) {
+  try {
+    return body();
+  } catch (const InputError& e) {
+    print_problems(e.problems());
+    return exit_failed;
+  } catch (const IoError& e) {
+    std::cerr << e.what() << "\n";
+    return exit_failed;
+  } catch (const std::exception& e) {
+    std::cerr << "gazedrop: error: " << e.what() << "\n";
+    return exit_failed;
+  }
+}
+
+static double now_s() {
+  using namespace std::chrono;
+  return duration<double>(steady_clock::now().time_since_epoch()).count();
+}
+
+Progress::Progress(std::string label, long total)
+    : label_(std::move(label)), total_(total), tty_(::isatty(2) == 1), start_(now_s()) {}
+
+Progress::~Progress() { finish(); }
+
+void Progress::update(long done, const std::string& note) {
+  if (!tty_) return;
+  double t = now_s();
+  if (done < total_ && t - last_draw_ < 0.1) return;
+  last_draw_ = t;
+  double frac = total_ > 0 ? static_cast<double>(done) / static_cast<double>(total_) : 1.0;
+  int width = 30, filled = static_cast<int>(frac * width);
+  std::string bar(static_cast<std::size_t>(filled), '#');
+  bar.resize(static_cast<std::size_t>(width), '.');
+  double elapsed = t - start_;
+  std::string eta = frac > 0.01 && done < total_ ? " eta " + std::to_string(static_cast<int>(elapsed / frac - elapsed)) + "s" : "";
+  std::fprintf(stderr, "\r%s [%s] %ld/%ld%s %s\033[K", label_.c_str(), bar.c_str(), done, total_, eta.c_str(), note.c_str());
+  std::fflush(stderr);
+}
+
+void Progress::finish() {
+  if (finished_) return;
+  finished_ = true;
+  if (tty_ && last_draw_ >= 0) std::fprintf(stderr, "\r\033[K");
+}
+
+}  // namespace gd::app

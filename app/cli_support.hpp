@@ -1,0 +1,51 @@
+// Shared pieces of the headless commands: the command table, exit codes, problem printing,
+// and progress on stderr (only when stderr is a terminal).
+#pragma once
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "core/util/problem.hpp"
+
+namespace gd::app {
+
+enum ExitCode { exit_ok = 0, exit_failed = 1, exit_usage = 2 };
+
+// Subcommands register here; main runs the one that was parsed.
+class CommandTable {
+ public:
+  void add(CLI::App* sub, std::function<int()> run) { entries_.push_back({sub, std::move(run)}); }
+  // Runs the parsed subcommand (nested ones first); returns -1 when none was given.
+  int run_parsed() const;
+
+ private:
+  struct Entry { CLI::App* sub; std::function<int()> run; };
+  std::vector<Entry> entries_;
+};
+
+void add_info_command(CLI::App& app, CommandTable& table);
+int run_info(const std::string& path, bool json, bool deep);
+
+// Runs a command body, turning library errors into messages on stderr and exit code 1.
+int guarded(const std::function<int()>& body);
+void print_problems(const Problems& problems);
+
+// A one-line progress bar on stderr, drawn only when stderr is a terminal.
+class Progress {
+ public:
+  explicit Progress(std::string label, long total);
+  ~Progress();
+  void update(long done, const std::string& note = "");
+  void finish();
+
+ private:
+  std::string label_;
+  long total_;
+  bool tty_, finished_ = false;
+  double start_;
+  double last_draw_ = -1;
+};
+
+}  // namespace gd::app

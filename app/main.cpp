@@ -1,0 +1,39 @@
+// gazedrop: the command line. Subcommands register in a table; with no subcommand the review TUI
+// opens on sample_data/.
+#include <unistd.h>
+
+#include <filesystem>
+#include <iostream>
+
+#include "app/cli_support.hpp"
+#include "app/sample_data.hpp"
+
+int main(int argc, char** argv) {
+  using namespace gd::app;
+  CLI::App app{"gazedrop: review and annotate drives with the driver's gaze; train and run the\n"
+               "gaze-modulated-dropout imitation model (Chen et al., IROS 2019)."};
+  app.require_subcommand(0, 1);
+  app.fallthrough(false);
+  CommandTable table;
+  add_info_command(app, table);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e) == 0 ? exit_ok : exit_usage;
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e) == 0 ? exit_ok : exit_usage;
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return exit_usage;
+  }
+  int rc = table.run_parsed();
+  if (rc >= 0) return rc;
+  // No subcommand: until the review TUI exists, summarise the sample data.
+  auto sample = find_sample_data(argv[0]);
+  if (!sample) {
+    std::cerr << "gazedrop: no sample_data/ found (looked in the working directory, beside the executable and in "
+              << GAZEDROP_SOURCE_DIR << "); give a path: gazedrop info PATH\n";
+    return exit_failed;
+  }
+  return guarded([&] { return run_info(sample->string(), false, false); });
+}

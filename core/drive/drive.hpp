@@ -1,0 +1,98 @@
+// A recorded drive (folder format 1, docs/drive-format.md): metadata, the per-frame table, raw gaze
+// samples, and images decoded on demand through a bounded cache. Opening stats files; it decodes no image.
+#pragma once
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+
+#include "core/util/problem.hpp"
+
+namespace gd {
+
+class FrameCache;
+
+enum class FrameKind { png, jpg, none };
+const char* to_string(FrameKind k);
+
+struct GazeInfo {
+  double rate_hz = 0;
+  std::string device;
+  std::string pairing = "recorded";  // "recorded" | "synthetic"
+};
+
+struct DriveMeta {
+  std::string name, track, source;
+  double fps = 0;
+  long frame_count = 0;
+  int width = 0, height = 0;
+  FrameKind frames = FrameKind::png;
+  std::string steering_unit = "deg";
+  std::optional<GazeInfo> gaze;
+  nlohmann::json extra = nlohmann::json::object();  // keys we do not know, kept on rewrite
+};
+
+// One row of frames.csv; the frame index is the row's position.
+struct FrameRow {
+  double t = 0;         // seconds, strictly increasing
+  double steering = 0;  // road-wheel angle, degrees, positive = right
+  double speed = 0;     // m/s
+  bool overtake_button = false;
+  bool recovery = false;
+};
+
+// One row of gaze.csv. x, y in [0,1] of the frame, origin top-left; NaN when invalid.
+struct GazeSample {
+  double t = 0;
+  float x = 0, y = 0;
+  bool valid = false;
+};
+
+class Drive {
+ public:
+  // Reads and validates the folder. Warnings go to `problems`; errors are collected there too and
+  // then thrown together as one InputError, so the user sees every problem at once.
+  static Drive open(const std::filesystem::path& dir, Problems& problems, std::size_t cache_bytes = 64u << 20);
+
+  const std::filesystem::path& path() const { return dir_; }
+  std::string folder_name() const;
+  const DriveMeta& meta() const { return meta_; }
+  const std::vector<FrameRow>& frames() const { return rows_; }
+  long frame_count() const { return static_cast<long>(rows_.size()); }
+  bool has_images() const { return meta_.frames != FrameKind::none; }
+  bool has_recovery_column() const { return has_recovery_column_; }
+  double duration() const;
+
+  const std::vector<GazeSample>& gaze() const { return gaze_; }
+  bool has_gaze() const { return !gaze_.empty() || !gaze_map_frames_.empty(); }
+  bool has_recorded_gaze_map(long frame) const;
+  std::size_t recorded_gaze_map_count() const;
+
+  std::filesystem::path frame_path(long frame) const;
+  std::filesystem::path gaze_map_path(long frame) const;
+
+  // The decoded frame (8-bit, gray or BGR) through the LRU cache; thread safe. Throws InputError
+  // naming the file when it cannot be decoded or its size differs from drive.json.
+  std::shared_ptr<const cv::Mat> image(long frame) const;
+  // The frame's row index for a time: the last frame with t <= time (0 before the start).
+  long frame_at_time(double time) const;
+
+ private:
+  friend class DriveReader;
+  std::filesystem::path dir_;
+  DriveMeta meta_;
+  std::vector<FrameRow> rows_;
+  bool has_recovery_column_ = false;
+  std::vector<GazeSample> gaze_;
+  std::vector<bool> gaze_map_frames_;  // recorded gaze_maps/NNNNNN.png present, per frame
+  std::shared_ptr<FrameCache> cache_;
+};
+
+// "000042" for frame 42: the six-digit names of frames/ and gaze_maps/.
+std::string frame_file_stem(long frame);
+
+}  // namespace gd

@@ -1,0 +1,362 @@
+// Strict reading of a drive folder: every problem is collected with file, line and field, and the
+// drive is refused only after all files were checked.
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include "core/drive/drive.hpp"
+#include "core/drive/frame_cache.hpp"
+#include "core/util/csv.hpp"
+#include "core/util/format.hpp"
+#include "core/util/fs.hpp"
+#include "core/util/json_file.hpp"
+
+namespace gd {
+
+namespace fs = std::filesystem;
+
+class DriveReader {
+ public:
+  DriveReader(Drive& d, Problems& p) : d_(d), p_(p) {}
+
+  void read_drive_json();
+  void read_frames_csv(bool check_count);
+  void scan_frames_folder();
+  void read_gaze_csv();
+  void scan_gaze_maps();
+
+ private:
+  Drive& d_;
+  Problems& p_;
+};
+
+void DriveReader::read_drive_json() {
+  fs::path path = d_.dir_ / "drive.json";
+  JsonFile f = JsonFile::read(path, p_);
+  if (!f.ok()) return;
+  const std::string format = f.string_field("format", true);
+  if (!format.empty() && format != "gazedrop-drive/1")
+    p_.error(f.path(), f.line_of("format"), "format", "expected 'gazedrop-drive/1', found '" + format + "'");
+  DriveMeta& m = d_.meta_;
+  m.name = f.string_field("name", true);
+  m.track = f.string_field("track", true);
+  m.source = f.string_field("source", true);
+  m.fps = f.number_field("fps", true, 0.0, false);
+  m.frame_count = f.integer_field("frame_count", true, 0);
+  m.width = static_cast<int>(f.integer_field("width", true, 1));
+  m.height = static_cast<int>(f.integer_field("height", true, 1));
+  std::string frames = f.string_field("frames", true);
+  if (frames == "png") m.frames = FrameKind::png;
+  else if (frames == "jpg") m.frames = FrameKind::jpg;
+  else if (frames == "none") m.frames = FrameKind::none;
+  else if (!frames.empty())
+    p_.error(f.path(), f.line_of("frames"), "frames", "expected 'png', 'jpg' or 'none', found '" + frames + "'");
+  m.steering_unit = f.string_field("steering_unit", true);
+  if (!m.steering_unit.empty() && m.steering_unit != "deg")
+    p_.error(f.path(), f.line_of("steering_unit"), "steering_unit",
+             "expected 'deg' (importers convert other units), found '" + m.steering_unit + "'");
+  if (f.json().contains("gaze")) {
+    const auto& g = f.json()["gaze"];
+    if (!g.is_object()) {
+      p_.error(f.path(), f.line_of("gaze"), "gaze", "expected an object, found " + json_type_name(g));
+    } else {
+      GazeInfo gi;
+      if (g.contains("rate_hz")) {
+        if (g["rate_hz"].is_number() && g["rate_hz"].get<double>() >= 0) gi.rate_hz = g["rate_hz"].get<double>();
+        else p_.error(f.path(), f.line_of("rate_hz"), "gaze.rate_hz", "expected a number >= 0, found " + g["rate_hz"].dump());
+      }
+      if (g.contains("device")) {
+        if (g["device"].is_string()) gi.device = g["device"].get<std::string>();
+        else p_.error(f.path(), f.line_of("device"), "gaze.device", "expected a string, found " + g["device"].dump());
+      }
+      if (g.contains("pairing")) {
+        std::string pairing = g["pairing"].is_string() ? g["pairing"].get<std::string>() : g["pairing"].dump();
+        if (pairing == "recorded" || pairing == "synthetic") gi.pairing = pairing;
+        else p_.error(f.path(), f.line_of("pairing"), "gaze.pairing", "expected 'recorded' or 'synthetic', found " + g["pairing"].dump());
+      }
+      m.gaze = gi;
+    }
+  }
+  static const std::set<std::string> known = {"format", "name", "track", "fps", "frame_count", "width",
+                                              "height", "frames", "steering_unit", "source", "gaze"};
+  for (auto it = f.json().begin(); it != f.json().end(); ++it)
+    if (!known.count(it.key())) m.extra[it.key()] = it.value();
+}
+
+static const char* kFramesHeader[] = {"frame", "t", "steering", "speed", "overtake_button", "recovery"};
+
+void DriveReader::read_frames_csv(bool check_count) {
+  fs::path path = d_.dir_ / "frames.csv";
+  std::optional<CsvFile> csv;
+  try {
+    csv.emplace(CsvFile::read(path));
+  } catch (const InputError& e) {
+    p_.append(e.problems());
+    return;
+  }
+  const std::string file = csv->path();
+  const auto& rows = csv->rows();
+  if (rows.empty()) {
+    p_.error(file, 1, "header", "expected 'frame,t,steering,speed,overtake_button[,recovery]', found an empty file");
+    return;
+  }
+  const auto& header = rows[0].fields;
+  bool header_ok = header.size() == 5 || header.size() == 6;
+  for (std::size_t i = 0; header_ok && i < header.size(); ++i) header_ok = header[i] == kFramesHeader[i];
+  if (!header_ok) {
+    std::string found;
+    for (auto h : header) found += (found.empty() ? "" : ",") + std::string(h);
+    p_.error(file, rows[0].line, "header", "expected 'frame,t,steering,speed,overtake_button[,recovery]', found '" + found + "'");
+    return;
+  }
+  const std::size_t ncol = header.size();
+  d_.has_recovery_column_ = ncol == 6;
+  long expected_frame = 0;
+  double last_t = -INFINITY;
+  for (std::size_t r = 1; r < rows.size(); ++r) {
+    const CsvRow& row = rows[r];
+    if (row.fields.size() != ncol) {
+      p_.error(file, row.line, "", "expected " + std::to_string(ncol) + " fields, found " +
+                                       std::to_string(row.fields.size()) +
+                                       (r + 1 == rows.size() ? " (truncated last row?)" : ""));
+      ++expected_frame;
+      continue;
+    }
+    FrameRow fr;
+    auto frame = parse_int(row.fields[0]);
+    if (!frame) {
+      p_.error(file, row.line, "frame", "expected a frame number, found " + describe_field(row.fields[0]));
+    } else if (*frame != expected_frame) {
+      p_.error(file, row.line, "frame",
+               "expected " + std::to_string(expected_frame) + " (frames are numbered 0..N-1 in order), found " +
+                   std::to_string(*frame));
+      expected_frame = static_cast<long>(*frame);
+    }
+    ++expected_frame;
+    auto number = [&](std::size_t col, const char* name, double& out) {
+      auto v = parse_double(row.fields[col]);
+      if (!v || !std::isfinite(*v)) {
+        p_.error(file, row.line, name, "expected a finite number, found " + describe_field(row.fields[col]));
+        return false;
+      }
+      out = *v;
+      return true;
+    };
+    auto flag = [&](std::size_t col, const char* name, bool& out) {
+      auto v = parse_int(row.fields[col]);
+      if (!v || (*v != 0 && *v != 1)) {
+        p_.error(file, row.line, name, "expected 0 or 1, found " + describe_field(row.fields[col]));
+        return;
+      }
+      out = *v == 1;
+    };
+    if (number(1, "t", fr.t)) {
+      if (!(fr.t > last_t))
+        p_.error(file, row.line, "t", "expected a time after " + shortest(last_t) +
+                                          " s (times increase), found " + describe_field(row.fields[1]));
+      last_t = fr.t;
+    }
+    number(2, "steering", fr.steering);
+    if (number(3, "speed", fr.speed) && fr.speed < 0)
+      p_.error(file, row.line, "speed", "expected a speed >= 0 m/s, found " + describe_field(row.fields[3]));
+    flag(4, "overtake_button", fr.overtake_button);
+    if (ncol == 6) flag(5, "recovery", fr.recovery);
+    d_.rows_.push_back(fr);
+  }
+  long n = static_cast<long>(rows.size()) - 1;
+  if (check_count) {
+    if (n != d_.meta_.frame_count)
+      p_.error(file, 0, "", "expected " + std::to_string(d_.meta_.frame_count) +
+                                " rows (drive.json frame_count), found " + std::to_string(n));
+  }
+  if (csv->last_line_unterminated() && !p_.has_errors())
+    p_.warning(file, rows.back().line, "", "the last line has no newline (was the file cut short?)");
+}
+
+// Parses "000042.png" -> 42 and "png"; false for other names.
+static bool parse_frame_name(const std::string& name, long& index, std::string& ext) {
+  auto dot = name.find('.');
+  if (dot == std::string::npos || dot < 6) return false;
+  for (std::size_t i = 0; i < dot; ++i)
+    if (name[i] < '0' || name[i] > '9') return false;
+  index = std::stol(name.substr(0, dot));
+  ext = name.substr(dot + 1);
+  return true;
+}
+
+static std::string first_names(const std::vector<long>& frames, const std::string& ext) {
+  std::string s;
+  for (std::size_t i = 0; i < frames.size() && i < 5; ++i)
+    s += (i ? ", " : "") + frame_file_stem(frames[i]) + "." + ext;
+  if (frames.size() > 5) s += ", ...";
+  return s;
+}
+
+void DriveReader::scan_frames_folder() {
+  const DriveMeta& m = d_.meta_;
+  fs::path dir = d_.dir_ / "frames";
+  if (m.frames == FrameKind::none) return;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) {
+    p_.error(dir.string(), 0, "", std::string("expected a folder of .") + to_string(m.frames) +
+                                      " frames (drive.json frames), found none");
+    return;
+  }
+  const std::string want = to_string(m.frames);
+  const long n = m.frame_count;
+  std::vector<bool> present(static_cast<std::size_t>(std::max(0L, n)), false);
+  std::vector<long> extra, wrong_kind;
+  std::string wrong_ext;
+  long ignored = 0;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    std::string name = entry.path().filename().string();
+    long index = 0;
+    std::string ext;
+    if (!parse_frame_name(name, index, ext)) {
+      ++ignored;
+      continue;
+    }
+    if (ext != want) {
+      wrong_kind.push_back(index);
+      wrong_ext = ext;
+      continue;
+    }
+    if (index >= n) extra.push_back(index);
+    else present[static_cast<std::size_t>(index)] = true;
+  }
+  if (ec) p_.error(dir.string(), 0, "", "cannot list the folder: " + ec.message());
+  std::vector<long> missing;
+  for (long i = 0; i < n; ++i)
+    if (!present[static_cast<std::size_t>(i)]) missing.push_back(i);
+  std::sort(extra.begin(), extra.end());
+  std::sort(wrong_kind.begin(), wrong_kind.end());
+  if (!missing.empty())
+    p_.error(dir.string(), 0, "", "expected " + std::to_string(n) + " frames (drive.json frame_count), found " +
+                                      std::to_string(missing.size()) + " missing: " + first_names(missing, want));
+  if (!extra.empty())
+    p_.error(dir.string(), 0, "", "expected frames 0.." + std::to_string(n - 1) + ", found " +
+                                      std::to_string(extra.size()) + " extra: " + first_names(extra, want));
+  if (!wrong_kind.empty())
+    p_.error(dir.string(), 0, "", "expected only ." + want + " frames (one kind per drive), found " +
+                                      std::to_string(wrong_kind.size()) + " ." + wrong_ext + ": " +
+                                      first_names(wrong_kind, wrong_ext));
+  if (ignored > 0) p_.warning(dir.string(), 0, "", std::to_string(ignored) + " files that are not frames were ignored");
+}
+
+void DriveReader::read_gaze_csv() {
+  fs::path path = d_.dir_ / "gaze.csv";
+  std::error_code ec;
+  if (!fs::exists(path, ec)) return;
+  std::optional<CsvFile> csv;
+  try {
+    csv.emplace(CsvFile::read(path));
+  } catch (const InputError& e) {
+    p_.append(e.problems());
+    return;
+  }
+  const std::string file = csv->path();
+  const auto& rows = csv->rows();
+  if (rows.empty()) {
+    p_.error(file, 1, "header", "expected 't,x,y,valid', found an empty file");
+    return;
+  }
+  const auto& h = rows[0].fields;
+  if (h.size() != 4 || h[0] != "t" || h[1] != "x" || h[2] != "y" || h[3] != "valid") {
+    std::string found;
+    for (auto f : h) found += (found.empty() ? "" : ",") + std::string(f);
+    p_.error(file, rows[0].line, "header", "expected 't,x,y,valid', found '" + found + "'");
+    return;
+  }
+  double last_t = -INFINITY;
+  d_.gaze_.reserve(rows.size());
+  for (std::size_t r = 1; r < rows.size(); ++r) {
+    const CsvRow& row = rows[r];
+    if (row.fields.size() != 4) {
+      if (r + 1 == rows.size()) p_.warning(file, row.line, "", "expected 4 fields, found " + std::to_string(row.fields.size()) + " (truncated last row, skipped)");
+      else p_.error(file, row.line, "", "expected 4 fields, found " + std::to_string(row.fields.size()));
+      continue;
+    }
+    GazeSample s;
+    auto t = parse_double(row.fields[0]);
+    if (!t || !std::isfinite(*t)) {
+      p_.error(file, row.line, "t", "expected a finite time in s, found " + describe_field(row.fields[0]));
+      continue;
+    }
+    if (*t < last_t) {
+      p_.error(file, row.line, "t", "expected a time >= " + shortest(last_t) + " s (times do not decrease), found " + describe_field(row.fields[0]));
+    }
+    last_t = *t;
+    s.t = *t;
+    auto valid = parse_int(row.fields[3]);
+    if (!valid || (*valid != 0 && *valid != 1)) {
+      p_.error(file, row.line, "valid", "expected 0 or 1, found " + describe_field(row.fields[3]));
+      continue;
+    }
+    auto x = parse_double(row.fields[1]), y = parse_double(row.fields[2]);
+    s.valid = *valid == 1;
+    if (s.valid) {
+      if (!x || !y || !std::isfinite(*x) || !std::isfinite(*y)) {
+        p_.warning(file, row.line, !x || !std::isfinite(*x) ? "x" : "y",
+                   "expected a number for a valid sample, found " + describe_field(!x || !std::isfinite(*x) ? row.fields[1] : row.fields[2]) + " (treated as invalid)");
+        s.valid = false;
+      } else if (*x < 0 || *x > 1 || *y < 0 || *y > 1) {
+        p_.warning(file, row.line, (*x < 0 || *x > 1) ? "x" : "y",
+                   "expected a value in [0,1], found " + describe_field((*x < 0 || *x > 1) ? row.fields[1] : row.fields[2]) + " (treated as invalid)");
+        s.valid = false;
+      }
+    } else {
+      bool x_ok = row.fields[1].empty() || x, y_ok = row.fields[2].empty() || y;
+      if (!x_ok || !y_ok)
+        p_.warning(file, row.line, !x_ok ? "x" : "y", "expected a number, NaN or empty, found " + describe_field(!x_ok ? row.fields[1] : row.fields[2]));
+    }
+    s.x = s.valid ? static_cast<float>(*x) : NAN;
+    s.y = s.valid ? static_cast<float>(*y) : NAN;
+    d_.gaze_.push_back(s);
+  }
+}
+
+void DriveReader::scan_gaze_maps() {
+  fs::path dir = d_.dir_ / "gaze_maps";
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return;
+  const long n = d_.meta_.frame_count;
+  d_.gaze_map_frames_.assign(static_cast<std::size_t>(std::max(0L, n)), false);
+  long outside = 0;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    long index = 0;
+    std::string ext;
+    if (!parse_frame_name(entry.path().filename().string(), index, ext) || ext != "png") continue;
+    if (index < n) d_.gaze_map_frames_[static_cast<std::size_t>(index)] = true;
+    else ++outside;
+  }
+  if (outside) p_.warning(dir.string(), 0, "", std::to_string(outside) + " gaze maps beyond the last frame were ignored");
+  std::size_t have = d_.recorded_gaze_map_count();
+  if (have > 0 && have < static_cast<std::size_t>(n))
+    p_.warning(dir.string(), 0, "", "gaze maps for " + std::to_string(have) + " of " + std::to_string(n) +
+                                        " frames; the others use gaze.csv when present");
+}
+
+Drive Drive::open(const fs::path& dir, Problems& problems, std::size_t cache_bytes) {
+  Drive d;
+  d.dir_ = dir;
+  d.cache_ = std::make_shared<FrameCache>(cache_bytes);
+  Problems local;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) {
+    local.error(dir.string(), 0, "", fs::exists(dir, ec) ? "expected a drive folder, found a file" : "folder not found");
+    problems.append(local);
+    throw InputError(local);
+  }
+  DriveReader r(d, local);
+  r.read_drive_json();
+  bool meta_ok = !local.has_errors();
+  r.read_frames_csv(meta_ok);
+  if (meta_ok) r.scan_frames_folder();
+  r.read_gaze_csv();
+  r.scan_gaze_maps();
+  problems.append(local);
+  if (local.has_errors()) throw InputError(local);
+  return d;
+}
+
+}  // namespace gd

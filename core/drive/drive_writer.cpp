@@ -1,0 +1,125 @@
+#include "core/drive/drive_writer.hpp"
+
+#include <cmath>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "core/util/format.hpp"
+#include "core/util/fs.hpp"
+
+namespace gd {
+
+namespace fs = std::filesystem;
+
+DriveWriter::DriveWriter(fs::path dir, DriveMeta meta, bool force) : dir_(std::move(dir)), meta_(std::move(meta)) {
+  std::error_code ec;
+  if (fs::exists(dir_, ec)) {
+    if (!fs::is_directory(dir_, ec)) throw InputError(dir_.string(), 0, "", "expected a folder for the new drive, found a file");
+    if (!fs::is_empty(dir_, ec)) {
+      if (!force) throw InputError(dir_.string(), 0, "", "the folder is not empty (use --force to replace the drive in it)");
+      for (const char* name : {"drive.json", "frames.csv", "gaze.csv", "labels.json", "labels.journal"})
+        fs::remove(dir_ / name, ec);
+      fs::remove_all(dir_ / "frames", ec);
+      fs::remove_all(dir_ / "gaze_maps", ec);
+      fs::remove_all(dir_ / ".gazedrop", ec);
+    }
+  }
+  fs::create_directories(dir_, ec);
+  if (ec) throw IoError(dir_.string() + ": cannot create the folder: " + ec.message());
+  if (meta_.frames != FrameKind::none) {
+    fs::create_directories(dir_ / "frames", ec);
+    if (ec) throw IoError((dir_ / "frames").string() + ": cannot create the folder: " + ec.message());
+  }
+}
+
+void DriveWriter::add_frame(const FrameRow& row, const cv::Mat& image) {
+  if (meta_.frames == FrameKind::none) return add_frame_row(row);
+  if (image.cols != meta_.width || image.rows != meta_.height)
+    throw std::invalid_argument("DriveWriter::add_frame: image size differs from the drive's width x height");
+  fs::path path = dir_ / "frames" / (frame_file_stem(static_cast<long>(rows_.size())) + "." + to_string(meta_.frames));
+  std::vector<int> params;
+  if (meta_.frames == FrameKind::png) params = {cv::IMWRITE_PNG_COMPRESSION, png_compression_};
+  else params = {cv::IMWRITE_JPEG_QUALITY, jpeg_quality_};
+  if (!cv::imwrite(path.string(), image, params)) throw IoError(path.string() + ": cannot write the image");
+  rows_.push_back(row);
+}
+
+void DriveWriter::add_frame_file(const FrameRow& row, const fs::path& source) {
+  fs::path path = dir_ / "frames" / (frame_file_stem(static_cast<long>(rows_.size())) + "." + to_string(meta_.frames));
+  std::error_code ec;
+  fs::remove(path, ec);
+  fs::create_hard_link(source, path, ec);
+  if (ec) {
+    ec.clear();
+    fs::copy_file(source, path, fs::copy_options::overwrite_existing, ec);
+    if (ec) throw IoError(path.string() + ": cannot copy " + source.string() + ": " + ec.message());
+  }
+  rows_.push_back(row);
+}
+
+void DriveWriter::add_frame_row(const FrameRow& row) { rows_.push_back(row); }
+
+void DriveWriter::set_gaze(std::vector<GazeSample> samples) {
+  gaze_ = std::move(samples);
+  has_gaze_ = true;
+}
+
+std::string frames_csv_text(const std::vector<FrameRow>& rows, bool recovery_column) {
+  std::string s = recovery_column ? "frame,t,steering,speed,overtake_button,recovery\n"
+                                  : "frame,t,steering,speed,overtake_button\n";
+  s.reserve(s.size() + rows.size() * 40);
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const FrameRow& r = rows[i];
+    s += std::to_string(i) + "," + shortest(r.t) + "," + shortest(r.steering) + "," + shortest(r.speed) + "," +
+         (r.overtake_button ? "1" : "0");
+    if (recovery_column) s += r.recovery ? ",1" : ",0";
+    s += "\n";
+  }
+  return s;
+}
+
+std::string gaze_csv_text(const std::vector<GazeSample>& samples) {
+  std::string s = "t,x,y,valid\n";
+  s.reserve(s.size() + samples.size() * 32);
+  for (const GazeSample& g : samples) {
+    s += shortest(g.t) + ",";
+    if (g.valid && std::isfinite(g.x) && std::isfinite(g.y)) s += shortest(g.x) + "," + shortest(g.y) + ",1\n";
+    else s += ",,0\n";
+  }
+  return s;
+}
+
+nlohmann::ordered_json drive_json(const DriveMeta& m) {
+  nlohmann::ordered_json j;
+  j["format"] = "gazedrop-drive/1";
+  j["name"] = m.name;
+  j["track"] = m.track;
+  j["fps"] = m.fps;
+  j["frame_count"] = m.frame_count;
+  j["width"] = m.width;
+  j["height"] = m.height;
+  j["frames"] = to_string(m.frames);
+  j["steering_unit"] = "deg";
+  j["source"] = m.source;
+  if (m.gaze) j["gaze"] = {{"rate_hz", m.gaze->rate_hz}, {"device", m.gaze->device}, {"pairing", m.gaze->pairing}};
+  if (m.extra.is_object())
+    for (auto it = m.extra.begin(); it != m.extra.end(); ++it) j[it.key()] = it.value();
+  return j;
+}
+
+void write_drive_json(const fs::path& dir, const DriveMeta& meta) {
+  atomic_write_file(dir / "drive.json", drive_json(meta).dump(2) + "\n");
+}
+
+void write_gaze_csv(const fs::path& dir, const std::vector<GazeSample>& samples) {
+  atomic_write_file(dir / "gaze.csv", gaze_csv_text(samples));
+}
+
+void DriveWriter::finish() {
+  meta_.frame_count = static_cast<long>(rows_.size());
+  atomic_write_file(dir_ / "frames.csv", frames_csv_text(rows_, recovery_column_));
+  if (has_gaze_) write_gaze_csv(dir_, gaze_);
+  write_drive_json(dir_, meta_);
+}
+
+}  // namespace gd

@@ -1,0 +1,1 @@
+target_sources(gazedrop_core PRIVATE gaze_map.cpp)

@@ -1,0 +1,179 @@
+#include "core/labels/label_store.hpp"
+
+#include "core/util/fs.hpp"
+#include "core/util/hash.hpp"
+#include "core/util/json_file.hpp"
+
+namespace gd {
+
+namespace fs = std::filesystem;
+
+static Segments read_labels_json(const fs::path& path, long frame_count, long& generation, long& edit_count,
+                                 Problems& problems) {
+  Problems local;
+  JsonFile f = JsonFile::read(path, local);
+  Segments segs;
+  if (f.ok()) {
+    std::string format = f.string_field("format", true);
+    if (!format.empty() && format != "gazedrop-labels/1")
+      local.error(f.path(), f.line_of("format"), "format", "expected 'gazedrop-labels/1', found '" + format + "'");
+    generation = static_cast<long>(f.integer_field("generation", true, 1, 1));
+    edit_count = static_cast<long>(f.integer_field("edit_count", false, 0, 0));
+    if (!f.json().contains("segments") || !f.json()["segments"].is_array()) {
+      local.error(f.path(), f.line_of("segments"), "segments", "expected an array of {kind, start, end}");
+    } else {
+      std::size_t i = 0;
+      for (const auto& s : f.json()["segments"]) {
+        std::string field = "segments[" + std::to_string(i++) + "]";
+        try {
+          LabelEdit e = LabelEdit::from_json({{"op", "add"}, {"target", s}});
+          const Segment& seg = e.target;
+          if (seg.start < 0 || seg.end > frame_count || seg.start >= seg.end)
+            local.error(f.path(), f.line_of("segments"), field,
+                        "expected start < end within 0.." + std::to_string(frame_count) + ", found " + s.dump());
+          else
+            segs.push_back(seg);
+        } catch (const std::invalid_argument& e) {
+          local.error(f.path(), f.line_of("segments"), field, e.what());
+        }
+      }
+    }
+  }
+  problems.append(local);
+  if (local.has_errors()) throw InputError(local);
+  return normalise(std::move(segs));
+}
+
+LabelStore LabelStore::open_for_edit(const Drive& drive, Problems& problems, LabelStoreOptions options) {
+  std::vector<bool> button;
+  for (const auto& r : drive.frames()) button.push_back(r.overtake_button);
+  return open(drive.path(), drive.frame_count(), button, true, problems, options);
+}
+
+LabelStore LabelStore::open_read_only(const Drive& drive, Problems& problems) {
+  std::vector<bool> button;
+  for (const auto& r : drive.frames()) button.push_back(r.overtake_button);
+  return open(drive.path(), drive.frame_count(), button, false, problems);
+}
+
+LabelStore LabelStore::open(const fs::path& dir, long frame_count, const std::vector<bool>& button, bool edit,
+                            Problems& problems, LabelStoreOptions options) {
+  LabelStore s;
+  s.dir_ = dir;
+  s.frame_count_ = frame_count;
+  s.options_ = options;
+  if (edit) s.lock_ = DriveLock::acquire(dir);
+  fs::path labels = dir / "labels.json";
+  std::error_code ec;
+  if (fs::exists(labels, ec)) {
+    s.segments_ = read_labels_json(labels, frame_count, s.generation_, s.edit_count_, problems);
+  } else {
+    s.segments_ = normalise(segments_from_button(button));
+  }
+  fs::path jpath = dir / "labels.journal";
+  JournalContents j = read_journal(jpath, problems);
+  if (!j.exists) return s;
+  if (j.generation != s.generation_) {
+    if (j.generation >= 0 && j.generation < s.generation_) return s;  // already saved: replaying it would apply edits twice
+    problems.warning(jpath.string(), 1, "generation",
+                     "expected generation " + std::to_string(s.generation_) + " (labels.json), found " +
+                         std::to_string(j.generation) + "; its edits were not replayed" +
+                         (edit ? " and the file is kept as labels.journal.orphan" : ""));
+    if (edit) {
+      fs::rename(jpath, dir / "labels.journal.orphan", ec);
+      if (ec) throw IoError(jpath.string() + ": cannot set the orphan journal aside: " + ec.message());
+    }
+    return s;
+  }
+  for (const auto& entry : j.entries) {
+    try {
+      Segments next = apply_edit(s.segments_, entry.edit, frame_count);
+      s.commit(entry.edit, next);
+    } catch (const std::invalid_argument& e) {
+      problems.warning(jpath.string(), 0, "seq " + std::to_string(entry.seq), std::string("edit not replayed: ") + e.what());
+    }
+    s.journal_seq_ = entry.seq;
+  }
+  if (j.corrupt && edit) {
+    // Keep the unreadable rest for the user before the next append cuts it off.
+    fs::copy_file(jpath, dir / "labels.journal.corrupt", fs::copy_options::overwrite_existing, ec);
+    problems.warning(jpath.string(), 0, "", "the journal has an unreadable line; edits before it were replayed, a copy is in labels.journal.corrupt");
+  }
+  s.pending_resume_ = j;
+  return s;
+}
+
+std::string LabelStore::hash() const {
+  Fnv64 h;
+  for (const auto& seg : segments_) {
+    h.add_value(static_cast<int>(seg.kind));
+    h.add_value(seg.start);
+    h.add_value(seg.end);
+  }
+  return h.hex();
+}
+
+void LabelStore::commit(const LabelEdit& edit, const Segments& next) {
+  bool is_undo = edit.op == LabelEdit::Op::restore && edit.label == "undo";
+  bool is_redo = edit.op == LabelEdit::Op::restore && edit.label == "redo";
+  if (is_undo && !undo_.empty() && undo_.back().before == next) {
+    redo_.push_back(undo_.back());
+    undo_.pop_back();
+  } else if (is_redo && !redo_.empty() && redo_.back().after == next) {
+    undo_.push_back(redo_.back());
+    redo_.pop_back();
+  } else {
+    undo_.push_back({segments_, next, edit.describe()});
+    redo_.clear();
+  }
+  segments_ = next;
+  ++edit_count_;
+}
+
+
+void LabelStore::apply(const LabelEdit& edit) {
+  if (!editable()) throw std::logic_error("labels opened read-only");
+  Segments next = apply_edit(segments_, edit, frame_count_);
+  if (next == segments_) throw std::invalid_argument("nothing changes: " + edit.describe());
+  if (!journal_.is_open()) {
+    fs::path jpath = dir_ / "labels.journal";
+    if (pending_resume_ && pending_resume_->generation == generation_)
+      journal_ = JournalWriter::resume(jpath, *pending_resume_, options_.sync);
+    else
+      journal_ = JournalWriter::create(jpath, generation_, options_.sync);
+    pending_resume_.reset();
+  }
+  journal_.append(journal_seq_ + 1, edit);  // durable first ...
+  ++journal_seq_;
+  commit(edit, next);  // ... then in effect
+}
+
+std::string LabelStore::undo() {
+  if (undo_.empty()) return "";
+  std::string what = undo_.back().what;
+  apply(LabelEdit::restore(undo_.back().before, "undo"));
+  return what;
+}
+
+std::string LabelStore::redo() {
+  if (redo_.empty()) return "";
+  std::string what = redo_.back().what;
+  apply(LabelEdit::restore(redo_.back().after, "redo"));
+  return what;
+}
+
+void LabelStore::save() {
+  if (!editable()) throw std::logic_error("labels opened read-only");
+  nlohmann::ordered_json j = {{"format", "gazedrop-labels/1"},
+                      {"generation", generation_ + 1},
+                      {"edit_count", edit_count_},
+                      {"segments", segments_to_json(segments_)}};
+  atomic_write_file(dir_ / "labels.json", j.dump(2) + "\n");
+  ++generation_;
+  journal_seq_ = 0;
+  // The old journal names the old generation, so a crash before this line replays nothing twice.
+  journal_ = JournalWriter::create(dir_ / "labels.journal", generation_, options_.sync);
+  pending_resume_.reset();
+}
+
+}  // namespace gd

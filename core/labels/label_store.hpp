@@ -1,0 +1,66 @@
+// The labels of one drive as the user edits them: labels.json (or, before the first save, the
+// overtake_button runs), plus the journal replayed onto the generation it names. Every edit is
+// durable in the journal before it takes effect; save is atomic and starts a new generation.
+#pragma once
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/drive/drive.hpp"
+#include "core/labels/drive_lock.hpp"
+#include "core/labels/journal.hpp"
+#include "core/labels/segments.hpp"
+
+namespace gd {
+
+struct LabelStoreOptions {
+  bool sync = true;  // fdatasync each journal entry (survives power loss, not only kills)
+};
+
+class LabelStore {
+ public:
+  // For editors: takes <drive>/.lock, replays the journal, cuts a torn tail. Throws InputError
+  // (locked, unreadable labels.json) without touching any file.
+  static LabelStore open_for_edit(const Drive& drive, Problems& problems, LabelStoreOptions options = {});
+  // For readers (train, eval, info): the same labels, journal included, and nothing written.
+  static LabelStore open_read_only(const Drive& drive, Problems& problems);
+  // Low level, for tests and tools: the same with a drive folder and frame count.
+  static LabelStore open(const std::filesystem::path& dir, long frame_count, const std::vector<bool>& overtake_button,
+                         bool edit, Problems& problems, LabelStoreOptions options = {});
+
+  const Segments& segments() const { return segments_; }
+  long generation() const { return generation_; }       // of labels.json; 0 before the first save
+  long edit_count() const { return edit_count_; }       // edits ever applied (saved + journaled)
+  long unsaved_edits() const { return journal_seq_; }   // in the journal, not yet in labels.json
+  bool dirty() const { return journal_seq_ > 0; }
+  bool from_button() const { return generation_ == 0; }
+  bool editable() const { return lock_.held(); }
+  std::string hash() const;  // of the segments, for cache keys
+
+  // Applies an edit: journaled and flushed first, then in effect. Throws std::invalid_argument
+  // when it does not apply and IoError when it cannot be journaled (nothing changes then).
+  void apply(const LabelEdit& edit);
+  bool can_undo() const { return !undo_.empty(); }
+  bool can_redo() const { return !redo_.empty(); }
+  std::string undo();  // returns what was undone ("" when nothing)
+  std::string redo();
+  // Writes labels.json (generation + 1) atomically, then a fresh journal for it.
+  void save();
+
+ private:
+  void commit(const LabelEdit& edit, const Segments& next);
+  struct Step { Segments before, after; std::string what; };
+
+  std::filesystem::path dir_;
+  long frame_count_ = 0;
+  LabelStoreOptions options_;
+  Segments segments_;
+  long generation_ = 0, edit_count_ = 0, journal_seq_ = 0;
+  std::vector<Step> undo_, redo_;
+  DriveLock lock_;
+  JournalWriter journal_;
+  std::optional<JournalContents> pending_resume_;  // journal to continue on the first edit
+};
+
+}  // namespace gd

@@ -1,0 +1,27 @@
+// Checksums and content hashes: CRC32 (IEEE, as zlib) for file trailers, FNV-1a 64 for cache keys.
+#pragma once
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+namespace gd {
+
+std::uint32_t crc32(const void* data, std::size_t size, std::uint32_t crc = 0);
+
+class Fnv64 {
+ public:
+  Fnv64& add(const void* data, std::size_t size);
+  Fnv64& add(std::string_view s) { return add(s.data(), s.size()); }
+  template <class T>
+  Fnv64& add_value(const T& v) { return add(&v, sizeof v); }
+  std::uint64_t value() const { return h_; }
+  std::string hex() const;  // 16 lowercase hex digits
+
+ private:
+  std::uint64_t h_ = 14695981039346656037ull;
+};
+
+std::string hex64(std::uint64_t v);
+
+}  // namespace gd

@@ -1,0 +1,88 @@
+// `gazedrop info` as a user runs it: on a good drive, a dataset, a read-only copy, broken copies.
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+
+#include <nlohmann/json.hpp>
+
+#include "tests/support/temp_dir.hpp"
+#include "tools/fixture_drive.hpp"
+
+using namespace gd;
+namespace fs = std::filesystem;
+
+namespace {
+
+test::RunResult gazedrop(const std::string& args) { return test::run(std::string(GAZEDROP_BIN) + " " + args); }
+
+TEST(CliInfo, SummarisesADrive) {
+  test::TempDir tmp;
+  fixture::write_fixture_drive(tmp / "T1_01");
+  auto r = gazedrop("info " + test::shell_quote((tmp / "T1_01").string()));
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("frames     40 png 64x32, 4.0 s at 10 fps"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("1 overtake (10 frames)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("problems   none"), std::string::npos) << r.out;
+}
+
+TEST(CliInfo, JsonForADataset) {
+  test::TempDir tmp;
+  fixture::write_fixture_drive(tmp / "T1_01");
+  fixture::FixtureOptions o;
+  o.track = "T3";
+  fixture::write_fixture_drive(tmp / "T3_01", o);
+  test::write_text(tmp / "dataset.json", R"({"format":"gazedrop-dataset/1","seen":["T1"],"unseen":["T3"]})");
+  auto r = gazedrop("info --json " + test::shell_quote(tmp.path().string()));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["kind"], "dataset");
+  ASSERT_EQ(j["drives"].size(), 2u);
+  EXPECT_EQ(j["drives"][1]["split"], "unseen");
+  EXPECT_EQ(j["drives"][0]["summary"]["frames"], 40);
+  EXPECT_EQ(j["frames"], 80);
+}
+
+TEST(CliInfo, WorksOnAReadOnlyCopyAndWritesNothing) {
+  test::TempDir tmp;
+  fixture::write_fixture_drive(tmp / "d");
+  std::vector<std::string> before;
+  for (auto& e : fs::recursive_directory_iterator(tmp / "d")) before.push_back(e.path().string());
+  for (auto& e : fs::recursive_directory_iterator(tmp / "d")) ::chmod(e.path().c_str(), e.is_directory() ? 0555 : 0444);
+  ::chmod((tmp / "d").c_str(), 0555);
+  auto r = gazedrop("info --deep " + test::shell_quote((tmp / "d").string()));
+  EXPECT_EQ(r.exit_code, 0) << r.err << r.out;
+  EXPECT_NE(r.out.find("40 frames decoded, 0 failed"), std::string::npos) << r.out;
+  std::vector<std::string> after;
+  for (auto& e : fs::recursive_directory_iterator(tmp / "d")) after.push_back(e.path().string());
+  EXPECT_EQ(before, after);
+}
+
+TEST(CliInfo, BrokenCopiesExitOneWithFileAndLine) {
+  test::TempDir tmp;
+  fixture::write_fixture_drive(tmp / "d");
+  test::replace_in_file(tmp / "d" / "frames.csv", "\n3,", "\n3,x");
+  auto r = gazedrop("info " + test::shell_quote((tmp / "d").string()));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.out.find("frames.csv:5: t: expected a finite number, found 'x0.3'"), std::string::npos) << r.out;
+}
+
+TEST(CliInfo, DeepFindsACorruptFrame) {
+  test::TempDir tmp;
+  fixture::write_fixture_drive(tmp / "d");
+  test::write_text(tmp / "d" / "frames" / "000003.png", "not a png");
+  auto shallow = gazedrop("info " + test::shell_quote((tmp / "d").string()));
+  EXPECT_EQ(shallow.exit_code, 0);  // opening decodes no image
+  auto r = gazedrop("info --deep " + test::shell_quote((tmp / "d").string()));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.out.find("000003.png: cannot decode"), std::string::npos) << r.out;
+}
+
+TEST(CliInfo, UsageErrorsExitTwoAndHelpWorks) {
+  EXPECT_EQ(gazedrop("info").exit_code, 2);
+  EXPECT_EQ(gazedrop("info --bogus x").exit_code, 2);
+  auto h = gazedrop("info --help");
+  EXPECT_EQ(h.exit_code, 0);
+  EXPECT_NE(h.out.find("--deep"), std::string::npos);
+  EXPECT_EQ(gazedrop("info /nonexistent/x").exit_code, 1);
+}
+
+}  // namespace

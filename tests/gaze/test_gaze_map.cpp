@@ -1,0 +1,91 @@
+#include <gtest/gtest.h>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "core/drive/drive.hpp"
+#include "core/gaze/gaze_map.hpp"
+#include "tests/support/temp_dir.hpp"
+#include "tools/fixture_drive.hpp"
+
+using namespace gd;
+
+namespace {
+
+cv::Point argmax(const cv::Mat& m) {
+  cv::Point p;
+  cv::minMaxLoc(m, nullptr, nullptr, nullptr, &p);
+  return p;
+}
+
+TEST(GazeMap, HasUnitMassAndPeaksAtThePoint) {
+  cv::Mat m = gaze_map_from_points({{0.25f, 0.75f, 0.0}}, 200, 100, 0.05);
+  ASSERT_EQ(m.type(), CV_32F);
+  EXPECT_NEAR(cv::sum(m)[0], 1.0, 1e-5);
+  cv::Point p = argmax(m);
+  EXPECT_NEAR(p.x, 49.5, 0.6);  // pixel centres at c + 0.5
+  EXPECT_NEAR(p.y, 74.5, 0.6);
+}
+
+TEST(GazeMap, SigmaIsAFractionOfTheWidth) {
+  // The horizontal spread of one splat is sigma = 0.05 * 400 = 20 px.
+  cv::Mat m = gaze_map_from_points({{0.5f, 0.5f, 0.0}}, 400, 400, 0.05);
+  double mean = 0, var = 0;
+  for (int c = 0; c < m.cols; ++c) mean += (c + 0.5) * cv::sum(m.col(c))[0];
+  for (int c = 0; c < m.cols; ++c) var += (c + 0.5 - mean) * (c + 0.5 - mean) * cv::sum(m.col(c))[0];
+  EXPECT_NEAR(mean, 200.0, 1e-3);
+  EXPECT_NEAR(std::sqrt(var), 20.0, 0.05);
+}
+
+TEST(GazeMap, WindowTakesValidSamplesBeforeTheFrameOnly) {
+  std::vector<GazeSample> s = {{0.0, 0.1f, 0.1f, true},   // too early for t = 1.0 with 0.5 s
+                               {0.6, 0.2f, 0.2f, true},
+                               {0.8, NAN, NAN, false},    // invalid
+                               {1.0, 0.3f, 0.3f, true},   // at the frame time: included
+                               {1.1, 0.9f, 0.9f, true}};  // after the frame
+  auto pts = gaze_points_in_window(s, 1.0, 0.5);
+  ASSERT_EQ(pts.size(), 2u);
+  EXPECT_FLOAT_EQ(pts[0].x, 0.2f);
+  EXPECT_FLOAT_EQ(pts[1].x, 0.3f);
+  EXPECT_TRUE(gaze_points_in_window(s, 3.0, 0.5).empty());
+  EXPECT_TRUE(gaze_map_from_points({}, 10, 10, 0.05).empty());
+}
+
+TEST(GazeMap, TwoPointsGiveTwoEqualPeaks) {
+  cv::Mat m = gaze_map_from_points({{0.2f, 0.5f, 0.0}, {0.8f, 0.5f, 0.0}}, 100, 50, 0.03);
+  EXPECT_NEAR(m.at<float>(25, 20), m.at<float>(25, 80), 1e-7);
+  EXPECT_GT(m.at<float>(25, 20), 10 * m.at<float>(25, 50));
+}
+
+TEST(GazeMap, CenterBlobIsCentredWithUnitMass) {
+  cv::Mat b = center_blob(64, 32);
+  EXPECT_NEAR(cv::sum(b)[0], 1.0, 1e-5);
+  cv::Point p = argmax(b);
+  EXPECT_NEAR(p.x, 31.5, 0.6);
+  EXPECT_NEAR(p.y, 15.5, 0.6);
+}
+
+TEST(GazeMap, RealGazeOfADriveAndRecordedMapsWin) {
+  test::TempDir tmp;
+  fixture::write_fixture_drive(tmp / "d");
+  Problems p;
+  {
+    Drive d = Drive::open(tmp / "d", p);
+    RealGaze g = real_gaze_map(d, 5, 64, 32);
+    ASSERT_FALSE(g.map.empty());
+    EXPECT_FALSE(g.recorded);
+    EXPECT_GE(g.points, 25);  // 0.5 s at 60 Hz, minus the odd blink
+    EXPECT_LE(g.points, 31);
+  }
+  std::filesystem::create_directories(tmp / "d" / "gaze_maps");
+  cv::Mat rec(32, 64, CV_16UC1, cv::Scalar(0));
+  rec.at<uint16_t>(4, 60) = 65535;
+  cv::imwrite((tmp / "d" / "gaze_maps" / "000005.png").string(), rec);
+  Drive d = Drive::open(tmp / "d", p);
+  RealGaze g = real_gaze_map(d, 5, 64, 32);
+  EXPECT_TRUE(g.recorded);
+  EXPECT_EQ(argmax(g.map), cv::Point(60, 4));
+  EXPECT_NEAR(cv::sum(g.map)[0], 1.0, 1e-5);
+  EXPECT_FALSE(real_gaze_map(d, 6, 64, 32).recorded);
+}
+
+}  // namespace

@@ -1,0 +1,214 @@
+// The label store on disk: derived labels before the first save, journal replay by generation,
+// undo/redo across a reopen, torn tails, and the edit lock.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "core/labels/label_store.hpp"
+#include "tests/support/temp_dir.hpp"
+
+using namespace gd;
+namespace fs = std::filesystem;
+
+namespace {
+
+const SegmentKind OT = SegmentKind::overtake, EX = SegmentKind::exclude;
+const std::vector<bool> kButton = [] {
+  std::vector<bool> b(100, false);
+  for (int i = 20; i < 30; ++i) b[i] = true;
+  return b;
+}();
+
+LabelStore open_edit(const fs::path& d, Problems& p) { return LabelStore::open(d, 100, kButton, true, p); }
+LabelStore open_read(const fs::path& d, Problems& p) { return LabelStore::open(d, 100, kButton, false, p); }
+
+TEST(LabelStore, OpeningWritesNothingAndDerivesFromTheButton) {
+  test::TempDir d;
+  Problems p;
+  LabelStore ro = open_read(d.path(), p);
+  EXPECT_EQ(ro.segments(), (Segments{{OT, 20, 30}}));
+  EXPECT_TRUE(ro.from_button());
+  EXPECT_TRUE(fs::is_empty(d.path()));
+  LabelStore s = open_edit(d.path(), p);
+  EXPECT_FALSE(fs::exists(d / "labels.json"));
+  EXPECT_FALSE(fs::exists(d / "labels.journal"));
+}
+
+TEST(LabelStore, EditIsInTheJournalBeforeItIsVisibleAndReplaysOnReopen) {
+  test::TempDir d;
+  Problems p;
+  {
+    LabelStore s = open_edit(d.path(), p);
+    s.apply(LabelEdit::add({EX, 50, 60}));
+    EXPECT_TRUE(s.dirty());
+    EXPECT_NE(test::read_text(d / "labels.journal").find("\"exclude\""), std::string::npos);
+  }  // closed without saving, like a crash
+  LabelStore r = open_read(d.path(), p);
+  EXPECT_EQ(r.segments(), (Segments{{OT, 20, 30}, {EX, 50, 60}}));
+  EXPECT_EQ(r.unsaved_edits(), 1);
+  EXPECT_TRUE(p.empty()) << p.str();
+}
+
+TEST(LabelStore, SaveStartsANewGenerationAndTheOldJournalIsNotReplayedTwice) {
+  test::TempDir d;
+  Problems p;
+  {
+    LabelStore s = open_edit(d.path(), p);
+    s.apply(LabelEdit::add({EX, 50, 60}));
+    s.save();
+    EXPECT_EQ(s.generation(), 1);
+    EXPECT_FALSE(s.dirty());
+    s.apply(LabelEdit::set_end({EX, 50, 60}, 70));
+  }
+  auto json = nlohmann::json::parse(test::read_text(d / "labels.json"));
+  EXPECT_EQ(json["generation"], 1);
+  EXPECT_EQ(json["format"], "gazedrop-labels/1");
+  LabelStore r = open_read(d.path(), p);
+  EXPECT_EQ(r.segments(), (Segments{{OT, 20, 30}, {EX, 50, 70}}));
+  EXPECT_EQ(r.edit_count(), 2);
+}
+
+TEST(LabelStore, CrashBetweenRenameAndNewJournalReplaysNothingTwice) {
+  test::TempDir d;
+  Problems p;
+  {
+    LabelStore s = open_edit(d.path(), p);
+    s.apply(LabelEdit::split({OT, 20, 30}, 25));  // not idempotent if replayed onto the saved state
+  }
+  std::string journal_gen0 = test::read_text(d / "labels.journal");
+  {
+    LabelStore s = open_edit(d.path(), p);
+    s.save();
+  }
+  // Simulate the crash: labels.json is generation 1, but the journal of generation 0 is still there.
+  test::write_text(d / "labels.journal", journal_gen0);
+  Problems q;
+  LabelStore r = open_read(d.path(), q);
+  EXPECT_EQ(r.segments(), (Segments{{OT, 20, 25}, {OT, 25, 30}}));
+  EXPECT_EQ(r.edit_count(), 1);
+  EXPECT_EQ(r.unsaved_edits(), 0);
+}
+
+TEST(LabelStore, JournalOfAnUnknownGenerationIsKeptAsideNotReplayed) {
+  test::TempDir d;
+  test::write_text(d / "labels.journal",
+                   "{\"format\":\"gazedrop-journal/1\",\"generation\":7}\n"
+                   "{\"seq\":1,\"op\":\"add\",\"target\":{\"kind\":\"exclude\",\"start\":1,\"end\":2}}\n");
+  Problems p;
+  LabelStore s = open_edit(d.path(), p);
+  EXPECT_EQ(s.segments(), (Segments{{OT, 20, 30}}));
+  EXPECT_NE(p.str().find("expected generation 0 (labels.json), found 7"), std::string::npos) << p.str();
+  EXPECT_TRUE(fs::exists(d / "labels.journal.orphan"));
+}
+
+TEST(LabelStore, UndoRedoAndTheirReplay) {
+  test::TempDir d;
+  Problems p;
+  {
+    LabelStore s = open_edit(d.path(), p);
+    s.apply(LabelEdit::add({EX, 50, 60}));
+    s.apply(LabelEdit::add({EX, 70, 80}));
+    EXPECT_EQ(s.undo(), "add exclude 70-79");
+    EXPECT_EQ(s.segments(), (Segments{{OT, 20, 30}, {EX, 50, 60}}));
+    EXPECT_EQ(s.redo(), "add exclude 70-79");
+    EXPECT_EQ(s.undo(), "add exclude 70-79");
+    EXPECT_EQ(s.undo(), "add exclude 50-59");
+    EXPECT_EQ(s.undo(), "");
+    EXPECT_TRUE(s.can_redo());
+  }
+  LabelStore s = open_edit(d.path(), p);
+  EXPECT_EQ(s.segments(), (Segments{{OT, 20, 30}}));
+  EXPECT_TRUE(s.can_redo());  // the history came back with the journal
+  s.redo();
+  EXPECT_EQ(s.segments(), (Segments{{OT, 20, 30}, {EX, 50, 60}}));
+  s.apply(LabelEdit::remove({OT, 20, 30}));
+  EXPECT_FALSE(s.can_redo());  // a new edit drops the redo branch
+}
+
+TEST(LabelStore, UndoAfterSaveIsJournaledIntoTheNewGeneration) {
+  test::TempDir d;
+  Problems p;
+  {
+    LabelStore s = open_edit(d.path(), p);
+    s.apply(LabelEdit::add({EX, 50, 60}));
+    s.save();
+    s.undo();
+  }
+  LabelStore r = open_read(d.path(), p);
+  EXPECT_EQ(r.segments(), (Segments{{OT, 20, 30}}));
+}
+
+TEST(LabelStore, TornTailIsIgnoredAndCutBeforeTheNextAppend) {
+  test::TempDir d;
+  Problems p;
+  {
+    LabelStore s = open_edit(d.path(), p);
+    s.apply(LabelEdit::add({EX, 50, 60}));
+  }
+  {
+    std::string j = test::read_text(d / "labels.journal");
+    test::write_text(d / "labels.journal", j + "{\"seq\":2,\"op\":\"add\",\"tar");  // an interrupted write
+  }
+  {
+    LabelStore s = open_edit(d.path(), p);
+    EXPECT_EQ(s.segments().size(), 2u);
+    s.apply(LabelEdit::add({EX, 70, 80}));
+  }
+  Problems q;
+  LabelStore r = open_read(d.path(), q);
+  EXPECT_EQ(r.segments(), (Segments{{OT, 20, 30}, {EX, 50, 60}, {EX, 70, 80}}));
+  EXPECT_FALSE(q.has_errors());
+  EXPECT_EQ(q.warning_count(), 0u) << q.str();
+}
+
+TEST(LabelStore, BrokenLabelsJsonIsRefusedAndLeftAlone) {
+  test::TempDir d;
+  test::write_text(d / "labels.json", "{\"format\":\"gazedrop-labels/1\",\"generation\":1,\n\"segments\":[{\"kind\":\"overtake\",\"start\":5,\"end\":500}]}");
+  Problems p;
+  try {
+    open_edit(d.path(), p);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("labels.json:2: segments[0]: expected start < end within 0..100"), std::string::npos) << e.what();
+  }
+  EXPECT_NE(test::read_text(d / "labels.json").find("500"), std::string::npos);
+}
+
+TEST(LabelStore, SecondEditorIsToldTheHoldersPid) {
+  test::TempDir d;
+  Problems p;
+  LabelStore first = open_edit(d.path(), p);
+  try {
+    open_edit(d.path(), p);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("being edited by another gazedrop (pid " + std::to_string(::getpid()) + ")"), std::string::npos) << e.what();
+  }
+  EXPECT_NO_THROW(open_read(d.path(), p));  // readers do not need the lock
+}
+
+TEST(LabelStore, LockOfAKilledProcessBlocksNobody) {
+  test::TempDir d;
+  int ready[2];
+  ASSERT_EQ(::pipe(ready), 0);
+  pid_t child = ::fork();
+  if (child == 0) {
+    Problems p;
+    LabelStore s = open_edit(d.path(), p);
+    char c = 1;
+    if (::write(ready[1], &c, 1) != 1) _exit(3);
+    ::pause();
+    _exit(0);
+  }
+  char c;
+  ASSERT_EQ(::read(ready[0], &c, 1), 1);
+  Problems p;
+  EXPECT_THROW(open_edit(d.path(), p), InputError);
+  ::kill(child, SIGKILL);
+  ::waitpid(child, nullptr, 0);
+  EXPECT_NO_THROW(open_edit(d.path(), p));
+  ::close(ready[0]);
+  ::close(ready[1]);
+}
+
+}  // namespace

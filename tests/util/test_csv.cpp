@@ -1,0 +1,47 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/util/csv.hpp"
+
+using namespace gd;
+
+TEST(Csv, SplitsFieldsAndNumbersLines) {
+  auto f = CsvFile::parse("a,b,c\n1, 2 ,3\n\n4,5,6\n", "x.csv");
+  ASSERT_EQ(f.rows().size(), 3u);
+  EXPECT_EQ(f.rows()[1].line, 2);
+  EXPECT_EQ(f.rows()[1].fields[1], "2");
+  EXPECT_EQ(f.rows()[2].line, 4);  // blank line skipped, numbering kept
+  EXPECT_FALSE(f.last_line_unterminated());
+}
+
+TEST(Csv, HandlesCrLfAndDoubleCrAndBom) {
+  auto f = CsvFile::parse("\xEF\xBB\xBFh1;h2\r\r\nx;(1, 2)\r\ny;z", "t.csv", {';'});
+  ASSERT_EQ(f.rows().size(), 3u);
+  EXPECT_EQ(f.rows()[0].fields[0], "h1");
+  EXPECT_EQ(f.rows()[1].fields[1], "(1, 2)");
+  EXPECT_EQ(f.rows()[2].fields[1], "z");
+  EXPECT_TRUE(f.last_line_unterminated());
+}
+
+TEST(Csv, QuotedFieldsAndSpaceSeparated) {
+  auto f = CsvFile::parse("\"a,b\",\"say \"\"hi\"\"\",c\n", "q.csv");
+  ASSERT_EQ(f.rows()[0].fields.size(), 3u);
+  EXPECT_EQ(f.rows()[0].fields[0], "a,b");
+  EXPECT_EQ(f.rows()[0].fields[1], "say \"hi\"");
+  auto g = CsvFile::parse("1  2 3\n", "s.txt", {' ', true, true});
+  ASSERT_EQ(g.rows()[0].fields.size(), 3u);
+  EXPECT_EQ(g.rows()[0].fields[2], "3");
+}
+
+TEST(Csv, StrictNumbers) {
+  EXPECT_EQ(parse_double("1.5"), 1.5);
+  EXPECT_EQ(parse_double("+2"), 2.0);
+  EXPECT_FALSE(parse_double("1.5x"));
+  EXPECT_FALSE(parse_double(""));
+  EXPECT_TRUE(std::isnan(*parse_double("nan")));
+  EXPECT_EQ(parse_int("42"), 42);
+  EXPECT_FALSE(parse_int("4.2"));
+  EXPECT_EQ(describe_field(""), "empty");
+  EXPECT_EQ(describe_field("abc"), "'abc'");
+}

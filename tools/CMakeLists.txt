@@ -1,0 +1,7 @@
+# Small drive fixtures for the tests (and, before the simulator, for sample_data).
+add_library(gazedrop_fixture STATIC fixture_drive.cpp)
+target_include_directories(gazedrop_fixture PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(gazedrop_fixture PUBLIC gazedrop_core PRIVATE gazedrop_flags)
+
+add_executable(make_fixture_drive make_fixture_drive.cpp)
+target_link_libraries(make_fixture_drive PRIVATE gazedrop_fixture gazedrop_flags)

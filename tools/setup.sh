@@ -1,0 +1,20 @@
+#!/bin/sh
+# Installs, from Debian's archive, exactly what gazedrop's build and tests need. Idempotent, and
+# quiet when everything is already installed. Needs root only when something is missing.
+set -eu
+pkgs="g++ cmake make pkg-config libopencv-dev libeigen3-dev libncurses-dev nlohmann-json3-dev libcli11-dev
+      libgtest-dev libgmock-dev libbenchmark-dev tmux"
+missing=""
+for p in $pkgs; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"
+done
+[ -z "$missing" ] && exit 0
+if [ "$(id -u)" != 0 ]; then
+  echo "tools/setup.sh: these packages are missing:$missing; run me as root (or with sudo) to install them" >&2
+  exit 1
+fi
+echo "tools/setup.sh: installing$missing" >&2
+export DEBIAN_FRONTEND=noninteractive
+apt-get update -qq
+# shellcheck disable=SC2086
+apt-get install -y -qq --no-install-recommends $missing >/dev/null
