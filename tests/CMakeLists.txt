@@ -14,11 +14,12 @@ function(gd_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
 
-gd_test(test_util util/test_csv.cpp util/test_problem.cpp util/test_fs.cpp util/test_hash.cpp)
+gd_test(test_util util/test_csv.cpp util/test_problem.cpp util/test_fs.cpp util/test_hash.cpp util/test_fast_log.cpp)
 gd_test(test_drive drive/test_drive_reader.cpp drive/test_drive_writer.cpp drive/test_frame_cache.cpp
         drive/test_dataset.cpp)
-gd_test(test_gaze gaze/test_gaze_map.cpp)
+gd_test(test_gaze gaze/test_gaze_map.cpp gaze/test_saliency_metrics.cpp gaze/test_saliency_reference.cpp
+        gaze/test_saliency_io.cpp gaze/test_frame_gaze_stats.cpp gaze/test_gaze_eval.cpp)
 gd_test(test_labels labels/test_segments.cpp labels/test_label_store.cpp labels/test_kill.cpp)
 gd_test(test_views views/test_text_canvas.cpp)
-gd_test(test_cli app/test_cli_info.cpp)
+gd_test(test_cli app/test_cli_info.cpp app/test_cli_gaze.cpp)
 add_dependencies(test_cli gazedrop)
