@@ -54,7 +54,8 @@ int run_compare(const CompareOptions& o) {
     j["estimated_size"] = {{"width", estimated.cols}, {"height", estimated.rows}};
     j["points"] = fixations ? nlohmann::ordered_json(fixations->points) : nlohmann::ordered_json(nullptr);
     j["fixated_pixels"] = s.fixated_pixels;
-    for (const auto& [name, r] : metrics) j[name] = r->value ? nlohmann::ordered_json(*r->value) : nlohmann::ordered_json(nullptr);
+    for (const auto& [name, r] : metrics)
+      j[name] = r->value ? nlohmann::ordered_json(*r->value) : nlohmann::ordered_json(nullptr);
     j["warnings"] = warnings;
     std::cout << j.dump(2) << "\n";
   } else {
@@ -71,8 +72,10 @@ int run_compare(const CompareOptions& o) {
 
 void add_gaze_compare_command(CLI::App& gaze, CommandTable& table) {
   auto opts = std::make_shared<CompareOptions>();
-  CLI::App* sub = gaze.add_subcommand("compare", "Saliency metrics (KL, CC, NSS, SIM, AUC-Judd) of an estimated gaze map against a real one");
-  sub->add_option("REAL", opts->real, "The real gaze map: an 8- or 16-bit PNG, gray or colour (read as gray)")->required();
+  CLI::App* sub = gaze.add_subcommand(
+      "compare", "Saliency metrics (KL, CC, NSS, SIM, AUC-Judd) of an estimated gaze map against a real one");
+  sub->add_option("REAL", opts->real, "The real gaze map: an 8- or 16-bit PNG, gray or colour (read as gray)")
+      ->required();
   sub->add_option("EST", opts->estimated, "The estimated gaze map, resized bilinearly to REAL's size")->required();
   sub->add_option("--points", opts->points,
                   "CSV of fixation points x,y (normalised to [0,1], origin top-left), with or without a header "

@@ -27,14 +27,20 @@ struct EvalOptions {
 ojson optional_number(const std::optional<double>& v) { return v ? ojson(*v) : ojson(nullptr); }
 
 ojson mean_json(const MeanKlCc& m) {
-  return {{"kl", optional_number(m.kl())}, {"cc", optional_number(m.cc())}, {"frames", m.frames},
+  return {{"kl", optional_number(m.kl())},
+          {"cc", optional_number(m.cc())},
+          {"frames", m.frames},
           {"cc_undefined_frames", m.cc_undefined}};
 }
 
 ojson group_json(const GazeEvalGroup& g) {
-  return {{"drives", g.drives}, {"frames", g.frames}, {"frames_with_gaze", g.frames_with_gaze},
-          {"frames_without_gaze", g.frames_without_gaze}, {"frames_unreadable", g.frames_unreadable},
-          {"blob", mean_json(g.blob)}, {"estimated", mean_json(g.estimated)}};
+  return {{"drives", g.drives},
+          {"frames", g.frames},
+          {"frames_with_gaze", g.frames_with_gaze},
+          {"frames_without_gaze", g.frames_without_gaze},
+          {"frames_unreadable", g.frames_unreadable},
+          {"blob", mean_json(g.blob)},
+          {"estimated", mean_json(g.estimated)}};
 }
 
 std::string cell(const std::optional<double>& v) { return v ? fixed(*v, 3) : "n/a"; }
@@ -65,26 +71,32 @@ void print_table(const GazeEvalResult& r, const std::string& path, const FrameGa
   };
   row("", [&](std::ostream& cells, const Group& g) { cells << std::setw(2 * col_w) << g.title; });
   row("", [&](std::ostream& cells, const Group&) { cells << std::setw(col_w) << "KL" << std::setw(col_w) << "CC"; });
-  row("centre blob", [&](std::ostream& cells, const Group& g) { cells << std::setw(col_w) << cell(g.g->blob.kl()) << std::setw(col_w) << cell(g.g->blob.cc()); });
+  row("centre blob", [&](std::ostream& cells, const Group& g) {
+    cells << std::setw(col_w) << cell(g.g->blob.kl()) << std::setw(col_w) << cell(g.g->blob.cc());
+  });
   row("estimated", [&](std::ostream& cells, const Group& g) {
     cells << std::setw(col_w) << cell(g.g->estimated.kl()) << std::setw(col_w) << cell(g.g->estimated.cc());
   });
-  row("frames compared", [&](std::ostream& cells, const Group& g) { cells << std::setw(2 * col_w) << g.g->frames_with_gaze; });
-  row("frames without gaze", [&](std::ostream& cells, const Group& g) { cells << std::setw(2 * col_w) << g.g->frames_without_gaze; });
+  row("frames compared",
+      [&](std::ostream& cells, const Group& g) { cells << std::setw(2 * col_w) << g.g->frames_with_gaze; });
+  row("frames without gaze",
+      [&](std::ostream& cells, const Group& g) { cells << std::setw(2 * col_w) << g.g->frames_without_gaze; });
   if (r.seen.estimated.frames + r.unseen.estimated.frames > 0)
-    row("frames estimated", [&](std::ostream& cells, const Group& g) { cells << std::setw(2 * col_w) << g.g->estimated.frames; });
+    row("frames estimated",
+        [&](std::ostream& cells, const Group& g) { cells << std::setw(2 * col_w) << g.g->estimated.frames; });
   if (r.seen.frames_unreadable + r.unseen.frames_unreadable > 0)
-    row("frames unreadable", [&](std::ostream& cells, const Group& g) { cells << std::setw(2 * col_w) << g.g->frames_unreadable; });
+    row("frames unreadable",
+        [&](std::ostream& cells, const Group& g) { cells << std::setw(2 * col_w) << g.g->frames_unreadable; });
   const long cc_undefined = r.seen.blob.cc_undefined + r.unseen.blob.cc_undefined + r.seen.estimated.cc_undefined +
                             r.unseen.estimated.cc_undefined;
   out << "\nAverages are means over frames; the seen/unseen averages are over all compared frames of their tracks.\n"
       << "Real map: the recorded map, or the valid samples of the " << shortest(s.real.window_s)
       << " s before the frame as Gaussians of sigma " << shortest(s.real.sigma_frac) << " x width.\n"
       << "Centre blob: one Gaussian of sigma " << shortest(s.blob_sigma_frac) << " x width at the centre.\n";
-  if (cc_undefined > 0) out << "CC was undefined (a constant map) and counted as 0 on " << cc_undefined << " comparisons.\n";
-  for (const auto& note : r.estimated_notes)
-    if (r.seen.estimated.frames + r.unseen.estimated.frames == 0) out << "estimated: n/a, " << note << "\n";
-    else out << "estimated: " << note << "\n";
+  if (cc_undefined > 0)
+    out << "CC was undefined (a constant map) and counted as 0 on " << cc_undefined << " comparisons.\n";
+  const bool any_estimate = r.seen.estimated.frames + r.unseen.estimated.frames > 0;
+  for (const auto& note : r.estimated_notes) out << "estimated: " << (any_estimate ? "" : "n/a, ") << note << "\n";
   std::cout << out.str();
 }
 
@@ -101,7 +113,10 @@ int run_eval(const EvalOptions& o) {
     drive_dirs.push_back(path);
     if (auto parent = dataset_of_drive(path)) {
       Problems ignored;
-      try { dataset.emplace(Dataset::open(*parent, ignored)); } catch (const InputError&) {}
+      try {
+        dataset.emplace(Dataset::open(*parent, ignored));
+      } catch (const InputError&) {
+      }
     }
   } else if (is_dataset_folder(path)) {
     dataset.emplace(Dataset::open(path, dataset_problems));
@@ -115,7 +130,8 @@ int run_eval(const EvalOptions& o) {
   options.stats.width = size->width;
   options.stats.height = size->height;
   if (!o.gaze_model.empty()) {
-    if (!fs::is_regular_file(o.gaze_model, ec)) throw InputError(o.gaze_model, 0, "--gaze-model", "not found (expected a gaze model file)");
+    if (!fs::is_regular_file(o.gaze_model, ec))
+      throw InputError(o.gaze_model, 0, "--gaze-model", "not found (expected a gaze model file)");
     options.gaze_model = o.gaze_model;
   } else if (dataset && dataset->gaze_model_path() && fs::is_regular_file(*dataset->gaze_model_path(), ec)) {
     options.gaze_model = dataset->gaze_model_path();
@@ -163,20 +179,29 @@ int run_eval(const EvalOptions& o) {
 
 void add_gaze_eval_command(CLI::App& gaze, CommandTable& table) {
   auto opts = std::make_shared<EvalOptions>();
-  CLI::App* sub = gaze.add_subcommand("eval", "The paper's Table 1: KL and CC of the centre blob and of the estimated gaze maps "
-                                              "against the real ones, per track and for seen/unseen tracks (read-only)");
+  CLI::App* sub =
+      gaze.add_subcommand("eval",
+                          "The paper's Table 1: KL and CC of the centre blob and of the estimated gaze maps "
+                          "against the real ones, per track and for seen/unseen tracks (read-only)");
   sub->add_option("DATASET", opts->path, "A dataset folder (or a single drive folder)")->required();
-  sub->add_option("--gaze-model", opts->gaze_model, "Gaze model to estimate maps with (default: the dataset's gaze_model)");
-  sub->add_option("--size", opts->size, "Comparison resolution W x H; the real maps, the blob and the estimates are taken at it")
+  sub->add_option("--gaze-model", opts->gaze_model,
+                  "Gaze model to estimate maps with (default: the dataset's gaze_model)");
+  sub->add_option("--size", opts->size,
+                  "Comparison resolution W x H; the real maps, the blob and the estimates are taken at it")
       ->default_str("128x64")
       ->check(CLI::Validator(
-          [](std::string& s) { return parse_map_size(s) ? std::string() : "expected WxH with W and H in 1..4096, found '" + s + "'"; },
+          [](std::string& s) {
+            return parse_map_size(s) ? std::string() : "expected WxH with W and H in 1..4096, found '" + s + "'";
+          },
           "WxH"));
   sub->add_flag("--json", opts->json, "Print one JSON object instead of the table");
   sub->footer(
-      "Frames without gaze (no recorded map, no valid sample in the window) are skipped and counted. Estimated maps come "
-      "from each drive's .gazedrop/ cache; the gaze network that fills it comes in a later issue, so the estimated row is "
-      "n/a until then.\nExit status: 0 = ok (warnings allowed), 1 = a drive or the dataset was refused, 2 = usage error.");
+      "Frames without gaze (no recorded map, no valid sample in the window) are skipped and counted. Estimated maps "
+      "come "
+      "from each drive's .gazedrop/ cache; the gaze network that fills it comes in a later issue, so the estimated row "
+      "is "
+      "n/a until then.\nExit status: 0 = ok (warnings allowed), 1 = a drive or the dataset was refused, 2 = usage "
+      "error.");
   table.add(sub, [opts] { return guarded([&] { return run_eval(*opts); }); });
 }
 

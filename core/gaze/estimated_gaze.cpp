@@ -8,7 +8,8 @@ std::unique_ptr<EstimatedGazeSource> open_estimated_gaze(const Drive& drive,
   if (gaze_model)
     return std::make_unique<NoEstimatedGaze>("the gaze network comes in a later issue: " + gaze_model->string() +
                                              " cannot be used yet, and no estimated maps are cached");
-  return std::make_unique<NoEstimatedGaze>("no estimated gaze maps: the gaze network and its cache come in a later issue");
+  return std::make_unique<NoEstimatedGaze>(
+      "no estimated gaze maps: the gaze network and its cache come in a later issue");
 }
 
 }  // namespace gd

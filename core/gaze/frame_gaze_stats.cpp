@@ -23,7 +23,8 @@ const SaliencyMap& FrameGazeStatsCalculator::blob(cv::Size size) {
     blobs_.splice(blobs_.begin(), blobs_, it);
     return blobs_.front().map;
   }
-  blobs_.push_front({size, SaliencyMap(center_blob(size.width, size.height, settings_.blob_sigma_frac), "centre blob")});
+  blobs_.push_front(
+      {size, SaliencyMap(center_blob(size.width, size.height, settings_.blob_sigma_frac), "centre blob")});
   if (blobs_.size() > 4) blobs_.pop_back();
   return blobs_.front().map;
 }

@@ -20,9 +20,9 @@ struct KlCc {
 };
 
 struct FrameGazeStats {
-  bool has_real = false;       // the frame has a real map (a recorded map, or valid samples in the window)
-  bool real_recorded = false;  // from gaze_maps/ rather than gaze.csv
-  int real_points = 0;         // samples in the window (0 for recorded maps)
+  bool has_real = false;             // the frame has a real map (a recorded map, or valid samples in the window)
+  bool real_recorded = false;        // from gaze_maps/ rather than gaze.csv
+  int real_points = 0;               // samples in the window (0 for recorded maps)
   std::optional<KlCc> vs_estimated;  // none without a real map or without an estimated map
   std::optional<KlCc> vs_blob;       // none without a real map
 };

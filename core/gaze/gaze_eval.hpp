@@ -50,7 +50,7 @@ struct GazeEvalResult {
 };
 
 struct GazeEvalOptions {
-  FrameGazeStatsSettings stats;                   // comparison size, real-map window and sigma, blob sigma
+  FrameGazeStatsSettings stats;                     // comparison size, real-map window and sigma, blob sigma
   std::optional<std::filesystem::path> gaze_model;  // passed to open_estimated_gaze()
 };
 

@@ -44,7 +44,9 @@ cv::Mat read_saliency_map_image(const std::filesystem::path& path) {
   cv::Mat raw = cv::imdecode(cv::Mat(1, static_cast<int>(bytes.size()), CV_8U, const_cast<char*>(bytes.data())),
                              cv::IMREAD_ANYDEPTH | cv::IMREAD_GRAYSCALE);
   if (raw.empty())
-    throw InputError(path.string(), 0, "", "expected an 8- or 16-bit PNG, found data that cannot be decoded (truncated, corrupt or not an image)");
+    throw InputError(
+        path.string(), 0, "",
+        "expected an 8- or 16-bit PNG, found data that cannot be decoded (truncated, corrupt or not an image)");
   cv::Mat out;
   raw.convertTo(out, CV_64F);
   return out;
@@ -58,14 +60,16 @@ struct Columns {
   bool header = false;
 };
 
-std::optional<double> coordinate(const CsvFile& csv, const CsvRow& row, std::size_t col, const char* name, Problems& p) {
+std::optional<double> coordinate(const CsvFile& csv, const CsvRow& row, std::size_t col, const char* name,
+                                 Problems& p) {
   if (col >= row.fields.size()) {
     p.error(csv.path(), row.line, name, "expected a normalised coordinate in [0,1], found no field");
     return std::nullopt;
   }
   auto v = parse_double(row.fields[col]);
   if (!v || !std::isfinite(*v)) {
-    p.error(csv.path(), row.line, name, "expected a normalised coordinate in [0,1], found " + describe_field(row.fields[col]));
+    p.error(csv.path(), row.line, name,
+            "expected a normalised coordinate in [0,1], found " + describe_field(row.fields[col]));
     return std::nullopt;
   }
   if (*v < 0 || *v > 1) {
@@ -83,7 +87,9 @@ std::vector<NormalisedPoint> read_fixation_points_csv(const std::filesystem::pat
   const CsvFile csv = CsvFile::read(path);
   const auto& rows = csv.rows();
   Problems p;
-  if (rows.empty()) throw InputError(csv.path(), 0, "", "expected fixation points 'x,y' (normalised, origin top-left), found an empty file");
+  if (rows.empty())
+    throw InputError(csv.path(), 0, "",
+                     "expected fixation points 'x,y' (normalised, origin top-left), found an empty file");
   Columns cols;
   std::size_t first = 0;
   if (!rows[0].fields.empty() && !parse_double(rows[0].fields[0])) {
@@ -92,9 +98,12 @@ std::vector<NormalisedPoint> read_fixation_points_csv(const std::filesystem::pat
     std::optional<std::size_t> x, y;
     for (std::size_t i = 0; i < rows[0].fields.size(); ++i) {
       const auto f = rows[0].fields[i];
-      if (f == "x") x = i;
-      else if (f == "y") y = i;
-      else if (f == "valid") cols.valid = i;
+      if (f == "x")
+        x = i;
+      else if (f == "y")
+        y = i;
+      else if (f == "valid")
+        cols.valid = i;
     }
     if (!x || !y) {
       std::string found;
@@ -109,9 +118,9 @@ std::vector<NormalisedPoint> read_fixation_points_csv(const std::filesystem::pat
   for (std::size_t r = first; r < rows.size(); ++r) {
     const CsvRow& row = rows[r];
     if (row.fields.size() != cols.count) {
-      p.error(csv.path(), row.line, "", "expected " + std::to_string(cols.count) + " fields" +
-                                            (cols.header ? " as in the header" : " (x,y)") + ", found " +
-                                            std::to_string(row.fields.size()));
+      p.error(csv.path(), row.line, "",
+              "expected " + std::to_string(cols.count) + " fields" + (cols.header ? " as in the header" : " (x,y)") +
+                  ", found " + std::to_string(row.fields.size()));
       continue;
     }
     if (cols.valid) {
@@ -128,8 +137,9 @@ std::vector<NormalisedPoint> read_fixation_points_csv(const std::filesystem::pat
   }
   if (p.has_errors()) throw InputError(p);
   if (points.empty())
-    throw InputError(csv.path(), 0, "", "expected at least one fixation point, found " +
-                                            std::string(cols.valid ? "only rows with valid = 0" : "none"));
+    throw InputError(
+        csv.path(), 0, "",
+        "expected at least one fixation point, found " + std::string(cols.valid ? "only rows with valid = 0" : "none"));
   return points;
 }
 

@@ -12,11 +12,16 @@ namespace gd {
 
 const char* to_string(SaliencyIssue issue) {
   switch (issue) {
-    case SaliencyIssue::empty_map: return "empty_map";
-    case SaliencyIssue::constant_map: return "constant_map";
-    case SaliencyIssue::no_fixations: return "no_fixations";
-    case SaliencyIssue::fixations_outside: return "fixations_outside";
-    case SaliencyIssue::every_pixel_fixated: return "every_pixel_fixated";
+    case SaliencyIssue::empty_map:
+      return "empty_map";
+    case SaliencyIssue::constant_map:
+      return "constant_map";
+    case SaliencyIssue::no_fixations:
+      return "no_fixations";
+    case SaliencyIssue::fixations_outside:
+      return "fixations_outside";
+    case SaliencyIssue::every_pixel_fixated:
+      return "every_pixel_fixated";
   }
   return "unknown";
 }
@@ -49,22 +54,23 @@ SaliencyWarning flat_warning(const SaliencyMap& m, const std::string& consequenc
 
 MetricResult not_available_without_fixations(const FixationMap& f, const char* metric) {
   MetricResult r;
-  std::string why = f.points == 0 ? "no fixation points were given" : "none of the " + std::to_string(f.points) +
-                                                                           " fixation points is inside [0,1]";
+  std::string why = f.points == 0 ? "no fixation points were given"
+                                  : "none of the " + std::to_string(f.points) + " fixation points is inside [0,1]";
   r.warnings.push_back({SaliencyIssue::no_fixations, std::string(metric) + " is not available: " + why});
   return r;
 }
 
 void note_outside(const FixationMap& f, MetricResult& r) {
   if (f.outside > 0 && !f.pixels.empty())
-    r.warnings.push_back({SaliencyIssue::fixations_outside,
-                          std::to_string(f.outside) + " of " + std::to_string(f.points) +
-                              " fixation points are outside [0,1] and were skipped"});
+    r.warnings.push_back({SaliencyIssue::fixations_outside, std::to_string(f.outside) + " of " +
+                                                                std::to_string(f.points) +
+                                                                " fixation points are outside [0,1] and were skipped"});
 }
 
 template <class Point>
 FixationMap fixation_map_impl(const std::vector<Point>& points, int width, int height) {
-  if (width <= 0 || height <= 0) programmer_error("fixation_map", "grid must not be empty, found " + size_str({width, height}));
+  if (width <= 0 || height <= 0)
+    programmer_error("fixation_map", "grid must not be empty, found " + size_str({width, height}));
   FixationMap f;
   f.width = width;
   f.height = height;
@@ -73,8 +79,9 @@ FixationMap fixation_map_impl(const std::vector<Point>& points, int width, int h
   for (std::size_t i = 0; i < points.size(); ++i) {
     const double x = points[i].x, y = points[i].y;
     if (!std::isfinite(x) || !std::isfinite(y))
-      throw InputError("", 0, "fixation point " + std::to_string(i + 1),
-                       "expected finite normalised coordinates, found (" + std::to_string(x) + ", " + std::to_string(y) + ")");
+      throw InputError(
+          "", 0, "fixation point " + std::to_string(i + 1),
+          "expected finite normalised coordinates, found (" + std::to_string(x) + ", " + std::to_string(y) + ")");
     if (x < 0 || x > 1 || y < 0 || y > 1) {
       ++f.outside;
       continue;
@@ -111,7 +118,10 @@ void resize_bilinear(const cv::Mat& src, cv::Mat& dst, int width, int height) {
   }
   // Source coordinate of destination pixel d: (d + 0.5) * scale - 0.5, clamped to the first and last
   // pixel (a weight of 0 beyond them), as cv::resize INTER_LINEAR and torch align_corners=False.
-  struct Tap { int i0, i1; double a; };
+  struct Tap {
+    int i0, i1;
+    double a;
+  };
   auto taps = [](int dst_n, int src_n) {
     std::vector<Tap> t(static_cast<std::size_t>(dst_n));
     const double scale = static_cast<double>(src_n) / dst_n;
@@ -119,8 +129,14 @@ void resize_bilinear(const cv::Mat& src, cv::Mat& dst, int width, int height) {
       double f = (d + 0.5) * scale - 0.5;
       int i0 = static_cast<int>(std::floor(f));
       double a = f - i0;
-      if (i0 < 0) { i0 = 0; a = 0; }
-      if (i0 >= src_n - 1) { i0 = src_n - 1; a = 0; }
+      if (i0 < 0) {
+        i0 = 0;
+        a = 0;
+      }
+      if (i0 >= src_n - 1) {
+        i0 = src_n - 1;
+        a = 0;
+      }
       t[static_cast<std::size_t>(d)] = {i0, std::min(i0 + 1, src_n - 1), a};
     }
     return t;
@@ -166,8 +182,9 @@ RangeSum range_sum(const double* d, long n) {
     for (int c = 0; c < m.cols; ++c)
       if (!(row[c] >= 0 && std::isfinite(row[c])))
         throw InputError("", 0, role,
-                         std::string("expected finite values >= 0, found ") + (std::isnan(row[c]) ? "NaN" : std::to_string(row[c])) +
-                             " at row " + std::to_string(r) + ", column " + std::to_string(c));
+                         std::string("expected finite values >= 0, found ") +
+                             (std::isnan(row[c]) ? "NaN" : std::to_string(row[c])) + " at row " + std::to_string(r) +
+                             ", column " + std::to_string(c));
   }
   throw InputError("", 0, role, "expected finite values >= 0");
 }
@@ -176,9 +193,11 @@ RangeSum range_sum(const double* d, long n) {
 
 void SaliencyMap::assign(const cv::Mat& map, std::string role, cv::Size size) {
   role_ = std::move(role);
-  if (map.empty() || map.total() == 0) throw InputError("", 0, role_, "expected a map with at least one pixel, found none");
+  if (map.empty() || map.total() == 0)
+    throw InputError("", 0, role_, "expected a map with at least one pixel, found none");
   if (map.channels() != 1)
-    throw InputError("", 0, role_, "expected a single-channel map, found " + std::to_string(map.channels()) + " channels");
+    throw InputError("", 0, role_,
+                     "expected a single-channel map, found " + std::to_string(map.channels()) + " channels");
   if (size.width <= 0 || size.height <= 0) size = map.size();
   const bool resize = size != map.size();
   // Converted to double at its own size (into data_ directly when no resize is needed), validated there so
@@ -251,7 +270,10 @@ MetricResult similarity(const SaliencyMap& real, const SaliencyMap& estimated) {
   const long n = real.pixels();
   // P' = (P - min P) / sum(P - min P): min-max then sum normalisation in one step. A zero map stays zero;
   // a constant non-zero map is the uniform distribution.
-  struct Norm { double offset, scale, uniform; bool use_uniform; };
+  struct Norm {
+    double offset, scale, uniform;
+    bool use_uniform;
+  };
   auto norm = [&](const SaliencyMap& m) {
     if (m.all_zero()) {
       r.warnings.push_back(flat_warning(m, "it stays zero, so SIM = 0"));

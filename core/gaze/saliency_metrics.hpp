@@ -60,7 +60,7 @@ const char* to_string(SaliencyIssue issue);
 
 struct SaliencyWarning {
   SaliencyIssue issue;
-  std::string message;  // a sentence naming the map and what the value means, e.g. "estimated map is constant: CC is undefined, reported as 0"
+  std::string message;  // e.g. "estimated map is constant: CC is undefined, reported as 0"
 };
 
 // A metric's value, or none when it cannot exist (NSS without fixations), with the warnings that explain it.
@@ -134,8 +134,8 @@ MetricResult auc_judd(const cv::Mat& estimated, cv::Size real_size, const Fixati
 
 struct SaliencyScores {
   MetricResult kl, cc, nss, sim, auc_judd;
-  cv::Size size;              // Q's size, at which everything was compared
-  long fixated_pixels = 0;    // 0 when no fixations were given
+  cv::Size size;            // Q's size, at which everything was compared
+  long fixated_pixels = 0;  // 0 when no fixations were given
 };
 
 // All five metrics; NSS and AUC-Judd are not available when `fixations` is null. `fixations` must be on

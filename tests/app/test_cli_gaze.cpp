@@ -31,8 +31,8 @@ struct CompareFiles : ::testing::Test {
     double mr, me;
     cv::minMaxLoc(r, nullptr, &mr);
     cv::minMaxLoc(e, nullptr, &me);
-    r.convertTo(real, CV_8U, 255 / mr);     // 8-bit gray
-    e.convertTo(est, CV_16U, 65535 / me);   // 16-bit, written as colour below
+    r.convertTo(real, CV_8U, 255 / mr);    // 8-bit gray
+    e.convertTo(est, CV_16U, 65535 / me);  // 16-bit, written as colour below
     cv::imwrite((tmp / "real.png").string(), real);
     cv::Mat est_bgr;
     cv::merge(std::vector<cv::Mat>{est, est, est}, est_bgr);
@@ -51,7 +51,8 @@ TEST_F(CompareFiles, PrintsOneLinePerMetricWithNaWithoutPoints) {
 }
 
 TEST_F(CompareFiles, JsonWithPointsMatchesTheLibrary) {
-  auto r = gazedrop("gaze compare --json --points " + q(tmp / "points.csv") + " " + q(tmp / "real.png") + " " + q(tmp / "est.png"));
+  auto r = gazedrop("gaze compare --json --points " + q(tmp / "points.csv") + " " + q(tmp / "real.png") + " " +
+                    q(tmp / "est.png"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   auto j = nlohmann::json::parse(r.out);
   FixationMap f = fixation_map(std::vector<NormalisedPoint>{{0.4, 0.4}, {0.41, 0.42}}, 96, 48);
@@ -73,15 +74,19 @@ TEST_F(CompareFiles, ConstantMapWarnsOnStderrAndStillSucceeds) {
   auto r = gazedrop("gaze compare " + q(tmp / "real.png") + " " + q(tmp / "flat.png"));
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("cc 0.000000\n"), std::string::npos) << r.out;
-  EXPECT_NE(r.err.find("warning: cc: estimated map (" + (tmp / "flat.png").string() + ") is constant"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("warning: cc: estimated map (" + (tmp / "flat.png").string() + ") is constant"),
+            std::string::npos)
+      << r.err;
 }
 
 TEST_F(CompareFiles, BadInputExitsOneWithFileAndLine) {
   test::write_text(tmp / "bad.csv", "0.5,0.5\n0.5,oops\n");
-  auto r = gazedrop("gaze compare --points " + q(tmp / "bad.csv") + " " + q(tmp / "real.png") + " " + q(tmp / "est.png"));
+  auto r =
+      gazedrop("gaze compare --points " + q(tmp / "bad.csv") + " " + q(tmp / "real.png") + " " + q(tmp / "est.png"));
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_TRUE(r.out.empty()) << r.out;
-  EXPECT_NE(r.err.find("bad.csv:2: y: expected a normalised coordinate in [0,1], found 'oops'"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("bad.csv:2: y: expected a normalised coordinate in [0,1], found 'oops'"), std::string::npos)
+      << r.err;
   std::string png = test::read_text(tmp / "est.png");
   test::write_text(tmp / "cut.png", png.substr(0, png.size() - 20));
   auto c = gazedrop("gaze compare " + q(tmp / "real.png") + " " + q(tmp / "cut.png"));
@@ -128,7 +133,8 @@ TEST_F(EvalDataset, TableAndJsonAgreeWithTheLibrary) {
 
   auto t = gazedrop("gaze eval " + q(ds));
   ASSERT_EQ(t.exit_code, 0) << t.err;
-  EXPECT_NE(t.out.find("T1 (seen)         T3 (unseen)       seen average      unseen average"), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("T1 (seen)         T3 (unseen)       seen average      unseen average"), std::string::npos)
+      << t.out;
   std::ostringstream blob_row;
   blob_row << "centre blob           " << fixed(*want.tracks[0].result.blob.kl(), 3);
   EXPECT_NE(t.out.find(blob_row.str()), std::string::npos) << t.out;

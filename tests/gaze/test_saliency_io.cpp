@@ -50,7 +50,9 @@ TEST(SaliencyIo, RefusesMissingTruncatedAndNonImages) {
   test::write_text(tmp / "cut.png", bytes.substr(0, bytes.size() / 2));
   test::write_text(tmp / "text.png", "hello");
   test::write_text(tmp / "empty.png", "");
-  EXPECT_NE(error_of([&] { read_saliency_map_image(tmp / "cut.png"); }).find("cut.png: expected an 8- or 16-bit PNG, found a truncated PNG"),
+  EXPECT_NE(error_of([&] {
+              read_saliency_map_image(tmp / "cut.png");
+            }).find("cut.png: expected an 8- or 16-bit PNG, found a truncated PNG"),
             std::string::npos);
   EXPECT_NE(error_of([&] { read_saliency_map_image(tmp / "text.png"); }).find("cannot be decoded"), std::string::npos);
   EXPECT_NE(error_of([&] { read_saliency_map_image(tmp / "empty.png"); }).find("empty file"), std::string::npos);
@@ -81,7 +83,9 @@ TEST(SaliencyIo, BadPointsNameFileLineAndField) {
   EXPECT_NE(e.find("bad.csv:5: expected 2 fields"), std::string::npos) << e;
   EXPECT_NE(e.find("bad.csv:6: y:"), std::string::npos) << e;
   test::write_text(tmp / "noxy.csv", "a,b\n0.1,0.2\n");
-  EXPECT_NE(error_of([&] { read_fixation_points_csv(tmp / "noxy.csv"); }).find("noxy.csv:1: header: expected columns named 'x' and 'y'"),
+  EXPECT_NE(error_of([&] {
+              read_fixation_points_csv(tmp / "noxy.csv");
+            }).find("noxy.csv:1: header: expected columns named 'x' and 'y'"),
             std::string::npos);
   test::write_text(tmp / "empty.csv", "");
   EXPECT_NE(error_of([&] { read_fixation_points_csv(tmp / "empty.csv"); }).find("empty file"), std::string::npos);

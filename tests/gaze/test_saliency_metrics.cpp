@@ -183,13 +183,13 @@ TEST(SaliencyEdgeCases, FixationsMissingOutsideOrEverywhere) {
 
 TEST(SaliencyFixations, RoundingRuleAndDuplicates) {
   // Width 4: x in [0, .25) -> column 0, [.25, .5) -> 1, ..., x = 1 -> column 3 (clamped).
-  FixationMap f = fixation_map(std::vector<NormalisedPoint>{{0.0, 0.0}, {0.2499, 0.0}, {0.25, 0.0}, {1.0, 0.0},
-                                                            {0.5, 0.99}, {0.51, 0.999}},
-                               4, 2);
+  FixationMap f = fixation_map(
+      std::vector<NormalisedPoint>{{0.0, 0.0}, {0.2499, 0.0}, {0.25, 0.0}, {1.0, 0.0}, {0.5, 0.99}, {0.51, 0.999}}, 4,
+      2);
   EXPECT_EQ(f.points, 6);
   EXPECT_EQ(f.outside, 0);
   EXPECT_EQ(f.pixels, (std::vector<int>{0, 1, 3, 6}));  // (0,0) twice, (0,1), (0,3), (1,2) twice
-  std::vector<GazePoint> g = {{0.875f, 0.125f, 0.0}};  // exact in binary: column 7, row 1 of 8x8
+  std::vector<GazePoint> g = {{0.875f, 0.125f, 0.0}};   // exact in binary: column 7, row 1 of 8x8
   EXPECT_EQ(fixation_map(g, 8, 8).pixels, std::vector<int>{15});
   EXPECT_THROW(fixation_map(std::vector<NormalisedPoint>{{NAN, 0.5}}, 4, 4), InputError);
 }

@@ -23,7 +23,8 @@ json load_fixture() {
 cv::Mat to_mat(const json& rows) {
   cv::Mat m(static_cast<int>(rows.size()), static_cast<int>(rows[0].size()), CV_64F);
   for (int r = 0; r < m.rows; ++r)
-    for (int c = 0; c < m.cols; ++c) m.at<double>(r, c) = rows[static_cast<std::size_t>(r)][static_cast<std::size_t>(c)].get<double>();
+    for (int c = 0; c < m.cols; ++c)
+      m.at<double>(r, c) = rows[static_cast<std::size_t>(r)][static_cast<std::size_t>(c)].get<double>();
   return m;
 }
 
@@ -33,7 +34,8 @@ std::vector<std::string> issues(const MetricResult& r) {
   return out;
 }
 
-void check(const std::string& name, const char* metric, const MetricResult& got, const json& want, const json& warnings) {
+void check(const std::string& name, const char* metric, const MetricResult& got, const json& want,
+           const json& warnings) {
   SCOPED_TRACE(name + " " + metric);
   if (want.is_null()) {
     EXPECT_FALSE(got.value) << "expected n/a, got " << *got.value;
