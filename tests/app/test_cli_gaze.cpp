@@ -100,6 +100,35 @@ TEST_F(CompareFiles, BadInputExitsOneWithFileAndLine) {
   EXPECT_NE(h.out.find("--points"), std::string::npos);
 }
 
+// A real gaze map: DR(eye)VE run 01's mean fixation map (1920x1080, 8-bit), from ../shared/realdata.
+TEST(CompareRealData, DreyeveMeanGazeMapAgainstItselfAndTheCentreBlob) {
+  const fs::path gt = fs::path(GAZEDROP_SOURCE_DIR) / ".." / "shared" / "realdata" / "dreyeve" / "01" / "mean_gt.png";
+  if (!fs::exists(gt)) GTEST_SKIP() << "no " << gt << " (../shared/realdata is absent)";
+  test::TempDir tmp;
+  auto self = gazedrop("gaze compare --json " + q(gt) + " " + q(gt));
+  ASSERT_EQ(self.exit_code, 0) << self.err;
+  auto j = nlohmann::json::parse(self.out);
+  EXPECT_NEAR(j["kl"].get<double>(), 0.0, 1e-9);
+  EXPECT_NEAR(j["cc"].get<double>(), 1.0, 1e-12);
+  EXPECT_NEAR(j["sim"].get<double>(), 1.0, 1e-12);
+  // The blob at a quarter of the size, as an estimate would come: resized to 1920x1080 by the command.
+  cv::Mat blob = center_blob(480, 270), blob16;
+  double mx;
+  cv::minMaxLoc(blob, nullptr, &mx);
+  blob.convertTo(blob16, CV_16U, 65535 / mx);
+  cv::imwrite((tmp / "blob.png").string(), blob16);
+  auto r = gazedrop("gaze compare --json " + q(gt) + " " + q(tmp / "blob.png"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto b = nlohmann::json::parse(r.out);
+  EXPECT_EQ(b["size"]["width"], 1920);
+  // A driver's mean gaze is centre-biased but sits above the centre (the horizon): related, not equal.
+  EXPECT_GT(b["cc"].get<double>(), 0.3);
+  EXPECT_LT(b["cc"].get<double>(), 0.95);
+  SaliencyScores s = saliency_scores(cv::imread(gt.string(), cv::IMREAD_GRAYSCALE), blob16, nullptr);
+  EXPECT_NEAR(b["kl"].get<double>(), *s.kl.value, 1e-9);
+  EXPECT_NEAR(b["cc"].get<double>(), *s.cc.value, 1e-12);
+}
+
 struct EvalDataset : ::testing::Test {
   test::TempDir tmp;
   fs::path ds;
