@@ -4,6 +4,7 @@
 //   build/bench_saliency --benchmark_min_time=0.5
 #include <benchmark/benchmark.h>
 
+#include <cmath>
 #include <random>
 
 #include "core/gaze/frame_gaze_stats.hpp"
@@ -61,6 +62,30 @@ BENCHMARK(BM_frame_gaze_stats_from_samples)
     ->Args({320, 160, 320, 160})
     ->Args({320, 160, 128, 64})
     ->Unit(benchmark::kMicrosecond);
+
+// KL alone at 128x64: kl_divergence (log_positive_normal) against the same loop with glibc's std::log,
+// to show in one run what the vectorisable log buys.
+void BM_kl_divergence(benchmark::State& state) {
+  const auto s = samples();
+  gd::SaliencyMap q(gd::gaze_map_from_points(gd::gaze_points_in_window(s, 30.0, 0.5), 128, 64, 0.05), "real map");
+  gd::SaliencyMap p(estimate(128, 64), "estimated map");
+  for (auto _ : state) benchmark::DoNotOptimize(gd::kl_divergence(q, p).value);
+}
+BENCHMARK(BM_kl_divergence)->Unit(benchmark::kMicrosecond);
+
+void BM_kl_divergence_std_log(benchmark::State& state) {
+  const auto s = samples();
+  gd::SaliencyMap q(gd::gaze_map_from_points(gd::gaze_points_in_window(s, 30.0, 0.5), 128, 64, 0.05), "real map");
+  gd::SaliencyMap p(estimate(128, 64), "estimated map");
+  for (auto _ : state) {
+    double kl = 0;
+    for (long i = 0; i < q.pixels(); ++i)
+      if (q.data()[i] > 0)
+        kl += q.data()[i] * std::log(gd::saliency_eps + q.data()[i] / (p.data()[i] + gd::saliency_eps));
+    benchmark::DoNotOptimize(kl);
+  }
+}
+BENCHMARK(BM_kl_divergence_std_log)->Unit(benchmark::kMicrosecond);
 
 // All five metrics from plain maps, as `gaze compare` computes them (fresh buffers, 30 fixations).
 void BM_saliency_scores_all(benchmark::State& state) {
