@@ -1,3 +1,11 @@
-# app: the gazedrop executable. main, the CLI subcommands, and (later) the TUI's event loop.
-add_executable(gazedrop main.cpp cli_support.cpp command_info.cpp sample_data.cpp)
-target_link_libraries(gazedrop PRIVATE gazedrop_core gazedrop_views CLI11::CLI11 gazedrop_flags)
+# app: the gazedrop executable: main, the CLI subcommands, the TUI's event loop. Everything but
+# main() is a library so that the tests can drive commands and the TUI controller directly.
+add_library(gazedrop_app STATIC cli_support.cpp sample_data.cpp command_info.cpp command_review.cpp
+            tui/review_session.cpp tui/controller.cpp tui/terminal.cpp tui/review_main.cpp)
+target_include_directories(gazedrop_app PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(gazedrop_app PRIVATE ${CURSES_INCLUDE_DIRS})
+target_compile_definitions(gazedrop_app PRIVATE NCURSES_WIDECHAR=1)
+target_link_libraries(gazedrop_app PUBLIC gazedrop_core gazedrop_views CLI11::CLI11 ${CURSES_LIBRARIES} PRIVATE gazedrop_flags)
+
+add_executable(gazedrop main.cpp)
+target_link_libraries(gazedrop PRIVATE gazedrop_app gazedrop_flags)

@@ -7,6 +7,7 @@
 
 #include "app/cli_support.hpp"
 #include "app/sample_data.hpp"
+#include "app/tui/review_main.hpp"
 
 int main(int argc, char** argv) {
   using namespace gd::app;
@@ -16,6 +17,7 @@ int main(int argc, char** argv) {
   app.fallthrough(false);
   CommandTable table;
   add_info_command(app, table);
+  add_review_command(app, table);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -28,12 +30,12 @@ int main(int argc, char** argv) {
   }
   int rc = table.run_parsed();
   if (rc >= 0) return rc;
-  // No subcommand: until the review TUI exists, summarise the sample data.
+  // No subcommand: the review TUI on the sample data.
   auto sample = find_sample_data(argv[0]);
   if (!sample) {
     std::cerr << "gazedrop: no sample_data/ found (looked in the working directory, beside the executable and in "
-              << GAZEDROP_SOURCE_DIR << "); give a path: gazedrop info PATH\n";
+              << GAZEDROP_SOURCE_DIR << "); give a path: gazedrop review PATH\n";
     return exit_failed;
   }
-  return guarded([&] { return run_info(sample->string(), false, false); });
+  return run_review({*sample});
 }

@@ -1,0 +1,383 @@
+#include "app/tui/controller.hpp"
+
+#include <curses.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/gaze/gaze_map.hpp"
+#include "core/util/csv.hpp"
+#include "core/util/format.hpp"
+#include "core/util/fs.hpp"
+#include "views/timeline_view.hpp"
+
+namespace gd::app {
+
+using ui::Action;
+
+Controller::Controller(ReviewSession& session, ui::AppState& state, ui::Keymap keymap)
+    : session_(session), state_(state), keymap_(std::move(keymap)) {
+  state_.drives.clear();
+  for (std::size_t i = 0; i < session_.drives().size(); ++i) state_.drives.push_back(session_.drive_state(i));
+  state_.active = 0;
+  state_.cursor = 0;
+  load_current_frame();
+  const auto& d = *state_.drive();
+  if (!d.editable) set_message("read-only: " + d.read_only_reason, true);
+}
+
+DriveSession& Controller::session_drive() { return session_.drives()[static_cast<std::size_t>(state_.active)]; }
+
+void Controller::sync_labels() {
+  session_.sync_labels(static_cast<std::size_t>(state_.active), *state_.drive());
+}
+
+void Controller::set_message(std::string m, bool error) {
+  state_.message = std::move(m);
+  state_.message_is_error = error;
+}
+
+void Controller::load_current_frame() {
+  ui::FrameContent& f = state_.frame;
+  const DriveSession& s = session_.drives()[static_cast<std::size_t>(state_.active)];
+  f = ui::FrameContent{};
+  f.frame = state_.cursor;
+  if (s.drive.frame_count() == 0) return;
+  f.t = s.drive.frames()[static_cast<std::size_t>(state_.cursor)].t;
+  if (s.drive.has_images()) {
+    try {
+      f.image = s.drive.image(state_.cursor)->clone();
+    } catch (const InputError& e) {
+      f.image_error = e.problems().items().empty() ? "cannot decode this frame" : e.problems().items().front().str();
+    }
+  }
+  // Display resolution is enough for the heat map; the metrics use their own size.
+  const int w = 160, h = std::max(1, s.drive.meta().height * 160 / std::max(1, s.drive.meta().width));
+  try {
+    f.real_gaze = real_gaze_map(s.drive, state_.cursor, w, h).map;
+  } catch (const InputError& e) {
+    set_message(e.problems().items().front().str(), true);
+  }
+  f.trail = gaze_points_in_window(s.drive.gaze(), f.t, 0.5);
+}
+
+void Controller::move_to(long frame) {
+  const ui::DriveState* d = state_.drive();
+  if (!d || d->frames == 0) return;
+  long clamped = std::clamp(frame, 0L, d->frames - 1);
+  if (clamped != state_.cursor) {
+    state_.cursor = clamped;
+    load_current_frame();
+  }
+}
+
+bool Controller::apply_edit(const LabelEdit& e, const std::string& what) {
+  DriveSession& s = session_drive();
+  if (!s.labels.editable()) {
+    set_message("read-only drive: " + (s.read_only_reason.empty() ? std::string("cannot edit") : s.read_only_reason), true);
+    return false;
+  }
+  try {
+    s.labels.apply(e);
+  } catch (const std::invalid_argument& ex) {
+    set_message(ex.what(), true);
+    return false;
+  } catch (const IoError& ex) {
+    set_message(std::string("edit not made: ") + ex.what(), true);
+    return false;
+  }
+  sync_labels();
+  set_message(what);
+  return true;
+}
+
+void Controller::save_all() {
+  int saved = 0;
+  for (std::size_t i = 0; i < session_.drives().size(); ++i) {
+    DriveSession& s = session_.drives()[i];
+    if (!s.labels.editable() || !s.labels.dirty()) continue;
+    try {
+      s.labels.save();
+      ++saved;
+    } catch (const IoError& e) {
+      set_message(std::string("save failed: ") + e.what() + " (edits are safe in the journal)", true);
+      return;
+    }
+    session_.sync_labels(i, state_.drives[i]);
+  }
+  set_message(saved == 0 ? "nothing to save" : "saved " + std::to_string(saved) + (saved == 1 ? " drive" : " drives"));
+}
+
+void Controller::switch_drive(int delta) {
+  int n = static_cast<int>(state_.drives.size());
+  if (n < 2) return;
+  state_.active = ((state_.active + delta) % n + n) % n;
+  state_.cursor = 0;
+  state_.pending_mark.reset();
+  state_.playing = false;
+  load_current_frame();
+  const auto& d = *state_.drive();
+  set_message(d.name + (d.editable ? "" : " (read-only: " + d.read_only_reason + ")"), !d.editable);
+}
+
+bool Controller::on_action(Action a, long count) {
+  ui::DriveState* d = state_.drive();
+  if (!d) return a != Action::quit;
+  const long n = d->frames;
+  const long step = std::max(1L, count);
+  const long second = std::max(1L, static_cast<long>(std::lround(d->fps)));
+  const long cur = state_.cursor;
+  auto seg_here = [&]() { return segment_at(d->segments, cur); };
+  switch (a) {
+    case Action::step_back: move_to(cur - step); break;
+    case Action::step_forward: move_to(cur + step); break;
+    case Action::back_10: move_to(cur - 10 * step); break;
+    case Action::forward_10: move_to(cur + 10 * step); break;
+    case Action::back_second: move_to(cur - second * step); break;
+    case Action::forward_second: move_to(cur + second * step); break;
+    case Action::first_frame: move_to(0); break;
+    case Action::last_frame: move_to(n - 1); break;
+    case Action::play_pause:
+      state_.playing = !state_.playing;
+      play_clock_ = -1;
+      if (state_.playing && state_.cursor >= n - 1) move_to(0);
+      break;
+    case Action::speed_up: state_.play_speed = std::min(16.0, state_.play_speed * 2); set_message("speed x" + fixed(state_.play_speed, 2)); break;
+    case Action::slow_down: state_.play_speed = std::max(0.125, state_.play_speed / 2); set_message("speed x" + fixed(state_.play_speed, 2)); break;
+    case Action::prev_segment: case Action::next_segment: {
+      std::optional<long> target;
+      for (const auto& sg : d->segments) {
+        if (a == Action::next_segment && sg.start > cur && (!target || sg.start < *target)) target = sg.start;
+        if (a == Action::prev_segment && sg.start < cur && (!target || sg.start > *target)) target = sg.start;
+      }
+      if (target) move_to(*target);
+      else set_message(a == Action::next_segment ? "no segment after this frame" : "no segment before this frame");
+      break;
+    }
+    case Action::mark_start:
+      state_.pending_mark = cur;
+      set_message("pending start at frame " + std::to_string(cur) + ": move, then o commits an overtake segment");
+      break;
+    case Action::commit_overtake: {
+      if (!state_.pending_mark) { set_message("no pending start: press i at the first frame of the overtake", true); break; }
+      long a0 = std::min(*state_.pending_mark, cur), b0 = std::max(*state_.pending_mark, cur) + 1;
+      if (apply_edit(LabelEdit::add({SegmentKind::overtake, a0, b0}), "overtake " + std::to_string(a0) + "-" + std::to_string(b0 - 1) + " added"))
+        state_.pending_mark.reset();
+      break;
+    }
+    case Action::move_start: case Action::move_end: {
+      // The segment under the cursor, or the nearest one on the side being moved towards.
+      std::optional<Segment> target = seg_here();
+      if (!target) {
+        for (const auto& sg : d->segments) {
+          if (a == Action::move_start && sg.start > cur && (!target || sg.start < target->start)) target = sg;
+          if (a == Action::move_end && sg.end <= cur && (!target || sg.end > target->end)) target = sg;
+        }
+      }
+      if (!target) { set_message("no segment to move", true); break; }
+      if (a == Action::move_start) apply_edit(LabelEdit::set_start(*target, cur), "start of " + to_string(*target) + " moved to " + std::to_string(cur));
+      else apply_edit(LabelEdit::set_end(*target, cur + 1), "end of " + to_string(*target) + " moved to " + std::to_string(cur));
+      break;
+    }
+    case Action::delete_segment: {
+      auto sg = seg_here();
+      if (!sg) { set_message("no segment under the cursor", true); break; }
+      apply_edit(LabelEdit::remove(*sg), to_string(*sg) + " deleted (u undoes)");
+      break;
+    }
+    case Action::toggle_kind: {
+      auto sg = seg_here();
+      if (!sg) { set_message("no segment under the cursor", true); break; }
+      SegmentKind k = sg->kind == SegmentKind::overtake ? SegmentKind::exclude : SegmentKind::overtake;
+      apply_edit(LabelEdit::set_kind(*sg, k), to_string(*sg) + " is now " + to_string(k));
+      break;
+    }
+    case Action::undo: case Action::redo: {
+      DriveSession& s = session_drive();
+      if (!s.labels.editable()) { set_message("read-only drive", true); break; }
+      try {
+        std::string what = a == Action::undo ? s.labels.undo() : s.labels.redo();
+        sync_labels();
+        set_message(what.empty() ? (a == Action::undo ? "nothing to undo" : "nothing to redo")
+                                 : (a == Action::undo ? "undid: " : "redid: ") + what);
+      } catch (const IoError& e) {
+        set_message(std::string("not done: ") + e.what(), true);
+      }
+      break;
+    }
+    case Action::export_frame: case Action::export_segment:
+      set_message("export is not wired in this build yet", true);
+      break;
+    case Action::next_drive: switch_drive(+1); break;
+    case Action::prev_drive: switch_drive(-1); break;
+    case Action::zoom_in: state_.zoom = std::min(state_.zoom + 1, 16); break;
+    case Action::zoom_out: state_.zoom = std::max(state_.zoom - 1, 0); break;
+    case Action::command:
+      state_.mode = ui::Mode::command;
+      state_.command_line.clear();
+      history_pos_ = history_.size();
+      break;
+    case Action::help: state_.mode = ui::Mode::help; state_.help_scroll = 0; break;
+    case Action::quit:
+      if (state_.any_unsaved()) state_.mode = ui::Mode::confirm_quit;
+      else quit_ = true;
+      break;
+    case Action::redraw: break;
+  }
+  return !quit_;
+}
+
+void Controller::run_command(const std::string& raw) {
+  std::string line(trim(raw));
+  if (line.empty()) return;
+  history_.push_back(line);
+  if (line == "w") { save_all(); return; }
+  if (line == "q") { on_action(Action::quit); return; }
+  if (line == "q!") { quit_ = true; return; }
+  if (line == "wq" || line == "x") {
+    save_all();
+    if (!state_.any_unsaved()) quit_ = true;
+    return;
+  }
+  if (line == "help" || line == "h") { state_.mode = ui::Mode::help; return; }
+  if (auto frame = parse_int(line)) {
+    move_to(*frame);
+    if (*frame < 0 || *frame >= state_.drive()->frames)
+      set_message("frame " + line + " is outside 0.." + std::to_string(state_.drive()->frames - 1) + "; went to the nearest", true);
+    return;
+  }
+  if (line.rfind("t ", 0) == 0) {
+    auto t = parse_double(line.substr(2));
+    if (!t || !std::isfinite(*t)) { set_message("expected a time in seconds, found '" + line.substr(2) + "'", true); return; }
+    move_to(session_drive().drive.frame_at_time(*t));
+    return;
+  }
+  if (line.rfind("set ", 0) == 0) {
+    std::string kv(trim(line.substr(4)));
+    auto eq = kv.find('=');
+    std::string key = kv.substr(0, eq), value = eq == std::string::npos ? "" : kv.substr(eq + 1);
+    if (key == "export_dir" && !value.empty()) {
+      state_.export_dir = value;
+      set_message("export_dir=" + value);
+      return;
+    }
+    set_message("unknown setting '" + key + "' (known: export_dir=DIR)", true);
+    return;
+  }
+  set_message("unknown command ':" + line + "' (? lists the commands)", true);
+}
+
+bool Controller::handle_command_key(int key) {
+  std::string& buf = state_.command_line;
+  if (key == 27) { state_.mode = ui::Mode::normal; return true; }
+  if (key == '\n' || key == '\r' || key == KEY_ENTER) {
+    state_.mode = ui::Mode::normal;
+    std::string line = buf;
+    buf.clear();
+    run_command(line);
+    return !quit_;
+  }
+  if (key == KEY_BACKSPACE || key == 127 || key == 8) {
+    if (buf.empty()) { state_.mode = ui::Mode::normal; return true; }
+    // Remove one UTF-8 character.
+    do buf.pop_back(); while (!buf.empty() && (static_cast<unsigned char>(buf.back()) & 0xC0) == 0x80);
+    return true;
+  }
+  if (key == KEY_UP || key == KEY_DOWN) {
+    if (history_.empty()) return true;
+    if (key == KEY_UP && history_pos_ > 0) --history_pos_;
+    if (key == KEY_DOWN && history_pos_ < history_.size()) ++history_pos_;
+    buf = history_pos_ < history_.size() ? history_[history_pos_] : "";
+    return true;
+  }
+  if (key == 21) { buf.clear(); return true; }  // Ctrl-U
+  if (key >= 32 && key != 127 && key < KEY_MIN) buf += ui::utf8_encode(static_cast<char32_t>(key));
+  return true;
+}
+
+bool Controller::handle_help_key(int key) {
+  if (key == 27 || key == '?' || key == 'q' || key == KEY_F(1)) state_.mode = ui::Mode::normal;
+  else if (key == 'j' || key == KEY_DOWN) ++state_.help_scroll;
+  else if ((key == 'k' || key == KEY_UP) && state_.help_scroll > 0) --state_.help_scroll;
+  return true;
+}
+
+bool Controller::handle_quit_key(int key) {
+  if (key == 'y' || key == 'Y') {
+    save_all();
+    if (!state_.any_unsaved()) quit_ = true;
+    else state_.mode = ui::Mode::normal;
+  } else if (key == 'n' || key == 'N') {
+    quit_ = true;  // the edits stay in the journal and come back on the next open
+  } else if (key == 27 || key == 'c') {
+    state_.mode = ui::Mode::normal;
+    set_message("not quitting");
+  }
+  return !quit_;
+}
+
+bool Controller::on_key(int key) {
+  if (key == KEY_RESIZE) return true;
+  switch (state_.mode) {
+    case ui::Mode::command: return handle_command_key(key);
+    case ui::Mode::help: return handle_help_key(key);
+    case ui::Mode::confirm_quit: return handle_quit_key(key);
+    case ui::Mode::normal: break;
+  }
+  if (key == 3) return on_action(Action::quit);  // Ctrl-C in raw mode
+  if ((key >= '1' && key <= '9') || (key == '0' && !state_.count.empty())) {
+    if (state_.count.size() < 7) state_.count += static_cast<char>(key);
+    return true;
+  }
+  if (key == 27) {
+    state_.count.clear();
+    state_.pending_mark.reset();
+    set_message("");
+    return true;
+  }
+  long count = state_.count.empty() ? 1 : std::stol(state_.count);
+  state_.count.clear();
+  auto a = keymap_.lookup(key);
+  if (!a) {
+    set_message("key " + ui::key_name(key) + " does nothing here (? lists the keys)");
+    return true;
+  }
+  if (state_.message_is_error) set_message("");
+  return on_action(*a, count);
+}
+
+void Controller::on_mouse(const MouseEvent& e, int w, int h) {
+  if (state_.mode != ui::Mode::normal) return;
+  if (e.kind == MouseEvent::Kind::wheel_up) { on_action(Action::step_back); return; }
+  if (e.kind == MouseEvent::Kind::wheel_down) { on_action(Action::step_forward); return; }
+  ui::ScreenLayout l = ui::layout_screen(w, h, state_);
+  if (l.too_small || !l.timeline.contains(e.x, e.y)) return;
+  if (auto f = ui::timeline_frame_at(l.timeline, state_, e.x)) move_to(*f);
+}
+
+bool Controller::on_tick(double now) {
+  if (!state_.playing) return false;
+  const ui::DriveState* d = state_.drive();
+  double interval = 1.0 / std::max(0.1, d->fps * state_.play_speed);
+  if (play_clock_ < 0) { play_clock_ = now; return false; }
+  long steps = static_cast<long>((now - play_clock_) / interval);
+  if (steps <= 0) return false;
+  play_clock_ += steps * interval;
+  long before = state_.cursor;
+  move_to(state_.cursor + steps);
+  if (state_.cursor >= d->frames - 1) {
+    state_.playing = false;
+    set_message("end of drive");
+  }
+  return state_.cursor != before;
+}
+
+double Controller::next_tick_in(double now) const {
+  if (!state_.playing) return 1.0;
+  const ui::DriveState* d = state_.drive();
+  double interval = 1.0 / std::max(0.1, d->fps * state_.play_speed);
+  if (play_clock_ < 0) return 0;
+  return std::max(0.0, play_clock_ + interval - now);
+}
+
+}  // namespace gd::app

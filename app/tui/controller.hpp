@@ -1,0 +1,60 @@
+// The review TUI's logic, without a terminal: keys and mouse events become actions, actions change
+// the session (label edits through the journaled LabelStore, saves, exports) and the views' state.
+// The event loop owns ncurses and calls this; the tests call it directly.
+#pragma once
+#include <functional>
+#include <string>
+
+#include "app/tui/review_session.hpp"
+#include "views/actions.hpp"
+#include "views/app_state.hpp"
+#include "views/screen.hpp"
+
+namespace gd::app {
+
+struct MouseEvent {
+  enum class Kind { click, wheel_up, wheel_down } kind = Kind::click;
+  int x = 0, y = 0;
+};
+
+class Controller {
+ public:
+  Controller(ReviewSession& session, ui::AppState& state, ui::Keymap keymap);
+
+  // One key from the terminal (ncurses key code or character). Returns false to quit.
+  bool on_key(int key);
+  bool on_action(ui::Action action, long count = 1);
+  void on_mouse(const MouseEvent& e, int screen_w, int screen_h);
+  // Advances playback to `now` (seconds on a steady clock); returns true when the frame changed.
+  bool on_tick(double now);
+  // Seconds until the next playback frame is due (or a long wait when not playing).
+  double next_tick_in(double now) const;
+
+  const ui::Keymap& keymap() const { return keymap_; }
+  bool quit() const { return quit_; }
+  // Loads the cursor's frame into the state (image, real gaze map, trail). Called after moves.
+  void load_current_frame();
+
+ private:
+  void move_to(long frame);
+  void set_message(std::string m, bool error = false);
+  bool apply_edit(const LabelEdit& e, const std::string& what);
+  void save_all();
+  void run_command(const std::string& line);
+  bool handle_command_key(int key);
+  bool handle_help_key(int key);
+  bool handle_quit_key(int key);
+  void switch_drive(int delta);
+  DriveSession& session_drive();
+  void sync_labels();
+
+  ReviewSession& session_;
+  ui::AppState& state_;
+  ui::Keymap keymap_;
+  bool quit_ = false;
+  std::vector<std::string> history_;
+  std::size_t history_pos_ = 0;
+  double play_clock_ = -1;  // steady time of the last playback step
+};
+
+}  // namespace gd::app

@@ -1,0 +1,108 @@
+#include "app/tui/review_main.hpp"
+
+#include <chrono>
+#include <iostream>
+
+#include <curses.h>
+
+#include "app/cli_support.hpp"
+#include "app/tui/controller.hpp"
+#include "app/tui/terminal.hpp"
+#include "views/ncurses_canvas.hpp"
+#include "views/screen.hpp"
+
+namespace gd::app {
+
+namespace {
+
+double now_s() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+int translate_key(int rc, wint_t wch) {
+  if (rc == KEY_CODE_YES) return static_cast<int>(wch);
+  return static_cast<int>(wch);
+}
+
+void event_loop(Terminal& term, Controller& ctl, ui::AppState& state) {
+  ui::NcursesCanvas canvas(term.caps().unicode, term.caps().colors);
+  bool dirty = true;
+  while (!ctl.quit() && !Terminal::stop_requested()) {
+    if (dirty) {
+      erase();
+      ui::draw_screen(canvas, state, ctl.keymap());
+      refresh();
+      dirty = false;
+    }
+    int timeout = static_cast<int>(ctl.next_tick_in(now_s()) * 1000.0);
+    term.wait(std::clamp(timeout, 0, 250));
+    wint_t wch;
+    int rc;
+    while ((rc = get_wch(&wch)) != ERR) {
+      int key = translate_key(rc, wch);
+      if (key == KEY_RESIZE) {
+        dirty = true;
+        continue;
+      }
+      if (key == KEY_MOUSE) {
+        MEVENT m;
+        if (getmouse(&m) == OK) {
+          MouseEvent e;
+          e.x = m.x;
+          e.y = m.y;
+          if (m.bstate & BUTTON4_PRESSED) e.kind = MouseEvent::Kind::wheel_up;
+          else if (m.bstate & BUTTON5_PRESSED) e.kind = MouseEvent::Kind::wheel_down;
+          ctl.on_mouse(e, COLS, LINES);
+        }
+        dirty = true;
+        continue;
+      }
+      if (key == 12) clearok(curscr, TRUE);  // Ctrl-L: repaint everything
+      ctl.on_key(key);
+      dirty = true;
+      if (ctl.quit()) break;
+    }
+    if (ctl.on_tick(now_s())) dirty = true;
+  }
+}
+
+}  // namespace
+
+int run_review(const std::vector<std::filesystem::path>& paths) {
+  if (std::string p = terminal_problem(); !p.empty()) {
+    std::cerr << "gazedrop: " << p << "\n";
+    return exit_failed;
+  }
+  Problems problems;
+  std::optional<ReviewSession> session;
+  try {
+    session.emplace(ReviewSession::open(paths, problems));
+  } catch (const InputError& e) {
+    print_problems(e.problems());
+    return exit_failed;
+  }
+  ui::AppState state;
+  Controller ctl(*session, state, ui::Keymap::defaults());
+  if (problems.warning_count() > 0)
+    state.message = std::to_string(problems.warning_count()) + " warnings while opening (gazedrop info shows them)";
+  std::string log;
+  try {
+    Terminal term;
+    log = term.log_path();
+    event_loop(term, ctl, state);
+    term.restore();
+  } catch (const std::exception& e) {
+    // The terminal is restored by Terminal's destructor before we print; the journal holds every edit.
+    std::cerr << "gazedrop: " << e.what() << "\n";
+    if (!log.empty()) std::cerr << "(library messages are in " << log << "; your edits are in each drive's labels.journal)\n";
+    return exit_failed;
+  }
+  long unsaved = 0;
+  for (const auto& d : state.drives) unsaved += d.unsaved_edits;
+  if (unsaved > 0)
+    std::cerr << "gazedrop: " << unsaved << " unsaved edits are kept in labels.journal and come back when you reopen\n";
+  if (Terminal::stop_requested()) std::cerr << "gazedrop: stopped by a signal; every edit is in the journal\n";
+  return exit_ok;
+}
+
+}  // namespace gd::app

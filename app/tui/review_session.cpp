@@ -1,0 +1,98 @@
+#include "app/tui/review_session.hpp"
+
+#include <algorithm>
+
+namespace gd::app {
+
+namespace fs = std::filesystem;
+
+static void open_drive(const fs::path& dir, const Dataset* dataset, std::vector<DriveSession>& out,
+                       Problems& problems, LabelStoreOptions options) {
+  try {
+    Problems local;
+    Drive drive = Drive::open(dir, local);
+    std::string reason;
+    std::optional<LabelStore> labels;
+    try {
+      labels.emplace(LabelStore::open_for_edit(drive, local, options));
+    } catch (const InputError& e) {
+      // Locked by another editor or a read-only folder: review without editing, and say why.
+      reason = e.problems().items().empty() ? "cannot edit" : e.problems().items().front().message;
+      labels.emplace(LabelStore::open_read_only(drive, local));
+    }
+    for (const auto& p : local.items())
+      if (p.severity == Severity::warning) problems.add(p);
+    DriveSession s{std::move(drive), std::move(*labels), "seen", reason, std::nullopt};
+    if (dataset) {
+      s.split = to_string(dataset->split_of(s.drive.meta().track));
+      s.dataset_dir = dataset->path();
+    }
+    out.push_back(std::move(s));
+  } catch (const InputError& e) {
+    for (auto p : e.problems().items()) {
+      p.severity = Severity::warning;  // this drive is skipped; the others open
+      problems.add(p);
+    }
+    problems.warning(dir.string(), 0, "", "this drive was not opened");
+  }
+}
+
+ReviewSession ReviewSession::open(const std::vector<fs::path>& paths, Problems& problems, LabelStoreOptions options) {
+  ReviewSession s;
+  for (const auto& path : paths) {
+    std::error_code ec;
+    if (!fs::exists(path, ec)) {
+      problems.warning(path.string(), 0, "", "not found");
+      continue;
+    }
+    if (is_drive_folder(path)) {
+      std::optional<Dataset> ds;
+      if (auto parent = dataset_of_drive(path)) {
+        Problems ignored;
+        try { ds.emplace(Dataset::open(*parent, ignored)); } catch (const InputError&) {}
+      }
+      open_drive(path, ds ? &*ds : nullptr, s.drives_, problems, options);
+    } else if (is_dataset_folder(path)) {
+      Dataset ds = Dataset::open(path, problems);
+      for (const auto& dir : ds.drive_dirs()) open_drive(dir, &ds, s.drives_, problems, options);
+    } else {
+      problems.warning(path.string(), 0, "", "expected a drive or dataset folder, found neither");
+    }
+  }
+  if (s.drives_.empty()) {
+    Problems p = problems;
+    p.error("", 0, "", "no drive could be opened");
+    throw InputError(p);
+  }
+  return s;
+}
+
+ui::DriveState ReviewSession::drive_state(std::size_t i) const {
+  const DriveSession& s = drives_[i];
+  ui::DriveState d;
+  d.name = s.drive.folder_name();
+  d.track = s.drive.meta().track;
+  d.split = s.split;
+  d.frames = s.drive.frame_count();
+  d.fps = s.drive.meta().fps;
+  d.has_images = s.drive.has_images();
+  d.width = s.drive.meta().width;
+  d.height = s.drive.meta().height;
+  for (const auto& r : s.drive.frames()) {
+    d.t.push_back(r.t);
+    d.steering.push_back(static_cast<float>(r.steering));
+  }
+  d.results.assign(static_cast<std::size_t>(d.frames), ui::FrameResult{});
+  sync_labels(i, d);
+  return d;
+}
+
+void ReviewSession::sync_labels(std::size_t i, ui::DriveState& d) const {
+  const DriveSession& s = drives_[i];
+  d.segments = s.labels.segments();
+  d.unsaved_edits = s.labels.unsaved_edits();
+  d.editable = s.labels.editable();
+  d.read_only_reason = s.read_only_reason;
+}
+
+}  // namespace gd::app

@@ -1,0 +1,43 @@
+// The drives open in the review TUI: each Drive with its labels (opened for editing when its lock
+// can be taken, read-only otherwise, with the reason), and its dataset's split. Builds the views'
+// DriveState from them.
+#pragma once
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/drive/dataset.hpp"
+#include "core/drive/drive.hpp"
+#include "core/labels/label_store.hpp"
+#include "views/app_state.hpp"
+
+namespace gd::app {
+
+struct DriveSession {
+  Drive drive;
+  LabelStore labels;
+  std::string split = "seen";
+  std::string read_only_reason;  // empty when editable
+  std::optional<std::filesystem::path> dataset_dir;
+};
+
+class ReviewSession {
+ public:
+  // Opens drives and datasets (a dataset opens all its drives, sorted by folder name). Problems of
+  // single drives are collected as warnings and the drive is skipped; throws InputError when
+  // nothing can be opened.
+  static ReviewSession open(const std::vector<std::filesystem::path>& paths, Problems& problems,
+                            LabelStoreOptions options = {});
+
+  std::vector<DriveSession>& drives() { return drives_; }
+  const std::vector<DriveSession>& drives() const { return drives_; }
+  ui::DriveState drive_state(std::size_t i) const;
+  // Refreshes the label-derived fields of a drive's state after an edit or save.
+  void sync_labels(std::size_t i, ui::DriveState& state) const;
+
+ private:
+  std::vector<DriveSession> drives_;
+};
+
+}  // namespace gd::app

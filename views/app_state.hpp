@@ -1,0 +1,92 @@
+// What the views draw: a plain snapshot of the session that the app keeps up to date. Views read
+// it and never change it; the app's controller changes it in response to actions and jobs.
+#pragma once
+#include <cmath>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "core/gaze/gaze_map.hpp"
+#include "core/labels/segments.hpp"
+
+namespace gd::ui {
+
+constexpr float kUnknown = NAN;
+
+// Per-frame results from the predictor and the gaze statistics; NaN where not (yet) known.
+struct FrameResult {
+  float predicted = kUnknown;  // deterministic prediction, deg
+  int network = -1;            // 0 follow, 1 overtake, -1 unknown
+  float mc_mean = kUnknown, mc_var = kUnknown;  // deg, deg^2
+  int mc_T = 0;
+  float drop_rate = kUnknown;
+  float kl_est = kUnknown, cc_est = kUnknown, kl_blob = kUnknown, cc_blob = kUnknown;
+};
+
+struct DriveState {
+  std::string name;     // folder name
+  std::string track, split;
+  long frames = 0;
+  double fps = 10;
+  int width = 0, height = 0;  // frame size in pixels
+  bool has_images = true;
+  bool editable = true;
+  std::string read_only_reason;
+  std::vector<double> t;
+  std::vector<float> steering;
+  Segments segments;
+  long unsaved_edits = 0;
+  std::vector<FrameResult> results;  // size frames (may be all unknown)
+  std::string model_name;            // "" when no model
+};
+
+// The current frame's content, prepared by the app (decoded image, gaze maps, trail).
+struct FrameContent {
+  long frame = -1;
+  cv::Mat image;  // 8-bit gray or BGR; empty when none or failed
+  std::string image_error;
+  cv::Mat real_gaze, estimated_gaze;  // CV_32F maps summing to 1, any size; empty = none
+  std::vector<GazePoint> trail;       // the window's samples, oldest first
+  double t = 0;
+  bool mc_computing = false;          // the current frame's MC passes are running
+};
+
+struct JobStatus {
+  std::string name;       // "MC T=50", "retrain"
+  double fraction = 0;    // 0..1
+  std::string detail;     // "frame 120/250", "epoch 2/5 loss 1.23"
+  bool running = false, failed = false;
+};
+
+enum class Mode { normal, command, help, confirm_quit };
+
+struct AppState {
+  std::vector<DriveState> drives;
+  int active = 0;
+  long cursor = 0;
+  std::optional<long> pending_mark;
+  int zoom = 0;  // 0 = whole drive; each step halves the timeline window
+  Mode mode = Mode::normal;
+  std::string command_line;  // text after ':' while in command mode
+  std::string count;         // count prefix being typed ("25")
+  std::string message;
+  bool message_is_error = false;
+  bool playing = false;
+  double play_speed = 1.0;
+  FrameContent frame;
+  std::vector<JobStatus> jobs;
+  std::string export_dir = "gazedrop-export";
+  int help_scroll = 0;
+
+  const DriveState* drive() const { return drives.empty() ? nullptr : &drives[static_cast<std::size_t>(active)]; }
+  DriveState* drive() { return drives.empty() ? nullptr : &drives[static_cast<std::size_t>(active)]; }
+  bool any_unsaved() const {
+    for (const auto& d : drives)
+      if (d.unsaved_edits > 0) return true;
+    return false;
+  }
+};
+
+}  // namespace gd::ui

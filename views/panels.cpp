@@ -1,0 +1,235 @@
+#include "views/panels.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/util/format.hpp"
+#include "views/palette.hpp"
+
+namespace gd::ui {
+
+namespace {
+
+const Style kLabel{palette::mid_gray, -1};
+const Style kValue{palette::white, -1};
+const Style kHead{palette::light_gray, -1, true};
+
+std::string num(float v, int decimals) { return std::isnan(v) ? "n/a" : fixed(v, decimals); }
+
+std::string signed_num(float v, int decimals) {
+  if (std::isnan(v)) return "n/a";
+  return (v >= 0 ? "+" : "") + fixed(v, decimals);
+}
+
+// "label ........ value" rows.
+struct Rows {
+  Canvas& c;
+  Rect r;
+  int y;
+  bool done() const { return y >= r.y + r.h; }
+  void head(const std::string& text) {
+    if (!done()) c.text(r.x, y++, text, kHead, r.w);
+  }
+  void row(const std::string& label, const std::string& value, Style vs = kValue, const std::string& note = "") {
+    if (done()) return;
+    c.text(r.x + 1, y, label, kLabel, r.w - 1);
+    int x = r.x + 15;
+    x += c.text(x, y, value, value == "n/a" ? kLabel : vs, r.w - 15);
+    if (!note.empty()) c.text(x + 1, y, note, kLabel, r.x + r.w - x - 1);
+    ++y;
+  }
+  void blank() { ++y; }
+};
+
+const char* network_name(int n) { return n == 0 ? "follow" : n == 1 ? "overtake" : "?"; }
+
+}  // namespace
+
+void draw_title_bar(Canvas& c, Rect r, const AppState& s) {
+  Style bar{palette::white, palette::blue, true};
+  c.fill(r, U' ', bar);
+  const DriveState* d = s.drive();
+  std::string t = " gazedrop";
+  if (d) {
+    t += "  " + d->name + "  " + d->track + " (" + d->split + ")";
+    if (!d->editable) t += "  [read-only]";
+    if (d->unsaved_edits > 0) t += "  [+]";
+  }
+  c.text(r.x, r.y, t, bar, r.w);
+  std::string right = d && !d->model_name.empty() ? "model " + d->model_name + " " : "no model ";
+  c.text(r.x + std::max(0, r.w - display_width(right)), r.y, right, bar);
+}
+
+void draw_stats_panel(Canvas& c, Rect r, const AppState& s) {
+  const DriveState* d = s.drive();
+  if (!d || r.empty()) return;
+  Rows rows{c, r, r.y};
+  long f = s.cursor;
+  FrameResult res = d->results.empty() ? FrameResult{} : d->results[static_cast<std::size_t>(f)];
+  double t = d->t.empty() ? 0.0 : d->t[static_cast<std::size_t>(f)];
+  rows.head("Frame " + std::to_string(f) + " / " + std::to_string(d->frames - 1) + "   t " + fixed(t, 2) + " s");
+  rows.blank();
+  rows.head("Steering [deg]");
+  float human = d->steering[static_cast<std::size_t>(f)];
+  rows.row("human", signed_num(human, 2), {palette::sky_blue, -1});
+  rows.row("predicted", signed_num(res.predicted, 2), {palette::vermillion, -1},
+           std::isnan(res.predicted) ? "" : std::string("(") + network_name(res.network) + " net)");
+  rows.row("error", std::isnan(res.predicted) ? "n/a" : fixed(std::abs(res.predicted - human), 2));
+  rows.blank();
+  std::string mc_head = "MC dropout" + (res.mc_T > 0 ? " (T=" + std::to_string(res.mc_T) + ")" : std::string());
+  rows.head(mc_head);
+  if (s.frame.mc_computing && std::isnan(res.mc_var)) {
+    rows.row("mean", "computing...", kLabel);
+    rows.row("variance", "computing...", kLabel);
+  } else {
+    rows.row("mean", signed_num(res.mc_mean, 2));
+    rows.row("variance", num(res.mc_var, 3), {palette::blue, -1}, std::isnan(res.mc_var) ? "" : c.unicode() ? "deg²" : "deg^2");
+  }
+  rows.row("drop rate", num(res.drop_rate, 2));
+  rows.blank();
+  if (!rows.done()) {
+    c.text(r.x, rows.y, "Gaze vs real", kHead, r.w);
+    c.text(r.x + 15, rows.y, "KL", kHead);
+    c.text(r.x + 23, rows.y, "CC", kHead);
+    ++rows.y;
+  }
+  auto gaze_row = [&](const std::string& name, float kl, float cc, Style st) {
+    if (rows.done()) return;
+    c.text(r.x + 1, rows.y, name, kLabel, 13);
+    c.text(r.x + 15, rows.y, num(kl, 2), std::isnan(kl) ? kLabel : st, 7);
+    c.text(r.x + 23, rows.y, num(cc, 2), std::isnan(cc) ? kLabel : st, 7);
+    ++rows.y;
+  };
+  gaze_row("estimated", res.kl_est, res.cc_est, {palette::bluish_green, -1});
+  gaze_row("centre blob", res.kl_blob, res.cc_blob, kValue);
+  rows.blank();
+  auto seg = segment_at(d->segments, f);
+  rows.row("segment", seg ? to_string(*seg) : "none", seg ? Style{seg->kind == SegmentKind::overtake ? palette::orange : palette::reddish_purple, -1} : kLabel);
+  if (s.pending_mark) rows.row("pending", "start " + std::to_string(*s.pending_mark), {palette::orange, -1}, "(o commits)");
+}
+
+void draw_drive_list(Canvas& c, Rect r, const AppState& s) {
+  if (r.empty() || s.drives.size() < 2) return;
+  c.text(r.x, r.y, "Drives (" + std::to_string(s.drives.size()) + ")", kHead, r.w);
+  int rows = r.h - 1;
+  int first = std::clamp(s.active - rows / 2, 0, std::max(0, static_cast<int>(s.drives.size()) - rows));
+  for (int i = 0; i < rows && first + i < static_cast<int>(s.drives.size()); ++i) {
+    const DriveState& d = s.drives[static_cast<std::size_t>(first + i)];
+    bool active = first + i == s.active;
+    Style st = active ? Style{palette::black, palette::light_gray} : kValue;
+    long overtakes = std::count_if(d.segments.begin(), d.segments.end(), [](const Segment& x) { return x.kind == SegmentKind::overtake; });
+    std::string line = std::string(active ? ">" : " ") + d.name;
+    line.resize(std::max<std::size_t>(line.size(), 8), ' ');
+    line += " " + d.split.substr(0, 6);
+    line.resize(std::max<std::size_t>(line.size(), 15), ' ');
+    line += std::to_string(d.frames) + "f " + std::to_string(overtakes) + "ot";
+    int y = r.y + 1 + i;
+    c.fill({r.x, y, r.w, 1}, U' ', st);
+    c.text(r.x, y, line, st, r.w - 2);
+    if (d.unsaved_edits > 0) c.text(r.x + r.w - 2, y, c.unicode() ? "●" : "*", {palette::orange, st.bg});
+  }
+}
+
+void draw_jobs_panel(Canvas& c, Rect r, const AppState& s) {
+  if (r.empty() || s.jobs.empty()) return;
+  int y = r.y;
+  c.text(r.x, y++, "Jobs", kHead, r.w);
+  for (const auto& j : s.jobs) {
+    if (y >= r.y + r.h) break;
+    int bar_w = std::max(4, r.w - 16);
+    int filled = static_cast<int>(std::lround(std::clamp(j.fraction, 0.0, 1.0) * bar_w));
+    c.text(r.x + 1, y, j.name, j.failed ? Style{palette::vermillion, -1} : kLabel, 12);
+    for (int i = 0; i < bar_w; ++i)
+      c.put(r.x + 14 + i, y, c.unicode() ? (i < filled ? U'█' : U'░') : (i < filled ? '#' : '.'),
+            {j.failed ? palette::vermillion : palette::blue, -1});
+    ++y;
+    if (y < r.y + r.h && !j.detail.empty()) c.text(r.x + 2, y++, j.detail, kLabel, r.w - 2);
+  }
+}
+
+void draw_status_bar(Canvas& c, Rect r, const AppState& s) {
+  Style bar{palette::light_gray, palette::dark_gray};
+  c.fill(r, U' ', bar);
+  if (s.mode == Mode::command) {
+    int x = r.x + c.text(r.x, r.y, ":" + s.command_line, {palette::white, palette::dark_gray}, r.w - 1);
+    c.put(x, r.y, U' ', {palette::dark_gray, palette::white});  // the cursor
+    return;
+  }
+  const char* mode = s.mode == Mode::help ? " HELP " : s.playing ? " PLAY " : " NORMAL ";
+  int x = r.x + c.text(r.x, r.y, mode, {palette::black, s.playing ? palette::orange : palette::sky_blue, true});
+  long unsaved = 0;
+  for (const auto& d : s.drives) unsaved += d.unsaved_edits;
+  if (unsaved > 0) x += c.text(x, r.y, " [+] " + std::to_string(unsaved) + " unsaved ", {palette::orange, palette::dark_gray, true});
+  if (s.playing) x += c.text(x, r.y, " x" + fixed(s.play_speed, s.play_speed < 1 ? 2 : 1) + " ", bar);
+  if (!s.count.empty()) x += c.text(x, r.y, " " + s.count + " ", bar);
+  c.text(x + 1, r.y, s.message, s.message_is_error ? Style{palette::white, palette::vermillion, true} : bar, r.x + r.w - x - 1);
+}
+
+void draw_hint_line(Canvas& c, Rect r, const AppState& s, const Keymap& keys) {
+  (void)s;
+  struct Hint { Action a; const char* label; };
+  static const Hint hints[] = {{Action::step_forward, "step"}, {Action::play_pause, "play"}, {Action::mark_start, "mark"},
+                               {Action::commit_overtake, "overtake"}, {Action::delete_segment, "delete"},
+                               {Action::undo, "undo"}, {Action::export_frame, "export"}, {Action::help, "help"},
+                               {Action::quit, "quit"}};
+  int x = r.x;
+  for (const auto& h : hints) {
+    auto k = keys.keys_for(h.a);
+    if (k.empty()) continue;
+    std::string key = key_name(k.front());
+    if (x + display_width(key) + display_width(h.label) + 3 > r.x + r.w) break;
+    x += c.text(x, r.y, key, {palette::yellow, -1, true});
+    x += c.text(x, r.y, std::string(" ") + h.label + "  ", kLabel);
+  }
+  if (x + 8 < r.x + r.w) c.text(x, r.y, ":w save", kLabel);
+}
+
+std::vector<std::string> help_lines(const Keymap& keys) {
+  std::vector<std::string> lines;
+  for (const auto& a : action_table()) {
+    std::string k;
+    for (int key : keys.keys_for(a.action)) k += (k.empty() ? "" : " ") + key_name(key);
+    if (k.empty()) k = "(unbound)";
+    k.resize(std::max<std::size_t>(k.size() + 1, 14), ' ');
+    lines.push_back(k + a.help);
+  }
+  lines.push_back("");
+  lines.push_back("A count repeats a motion: 25l. Mouse: click the timeline to seek, wheel steps.");
+  lines.push_back("Commands: :w save  :q quit  :wq  :q! quit without saving (edits stay in the journal)");
+  lines.push_back("          :123 frame 123  :t 12.5 time 12.5 s  :set export_dir=DIR");
+  return lines;
+}
+
+void draw_help_overlay(Canvas& c, Rect r, const AppState& s, const Keymap& keys) {
+  auto lines = help_lines(keys);
+  int w = std::min(r.w - 4, 86), h = std::min(r.h - 2, static_cast<int>(lines.size()) + 3);
+  Rect box{r.x + (r.w - w) / 2, r.y + (r.h - h) / 2, w, h};
+  Style bg{palette::white, palette::panel_bg};
+  c.fill(box, U' ', bg);
+  c.box(box, {palette::sky_blue, palette::panel_bg}, "Keys - Esc or ? closes, j/k scroll");
+  int rows = h - 2;
+  int first = std::clamp(s.help_scroll, 0, std::max(0, static_cast<int>(lines.size()) - rows));
+  for (int i = 0; i < rows && first + i < static_cast<int>(lines.size()); ++i) {
+    const std::string& l = lines[static_cast<std::size_t>(first + i)];
+    c.text(box.x + 2, box.y + 1 + i, l.substr(0, std::min<std::size_t>(l.size(), 14)), {palette::yellow, palette::panel_bg, true}, box.w - 4);
+    if (l.size() > 14) c.text(box.x + 16, box.y + 1 + i, l.substr(14), bg, box.w - 18);
+  }
+}
+
+void draw_quit_prompt(Canvas& c, Rect r, const AppState& s) {
+  long unsaved = 0;
+  int drives = 0;
+  for (const auto& d : s.drives)
+    if (d.unsaved_edits > 0) { unsaved += d.unsaved_edits; ++drives; }
+  std::vector<std::string> lines = {
+      std::to_string(unsaved) + " unsaved edits in " + std::to_string(drives) + (drives == 1 ? " drive." : " drives."),
+      "They are safe in the journal either way.", "", "y  save and quit", "n  quit without saving", "Esc  go back"};
+  int w = 46, h = static_cast<int>(lines.size()) + 2;
+  Rect box{r.x + (r.w - w) / 2, r.y + (r.h - h) / 2, w, h};
+  Style bg{palette::white, palette::panel_bg};
+  c.fill(box, U' ', bg);
+  c.box(box, {palette::orange, palette::panel_bg}, "Quit?");
+  for (std::size_t i = 0; i < lines.size(); ++i) c.text(box.x + 2, box.y + 1 + static_cast<int>(i), lines[i], bg, box.w - 4);
+}
+
+}  // namespace gd::ui

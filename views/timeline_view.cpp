@@ -1,0 +1,202 @@
+#include "views/timeline_view.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/util/format.hpp"
+#include "views/palette.hpp"
+
+namespace gd::ui {
+
+TimelineWindow timeline_window(const AppState& s, int plot_width) {
+  const DriveState* d = s.drive();
+  if (!d || d->frames <= 0) return {0, -1};
+  long n = d->frames;
+  long span = n;
+  for (int z = 0; z < s.zoom && span > std::max(8L, static_cast<long>(plot_width) / 2); ++z) span = (span + 1) / 2;
+  span = std::max(1L, span);
+  long first = std::clamp(s.cursor - span / 2, 0L, std::max(0L, n - span));
+  return {first, std::min(n - 1, first + span - 1)};
+}
+
+namespace {
+
+// Frames [a, b) covered by column `col` of `cols` over the window.
+std::pair<long, long> bucket(const TimelineWindow& w, int col, int cols) {
+  double span = static_cast<double>(w.last - w.first + 1);
+  long a = w.first + static_cast<long>(std::floor(span * col / cols));
+  long b = w.first + static_cast<long>(std::floor(span * (col + 1) / cols));
+  return {a, std::max(b, a + 1)};
+}
+
+int column_of(const TimelineWindow& w, long frame, int cols) {
+  double span = static_cast<double>(w.last - w.first + 1);
+  return std::clamp(static_cast<int>((frame - w.first) * cols / span), 0, cols - 1);
+}
+
+const char32_t kBars[] = {U'▁', U'▂', U'▃', U'▄', U'▅', U'▆', U'▇', U'█'};
+const char kAsciiBars[] = "_.-=+*#@";
+
+template <class Get>
+void sparkline(Canvas& c, int x0, int y, int cols, const TimelineWindow& w, Get get, float scale, std::int16_t colour,
+               int cursor_col) {
+  auto put = [&](int col, char32_t ch, Style st) {
+    st.reverse = col == cursor_col;
+    c.put(x0 + col, y, ch, st);
+  };
+  for (int col = 0; col < cols; ++col) {
+    auto [a, b] = bucket(w, col, cols);
+    float v = NAN;
+    for (long f = a; f < b && f <= w.last; ++f) {
+      float x = get(f);
+      if (!std::isnan(x)) v = std::isnan(v) ? x : std::max(v, x);
+    }
+    if (std::isnan(v)) {
+      put(col, c.unicode() ? U'·' : '.', {palette::dark_gray, -1});
+      continue;
+    }
+    int level = scale > 0 ? std::clamp(static_cast<int>(v / scale * 7.99f), 0, 7) : 0;
+    put(col, c.unicode() ? kBars[level] : static_cast<char32_t>(kAsciiBars[level]), {colour, -1});
+  }
+}
+
+float known_max(const std::vector<FrameResult>& r, float FrameResult::*field) {
+  float m = 0;
+  for (const auto& x : r)
+    if (!std::isnan(x.*field)) m = std::max(m, x.*field);
+  return m;
+}
+
+}  // namespace
+
+void draw_timeline(Canvas& c, Rect r, const AppState& s) {
+  const DriveState* d = s.drive();
+  if (!d || r.h < 4 || r.w < kTimelineMargin + 10) return;
+  Style label{palette::mid_gray, -1};
+  const int x0 = r.x + kTimelineMargin, cols = r.w - kTimelineMargin;
+  TimelineWindow w = timeline_window(s, cols);
+  if (w.last < w.first) return;
+  auto frame_time = [&](long f) { return d->t.empty() ? f / d->fps : d->t[static_cast<std::size_t>(f)]; };
+  const int cursor_col = s.cursor >= w.first && s.cursor <= w.last ? column_of(w, s.cursor, cols) : -1;
+  // Cells of the cursor's column are drawn in reverse video: legible in every palette.
+  auto put = [&](int col, int y, char32_t ch, Style st) {
+    st.reverse = col == cursor_col;
+    c.put(x0 + col, y, ch, st);
+  };
+
+  // Header.
+  std::string head = "timeline  frames " + std::to_string(w.first) + "-" + std::to_string(w.last) +
+                     (w.first == 0 && w.last == d->frames - 1 ? " (whole drive)" : " (zoom " + std::to_string(1 << s.zoom) + "x)");
+  c.text(r.x, r.y, head, {palette::light_gray, -1, true});
+
+  // Steering: 4 rows of braille (2 x 4 dots per cell), human in blue, prediction in vermillion.
+  const int plot_rows = std::max(1, r.h - 5);
+  const int dot_rows = plot_rows * 4, dot_cols = cols * 2;
+  float range = 1;
+  for (long f = w.first; f <= w.last; ++f) {
+    range = std::max(range, std::abs(d->steering[static_cast<std::size_t>(f)]));
+    float p = d->results.empty() ? NAN : d->results[static_cast<std::size_t>(f)].predicted;
+    if (!std::isnan(p)) range = std::max(range, std::abs(p));
+  }
+  range = std::ceil(range);
+  std::vector<std::uint8_t> human(static_cast<std::size_t>(cols * plot_rows), 0), pred(human.size(), 0);
+  auto dot_bit = [](int dx, int dy) {  // braille dot numbering
+    static const std::uint8_t bits[2][4] = {{0x01, 0x02, 0x04, 0x40}, {0x08, 0x10, 0x20, 0x80}};
+    return bits[dx][dy];
+  };
+  auto plot = [&](std::vector<std::uint8_t>& grid, auto get) {
+    int prev = -1;
+    for (int dc = 0; dc < dot_cols; ++dc) {
+      auto [a, b] = bucket(w, dc, dot_cols);
+      double sum = 0;
+      int k = 0;
+      for (long f = a; f < b && f <= w.last; ++f) {
+        float v = get(f);
+        if (!std::isnan(v)) { sum += v; ++k; }
+      }
+      if (k == 0) { prev = -1; continue; }
+      double v = sum / k;
+      int row = std::clamp(static_cast<int>(std::lround((range - v) / (2 * range) * (dot_rows - 1))), 0, dot_rows - 1);
+      int lo = prev < 0 ? row : std::min(prev, row), hi = prev < 0 ? row : std::max(prev, row);
+      for (int y = lo; y <= hi; ++y)
+        grid[static_cast<std::size_t>((y / 4) * cols + dc / 2)] |= dot_bit(dc % 2, y % 4);
+      prev = row;
+    }
+  };
+  plot(human, [&](long f) { return d->steering[static_cast<std::size_t>(f)]; });
+  if (!d->results.empty()) plot(pred, [&](long f) { return d->results[static_cast<std::size_t>(f)].predicted; });
+  for (int row = 0; row < plot_rows; ++row) {
+    int y = r.y + 1 + row;
+    for (int col = 0; col < cols; ++col) {
+      std::uint8_t h = human[static_cast<std::size_t>(row * cols + col)], p = pred[static_cast<std::size_t>(row * cols + col)];
+      if (!(h | p)) {
+        if (row == plot_rows / 2 && plot_rows > 1) put(col, y, c.unicode() ? U'┄' : '-', {palette::dark_gray, -1});
+        else if (col == cursor_col) put(col, y, U' ', {});
+        continue;
+      }
+      std::int16_t colour = h && p ? palette::white : h ? palette::sky_blue : palette::vermillion;
+      char32_t ch = c.unicode() ? static_cast<char32_t>(0x2800 + (h | p)) : (h && p ? '*' : h ? 'h' : 'p');
+      put(col, y, ch, {colour, -1});
+    }
+  }
+  c.text(r.x, r.y + 1, "+" + fixed(range, 0), label, kTimelineMargin - 1);
+  c.text(r.x, r.y + plot_rows / 2 + (plot_rows > 1 ? 1 : 0), "steer", {palette::sky_blue, -1}, kTimelineMargin - 1);
+  if (plot_rows > 1) c.text(r.x, r.y + plot_rows, "-" + fixed(range, 0), label, kTimelineMargin - 1);
+
+  int y = r.y + 1 + plot_rows;
+  float var_max = known_max(d->results, &FrameResult::mc_var), kl_max = known_max(d->results, &FrameResult::kl_est);
+  if (y < r.y + r.h - 2) {
+    c.text(r.x, y, "var", {palette::blue, -1}, kTimelineMargin - 1);
+    sparkline(c, x0, y, cols, w, [&](long f) { return d->results.empty() ? NAN : d->results[static_cast<std::size_t>(f)].mc_var; }, var_max, palette::blue, cursor_col);
+    ++y;
+  }
+  if (y < r.y + r.h - 2) {
+    c.text(r.x, y, "KL", {palette::bluish_green, -1}, kTimelineMargin - 1);
+    sparkline(c, x0, y, cols, w, [&](long f) { return d->results.empty() ? NAN : d->results[static_cast<std::size_t>(f)].kl_est; }, kl_max, palette::bluish_green, cursor_col);
+    ++y;
+  }
+  // Segments: overtake on the upper half of the cell, exclude on the lower.
+  c.text(r.x, y, "segs", {palette::orange, -1}, kTimelineMargin - 1);
+  long pa = s.pending_mark ? std::min(*s.pending_mark, s.cursor) : -1, pb = s.pending_mark ? std::max(*s.pending_mark, s.cursor) : -2;
+  for (int col = 0; col < cols; ++col) {
+    auto [a, b] = bucket(w, col, cols);
+    bool ot = false, ex = false, pend = false;
+    for (const auto& seg : d->segments)
+      if (seg.start < b && a < seg.end) (seg.kind == SegmentKind::overtake ? ot : ex) = true;
+    pend = a <= pb && pa < b;
+    std::int16_t top = ot ? palette::orange : -1, bottom = ex ? palette::reddish_purple : -1;
+    if (c.unicode() && c.colors() >= 256) {
+      if (pend) put(col, y, U'░', {palette::orange, bottom});
+      else if (ot || ex) put(col, y, U'▀', {top == -1 ? palette::panel_bg : top, bottom == -1 ? palette::panel_bg : bottom});
+      else put(col, y, U' ', {-1, palette::panel_bg});
+    } else {
+      put(col, y, pend ? '~' : ot && ex ? '#' : ot ? 'O' : ex ? 'X' : '.', {});
+    }
+  }
+  ++y;
+  // Time axis with ticks every ~12 columns, and the cursor.
+  if (y < r.y + r.h) {
+    c.text(r.x, y, "t [s]", label, kTimelineMargin - 1);
+    for (int col = 0; col < cols; col += 12) {
+      auto [a, b] = bucket(w, col, cols);
+      (void)b;
+      std::string tick = fixed(frame_time(a), frame_time(w.last) - frame_time(w.first) < 20 ? 1 : 0);
+      if (col + static_cast<int>(tick.size()) < cols) {
+        put(col, y, c.unicode() ? U'╵' : '\'', label);
+        c.text(x0 + col + 1, y, tick, label);
+      }
+    }
+  }
+  if (cursor_col >= 0) c.put(x0 + cursor_col, r.y + r.h - 1, c.unicode() ? U'▲' : '^', {palette::yellow, -1, true});
+}
+
+std::optional<long> timeline_frame_at(Rect r, const AppState& s, int x) {
+  const int cols = r.w - kTimelineMargin;
+  int col = x - (r.x + kTimelineMargin);
+  if (col < 0 || col >= cols || !s.drive()) return std::nullopt;
+  TimelineWindow w = timeline_window(s, cols);
+  if (w.last < w.first) return std::nullopt;
+  return std::clamp(bucket(w, col, cols).first, w.first, w.last);
+}
+
+}  // namespace gd::ui
