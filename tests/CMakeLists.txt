@@ -8,7 +8,7 @@ target_link_libraries(gazedrop_testsupport PUBLIC gazedrop_core gazedrop_fixture
 # gd_test(NAME sources...): one gtest program, each TEST its own ctest entry.
 function(gd_test name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE gazedrop_core gazedrop_views gazedrop_testsupport GTest::gtest_main gazedrop_flags)
+  target_link_libraries(${name} PRIVATE gazedrop_app gazedrop_core gazedrop_views gazedrop_testsupport GTest::gtest_main gazedrop_flags)
   target_compile_definitions(${name} PRIVATE GAZEDROP_BIN="$<TARGET_FILE:gazedrop>"
                                              GAZEDROP_TESTDATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
@@ -20,5 +20,6 @@ gd_test(test_drive drive/test_drive_reader.cpp drive/test_drive_writer.cpp drive
 gd_test(test_gaze gaze/test_gaze_map.cpp)
 gd_test(test_labels labels/test_segments.cpp labels/test_label_store.cpp labels/test_kill.cpp)
 gd_test(test_views views/test_text_canvas.cpp)
+gd_test(test_tui tui/test_controller.cpp tui/test_screens.cpp)
 gd_test(test_cli app/test_cli_info.cpp)
 add_dependencies(test_cli gazedrop)

@@ -77,7 +77,7 @@ void draw_frame_view(Canvas& c, Rect r, const AppState& s) {
       float w = heat.empty() ? 0.f : heat.at<float>(y, x);
       if (w > 0.2f) {
         col = palette::heat_tint(g, 0.15f + 0.55f * w);
-        if (w > 0.5f) mark[static_cast<std::size_t>(y * pw + x)] = '*';
+        if (w > 0.5f) mark[static_cast<std::size_t>(y * pw + x)] = '~';  // marks are outside the ramp
       }
       colour[static_cast<std::size_t>(y * pw + x)] = col;
     }
@@ -89,7 +89,7 @@ void draw_frame_view(Canvas& c, Rect r, const AppState& s) {
                     est.at<float>(y, x + 1) < 0.5f || est.at<float>(y - 1, x) < 0.5f || est.at<float>(y + 1, x) < 0.5f;
         if (edge) {
           colour[static_cast<std::size_t>(y * pw + x)] = palette::bluish_green;
-          mark[static_cast<std::size_t>(y * pw + x)] = '+';
+          mark[static_cast<std::size_t>(y * pw + x)] = '&';
         }
       }
   }
@@ -129,8 +129,8 @@ void draw_frame_view(Canvas& c, Rect r, const AppState& s) {
     item("█", {palette::bluish_green, -1}, f.estimated_gaze.empty() ? "estimated: n/a" : "estimated");
     item("█", {palette::white, -1}, "gaze trail " + std::to_string(n));
   } else {
-    item("*", {}, f.real_gaze.empty() ? "real gaze: n/a" : "real gaze");
-    item("+", {}, f.estimated_gaze.empty() ? "estimated: n/a" : "estimated");
+    item("~", {}, f.real_gaze.empty() ? "real gaze: n/a" : "real gaze");
+    item("&", {}, f.estimated_gaze.empty() ? "estimated: n/a" : "estimated");
     item("o", {}, "trail " + std::to_string(n));
   }
 }

@@ -118,11 +118,9 @@ void draw_drive_list(Canvas& c, Rect r, const AppState& s) {
     bool active = first + i == s.active;
     Style st = active ? Style{palette::black, palette::light_gray} : kValue;
     long overtakes = std::count_if(d.segments.begin(), d.segments.end(), [](const Segment& x) { return x.kind == SegmentKind::overtake; });
-    std::string line = std::string(active ? ">" : " ") + d.name;
-    line.resize(std::max<std::size_t>(line.size(), 8), ' ');
-    line += " " + d.split.substr(0, 6);
-    line.resize(std::max<std::size_t>(line.size(), 15), ' ');
-    line += std::to_string(d.frames) + "f " + std::to_string(overtakes) + "ot";
+    auto pad = [](std::string x, std::size_t n) { x.resize(std::max(x.size() + 1, n), ' '); return x; };
+    std::string line = pad(std::string(active ? ">" : " ") + d.name, 10) + pad(d.split, 8) +
+                       pad(std::to_string(d.frames) + " fr", 8) + std::to_string(overtakes) + " ot";
     int y = r.y + 1 + i;
     c.fill({r.x, y, r.w, 1}, U' ', st);
     c.text(r.x, y, line, st, r.w - 2);

@@ -22,11 +22,14 @@ ScreenLayout layout_screen(int w, int h, const AppState& s) {
   const DriveState* d = s.drive();
   const bool images = d && d->has_images;
   // The frame takes what its aspect needs (plus its legend row); the timeline gets the rest.
+  // The right column needs the stats (18 rows), the drive list and the jobs.
+  const int drives_need = s.drives.size() > 1 ? std::min<int>(static_cast<int>(s.drives.size()) + 1, 8) : 0;
+  const int side_need = kStatsRows + drives_need + (s.jobs.empty() ? 0 : 1 + 2 * static_cast<int>(s.jobs.size()));
   int timeline_h = kTimelineHeight;
   if (images && d->width > 0 && d->height > 0) {
     int avail = h - 3 - kTimelineHeight;
     Rect img = frame_image_rect({0, 0, w - side_w - 1, avail - 1}, d->width, d->height, true);
-    timeline_h = std::clamp(h - 3 - (img.h + 1), kTimelineHeight, kTimelineHeight + 8);
+    timeline_h = std::clamp(h - 3 - std::max(img.h + 1, side_need), kTimelineHeight, kTimelineHeight + 8);
   } else if (!images) {
     timeline_h = std::clamp((h - 3) / 2, kTimelineHeight, kTimelineHeight + 8);
   }
@@ -35,7 +38,7 @@ ScreenLayout layout_screen(int w, int h, const AppState& s) {
   int side_x = images ? w - side_w : 0;
   int side_width = images ? side_w : w;
   if (images) l.frame = {0, mid_top, w - side_w - 1, mid_h};
-  const int stats_h = std::min(mid_h, 22);
+  const int stats_h = std::min(mid_h, kStatsRows);
   l.stats = {side_x + 1, mid_top, side_width - 1, stats_h};
   int rest_y = mid_top + stats_h, rest_h = mid_h - stats_h;
   int jobs_h = s.jobs.empty() ? 0 : std::min(rest_h, 1 + 2 * static_cast<int>(s.jobs.size()));

@@ -8,6 +8,7 @@
 namespace gd::ui {
 
 constexpr int kMinWidth = 80, kMinHeight = 24;
+constexpr int kStatsRows = 18;
 
 struct ScreenLayout {
   bool too_small = false;

@@ -1,0 +1,228 @@
+// The review TUI's controller without a terminal: keys -> actions -> label edits -> saved files.
+#include <gtest/gtest.h>
+
+#include <curses.h>
+
+#include "app/tui/controller.hpp"
+#include "core/labels/label_store.hpp"
+#include "tests/support/temp_dir.hpp"
+#include "tools/fixture_drive.hpp"
+#include "views/screen.hpp"
+#include "views/text_canvas.hpp"
+
+using namespace gd;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct ControllerTest : ::testing::Test {
+  test::TempDir tmp;
+  std::optional<app::ReviewSession> session;
+  ui::AppState state;
+  std::optional<app::Controller> ctl;
+
+  void open(std::vector<fs::path> paths) {
+    Problems p;
+    session.emplace(app::ReviewSession::open(paths, p, {false}));
+    ctl.emplace(*session, state, ui::Keymap::defaults());
+  }
+  void SetUp() override {
+    fixture::write_fixture_drive(tmp / "T1_01");  // 40 frames, overtake_button on 10..19
+    open({tmp / "T1_01"});
+  }
+  void keys(const std::string& s) {
+    for (char c : s) ctl->on_key(c == '\n' ? '\r' : c);
+  }
+  nlohmann::json saved() { return nlohmann::json::parse(test::read_text(tmp / "T1_01" / "labels.json")); }
+  std::string screen(int w = 120, int h = 40) {
+    ui::TextCanvas c(w, h);
+    ui::draw_screen(c, state, ctl->keymap());
+    return c.str();
+  }
+};
+
+TEST_F(ControllerTest, StepsStopAtTheEndsAndCountsRepeat) {
+  keys("h");
+  EXPECT_EQ(state.cursor, 0);
+  keys("25l");
+  EXPECT_EQ(state.cursor, 25);
+  keys("L");
+  EXPECT_EQ(state.cursor, 35);
+  keys("L");
+  EXPECT_EQ(state.cursor, 39);
+  keys("g");
+  EXPECT_EQ(state.cursor, 0);
+  keys("G");
+  EXPECT_EQ(state.cursor, 39);
+  ctl->on_key(KEY_PPAGE);  // 1 s = 10 frames at 10 fps
+  EXPECT_EQ(state.cursor, 29);
+  keys(":12\n");
+  EXPECT_EQ(state.cursor, 12);
+  keys(":t 2.55\n");
+  EXPECT_EQ(state.cursor, 25);
+  keys(":t abc\n");
+  EXPECT_TRUE(state.message_is_error);
+  EXPECT_EQ(state.cursor, 25);
+}
+
+TEST_F(ControllerTest, MarkCommitSaveWritesTheSegment) {
+  keys("25li5lo");  // overtake 25..30
+  EXPECT_EQ(state.drive()->unsaved_edits, 1);
+  keys(":w\n");
+  auto j = saved();
+  ASSERT_EQ(j["segments"].size(), 2u);
+  EXPECT_EQ(j["segments"][1]["start"], 25);
+  EXPECT_EQ(j["segments"][1]["end"], 31);
+  EXPECT_EQ(state.drive()->unsaved_edits, 0);
+  EXPECT_NE(state.message.find("saved 1 drive"), std::string::npos);
+}
+
+TEST_F(ControllerTest, CommitBackwardsFromTheMarkAndMergeWithOverlap) {
+  keys("22li");
+  keys("6ho");  // from 16 to 22: overlaps the button's 10..19
+  EXPECT_EQ(state.drive()->segments, (Segments{{SegmentKind::overtake, 10, 23}}));
+  EXPECT_FALSE(state.pending_mark);
+}
+
+TEST_F(ControllerTest, DeleteToggleMoveUndoRedo) {
+  keys("12lx");  // delete 10..19
+  EXPECT_TRUE(state.drive()->segments.empty());
+  keys("u");
+  EXPECT_EQ(state.drive()->segments.size(), 1u);
+  keys("k");  // now exclude
+  EXPECT_EQ(state.drive()->segments[0].kind, SegmentKind::exclude);
+  keys("3hI");  // cursor 9 is outside; I moves the next segment's start back to 9
+  EXPECT_EQ(state.drive()->segments[0].start, 9);
+  keys("15lO");  // cursor 24: O extends the previous segment's end to 24
+  EXPECT_EQ(state.drive()->segments[0].end, 25);
+  keys("uu");
+  EXPECT_EQ(state.drive()->segments[0], (Segment{SegmentKind::exclude, 10, 20}));
+  ctl->on_key(18);  // Ctrl-r
+  EXPECT_EQ(state.drive()->segments[0].start, 9);
+  keys(":w\n");
+  EXPECT_EQ(saved()["segments"][0]["kind"], "exclude");
+  EXPECT_EQ(saved()["segments"][0]["start"], 9);
+}
+
+TEST_F(ControllerTest, EditsAreInTheJournalBeforeSaving) {
+  keys("30li2lo");
+  ctl.reset();
+  session.reset();  // like a crash: nothing saved
+  Problems p;
+  Drive d = Drive::open(tmp / "T1_01", p);
+  LabelStore s = LabelStore::open_read_only(d, p);
+  EXPECT_EQ(s.segments().size(), 2u);
+  EXPECT_EQ(s.unsaved_edits(), 1);
+}
+
+TEST_F(ControllerTest, QuitAsksOnlyWithUnsavedEdits) {
+  keys("q");
+  EXPECT_TRUE(ctl->quit());
+  ctl.reset();
+  session.reset();
+  SetUp();
+  keys("5lx");  // nothing under the cursor: no edit
+  EXPECT_TRUE(state.message_is_error);
+  keys("12lxq");
+  EXPECT_FALSE(ctl->quit());
+  EXPECT_EQ(state.mode, ui::Mode::confirm_quit);
+  EXPECT_NE(screen().find("1 unsaved edits in 1 drive."), std::string::npos);
+  ctl->on_key(27);
+  EXPECT_EQ(state.mode, ui::Mode::normal);
+  keys("qy");
+  EXPECT_TRUE(ctl->quit());
+  EXPECT_TRUE(saved()["segments"].empty());
+}
+
+TEST_F(ControllerTest, SecondEditorOpensReadOnlyAndSaysWhy) {
+  // The drive is locked by this test's first session; a second one must not edit it.
+  Problems p;
+  auto second = app::ReviewSession::open({tmp / "T1_01"}, p, {false});
+  ui::AppState st;
+  app::Controller c2(second, st, ui::Keymap::defaults());
+  EXPECT_FALSE(st.drive()->editable);
+  EXPECT_NE(st.message.find("being edited by another gazedrop"), std::string::npos) << st.message;
+  c2.on_key('x');
+  c2.on_key('1');
+  c2.on_key('2');
+  c2.on_key('l');
+  c2.on_key('x');
+  EXPECT_NE(st.message.find("read-only"), std::string::npos) << st.message;
+  EXPECT_EQ(st.drive()->segments.size(), 1u);
+}
+
+TEST_F(ControllerTest, SeveralDrivesTabAndSaveAll) {
+  fixture::FixtureOptions o;
+  o.track = "T3";
+  o.overtake = {};
+  fixture::write_fixture_drive(tmp / "ds" / "T3_01", o);
+  fixture::write_fixture_drive(tmp / "ds" / "T1_02");
+  ctl.reset();
+  session.reset();
+  open({tmp / "ds"});
+  ASSERT_EQ(state.drives.size(), 2u);
+  EXPECT_EQ(state.drive()->name, "T1_02");  // sorted by folder name
+  keys("12lx\t");
+  EXPECT_EQ(state.drive()->name, "T3_01");
+  keys("i3lo:w\n");
+  EXPECT_NE(state.message.find("saved 2 drives"), std::string::npos) << state.message;
+  EXPECT_TRUE(fs::exists(tmp / "ds" / "T3_01" / "labels.json"));
+  EXPECT_NE(screen().find("Drives (2)"), std::string::npos);
+}
+
+TEST_F(ControllerTest, CommandLineEditingAndHistory) {
+  keys(":5");
+  EXPECT_EQ(state.mode, ui::Mode::command);
+  ctl->on_key(KEY_BACKSPACE);
+  keys("7\n");
+  EXPECT_EQ(state.cursor, 7);
+  keys(":");
+  ctl->on_key(KEY_UP);
+  EXPECT_EQ(state.command_line, "7");
+  ctl->on_key(27);
+  EXPECT_EQ(state.mode, ui::Mode::normal);
+  keys(":bogus\n");
+  EXPECT_TRUE(state.message_is_error);
+  keys(":set export_dir=/tmp/x\n");
+  EXPECT_EQ(state.export_dir, "/tmp/x");
+}
+
+TEST_F(ControllerTest, PlaybackAdvancesAtTheDrivesRateAndStopsAtTheEnd) {
+  keys(" ");
+  EXPECT_TRUE(state.playing);
+  ctl->on_tick(100.0);
+  ctl->on_tick(100.35);  // 0.35 s at 10 fps
+  EXPECT_EQ(state.cursor, 3);
+  keys("+");
+  ctl->on_tick(100.5);  // 0.2 s since the last step, now at 20 fps
+  EXPECT_EQ(state.cursor, 7);
+  ctl->on_tick(110.0);
+  EXPECT_EQ(state.cursor, 39);
+  EXPECT_FALSE(state.playing);
+}
+
+TEST_F(ControllerTest, MouseClickOnTheTimelineSeeks) {
+  ui::ScreenLayout l = ui::layout_screen(120, 40, state);
+  app::MouseEvent e{app::MouseEvent::Kind::click, l.timeline.x + l.timeline.w - 1, l.timeline.y + 2};
+  ctl->on_mouse(e, 120, 40);
+  EXPECT_EQ(state.cursor, 39);
+  ctl->on_mouse({app::MouseEvent::Kind::wheel_up, 0, 0}, 120, 40);
+  EXPECT_EQ(state.cursor, 38);
+}
+
+TEST_F(ControllerTest, TooSmallTerminalSaysSo) {
+  std::string s = screen(60, 20);
+  EXPECT_NE(s.find("terminal too small"), std::string::npos);
+  EXPECT_NE(s.find("60x20, need at least 80x24"), std::string::npos);
+}
+
+TEST_F(ControllerTest, HelpIsGeneratedFromTheActionTable) {
+  keys("?");
+  std::string s = screen(120, 50);
+  for (const auto& a : ui::action_table()) EXPECT_NE(s.find(a.help), std::string::npos) << a.help;
+  EXPECT_NE(s.find("Ctrl-r"), std::string::npos);
+  ctl->on_key(27);
+  EXPECT_EQ(state.mode, ui::Mode::normal);
+}
+
+}  // namespace

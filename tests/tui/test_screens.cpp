@@ -1,0 +1,169 @@
+// Golden screens: each panel drawn on the text canvas from a fixed state and compared with a file
+// in tests/data/tui/. After a deliberate change, regenerate with GAZEDROP_UPDATE_GOLDEN=1 and
+// read the diff before committing it.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+
+#include "tests/support/temp_dir.hpp"
+#include "views/frame_view.hpp"
+#include "views/palette.hpp"
+#include "views/panels.hpp"
+#include "views/screen.hpp"
+#include "views/text_canvas.hpp"
+#include "views/timeline_view.hpp"
+
+using namespace gd;
+using namespace gd::ui;
+
+namespace {
+
+AppState sample_state() {
+  AppState s;
+  DriveState d;
+  d.name = "T1_01";
+  d.track = "T1";
+  d.split = "seen";
+  d.frames = 200;
+  d.fps = 10;
+  d.width = 64;
+  d.height = 32;
+  d.model_name = "real.gdm";
+  for (int i = 0; i < 200; ++i) {
+    d.t.push_back(i / 10.0);
+    d.steering.push_back(static_cast<float>(8 * std::sin(i * 0.05)));
+    FrameResult r;
+    if (i < 150) {
+      r.predicted = d.steering.back() + static_cast<float>(std::sin(i * 0.7));
+      r.network = i >= 50 && i < 80 ? 1 : 0;
+      r.mc_mean = r.predicted + 0.1f;
+      r.mc_var = static_cast<float>(0.5 + 0.5 * std::cos(i * 0.1));
+      r.mc_T = 50;
+      r.drop_rate = 0.42f;
+      r.kl_est = static_cast<float>(1.0 + 0.5 * std::sin(i * 0.2));
+      r.cc_est = 0.55f;
+      r.kl_blob = 2.1f;
+      r.cc_blob = 0.2f;
+    }
+    d.results.push_back(r);
+  }
+  d.segments = {{SegmentKind::overtake, 50, 80}, {SegmentKind::exclude, 120, 130}};
+  d.unsaved_edits = 2;
+  DriveState e = d;
+  e.name = "T3_01";
+  e.track = "T3";
+  e.split = "unseen";
+  e.unsaved_edits = 0;
+  s.drives = {d, e};
+  s.cursor = 60;
+  s.pending_mark = 40;
+  s.message = "overtake 50-79 added";
+  cv::Mat img(32, 64, CV_8UC1);
+  for (int y = 0; y < 32; ++y)
+    for (int x = 0; x < 64; ++x) img.at<uchar>(y, x) = static_cast<uchar>(y < 12 ? 180 : 40 + 2 * x);
+  s.frame.image = img;
+  s.frame.real_gaze = gaze_map_from_points({{0.5f, 0.4f, 0.0}}, 64, 32, 0.05);
+  s.frame.trail = {{0.45f, 0.4f, 5.5}, {0.5f, 0.4f, 5.9}, {0.52f, 0.41f, 6.0}};
+  s.jobs = {{"MC T=50", 0.4, "frame 80/200", true, false}};
+  return s;
+}
+
+void check_golden(const std::string& name, const std::string& got) {
+  std::filesystem::path path = std::filesystem::path(GAZEDROP_TESTDATA) / "tui" / (name + ".txt");
+  if (std::getenv("GAZEDROP_UPDATE_GOLDEN")) {
+    std::ofstream(path) << got << "\n";
+    return;
+  }
+  std::string want = test::read_text(path);
+  if (!want.empty() && want.back() == '\n') want.pop_back();
+  EXPECT_EQ(got, want) << "golden screen " << path << " differs; regenerate with GAZEDROP_UPDATE_GOLDEN=1 if intended";
+}
+
+std::string draw(int w, int h, const std::function<void(Canvas&)>& f, bool unicode = true, int colors = 256) {
+  TextCanvas c(w, h, unicode, colors);
+  f(c);
+  return c.str();
+}
+
+TEST(GoldenScreens, StatsPanel) {
+  AppState s = sample_state();
+  check_golden("stats", draw(38, 20, [&](Canvas& c) { draw_stats_panel(c, {0, 0, 38, 20}, s); }));
+}
+
+TEST(GoldenScreens, StatsPanelWithoutPredictions) {
+  AppState s = sample_state();
+  s.cursor = 170;
+  s.pending_mark.reset();
+  check_golden("stats_na", draw(38, 20, [&](Canvas& c) { draw_stats_panel(c, {0, 0, 38, 20}, s); }));
+}
+
+TEST(GoldenScreens, Timeline) {
+  AppState s = sample_state();
+  check_golden("timeline", draw(100, 10, [&](Canvas& c) { draw_timeline(c, {0, 0, 100, 10}, s); }));
+  s.zoom = 2;
+  check_golden("timeline_zoom", draw(100, 10, [&](Canvas& c) { draw_timeline(c, {0, 0, 100, 10}, s); }));
+}
+
+TEST(GoldenScreens, TimelineAscii) {
+  AppState s = sample_state();
+  check_golden("timeline_ascii", draw(100, 10, [&](Canvas& c) { draw_timeline(c, {0, 0, 100, 10}, s); }, false, 0));
+}
+
+TEST(GoldenScreens, DriveListAndJobs) {
+  AppState s = sample_state();
+  check_golden("drives", draw(36, 4, [&](Canvas& c) { draw_drive_list(c, {0, 0, 36, 4}, s); }));
+  check_golden("jobs", draw(36, 3, [&](Canvas& c) { draw_jobs_panel(c, {0, 0, 36, 3}, s); }));
+}
+
+TEST(GoldenScreens, StatusAndHint) {
+  AppState s = sample_state();
+  Keymap k = Keymap::defaults();
+  check_golden("status", draw(100, 2, [&](Canvas& c) {
+    draw_status_bar(c, {0, 0, 100, 1}, s);
+    draw_hint_line(c, {0, 1, 100, 1}, s, k);
+  }));
+  s.mode = Mode::command;
+  s.command_line = "t 12.5";
+  check_golden("status_command", draw(40, 1, [&](Canvas& c) { draw_status_bar(c, {0, 0, 40, 1}, s); }));
+}
+
+TEST(GoldenScreens, HelpOverlay) {
+  AppState s = sample_state();
+  s.mode = Mode::help;
+  Keymap k = Keymap::defaults();
+  check_golden("help", draw(100, 45, [&](Canvas& c) { draw_help_overlay(c, {0, 0, 100, 45}, s, k); }));
+}
+
+TEST(GoldenScreens, AsciiFrameView) {
+  AppState s = sample_state();
+  check_golden("frame_ascii", draw(40, 12, [&](Canvas& c) { draw_frame_view(c, {0, 0, 40, 12}, s); }, false, 0));
+}
+
+TEST(GoldenScreens, HalfBlockFrameViewColours) {
+  // Colours are not in the text: check the cells directly. Two pixel rows per cell; the sky
+  // (gray 180) is on top, the tint of the gaze at (0.5, 0.4) is warm, the newest trail point white.
+  AppState s = sample_state();
+  TextCanvas c(64, 17);
+  draw_frame_view(c, {0, 0, 64, 17}, s);
+  Rect img = frame_image_rect({0, 0, 64, 16}, 64, 32, true);
+  EXPECT_EQ(img.w, 64);
+  EXPECT_EQ(img.h, 16);
+  EXPECT_EQ(c.at(2, 1), U'▀');
+  EXPECT_EQ(c.style_at(2, 1).fg, palette::xterm_gray(180));
+  Style gaze = c.style_at(34, 7);  // off the trail, inside the gaze
+  int r = (gaze.fg - 16) / 36, b = (gaze.fg - 16) % 6;
+  EXPECT_GT(gaze.fg, 15);
+  EXPECT_LT(gaze.fg, 232);
+  EXPECT_GT(r, b) << "the gaze tint should be warm, found xterm colour " << gaze.fg;
+  EXPECT_EQ(c.row(16).substr(0, 3), "█");  // the legend under the image
+}
+
+TEST(GoldenScreens, WholeScreen) {
+  AppState s = sample_state();
+  Keymap k = Keymap::defaults();
+  check_golden("screen_120x40", draw(120, 40, [&](Canvas& c) { draw_screen(c, s, k); }));
+}
+
+}  // namespace
