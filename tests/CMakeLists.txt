@@ -20,5 +20,6 @@ gd_test(test_drive drive/test_drive_reader.cpp drive/test_drive_writer.cpp drive
 gd_test(test_gaze gaze/test_gaze_map.cpp)
 gd_test(test_labels labels/test_segments.cpp labels/test_label_store.cpp labels/test_kill.cpp)
 gd_test(test_views views/test_text_canvas.cpp)
+gd_test(test_train train/test_dataset.cpp)
 gd_test(test_cli app/test_cli_info.cpp)
 add_dependencies(test_cli gazedrop)
