@@ -24,7 +24,7 @@ double default_dp(GazeVariant v) { return v == GazeVariant::uniform ? 0.1 : 0.7;
 
 static int work_height(int w, int h) { return std::max(1, static_cast<int>(std::lround(kGazeWorkWidth * static_cast<double>(h) / w))); }
 
-GazeProvider::GazeProvider(GazeVariant variant, InputSpec spec, GazeMapSettings settings, EstimatedGazeSource estimated)
+GazeProvider::GazeProvider(GazeVariant variant, InputSpec spec, GazeMapSettings settings, EstimatedMapFn estimated)
     : variant_(variant), spec_(spec), settings_(settings), estimated_(std::move(estimated)) {}
 
 FrameGaze GazeProvider::for_frame(const Drive& drive, long frame) const {

@@ -26,12 +26,12 @@ struct FrameGaze {
 };
 
 // Estimated maps of a drive's frame at full-frame coverage (CV_32F, any size); empty when absent.
-using EstimatedGazeSource = std::function<cv::Mat(const Drive&, long frame)>;
+using EstimatedMapFn = std::function<cv::Mat(const Drive&, long frame)>;
 
 class GazeProvider {
  public:
   GazeProvider(GazeVariant variant, InputSpec spec, GazeMapSettings settings = {},
-               EstimatedGazeSource estimated = nullptr);
+               EstimatedMapFn estimated = nullptr);
   GazeVariant variant() const { return variant_; }
   // Throws InputError for the estimated variant when no estimated source was given.
   FrameGaze for_frame(const Drive& drive, long frame) const;
@@ -40,7 +40,7 @@ class GazeProvider {
   GazeVariant variant_;
   InputSpec spec_;
   GazeMapSettings settings_;
-  EstimatedGazeSource estimated_;
+  EstimatedMapFn estimated_;
 };
 
 // Full-frame maps are made at this width (height by the frame's aspect), then cropped.
