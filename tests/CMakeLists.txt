@@ -23,4 +23,6 @@ gd_test(test_labels labels/test_segments.cpp labels/test_label_store.cpp labels/
 gd_test(test_views views/test_text_canvas.cpp)
 gd_test(test_tui tui/test_controller.cpp tui/test_screens.cpp)
 gd_test(test_cli app/test_cli_info.cpp app/test_cli_gaze.cpp)
+gd_test(test_train train/test_dataset.cpp)
+gd_test(test_cli app/test_cli_info.cpp)
 add_dependencies(test_cli gazedrop)
