@@ -1,0 +1,34 @@
+// The look shared by every exported image: one colour-blind-safe palette (Okabe & Ito, as BGR),
+// Hershey text in ASCII with a backing box for legibility, and small drawing helpers.
+#pragma once
+#include <string>
+
+#include <opencv2/core.hpp>
+
+namespace gd::style {
+
+// Okabe-Ito, BGR.
+inline const cv::Scalar orange{0, 159, 230};          // overtake
+inline const cv::Scalar sky_blue{233, 180, 86};       // human steering
+inline const cv::Scalar bluish_green{115, 158, 0};    // estimated gaze, KL
+inline const cv::Scalar yellow{66, 228, 240};
+inline const cv::Scalar blue{178, 114, 0};            // MC variance
+inline const cv::Scalar vermillion{0, 94, 213};       // predicted steering
+inline const cv::Scalar reddish_purple{167, 121, 204}; // exclude
+inline const cv::Scalar black{0, 0, 0}, white{255, 255, 255}, gray{128, 128, 128}, light_gray{215, 215, 215};
+inline const cv::Scalar panel{32, 32, 32};
+
+constexpr int font = 0;  // cv::FONT_HERSHEY_SIMPLEX
+
+// Text at baseline-left `org`; returns its width in pixels.
+int text(cv::Mat& img, const std::string& s, cv::Point org, double scale, const cv::Scalar& colour, int thickness = 1);
+int text_width(const std::string& s, double scale, int thickness = 1);
+// Text on a filled box (for labels over images).
+void label(cv::Mat& img, const std::string& s, cv::Point org, double scale, const cv::Scalar& fg, const cv::Scalar& bg,
+           int thickness = 1, int pad = 4);
+// Fills a rectangle blended with `alpha`.
+void blend_rect(cv::Mat& img, cv::Rect r, const cv::Scalar& colour, double alpha);
+// "n/a" for NaN, else fixed decimals with an optional sign.
+std::string value(double v, int decimals, bool sign = false);
+
+}  // namespace gd::style

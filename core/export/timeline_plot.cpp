@@ -1,0 +1,187 @@
+#include "core/export/timeline_plot.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <opencv2/imgproc.hpp>
+
+#include "core/export/export_style.hpp"
+#include "core/util/format.hpp"
+
+namespace gd {
+
+std::vector<double> nice_ticks(double lo, double hi, int count) {
+  if (!(hi > lo)) return {lo};
+  double raw = (hi - lo) / std::max(1, count);
+  double mag = std::pow(10.0, std::floor(std::log10(raw)));
+  double step = mag;
+  for (double m : {1.0, 2.0, 5.0, 10.0})
+    if (raw <= m * mag) { step = m * mag; break; }
+  std::vector<double> out;
+  for (double v = std::ceil(lo / step) * step; v <= hi + step * 1e-9; v += step) out.push_back(std::abs(v) < step * 1e-9 ? 0.0 : v);
+  return out;
+}
+
+namespace {
+
+struct Panel {
+  cv::Rect r;  // plot area (inside the axes)
+  double x0, x1, y0, y1;
+  int px(double x) const { return r.x + static_cast<int>(std::lround((x - x0) / (x1 - x0) * r.width)); }
+  int py(double y) const { return r.y + r.height - static_cast<int>(std::lround((y - y0) / (y1 - y0) * r.height)); }
+};
+
+std::string tick_label(double v, double step) {
+  int decimals = step >= 1 ? 0 : step >= 0.1 ? 1 : step >= 0.01 ? 2 : 3;
+  return fixed(v, decimals);
+}
+
+void axes(cv::Mat& img, const Panel& p, const std::string& ylabel, bool xlabels, bool right_axis = false) {
+  cv::rectangle(img, p.r, style::gray, 1);
+  auto yt = nice_ticks(p.y0, p.y1, 4);
+  double ystep = yt.size() > 1 ? yt[1] - yt[0] : 1;
+  for (double v : yt) {
+    int y = p.py(v);
+    cv::line(img, {p.r.x - 4, y}, {p.r.x, y}, style::black, 1);
+    cv::line(img, {p.r.x + 1, y}, {p.r.x + p.r.width - 1, y}, style::light_gray, 1);
+    std::string s = tick_label(v, ystep);
+    style::text(img, s, {p.r.x - 8 - style::text_width(s, 0.42), y + 5}, 0.42, style::black);
+  }
+  (void)right_axis;
+  // The y label, rotated: draw it on a small image and rotate.
+  int w = style::text_width(ylabel, 0.48) + 8;
+  cv::Mat lab(22, w, CV_8UC3, style::white);
+  style::text(lab, ylabel, {4, 16}, 0.48, style::black);
+  cv::Mat rot;
+  cv::rotate(lab, rot, cv::ROTATE_90_COUNTERCLOCKWISE);
+  int x = std::max(0, p.r.x - 78), y = p.r.y + std::max(0, (p.r.height - rot.rows) / 2);
+  if (y + rot.rows <= img.rows && x + rot.cols <= img.cols) rot.copyTo(img(cv::Rect(x, y, rot.cols, rot.rows)));
+  auto xt = nice_ticks(p.x0, p.x1, 10);
+  double xstep = xt.size() > 1 ? xt[1] - xt[0] : 1;
+  for (double v : xt) {
+    int x2 = p.px(v);
+    cv::line(img, {x2, p.r.y + p.r.height}, {x2, p.r.y + p.r.height + 4}, style::black, 1);
+    cv::line(img, {x2, p.r.y + 1}, {x2, p.r.y + p.r.height - 1}, cv::Scalar(235, 235, 235), 1);
+    if (xlabels) {
+      std::string s = tick_label(v, xstep);
+      style::text(img, s, {x2 - style::text_width(s, 0.42) / 2, p.r.y + p.r.height + 20}, 0.42, style::black);
+    }
+  }
+}
+
+void shade_segments(cv::Mat& img, const Panel& p, const TimelineData& d) {
+  const long n = static_cast<long>(d.t.size());
+  for (const auto& s : d.segments) {
+    long a = std::max(s.start, d.first_frame) - d.first_frame, b = std::min(s.end, d.first_frame + n) - d.first_frame;
+    if (b <= a) continue;
+    double dt = n > 1 ? (d.t.back() - d.t.front()) / static_cast<double>(n - 1) : 0.1;
+    int xa = p.px(d.t[static_cast<std::size_t>(a)] - dt / 2), xb = p.px(d.t[static_cast<std::size_t>(b - 1)] + dt / 2);
+    style::blend_rect(img, {xa, p.r.y + 1, std::max(1, xb - xa), p.r.height - 1},
+                      s.kind == SegmentKind::overtake ? style::orange : style::reddish_purple, 0.22);
+  }
+}
+
+// A polyline through the finite values; NaN breaks it.
+void series(cv::Mat& img, const Panel& p, const std::vector<double>& t, const std::vector<double>& v, const cv::Scalar& c, int thick = 2) {
+  std::vector<cv::Point> run;
+  auto flush = [&] {
+    if (run.size() == 1) cv::circle(img, run[0], thick, c, cv::FILLED, cv::LINE_AA);
+    else if (run.size() > 1) cv::polylines(img, std::vector<std::vector<cv::Point>>{run}, false, c, thick, cv::LINE_AA);
+    run.clear();
+  };
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (std::isnan(v[i])) { flush(); continue; }
+    run.push_back({p.px(t[i]), p.py(std::clamp(v[i], p.y0, p.y1))});
+  }
+  flush();
+}
+
+void band(cv::Mat& img, const Panel& p, const TimelineData& d) {
+  cv::Mat layer = img.clone();
+  for (std::size_t i = 0; i + 1 < d.t.size(); ++i) {
+    double m0 = d.mc_mean[i], m1 = d.mc_mean[i + 1], v0 = d.mc_var[i], v1 = d.mc_var[i + 1];
+    if (std::isnan(m0) || std::isnan(m1) || std::isnan(v0) || std::isnan(v1)) continue;
+    double s0 = std::sqrt(std::max(0.0, v0)), s1 = std::sqrt(std::max(0.0, v1));
+    std::vector<cv::Point> q = {{p.px(d.t[i]), p.py(std::clamp(m0 + s0, p.y0, p.y1))},
+                                {p.px(d.t[i + 1]), p.py(std::clamp(m1 + s1, p.y0, p.y1))},
+                                {p.px(d.t[i + 1]), p.py(std::clamp(m1 - s1, p.y0, p.y1))},
+                                {p.px(d.t[i]), p.py(std::clamp(m0 - s0, p.y0, p.y1))}};
+    cv::fillConvexPoly(layer, q, style::vermillion, cv::LINE_AA);
+  }
+  cv::addWeighted(layer, 0.25, img, 0.75, 0, img);
+}
+
+std::pair<double, double> range_of(std::initializer_list<const std::vector<double>*> vs, double lo, double hi) {
+  bool any = false;
+  for (const auto* v : vs)
+    for (double x : *v)
+      if (std::isfinite(x)) { lo = any ? std::min(lo, x) : x; hi = any ? std::max(hi, x) : x; any = true; }
+  if (!any) return {0, 1};
+  if (hi - lo < 1e-9) { lo -= 1; hi += 1; }
+  double pad = 0.06 * (hi - lo);
+  return {lo - pad, hi + pad};
+}
+
+void legend_item(cv::Mat& img, int& x, int y, const cv::Scalar& c, const std::string& s, bool area = false) {
+  if (area) style::blend_rect(img, {x, y - 10, 26, 12}, c, 0.35);
+  else cv::line(img, {x, y - 4}, {x + 26, y - 4}, c, 3, cv::LINE_AA);
+  x += 32;
+  x += style::text(img, s, {x, y}, 0.46, style::black) + 22;
+}
+
+bool all_nan(const std::vector<double>& v) {
+  return std::none_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
+}
+
+}  // namespace
+
+cv::Mat render_timeline(const TimelineData& d, cv::Size size) {
+  cv::Mat img(size, CV_8UC3, style::white);
+  const int left = 100, right = 30, top = 70, bottom = 50, gap = 42;
+  const int h = size.height - top - bottom - 2 * gap;
+  const int h1 = h * 45 / 100, h2 = h * 25 / 100, h3 = h - h1 - h2;
+  const int w = size.width - left - right;
+  double x0 = d.t.empty() ? 0 : d.t.front(), x1 = d.t.empty() ? 1 : d.t.back();
+  if (x1 <= x0) x1 = x0 + 1;
+  style::text(img, d.title, {left, 28}, 0.75, style::black, 2);
+  // Legend.
+  int lx = left, ly = 56;
+  legend_item(img, lx, ly, style::sky_blue, "human steering");
+  legend_item(img, lx, ly, style::vermillion, all_nan(d.predicted) ? "predicted: n/a" : "predicted");
+  legend_item(img, lx, ly, style::vermillion, "MC mean +-1 sigma", true);
+  legend_item(img, lx, ly, style::blue, all_nan(d.mc_var) ? "MC variance: n/a" : "MC variance");
+  legend_item(img, lx, ly, style::bluish_green, all_nan(d.kl) ? "KL: n/a" : "KL (est. vs real)");
+  legend_item(img, lx, ly, style::black, all_nan(d.cc) ? "CC: n/a" : "CC");
+  legend_item(img, lx, ly, style::orange, "overtake", true);
+  legend_item(img, lx, ly, style::reddish_purple, "exclude", true);
+
+  auto [s0, s1] = range_of({&d.human, &d.predicted, &d.mc_mean}, 0, 0);
+  double lim = std::max(std::abs(s0), std::abs(s1));
+  Panel steer{{left, top, w, h1}, x0, x1, -lim, lim};
+  shade_segments(img, steer, d);
+  axes(img, steer, "steering [deg]", false);
+  cv::line(img, {steer.r.x, steer.py(0)}, {steer.r.x + w, steer.py(0)}, style::gray, 1);
+  band(img, steer, d);
+  series(img, steer, d.t, d.human, style::sky_blue);
+  series(img, steer, d.t, d.predicted, style::vermillion);
+
+  auto [v0, v1] = range_of({&d.mc_var}, 0, 0);
+  Panel var{{left, top + h1 + gap, w, h2}, x0, x1, std::min(0.0, v0), v1};
+  shade_segments(img, var, d);
+  axes(img, var, "MC var [deg^2]", false);
+  series(img, var, d.t, d.mc_var, style::blue);
+  if (all_nan(d.mc_var)) style::text(img, "n/a", {var.r.x + w / 2 - 15, var.r.y + h2 / 2 + 6}, 0.7, style::gray, 2);
+
+  auto [k0, k1] = range_of({&d.kl, &d.cc}, 0, 0);
+  Panel kl{{left, top + h1 + h2 + 2 * gap, w, h3}, x0, x1, std::min(k0, 0.0), std::max(k1, 1.0)};
+  shade_segments(img, kl, d);
+  axes(img, kl, "KL / CC", true);
+  series(img, kl, d.t, d.kl, style::bluish_green);
+  series(img, kl, d.t, d.cc, style::black, 1);
+  if (all_nan(d.kl) && all_nan(d.cc)) style::text(img, "n/a", {kl.r.x + w / 2 - 15, kl.r.y + h3 / 2 + 6}, 0.7, style::gray, 2);
+  std::string xl = "time [s]";
+  style::text(img, xl, {left + w / 2 - style::text_width(xl, 0.5) / 2, size.height - 12}, 0.5, style::black);
+  return img;
+}
+
+}  // namespace gd

@@ -1,0 +1,27 @@
+// The timeline plot of a drive or a frame range: human and predicted steering with the MC +-1
+// sigma band, MC variance, and KL / CC per frame, in three panels over time, with overtake and
+// exclude segments shaded, axes with ticks and units, and a legend. NaN values are gaps.
+#pragma once
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "core/labels/segments.hpp"
+
+namespace gd {
+
+struct TimelineData {
+  std::string title;  // "T1_01 frames 10-250"
+  long first_frame = 0;
+  std::vector<double> t;  // s, one per frame of the range
+  std::vector<double> human, predicted, mc_mean, mc_var, kl, cc;  // same length; NaN = not available
+  Segments segments;      // in drive frame numbers
+};
+
+cv::Mat render_timeline(const TimelineData& d, cv::Size size = {1400, 900});
+
+// Tick values for an axis over [lo, hi]: about `count` "nice" steps (1, 2, 5 x 10^k).
+std::vector<double> nice_ticks(double lo, double hi, int count = 6);
+
+}  // namespace gd
