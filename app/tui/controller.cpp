@@ -53,12 +53,19 @@ void Controller::load_current_frame() {
   }
   // Display resolution is enough for the heat map; the metrics use their own size.
   const int w = 160, h = std::max(1, s.drive.meta().height * 160 / std::max(1, s.drive.meta().width));
+  f.trail = gaze_points_in_window(s.drive.gaze(), f.t, 0.5);
+  ui::FrameResult& r = state_.drive()->results[static_cast<std::size_t>(state_.cursor)];
   try {
     f.real_gaze = real_gaze_map(s.drive, state_.cursor, w, h).map;
+    if (s.estimated && s.estimated->available())
+      if (auto m = s.estimated->map(state_.cursor)) f.estimated_gaze = *m;
+    // KL and CC at the metrics' resolution, on every cursor move (well under a millisecond).
+    FrameGazeStats g = gaze_stats_.frame(s.drive, state_.cursor, s.estimated.get());
+    if (g.vs_blob) { r.kl_blob = static_cast<float>(g.vs_blob->kl); r.cc_blob = static_cast<float>(g.vs_blob->cc); }
+    if (g.vs_estimated) { r.kl_est = static_cast<float>(g.vs_estimated->kl); r.cc_est = static_cast<float>(g.vs_estimated->cc); }
   } catch (const InputError& e) {
     set_message(e.problems().items().front().str(), true);
   }
-  f.trail = gaze_points_in_window(s.drive.gaze(), f.t, 0.5);
 }
 
 void Controller::move_to(long frame) {

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "app/tui/review_session.hpp"
+#include "core/gaze/frame_gaze_stats.hpp"
 #include "views/actions.hpp"
 #include "views/app_state.hpp"
 #include "views/screen.hpp"
@@ -55,6 +56,7 @@ class Controller {
   std::vector<std::string> history_;
   std::size_t history_pos_ = 0;
   double play_clock_ = -1;  // steady time of the last playback step
+  FrameGazeStatsCalculator gaze_stats_;
 };
 
 }  // namespace gd::app

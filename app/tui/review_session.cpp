@@ -22,11 +22,12 @@ static void open_drive(const fs::path& dir, const Dataset* dataset, std::vector<
     }
     for (const auto& p : local.items())
       if (p.severity == Severity::warning) problems.add(p);
-    DriveSession s{std::move(drive), std::move(*labels), "seen", reason, std::nullopt};
+    DriveSession s{std::move(drive), std::move(*labels), "seen", reason, std::nullopt, nullptr};
     if (dataset) {
       s.split = to_string(dataset->split_of(s.drive.meta().track));
       s.dataset_dir = dataset->path();
     }
+    s.estimated = open_estimated_gaze(s.drive, dataset ? dataset->gaze_model_path() : std::nullopt);
     out.push_back(std::move(s));
   } catch (const InputError& e) {
     for (auto p : e.problems().items()) {

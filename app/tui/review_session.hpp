@@ -9,6 +9,7 @@
 
 #include "core/drive/dataset.hpp"
 #include "core/drive/drive.hpp"
+#include "core/gaze/estimated_gaze.hpp"
 #include "core/labels/label_store.hpp"
 #include "views/app_state.hpp"
 
@@ -20,6 +21,7 @@ struct DriveSession {
   std::string split = "seen";
   std::string read_only_reason;  // empty when editable
   std::optional<std::filesystem::path> dataset_dir;
+  std::unique_ptr<EstimatedGazeSource> estimated;  // the gaze network's maps (cache or model), or none
 };
 
 class ReviewSession {

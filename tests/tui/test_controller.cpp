@@ -3,6 +3,8 @@
 
 #include <curses.h>
 
+#include <cmath>
+
 #include "app/tui/controller.hpp"
 #include "core/labels/label_store.hpp"
 #include "tests/support/temp_dir.hpp"
@@ -46,6 +48,11 @@ TEST_F(ControllerTest, StepsStopAtTheEndsAndCountsRepeat) {
   EXPECT_EQ(state.cursor, 0);
   keys("25l");
   EXPECT_EQ(state.cursor, 25);
+  // The stats panel's real-vs-blob numbers are computed on the move; no gaze network: no estimate.
+  EXPECT_TRUE(std::isfinite(state.drive()->results[25].kl_blob));
+  EXPECT_GT(state.drive()->results[25].cc_blob, 0.0f);
+  EXPECT_TRUE(std::isnan(state.drive()->results[25].kl_est));
+  EXPECT_NE(screen().find("centre blob"), std::string::npos);
   keys("L");
   EXPECT_EQ(state.cursor, 35);
   keys("L");
