@@ -1,0 +1,11 @@
+target_sources(gazedrop_core PRIVATE
+  import_report.cpp
+  text_table.cpp
+  image_header.cpp
+  gaze_import.cpp
+  udacity.cpp
+  pupil.cpp
+  tobii_csv.cpp
+  tobii_tsv.cpp
+  dreyeve.cpp
+  datad.cpp)

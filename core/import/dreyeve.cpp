@@ -1,0 +1,128 @@
+// DR(eye)VE etg_samples.txt: space-separated `frame_etg frame_gar X Y event_type code`, the header
+// optional. 60 Hz samples of the eye-tracking glasses, whose video runs at 30 fps: the samples of
+// glasses frame f get t = f / 30 + k / (30 * max(n, 2)) for the k-th of its n samples (so the second
+// of two is 1/60 s later; the few frames with 1 or 3..5 samples keep their times inside the frame).
+// X, Y are pixels of the glasses' video (default 960x720, origin top-left); Blink rows, NaN and
+// out-of-frame points are valid = 0. --align index uses frame_gar (the roof camera's frame).
+#include <cmath>
+#include <map>
+
+#include "core/import/gaze_import.hpp"
+#include "core/util/format.hpp"
+#include "core/util/fs.hpp"
+
+namespace gd {
+
+RawGaze read_dreyeve_gaze(const std::string& path, const GazeReadOptions& o, ImportReport& report) {
+  const std::string expected = "space-separated rows 'frame_etg frame_gar X Y event_type [code]'";
+  std::string text = read_file(path);
+  for (char& ch : text)
+    if (ch == '\t') ch = ' ';
+  CsvOptions options;
+  options.delimiter = ' ';
+  options.collapse_delimiters = true;
+  CsvFile csv = CsvFile::parse(std::move(text), path, options);
+  const auto& rows = csv.rows();
+  if (rows.empty()) throw InputError(path, 0, "", "expected " + expected + ", found an empty file");
+  int c_etg = 0, c_gar = 1, c_x = 2, c_y = 3, c_event = 4;
+  std::size_t first = 0;
+  const auto& head = rows[0].fields;
+  // A header names frame_etg; a first row of 5+ fields that does not start with a number is one too.
+  const bool has_header = !head.empty() && (head[0].find("frame") != std::string_view::npos ||
+                                            (head.size() >= 5 && !parse_int(head[0])));
+  if (has_header) {
+    c_etg = find_column(head, {"frame_etg"});
+    c_gar = find_column(head, {"frame_gar"});
+    c_x = find_column(head, {"X"});
+    c_y = find_column(head, {"Y"});
+    c_event = find_column(head, {"event_type"});
+    if (c_etg < 0 || c_gar < 0 || c_x < 0 || c_y < 0 || c_event < 0) {
+      std::string missing;
+      auto need = [&](int c, const char* name) { if (c < 0) missing += std::string(missing.empty() ? "" : ", ") + name; };
+      need(c_etg, "frame_etg");
+      need(c_gar, "frame_gar");
+      need(c_x, "X");
+      need(c_y, "Y");
+      need(c_event, "event_type");
+      refuse_header(path, rows[0].line, "a header 'frame_etg frame_gar X Y event_type code' (or none)", head, ' ', missing, "dreyeve");
+    }
+    first = 1;
+  }
+  const FrameSize size = o.frame_size.value_or(FrameSize{960, 720});
+  const std::size_t needed = static_cast<std::size_t>(std::max({c_etg, c_gar, c_x, c_y, c_event})) + 1;
+  RawGaze raw;
+  raw.device = "SMI ETG glasses (DR(eye)VE)";
+  raw.time_column = "frame_etg";
+  raw.index_column = "frame_gar";
+  std::vector<long> etg;  // per sample, for the time spreading below
+  raw.samples.reserve(rows.size());
+  etg.reserve(rows.size());
+  std::map<std::string, long> events;
+  Problems problems;
+  for (std::size_t r = first; r < rows.size(); ++r) {
+    const CsvRow& row = rows[r];
+    ++report.rows_read;
+    if (row.fields.size() < needed) {
+      if (r + 1 == rows.size() && r > first) {
+        report.rejected.add("truncated last row", row.line);
+        continue;
+      }
+      std::string msg = "expected " + expected + ", found " + std::to_string(row.fields.size()) + " field" +
+                        (row.fields.size() == 1 ? "" : "s");
+      std::string sep = row.fields.empty() ? "" : other_separator(row.fields[0], ' ');
+      if (!sep.empty()) msg += " (the fields seem separated by " + sep + ")";
+      if (r == first) {
+        std::string guess = guess_format(file_head(path), "dreyeve");
+        if (!guess.empty()) msg += "; this looks like " + guess;
+      }
+      problems.error(path, row.line, "", msg);
+      continue;
+    }
+    auto field = [&](int c) { return row.fields[static_cast<std::size_t>(c)]; };
+    auto f_etg = parse_int(field(c_etg)), f_gar = parse_int(field(c_gar));
+    if (!f_etg || *f_etg < 0 || !f_gar || *f_gar < 0) {
+      problems.error(path, row.line, !f_etg || *f_etg < 0 ? "frame_etg" : "frame_gar",
+                     "expected a frame number >= 0, found " + describe_field(!f_etg || *f_etg < 0 ? field(c_etg) : field(c_gar)));
+      continue;
+    }
+    auto x = parse_double(field(c_x)), y = parse_double(field(c_y));
+    if (!x || !y) {
+      problems.error(path, row.line, !x ? "X" : "Y", "expected a number of pixels or NaN, found " + describe_field(!x ? field(c_x) : field(c_y)));
+      continue;
+    }
+    std::string event(field(c_event));
+    ++events[event];
+    RawGazeSample s;
+    s.line = row.line;
+    s.index = static_cast<long>(*f_gar);
+    if (event == "Blink") report.invalid.add("blink", row.line);
+    else if (!std::isfinite(*x) || !std::isfinite(*y)) report.invalid.add("position NaN (tracking lost)", row.line);
+    else if (*x < 0 || *x > size.width || *y < 0 || *y > size.height) report.invalid.add("outside the glasses' video frame", row.line);
+    else {
+      s.valid = true;
+      s.x = static_cast<float>(*x / size.width);
+      s.y = static_cast<float>(*y / size.height);
+    }
+    raw.samples.push_back(s);
+    etg.push_back(static_cast<long>(*f_etg));
+  }
+  if (problems.has_errors()) throw InputError(problems);
+  for (std::size_t k = 0; k < raw.samples.size();) {
+    std::size_t end = k;
+    while (end < raw.samples.size() && etg[end] == etg[k]) ++end;
+    const double n = static_cast<double>(std::max<std::size_t>(end - k, 2));
+    for (std::size_t j = k; j < end; ++j)
+      raw.samples[j].t = static_cast<double>(etg[j]) / 30.0 + static_cast<double>(j - k) / (30.0 * n);
+    k = end;
+  }
+  std::string counts;
+  for (const auto& [name, n] : events) counts += (counts.empty() ? "" : ", ") + name + " " + std::to_string(n);
+  report.conversions.push_back("time: frame_etg / 30 s, the k-th of a frame's n samples + k / (30 max(n, 2)) s");
+  report.conversions.push_back("x, y: X / " + std::to_string(size.width) + ", Y / " + std::to_string(size.height) +
+                               " (pixels of the glasses' video" + (o.frame_size ? ", --frame-size" : ", the default 960x720") +
+                               "), origin top-left");
+  report.conversions.push_back("events: " + counts + "; Blink, NaN and out-of-frame points are valid = 0");
+  return raw;
+}
+
+}  // namespace gd

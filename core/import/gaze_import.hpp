@@ -1,0 +1,92 @@
+// `import gaze`: attaches an eye tracker's samples to an existing drive. The format readers (one file
+// each) turn a file into samples in its own clock, with x, y in [0,1] of the frame, origin top-left;
+// the shared steps here check the time order, align the samples to the drive
+//   time:  t_drive = (t_gaze - t_gaze_first) * R + S
+//   index: t_drive = the time of drive frame (index - index_first), samples of one index spread
+//          evenly up to the next frame, + S
+// measure the rate and the overlap, and write gaze.csv and drive.json under the drive's lock.
+#pragma once
+#include <cmath>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/drive/drive.hpp"
+#include "core/import/import_report.hpp"
+#include "core/import/text_table.hpp"
+
+namespace gd {
+
+enum class GazeFormat { pupil, tobii, tobii_tsv, dreyeve, datad };
+const char* to_string(GazeFormat f);
+std::optional<GazeFormat> parse_gaze_format(std::string_view s);
+
+enum class GazeAlign { time, index };
+
+struct GazeReadOptions {
+  double min_confidence = 0.6;          // Pupil: samples below are kept with valid = 0
+  std::optional<FrameSize> frame_size;  // pixel formats: the size that maps pixels to [0,1]
+};
+
+// One data row of a tracker file after its format's rules.
+struct RawGazeSample {
+  double t = 0;     // seconds in the file's own clock
+  long index = -1;  // the file's frame index (Pupil world_index, DR(eye)VE frame_gar); -1 when none
+  float x = NAN, y = NAN;  // [0,1] of the frame, origin top-left; NaN when invalid
+  bool valid = false;
+  long line = 0;    // 1-based line in the file
+};
+
+struct RawGaze {
+  std::vector<RawGazeSample> samples;  // in file order
+  std::string device;                  // for drive.json gaze.device
+  std::string time_column;             // for messages: "gaze_timestamp"
+  std::string index_column;            // the column --align index uses; empty when the format has none
+};
+
+// The readers fill report.rows_read, .rejected, .invalid and .conversions, and throw InputError with
+// every problem found (file:line: field: expected ..., found ...) when the file is refused.
+RawGaze read_pupil_gaze(const std::string& path, const GazeReadOptions& o, ImportReport& report);
+RawGaze read_tobii_csv_gaze(const std::string& path, const GazeReadOptions& o, ImportReport& report);
+RawGaze read_tobii_tsv_gaze(const std::string& path, const GazeReadOptions& o, ImportReport& report);
+RawGaze read_dreyeve_gaze(const std::string& path, const GazeReadOptions& o, ImportReport& report);
+RawGaze read_datad_gaze(const std::string& path, const GazeReadOptions& o, ImportReport& report);
+RawGaze read_gaze_file(GazeFormat format, const std::string& path, const GazeReadOptions& o, ImportReport& report);
+
+// Refuses a file whose times decrease (every such line, capped) or that holds no sample.
+void check_gaze_times(const RawGaze& raw, const std::string& path);
+
+// Samples per second over the file's span and the median positive step, in the file's clock.
+void measure_rate(const std::vector<RawGazeSample>& samples, double& rate_hz, double& median_interval_s);
+
+struct GazeAlignment {
+  GazeAlign align = GazeAlign::time;
+  double offset_s = 0;  // S
+  double rate = 1;      // R (time alignment only)
+};
+
+// The samples in the drive's time. `description` receives the formula with its numbers.
+// Throws InputError when index alignment is asked of a file without an index or its index decreases.
+std::vector<GazeSample> align_gaze(const RawGaze& raw, const std::vector<FrameRow>& frames, double fps,
+                                   const GazeAlignment& a, const std::string& path, std::string& description);
+
+// The aligned samples' span against the drive's, and how many frames have a valid sample in the
+// `window_s` before them (as the real gaze map needs).
+TimeOverlap time_overlap(const std::vector<GazeSample>& samples, const std::vector<FrameRow>& frames,
+                         double window_s = 0.5);
+
+struct GazeImportOptions {
+  GazeFormat format = GazeFormat::pupil;
+  std::filesystem::path file, drive;
+  GazeAlignment alignment;
+  GazeReadOptions read;
+  bool synthetic = false;  // gaze and frames from different recordings: "pairing": "synthetic"
+  bool force = false;      // replace an existing gaze.csv
+};
+
+// Reads, aligns and writes. Takes the drive's lock for the whole edit (refused while the TUI holds it),
+// writes gaze.csv and then drive.json atomically, and keeps every other key of drive.json.
+ImportReport import_gaze(const GazeImportOptions& o);
+
+}  // namespace gd

@@ -1,0 +1,130 @@
+// Tobii Pro SDK-style CSV (the gaze_data dictionaries written by a script, e.g. EMDAT's Tobii 4C
+// files): ';'-separated, points as tuples "(x, y)", columns in any order. Time from
+// device_time_stamp (us; system_time_stamp is often printed with too few digits to time 90 Hz
+// samples). The two eyes' display-area points (origin top-left) are averaged where both are valid;
+// one eye is used where only one is. "\r\r\n" line ends are accepted; a truncated last row is skipped.
+#include <cmath>
+
+#include "core/import/gaze_import.hpp"
+#include "core/util/format.hpp"
+
+namespace gd {
+
+namespace {
+
+struct Point {
+  double x = NAN, y = NAN;
+};
+
+// "(0.13, 0.63)" -> {0.13, 0.63}; "(nan, nan)" -> NaNs; nullopt when not a pair.
+std::optional<Point> parse_tuple(std::string_view s) {
+  s = trim(s);
+  if (s.size() < 2 || s.front() != '(' || s.back() != ')') return std::nullopt;
+  s = s.substr(1, s.size() - 2);
+  auto comma = s.find(',');
+  if (comma == std::string_view::npos || s.find(',', comma + 1) != std::string_view::npos) return std::nullopt;
+  auto x = parse_double(s.substr(0, comma)), y = parse_double(s.substr(comma + 1));
+  if (!x || !y) return std::nullopt;
+  return Point{*x, *y};
+}
+
+// 1/0, or True/False as Python prints them.
+std::optional<bool> parse_validity(std::string_view s) {
+  s = trim(s);
+  if (s == "1" || s == "True" || s == "true") return true;
+  if (s == "0" || s == "False" || s == "false") return false;
+  return std::nullopt;
+}
+
+}  // namespace
+
+RawGaze read_tobii_csv_gaze(const std::string& path, const GazeReadOptions&, ImportReport& report) {
+  const std::string expected_header =
+      "a ';'-separated header with device_time_stamp, left_gaze_point_on_display_area, "
+      "right_gaze_point_on_display_area, left_gaze_point_validity, right_gaze_point_validity";
+  CsvOptions options;
+  options.delimiter = ';';
+  CsvFile csv = read_table(path, options, expected_header);
+  const auto& rows = csv.rows();
+  const auto& header = rows[0].fields;
+  const int c_time = find_column(header, {"device_time_stamp"});
+  const int c_lp = find_column(header, {"left_gaze_point_on_display_area"});
+  const int c_rp = find_column(header, {"right_gaze_point_on_display_area"});
+  const int c_lv = find_column(header, {"left_gaze_point_validity"});
+  const int c_rv = find_column(header, {"right_gaze_point_validity"});
+  if (c_time < 0 || c_lp < 0 || c_rp < 0 || c_lv < 0 || c_rv < 0) {
+    std::string missing;
+    auto need = [&](int c, const char* name) { if (c < 0) missing += std::string(missing.empty() ? "" : ", ") + name; };
+    need(c_time, find_column(header, {"system_time_stamp"}) >= 0
+                     ? "device_time_stamp (system_time_stamp is too coarse to time the samples)"
+                     : "device_time_stamp");
+    need(c_lp, "left_gaze_point_on_display_area");
+    need(c_rp, "right_gaze_point_on_display_area");
+    need(c_lv, "left_gaze_point_validity");
+    need(c_rv, "right_gaze_point_validity");
+    refuse_header(path, rows[0].line, expected_header, header, ';', missing, "tobii");
+  }
+  RawGaze raw;
+  raw.device = "Tobii (Pro SDK CSV)";
+  raw.time_column = "device_time_stamp";
+  raw.samples.reserve(rows.size());
+  const std::size_t ncol = header.size();
+  long both = 0, one = 0;
+  Problems problems;
+  for (std::size_t r = 1; r < rows.size(); ++r) {
+    const CsvRow& row = rows[r];
+    ++report.rows_read;
+    if (row.fields.size() != ncol) {
+      if (r + 1 == rows.size() && row.fields.size() < ncol) {
+        report.rejected.add("truncated last row", row.line);
+        continue;
+      }
+      problems.error(path, row.line, "", "expected " + std::to_string(ncol) + " fields like the header, found " +
+                                             std::to_string(row.fields.size()));
+      continue;
+    }
+    auto field = [&](int c) { return row.fields[static_cast<std::size_t>(c)]; };
+    RawGazeSample s;
+    s.line = row.line;
+    auto t = parse_int(field(c_time));
+    if (!t) {
+      problems.error(path, row.line, "device_time_stamp", "expected an integer time in us, found " + describe_field(field(c_time)));
+      continue;
+    }
+    s.t = static_cast<double>(*t) / 1e6;  // a division rounds once: 16667 us -> 0.016667 s exactly as written
+    auto lv = parse_validity(field(c_lv)), rv = parse_validity(field(c_rv));
+    if (!lv || !rv) {
+      problems.error(path, row.line, !lv ? "left_gaze_point_validity" : "right_gaze_point_validity",
+                     "expected 1 or 0, found " + describe_field(!lv ? field(c_lv) : field(c_rv)));
+      continue;
+    }
+    auto lp = parse_tuple(field(c_lp)), rp = parse_tuple(field(c_rp));
+    if (!lp || !rp) {
+      problems.error(path, row.line, !lp ? "left_gaze_point_on_display_area" : "right_gaze_point_on_display_area",
+                     "expected a point like '(0.5, 0.5)', found " + describe_field(!lp ? field(c_lp) : field(c_rp)));
+      continue;
+    }
+    const bool l_ok = *lv && std::isfinite(lp->x) && std::isfinite(lp->y);
+    const bool r_ok = *rv && std::isfinite(rp->x) && std::isfinite(rp->y);
+    Point p;
+    if (l_ok && r_ok) { p = {(lp->x + rp->x) / 2, (lp->y + rp->y) / 2}; ++both; }
+    else if (l_ok) { p = *lp; ++one; }
+    else if (r_ok) { p = *rp; ++one; }
+    if (!l_ok && !r_ok) report.invalid.add("neither eye valid", row.line);
+    else if (p.x < 0 || p.x > 1 || p.y < 0 || p.y > 1) report.invalid.add("outside the display area", row.line);
+    else {
+      s.valid = true;
+      s.x = static_cast<float>(p.x);
+      s.y = static_cast<float>(p.y);
+    }
+    raw.samples.push_back(s);
+  }
+  if (problems.has_errors()) throw InputError(problems);
+  report.conversions.push_back("time: device_time_stamp us / 1e6 = s");
+  report.conversions.push_back("x, y: display-area points (origin top-left, as gaze.csv), averaged over both eyes in " +
+                               std::to_string(both) + " rows, one eye in " + std::to_string(one) + " rows");
+  report.conversions.push_back("valid = an eye's gaze_point_validity 1 with a finite point inside the display area [0,1]");
+  return raw;
+}
+
+}  // namespace gd

@@ -1,0 +1,332 @@
+#include "core/import/udacity.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+
+#include "core/drive/drive_writer.hpp"
+#include "core/import/image_header.hpp"
+#include "core/import/text_table.hpp"
+#include "core/util/format.hpp"
+
+namespace gd {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kMphToMps = 0.44704;  // exactly, by the definition of the international mile
+
+// Days since 1970-01-01 of a proleptic Gregorian date (H. Hinnant's days_from_civil).
+long days_from_civil(long y, unsigned m, unsigned d) {
+  y -= m <= 2;
+  const long era = (y >= 0 ? y : y - 399) / 400;
+  const unsigned yoe = static_cast<unsigned>(y - era * 400);
+  const unsigned doy = (153 * (m + (m > 2 ? -3 : 9)) + 2) / 5 + d - 1;
+  const unsigned doe = yoe * 365 + yoe / 4 - yoe / 100 + doy;
+  return era * 146097 + static_cast<long>(doe) - 719468;
+}
+
+std::string basename_of(const std::string& p) {
+  auto slash = p.find_last_of("/\\");
+  return slash == std::string::npos ? p : p.substr(slash + 1);
+}
+
+bool windows_absolute(const std::string& p) {
+  return (p.size() >= 3 && std::isalpha(static_cast<unsigned char>(p[0])) && p[1] == ':' && (p[2] == '\\' || p[2] == '/')) ||
+         p.rfind("\\\\", 0) == 0;
+}
+
+std::string names_list(const std::vector<std::string>& names, std::size_t total) {
+  std::string s;
+  for (std::size_t i = 0; i < names.size() && i < 5; ++i) s += (i ? ", " : "") + names[i];
+  if (total > 5) s += ", ...";
+  return s;
+}
+
+struct LogRow {
+  long line = 0;
+  long ordinal = 0;  // 0-based data row, for the fallback times
+  std::string path_as_written;
+  fs::path image;
+  double steering = 0, speed_mph = 0;
+};
+
+}  // namespace
+
+std::optional<long long> udacity_name_time_ms(const std::string& file_name) {
+  std::string stem = basename_of(file_name);
+  auto dot = stem.rfind('.');
+  if (dot != std::string::npos) stem = stem.substr(0, dot);
+  std::vector<std::string> parts;
+  for (std::size_t start = 0;;) {
+    auto us = stem.find('_', start);
+    parts.push_back(stem.substr(start, us == std::string::npos ? std::string::npos : us - start));
+    if (us == std::string::npos) break;
+    start = us + 1;
+  }
+  if (parts.size() < 7) return std::nullopt;
+  long v[7];
+  for (int i = 0; i < 7; ++i) {
+    const std::string& p = parts[parts.size() - 7 + static_cast<std::size_t>(i)];
+    auto n = parse_int(p);
+    if (!n || p.empty() || p[0] == '+' || p[0] == '-') return std::nullopt;
+    v[i] = static_cast<long>(*n);
+  }
+  // year month day hour minute second millisecond
+  if (v[0] < 1970 || v[0] > 9999 || v[1] < 1 || v[1] > 12 || v[2] < 1 || v[2] > 31 || v[3] > 23 || v[4] > 59 ||
+      v[5] > 60 || v[6] > 999)
+    return std::nullopt;
+  const long days = days_from_civil(v[0], static_cast<unsigned>(v[1]), static_cast<unsigned>(v[2]));
+  return (static_cast<long long>(days) * 86400 + v[3] * 3600 + v[4] * 60 + v[5]) * 1000LL + v[6];
+}
+
+fs::path resolve_udacity_path(const std::string& as_written, const fs::path& log_dir, bool& fell_back) {
+  fell_back = false;
+  std::error_code ec;
+  const fs::path fallback = log_dir / "IMG" / basename_of(as_written);
+  if (windows_absolute(as_written)) {
+    fell_back = true;
+    return fallback;
+  }
+  std::string p = as_written;
+  std::replace(p.begin(), p.end(), '\\', '/');  // "IMG\center_....jpg" from a Windows recording
+  fs::path primary = fs::path(p).is_absolute() ? fs::path(p) : log_dir / p;
+  if (fs::exists(primary, ec)) return primary;
+  if (fs::exists(fallback, ec)) {
+    fell_back = true;
+    return fallback;
+  }
+  return primary;
+}
+
+ImportReport import_udacity(const UdacityOptions& o) {
+  ImportReport report;
+  report.importer = "udacity";
+  report.input = o.log.string();
+  report.drive = o.out.string();
+  const std::string path = o.log.string();
+  if (o.camera != "center" && o.camera != "left" && o.camera != "right")
+    throw InputError("", 0, "--camera", "expected center, left or right, found " + describe_field(o.camera));
+  if (!std::isfinite(o.steering_scale_deg) || o.steering_scale_deg == 0)
+    throw InputError("", 0, "--steering-scale", "expected a non-zero number of degrees, found " + shortest(o.steering_scale_deg));
+  if (!(o.fallback_fps > 0) || !std::isfinite(o.fallback_fps))
+    throw InputError("", 0, "--fps", "expected a frame rate > 0, found " + shortest(o.fallback_fps));
+
+  static const char* kColumns[] = {"center", "left", "right", "steering", "throttle", "brake", "speed"};
+  const std::string expected = "rows 'center,left,right,steering,throttle,brake,speed' (fields separated by ',' or ', ')";
+  CsvFile csv = read_table(path, {}, expected);
+  const auto& rows = csv.rows();
+  const bool has_header = find_column(rows[0].fields, {"center"}) >= 0 || find_column(rows[0].fields, {"steering"}) >= 0;
+  int c_cam = o.camera == "center" ? 0 : o.camera == "left" ? 1 : 2, c_steer = 3, c_speed = 6;
+  if (has_header) {
+    const auto& h = rows[0].fields;
+    c_cam = find_column(h, {o.camera});
+    c_steer = find_column(h, {"steering"});
+    c_speed = find_column(h, {"speed"});
+    if (c_cam < 0 || c_steer < 0 || c_speed < 0) {
+      std::string missing;
+      for (auto [c, name] : {std::pair{c_cam, o.camera.c_str()}, {c_steer, "steering"}, {c_speed, "speed"}})
+        if (c < 0) missing += std::string(missing.empty() ? "" : ", ") + name;
+      refuse_header(path, rows[0].line, "a header 'center,left,right,steering,throttle,brake,speed' (or none)", h, ',',
+                    missing, "udacity");
+    }
+  } else if (rows[0].fields.size() < 7) {
+    std::string msg = "expected 7 fields (center,left,right,steering,throttle,brake,speed) separated by ',' or ', ', found " +
+                      std::to_string(rows[0].fields.size());
+    std::string head = file_head(path, 1024);
+    std::string sep = other_separator(head.substr(0, head.find('\n')), ',');
+    if (!sep.empty()) msg += "; the fields seem separated by " + sep;
+    std::string guess = guess_format(head, "udacity");
+    if (!guess.empty()) msg += "; this looks like " + guess;
+    throw InputError(path, rows[0].line, "", msg);
+  } else if (!parse_double(rows[0].fields[3])) {
+    // Neither our header nor a data row (its 4th field is no steering value): another kind of table.
+    refuse_header(path, rows[0].line, "a header 'center,left,right,steering,throttle,brake,speed' or rows of those 7 fields",
+                  rows[0].fields, ',', "center, steering, speed", "udacity");
+  }
+  const std::size_t needed = static_cast<std::size_t>(std::max({c_cam, c_steer, c_speed})) + 1;
+  const std::string cam_field = has_header ? o.camera : o.camera + " (column " + std::to_string(c_cam + 1) + ")";
+  const fs::path log_dir = o.log.has_parent_path() ? o.log.parent_path() : fs::path(".");
+
+  Problems problems;
+  std::vector<LogRow> log_rows;
+  log_rows.reserve(rows.size());
+  for (std::size_t r = has_header ? 1 : 0; r < rows.size(); ++r) {
+    const CsvRow& row = rows[r];
+    const long ordinal = report.rows_read++;
+    if (row.fields.size() < needed) {
+      if (r + 1 == rows.size() && r > 0) report.rejected.add("truncated last row", row.line);
+      else problems.error(path, row.line, "", "expected " + std::to_string(has_header ? rows[0].fields.size() : 7) +
+                                                  " fields, found " + std::to_string(row.fields.size()));
+      continue;
+    }
+    auto field = [&](int c) { return row.fields[static_cast<std::size_t>(c)]; };
+    LogRow lr;
+    lr.line = row.line;
+    lr.ordinal = ordinal;
+    lr.path_as_written = std::string(field(c_cam));
+    if (lr.path_as_written.empty()) {
+      problems.error(path, row.line, cam_field, "expected the path of the " + o.camera + " image, found empty");
+      continue;
+    }
+    auto steering = parse_double(field(c_steer));
+    if (!steering || !std::isfinite(*steering) || *steering < -1 || *steering > 1) {
+      problems.error(path, row.line, kColumns[3],
+                     std::string(steering && std::isfinite(*steering) ? "expected a value in [-1,1] (the simulator's normalised steering)"
+                                                                      : "expected a finite number in [-1,1]") +
+                         ", found " + describe_field(field(c_steer)));
+      continue;
+    }
+    auto speed = parse_double(field(c_speed));
+    if (!speed || !std::isfinite(*speed) || *speed < 0) {
+      problems.error(path, row.line, kColumns[6], "expected a speed >= 0 in mph, found " + describe_field(field(c_speed)));
+      continue;
+    }
+    lr.steering = *steering;
+    lr.speed_mph = *speed;
+    log_rows.push_back(std::move(lr));
+  }
+  if (problems.has_errors()) throw InputError(problems);
+  if (log_rows.empty()) throw InputError(path, 0, "", "expected at least one data row, found " + std::string(has_header ? "only the header" : "none"));
+
+  // Images: resolve, then check each one's header (kind and size) without decoding it.
+  long fell_back = 0;
+  std::vector<std::string> missing, unreadable;
+  std::size_t missing_total = 0, unreadable_total = 0;
+  std::vector<LogRow> kept;
+  std::vector<ImageHeader> headers;
+  kept.reserve(log_rows.size());
+  headers.reserve(log_rows.size());
+  for (auto& lr : log_rows) {
+    bool fb = false;
+    lr.image = resolve_udacity_path(lr.path_as_written, log_dir, fb);
+    fell_back += fb;
+    std::error_code ec;
+    if (!fs::exists(lr.image, ec)) {
+      if (missing.size() < 5) missing.push_back(lr.path_as_written);
+      ++missing_total;
+      if (o.skip_missing) report.rejected.add("image missing", lr.line);
+      continue;
+    }
+    std::string why;
+    auto h = read_image_header(lr.image, &why);
+    if (!h) {
+      if (unreadable.size() < 5) unreadable.push_back(lr.path_as_written + " (" + why + ")");
+      ++unreadable_total;
+      if (o.skip_missing) report.rejected.add("image unreadable", lr.line);
+      continue;
+    }
+    kept.push_back(lr);
+    headers.push_back(*h);
+  }
+  if (!o.skip_missing && (missing_total || unreadable_total)) {
+    Problems p;
+    if (missing_total)
+      p.error(path, 0, cam_field, "expected every " + o.camera + " image, found " + std::to_string(missing_total) + " of " +
+                                      std::to_string(log_rows.size()) + " missing: " + names_list(missing, missing_total) +
+                                      " (looked relative to " + log_dir.string() + " and in its IMG/; --skip-missing imports the rest)");
+    if (unreadable_total)
+      p.error(path, 0, cam_field, "expected JPEG or PNG images, found " + std::to_string(unreadable_total) +
+                                      " unreadable: " + names_list(unreadable, unreadable_total) + " (--skip-missing imports the rest)");
+    throw InputError(p);
+  }
+  if (kept.empty()) throw InputError(path, 0, cam_field, "expected at least one " + o.camera + " image, found none that can be read");
+  if (missing_total) report.notes.push_back("skipped " + std::to_string(missing_total) + " rows whose image is missing: " + names_list(missing, missing_total));
+  if (unreadable_total) report.notes.push_back("skipped " + std::to_string(unreadable_total) + " rows whose image is unreadable: " + names_list(unreadable, unreadable_total));
+
+  const ImageHeader first = headers.front();
+  std::vector<std::string> differ;
+  std::size_t differ_total = 0;
+  for (std::size_t i = 1; i < kept.size(); ++i) {
+    const ImageHeader& h = headers[i];
+    if (h.kind == first.kind && h.width == first.width && h.height == first.height) continue;
+    if (differ.size() < 5)
+      differ.push_back(kept[i].path_as_written + " (" + std::to_string(h.width) + "x" + std::to_string(h.height) + " " +
+                       to_string(h.kind) + ", line " + std::to_string(kept[i].line) + ")");
+    ++differ_total;
+  }
+  if (differ_total)
+    throw InputError(path, 0, cam_field, "expected every image " + std::to_string(first.width) + "x" + std::to_string(first.height) +
+                                             " " + to_string(first.kind) + " like the first (" + kept.front().path_as_written +
+                                             "), found " + std::to_string(differ_total) + " that differ: " + names_list(differ, differ_total));
+
+  // Frame times from the names, else the fallback rate.
+  std::vector<long long> name_ms(kept.size());
+  std::string time_problem;
+  for (std::size_t i = 0; i < kept.size() && time_problem.empty(); ++i) {
+    auto t = udacity_name_time_ms(kept[i].path_as_written);
+    if (!t) time_problem = "'" + basename_of(kept[i].path_as_written) + "' (line " + std::to_string(kept[i].line) + ") has no timestamp in its name";
+    else if (i > 0 && !(*t > name_ms[i - 1]))
+      time_problem = "the names' times do not increase at line " + std::to_string(kept[i].line) + " ('" +
+                     basename_of(kept[i].path_as_written) + "' after '" + basename_of(kept[i - 1].path_as_written) + "')";
+    else name_ms[i] = *t;
+  }
+  std::vector<double> times(kept.size());
+  if (time_problem.empty()) {
+    for (std::size_t i = 0; i < kept.size(); ++i) times[i] = static_cast<double>(name_ms[i] - name_ms[0]) / 1000.0;
+    report.conversions.push_back("time: from the image names (" + basename_of(kept.front().path_as_written) +
+                                 " = t 0); t = name time - first name time");
+  } else {
+    for (std::size_t i = 0; i < kept.size(); ++i) times[i] = static_cast<double>(kept[i].ordinal) / o.fallback_fps;
+    report.notes.push_back("frame times: " + time_problem + ", so t = row / " + shortest(o.fallback_fps) + " fps (--fps)");
+    report.conversions.push_back("time: t = data row / " + shortest(o.fallback_fps) + " fps (fallback)");
+  }
+  std::vector<double> steps;
+  for (std::size_t i = 1; i < times.size(); ++i)  // from the integer ms when the names gave them: exact steps
+    steps.push_back(time_problem.empty() ? static_cast<double>(name_ms[i] - name_ms[i - 1]) / 1000.0 : times[i] - times[i - 1]);
+  report.rate_hz = times.size() > 1 ? static_cast<double>(times.size() - 1) / (times.back() - times.front()) : o.fallback_fps;
+  if (!steps.empty()) {
+    auto mid = steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2);
+    std::nth_element(steps.begin(), mid, steps.end());
+    report.median_interval_s = *mid;
+  }
+  const double fps = report.median_interval_s > 0 ? 1.0 / report.median_interval_s : o.fallback_fps;
+  report.drive_rate_hz = fps;
+
+  DriveMeta meta;
+  fs::path out_norm = o.out.lexically_normal();
+  meta.name = out_norm.filename().empty() ? out_norm.parent_path().filename().string() : out_norm.filename().string();
+  meta.track = o.track;
+  meta.source = "udacity " + o.log.string();
+  meta.fps = fps;
+  meta.width = first.width;
+  meta.height = first.height;
+  meta.frames = first.kind;
+  std::error_code ec;
+  meta.extra["import"] = {{"from", "udacity"},
+                          {"log", fs::absolute(o.log, ec).lexically_normal().string()},
+                          {"camera", o.camera},
+                          {"steering_scale_deg", o.steering_scale_deg},
+                          {"frame_times", time_problem.empty() ? "image names" : "row / " + shortest(o.fallback_fps) + " fps"},
+                          {"rows_read", report.rows_read},
+                          {"rows_rejected", report.rejected.total()}};
+  DriveWriter writer(o.out, meta, o.force);
+  writer.set_recovery_column(false);
+  long linked = 0;
+  for (std::size_t i = 0; i < kept.size(); ++i) {
+    FrameRow row;
+    row.t = times[i];
+    row.steering = kept[i].steering * o.steering_scale_deg;
+    row.speed = kept[i].speed_mph * kMphToMps;
+    writer.add_frame_file(row, kept[i].image);
+    fs::path dest = o.out / "frames" / (frame_file_stem(static_cast<long>(i)) + "." + to_string(first.kind));
+    linked += fs::equivalent(dest, kept[i].image, ec);
+  }
+  writer.finish();
+  report.written = static_cast<long>(kept.size());
+
+  report.conversions.insert(report.conversions.begin(),
+                            {std::string(has_header ? "header found" : "no header: columns by position") + "; the " + o.camera + " camera",
+                             "steering: s * " + shortest(o.steering_scale_deg) + " = road-wheel degrees; the simulator's positive steering is to the right, as in gazedrop" +
+                                 (o.steering_scale_deg < 0 ? " (a negative --steering-scale flips it)" : " (sign kept)"),
+                             "speed: mph * 0.44704 = m/s"});
+  report.conversions.push_back("frames: " + std::to_string(kept.size()) + " " + to_string(first.kind) + " " +
+                               std::to_string(first.width) + "x" + std::to_string(first.height) + ", " + std::to_string(linked) +
+                               " hard-linked, " + std::to_string(static_cast<long>(kept.size()) - linked) + " copied");
+  if (fell_back)
+    report.conversions.push_back("paths: " + std::to_string(fell_back) + " found as <logdir>/IMG/<basename> (foreign or moved absolute paths)");
+  return report;
+}
+
+}  // namespace gd

@@ -1,0 +1,131 @@
+// `gazedrop import udacity` and `gazedrop import gaze` as a user runs them: reports on stdout (text
+// and --json), refusals on stderr with exit 1, usage errors with exit 2, the TUI's lock respected.
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "core/drive/drive.hpp"
+#include "core/labels/drive_lock.hpp"
+#include "tests/import/import_test_support.hpp"
+
+using namespace gd;
+using namespace gd::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+RunResult gazedrop(const std::string& args) { return run(std::string(GAZEDROP_BIN) + " " + args); }
+std::string q(const fs::path& p) { return shell_quote(p.string()); }
+bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
+// A four-frame Udacity recording: rec/driving_log.csv and rec/IMG/center_*.jpg.
+fs::path write_recording(const TempDir& tmp) {
+  fs::path rec = tmp / "rec";
+  fs::create_directories(rec / "IMG");
+  std::string log = "center,left,right,steering,throttle,brake,speed\n";
+  const char* stamps[] = {"2016_12_01_13_30_48_287", "2016_12_01_13_30_48_387", "2016_12_01_13_30_48_490", "2016_12_01_13_30_48_590"};
+  for (int i = 0; i < 4; ++i) {
+    std::string name = std::string("center_") + stamps[i] + ".jpg";
+    cv::imwrite((rec / "IMG" / name).string(), cv::Mat(16, 32, CV_8UC3, cv::Scalar(50 * i, 90, 120)));
+    log += "IMG/" + name + ", IMG/left_" + stamps[i] + ".jpg, IMG/right_" + stamps[i] + ".jpg, " + std::to_string(0.1 * i) + ", 0.9, 0, 30\n";
+  }
+  write_text(rec / "driving_log.csv", log);
+  return rec / "driving_log.csv";
+}
+
+TEST(CliImport, UdacityThenSyntheticPupilGazeThatInfoValidates) {
+  TempDir tmp;
+  fs::path log = write_recording(tmp);
+  fs::path d = tmp / "drives" / "udacity_01";
+  auto r = gazedrop("import udacity " + q(log) + " --out " + q(d));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(contains(r.out, "rows       4 read, 0 rejected")) << r.out;
+  EXPECT_TRUE(contains(r.out, "frames     4 written")) << r.out;
+  EXPECT_TRUE(r.err.empty()) << r.err;
+  r = gazedrop("import gaze --format pupil " + q(fixture_path("pupil_new.csv")) + " --drive " + q(d) + " --synthetic");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(contains(r.out, "samples    10 written, 6 valid (60.0%)")) << r.out;
+  EXPECT_TRUE(contains(r.out, "1 confidence below 0.6 (line 4)")) << r.out;
+  EXPECT_TRUE(contains(r.out, "pairing    synthetic")) << r.out;
+  EXPECT_TRUE(contains(r.out, "4 of 4 frames have a valid sample")) << r.out;
+  r = gazedrop("info " + q(d));
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_TRUE(contains(r.out, "100.0% of frames covered (Pupil Labs (Pupil Player export), synthetic)")) << r.out;
+  EXPECT_TRUE(contains(r.out, "problems   none")) << r.out;
+  auto j = nlohmann::json::parse(gazedrop("info --json " + q(d)).out);
+  EXPECT_EQ(j["drive"]["gaze_device"]["pairing"], "synthetic");
+}
+
+TEST(CliImport, JsonReports) {
+  TempDir tmp;
+  fs::path log = write_recording(tmp);
+  auto r = gazedrop("import udacity --json " + q(log) + " --out " + q(tmp / "d"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["importer"], "udacity");
+  EXPECT_EQ(j["rows_read"], 4);
+  EXPECT_EQ(j["written"], 4);
+  EXPECT_DOUBLE_EQ(j["drive_rate_hz"].get<double>(), 10.0);
+  r = gazedrop("import gaze --json --format tobii " + q(fixture_path("tobii_sdk.csv")) + " --drive " + q(tmp / "d"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["rows_read"], 9);
+  EXPECT_EQ(j["rows_rejected"], 1);
+  EXPECT_EQ(j["rejected"][0]["reason"], "truncated last row");
+  EXPECT_EQ(j["rejected"][0]["first_lines"][0], 10);
+  EXPECT_EQ(j["valid"], 6);
+  EXPECT_EQ(j["pairing"], "recorded");
+  EXPECT_EQ(j["overlap"]["frames_covered"], 4);
+  EXPECT_NEAR(j["rate_hz"].get<double>(), 90.0, 0.01);
+}
+
+TEST(CliImport, RefusedWhileTheTuiHoldsTheLock) {
+  TempDir tmp;
+  fs::path log = write_recording(tmp);
+  ASSERT_EQ(gazedrop("import udacity " + q(log) + " --out " + q(tmp / "d")).exit_code, 0);
+  DriveLock held = DriveLock::acquire(tmp / "d");
+  auto r = gazedrop("import gaze --format pupil " + q(fixture_path("pupil_new.csv")) + " --drive " + q(tmp / "d"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_TRUE(contains(r.err, "the drive is being edited by another gazedrop (pid " + std::to_string(::getpid()) + ")")) << r.err;
+  EXPECT_TRUE(r.out.empty()) << r.out;
+  EXPECT_FALSE(fs::exists(tmp / "d" / "gaze.csv"));
+}
+
+TEST(CliImport, BadInputExitsOneWithTheMessageOnStderr) {
+  TempDir tmp;
+  fs::path log = write_recording(tmp);
+  ASSERT_EQ(gazedrop("import udacity " + q(log) + " --out " + q(tmp / "d")).exit_code, 0);
+  auto r = gazedrop("import gaze --format pupil " + q(fixture_path("dreyeve_etg.txt")) + " --drive " + q(tmp / "d"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_TRUE(contains(r.err, "dreyeve_etg.txt:1: header: expected a header with gaze_timestamp")) << r.err;
+  EXPECT_TRUE(contains(r.err, "this looks like a DR(eye)VE etg_samples.txt (--format dreyeve)")) << r.err;
+  r = gazedrop("import udacity " + q(log) + " --out " + q(tmp / "d"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_TRUE(contains(r.err, "the folder is not empty (use --force")) << r.err;
+  r = gazedrop("import gaze --format pupil " + q(tmp / "missing.csv") + " --drive " + q(tmp / "d"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_TRUE(contains(r.err, "missing.csv")) << r.err;
+}
+
+TEST(CliImport, UsageErrorsExitTwoAndHelpNamesTheFlags) {
+  EXPECT_EQ(gazedrop("import").exit_code, 2);
+  EXPECT_EQ(gazedrop("import udacity log.csv").exit_code, 2);                        // no --out
+  EXPECT_EQ(gazedrop("import gaze x.csv --drive d").exit_code, 2);                   // no --format
+  EXPECT_EQ(gazedrop("import gaze --format eyelink x.csv --drive d").exit_code, 2);  // unknown format
+  EXPECT_EQ(gazedrop("import gaze --format dreyeve x --drive d --frame-size 960").exit_code, 2);
+  EXPECT_EQ(gazedrop("import gaze --format pupil x --drive d --min-confidence 2").exit_code, 2);
+  EXPECT_EQ(gazedrop("import gaze --format pupil x --drive d --align frames").exit_code, 2);
+  EXPECT_EQ(gazedrop("import udacity log.csv --out d --camera top").exit_code, 2);
+  auto r = gazedrop("import gaze --help");
+  EXPECT_EQ(r.exit_code, 0);
+  for (const char* flag : {"--format", "--drive", "--align", "--offset", "--rate", "--frame-size", "--min-confidence",
+                           "--synthetic", "--force", "--json"})
+    EXPECT_TRUE(contains(r.out, flag)) << flag << "\n" << r.out;
+  EXPECT_TRUE(contains(r.out, "\"pairing\": \"synthetic\"")) << r.out;
+  r = gazedrop("import udacity --help");
+  for (const char* flag : {"--out", "--camera", "--steering-scale", "--skip-missing", "--force", "--fps", "--json"})
+    EXPECT_TRUE(contains(r.out, flag)) << flag << "\n" << r.out;
+}
+
+}  // namespace
