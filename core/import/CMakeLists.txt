@@ -1,6 +1,7 @@
 target_sources(gazedrop_core PRIVATE
   import_report.cpp
   text_table.cpp
+  table_reader.cpp
   image_header.cpp
   gaze_import.cpp
   udacity.cpp

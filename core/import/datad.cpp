@@ -4,25 +4,26 @@
 #include <cmath>
 
 #include "core/import/gaze_import.hpp"
+#include "core/import/table_reader.hpp"
 #include "core/util/format.hpp"
 
 namespace gd {
 
 RawGaze read_datad_gaze(const std::string& path, const GazeReadOptions& o, ImportReport& report) {
   const std::string expected_header = "a header with time, ScreenPoint2D_x, ScreenPoint2D_y";
-  CsvFile csv = read_table(path, {}, expected_header);
-  const auto& rows = csv.rows();
-  const auto& header = rows[0].fields;
-  const int c_time = find_column(header, {"time"});
-  const int c_x = find_column(header, {"ScreenPoint2D_x"});
-  const int c_y = find_column(header, {"ScreenPoint2D_y"});
+  TableReader in(path);
+  start_table(in, expected_header);
+  const Header header(in.row());
+  const int c_time = find_column(header.views, {"time"});
+  const int c_x = find_column(header.views, {"ScreenPoint2D_x"});
+  const int c_y = find_column(header.views, {"ScreenPoint2D_y"});
   if (c_time < 0 || c_x < 0 || c_y < 0) {
     std::string missing;
     auto need = [&](int c, const char* name) { if (c < 0) missing += std::string(missing.empty() ? "" : ", ") + name; };
     need(c_time, "time");
     need(c_x, "ScreenPoint2D_x");
     need(c_y, "ScreenPoint2D_y");
-    refuse_header(path, rows[0].line, expected_header, header, ',', missing, "datad");
+    refuse_header(path, header.line, expected_header, header.views, ',', missing, "datad");
   }
   if (!o.frame_size)
     throw InputError(path, 0, "--frame-size",
@@ -32,14 +33,14 @@ RawGaze read_datad_gaze(const std::string& path, const GazeReadOptions& o, Impor
   RawGaze raw;
   raw.device = "DATAD (CARLA surround screen)";
   raw.time_column = "time";
-  raw.samples.reserve(rows.size());
-  const std::size_t ncol = header.size();
+  const std::size_t ncol = header.names.size();
   Problems problems;
-  for (std::size_t r = 1; r < rows.size(); ++r) {
-    const CsvRow& row = rows[r];
+  while (in.next()) {
+    const CsvRow& row = in.row();
+    if (raw.samples.empty()) raw.samples.reserve(in.estimated_rows());
     ++report.rows_read;
     if (row.fields.size() != ncol) {
-      if (r + 1 == rows.size() && row.fields.size() < ncol) report.rejected.add("truncated last row", row.line);
+      if (in.last() && row.fields.size() < ncol) report.rejected.add("truncated last row", row.line);
       else problems.error(path, row.line, "", "expected " + std::to_string(ncol) + " fields like the header, found " + std::to_string(row.fields.size()));
       continue;
     }

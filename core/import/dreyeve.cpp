@@ -8,25 +8,19 @@
 #include <map>
 
 #include "core/import/gaze_import.hpp"
+#include "core/import/table_reader.hpp"
 #include "core/util/format.hpp"
-#include "core/util/fs.hpp"
 
 namespace gd {
 
 RawGaze read_dreyeve_gaze(const std::string& path, const GazeReadOptions& o, ImportReport& report) {
   const std::string expected = "space-separated rows 'frame_etg frame_gar X Y event_type [code]'";
-  std::string text = read_file(path);
-  for (char& ch : text)
-    if (ch == '\t') ch = ' ';
-  CsvOptions options;
-  options.delimiter = ' ';
-  options.collapse_delimiters = true;
-  CsvFile csv = CsvFile::parse(std::move(text), path, options);
-  const auto& rows = csv.rows();
-  if (rows.empty()) throw InputError(path, 0, "", "expected " + expected + ", found an empty file");
+  TableOptions options;
+  options.whitespace = true;
+  TableReader in(path, options);
+  start_table(in, expected);
   int c_etg = 0, c_gar = 1, c_x = 2, c_y = 3, c_event = 4;
-  std::size_t first = 0;
-  const auto& head = rows[0].fields;
+  const auto& head = in.row().fields;
   // A header names frame_etg; a first row of 5+ fields that does not start with a number is one too.
   const bool has_header = !head.empty() && (head[0].find("frame") != std::string_view::npos ||
                                             (head.size() >= 5 && !parse_int(head[0])));
@@ -44,9 +38,8 @@ RawGaze read_dreyeve_gaze(const std::string& path, const GazeReadOptions& o, Imp
       need(c_x, "X");
       need(c_y, "Y");
       need(c_event, "event_type");
-      refuse_header(path, rows[0].line, "a header 'frame_etg frame_gar X Y event_type code' (or none)", head, ' ', missing, "dreyeve");
+      refuse_header(path, in.row().line, "a header 'frame_etg frame_gar X Y event_type code' (or none)", head, ' ', missing, "dreyeve");
     }
-    first = 1;
   }
   const FrameSize size = o.frame_size.value_or(FrameSize{960, 720});
   const std::size_t needed = static_cast<std::size_t>(std::max({c_etg, c_gar, c_x, c_y, c_event})) + 1;
@@ -55,15 +48,18 @@ RawGaze read_dreyeve_gaze(const std::string& path, const GazeReadOptions& o, Imp
   raw.time_column = "frame_etg";
   raw.index_column = "frame_gar";
   std::vector<long> etg;  // per sample, for the time spreading below
-  raw.samples.reserve(rows.size());
-  etg.reserve(rows.size());
   std::map<std::string, long> events;
   Problems problems;
-  for (std::size_t r = first; r < rows.size(); ++r) {
-    const CsvRow& row = rows[r];
+  bool first_row_is_data = !has_header, first_data = true;
+  for (; first_row_is_data || in.next(); first_row_is_data = false, first_data = false) {
+    const CsvRow& row = in.row();
+    if (raw.samples.empty()) {
+      raw.samples.reserve(in.estimated_rows());
+      etg.reserve(in.estimated_rows());
+    }
     ++report.rows_read;
     if (row.fields.size() < needed) {
-      if (r + 1 == rows.size() && r > first) {
+      if (in.last() && !first_data) {
         report.rejected.add("truncated last row", row.line);
         continue;
       }
@@ -71,9 +67,10 @@ RawGaze read_dreyeve_gaze(const std::string& path, const GazeReadOptions& o, Imp
                         (row.fields.size() == 1 ? "" : "s");
       std::string sep = row.fields.empty() ? "" : other_separator(row.fields[0], ' ');
       if (!sep.empty()) msg += " (the fields seem separated by " + sep + ")";
-      if (r == first) {
-        std::string guess = guess_format(file_head(path), "dreyeve");
+      if (first_data) {  // not a damaged row but another kind of file: one message, not one per row
+        std::string guess = guess_format(in.head(), "dreyeve");
         if (!guess.empty()) msg += "; this looks like " + guess;
+        throw InputError(path, row.line, "", msg);
       }
       problems.error(path, row.line, "", msg);
       continue;

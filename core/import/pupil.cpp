@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/import/gaze_import.hpp"
+#include "core/import/table_reader.hpp"
 #include "core/util/format.hpp"
 
 namespace gd {
@@ -11,14 +12,14 @@ namespace gd {
 RawGaze read_pupil_gaze(const std::string& path, const GazeReadOptions& o, ImportReport& report) {
   const std::string expected_header =
       "a header with gaze_timestamp (or timestamp), world_index (or index), confidence, norm_pos_x, norm_pos_y";
-  CsvFile csv = read_table(path, {}, expected_header);
-  const auto& rows = csv.rows();
-  const auto& header = rows[0].fields;
-  const int c_time = find_column(header, {"gaze_timestamp", "timestamp"});
-  const int c_index = find_column(header, {"world_index", "index"});
-  const int c_conf = find_column(header, {"confidence"});
-  const int c_x = find_column(header, {"norm_pos_x"});
-  const int c_y = find_column(header, {"norm_pos_y"});
+  TableReader in(path);
+  start_table(in, expected_header);
+  const Header header(in.row());
+  const int c_time = find_column(header.views, {"gaze_timestamp", "timestamp"});
+  const int c_index = find_column(header.views, {"world_index", "index"});
+  const int c_conf = find_column(header.views, {"confidence"});
+  const int c_x = find_column(header.views, {"norm_pos_x"});
+  const int c_y = find_column(header.views, {"norm_pos_y"});
   if (c_time < 0 || c_index < 0 || c_conf < 0 || c_x < 0 || c_y < 0) {
     std::string missing;
     auto need = [&](int c, const char* name) { if (c < 0) missing += std::string(missing.empty() ? "" : ", ") + name; };
@@ -27,22 +28,22 @@ RawGaze read_pupil_gaze(const std::string& path, const GazeReadOptions& o, Impor
     need(c_conf, "confidence");
     need(c_x, "norm_pos_x");
     need(c_y, "norm_pos_y");
-    refuse_header(path, rows[0].line, expected_header, header, ',', missing, "pupil");
+    refuse_header(path, header.line, expected_header, header.views, ',', missing, "pupil");
   }
-  const bool old_names = trim(header[static_cast<std::size_t>(c_time)]) == "timestamp";
+  const bool old_names = header.names[static_cast<std::size_t>(c_time)] == "timestamp";
   RawGaze raw;
   raw.device = "Pupil Labs (Pupil Player export)";
-  raw.time_column = std::string(trim(header[static_cast<std::size_t>(c_time)]));
-  raw.index_column = std::string(trim(header[static_cast<std::size_t>(c_index)]));
-  raw.samples.reserve(rows.size());
+  raw.time_column = header.names[static_cast<std::size_t>(c_time)];
+  raw.index_column = header.names[static_cast<std::size_t>(c_index)];
   const std::size_t needed = static_cast<std::size_t>(std::max({c_time, c_index, c_conf, c_x, c_y})) + 1;
   const std::string below = "confidence below " + shortest(o.min_confidence);
   Problems problems;
-  for (std::size_t r = 1; r < rows.size(); ++r) {
-    const CsvRow& row = rows[r];
+  while (in.next()) {
+    const CsvRow& row = in.row();
+    if (raw.samples.empty()) raw.samples.reserve(in.estimated_rows());
     ++report.rows_read;
     if (row.fields.size() < needed) {
-      if (r + 1 == rows.size()) {
+      if (in.last()) {
         report.rejected.add("truncated last row", row.line);
         continue;
       }

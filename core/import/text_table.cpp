@@ -4,6 +4,7 @@
 #include <cctype>
 #include <fstream>
 
+#include "core/import/table_reader.hpp"
 #include "core/util/problem.hpp"
 
 namespace gd {
@@ -87,6 +88,9 @@ std::string guess_format(std::string_view head, std::string_view exclude) {
     return "a PNG image, not a text file";
   if (head.size() >= 3 && static_cast<unsigned char>(head[0]) == 0xFF && static_cast<unsigned char>(head[1]) == 0xD8)
     return "a JPEG image, not a text file";
+  if (head.size() >= 2 && ((static_cast<unsigned char>(head[0]) == 0xFF && static_cast<unsigned char>(head[1]) == 0xFE) ||
+                           (static_cast<unsigned char>(head[0]) == 0xFE && static_cast<unsigned char>(head[1]) == 0xFF)))
+    return "UTF-16 text, not a text file in UTF-8 (export or save it as UTF-8)";
   const std::string h = lower(head);
   struct Sign { const char* format; const char* text; std::vector<const char*> marks; };
   static const std::vector<Sign> signs = {
@@ -130,10 +134,12 @@ std::string file_head(const std::string& path, std::size_t bytes) {
 void refuse_header(const std::string& path, long line, const std::string& expected,
                    const std::vector<std::string_view>& header, char separator, const std::string& missing,
                    std::string_view format) {
+  const std::string head = file_head(path);
+  refuse_binary(path, head, expected);
+  const std::string guess = guess_format(head, format);
   std::string msg = "expected " + expected;
   if (!missing.empty()) msg += " (missing: " + missing + ")";
   msg += ", found " + describe_header(header, separator);
-  const std::string head = file_head(path);
   if (header.size() <= 2) {
     std::string first = head.substr(0, head.find('\n'));
     std::string sep = other_separator(first, separator);
@@ -141,15 +147,25 @@ void refuse_header(const std::string& path, long line, const std::string& expect
       msg += "; the fields seem separated by " + sep + ", not " +
              (separator == '\t' ? std::string("tab") : separator == ' ' ? std::string("space") : "'" + std::string(1, separator) + "'");
   }
-  std::string guess = guess_format(head, format);
   if (!guess.empty()) msg += "; this looks like " + guess;
   throw InputError(path, line, "header", msg);
 }
 
-CsvFile read_table(const std::string& path, CsvOptions options, const std::string& expected) {
-  CsvFile f = CsvFile::read(path, options);
-  if (f.rows().empty()) throw InputError(path, 0, "", "expected " + expected + ", found an empty file");
-  return f;
+void refuse_binary(const std::string& path, const std::string& head, const std::string& expected) {
+  const std::string guess = guess_format(head, "");
+  if (guess.find("not a text file") != std::string::npos || head.find('\0') != std::string::npos)
+    throw InputError(path, 0, "", "expected " + expected + ", found " + (guess.empty() ? "a binary file" : guess));
+}
+
+void start_table(TableReader& in, const std::string& expected) {
+  refuse_binary(in.path(), in.head(), expected);
+  if (!in.next()) throw InputError(in.path(), 0, "", "expected " + expected + ", found an empty file");
+}
+
+Header::Header(const CsvRow& row) : line(row.line) {
+  names.reserve(row.fields.size());
+  for (auto f : row.fields) names.emplace_back(f);
+  for (const auto& n : names) views.emplace_back(n);
 }
 
 }  // namespace gd

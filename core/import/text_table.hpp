@@ -51,7 +51,23 @@ std::string file_head(const std::string& path, std::size_t bytes = 4096);
                                 const std::vector<std::string_view>& header, char separator,
                                 const std::string& missing, std::string_view format);
 
-// Reads the file (InputError when missing or unreadable) and refuses an empty one with `expected`.
-CsvFile read_table(const std::string& path, CsvOptions options, const std::string& expected);
+// Refuses a file whose first bytes (`head`) are an image or hold NUL bytes: not a text table at all.
+void refuse_binary(const std::string& path, const std::string& head, const std::string& expected);
+
+class TableReader;
+
+// Refuses a binary file, and an empty one (no non-blank row) with `expected`; else leaves the
+// reader on its first row.
+void start_table(TableReader& in, const std::string& expected);
+
+// A header row kept beyond the reader's next row: the names, and views into them for find_column.
+struct Header {
+  long line = 0;
+  std::vector<std::string> names;
+  std::vector<std::string_view> views;
+  explicit Header(const CsvRow& row);
+  Header(const Header&) = delete;
+  Header& operator=(const Header&) = delete;
+};
 
 }  // namespace gd

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "core/import/gaze_import.hpp"
+#include "core/import/table_reader.hpp"
 #include "core/util/format.hpp"
 
 namespace gd {
@@ -42,40 +43,40 @@ RawGaze read_tobii_csv_gaze(const std::string& path, const GazeReadOptions&, Imp
   const std::string expected_header =
       "a ';'-separated header with device_time_stamp, left_gaze_point_on_display_area, "
       "right_gaze_point_on_display_area, left_gaze_point_validity, right_gaze_point_validity";
-  CsvOptions options;
+  TableOptions options;
   options.delimiter = ';';
-  CsvFile csv = read_table(path, options, expected_header);
-  const auto& rows = csv.rows();
-  const auto& header = rows[0].fields;
-  const int c_time = find_column(header, {"device_time_stamp"});
-  const int c_lp = find_column(header, {"left_gaze_point_on_display_area"});
-  const int c_rp = find_column(header, {"right_gaze_point_on_display_area"});
-  const int c_lv = find_column(header, {"left_gaze_point_validity"});
-  const int c_rv = find_column(header, {"right_gaze_point_validity"});
+  TableReader in(path, options);
+  start_table(in, expected_header);
+  const Header header(in.row());
+  const int c_time = find_column(header.views, {"device_time_stamp"});
+  const int c_lp = find_column(header.views, {"left_gaze_point_on_display_area"});
+  const int c_rp = find_column(header.views, {"right_gaze_point_on_display_area"});
+  const int c_lv = find_column(header.views, {"left_gaze_point_validity"});
+  const int c_rv = find_column(header.views, {"right_gaze_point_validity"});
   if (c_time < 0 || c_lp < 0 || c_rp < 0 || c_lv < 0 || c_rv < 0) {
     std::string missing;
     auto need = [&](int c, const char* name) { if (c < 0) missing += std::string(missing.empty() ? "" : ", ") + name; };
-    need(c_time, find_column(header, {"system_time_stamp"}) >= 0
+    need(c_time, find_column(header.views, {"system_time_stamp"}) >= 0
                      ? "device_time_stamp (system_time_stamp is too coarse to time the samples)"
                      : "device_time_stamp");
     need(c_lp, "left_gaze_point_on_display_area");
     need(c_rp, "right_gaze_point_on_display_area");
     need(c_lv, "left_gaze_point_validity");
     need(c_rv, "right_gaze_point_validity");
-    refuse_header(path, rows[0].line, expected_header, header, ';', missing, "tobii");
+    refuse_header(path, header.line, expected_header, header.views, ';', missing, "tobii");
   }
   RawGaze raw;
   raw.device = "Tobii (Pro SDK CSV)";
   raw.time_column = "device_time_stamp";
-  raw.samples.reserve(rows.size());
-  const std::size_t ncol = header.size();
+  const std::size_t ncol = header.names.size();
   long both = 0, one = 0;
   Problems problems;
-  for (std::size_t r = 1; r < rows.size(); ++r) {
-    const CsvRow& row = rows[r];
+  while (in.next()) {
+    const CsvRow& row = in.row();
+    if (raw.samples.empty()) raw.samples.reserve(in.estimated_rows());
     ++report.rows_read;
     if (row.fields.size() != ncol) {
-      if (r + 1 == rows.size() && row.fields.size() < ncol) {
+      if (in.last() && row.fields.size() < ncol) {
         report.rejected.add("truncated last row", row.line);
         continue;
       }

@@ -13,6 +13,7 @@
 #include <cmath>
 
 #include "core/import/gaze_import.hpp"
+#include "core/import/table_reader.hpp"
 #include "core/util/format.hpp"
 
 namespace gd {
@@ -65,26 +66,29 @@ std::optional<FrameSize> metadata_size(const CsvRow& row) {
 RawGaze read_tobii_tsv_gaze(const std::string& path, const GazeReadOptions& o, ImportReport& report) {
   const std::string expected_header =
       "a tab-separated header with RecordingTimestamp, Timestamp or Recording timestamp and gaze point columns";
-  CsvOptions options;
+  TableOptions options;
   options.delimiter = '\t';
-  CsvFile csv = read_table(path, options, expected_header);
-  const auto& rows = csv.rows();
+  TableReader in(path, options);
+  start_table(in, expected_header);
   // The header: the first row with a timestamp column; the rows before it are metadata.
-  std::size_t h = 0;
+  const Header first_row(in.row());
+  long metadata_rows = 0;
   std::vector<ColumnName> names;
   std::optional<FrameSize> meta_screen;
-  for (; h < rows.size() && h < 500; ++h) {
+  for (bool more = true; more; more = in.next()) {
     names.clear();
     bool found = false;
-    for (auto f : rows[h].fields) {
+    for (auto f : in.row().fields) {
       names.push_back(split_column_name(f));
       found = found || is_time_column(names.back());
     }
-    if (found && rows[h].fields.size() >= 2) break;
-    if (!meta_screen) meta_screen = metadata_size(rows[h]);
+    if (found && in.row().fields.size() >= 2) break;
+    if (!meta_screen) meta_screen = metadata_size(in.row());
+    if (++metadata_rows == 500 || in.last())
+      refuse_header(path, first_row.line, expected_header, first_row.views, '\t', "", "tobii-tsv");
   }
-  if (h == rows.size() || h == 500) refuse_header(path, rows[0].line, expected_header, rows[0].fields, '\t', "", "tobii-tsv");
-  const auto& header = rows[h].fields;
+  const Header header(in.row());
+  auto name_of = [&](int col) { return header.names[static_cast<std::size_t>(col)]; };
 
   Columns c;
   c.time = find_split(names, {"recordingtimestamp"});
@@ -95,8 +99,7 @@ RawGaze read_tobii_tsv_gaze(const std::string& path, const GazeReadOptions& o, I
   else if (tn.unit == "us" || tn.unit == "\xce\xbcs" || tn.unit == "\xc2\xb5s") c.time_divisor = 1e6;  // Greek mu, micro sign
   else if (tn.unit == "s") c.time_divisor = 1;
   else if (!tn.unit.empty())
-    throw InputError(path, rows[h].line, std::string(header[static_cast<std::size_t>(c.time)]),
-                     "expected a time unit ms, us or s, found '" + tn.unit + "'");
+    throw InputError(path, header.line, name_of(c.time), "expected a time unit ms, us or s, found '" + tn.unit + "'");
   else c.time_divisor = tn.base == "recording timestamp" ? 1e6 : 1000;  // Pro Lab: us; Studio: ms
 
   struct Candidate { Names bx, by, units; Space space; bool fixations; };
@@ -115,7 +118,7 @@ RawGaze read_tobii_tsv_gaze(const std::string& path, const GazeReadOptions& o, I
     }
   }
   if (c.x < 0)
-    refuse_header(path, rows[h].line, expected_header, header, '\t',
+    refuse_header(path, header.line, expected_header, header.views, '\t',
                   "GazePointX/Y (ADCSpx), Gaze point X/Y [DACS px] or MappedFixationPointX/Y", "tobii-tsv");
   c.valid_l = find_split(names, {"validityleft"});
   c.valid_r = find_split(names, {"validityright"});
@@ -131,57 +134,49 @@ RawGaze read_tobii_tsv_gaze(const std::string& path, const GazeReadOptions& o, I
   c.media_w = find_split(names, {"mediawidth", "presented media width"});
   c.media_h = find_split(names, {"mediaheight", "presented media height"});
 
-  // The sizes the export states: the metadata block, else the first data row that has them.
+  // One pass: the positions stay in pixels until the sizes the export states are known (the metadata
+  // block, else the first data row that has them); the reasons for valid = 0 are tallied at the end.
+  enum class Why { none, eyes, no_point, minus_one };
+  struct Pending { double px, py; Why why; };
+  std::vector<Pending> pending;
   std::optional<FrameSize> screen = meta_screen, media;
   long size_line = 0;
   bool sizes_vary = false;
-  for (std::size_t r = h + 1; r < rows.size(); ++r) {
-    auto field = [&](int col) -> std::string_view {
-      return col >= 0 && static_cast<std::size_t>(col) < rows[r].fields.size() ? rows[r].fields[static_cast<std::size_t>(col)] : "";
-    };
-    std::optional<FrameSize> s;
-    if (c.screen >= 0) s = parse_frame_size(field(c.screen));
-    if (!s && c.screen_w >= 0 && c.screen_h >= 0) {
-      auto w = parse_int(field(c.screen_w)), hh = parse_int(field(c.screen_h));
-      if (w && hh && *w > 0 && *hh > 0) s = FrameSize{static_cast<int>(*w), static_cast<int>(*hh)};
-    }
-    std::optional<FrameSize> m;
-    if (c.media_w >= 0 && c.media_h >= 0) {
-      auto w = parse_int(field(c.media_w)), hh = parse_int(field(c.media_h));
-      if (w && hh && *w > 0 && *hh > 0) m = FrameSize{static_cast<int>(*w), static_cast<int>(*hh)};
-    }
-    if (s && !screen) screen = s;
-    if (m && !media) { media = m; size_line = rows[r].line; }
-    if (m && media && (m->width != media->width || m->height != media->height)) sizes_vary = true;
-  }
-  std::optional<FrameSize> size;
-  std::string size_from;
-  if (c.space != Space::normalised) {
-    if (o.frame_size) { size = o.frame_size; size_from = "--frame-size"; }
-    else if (c.space == Space::screen_px && screen) { size = screen; size_from = "the export's screen size"; }
-    else if (media) { size = media; size_from = "the export's media size (line " + std::to_string(size_line) + ")"; }
-    else if (screen) { size = screen; size_from = "the export's screen size"; }
-    else
-      throw InputError(path, rows[h].line, std::string(header[static_cast<std::size_t>(c.x)]),
-                       "expected the size that normalises these pixels, found none in the export (no recording "
-                       "resolution or media size); give it with --frame-size WxH");
-    if (sizes_vary && size_from.rfind("the export's media", 0) == 0)
-      report.notes.push_back("the media size varies within the export; all pixels were normalised by the first, " + to_string(*size));
-  }
-
   RawGaze raw;
   raw.device = c.pro_lab_validity || tn.base == "recording timestamp" ? "Tobii (Pro Lab TSV)" : "Tobii (Studio TSV)";
-  raw.time_column = std::string(trim(header[static_cast<std::size_t>(c.time)]));
-  raw.samples.reserve(rows.size() - h);
-  const std::string xname(trim(header[static_cast<std::size_t>(c.x)])), yname(trim(header[static_cast<std::size_t>(c.y)]));
+  raw.time_column = name_of(c.time);
+  const std::string xname = name_of(c.x), yname = name_of(c.y);
   const std::size_t needed = static_cast<std::size_t>(std::max({c.time, c.x, c.y, c.valid_l, c.valid_r, c.sensor})) + 1;
   bool comma = false;
   Problems problems;
-  for (std::size_t r = h + 1; r < rows.size(); ++r) {
-    const CsvRow& row = rows[r];
+  while (in.next()) {
+    const CsvRow& row = in.row();
+    if (raw.samples.empty()) {
+      raw.samples.reserve(in.estimated_rows());
+      pending.reserve(in.estimated_rows());
+    }
     ++report.rows_read;
+    auto any_field = [&](int col) -> std::string_view {
+      return col >= 0 && static_cast<std::size_t>(col) < row.fields.size() ? trim(row.fields[static_cast<std::size_t>(col)]) : "";
+    };
+    if (!media || !screen) {
+      std::optional<FrameSize> s, m;
+      if (c.screen >= 0) s = parse_frame_size(any_field(c.screen));
+      if (!s && c.screen_w >= 0 && c.screen_h >= 0) {
+        auto w = parse_int(any_field(c.screen_w)), h = parse_int(any_field(c.screen_h));
+        if (w && h && *w > 0 && *h > 0) s = FrameSize{static_cast<int>(*w), static_cast<int>(*h)};
+      }
+      if (s && !screen) screen = s;
+    }
+    if (c.media_w >= 0 && c.media_h >= 0 && !sizes_vary) {
+      auto w = parse_int(any_field(c.media_w)), h = parse_int(any_field(c.media_h));
+      if (w && h && *w > 0 && *h > 0) {
+        if (!media) { media = FrameSize{static_cast<int>(*w), static_cast<int>(*h)}; size_line = row.line; }
+        else if (*w != media->width || *h != media->height) sizes_vary = true;
+      }
+    }
     if (row.fields.size() < needed) {
-      if (r + 1 == rows.size()) report.rejected.add("truncated last row", row.line);
+      if (in.last()) report.rejected.add("truncated last row", row.line);
       else problems.error(path, row.line, "", "expected at least " + std::to_string(needed) + " fields, found " + std::to_string(row.fields.size()));
       continue;
     }
@@ -215,15 +210,13 @@ RawGaze read_tobii_tsv_gaze(const std::string& path, const GazeReadOptions& o, I
         if (c.pro_lab_validity) {
           if (v == "Valid") eye_ok = true;
           else if (v != "Invalid") {
-            problems.error(path, row.line, std::string(trim(header[static_cast<std::size_t>(col)])),
-                           "expected Valid or Invalid, found " + describe_field(v));
+            problems.error(path, row.line, name_of(col), "expected Valid or Invalid, found " + describe_field(v));
             bad = true;
           }
         } else {
           auto code = parse_int(v);
           if (!code || *code < 0 || *code > 4) {
-            problems.error(path, row.line, std::string(trim(header[static_cast<std::size_t>(col)])),
-                           "expected a validity code 0..4, found " + describe_field(v));
+            problems.error(path, row.line, name_of(col), "expected a validity code 0..4, found " + describe_field(v));
             bad = true;
           } else if (*code <= 1) {
             eye_ok = true;
@@ -239,25 +232,47 @@ RawGaze read_tobii_tsv_gaze(const std::string& path, const GazeReadOptions& o, I
                      "expected a number (or empty or -1 when not found), found " + describe_field(!x ? field(c.x) : field(c.y)));
       continue;
     }
-    if (!eye_ok) report.invalid.add(c.pro_lab_validity ? "both eyes Invalid" : "validity 2..4 on both eyes", row.line);
-    else if (!std::isfinite(*x) || !std::isfinite(*y)) report.invalid.add("no gaze point", row.line);
-    else if (c.space != Space::normalised && (*x == -1 || *y == -1)) report.invalid.add("no gaze point (-1)", row.line);
-    else {
-      double nx = *x, ny = *y;
-      if (size) { nx /= size->width; ny /= size->height; }
-      if (nx < 0 || nx > 1 || ny < 0 || ny > 1) report.invalid.add(c.space == Space::screen_px ? "outside the screen" : "outside the media", row.line);
-      else {
-        s.valid = true;
-        s.x = static_cast<float>(nx);
-        s.y = static_cast<float>(ny);
-      }
-    }
+    Why why = Why::none;
+    if (!eye_ok) why = Why::eyes;
+    else if (!std::isfinite(*x) || !std::isfinite(*y)) why = Why::no_point;
+    else if (c.space != Space::normalised && (*x == -1 || *y == -1)) why = Why::minus_one;
     raw.samples.push_back(s);
+    pending.push_back({*x, *y, why});
   }
   if (problems.has_errors()) throw InputError(problems);
-  if (h > 0)
-    report.conversions.push_back("skipped a metadata block of " + std::to_string(h) + " lines before the header (line " +
-                                 std::to_string(rows[h].line) + ")");
+
+  std::optional<FrameSize> size;
+  std::string size_from;
+  if (c.space != Space::normalised) {
+    if (o.frame_size) { size = o.frame_size; size_from = "--frame-size"; }
+    else if (c.space == Space::screen_px && screen) { size = screen; size_from = "the export's screen size"; }
+    else if (media) { size = media; size_from = "the export's media size (line " + std::to_string(size_line) + ")"; }
+    else if (screen) { size = screen; size_from = "the export's screen size"; }
+    else
+      throw InputError(path, header.line, xname,
+                       "expected the size that normalises these pixels, found none in the export (no recording "
+                       "resolution or media size); give it with --frame-size WxH");
+    if (sizes_vary && size_from.rfind("the export's media", 0) == 0)
+      report.notes.push_back("the media size varies within the export; all pixels were normalised by the first, " + to_string(*size));
+  }
+  const std::string eyes = c.pro_lab_validity ? "both eyes Invalid" : "validity 2..4 on both eyes";
+  const std::string outside = c.space == Space::screen_px ? "outside the screen" : "outside the media";
+  for (std::size_t i = 0; i < raw.samples.size(); ++i) {
+    RawGazeSample& s = raw.samples[i];
+    const Pending& p = pending[i];
+    if (p.why == Why::eyes) { report.invalid.add(eyes, s.line); continue; }
+    if (p.why == Why::no_point) { report.invalid.add("no gaze point", s.line); continue; }
+    if (p.why == Why::minus_one) { report.invalid.add("no gaze point (-1)", s.line); continue; }
+    double nx = p.px, ny = p.py;
+    if (size) { nx /= size->width; ny /= size->height; }
+    if (nx < 0 || nx > 1 || ny < 0 || ny > 1) { report.invalid.add(outside, s.line); continue; }
+    s.valid = true;
+    s.x = static_cast<float>(nx);
+    s.y = static_cast<float>(ny);
+  }
+  if (metadata_rows > 0)
+    report.conversions.push_back("skipped a metadata block of " + std::to_string(metadata_rows) + " lines before the header (line " +
+                                 std::to_string(header.line) + ")");
   report.conversions.push_back("time: " + raw.time_column + " / " + shortest(c.time_divisor) + " = s");
   if (c.space == Space::normalised) report.conversions.push_back("x, y: " + xname + ", " + yname + " (already normalised, origin top-left)");
   else

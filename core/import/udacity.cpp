@@ -6,6 +6,7 @@
 
 #include "core/drive/drive_writer.hpp"
 #include "core/import/image_header.hpp"
+#include "core/import/table_reader.hpp"
 #include "core/import/text_table.hpp"
 #include "core/util/format.hpp"
 
@@ -115,35 +116,37 @@ ImportReport import_udacity(const UdacityOptions& o) {
 
   static const char* kColumns[] = {"center", "left", "right", "steering", "throttle", "brake", "speed"};
   const std::string expected = "rows 'center,left,right,steering,throttle,brake,speed' (fields separated by ',' or ', ')";
-  CsvFile csv = read_table(path, {}, expected);
-  const auto& rows = csv.rows();
-  const bool has_header = find_column(rows[0].fields, {"center"}) >= 0 || find_column(rows[0].fields, {"steering"}) >= 0;
+  TableReader in(path);
+  start_table(in, expected);
+  const auto& row0 = in.row().fields;  // valid until the next row is read
+  const long first_line = in.row().line;
+  const std::size_t header_fields = row0.size();
+  const bool has_header = find_column(row0, {"center"}) >= 0 || find_column(row0, {"steering"}) >= 0;
   int c_cam = o.camera == "center" ? 0 : o.camera == "left" ? 1 : 2, c_steer = 3, c_speed = 6;
   if (has_header) {
-    const auto& h = rows[0].fields;
-    c_cam = find_column(h, {o.camera});
-    c_steer = find_column(h, {"steering"});
-    c_speed = find_column(h, {"speed"});
+    c_cam = find_column(row0, {o.camera});
+    c_steer = find_column(row0, {"steering"});
+    c_speed = find_column(row0, {"speed"});
     if (c_cam < 0 || c_steer < 0 || c_speed < 0) {
       std::string missing;
       for (auto [c, name] : {std::pair{c_cam, o.camera.c_str()}, {c_steer, "steering"}, {c_speed, "speed"}})
         if (c < 0) missing += std::string(missing.empty() ? "" : ", ") + name;
-      refuse_header(path, rows[0].line, "a header 'center,left,right,steering,throttle,brake,speed' (or none)", h, ',',
+      refuse_header(path, first_line, "a header 'center,left,right,steering,throttle,brake,speed' (or none)", row0, ',',
                     missing, "udacity");
     }
-  } else if (rows[0].fields.size() < 7) {
+  } else if (row0.size() < 7) {
     std::string msg = "expected 7 fields (center,left,right,steering,throttle,brake,speed) separated by ',' or ', ', found " +
-                      std::to_string(rows[0].fields.size());
-    std::string head = file_head(path, 1024);
+                      std::to_string(row0.size());
+    const std::string& head = in.head();
     std::string sep = other_separator(head.substr(0, head.find('\n')), ',');
     if (!sep.empty()) msg += "; the fields seem separated by " + sep;
     std::string guess = guess_format(head, "udacity");
     if (!guess.empty()) msg += "; this looks like " + guess;
-    throw InputError(path, rows[0].line, "", msg);
-  } else if (!parse_double(rows[0].fields[3])) {
+    throw InputError(path, first_line, "", msg);
+  } else if (!parse_double(row0[3])) {
     // Neither our header nor a data row (its 4th field is no steering value): another kind of table.
-    refuse_header(path, rows[0].line, "a header 'center,left,right,steering,throttle,brake,speed' or rows of those 7 fields",
-                  rows[0].fields, ',', "center, steering, speed", "udacity");
+    refuse_header(path, first_line, "a header 'center,left,right,steering,throttle,brake,speed' or rows of those 7 fields",
+                  row0, ',', "center, steering, speed", "udacity");
   }
   const std::size_t needed = static_cast<std::size_t>(std::max({c_cam, c_steer, c_speed})) + 1;
   const std::string cam_field = has_header ? o.camera : o.camera + " (column " + std::to_string(c_cam + 1) + ")";
@@ -151,13 +154,14 @@ ImportReport import_udacity(const UdacityOptions& o) {
 
   Problems problems;
   std::vector<LogRow> log_rows;
-  log_rows.reserve(rows.size());
-  for (std::size_t r = has_header ? 1 : 0; r < rows.size(); ++r) {
-    const CsvRow& row = rows[r];
+  bool first_row_is_data = !has_header;
+  for (bool first_data = true; first_row_is_data || in.next(); first_row_is_data = false, first_data = false) {
+    const CsvRow& row = in.row();
+    if (log_rows.empty()) log_rows.reserve(in.estimated_rows());
     const long ordinal = report.rows_read++;
     if (row.fields.size() < needed) {
-      if (r + 1 == rows.size() && r > 0) report.rejected.add("truncated last row", row.line);
-      else problems.error(path, row.line, "", "expected " + std::to_string(has_header ? rows[0].fields.size() : 7) +
+      if (in.last() && !first_data) report.rejected.add("truncated last row", row.line);
+      else problems.error(path, row.line, "", "expected " + std::to_string(has_header ? header_fields : 7) +
                                                   " fields, found " + std::to_string(row.fields.size()));
       continue;
     }

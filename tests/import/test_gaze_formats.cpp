@@ -441,6 +441,26 @@ TEST(DatadGaze, NeedsTheScreenSizeAndItsColumns) {
 
 // ---------------------------------------------------------------- shared text helpers
 
+TEST(ImportText, BinaryFilesAndEncodings) {
+  TempDir tmp;
+  auto refuse = [&](GazeFormat f, const std::string& text) {
+    std::string path = write_variant(tmp, "in", text);
+    return refusal([&] { ImportReport r; read_fixture(f, path, r); });
+  };
+  const std::string png("\x89PNG\r\n\x1a\n\0\0\0\rIHDR", 16);
+  std::string m = refuse(GazeFormat::pupil, png);
+  EXPECT_TRUE(contains(m, "in: expected a header with gaze_timestamp (or timestamp), world_index (or index), confidence, "
+                          "norm_pos_x, norm_pos_y, found a PNG image, not a text file")) << m;
+  m = refuse(GazeFormat::dreyeve, png);
+  EXPECT_TRUE(contains(m, "found a PNG image, not a text file")) << m;
+  m = refuse(GazeFormat::tobii_tsv, std::string("\xff\xfeR\0e\0c\0", 8));
+  EXPECT_TRUE(contains(m, "found UTF-16 text, not a text file in UTF-8 (export or save it as UTF-8)")) << m;
+  // A UTF-8 byte-order mark is fine.
+  ImportReport rep;
+  RawGaze g = read_fixture(GazeFormat::pupil, write_variant(tmp, "bom.csv", "\xef\xbb\xbf" + fixture_text("pupil_new.csv")), rep);
+  EXPECT_EQ(g.samples.size(), 10u);
+}
+
 TEST(ImportText, FrameSizesNumbersAndColumnNames) {
   ASSERT_TRUE(parse_frame_size("960x720"));
   EXPECT_EQ(parse_frame_size("1280 x 1024")->height, 1024);
