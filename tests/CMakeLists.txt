@@ -24,7 +24,7 @@ gd_test(test_cli app/test_cli_info.cpp)
 add_dependencies(test_cli gazedrop)
 gd_test(test_import import/test_gaze_formats.cpp import/test_gaze_import.cpp
         import/test_udacity.cpp import/test_import_cli.cpp import/test_import_realdata.cpp
-        import/test_table_reader.cpp)
+        import/test_table_reader.cpp import/test_import_robustness.cpp)
 # The real public recordings beside the project (never committed); their tests skip when absent.
 target_compile_definitions(test_import PRIVATE GAZEDROP_REALDATA="${PROJECT_SOURCE_DIR}/../shared/realdata")
 add_dependencies(test_import gazedrop)

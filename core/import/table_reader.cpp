@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 
@@ -24,7 +25,9 @@ TableReader::TableReader(std::string path, TableOptions options) : path_(std::mo
     }
     file_size_ = static_cast<std::size_t>(st.st_size);
   }
-  buf_.resize(std::size_t{1} << 20);
+  // 1 MiB chunks, or less for a small file: fresh pages cost ~11 us each here, so a 1 KB file must
+  // not touch 256 of them.
+  buf_.resize(std::clamp<std::size_t>(file_size_ + 1, 4096, std::size_t{1} << 20));
   fill();
   head_.assign(buf_.data() + begin_, std::min<std::size_t>(end_ - begin_, 4096));
   has_ahead_ = read_line(ahead_, ahead_line_);

@@ -305,6 +305,11 @@ ImportReport import_udacity(const UdacityOptions& o) {
                           {"frame_times", time_problem.empty() ? "image names" : "row / " + shortest(o.fallback_fps) + " fps"},
                           {"rows_read", report.rows_read},
                           {"rows_rejected", report.rejected.total()}};
+  // --force replaces a drive's files, but never the user's labels: those are moved away by hand.
+  for (const char* labels : {"labels.json", "labels.journal"})
+    if (fs::exists(o.out / labels, ec) && fs::file_size(o.out / labels, ec) > 0)
+      throw InputError((o.out / labels).string(), 0, "",
+                       "the folder holds a drive with labels, which --force would delete; move them away or choose another --out");
   DriveWriter writer(o.out, meta, o.force);
   writer.set_recovery_column(false);
   long linked = 0;

@@ -264,6 +264,11 @@ TEST(UdacityImport, NonEmptyOutRefusedWithoutForce) {
   EXPECT_EQ(read_text(r.tmp / "drive" / "notes.txt"), "mine");  // --force replaces the drive's files only
   Problems p;
   EXPECT_EQ(Drive::open(r.tmp / "drive", p).frame_count(), 4);
+  // Labels are the user's work: even --force does not delete them.
+  write_text(r.tmp / "drive" / "labels.json", R"({"format": "gazedrop-labels/1", "generation": 1, "segments": []})");
+  std::string m2 = refusal([&] { import_udacity(o); });
+  EXPECT_TRUE(contains(m2, "labels.json: the folder holds a drive with labels, which --force would delete")) << m2;
+  EXPECT_TRUE(fs::exists(r.tmp / "drive" / "labels.json"));
 }
 
 TEST(UdacityNames, TimestampsAndPaths) {
