@@ -101,7 +101,7 @@ void add_import_command(CLI::App& app, CommandTable& table) {
                  "Degrees of road-wheel angle per unit of the log's steering in [-1,1]; positive = right, as in the simulator")
       ->capture_default_str();
   us->add_flag("--skip-missing", u->o.skip_missing, "Import without the rows whose image is missing or unreadable (else refused)");
-  us->add_flag("--force", u->o.force, "Replace the drive in a non-empty --out folder");
+  us->add_flag("--force", u->o.force, "Replace the drive in a non-empty --out folder (refused when it holds labels)");
   us->add_option("--fps", u->o.fallback_fps, "Frame rate used only when the image names carry no increasing timestamps")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();

@@ -1,6 +1,7 @@
 // DATAD feature CSVs (feature_0.csv, ...): a driver in a CARLA simulator at ~70 Hz; `time` is Unix
 // time in s, `ScreenPoint2D_x/_y` the gaze point in pixels of the surround screen (origin top-left),
-// normalised by --frame-size (required: the screen's size is not in the file).
+// normalised by --frame-size (required: the screen's size is not in the file). DATAD's processing
+// script joins three 1920-pixel-wide screens (ScreenMiddle + 1920, ScreenRight + 3840) into one x.
 #include <cmath>
 
 #include "core/import/gaze_import.hpp"
@@ -27,8 +28,9 @@ RawGaze read_datad_gaze(const std::string& path, const GazeReadOptions& o, Impor
   }
   if (!o.frame_size)
     throw InputError(path, 0, "--frame-size",
-                     "expected the surround screen's size in pixels (e.g. --frame-size 5760x1010), found none: "
-                     "DATAD gives the gaze point in screen pixels and the file does not state the screen's size");
+                     "expected the surround screen's size in pixels, found none: DATAD gives the gaze point in "
+                     "pixels of three screens side by side (1920 wide each, so 5760; e.g. --frame-size 5760x1080) "
+                     "and the file does not state the size");
   const FrameSize size = *o.frame_size;
   RawGaze raw;
   raw.device = "DATAD (CARLA surround screen)";
