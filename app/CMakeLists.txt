@@ -5,6 +5,7 @@ add_library(gazedrop_app STATIC
   cli_support.cpp
   sample_data.cpp
   command_info.cpp
+  command_import.cpp
   command_gaze.cpp
   command_gaze_compare.cpp
   command_gaze_eval.cpp

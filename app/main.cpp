@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   add_info_command(app, table);
   add_gaze_command(app, table);
   add_review_command(app, table);
+  add_import_command(app, table);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,0 +1,289 @@
+// Tobii Studio and Tobii Pro Lab tab-separated exports. A metadata block may precede the header
+// ("Recording resolution: 1280 x 1024"); the header is the first line with a timestamp column.
+//   Studio:  RecordingTimestamp or Timestamp (ms); GazePointX (ADCSpx) / GazePointX (screen pixels,
+//            -1 when not found), or a fixation export's MappedFixationPointX/Y (media pixels);
+//            ValidityLeft/Right 0 (certain) .. 4 (eye not found), an eye counts when <= 1;
+//            RecordingResolution "1920 x 1080", MediaWidth/MediaHeight.
+//   Pro Lab: Recording timestamp (us, or the unit in brackets); Gaze point X/Y or [DACS px] (screen
+//            pixels); Validity left/right Valid/Invalid; Recording resolution width/height,
+//            Presented Media width/height; Sensor (rows of other sensors are skipped).
+// Pixels are normalised by --frame-size, else the export's screen (or media) size; a decimal comma
+// is accepted.
+#include <cctype>
+#include <cmath>
+
+#include "core/import/gaze_import.hpp"
+#include "core/import/table_reader.hpp"
+#include "core/util/format.hpp"
+
+namespace gd {
+
+namespace {
+
+enum class Space { screen_px, media_px, normalised };
+
+struct Columns {
+  int time = -1, x = -1, y = -1, valid_l = -1, valid_r = -1, sensor = -1;
+  int screen = -1, screen_w = -1, screen_h = -1, media_w = -1, media_h = -1;
+  double time_divisor = 1000;  // to seconds; a division rounds once (16667 us -> 0.016667 s)
+  Space space = Space::screen_px;
+  bool pro_lab_validity = false;
+  bool fixations = false;
+};
+
+// The column whose split name has one of `bases` and, when `units` is not empty, one of `units`.
+using Names = std::vector<std::string_view>;
+
+int find_split(const std::vector<ColumnName>& names, const Names& bases, const Names& units = {}) {
+  for (std::string_view base : bases)
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      if (names[i].base != base) continue;
+      if (units.empty()) return static_cast<int>(i);
+      for (std::string_view u : units)
+        if (names[i].unit == u) return static_cast<int>(i);
+    }
+  return -1;
+}
+
+bool is_time_column(const ColumnName& c) {
+  return c.base == "recordingtimestamp" || c.base == "timestamp" || c.base == "recording timestamp";
+}
+
+// The screen size a metadata line gives: "Recording resolution: 1280 x 1024", or "Screen resolution\t1920x1080".
+std::optional<FrameSize> metadata_size(const CsvRow& row) {
+  std::string line;
+  for (auto f : row.fields) line += std::string(f) + " ";
+  std::string low;
+  for (char c : line) low += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (low.find("resolution") == std::string::npos) return std::nullopt;
+  auto colon = line.find(':');
+  std::string value = colon != std::string::npos ? line.substr(colon + 1) : line.substr(low.find("resolution") + 10);
+  return parse_frame_size(value);
+}
+
+}  // namespace
+
+RawGaze read_tobii_tsv_gaze(const std::string& path, const GazeReadOptions& o, ImportReport& report) {
+  const std::string expected_header =
+      "a tab-separated header with RecordingTimestamp, Timestamp or Recording timestamp and gaze point columns";
+  TableOptions options;
+  options.delimiter = '\t';
+  TableReader in(path, options);
+  start_table(in, expected_header);
+  // The header: the first row with a timestamp column; the rows before it are metadata.
+  const Header first_row(in.row());
+  long metadata_rows = 0;
+  std::vector<ColumnName> names;
+  std::optional<FrameSize> meta_screen;
+  for (bool more = true; more; more = in.next()) {
+    names.clear();
+    bool found = false;
+    for (auto f : in.row().fields) {
+      names.push_back(split_column_name(f));
+      found = found || is_time_column(names.back());
+    }
+    if (found && in.row().fields.size() >= 2) break;
+    if (!meta_screen) meta_screen = metadata_size(in.row());
+    if (++metadata_rows == 500 || in.last())
+      refuse_header(path, first_row.line, expected_header, first_row.views, '\t', "", "tobii-tsv");
+  }
+  const Header header(in.row());
+  auto name_of = [&](int col) { return header.names[static_cast<std::size_t>(col)]; };
+
+  Columns c;
+  c.time = find_split(names, {"recordingtimestamp"});
+  if (c.time < 0) c.time = find_split(names, {"recording timestamp"});
+  if (c.time < 0) c.time = find_split(names, {"timestamp"});
+  const ColumnName& tn = names[static_cast<std::size_t>(c.time)];
+  if (tn.unit == "ms") c.time_divisor = 1000;
+  else if (tn.unit == "us" || tn.unit == "\xce\xbcs" || tn.unit == "\xc2\xb5s") c.time_divisor = 1e6;  // Greek mu, micro sign
+  else if (tn.unit == "s") c.time_divisor = 1;
+  else if (!tn.unit.empty())
+    throw InputError(path, header.line, name_of(c.time), "expected a time unit ms, us or s, found '" + tn.unit + "'");
+  else c.time_divisor = tn.base == "recording timestamp" ? 1e6 : 1000;  // Pro Lab: us; Studio: ms
+
+  struct Candidate { Names bx, by, units; Space space; bool fixations; };
+  const Candidate candidates[] = {
+      {{"gazepointx"}, {"gazepointy"}, {"", "adcspx"}, Space::screen_px, false},
+      {{"gaze point x"}, {"gaze point y"}, {"", "dacs px", "dacspx"}, Space::screen_px, false},
+      {{"gazepointx", "gaze point x"}, {"gazepointy", "gaze point y"}, {"mcspx", "mcs px"}, Space::media_px, false},
+      {{"gaze point x"}, {"gaze point y"}, {"mcsnorm", "mcs norm"}, Space::normalised, false},
+      {{"mappedfixationpointx"}, {"mappedfixationpointy"}, {""}, Space::media_px, true},
+  };
+  for (const auto& cand : candidates) {
+    int x = find_split(names, cand.bx, cand.units), y = find_split(names, cand.by, cand.units);
+    if (x >= 0 && y >= 0) {
+      c.x = x; c.y = y; c.space = cand.space; c.fixations = cand.fixations;
+      break;
+    }
+  }
+  if (c.x < 0)
+    refuse_header(path, header.line, expected_header, header.views, '\t',
+                  "GazePointX/Y (ADCSpx), Gaze point X/Y [DACS px] or MappedFixationPointX/Y", "tobii-tsv");
+  c.valid_l = find_split(names, {"validityleft"});
+  c.valid_r = find_split(names, {"validityright"});
+  if (c.valid_l < 0 && c.valid_r < 0) {
+    c.valid_l = find_split(names, {"validity left"});
+    c.valid_r = find_split(names, {"validity right"});
+    c.pro_lab_validity = c.valid_l >= 0 || c.valid_r >= 0;
+  }
+  c.sensor = find_split(names, {"sensor"});
+  c.screen = find_split(names, {"recordingresolution"});
+  c.screen_w = find_split(names, {"recording resolution width"});
+  c.screen_h = find_split(names, {"recording resolution height"});
+  c.media_w = find_split(names, {"mediawidth", "presented media width"});
+  c.media_h = find_split(names, {"mediaheight", "presented media height"});
+
+  // One pass: the positions stay in pixels until the sizes the export states are known (the metadata
+  // block, else the first data row that has them); the reasons for valid = 0 are tallied at the end.
+  enum class Why { none, eyes, no_point, minus_one };
+  struct Pending { double px, py; Why why; };
+  std::vector<Pending> pending;
+  std::optional<FrameSize> screen = meta_screen, media;
+  long size_line = 0;
+  bool sizes_vary = false;
+  RawGaze raw;
+  raw.device = c.pro_lab_validity || tn.base == "recording timestamp" ? "Tobii (Pro Lab TSV)" : "Tobii (Studio TSV)";
+  raw.time_column = name_of(c.time);
+  const std::string xname = name_of(c.x), yname = name_of(c.y);
+  const std::size_t needed = static_cast<std::size_t>(std::max({c.time, c.x, c.y, c.valid_l, c.valid_r, c.sensor})) + 1;
+  bool comma = false;
+  Problems problems;
+  while (in.next()) {
+    const CsvRow& row = in.row();
+    if (raw.samples.empty()) {
+      raw.samples.reserve(in.estimated_rows());
+      pending.reserve(in.estimated_rows());
+    }
+    ++report.rows_read;
+    auto any_field = [&](int col) -> std::string_view {
+      return col >= 0 && static_cast<std::size_t>(col) < row.fields.size() ? trim(row.fields[static_cast<std::size_t>(col)]) : "";
+    };
+    if (!media || !screen) {
+      std::optional<FrameSize> s, m;
+      if (c.screen >= 0) s = parse_frame_size(any_field(c.screen));
+      if (!s && c.screen_w >= 0 && c.screen_h >= 0) {
+        auto w = parse_int(any_field(c.screen_w)), h = parse_int(any_field(c.screen_h));
+        if (w && h && *w > 0 && *h > 0) s = FrameSize{static_cast<int>(*w), static_cast<int>(*h)};
+      }
+      if (s && !screen) screen = s;
+    }
+    if (c.media_w >= 0 && c.media_h >= 0 && !sizes_vary) {
+      auto w = parse_int(any_field(c.media_w)), h = parse_int(any_field(c.media_h));
+      if (w && h && *w > 0 && *h > 0) {
+        if (!media) { media = FrameSize{static_cast<int>(*w), static_cast<int>(*h)}; size_line = row.line; }
+        else if (*w != media->width || *h != media->height) sizes_vary = true;
+      }
+    }
+    if (row.fields.size() < needed) {
+      if (in.last()) report.rejected.add("truncated last row", row.line);
+      else problems.error(path, row.line, "", "expected at least " + std::to_string(needed) + " fields, found " + std::to_string(row.fields.size()));
+      continue;
+    }
+    auto field = [&](int col) -> std::string_view { return col >= 0 ? trim(row.fields[static_cast<std::size_t>(col)]) : ""; };
+    if (c.sensor >= 0 && !field(c.sensor).empty() && field(c.sensor) != "Eye Tracker") {
+      report.rejected.add("not an eye-tracker row (Sensor " + describe_field(field(c.sensor)) + ")", row.line);
+      continue;
+    }
+    RawGazeSample s;
+    s.line = row.line;
+    auto t = parse_number(field(c.time), &comma);
+    if (!t || !std::isfinite(*t)) {
+      problems.error(path, row.line, raw.time_column, "expected a finite time, found " + describe_field(field(c.time)));
+      continue;
+    }
+    s.t = *t / c.time_divisor;
+    const bool no_point = field(c.x).empty() && field(c.y).empty();
+    const bool no_validity = field(c.valid_l).empty() && field(c.valid_r).empty();
+    if (no_point && no_validity) {
+      report.rejected.add("no gaze data in the row (an event or a gap)", row.line);
+      continue;
+    }
+    // Validity of the eyes, when the export has it.
+    bool eye_ok = true;
+    if (c.valid_l >= 0 || c.valid_r >= 0) {
+      eye_ok = false;
+      bool bad = false;
+      for (int col : {c.valid_l, c.valid_r}) {
+        if (col < 0 || field(col).empty()) continue;
+        std::string_view v = field(col);
+        if (c.pro_lab_validity) {
+          if (v == "Valid") eye_ok = true;
+          else if (v != "Invalid") {
+            problems.error(path, row.line, name_of(col), "expected Valid or Invalid, found " + describe_field(v));
+            bad = true;
+          }
+        } else {
+          auto code = parse_int(v);
+          if (!code || *code < 0 || *code > 4) {
+            problems.error(path, row.line, name_of(col), "expected a validity code 0..4, found " + describe_field(v));
+            bad = true;
+          } else if (*code <= 1) {
+            eye_ok = true;
+          }
+        }
+      }
+      if (bad) continue;
+    }
+    std::optional<double> x = field(c.x).empty() ? std::optional<double>(NAN) : parse_number(field(c.x), &comma);
+    std::optional<double> y = field(c.y).empty() ? std::optional<double>(NAN) : parse_number(field(c.y), &comma);
+    if (!x || !y) {
+      problems.error(path, row.line, !x ? xname : yname,
+                     "expected a number (or empty or -1 when not found), found " + describe_field(!x ? field(c.x) : field(c.y)));
+      continue;
+    }
+    Why why = Why::none;
+    if (!eye_ok) why = Why::eyes;
+    else if (!std::isfinite(*x) || !std::isfinite(*y)) why = Why::no_point;
+    else if (c.space != Space::normalised && (*x == -1 || *y == -1)) why = Why::minus_one;
+    raw.samples.push_back(s);
+    pending.push_back({*x, *y, why});
+  }
+  if (problems.has_errors()) throw InputError(problems);
+
+  std::optional<FrameSize> size;
+  std::string size_from;
+  if (c.space != Space::normalised) {
+    if (o.frame_size) { size = o.frame_size; size_from = "--frame-size"; }
+    else if (c.space == Space::screen_px && screen) { size = screen; size_from = "the export's screen size"; }
+    else if (media) { size = media; size_from = "the export's media size (line " + std::to_string(size_line) + ")"; }
+    else if (screen) { size = screen; size_from = "the export's screen size"; }
+    else
+      throw InputError(path, header.line, xname,
+                       "expected the size that normalises these pixels, found none in the export (no recording "
+                       "resolution or media size); give it with --frame-size WxH");
+    if (sizes_vary && size_from.rfind("the export's media", 0) == 0)
+      report.notes.push_back("the media size varies within the export; all pixels were normalised by the first, " + to_string(*size));
+  }
+  const std::string eyes = c.pro_lab_validity ? "both eyes Invalid" : "validity 2..4 on both eyes";
+  const std::string outside = c.space == Space::screen_px ? "outside the screen" : "outside the media";
+  for (std::size_t i = 0; i < raw.samples.size(); ++i) {
+    RawGazeSample& s = raw.samples[i];
+    const Pending& p = pending[i];
+    if (p.why == Why::eyes) { report.invalid.add(eyes, s.line); continue; }
+    if (p.why == Why::no_point) { report.invalid.add("no gaze point", s.line); continue; }
+    if (p.why == Why::minus_one) { report.invalid.add("no gaze point (-1)", s.line); continue; }
+    double nx = p.px, ny = p.py;
+    if (size) { nx /= size->width; ny /= size->height; }
+    if (nx < 0 || nx > 1 || ny < 0 || ny > 1) { report.invalid.add(outside, s.line); continue; }
+    s.valid = true;
+    s.x = static_cast<float>(nx);
+    s.y = static_cast<float>(ny);
+  }
+  if (metadata_rows > 0)
+    report.conversions.push_back("skipped a metadata block of " + std::to_string(metadata_rows) + " lines before the header (line " +
+                                 std::to_string(header.line) + ")");
+  report.conversions.push_back("time: " + raw.time_column + " / " + shortest(c.time_divisor) + " = s");
+  if (c.space == Space::normalised) report.conversions.push_back("x, y: " + xname + ", " + yname + " (already normalised, origin top-left)");
+  else
+    report.conversions.push_back("x, y: " + xname + ", " + yname + " pixels / " + to_string(*size) + " (" + size_from +
+                                 "), origin top-left");
+  if (c.fixations) report.conversions.push_back("a fixation export: one sample per row at its mapped fixation point");
+  if (c.valid_l >= 0 || c.valid_r >= 0)
+    report.conversions.push_back(c.pro_lab_validity ? "valid = at least one eye Valid and the point inside"
+                                                    : "valid = at least one eye with validity 0 or 1 and the point inside");
+  if (comma) report.conversions.push_back("decimal commas read as decimal points");
+  return raw;
+}
+
+}  // namespace gd
