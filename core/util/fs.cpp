@@ -1,6 +1,7 @@
 #include "core/util/fs.hpp"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -21,6 +22,8 @@ std::string read_file(const std::filesystem::path& path) {
     throw InputError(path.string(), 0, "", why);
   }
   std::string out;
+  struct stat st {};
+  if (::fstat(fd, &st) == 0 && st.st_size > 0) out.reserve(static_cast<std::size_t>(st.st_size));  // one allocation
   char buf[1 << 16];
   while (true) {
     ssize_t r = ::read(fd, buf, sizeof buf);
