@@ -26,6 +26,7 @@ class CommandTable {
 };
 
 void add_info_command(CLI::App& app, CommandTable& table);
+void add_sim_command(CLI::App& app, CommandTable& table);
 int run_info(const std::string& path, bool json, bool deep);
 
 // Runs a command body, turning library errors into messages on stderr and exit code 1.

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   app.fallthrough(false);
   CommandTable table;
   add_info_command(app, table);
+  add_sim_command(app, table);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

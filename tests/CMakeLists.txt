@@ -22,3 +22,6 @@ gd_test(test_labels labels/test_segments.cpp labels/test_label_store.cpp labels/
 gd_test(test_views views/test_text_canvas.cpp)
 gd_test(test_cli app/test_cli_info.cpp)
 add_dependencies(test_cli gazedrop)
+gd_test(test_sim sim/test_geometry.cpp sim/test_scenario.cpp sim/test_expert.cpp sim/test_gaze_model.cpp
+        sim/test_render.cpp sim/test_cli_sim.cpp)
+add_dependencies(test_sim gazedrop)

@@ -38,7 +38,10 @@ void DriveWriter::add_frame(const FrameRow& row, const cv::Mat& image) {
     throw std::invalid_argument("DriveWriter::add_frame: image size differs from the drive's width x height");
   fs::path path = dir_ / "frames" / (frame_file_stem(static_cast<long>(rows_.size())) + "." + to_string(meta_.frames));
   std::vector<int> params;
-  if (meta_.frames == FrameKind::png) params = {cv::IMWRITE_PNG_COMPRESSION, png_compression_};
+  if (meta_.frames == FrameKind::png) {
+    params = {cv::IMWRITE_PNG_COMPRESSION, png_compression_};
+    if (png_strategy_ >= 0) params.insert(params.end(), {cv::IMWRITE_PNG_STRATEGY, png_strategy_});
+  }
   else params = {cv::IMWRITE_JPEG_QUALITY, jpeg_quality_};
   if (!cv::imwrite(path.string(), image, params)) throw IoError(path.string() + ": cannot write the image");
   rows_.push_back(row);

@@ -19,6 +19,9 @@ class DriveWriter {
   DriveWriter(std::filesystem::path dir, DriveMeta meta, bool force = false);
 
   void set_png_compression(int level) { png_compression_ = level; }
+  // zlib strategy for PNG (cv::IMWRITE_PNG_STRATEGY_*); -1 = OpenCV's default. RLE suits flat
+  // synthetic images: about as small as level 9's default and ten times faster.
+  void set_png_strategy(int strategy) { png_strategy_ = strategy; }
   void set_jpeg_quality(int quality) { jpeg_quality_ = quality; }
   // Adds the next frame; `image` must be width x height, 8-bit gray or BGR (ignored for frames "none").
   void add_frame(const FrameRow& row, const cv::Mat& image);
@@ -38,7 +41,7 @@ class DriveWriter {
   std::vector<GazeSample> gaze_;
   bool has_gaze_ = false;
   bool recovery_column_ = true;
-  int png_compression_ = 6, jpeg_quality_ = 92;
+  int png_compression_ = 6, png_strategy_ = -1, jpeg_quality_ = 92;
 };
 
 // Serialisers shared by the writer and by editors that replace one file (e.g. `import gaze`).
