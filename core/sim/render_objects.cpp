@@ -343,7 +343,11 @@ void Renderer::draw_car(const Car& c, double z) {
   const int black = hazed(16, zf);
   const bool dusk = light_.dusk;
   if (c.shape == CarShape::truck) {
-    draw_box(ox, oy, fx, fy, -L + 0.4, L, -W + 0.15, W - 0.15, 0, 1.0, 20, zf, cls, false);   // wheels, chassis
+    // Twin rear wheels on each side and a chassis beam; the road shows between them.
+    for (int s = -1; s <= 1; s += 2)
+      draw_box(ox, oy, fx, fy, -L + 0.9, -L + 3.2, s > 0 ? W - 0.75 : -W + 0.1, s > 0 ? W - 0.1 : -W + 0.75, 0, 1.0, 20,
+               zf, cls, false);
+    draw_box(ox, oy, fx, fy, -L + 0.3, L, -0.45, 0.45, 0.55, 1.0, 26, zf, cls, false);
     draw_box(ox, oy, fx, fy, -L, L, -W, W, 1.0, H, c.tone, zf, cls);                            // box body
     if (rear_visible) {
       rear_quad(-L - 0.02, -0.03, 0.03, 1.05, H - 0.1, hazed(c.tone * 0.55 * ex, zf));         // door split
@@ -374,6 +378,18 @@ void Renderer::draw_car(const Car& c, double z) {
   }
   if (rear_visible) {
     const int tail = dusk ? hazed(248, zf * 0.6) : hazed(62, zf);
+    if (dusk) {
+      // Lit tail lights glow a little beyond their lenses.
+      for (int s = -1; s <= 1; s += 2) {
+        const double ly_light = s * (W - 0.25), lz = belt - 0.12;
+        const CamPoint p = cam_.to_camera(ox - (L + 0.05) * fx - ly_light * fy, oy - (L + 0.05) * fy + ly_light * fx, lz);
+        if (p.z < 0.5) continue;
+        double u, v;
+        cam_.image_of(p, u, v);
+        const double r = cam_.focal() * 0.32 / p.z;
+        painter_.ellipse(u, v, r, 0.7 * r, hazed(0.5 * (248 + c.tone * ex), zf * 0.6), cls);
+      }
+    }
     rear_quad(-L - 0.02, -W + 0.08, -W + 0.42, belt - 0.2, belt - 0.05, tail);
     rear_quad(-L - 0.02, W - 0.42, W - 0.08, belt - 0.2, belt - 0.05, tail);
     rear_quad(-L - 0.02, -0.26, 0.26, 0.4, 0.53, hazed(dusk ? 150 : 205 * ex, zf));  // plate

@@ -23,6 +23,11 @@ static std::chrono::steady_clock::time_point gd_sim_last;
     gd_sim_last = now;                                                                               \
     if ((k) == 5) gd_sim_profile_fills += painter_.fills();                                          \
   } while (0)
+#elif defined(GD_SIM_DUMP)
+#include <opencv2/imgcodecs.hpp>
+extern int gd_dump_frame;
+#define PROFILE_MARK(k) \
+  do { if (gd_dump_frame > 0) cv::imwrite("/tmp/simprev/dbg_" + std::to_string(k) + ".png", canvas_); } while (0)
 #else
 #define PROFILE_MARK(k) \
   do {                  \
@@ -200,8 +205,8 @@ void Renderer::draw_road() {
   const double far = draw_distance();
   const double paved = Lanes::edge + Lanes::shoulder;
   const double lw = Lanes::line_width;
-  // Section boundaries near to far, then the quads far to near; each quad reaches a little into
-  // the farther one so that no pixel row falls between two fills.
+  // Section boundaries near to far, then the quads far to near; each quad reaches into the farther
+  // one so that no pixel row falls between two fills (far sections are thinner than a row).
   bounds_.clear();
   double s = std::floor(eye_s_ - 3);
   bounds_.push_back(s);
@@ -209,35 +214,41 @@ void Renderer::draw_road() {
     s = next_boundary(s, s - eye_s_);
     bounds_.push_back(s);
   }
-  for (std::size_t i = bounds_.size() - 1; i-- > 0;) {
-    const double s0 = bounds_[i], s1 = bounds_[i + 1];
-    const Section a = section_at(road, s0), b = section_at(road, s1 + 0.3 * (s1 - s0));
-    const Section mid = section_at(road, 0.5 * (s0 + s1));
-    const double z = std::max(0.5, cam_.to_camera(mid.x, mid.y, 0).z);
-    {
-      const WorldPoint q[4] = {at(a, -paved), at(b, -paved), at(b, paved), at(a, paved)};
-      painter_.fill_world(q, 4, hazed(light_.shoulder, z), PixelClass::road);
-    }
-    Rng block(hash_key({track_.style().seed, 0xb10c, static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(s0 / 32)))}));
-    const double road_tone = light_.road + light_.road_block_amplitude * (2 * block.uniform() - 1);
-    {
-      const WorldPoint q[4] = {at(a, -Lanes::edge), at(b, -Lanes::edge), at(b, Lanes::edge), at(a, Lanes::edge)};
-      painter_.fill_world(q, 4, hazed(road_tone, z), PixelClass::road);
-    }
-    if (light_.tire_track != 0 && s0 - eye_s_ < 140) {
-      const int tone = hazed(road_tone + light_.tire_track, z);
-      for (int lane = 0; lane < Lanes::count; ++lane) {
-        for (double off : {-0.8, 0.8}) {
-          const double l = Lanes::centre(lane) + off;
-          const WorldPoint q[4] = {at(a, l - 0.25), at(b, l - 0.25), at(b, l + 0.25), at(a, l + 0.25)};
-          painter_.fill_world(q, 4, tone, PixelClass::road);
+  // One layer at a time (shoulders, lanes, wheel tracks, edge lines), so that the rows where a
+  // quad of one layer ends can never show a lower layer through a higher one.
+  for (int layer = 0; layer < 4; ++layer) {
+    for (std::size_t i = bounds_.size() - 1; i-- > 0;) {
+      const double s0 = bounds_[i], s1 = bounds_[i + 1];
+      if (layer == 2 && (light_.tire_track == 0 || s0 - eye_s_ > 140)) continue;
+      const Section mid = section_at(road, 0.5 * (s0 + s1));
+      const double z = std::max(0.5, cam_.to_camera(mid.x, mid.y, 0).z);
+      // Reach at least two pixel rows into the farther quad: a row spans about z^2 / (f h) metres.
+      const double reach = std::min(0.5 * z, 0.3 * (s1 - s0) + 2.0 * z * z / (cam_.focal() * cam_.spec().eye_height));
+      const Section a = section_at(road, s0), b = section_at(road, s1 + reach);
+      Rng block(hash_key({track_.style().seed, 0xb10c, static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(s0 / 32)))}));
+      const double road_tone = light_.road + light_.road_block_amplitude * (2 * block.uniform() - 1);
+      if (layer == 0) {
+        const WorldPoint q[4] = {at(a, -paved), at(b, -paved), at(b, paved), at(a, paved)};
+        painter_.fill_world(q, 4, hazed(light_.shoulder, z), PixelClass::road);
+      } else if (layer == 1) {
+        const WorldPoint q[4] = {at(a, -Lanes::edge), at(b, -Lanes::edge), at(b, Lanes::edge), at(a, Lanes::edge)};
+        painter_.fill_world(q, 4, hazed(road_tone, z), PixelClass::road);
+      } else if (layer == 2) {
+        const int tone = hazed(road_tone + light_.tire_track, z);
+        for (int lane = 0; lane < Lanes::count; ++lane) {
+          for (double off : {-0.8, 0.8}) {
+            const double l = Lanes::centre(lane) + off;
+            const WorldPoint q[4] = {at(a, l - 0.25), at(b, l - 0.25), at(b, l + 0.25), at(a, l + 0.25)};
+            painter_.fill_world(q, 4, tone, PixelClass::road);
+          }
+        }
+      } else {
+        const int mark = hazed(light_.marking, z);
+        for (double e : {-Lanes::edge, Lanes::edge}) {
+          const WorldPoint q[4] = {at(a, e - 0.5 * lw), at(b, e - 0.5 * lw), at(b, e + 0.5 * lw), at(a, e + 0.5 * lw)};
+          painter_.fill_world(q, 4, mark, PixelClass::marking);
         }
       }
-    }
-    const int mark = hazed(light_.marking, z);
-    for (double e : {-Lanes::edge, Lanes::edge}) {
-      const WorldPoint q[4] = {at(a, e - 0.5 * lw), at(b, e - 0.5 * lw), at(b, e + 0.5 * lw), at(a, e + 0.5 * lw)};
-      painter_.fill_world(q, 4, mark, PixelClass::marking);
     }
   }
   // Transverse joints of a concrete road.

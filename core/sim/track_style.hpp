@@ -46,7 +46,7 @@ struct Lighting {
   int ground = 110, ground_near = 100;    // ground colour far and near (a mild gradient)
   int road = 90, shoulder = 100, marking = 215;
   int road_block_amplitude = 4;           // asphalt patches: tone varies by +-this per 32 m block
-  int tire_track = -5;                    // darker wheel tracks in each lane (0 = none)
+  int tire_track = 0;                     // darker wheel tracks in each lane (0 = none; they cost ~30% PNG size)
   bool concrete_joints = false;           // transverse joints every 6 m (concrete road)
   double fog_distance = 500;              // m at which everything has faded into the haze
   double sun_azimuth = 2.2, sun_elevation = 0.6;  // radians, world frame
