@@ -35,6 +35,7 @@ void ExpertDriver::reset(const Scenario& sc) {
   frame_ = 0;
   recovery_frames_ = 0;
   cooldown_until_ = 0;
+  base_cruise_ = sc.cruise_speed();
 }
 
 double ExpertDriver::pure_pursuit(const Scenario& sc, double s_target, double lateral_target) {
@@ -91,8 +92,10 @@ void ExpertDriver::update_manoeuvre(const Scenario& sc) {
       if (!lead) break;
       const double gap = lead->s - s - 0.5 * (lead->length + sc.ego_spec().length);
       const double closing = v - lead->speed;
-      if (lead->desired_speed > sc.cruise_speed() - 1.0) break;
-      if (gap > std::max(30.0, 1.4 * v) + 2.5 * std::max(0.0, closing)) break;
+      if (lead->desired_speed > base_cruise_ - 1.0) break;
+      // Before the cruise control would start braking (its set gap is 7 m + 1.2 s), and also when
+      // already stuck behind the car at that gap.
+      if (gap > 15.0 + 1.2 * v + 3.0 * std::max(0.0, closing)) break;
       const int target = home - 1;
       if (!lane_free(sc, target, 25, std::max(80.0, gap + 40))) break;
       intent_.manoeuvre = Manoeuvre::change_out;
@@ -100,7 +103,7 @@ void ExpertDriver::update_manoeuvre(const Scenario& sc) {
       intent_.overtaken_id = lead->id;
       intent_.overtake_button = true;
       ++intent_.overtakes_started;
-      pass_margin_ = rng_.uniform(8, 15);
+      pass_margin_ = rng_.uniform(6, 12);
       start_change(sc, Lanes::centre(home), Lanes::centre(target));
       break;
     }
@@ -206,6 +209,8 @@ ExpertDecision ExpertDriver::decide(const Scenario& sc) {
                      steer_noise_.value();
   }
   d.overtake_button = intent_.overtake_button;
+  const bool passing = intent_.manoeuvre == Manoeuvre::change_out || intent_.manoeuvre == Manoeuvre::pass;
+  d.cruise_speed = passing ? 1.1 * base_cruise_ : base_cruise_;
   d.recovery = intent_.recovery != RecoveryPhase::none;
   if (d.recovery) ++recovery_frames_;
   ++frame_;

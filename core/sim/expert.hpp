@@ -4,7 +4,7 @@
 // button held for the whole manoeuvre; and recovery-from-drift episodes (the driver lets the car
 // drift off the lane centre, then steers back), scheduled so that about `recovery_fraction` of the
 // frames are flagged. It drives through the same step API as any other policy: decide(), then
-// Scenario::step() with the decision's steering.
+// Scenario::set_cruise_speed() and Scenario::step() with the decision's speed and steering.
 #pragma once
 #include <cstdint>
 
@@ -42,11 +42,13 @@ struct ExpertDecision {
   double label_deg = 0;          // what to record as the expert's steering (differs while drifting)
   bool overtake_button = false;
   bool recovery = false;
+  double cruise_speed = 0;       // m/s for the car's cruise control: drivers speed up to pass
 };
 
 class ExpertDriver {
  public:
   explicit ExpertDriver(ExpertOptions options);
+  // Starts a drive: the home lane is the current lane, the base cruise speed the scenario's.
   void reset(const Scenario& sc);
   // Decides the next frame's steering from the scenario's state; call once per frame, then step.
   ExpertDecision decide(const Scenario& sc);
@@ -65,7 +67,7 @@ class ExpertDriver {
   long frame_ = 0, recovery_frames_ = 0;
   double change_s0_ = 0, change_length_ = 100, change_from_ = 0, change_to_ = 0;
   double pass_margin_ = 10, cooldown_until_ = 0;
-  double phase_start_ = 0, phase_length_ = 0, drift_offset_ = 0;
+  double phase_start_ = 0, phase_length_ = 0, drift_offset_ = 0, base_cruise_ = 0;
 
   double planned_lateral(double s) const;
   void update_manoeuvre(const Scenario& sc);

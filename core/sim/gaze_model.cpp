@@ -96,13 +96,15 @@ bool GazeModel::tangent_point(const Scenario& sc, int lane, double& x, double& y
   return true;
 }
 
-bool GazeModel::locate(const Scenario& sc, const Target& t, double& x, double& y) const {
+bool GazeModel::locate(const Scenario& sc, const Target& t, double& x, double& y, GazeTarget* kind) const {
   const Camera& cam = sc.camera();
   bool ok = false;
+  if (kind) *kind = t.kind;
   switch (t.kind) {
     case GazeTarget::tangent_point:
       ok = tangent_point(sc, t.lane, x, y);
       if (ok) break;
+      if (kind) *kind = GazeTarget::far_point;
       [[fallthrough]];
     case GazeTarget::far_point:
     case GazeTarget::near_road:
@@ -254,11 +256,12 @@ void GazeModel::sample(const Scenario& sc, const DriverIntent& intent) {
     next_loss_ = loss_end_ + rng_.exponential(60.0);
   }
   double px = gx_, py = gy_;
-  bool located = has_target_ && locate(sc, target_, px, py);
+  GazeTarget looked_at = target_.kind;
+  bool located = has_target_ && locate(sc, target_, px, py, &looked_at);
   if (!located || t >= fixation_end_) {
     target_ = choose(sc, intent);
-    if (!locate(sc, target_, px, py)) {
-      target_.kind = GazeTarget::far_point;
+    if (!locate(sc, target_, px, py, &looked_at)) {
+      target_.kind = looked_at = GazeTarget::far_point;
       target_.lane = sc.status().lane;
       target_.car_id = -1;
       if (!locate(sc, target_, px, py)) {
@@ -289,7 +292,7 @@ void GazeModel::sample(const Scenario& sc, const DriverIntent& intent) {
     gx_ = px + drift_x_;
     gy_ = py + drift_y_;
   }
-  ++target_counts_[static_cast<std::size_t>(target_.kind)];
+  ++target_counts_[static_cast<std::size_t>(looked_at)];
   // Tracker noise (0.25 deg) and calibration bias.
   const double x = gx_ + bias_x_ + rng_.normal(0, 0.25) * deg_px / cam.width();
   const double y = gy_ + bias_y_ + rng_.normal(0, 0.25) * deg_px / cam.height();

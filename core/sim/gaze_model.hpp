@@ -65,7 +65,8 @@ class GazeModel {
   long index_ = 0;
   std::vector<int> candidates_;
 
-  bool locate(const Scenario& sc, const Target& t, double& x, double& y) const;
+  // `kind` receives what was actually looked at (a tangent point falls back to the far point).
+  bool locate(const Scenario& sc, const Target& t, double& x, double& y, GazeTarget* kind = nullptr) const;
   Target choose(const Scenario& sc, const DriverIntent& intent);
 };
 

@@ -82,6 +82,7 @@ DriveLog simulate_drive(const DriveSpec& spec, DriveWriter* writer, std::shared_
       writer->add_frame(f.row, image);
     }
     log.frames.push_back(f);
+    sc.set_cruise_speed(d.cruise_speed);
     const EgoStatus& st = sc.step(d.steering_deg);
     if (st.infraction != Infraction::none) sc.respawn();  // keeps the drive going; counted below
     if (progress) progress(i + 1, n);

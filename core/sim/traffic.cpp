@@ -57,8 +57,8 @@ void Traffic::draw_car(Car& c, int lane) {
   }
   static const int palette[] = {34, 52, 70, 96, 120, 150, 172, 196, 218};
   c.tone = palette[rng_.uniform_int(0, 8)];
-  const double lo = lane == 2 ? 0.62 : lane == 1 ? 0.70 : 0.9;
-  const double hi = lane == 2 ? 0.76 : lane == 1 ? 0.84 : 0.96;
+  const double lo = lane == 2 ? 0.58 : lane == 1 ? 0.64 : 0.9;
+  const double hi = lane == 2 ? 0.72 : lane == 1 ? 0.80 : 0.96;
   c.desired_speed = cruise_ * rng_.uniform(lo, hi) * (c.shape == CarShape::truck ? 0.96 : 1.0);
   c.speed = c.desired_speed;
   c.leader = -1;
@@ -79,7 +79,7 @@ void Traffic::reset(double ego_s, int ego_lane) {
   for (int lane = 0; lane < Lanes::count; ++lane) {
     const double spacing = mean_spacing(lane);
     if (spacing <= 0) continue;
-    double s = lane == ego_lane ? ego_s + rng_.uniform(70, 120) : ego_s + rng_.uniform(-60, 0.8 * spacing);
+    double s = lane == ego_lane ? ego_s + rng_.uniform(80, 130) : ego_s + rng_.uniform(-60, 0.8 * spacing);
     while (s < ego_s + horizon_) {
       if (lane == ego_lane || std::fabs(s - ego_s) > 20) {
         Car c;

@@ -37,7 +37,7 @@ class Traffic {
   // `horizon`: how far ahead of the ego cars are kept (beyond the renderer's draw distance).
   Traffic(TrafficDensity density, std::uint64_t seed, double cruise_speed, double horizon = 900);
 
-  // Fills the road around the ego: a slower car 70-120 m ahead in the ego's lane (so that even a
+  // Fills the road around the ego: a slower car 80-130 m ahead in the ego's lane (so that even a
   // short drive has an overtake), the rest drawn at the density's spacing.
   void reset(double ego_s, int ego_lane);
   // Advances every car by dt; the ego (road coordinates and speed) is a leader for cars behind it.

@@ -49,6 +49,7 @@ GazeRun drive(const char* track, double seconds, double fps, TrafficDensity traf
       sc.render(image, &lab);
       r.labels.push_back(lab.clone());
     }
+    sc.set_cruise_speed(d.cruise_speed);
     sc.step(d.steering_deg);
   }
   r.gaze = gaze.samples();
