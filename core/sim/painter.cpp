@@ -23,7 +23,6 @@ void Painter::begin(cv::Mat* image, cv::Mat* labels, const Camera* camera) {
   image_ = image;
   labels_ = labels;
   camera_ = camera;
-  fills_ = 0;
 }
 
 void Painter::fill_points(int tone, PixelClass cls) {
@@ -37,7 +36,6 @@ void Painter::fill_points(int tone, PixelClass cls) {
     y1 = std::max(y1, p.y);
   }
   if (x1 < 0 || y1 < 0 || x0 >= (image_->cols << shift) || y0 >= (image_->rows << shift)) return;
-  ++fills_;
   cv::fillConvexPoly(*image_, pts_.data(), static_cast<int>(pts_.size()), cv::Scalar(tone), cv::LINE_8, shift);
   if (labels_)
     cv::fillConvexPoly(*labels_, pts_.data(), static_cast<int>(pts_.size()), cv::Scalar(static_cast<int>(cls)), cv::LINE_8, shift);

@@ -34,7 +34,6 @@ class Painter {
   void ellipse(double u, double v, double rx, double ry, int tone, PixelClass cls);
   // A vertical rectangle facing the camera from `base` up to height `top` (m), half width `half` (m).
   void billboard(double wx, double wy, double base, double top, double half, int tone, PixelClass cls);
-  long fills() const { return fills_; }  // polygons handed to OpenCV since begin()
 
  private:
   cv::Mat* image_ = nullptr;
@@ -43,7 +42,6 @@ class Painter {
   std::vector<CamPoint> clip_a_, clip_b_;
   std::vector<cv::Point> pts_;
   std::vector<std::vector<cv::Point>> poly_;
-  long fills_ = 0;
   void fill_points(int tone, PixelClass cls);
 };
 

@@ -11,29 +11,6 @@
 #include "core/sim/render_util.hpp"
 #include "core/sim/rng.hpp"
 
-#ifdef GD_SIM_PROFILE
-#include <chrono>
-double gd_sim_profile[8];
-long gd_sim_profile_fills;
-static std::chrono::steady_clock::time_point gd_sim_last;
-#define PROFILE_MARK(k)                                                                              \
-  do {                                                                                               \
-    auto now = std::chrono::steady_clock::now();                                                     \
-    if ((k) > 0) gd_sim_profile[(k)] += std::chrono::duration<double>(now - gd_sim_last).count();    \
-    gd_sim_last = now;                                                                               \
-    if ((k) == 5) gd_sim_profile_fills += painter_.fills();                                          \
-  } while (0)
-#elif defined(GD_SIM_DUMP)
-#include <opencv2/imgcodecs.hpp>
-extern int gd_dump_frame;
-#define PROFILE_MARK(k) \
-  do { if (gd_dump_frame > 0) cv::imwrite("/tmp/simprev/dbg_" + std::to_string(k) + ".png", canvas_); } while (0)
-#else
-#define PROFILE_MARK(k) \
-  do {                  \
-  } while (0)
-#endif
-
 namespace gd::sim {
 
 Renderer::Renderer(const Track& track, int width, int height, const CameraSpec& spec, int supersample)
@@ -102,26 +79,19 @@ void Renderer::render(const Camera& eye, double eye_s, const std::vector<Car>& c
     lab = &canvas_labels_;
   }
   painter_.begin(&canvas_, lab, &cam_);
-  PROFILE_MARK(0);
   draw_clouds();
   draw_skyline();
-  PROFILE_MARK(1);
   draw_fields();
-  PROFILE_MARK(2);
   draw_road();
-  PROFILE_MARK(3);
   draw_shadows(cars);
   collect_items(cars);
-  PROFILE_MARK(4);
   for (const Item& it : items_) {
     if (it.kind == 0) draw_scenery(scenery_[static_cast<std::size_t>(it.index)], it.depth);
     else if (it.kind == 1) draw_car(cars[static_cast<std::size_t>(it.index)], it.depth);
     else draw_strip(strips_[static_cast<std::size_t>(it.index)], it.depth);
   }
-  PROFILE_MARK(5);
   if (ss_ == 1) canvas_.copyTo(out);
   else cv::resize(canvas_, out, cv::Size(width_, height_), 0, 0, cv::INTER_AREA);
-  PROFILE_MARK(6);
   if (labels) {
     // The class at each output pixel's centre sample.
     labels->create(height_, width_, CV_8UC1);

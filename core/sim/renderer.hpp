@@ -47,7 +47,7 @@ class Renderer {
   int width_, height_, ss_;
   Camera cam_;  // at the supersampled size
   double sun_[3];
-  cv::Mat background_, background_labels_, canvas_, canvas_labels_, label_small_;
+  cv::Mat background_, background_labels_, canvas_, canvas_labels_;
   std::vector<SceneryObject> scenery_;
   std::vector<Strip> strips_;
   std::vector<Item> items_;

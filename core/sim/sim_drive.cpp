@@ -7,6 +7,7 @@
 
 #include "core/drive/dataset.hpp"
 #include "core/drive/drive_writer.hpp"
+#include "core/labels/drive_lock.hpp"
 #include "core/sim/gaze_model.hpp"
 #include "core/sim/rng.hpp"
 #include "core/util/format.hpp"
@@ -43,7 +44,7 @@ double road_length_for(const DriveSpec& spec) {
 }
 
 DriveLog simulate_drive(const DriveSpec& spec, DriveWriter* writer, std::shared_ptr<const Track> track,
-                        const std::function<void(long, long)>& progress) {
+                        const std::function<void(long, long)>& progress, bool keep_frames) {
   if (!track) track = Track::make(spec.track, road_length_for(spec));
   const std::uint64_t seed = drive_seed(spec.seed, spec.track, spec.trial);
   ScenarioConfig config;
@@ -65,7 +66,10 @@ DriveLog simulate_drive(const DriveSpec& spec, DriveWriter* writer, std::shared_
 
   const long n = std::max(1L, std::lround(spec.seconds * spec.fps));
   DriveLog log;
-  log.frames.reserve(static_cast<std::size_t>(n));
+  if (keep_frames) log.frames.reserve(static_cast<std::size_t>(n));
+  log.frame_count = n;
+  log.steering_min = 1e9;
+  log.steering_max = -1e9;
   cv::Mat image;
   for (long i = 0; i < n; ++i) {
     const ExpertDecision d = expert.decide(sc);
@@ -81,7 +85,10 @@ DriveLog simulate_drive(const DriveSpec& spec, DriveWriter* writer, std::shared_
       sc.render(image);
       writer->add_frame(f.row, image);
     }
-    log.frames.push_back(f);
+    log.overtake_frames += f.row.overtake_button ? 1 : 0;
+    log.steering_min = std::min(log.steering_min, f.row.steering);
+    log.steering_max = std::max(log.steering_max, f.row.steering);
+    if (keep_frames) log.frames.push_back(f);
     sc.set_cruise_speed(d.cruise_speed);
     const EgoStatus& st = sc.step(d.steering_deg);
     if (st.infraction != Infraction::none) sc.respawn();  // keeps the drive going; counted below
@@ -167,6 +174,26 @@ std::vector<DatasetDrive> generate_dataset(const DatasetSpec& spec,
       throw InputError(spec.out.string(), 0, "--out", "expected an empty or new folder, found one with files in it (use --force to replace the drives it would write)");
   }
   DatasetMeta meta = spec.force ? existing_dataset_meta(spec.out) : DatasetMeta{};
+  if (spec.force) {
+    // Labels are the user's work: never replace a drive that holds them, nor one open in an editor.
+    Problems p;
+    for (const std::string& name : spec.tracks)
+      for (int trial = 1; trial <= spec.trials; ++trial) {
+        const fs::path dir = spec.out / drive_name(name, trial);
+        for (const char* file : {"labels.json", "labels.journal"})
+          if (fs::exists(dir / file, ec))
+            p.error(dir.string(), 0, "", std::string("expected a drive without labels to replace, found ") + file +
+                                             " (move the labels or the folder away first; --force never deletes labels)");
+        if (fs::exists(dir / ".lock", ec)) {
+          try {
+            DriveLock probe = DriveLock::acquire(dir);
+          } catch (const InputError& e) {
+            for (const auto& x : e.problems().items()) p.add(x);
+          }
+        }
+      }
+    if (p.has_errors()) throw InputError(p);
+  }
   fs::create_directories(spec.out, ec);
   if (ec) throw IoError(spec.out.string() + ": cannot create the folder: " + ec.message());
 
@@ -190,22 +217,22 @@ std::vector<DatasetDrive> generate_dataset(const DatasetSpec& spec,
       writer.set_png_compression(spec.png_compression);
       writer.set_png_strategy(cv::IMWRITE_PNG_STRATEGY_RLE);
       const std::string label = m.name;
-      DriveLog log = simulate_drive(ds, &writer, track, [&](long done, long total) {
-        if (progress) progress(label, done, total);
-      });
+      DriveLock lock;
+      if (fs::exists(spec.out / m.name / ".lock", ec)) lock = DriveLock::acquire(spec.out / m.name);
+      DriveLog log = simulate_drive(
+          ds, &writer, track, [&](long done, long total) {
+            if (progress) progress(label, done, total);
+          },
+          false);
       DatasetDrive r;
       r.name = m.name;
       r.track = name;
-      r.frames = static_cast<long>(log.frames.size());
+      r.frames = log.frame_count;
       r.overtakes = log.overtakes;
       r.recovery_frames = log.recovery_frames;
-      r.steering_min = 1e9;
-      r.steering_max = -1e9;
-      for (const auto& f : log.frames) {
-        r.overtake_frames += f.row.overtake_button ? 1 : 0;
-        r.steering_min = std::min(r.steering_min, f.row.steering);
-        r.steering_max = std::max(r.steering_max, f.row.steering);
-      }
+      r.overtake_frames = log.overtake_frames;
+      r.steering_min = log.steering_min;
+      r.steering_max = log.steering_max;
       r.gaze_samples = static_cast<long>(log.gaze.size());
       for (const auto& g : log.gaze) r.gaze_valid += g.valid ? 1 : 0;
       out.push_back(r);

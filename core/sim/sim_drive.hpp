@@ -38,7 +38,9 @@ struct FrameLog {
 };
 
 struct DriveLog {
-  std::vector<FrameLog> frames;
+  std::vector<FrameLog> frames;          // empty unless asked for (keep_frames)
+  long frame_count = 0, overtake_frames = 0;
+  double steering_min = 0, steering_max = 0;
   std::vector<GazeSample> gaze;
   std::vector<long> gaze_target_counts;  // samples per GazeTarget
   int overtakes = 0;                     // completed manoeuvres
@@ -53,9 +55,10 @@ std::uint64_t drive_seed(std::uint64_t run_seed, const std::string& track, int t
 
 // Simulates one drive. With `writer`, every frame is rendered and written (images, rows, gaze);
 // without, nothing is rendered (fast, for tests of the driving). `track` may be shared between
-// drives (it must be spec.track and long enough); `progress` gets (frame, frames).
+// drives (it must be spec.track and long enough); `progress` gets (frame, frames). The per-frame
+// log is kept only with `keep_frames` (long drives need no copy of every frame's state).
 DriveLog simulate_drive(const DriveSpec& spec, DriveWriter* writer, std::shared_ptr<const Track> track = nullptr,
-                        const std::function<void(long, long)>& progress = {});
+                        const std::function<void(long, long)>& progress = {}, bool keep_frames = true);
 
 // Road needed for a drive of this length on this track, m.
 double road_length_for(const DriveSpec& spec);
@@ -81,7 +84,9 @@ struct DatasetDrive {
 
 // Writes the drives and DIR/dataset.json (seen T1, T2; unseen T3, T4, T5; an existing file's
 // model entries are kept). Refuses (InputError) a non-empty DIR without `force`; with it, the
-// drives it writes replace those of the same name and other files are left alone.
+// drives it writes replace those of the same name and other files are left alone -- but a drive
+// folder holding labels (labels.json, labels.journal) or open in an editor is never replaced:
+// that is refused before anything is written.
 std::vector<DatasetDrive> generate_dataset(const DatasetSpec& spec,
                                            const std::function<void(const std::string&, long, long)>& progress = {});
 

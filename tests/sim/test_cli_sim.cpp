@@ -97,6 +97,27 @@ TEST(CliSim, RefusesANonEmptyFolderWithoutForce) {
   EXPECT_TRUE(fs::exists(out / "T3_01" / "frames" / "000009.png"));
 }
 
+TEST(CliSim, ForceNeverReplacesADriveWithLabelsOrABrokenDatasetJson) {
+  test::TempDir tmp;
+  const fs::path out = tmp / "data";
+  const std::string args = "sim --out " + test::shell_quote(out.string()) + " --tracks T1,T2 --seconds 1 --fps 10 --force";
+  ASSERT_EQ(gazedrop(args + " --seed 1").exit_code, 0);
+  const std::string labels = R"({"format":"gazedrop-labels/1","generation":1,"segments":[]})";
+  test::write_text(out / "T2_01" / "labels.json", labels);
+  const std::string before = test::read_text(out / "T1_01" / "frames.csv");
+  auto r = gazedrop(args + " --seed 2");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("T2_01"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("labels.json"), std::string::npos) << r.err;
+  EXPECT_EQ(test::read_text(out / "T2_01" / "labels.json"), labels);
+  EXPECT_EQ(test::read_text(out / "T1_01" / "frames.csv"), before);  // nothing was written
+  fs::remove(out / "T2_01" / "labels.json");
+  test::write_text(out / "dataset.json", "{\"format\": \"gazedrop-dataset/1\", \"model\": ");
+  r = gazedrop(args + " --seed 2");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("dataset.json"), std::string::npos) << r.err;
+}
+
 TEST(CliSim, BadArgumentsAreRefusedWithTheField) {
   test::TempDir tmp;
   const std::string out = " --out " + test::shell_quote((tmp / "x").string());
