@@ -93,6 +93,7 @@ class Scenario {
 
   // The driver view now: 8-bit gray, width x height (`out` is reallocated only when needed).
   // `labels`, when given, receives a PixelClass per pixel (for tests and the gaze model's checks).
+  // Const for the scenario's state; it uses the scenario's render buffers, so one thread at a time.
   void render(cv::Mat& out) const;
   void render(cv::Mat& out, cv::Mat* labels) const;
 

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/sim/sim_drive.hpp"
+#include "core/sim/track.hpp"
 #include "core/sim/track_style.hpp"
 
 using namespace gd::sim;
@@ -40,6 +41,27 @@ TEST(Expert, KeepsItsLaneOnEveryTrackWithoutTraffic) {
     EXPECT_GT(log.frames.back().status.distance, 0.9 * 240 * track_style(name).cruise_speed) << name;
     EXPECT_EQ(log.off_road, 0) << name;
   }
+}
+
+TEST(Expert, SteersRightInRightCurvesAsTheRoadWheelAngle) {
+  // Positive steering = right: in curves the label has the sign of the curvature and the size of
+  // the road-wheel angle atan(L k) of the curve (2.7 m wheelbase).
+  const DriveLog log = simulate_drive(spec("T5", 200, TrafficDensity::none), nullptr);
+  const auto track = Track::make("T5", road_length_for(spec("T5", 200, TrafficDensity::none)));
+  double right = 0, left = 0, err = 0;
+  int nr = 0, nl = 0;
+  for (const auto& f : log.frames) {
+    const double k = track->road().curvature(f.status.s);
+    if (std::fabs(k) < 1.0 / 350 || std::fabs(track->road().curvature(f.status.s + 30) - k) > 1e-4) continue;
+    const double geometric = std::atan(2.7 * k) * 180 / M_PI;  // on an arc, away from its ends
+    err = std::max(err, std::fabs(f.row.steering - geometric));
+    if (k > 0) { right += f.row.steering; ++nr; } else { left += f.row.steering; ++nl; }
+  }
+  ASSERT_GT(nr, 50);
+  ASSERT_GT(nl, 50);
+  EXPECT_GT(right / nr, 0.4);
+  EXPECT_LT(left / nl, -0.4);
+  EXPECT_LT(err, 0.15);
 }
 
 TEST(Expert, OvertakesAreFlaggedForTheWholeManoeuvre) {
