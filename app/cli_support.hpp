@@ -26,6 +26,9 @@ class CommandTable {
 };
 
 void add_info_command(CLI::App& app, CommandTable& table);
+void add_gaze_command(CLI::App& app, CommandTable& table);  // app/command_gaze.cpp
+void add_review_command(CLI::App& app, CommandTable& table);
+void add_import_command(CLI::App& app, CommandTable& table);
 void add_sim_command(CLI::App& app, CommandTable& table);
 int run_info(const std::string& path, bool json, bool deep);
 

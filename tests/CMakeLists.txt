@@ -8,20 +8,29 @@ target_link_libraries(gazedrop_testsupport PUBLIC gazedrop_core gazedrop_fixture
 # gd_test(NAME sources...): one gtest program, each TEST its own ctest entry.
 function(gd_test name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE gazedrop_core gazedrop_views gazedrop_testsupport GTest::gtest_main gazedrop_flags)
+  target_link_libraries(${name} PRIVATE gazedrop_app gazedrop_core gazedrop_views gazedrop_testsupport GTest::gtest_main gazedrop_flags)
   target_compile_definitions(${name} PRIVATE GAZEDROP_BIN="$<TARGET_FILE:gazedrop>"
                                              GAZEDROP_TESTDATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
 
-gd_test(test_util util/test_csv.cpp util/test_problem.cpp util/test_fs.cpp util/test_hash.cpp)
+gd_test(test_util util/test_csv.cpp util/test_problem.cpp util/test_fs.cpp util/test_hash.cpp util/test_fast_log.cpp)
 gd_test(test_drive drive/test_drive_reader.cpp drive/test_drive_writer.cpp drive/test_frame_cache.cpp
         drive/test_dataset.cpp)
-gd_test(test_gaze gaze/test_gaze_map.cpp)
+gd_test(test_gaze gaze/test_gaze_map.cpp gaze/test_saliency_metrics.cpp gaze/test_saliency_reference.cpp
+        gaze/test_saliency_io.cpp gaze/test_frame_gaze_stats.cpp gaze/test_gaze_eval.cpp)
 gd_test(test_labels labels/test_segments.cpp labels/test_label_store.cpp labels/test_kill.cpp)
 gd_test(test_views views/test_text_canvas.cpp)
-gd_test(test_cli app/test_cli_info.cpp)
+gd_test(test_tui tui/test_controller.cpp tui/test_screens.cpp)
+gd_test(test_cli app/test_cli_info.cpp app/test_cli_gaze.cpp)
+gd_test(test_train train/test_dataset.cpp)
 add_dependencies(test_cli gazedrop)
+gd_test(test_import import/test_gaze_formats.cpp import/test_gaze_import.cpp
+        import/test_udacity.cpp import/test_import_cli.cpp import/test_import_realdata.cpp
+        import/test_table_reader.cpp import/test_import_robustness.cpp)
+# The real public recordings beside the project (never committed); their tests skip when absent.
+target_compile_definitions(test_import PRIVATE GAZEDROP_REALDATA="${PROJECT_SOURCE_DIR}/../shared/realdata")
+add_dependencies(test_import gazedrop)
 gd_test(test_sim sim/test_geometry.cpp sim/test_scenario.cpp sim/test_expert.cpp sim/test_gaze_model.cpp
         sim/test_render.cpp sim/test_cli_sim.cpp)
 add_dependencies(test_sim gazedrop)
