@@ -31,3 +31,6 @@ gd_test(test_import import/test_gaze_formats.cpp import/test_gaze_import.cpp
 # The real public recordings beside the project (never committed); their tests skip when absent.
 target_compile_definitions(test_import PRIVATE GAZEDROP_REALDATA="${PROJECT_SOURCE_DIR}/../shared/realdata")
 add_dependencies(test_import gazedrop)
+gd_test(test_sim sim/test_geometry.cpp sim/test_scenario.cpp sim/test_expert.cpp sim/test_gaze_model.cpp
+        sim/test_render.cpp sim/test_cli_sim.cpp)
+add_dependencies(test_sim gazedrop)
