@@ -1,0 +1,137 @@
+// PilotNet-gray speed: inference img/s at batch 32, MC dropout (T = 50) per image, and training
+// samples/s at batch 64 (keep maps from gaze maps, train-mode forward, MSE, backward, Adam), on 1 or 2
+// threads (the benchmark argument). The same workloads as ../shared/bench/torch-anchor (eval_b32,
+// mc_T50_n1, mc_T50_n16, train_b64): run both in one session and compare ratios (PERF.md).
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <random>
+
+#include "core/nn/adam.hpp"
+#include "core/nn/loss.hpp"
+#include "core/nn/pilotnet.hpp"
+
+using namespace gd::nn;
+
+namespace {
+
+constexpr double forward_flop = 46.46e6, train_flop = 135.7e6;  // per image / sample (PERF.md)
+
+std::vector<float> uniform(std::size_t n, std::uint64_t seed, float lo, float hi) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<float> u(lo, hi);
+  std::vector<float> v(n);
+  for (auto& x : v) x = u(rng);
+  return v;
+}
+
+// One Gaussian blob per image at 66x200, as the torch anchor's gaze maps.
+std::vector<cv::Mat> gaze_maps(int n, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<cv::Mat> maps;
+  for (int i = 0; i < n; ++i) {
+    cv::Mat m(66, 200, CV_32F);
+    const double cy = u(rng) * 66, cx = u(rng) * 200, s = 10 + 20 * u(rng);
+    for (int y = 0; y < 66; ++y)
+      for (int x = 0; x < 200; ++x)
+        m.at<float>(y, x) = static_cast<float>(std::exp(-((y - cy) * (y - cy) + (x - cx) * (x - cx)) / (2 * s * s)));
+    maps.push_back(m);
+  }
+  return maps;
+}
+
+struct Batch {
+  int n;
+  std::vector<float> images, keep1, keep2;
+  Batch(int n_, std::uint64_t seed) : n(n_) {
+    images = uniform(PilotNet::input_shape.with_n(n).size(), seed, -0.5f, 0.5f);
+    keep1.resize(PilotNet::keep1_shape.with_n(n).size());
+    keep2.resize(PilotNet::keep2_shape.with_n(n).size());
+    auto maps = gaze_maps(n, seed + 1);
+    for (int i = 0; i < n; ++i) pilotnet_keep_maps(maps[static_cast<std::size_t>(i)], 0.5f, &keep1[i * 31 * 98], &keep2[i * 14 * 47]);
+  }
+  PilotNetBatch view() const {
+    return {{images.data(), PilotNet::input_shape.with_n(n)},
+            {keep1.data(), PilotNet::keep1_shape.with_n(n)},
+            {keep2.data(), PilotNet::keep2_shape.with_n(n)}};
+  }
+};
+
+void counters(benchmark::State& state, double items, double flop) {
+  state.counters["img/s"] = benchmark::Counter(items * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["GFLOP/s"] =
+      benchmark::Counter(flop * static_cast<double>(state.iterations()) / 1e9, benchmark::Counter::kIsRate);
+}
+
+void BM_infer(benchmark::State& state) {
+  ThreadPool pool(static_cast<int>(state.range(0)));
+  const int batch = static_cast<int>(state.range(1));
+  PilotNet net(pool, 1);
+  Batch b(batch, 7);
+  net.reserve(batch);
+  for (auto _ : state) benchmark::DoNotOptimize(net.predict(b.view()).data[0]);
+  counters(state, batch, batch * forward_flop);
+}
+BENCHMARK(BM_infer)->ArgNames({"threads", "batch"})->Args({1, 32})->Args({2, 32})->Args({2, 1})->Args({2, 256})->UseRealTime();
+
+void BM_mc_T50(benchmark::State& state) {
+  ThreadPool pool(static_cast<int>(state.range(0)));
+  const int images = static_cast<int>(state.range(1));
+  PilotNet net(pool, 1);
+  Batch b(images, 9);
+  McOptions o;
+  o.passes = 50;
+  o.seed = 3;
+  std::vector<float> samples(static_cast<std::size_t>(images) * 50), mean(static_cast<std::size_t>(images)),
+      var(static_cast<std::size_t>(images));
+  for (auto _ : state) {
+    net.mc_forward(b.view(), o, samples);
+    mc_statistics(samples, 50, mean, var);
+    benchmark::DoNotOptimize(mean.data());
+  }
+  counters(state, images, images * 50 * forward_flop);
+  state.counters["ms/img"] = benchmark::Counter(images * static_cast<double>(state.iterations()) / 1e3,
+                                                benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_mc_T50)->ArgNames({"threads", "images"})->Args({1, 1})->Args({2, 1})->Args({2, 16})->UseRealTime();
+
+void BM_train(benchmark::State& state) {
+  ThreadPool pool(static_cast<int>(state.range(0)));
+  const int batch = static_cast<int>(state.range(1));
+  PilotNet net(pool, 1);
+  Adam adam(net.parameters(), {1e-4f});
+  // Four batches in rotation, keep maps rebuilt from the gaze maps every step (as the torch anchor
+  // interpolates its gaze maps inside forward).
+  std::vector<Batch> batches;
+  std::vector<std::vector<cv::Mat>> maps;
+  std::vector<std::vector<float>> targets;
+  for (int i = 0; i < 4; ++i) {
+    batches.emplace_back(batch, 10 + static_cast<std::uint64_t>(i));
+    maps.push_back(gaze_maps(batch, 20 + static_cast<std::uint64_t>(i)));
+    targets.push_back(uniform(static_cast<std::size_t>(batch), 30 + static_cast<std::uint64_t>(i), -1, 1));
+  }
+  std::vector<float> dy(static_cast<std::size_t>(batch));
+  net.reserve(batch);
+  std::uint32_t step = 0;
+  for (auto _ : state) {
+    const int k = static_cast<int>(step % 4);
+    Batch& b = batches[static_cast<std::size_t>(k)];
+    for (int i = 0; i < batch; ++i)
+      pilotnet_keep_maps(maps[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)], 0.5f, &b.keep1[i * 31 * 98],
+                         &b.keep2[i * 14 * 47]);
+    net.parameters().zero_grad();
+    ConstTensor y = net.forward(b.view(), {DropoutMode::train, 1, step});
+    LossValue l = mse_loss(y, targets[static_cast<std::size_t>(k)].data(), {dy.data(), {batch, 1, 1, 1}});
+    net.backward({dy.data(), {batch, 1, 1, 1}});
+    adam.step(net.parameters());
+    benchmark::DoNotOptimize(l.mse);
+    ++step;
+  }
+  counters(state, batch, batch * train_flop);
+}
+BENCHMARK(BM_train)->ArgNames({"threads", "batch"})->Args({1, 64})->Args({2, 64})->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,48 @@
+// Conv2D: valid (no padding) convolution, square kernel, stride s, weight (Cout,Cin,K,K) and bias (Cout)
+// as in torch. im2col + GEMM (kernels/conv2d_gemm), parallel over the batch: a task is a group of
+// consecutive samples (one GEMM), run with the thread's workspace; weight gradients are summed per slot
+// (a fixed run of groups) and the slots reduced in order, so results do not depend on the thread count.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "core/nn/kernels/conv2d_gemm.hpp"
+#include "core/nn/layer.hpp"
+
+namespace gd::nn {
+
+class Conv2D : public Layer {
+ public:
+  // Declares "<name>.weight" (Cout,Cin,K,K) and "<name>.bias" (Cout) in the arena.
+  Conv2D(ParameterArena& arena, const std::string& name, int in_channels, int out_channels, int kernel, int stride);
+
+  std::string_view kind() const override { return "conv2d"; }
+  Shape output_shape(const Shape& in) const override;
+  void bind(ParameterArena& arena) override;
+  // in (N,Cin,H,W) -> out (N,Cout,(H-K)/s+1,(W-K)/s+1).
+  void forward(ConstTensor in, Tensor out, ThreadPool& pool) override;
+  void backward(ConstTensor in, ConstTensor out, ConstTensor dout, Tensor din, ThreadPool& pool) override;
+
+  int in_channels() const { return in_channels_; }
+  int out_channels() const { return out_channels_; }
+  int kernel() const { return kernel_; }
+  int stride() const { return stride_; }
+  ParamId weight_id() const { return weight_id_; }
+  ParamId bias_id() const { return bias_id_; }
+
+ private:
+  kernels::ConvGeometry geometry(const Shape& in) const;
+  int group_size(const kernels::ConvGeometry& g, int batch) const;
+  struct Workspace {
+    FloatBuffer col, tmp, dcol;
+  };
+  void ensure_workspaces(const kernels::ConvGeometry& g, int threads, int group, int slots);
+
+  int in_channels_, out_channels_, kernel_, stride_;
+  ParamId weight_id_, bias_id_;
+  float *weight_ = nullptr, *bias_ = nullptr, *dweight_ = nullptr, *dbias_ = nullptr;
+  std::vector<Workspace> workspaces_;  // per thread
+  std::vector<FloatBuffer> slot_grads_;  // per slot: Cout*K weight then Cout bias gradients
+};
+
+}  // namespace gd::nn

@@ -1,0 +1,13 @@
+// The one GEMM entry point of the NN engine (row-major, cblas-like): C = op(A) op(B) + beta*C with
+// beta 0 or 1. Today it is Eigen 3.4 (single-threaded here; the layers parallelise over the batch).
+// Issue 12 can replace it, or the conv/dense kernels that call it, with hand-written AVX-512 code.
+#pragma once
+
+namespace gd::nn::kernels {
+
+// op(A) is m x k, op(B) is k x n, C is m x n; lda/ldb/ldc are the row strides of A, B, C as stored.
+// beta must be 0 (overwrite C) or 1 (accumulate into C).
+void sgemm(bool transpose_a, bool transpose_b, int m, int n, int k, const float* a, int lda, const float* b,
+           int ldb, float beta, float* c, int ldc);
+
+}  // namespace gd::nn::kernels

@@ -1,0 +1,327 @@
+// Every layer of the engine against its plain-loop reference (core/nn/reference) and against central
+// differences, as a table of cases (ggml's test-backend-ops): one struct per case, one loop.
+//   1. forward: fast path vs the double reference, normalised MSE;
+//   2. backward: fast input/parameter gradients vs the reference backward, normalised MSE;
+//   3. gradients vs central differences of L = sum(r * y) (r fixed random) computed with the double
+//      reference forward: per coordinate for small shapes, along random directions for large ones;
+//   4. parameter gradients accumulate (two backward passes give exactly twice one);
+//   5. the result does not depend on the thread count (1 vs 2 threads, bit for bit).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <memory>
+#include <random>
+
+#include "core/nn/activations.hpp"
+#include "core/nn/conv2d.hpp"
+#include "core/nn/dense.hpp"
+#include "core/nn/modulated_dropout.hpp"
+#include "core/nn/reference/reference_layers.hpp"
+#include "tests/nn/nn_test_support.hpp"
+
+using namespace gd::nn;
+using gd::nn::test::nmse;
+using gd::nn::test::random_vector;
+
+namespace {
+
+enum class Op { conv, dense, relu, flatten, dropout_frozen, dropout_deterministic };
+
+struct LayerCase {
+  const char* name;
+  Op op;
+  Shape in;
+  int out = 0, kernel = 0, stride = 1;  // conv: out channels, kernel, stride; dense: out features
+  int coordinates = 12;                  // per-coordinate finite differences per tensor (0: directions only)
+  double max_nmse = 1e-10;
+};
+
+// One instance of a case: the layer, its arena, the inputs and the dropout multiplier.
+struct Instance {
+  ParameterArena arena;
+  std::unique_ptr<Layer> layer;
+  std::vector<float> x, mult;  // mult: the frozen mask or K, (N,1,H,W)
+  Shape out_shape;
+};
+
+std::unique_ptr<Instance> make(const LayerCase& c, std::uint64_t seed) {
+  auto inst = std::make_unique<Instance>();
+  switch (c.op) {
+    case Op::conv: inst->layer = std::make_unique<Conv2D>(inst->arena, "conv", c.in.c, c.out, c.kernel, c.stride); break;
+    case Op::dense: inst->layer = std::make_unique<Dense>(inst->arena, "fc", static_cast<int>(c.in.sample_size()), c.out); break;
+    case Op::relu: inst->layer = std::make_unique<ReLU>(); break;
+    case Op::flatten: inst->layer = std::make_unique<Flatten>(); break;
+    case Op::dropout_frozen:
+    case Op::dropout_deterministic: inst->layer = std::make_unique<ModulatedDropout>(7); break;
+  }
+  inst->arena.allocate();
+  inst->layer->bind(inst->arena);
+  // Parameters and inputs of unit scale; ReLU inputs kept away from the kink.
+  auto p = random_vector(inst->arena.values().size(), seed + 1);
+  std::copy(p.begin(), p.end(), inst->arena.values().begin());
+  inst->x = random_vector(c.in.size(), seed + 2);
+  if (c.op == Op::relu)
+    for (auto& v : inst->x) v = v >= 0 ? v + 0.05f : v - 0.05f;
+  inst->out_shape = inst->layer->output_shape(c.in);
+  if (c.op == Op::dropout_frozen || c.op == Op::dropout_deterministic) {
+    auto& md = static_cast<ModulatedDropout&>(*inst->layer);
+    Shape ms{c.in.n, 1, c.in.h, c.in.w};
+    inst->mult = random_vector(ms.size(), seed + 3, 0.3f, 1.0f);  // K in [1-dp, 1]
+    if (c.op == Op::dropout_frozen) {
+      auto u = random_vector(ms.size(), seed + 4, 0.0f, 1.0f);
+      for (std::size_t i = 0; i < u.size(); ++i) inst->mult[i] = inst->mult[i] > u[i] ? 1.0f : 0.0f;
+      Tensor m = md.frozen_mask(ms);
+      std::copy(inst->mult.begin(), inst->mult.end(), m.data);
+      md.configure({inst->mult.data(), ms}, {DropoutMode::frozen});
+    } else {
+      md.configure({inst->mult.data(), ms}, {DropoutMode::deterministic});
+    }
+  }
+  return inst;
+}
+
+// The reference forward in double, for the instance's parameters `p` (arena layout) and input x.
+std::vector<double> reference_forward(const LayerCase& c, const Instance& inst, const std::vector<double>& p,
+                                      const std::vector<double>& x) {
+  using namespace gd::nn::reference;
+  std::vector<double> y(inst.out_shape.size());
+  const Shape s = c.in;
+  switch (c.op) {
+    case Op::conv: {
+      const double* w = p.data() + inst.arena.entries()[0].offset;
+      const double* b = p.data() + inst.arena.entries()[1].offset;
+      conv2d_forward(x.data(), s.n, s.c, s.h, s.w, w, b, c.out, c.kernel, c.stride, y.data());
+      break;
+    }
+    case Op::dense: {
+      const double* w = p.data() + inst.arena.entries()[0].offset;
+      const double* b = p.data() + inst.arena.entries()[1].offset;
+      dense_forward(x.data(), s.n, static_cast<int>(s.sample_size()), w, b, c.out, y.data());
+      break;
+    }
+    case Op::relu: relu_forward(x.data(), x.size(), y.data()); break;
+    case Op::flatten: flatten_forward(x.data(), x.size(), y.data()); break;
+    case Op::dropout_frozen:
+    case Op::dropout_deterministic: {
+      auto m = gd::nn::test::to_double(inst.mult);
+      dropout_apply(x.data(), s.n, s.c, s.h * s.w, m.data(), y.data());
+      break;
+    }
+  }
+  return y;
+}
+
+// The reference backward: dx and dparams (arena layout) for dy.
+void reference_backward(const LayerCase& c, const Instance& inst, const std::vector<double>& p,
+                        const std::vector<double>& x, const std::vector<double>& dy, std::vector<double>& dx,
+                        std::vector<double>& dp) {
+  using namespace gd::nn::reference;
+  const Shape s = c.in;
+  dx.assign(x.size(), 0);
+  dp.assign(p.size(), 0);
+  switch (c.op) {
+    case Op::conv: {
+      const auto& e = inst.arena.entries();
+      conv2d_backward(x.data(), s.n, s.c, s.h, s.w, p.data() + e[0].offset, c.out, c.kernel, c.stride, dy.data(),
+                      dp.data() + e[0].offset, dp.data() + e[1].offset, dx.data());
+      break;
+    }
+    case Op::dense: {
+      const auto& e = inst.arena.entries();
+      dense_backward(x.data(), s.n, static_cast<int>(s.sample_size()), p.data() + e[0].offset, c.out, dy.data(),
+                     dp.data() + e[0].offset, dp.data() + e[1].offset, dx.data());
+      break;
+    }
+    case Op::relu: relu_backward(x.data(), dy.data(), x.size(), dx.data()); break;
+    case Op::flatten: dx = dy; break;
+    case Op::dropout_frozen:
+    case Op::dropout_deterministic: {
+      auto m = gd::nn::test::to_double(inst.mult);
+      dropout_apply(dy.data(), s.n, s.c, s.h * s.w, m.data(), dx.data());
+      break;
+    }
+  }
+}
+
+double dot(const std::vector<double>& a, const std::vector<double>& b) {
+  double s = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) s += a[i] * b[i];
+  return s;
+}
+
+const LayerCase cases[] = {
+    // PilotNet's shapes (batch 2), then odd shapes that exercise sample groups and remainders.
+    {"conv1_pilotnet", Op::conv, {2, 1, 66, 200}, 24, 5, 2, 0},
+    {"conv2_pilotnet", Op::conv, {2, 24, 31, 98}, 36, 5, 2, 0},
+    {"conv3_pilotnet", Op::conv, {3, 36, 14, 47}, 48, 5, 2, 0},
+    {"conv4_pilotnet", Op::conv, {5, 48, 5, 22}, 64, 3, 1, 0},
+    {"conv5_pilotnet", Op::conv, {7, 64, 3, 20}, 64, 3, 1, 0},
+    {"conv_small_k3s1", Op::conv, {3, 2, 9, 11}, 4, 3, 1},
+    {"conv_small_k5s2", Op::conv, {5, 3, 12, 13}, 6, 5, 2},
+    {"conv_batch1_k2s3", Op::conv, {1, 2, 8, 10}, 3, 2, 3},
+    {"conv_grouped_many", Op::conv, {37, 2, 5, 6}, 3, 3, 1},
+    {"fc1_pilotnet", Op::dense, {4, 64, 1, 18}, 100, 0, 1, 0},
+    {"fc2_pilotnet", Op::dense, {4, 100, 1, 1}, 50},
+    {"fc3_pilotnet", Op::dense, {4, 50, 1, 1}, 10},
+    {"fc4_pilotnet", Op::dense, {64, 10, 1, 1}, 1},
+    {"dense_small", Op::dense, {3, 7, 1, 1}, 5},
+    {"relu", Op::relu, {3, 4, 5, 6}},
+    {"relu_pilotnet_a1", Op::relu, {2, 24, 31, 98}, 0, 0, 1, 8},
+    {"flatten_pilotnet", Op::flatten, {2, 64, 1, 18}},
+    {"dropout_frozen_md1", Op::dropout_frozen, {2, 24, 31, 98}, 0, 0, 1, 8},
+    {"dropout_frozen_small", Op::dropout_frozen, {3, 5, 4, 7}},
+    {"dropout_deterministic_md2", Op::dropout_deterministic, {3, 36, 14, 47}, 0, 0, 1, 8},
+    {"dropout_deterministic_small", Op::dropout_deterministic, {2, 3, 5, 5}},
+};
+
+class LayerCaseTest : public ::testing::TestWithParam<LayerCase> {};
+
+TEST_P(LayerCaseTest, FastPathMatchesReferenceAndFiniteDifferences) {
+  const LayerCase& c = GetParam();
+  ThreadPool pool(2);
+  auto inst = make(c, 17);
+  Layer& layer = *inst->layer;
+  const Shape os = inst->out_shape;
+
+  // 1. forward
+  std::vector<float> y(os.size());
+  layer.forward({inst->x.data(), c.in}, {y.data(), os}, pool);
+  const auto p = gd::nn::test::to_double(inst->arena.values().data(), inst->arena.values().size());
+  const auto x = gd::nn::test::to_double(inst->x);
+  const auto y_ref = reference_forward(c, *inst, p, x);
+  EXPECT_LT(nmse(y.data(), y_ref.data(), y.size()), c.max_nmse) << c.name << " forward";
+
+  // 2. backward with dy = r
+  const auto r = random_vector(os.size(), 99);
+  std::vector<float> dx(c.in.size());
+  inst->arena.zero_grad();
+  layer.backward({inst->x.data(), c.in}, {y.data(), os}, {r.data(), os}, {dx.data(), c.in}, pool);
+  std::vector<double> dx_ref, dp_ref;
+  reference_backward(c, *inst, p, x, gd::nn::test::to_double(r), dx_ref, dp_ref);
+  EXPECT_LT(nmse(dx.data(), dx_ref.data(), dx.size()), c.max_nmse) << c.name << " dx";
+  const auto grads = inst->arena.grads();
+  if (!grads.empty()) {
+    EXPECT_LT(nmse(grads.data(), dp_ref.data(), grads.size()), c.max_nmse) << c.name << " dparams";
+  }
+
+  // 3. central differences of L = sum(r * y) with the double reference forward.
+  const auto rd = gd::nn::test::to_double(r);
+  auto loss = [&](const std::vector<double>& pp, const std::vector<double>& xx) {
+    return dot(rd, reference_forward(c, *inst, pp, xx));
+  };
+  const double eps = 1e-6;
+  auto expect_close = [&](double analytic, double numeric, double scale, const std::string& what) {
+    EXPECT_NEAR(analytic, numeric, 1e-4 * scale + 1e-3 * std::abs(numeric)) << c.name << " " << what;
+  };
+  std::mt19937 rng(5);
+  // (a) along a random direction, for the input and for each parameter tensor
+  {
+    auto d = random_vector(x.size(), 1234);
+    auto dd = gd::nn::test::to_double(d);
+    std::vector<double> xp = x, xm = x;
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      xp[i] += eps * dd[i];
+      xm[i] -= eps * dd[i];
+    }
+    double numeric = (loss(p, xp) - loss(p, xm)) / (2 * eps);
+    double analytic = 0, scale = 0;
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      analytic += dx[i] * dd[i];
+      scale += std::abs(dx[i] * dd[i]);
+    }
+    expect_close(analytic, numeric, scale, "d/dx along a direction");
+  }
+  for (std::size_t e = 0; e < inst->arena.entries().size(); ++e) {
+    const ParamInfo& info = inst->arena.entries()[e];
+    auto d = random_vector(info.count, 4321 + e);
+    std::vector<double> pp = p, pm = p;
+    double analytic = 0, scale = 0;
+    for (std::size_t i = 0; i < info.count; ++i) {
+      pp[info.offset + i] += eps * d[i];
+      pm[info.offset + i] -= eps * d[i];
+      analytic += grads[info.offset + i] * d[i];
+      scale += std::abs(grads[info.offset + i] * d[i]);
+    }
+    expect_close(analytic, (loss(pp, x) - loss(pm, x)) / (2 * eps), scale, info.name + " along a direction");
+  }
+  // (b) single coordinates
+  for (int k = 0; k < c.coordinates; ++k) {
+    std::size_t i = rng() % x.size();
+    std::vector<double> xp = x, xm = x;
+    xp[i] += eps;
+    xm[i] -= eps;
+    expect_close(dx[i], (loss(p, xp) - loss(p, xm)) / (2 * eps), std::abs(dx[i]) + 1, "dx[" + std::to_string(i) + "]");
+    for (std::size_t e = 0; e < inst->arena.entries().size(); ++e) {
+      const ParamInfo& info = inst->arena.entries()[e];
+      std::size_t j = info.offset + rng() % info.count;
+      std::vector<double> pp = p, pm = p;
+      pp[j] += eps;
+      pm[j] -= eps;
+      expect_close(grads[j], (loss(pp, x) - loss(pm, x)) / (2 * eps), std::abs(grads[j]) + 1,
+                   info.name + "[" + std::to_string(j - info.offset) + "]");
+    }
+  }
+
+  // 4. accumulation: backward adds to whatever the gradient arena holds.
+  if (!grads.empty()) {
+    std::vector<float> once(grads.begin(), grads.end());
+    auto before = random_vector(grads.size(), 77);
+    std::copy(before.begin(), before.end(), grads.begin());
+    layer.backward({inst->x.data(), c.in}, {y.data(), os}, {r.data(), os}, {dx.data(), c.in}, pool);
+    std::vector<float> expect(once.size());
+    for (std::size_t i = 0; i < once.size(); ++i) expect[i] = before[i] + once[i];
+    EXPECT_LT(nmse(grads.data(), expect.data(), expect.size()), 1e-12) << c.name << " accumulate";
+  }
+
+  // 5. one thread gives bit for bit the same result as two (tasks do not depend on the thread count).
+  ThreadPool one(1);
+  std::vector<float> y1(os.size()), dx1(c.in.size()), dx2(c.in.size());
+  layer.forward({inst->x.data(), c.in}, {y1.data(), os}, one);
+  EXPECT_EQ(y1, y) << c.name << " forward, 1 vs 2 threads";
+  inst->arena.zero_grad();
+  layer.backward({inst->x.data(), c.in}, {y.data(), os}, {r.data(), os}, {dx2.data(), c.in}, pool);
+  std::vector<float> g2(grads.begin(), grads.end());
+  inst->arena.zero_grad();
+  layer.backward({inst->x.data(), c.in}, {y1.data(), os}, {r.data(), os}, {dx1.data(), c.in}, one);
+  EXPECT_EQ(dx1, dx2) << c.name << " dx, 1 vs 2 threads";
+  EXPECT_TRUE(std::equal(g2.begin(), g2.end(), grads.begin())) << c.name << " dparams, 1 vs 2 threads";
+}
+
+INSTANTIATE_TEST_SUITE_P(Layers, LayerCaseTest, ::testing::ValuesIn(cases),
+                         [](const ::testing::TestParamInfo<LayerCase>& i) { return std::string(i.param.name); });
+
+TEST(Layers, FlattenAndReluRunInPlace) {
+  ThreadPool pool(2);
+  auto x = random_vector(2 * 3 * 4 * 5, 3);
+  auto y = x;
+  ReLU relu;
+  Shape s{2, 3, 4, 5};
+  relu.forward({y.data(), s}, {y.data(), s}, pool);
+  for (std::size_t i = 0; i < x.size(); ++i) EXPECT_EQ(y[i], std::max(x[i], 0.0f));
+  auto g = random_vector(x.size(), 4), expect = g;
+  for (std::size_t i = 0; i < x.size(); ++i) expect[i] = y[i] > 0 ? g[i] : 0;
+  relu.backward({y.data(), s}, {y.data(), s}, {g.data(), s}, {g.data(), s}, pool);
+  EXPECT_EQ(g, expect);
+}
+
+TEST(Layers, ConvWithoutInputGradientStillGivesWeightGradients) {
+  ThreadPool pool(2);
+  ParameterArena arena;
+  Conv2D conv(arena, "c", 2, 3, 3, 1);
+  arena.allocate();
+  conv.bind(arena);
+  auto p = random_vector(arena.values().size(), 1);
+  std::copy(p.begin(), p.end(), arena.values().begin());
+  Shape in{3, 2, 6, 7}, out = conv.output_shape(in);
+  auto x = random_vector(in.size(), 2), dy = random_vector(out.size(), 3);
+  std::vector<float> y(out.size()), dx(in.size());
+  conv.forward({x.data(), in}, {y.data(), out}, pool);
+  conv.backward({x.data(), in}, {y.data(), out}, {dy.data(), out}, {dx.data(), in}, pool);
+  std::vector<float> with(arena.grads().begin(), arena.grads().end());
+  arena.zero_grad();
+  conv.backward({x.data(), in}, {y.data(), out}, {dy.data(), out}, Tensor{}, pool);
+  EXPECT_LT(nmse(arena.grads().data(), with.data(), with.size()), 1e-14);
+}
+
+}  // namespace
