@@ -37,6 +37,8 @@ struct LayerCase {
   double max_nmse = 1e-10;
 };
 
+void PrintTo(const LayerCase& c, std::ostream* os) { *os << c.name << " in " << c.in.str(); }
+
 // One instance of a case: the layer, its arena, the inputs and the dropout multiplier.
 struct Instance {
   ParameterArena arena;
