@@ -7,7 +7,8 @@
 //   conv5 64@3x3    -> ReLU               (N,64,1,18) -> flatten 1152
 //   fc1 100 -> ReLU -> fc2 50 -> ReLU -> fc3 10 -> ReLU -> fc4 1   steering in degrees
 // 251,019 parameters in one arena, named as torch would ("conv1.weight" (24,1,5,5), "fc1.weight"
-// (100,1152), ...). Activations and gradients are pre-allocated and reused (grow-only).
+// (100,1152), ...). Activations and gradients are pre-allocated and reused (grow-only). A network is
+// used by one thread at a time (its buffers are its own); it runs its layers on its ThreadPool.
 #pragma once
 #include <cstdint>
 #include <span>

@@ -49,8 +49,10 @@ void ThreadPool::work(int thread) {
 
 void ThreadPool::dispatch(int tasks, Call call, void* ctx) {
   if (tasks <= 0) return;
+  GD_CHECK(!in_run_.exchange(true, std::memory_order_acquire), "ThreadPool::run called by two threads at once");
   if (size_ == 1 || tasks == 1) {
     for (int t = 0; t < tasks; ++t) call(ctx, t, 0);
+    in_run_.store(false, std::memory_order_release);
     return;
   }
   {
@@ -76,6 +78,7 @@ void ThreadPool::dispatch(int tasks, Call call, void* ctx) {
     }
     GD_PAUSE();
   }
+  in_run_.store(false, std::memory_order_release);
 }
 
 void ThreadPool::worker_loop(int thread) {

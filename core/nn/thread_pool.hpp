@@ -28,7 +28,8 @@ class ThreadPool {
   int size() const { return size_; }
 
   // Calls fn(task, thread) once for every task in [0, tasks), thread in [0, size()), and returns when
-  // all are done. fn must not throw and must not call run() on the same pool.
+  // all are done. fn must not throw and must not call run() on the same pool. One caller at a time:
+  // code that runs networks on two threads at once gives each its own pool.
   template <class F>
   void run(int tasks, F&& fn) {
     using Fn = std::remove_reference_t<F>;
@@ -64,6 +65,7 @@ class ThreadPool {
   int active_ = 0;  // workers inside work(), guarded by mutex_
   std::atomic<int> next_task_{0}, done_tasks_{0};
   std::atomic<std::uint64_t> generation_{0};
+  std::atomic<bool> in_run_{false};  // catches two callers at once (a programmer error)
   bool stop_ = false;
 };
 
