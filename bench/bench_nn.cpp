@@ -132,6 +132,34 @@ void BM_train(benchmark::State& state) {
 }
 BENCHMARK(BM_train)->ArgNames({"threads", "batch"})->Args({1, 64})->Args({2, 64})->UseRealTime();
 
+// Per-layer kernels (where issue 12 starts): conv i (0..4 = conv1..conv5) forward, or backward with
+// weight and input gradients (conv1: weight gradients only, as in training), batch 64.
+void BM_conv(benchmark::State& state) {
+  ThreadPool pool(static_cast<int>(state.range(0)));
+  const int layer = static_cast<int>(state.range(1));
+  const bool backward = state.range(2) != 0;
+  const int batch = 64;
+  PilotNet net(pool, 1);
+  Conv2D& conv = net.conv(layer);
+  static const Shape inputs[5] = {{1, 1, 66, 200}, {1, 24, 31, 98}, {1, 36, 14, 47}, {1, 48, 5, 22}, {1, 64, 3, 20}};
+  const Shape in = inputs[layer].with_n(batch), out = conv.output_shape(in);
+  auto x = uniform(in.size(), 1, -1, 1), dy = uniform(out.size(), 2, -1, 1);
+  std::vector<float> y(out.size()), dx(in.size());
+  conv.forward({x.data(), in}, {y.data(), out}, pool);
+  for (auto _ : state) {
+    if (backward)
+      conv.backward({x.data(), in}, {y.data(), out}, {dy.data(), out}, layer == 0 ? Tensor{} : Tensor{dx.data(), in}, pool);
+    else
+      conv.forward({x.data(), in}, {y.data(), out}, pool);
+  }
+  const double macs = static_cast<double>(out.size()) * conv.in_channels() * conv.kernel() * conv.kernel();
+  counters(state, batch, 2 * macs * (backward ? (layer == 0 ? 1 : 2) : 1));
+}
+BENCHMARK(BM_conv)
+    ->ArgNames({"threads", "conv", "backward"})
+    ->ArgsProduct({{1}, {0, 1, 2, 3, 4}, {0, 1}})
+    ->UseRealTime();
+
 }  // namespace
 
 BENCHMARK_MAIN();
