@@ -263,6 +263,23 @@ TEST(PilotNet, McWithKeepOneIsDeterministicWithZeroVariance) {
   }
 }
 
+TEST(PilotNet, MovedAndCopiedNetworksComputeTheSame) {
+  ThreadPool pool(2);
+  PilotNet a(pool, 5);
+  Batch b(2, 1);
+  ConstTensor y = a.predict(b.view());
+  const std::vector<float> want(y.data, y.data + 2);
+  PilotNet moved(std::move(a));
+  y = moved.predict(b.view());
+  EXPECT_EQ(std::vector<float>(y.data, y.data + 2), want);
+  // Copying the parameter arena copies the network (same layout in every PilotNet).
+  PilotNet other(pool, 6);
+  auto src = moved.parameters().values();
+  std::copy(src.begin(), src.end(), other.parameters().values().begin());
+  y = other.predict(b.view());
+  EXPECT_EQ(std::vector<float>(y.data, y.data + 2), want);
+}
+
 TEST(PilotNet, McStatisticsArePopulationMeanAndVariance) {
   std::vector<float> s = {1, 2, 3, 4, 10, 10, 10, 10};
   std::vector<float> mean(2), var(2);
