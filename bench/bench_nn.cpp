@@ -49,7 +49,8 @@ struct Batch {
     keep1.resize(PilotNet::keep1_shape.with_n(n).size());
     keep2.resize(PilotNet::keep2_shape.with_n(n).size());
     auto maps = gaze_maps(n, seed + 1);
-    for (int i = 0; i < n; ++i) pilotnet_keep_maps(maps[static_cast<std::size_t>(i)], 0.5f, &keep1[i * 31 * 98], &keep2[i * 14 * 47]);
+    for (int i = 0; i < n; ++i)
+      pilotnet_keep_maps(maps[static_cast<std::size_t>(i)], 0.5f, &keep1[i * 31 * 98], &keep2[i * 14 * 47]);
   }
   PilotNetBatch view() const {
     return {{images.data(), PilotNet::input_shape.with_n(n)},
@@ -59,7 +60,8 @@ struct Batch {
 };
 
 void counters(benchmark::State& state, double items, double flop) {
-  state.counters["img/s"] = benchmark::Counter(items * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["img/s"] =
+      benchmark::Counter(items * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   state.counters["GFLOP/s"] =
       benchmark::Counter(flop * static_cast<double>(state.iterations()) / 1e9, benchmark::Counter::kIsRate);
 }
@@ -73,7 +75,13 @@ void BM_infer(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(net.predict(b.view()).data[0]);
   counters(state, batch, batch * forward_flop);
 }
-BENCHMARK(BM_infer)->ArgNames({"threads", "batch"})->Args({1, 32})->Args({2, 32})->Args({2, 1})->Args({2, 256})->UseRealTime();
+BENCHMARK(BM_infer)
+    ->ArgNames({"threads", "batch"})
+    ->Args({1, 32})
+    ->Args({2, 32})
+    ->Args({2, 1})
+    ->Args({2, 256})
+    ->UseRealTime();
 
 void BM_mc_T50(benchmark::State& state) {
   ThreadPool pool(static_cast<int>(state.range(0)));
@@ -148,7 +156,8 @@ void BM_conv(benchmark::State& state) {
   conv.forward({x.data(), in}, {y.data(), out}, pool);
   for (auto _ : state) {
     if (backward)
-      conv.backward({x.data(), in}, {y.data(), out}, {dy.data(), out}, layer == 0 ? Tensor{} : Tensor{dx.data(), in}, pool);
+      conv.backward({x.data(), in}, {y.data(), out}, {dy.data(), out}, layer == 0 ? Tensor{} : Tensor{dx.data(), in},
+                    pool);
     else
       conv.forward({x.data(), in}, {y.data(), out}, pool);
   }

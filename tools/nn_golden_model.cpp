@@ -12,8 +12,10 @@ int main(int argc, char** argv) {
   const char* out = nullptr;
   bool force = false;
   for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--force") == 0) force = true;
-    else if (!out && argv[i][0] != '-') out = argv[i];
+    if (std::strcmp(argv[i], "--force") == 0)
+      force = true;
+    else if (!out && argv[i][0] != '-')
+      out = argv[i];
     else {
       std::cerr << "usage: nn_golden_model OUT.gdm [--force]\n";
       return 2;
@@ -32,8 +34,8 @@ int main(int argc, char** argv) {
     gd::nn::PilotNet follow = gd::golden::make_network(pool, gd::golden::follow_seed);
     gd::nn::PilotNet overtake = gd::golden::make_network(pool, gd::golden::overtake_seed);
     gd::nn::save_driving_model(out, gd::golden::model_info(), follow, &overtake);
-    std::printf("%s: follow params crc32 %08x, overtake params crc32 %08x\n", out,
-                gd::golden::parameter_crc32(follow), gd::golden::parameter_crc32(overtake));
+    std::printf("%s: follow params crc32 %08x, overtake params crc32 %08x\n", out, gd::golden::parameter_crc32(follow),
+                gd::golden::parameter_crc32(overtake));
   } catch (const std::exception& e) {
     std::cerr << e.what() << "\n";
     return 1;

@@ -17,9 +17,7 @@ class ReLU : public Layer {
 class Flatten : public Layer {
  public:
   std::string_view kind() const override { return "flatten"; }
-  Shape output_shape(const Shape& in) const override {
-    return {in.n, static_cast<int>(in.sample_size()), 1, 1};
-  }
+  Shape output_shape(const Shape& in) const override { return {in.n, static_cast<int>(in.sample_size()), 1, 1}; }
   void forward(ConstTensor in, Tensor out, ThreadPool& pool) override;
   void backward(ConstTensor in, ConstTensor out, ConstTensor dout, Tensor din, ThreadPool& pool) override;
 };

@@ -3,8 +3,8 @@
 // never checked with these (that is InputError's job).
 #pragma once
 
-#define GD_CHECK(cond, what)                                                 \
-  do {                                                                       \
+#define GD_CHECK(cond, what)                                                \
+  do {                                                                      \
     if (!(cond)) ::gd::nn::check_failed(__FILE__, __LINE__, #cond, (what)); \
   } while (0)
 

@@ -56,7 +56,8 @@ void Conv2D::ensure_workspaces(const kernels::ConvGeometry& g, int threads, int 
   }
   if (static_cast<int>(slot_grads_.size()) < slots) slot_grads_.resize(static_cast<std::size_t>(slots));
   for (int s = 0; s < slots; ++s)
-    slot_grads_[static_cast<std::size_t>(s)].ensure(static_cast<std::size_t>(out_channels_) * g.patch() + out_channels_);
+    slot_grads_[static_cast<std::size_t>(s)].ensure(static_cast<std::size_t>(out_channels_) * g.patch() +
+                                                    out_channels_);
 }
 
 void Conv2D::forward(ConstTensor in, Tensor out, ThreadPool& pool) {

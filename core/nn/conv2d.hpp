@@ -41,7 +41,7 @@ class Conv2D : public Layer {
   int in_channels_, out_channels_, kernel_, stride_;
   ParamId weight_id_, bias_id_;
   float *weight_ = nullptr, *bias_ = nullptr, *dweight_ = nullptr, *dbias_ = nullptr;
-  std::vector<Workspace> workspaces_;  // per thread
+  std::vector<Workspace> workspaces_;    // per thread
   std::vector<FloatBuffer> slot_grads_;  // per slot: Cout*K weight then Cout bias gradients
 };
 

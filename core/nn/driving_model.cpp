@@ -10,10 +10,14 @@ using nlohmann::json;
 
 std::string_view to_string(DropoutVariant v) {
   switch (v) {
-    case DropoutVariant::uniform: return "uniform";
-    case DropoutVariant::real: return "real";
-    case DropoutVariant::estimated: return "estimated";
-    case DropoutVariant::blob: return "blob";
+    case DropoutVariant::uniform:
+      return "uniform";
+    case DropoutVariant::real:
+      return "real";
+    case DropoutVariant::estimated:
+      return "estimated";
+    case DropoutVariant::blob:
+      return "blob";
   }
   return "?";
 }
@@ -28,9 +32,12 @@ float default_dp(DropoutVariant v) { return v == DropoutVariant::uniform ? 0.1f 
 
 std::string_view to_string(NetworkStatus s) {
   switch (s) {
-    case NetworkStatus::trained: return "trained";
-    case NetworkStatus::initialised: return "initialised";
-    case NetworkStatus::not_trained: return "not_trained";
+    case NetworkStatus::trained:
+      return "trained";
+    case NetworkStatus::initialised:
+      return "initialised";
+    case NetworkStatus::not_trained:
+      return "not_trained";
   }
   return "?";
 }
@@ -50,21 +57,22 @@ json driving_model_header(const DrivingModelInfo& info) {
   json training = info.training.is_object() ? info.training : json::object();
   training["data_hash"] = info.data_hash;
   training["label_hash"] = info.label_hash;
-  return {{"format", "gazedrop-model"},
-          {"kind", "driving"},
-          {"architecture", PilotNet::architecture()},
-          {"dropout", {{"variant", to_string(info.variant)}, {"dp", std::stod(shortest(info.dp))}}},
-          {"input",
-           {{"crop", {{"top", in.crop_top}, {"bottom", in.crop_bottom}, {"left", in.crop_left}, {"right", in.crop_right}}},
-            {"width", in.width},
-            {"height", in.height},
-            {"channels", in.channels},
-            {"resize", in.resize},
-            {"normalisation", {{"rule", in.normalisation}, {"scale", in.scale}, {"shift", in.shift}}}}},
-          {"networks", {{"follow", network_json(info.follow)}, {"overtake", network_json(info.overtake)}}},
-          {"training", training},
-          {"metrics", info.metrics.is_object() ? info.metrics : json::object()},
-          {"extra", info.extra.is_object() ? info.extra : json::object()}};
+  return {
+      {"format", "gazedrop-model"},
+      {"kind", "driving"},
+      {"architecture", PilotNet::architecture()},
+      {"dropout", {{"variant", to_string(info.variant)}, {"dp", std::stod(shortest(info.dp))}}},
+      {"input",
+       {{"crop", {{"top", in.crop_top}, {"bottom", in.crop_bottom}, {"left", in.crop_left}, {"right", in.crop_right}}},
+        {"width", in.width},
+        {"height", in.height},
+        {"channels", in.channels},
+        {"resize", in.resize},
+        {"normalisation", {{"rule", in.normalisation}, {"scale", in.scale}, {"shift", in.shift}}}}},
+      {"networks", {{"follow", network_json(info.follow)}, {"overtake", network_json(info.overtake)}}},
+      {"training", training},
+      {"metrics", info.metrics.is_object() ? info.metrics : json::object()},
+      {"extra", info.extra.is_object() ? info.extra : json::object()}};
 }
 
 static void add_tensors(std::vector<TensorRef>& out, const std::string& prefix, const PilotNet& net) {
@@ -138,7 +146,8 @@ NetworkInfo read_network(HeaderReader& r, const json& networks, const std::strin
   const json* o = r.get(networks, name, field, json::value_t::object, "an object", true);
   if (!o) return n;
   std::string status = r.string_or(*o, "status", field + ".status", "", true);
-  if (auto s = parse_network_status(status)) n.status = *s;
+  if (auto s = parse_network_status(status))
+    n.status = *s;
   else if (o->contains("status") && (*o)["status"].is_string())
     r.error(field + ".status", "expected \"trained\", \"initialised\" or \"not_trained\", found \"" + status + "\"");
   if (auto f = r.get(*o, "frames", field + ".frames", json::value_t::number_integer, "an integer", false))
@@ -193,13 +202,16 @@ DrivingModel driving_model_from(const ModelFile& file, ThreadPool& pool, Problem
   // dropout
   if (const json* d = r.get(h, "dropout", "dropout", json::value_t::object, "an object", true)) {
     const std::string v = r.string_or(*d, "variant", "dropout.variant", "", true);
-    if (auto pv = parse_dropout_variant(v)) info.variant = *pv;
+    if (auto pv = parse_dropout_variant(v))
+      info.variant = *pv;
     else if (d->contains("variant") && (*d)["variant"].is_string())
       r.error("dropout.variant", "expected \"uniform\", \"real\", \"estimated\" or \"blob\", found \"" + v + "\"");
     if (const json* dp = r.get(*d, "dp", "dropout.dp", json::value_t::number_float, "a number in [0, 1]", true)) {
       double x = dp->get<double>();
-      if (!(x >= 0 && x <= 1)) r.error("dropout.dp", "expected a number in [0, 1], found " + dp->dump());
-      else info.dp = static_cast<float>(x);
+      if (!(x >= 0 && x <= 1))
+        r.error("dropout.dp", "expected a number in [0, 1], found " + dp->dump());
+      else
+        info.dp = static_cast<float>(x);
     }
   }
   // input spec: every field optional (defaults), but typed; the size must be the network's.
@@ -221,7 +233,8 @@ DrivingModel driving_model_from(const ModelFile& file, ThreadPool& pool, Problem
       r.error("input", "expected width 200, height 66, channels 1 (the architecture's input), found " +
                            std::to_string(s.width) + "x" + std::to_string(s.height) + "x" + std::to_string(s.channels));
     s.resize = r.string_or(*in, "resize", "input.resize", s.resize);
-    if (const json* nm = r.get(*in, "normalisation", "input.normalisation", json::value_t::object, "an object", false)) {
+    if (const json* nm =
+            r.get(*in, "normalisation", "input.normalisation", json::value_t::object, "an object", false)) {
       s.normalisation = r.string_or(*nm, "rule", "input.normalisation.rule", s.normalisation);
       s.scale = r.number_or(*nm, "scale", "input.normalisation.scale", s.scale);
       s.shift = r.number_or(*nm, "shift", "input.normalisation.shift", s.shift);
@@ -232,7 +245,8 @@ DrivingModel driving_model_from(const ModelFile& file, ThreadPool& pool, Problem
     info.follow = read_network(r, *nets, "follow");
     info.overtake = read_network(r, *nets, "overtake");
     if (info.follow.status == NetworkStatus::not_trained)
-      r.error("networks.follow.status", "expected \"trained\" or \"initialised\" (the follow network always has weights), found \"not_trained\"");
+      r.error("networks.follow.status",
+              "expected \"trained\" or \"initialised\" (the follow network always has weights), found \"not_trained\"");
   }
   // training, metrics, extra
   if (const json* t = r.get(h, "training", "training", json::value_t::object, "an object", false)) {

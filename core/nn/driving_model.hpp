@@ -8,11 +8,10 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <string_view>
-
-#include <nlohmann/json.hpp>
 
 #include "core/nn/model_file.hpp"
 #include "core/nn/pilotnet.hpp"
@@ -55,10 +54,10 @@ struct DrivingModelInfo {
   float dp = 0.7f;
   InputSpec input;
   NetworkInfo follow, overtake{NetworkStatus::not_trained, 0, ""};
-  std::string data_hash, label_hash;                          // of the training drives and their labels
-  nlohmann::json training = nlohmann::json::object();         // free-form details (epochs, seed, ...)
-  nlohmann::json metrics = nlohmann::json::object();          // at save time (val MSE/MAE, ...)
-  nlohmann::json extra = nlohmann::json::object();            // free-form
+  std::string data_hash, label_hash;                   // of the training drives and their labels
+  nlohmann::json training = nlohmann::json::object();  // free-form details (epochs, seed, ...)
+  nlohmann::json metrics = nlohmann::json::object();   // at save time (val MSE/MAE, ...)
+  nlohmann::json extra = nlohmann::json::object();     // free-form
 };
 
 struct DrivingModel {

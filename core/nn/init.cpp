@@ -19,8 +19,7 @@ void init_uniform_fan_in(ParameterArena& arena, std::uint64_t seed) {
       PhiloxCounter r = philox4x32_10({static_cast<std::uint32_t>(i / 4), static_cast<std::uint32_t>(e), 0u,
                                        static_cast<std::uint32_t>(RngStream::weight_init)},
                                       key);
-      for (std::size_t j = 0; j < 4 && i + j < info.count; ++j)
-        v[i + j] = bound * (2.0f * uniform01(r[j]) - 1.0f);
+      for (std::size_t j = 0; j < 4 && i + j < info.count; ++j) v[i + j] = bound * (2.0f * uniform01(r[j]) - 1.0f);
     }
   }
 }

@@ -72,7 +72,10 @@ std::string encode_model_file(const nlohmann::json& header, std::span<const Tens
       count *= static_cast<std::size_t>(d);
     }
     GD_CHECK(t.values != nullptr, "tensor without values");
-    table.push_back({{"name", t.name}, {"dtype", "float32"}, {"shape", t.shape}, {"offset", blob},
+    table.push_back({{"name", t.name},
+                     {"dtype", "float32"},
+                     {"shape", t.shape},
+                     {"offset", blob},
                      {"bytes", count * sizeof(float)}});
     blob += count * sizeof(float);
     blob += padding_to(blob, model_blob_alignment);
@@ -81,8 +84,8 @@ std::string encode_model_file(const nlohmann::json& header, std::span<const Tens
   const std::string json = full.dump(1) + "\n";
 
   std::string out;
-  const std::size_t blob_start = model_fixed_header_bytes + json.size() +
-                                 padding_to(model_fixed_header_bytes + json.size(), model_blob_alignment);
+  const std::size_t blob_start =
+      model_fixed_header_bytes + json.size() + padding_to(model_fixed_header_bytes + json.size(), model_blob_alignment);
   out.reserve(blob_start + blob + 4);
   out.append(reinterpret_cast<const char*>(model_magic), sizeof model_magic);
   put_u32(out, model_format_version);
@@ -138,7 +141,8 @@ ModelFile ModelFile::parse(std::string bytes, std::string display_path) {
   const std::uint64_t blob_start =
       model_fixed_header_bytes + header_len + padding_to(model_fixed_header_bytes + header_len, model_blob_alignment);
   if (blob_len > (std::uint64_t(1) << 40))
-    refuse("size", "expected a tensor blob length below 1 TiB, found " + std::to_string(blob_len) + " bytes: the file is corrupted");
+    refuse("size", "expected a tensor blob length below 1 TiB, found " + std::to_string(blob_len) +
+                       " bytes: the file is corrupted");
   const std::uint64_t expected = blob_start + blob_len + 4;
   if (bytes.size() != expected)
     refuse("size", "expected " + std::to_string(expected) + " bytes (24 fixed + " + std::to_string(header_len) +
@@ -188,11 +192,13 @@ ModelFile ModelFile::parse(std::string bytes, std::string display_path) {
         refuse(tf + ": shape", "expected positive integers, found " + e["shape"].dump());
       t.shape.push_back(d.get<std::int64_t>());
       t.count *= static_cast<std::size_t>(d.get<std::int64_t>());
-      if (t.count > blob_len) refuse(tf + ": shape", "expected a shape that fits the tensor data, found " + e["shape"].dump());
+      if (t.count > blob_len)
+        refuse(tf + ": shape", "expected a shape that fits the tensor data, found " + e["shape"].dump());
     }
     for (const char* key : {"offset", "bytes"})
       if (!e.contains(key) || !e[key].is_number_unsigned())
-        refuse(tf + ": " + key, "expected a non-negative integer, found " + (e.contains(key) ? e[key].dump() : "nothing"));
+        refuse(tf + ": " + key,
+               "expected a non-negative integer, found " + (e.contains(key) ? e[key].dump() : "nothing"));
     t.offset = e["offset"].get<std::size_t>();
     const std::size_t nbytes = e["bytes"].get<std::size_t>();
     if (nbytes != t.count * sizeof(float))

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cstring>
-
 #include <opencv2/imgproc.hpp>
 
 #include "core/nn/check.hpp"
@@ -30,8 +29,8 @@ void constant_keep_map(float dp, int height, int width, float* keep) {
   std::fill(keep, keep + static_cast<std::size_t>(height) * width, 1.0f - dp);
 }
 
-void dropout_uniforms(std::uint64_t seed, std::uint32_t stream, std::uint32_t pass, std::uint32_t sample,
-                      int count, float* u) {
+void dropout_uniforms(std::uint64_t seed, std::uint32_t stream, std::uint32_t pass, std::uint32_t sample, int count,
+                      float* u) {
   const PhiloxKey key = philox_key(seed);
   for (int p = 0; p < count; p += 4) {
     PhiloxCounter r = philox4x32_10({static_cast<std::uint32_t>(p / 4), sample, pass, stream}, key);
@@ -45,7 +44,8 @@ static void draw_mask(const float* k, int count, std::uint64_t seed, std::uint32
   const PhiloxKey key = philox_key(seed);
   for (int p = 0; p < count; p += 4) {
     PhiloxCounter r = philox4x32_10({static_cast<std::uint32_t>(p / 4), sample, pass, stream}, key);
-    for (int j = 0; j < 4 && p + j < count; ++j) m[p + j] = k[p + j] > uniform01(r[static_cast<std::size_t>(j)]) ? 1.0f : 0.0f;
+    for (int j = 0; j < 4 && p + j < count; ++j)
+      m[p + j] = k[p + j] > uniform01(r[static_cast<std::size_t>(j)]) ? 1.0f : 0.0f;
   }
 }
 
@@ -67,8 +67,8 @@ void ModulatedDropout::forward(ConstTensor in, ConstTensor keep, Tensor out, con
   forward_rows(in, keep, {rows_.data(), static_cast<std::size_t>(n)}, out, control.mode, control.seed, pool);
 }
 
-void ModulatedDropout::forward_rows(ConstTensor in, ConstTensor keep, std::span<const DropoutRow> rows,
-                                    Tensor out, DropoutMode mode, std::uint64_t seed, ThreadPool& pool) {
+void ModulatedDropout::forward_rows(ConstTensor in, ConstTensor keep, std::span<const DropoutRow> rows, Tensor out,
+                                    DropoutMode mode, std::uint64_t seed, ThreadPool& pool) {
   const int n = static_cast<int>(rows.size());
   const Shape fs = in.shape;
   GD_CHECK(keep.shape.c == 1 && keep.shape.h == fs.h && keep.shape.w == fs.w, "keep map shape (N,1,H,W)");

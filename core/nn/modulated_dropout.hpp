@@ -10,10 +10,9 @@
 // thread count or the batch the sample is in.
 #pragma once
 #include <cstdint>
+#include <opencv2/core.hpp>
 #include <span>
 #include <vector>
-
-#include <opencv2/core.hpp>
 
 #include "core/nn/counter_rng.hpp"
 #include "core/nn/layer.hpp"
@@ -51,8 +50,8 @@ void keep_map_from_gaze(const cv::Mat& gaze, float dp, int height, int width, fl
 void constant_keep_map(float dp, int height, int width, float* keep);
 
 // The uniforms U of one mask: u[p] for pixels [0, count), as the layer draws them.
-void dropout_uniforms(std::uint64_t seed, std::uint32_t stream, std::uint32_t pass, std::uint32_t sample,
-                      int count, float* u);
+void dropout_uniforms(std::uint64_t seed, std::uint32_t stream, std::uint32_t pass, std::uint32_t sample, int count,
+                      float* u);
 
 class ModulatedDropout : public Layer {
  public:
@@ -67,8 +66,8 @@ class ModulatedDropout : public Layer {
   void forward(ConstTensor in, ConstTensor keep, Tensor out, const DropoutControl& control, ThreadPool& pool);
   // The general form: out row r = in[rows[r].input] * mask(keep[rows[r].keep], rows[r].pass, rows[r].sample).
   // MC dropout uses it to run T passes of one stored input without copying it T times.
-  void forward_rows(ConstTensor in, ConstTensor keep, std::span<const DropoutRow> rows, Tensor out,
-                    DropoutMode mode, std::uint64_t seed, ThreadPool& pool);
+  void forward_rows(ConstTensor in, ConstTensor keep, std::span<const DropoutRow> rows, Tensor out, DropoutMode mode,
+                    std::uint64_t seed, ThreadPool& pool);
   // din = dout * (M or K of the last forward), per channel. din may be dout (in place).
   void backward(ConstTensor dout, Tensor din, ThreadPool& pool) const;
 
@@ -82,7 +81,9 @@ class ModulatedDropout : public Layer {
   // The mask that DropoutMode::frozen applies; shape (N,1,H,W). Filled by the caller or left from the
   // last train/mc forward (frozen then repeats that mask exactly).
   Tensor frozen_mask(Shape mask_shape);
-  std::span<const DropRate> drop_rates() const { return {rates_.data(), static_cast<std::size_t>(multiplier_view_.shape.n)}; }
+  std::span<const DropRate> drop_rates() const {
+    return {rates_.data(), static_cast<std::size_t>(multiplier_view_.shape.n)};
+  }
 
  private:
   std::uint32_t stream_;

@@ -19,11 +19,11 @@ struct ParamId {
 };
 
 struct ParamInfo {
-  std::string name;         // "conv1.weight"
-  std::vector<int> dims;    // torch layout: conv (Cout,Cin,KH,KW), dense (Out,In), bias (Out)
-  std::size_t offset = 0;   // in floats from the arena start (a multiple of 16)
-  std::size_t count = 0;    // product of dims
-  int fan_in = 1;           // inputs per output unit, for initialisation
+  std::string name;        // "conv1.weight"
+  std::vector<int> dims;   // torch layout: conv (Cout,Cin,KH,KW), dense (Out,In), bias (Out)
+  std::size_t offset = 0;  // in floats from the arena start (a multiple of 16)
+  std::size_t count = 0;   // product of dims
+  int fan_in = 1;          // inputs per output unit, for initialisation
 };
 
 class ParameterArena {
@@ -52,7 +52,7 @@ class ParameterArena {
   const ParamInfo& info(ParamId id) const;
   // nullptr when absent.
   const ParamInfo* find(std::string_view name) const;
-  ParamId id_of(std::string_view name) const;  // index -1 when absent
+  ParamId id_of(std::string_view name) const;                  // index -1 when absent
   std::size_t parameter_count() const { return parameters_; }  // without padding
 
  private:

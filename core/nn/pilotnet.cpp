@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cstring>
-
 #include <nlohmann/json.hpp>
 
 #include "core/nn/check.hpp"
@@ -34,13 +33,14 @@ PilotNet::PilotNet(ThreadPool& pool, std::uint64_t init_seed)
 }
 
 void PilotNet::bind_all() {
-  for (Layer* l : std::initializer_list<Layer*>{&conv1_, &conv2_, &conv3_, &conv4_, &conv5_, &fc1_, &fc2_, &fc3_, &fc4_})
+  for (Layer* l :
+       std::initializer_list<Layer*>{&conv1_, &conv2_, &conv3_, &conv4_, &conv5_, &fc1_, &fc2_, &fc3_, &fc4_})
     l->bind(params_);
 }
 
 Conv2D& PilotNet::conv(int i) {
   static constexpr Conv2D PilotNet::*convs[] = {&PilotNet::conv1_, &PilotNet::conv2_, &PilotNet::conv3_,
-                                                 &PilotNet::conv4_, &PilotNet::conv5_};
+                                                &PilotNet::conv4_, &PilotNet::conv5_};
   GD_CHECK(i >= 0 && i < 5, "conv index 0..4");
   return this->*convs[i];
 }
@@ -54,8 +54,8 @@ Dense& PilotNet::dense(int i) {
 nlohmann::json PilotNet::architecture() {
   using nlohmann::json;
   auto conv = [](const char* name, int in, int out, int k, int s) {
-    return json{{"name", name}, {"type", "conv2d"}, {"in_channels", in}, {"out_channels", out}, {"kernel", k},
-                {"stride", s}, {"padding", 0}};
+    return json{{"name", name}, {"type", "conv2d"}, {"in_channels", in}, {"out_channels", out},
+                {"kernel", k},  {"stride", s},      {"padding", 0}};
   };
   auto dense = [](const char* name, int in, int out) {
     return json{{"name", name}, {"type", "dense"}, {"in_features", in}, {"out_features", out}};
@@ -64,22 +64,51 @@ nlohmann::json PilotNet::architecture() {
   auto md = [](const char* name, int h, int w) {
     return json{{"name", name}, {"type", "modulated_dropout"}, {"keep_map", {1, h, w}}};
   };
-  json layers = json::array({conv("conv1", 1, 24, 5, 2), relu(), md("md1", 31, 98), conv("conv2", 24, 36, 5, 2),
-                             relu(), md("md2", 14, 47), conv("conv3", 36, 48, 5, 2), relu(),
-                             conv("conv4", 48, 64, 3, 1), relu(), conv("conv5", 64, 64, 3, 1), relu(),
-                             json{{"type", "flatten"}}, dense("fc1", 1152, 100), relu(), dense("fc2", 100, 50),
-                             relu(), dense("fc3", 50, 10), relu(), dense("fc4", 10, 1)});
+  json layers = json::array({conv("conv1", 1, 24, 5, 2),
+                             relu(),
+                             md("md1", 31, 98),
+                             conv("conv2", 24, 36, 5, 2),
+                             relu(),
+                             md("md2", 14, 47),
+                             conv("conv3", 36, 48, 5, 2),
+                             relu(),
+                             conv("conv4", 48, 64, 3, 1),
+                             relu(),
+                             conv("conv5", 64, 64, 3, 1),
+                             relu(),
+                             json{{"type", "flatten"}},
+                             dense("fc1", 1152, 100),
+                             relu(),
+                             dense("fc2", 100, 50),
+                             relu(),
+                             dense("fc3", 50, 10),
+                             relu(),
+                             dense("fc4", 10, 1)});
   return json{{"name", "pilotnet-gray"}, {"input", {1, 66, 200}}, {"output", "steering_deg"}, {"layers", layers}};
 }
 
 void PilotNet::ensure(int rows, bool backward) {
-  for (auto [buf, s] : {std::pair{&a1_, a1_shape}, {&d1_, a1_shape}, {&a2_, a2_shape}, {&d2_, a2_shape},
-                        {&a3_, a3_shape}, {&a4_, a4_shape}, {&a5_, a5_shape}, {&f1_, f1_shape}, {&f2_, f2_shape},
-                        {&f3_, f3_shape}, {&y_, y_shape}})
+  for (auto [buf, s] : {std::pair{&a1_, a1_shape},
+                        {&d1_, a1_shape},
+                        {&a2_, a2_shape},
+                        {&d2_, a2_shape},
+                        {&a3_, a3_shape},
+                        {&a4_, a4_shape},
+                        {&a5_, a5_shape},
+                        {&f1_, f1_shape},
+                        {&f2_, f2_shape},
+                        {&f3_, f3_shape},
+                        {&y_, y_shape}})
     buf->ensure(s.with_n(rows).size());
   if (!backward) return;
-  for (auto [buf, s] : {std::pair{&g1_, a1_shape}, {&g2_, a2_shape}, {&g3_, a3_shape}, {&g4_, a4_shape},
-                        {&g5_, a5_shape}, {&gf1_, f1_shape}, {&gf2_, f2_shape}, {&gf3_, f3_shape}})
+  for (auto [buf, s] : {std::pair{&g1_, a1_shape},
+                        {&g2_, a2_shape},
+                        {&g3_, a3_shape},
+                        {&g4_, a4_shape},
+                        {&g5_, a5_shape},
+                        {&gf1_, f1_shape},
+                        {&gf2_, f2_shape},
+                        {&gf3_, f3_shape}})
     buf->ensure(s.with_n(rows).size());
 }
 
@@ -230,9 +259,9 @@ void pilotnet_constant_keep_maps(float dp, float* keep1, float* keep2) {
 }
 
 void mc_statistics(std::span<const float> samples, int passes, std::span<float> mean, std::span<float> variance) {
-  GD_CHECK(passes > 0 && samples.size() == mean.size() * static_cast<std::size_t>(passes) &&
-               variance.size() == mean.size(),
-           "mc_statistics sizes");
+  GD_CHECK(
+      passes > 0 && samples.size() == mean.size() * static_cast<std::size_t>(passes) && variance.size() == mean.size(),
+      "mc_statistics sizes");
   for (std::size_t i = 0; i < mean.size(); ++i) {
     const float* s = samples.data() + i * static_cast<std::size_t>(passes);
     double m = 0;

@@ -11,11 +11,10 @@
 // used by one thread at a time (its buffers are its own); it runs its layers on its ThreadPool.
 #pragma once
 #include <cstdint>
-#include <span>
-#include <vector>
-
 #include <nlohmann/json_fwd.hpp>
 #include <opencv2/core.hpp>
+#include <span>
+#include <vector>
 
 #include "core/nn/activations.hpp"
 #include "core/nn/conv2d.hpp"
@@ -31,10 +30,10 @@ struct PilotNetBatch {
 };
 
 struct McOptions {
-  int passes = 50;                              // T
+  int passes = 50;  // T
   std::uint64_t seed = 0;
-  const std::uint32_t* sample_ids = nullptr;    // per image, keys its masks (e.g. frame index); nullptr = 0..N-1
-  int rows_per_batch = 64;                      // (image, pass) rows per batched forward of the tail
+  const std::uint32_t* sample_ids = nullptr;  // per image, keys its masks (e.g. frame index); nullptr = 0..N-1
+  int rows_per_batch = 64;                    // (image, pass) rows per batched forward of the tail
 };
 
 class PilotNet {

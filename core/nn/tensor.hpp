@@ -25,8 +25,8 @@ struct Tensor {
 
   std::size_t size() const { return shape.size(); }
   float* sample(int i) const { return data + static_cast<std::size_t>(i) * shape.sample_size(); }
-  Tensor first(int rows) const;          // the first `rows` samples
-  Tensor reshaped(Shape s) const;        // same element count, new shape
+  Tensor first(int rows) const;    // the first `rows` samples
+  Tensor reshaped(Shape s) const;  // same element count, new shape
   bool empty() const { return data == nullptr; }
 };
 

@@ -33,7 +33,8 @@ class ThreadPool {
   template <class F>
   void run(int tasks, F&& fn) {
     using Fn = std::remove_reference_t<F>;
-    dispatch(tasks, [](void* ctx, int task, int thread) { (*static_cast<Fn*>(ctx))(task, thread); }, &fn);
+    dispatch(
+        tasks, [](void* ctx, int task, int thread) { (*static_cast<Fn*>(ctx))(task, thread); }, &fn);
   }
 
   // fn(begin, end, thread) over [0, n) in blocks of `grain` (the last one shorter): the blocks depend

@@ -79,8 +79,8 @@ std::uint64_t mix_pattern(std::uint64_t h, const std::vector<double>& pre) {
 }
 }  // namespace
 
-ReferencePilotNet::ReferencePilotNet(const PilotNet& net, std::vector<double> images, int batch,
-                                     std::vector<double> m1, std::vector<double> m2)
+ReferencePilotNet::ReferencePilotNet(const PilotNet& net, std::vector<double> images, int batch, std::vector<double> m1,
+                                     std::vector<double> m2)
     : batch_(batch), images_(std::move(images)), m1_(std::move(m1)), m2_(std::move(m2)) {
   const ParameterArena& a = net.parameters();
   for (std::size_t i = 0; i < a.entries().size(); ++i)

@@ -33,7 +33,7 @@ struct LayerCase {
   Op op;
   Shape in;
   int out = 0, kernel = 0, stride = 1;  // conv: out channels, kernel, stride; dense: out features
-  int coordinates = 12;                  // per-coordinate finite differences per tensor (0: directions only)
+  int coordinates = 12;                 // per-coordinate finite differences per tensor (0: directions only)
   double max_nmse = 1e-10;
 };
 
@@ -50,12 +50,22 @@ struct Instance {
 std::unique_ptr<Instance> make(const LayerCase& c, std::uint64_t seed) {
   auto inst = std::make_unique<Instance>();
   switch (c.op) {
-    case Op::conv: inst->layer = std::make_unique<Conv2D>(inst->arena, "conv", c.in.c, c.out, c.kernel, c.stride); break;
-    case Op::dense: inst->layer = std::make_unique<Dense>(inst->arena, "fc", static_cast<int>(c.in.sample_size()), c.out); break;
-    case Op::relu: inst->layer = std::make_unique<ReLU>(); break;
-    case Op::flatten: inst->layer = std::make_unique<Flatten>(); break;
+    case Op::conv:
+      inst->layer = std::make_unique<Conv2D>(inst->arena, "conv", c.in.c, c.out, c.kernel, c.stride);
+      break;
+    case Op::dense:
+      inst->layer = std::make_unique<Dense>(inst->arena, "fc", static_cast<int>(c.in.sample_size()), c.out);
+      break;
+    case Op::relu:
+      inst->layer = std::make_unique<ReLU>();
+      break;
+    case Op::flatten:
+      inst->layer = std::make_unique<Flatten>();
+      break;
     case Op::dropout_frozen:
-    case Op::dropout_deterministic: inst->layer = std::make_unique<ModulatedDropout>(7); break;
+    case Op::dropout_deterministic:
+      inst->layer = std::make_unique<ModulatedDropout>(7);
+      break;
   }
   inst->arena.allocate();
   inst->layer->bind(inst->arena);
@@ -102,8 +112,12 @@ std::vector<double> reference_forward(const LayerCase& c, const Instance& inst, 
       dense_forward(x.data(), s.n, static_cast<int>(s.sample_size()), w, b, c.out, y.data());
       break;
     }
-    case Op::relu: relu_forward(x.data(), x.size(), y.data()); break;
-    case Op::flatten: flatten_forward(x.data(), x.size(), y.data()); break;
+    case Op::relu:
+      relu_forward(x.data(), x.size(), y.data());
+      break;
+    case Op::flatten:
+      flatten_forward(x.data(), x.size(), y.data());
+      break;
     case Op::dropout_frozen:
     case Op::dropout_deterministic: {
       auto m = gd::nn::test::to_double(inst.mult);
@@ -135,8 +149,12 @@ void reference_backward(const LayerCase& c, const Instance& inst, const std::vec
                      dp.data() + e[0].offset, dp.data() + e[1].offset, dx.data());
       break;
     }
-    case Op::relu: relu_backward(x.data(), dy.data(), x.size(), dx.data()); break;
-    case Op::flatten: dx = dy; break;
+    case Op::relu:
+      relu_backward(x.data(), dy.data(), x.size(), dx.data());
+      break;
+    case Op::flatten:
+      dx = dy;
+      break;
     case Op::dropout_frozen:
     case Op::dropout_deterministic: {
       auto m = gd::nn::test::to_double(inst.mult);

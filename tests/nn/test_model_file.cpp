@@ -72,7 +72,8 @@ void expect_refused(const std::filesystem::path& p, std::initializer_list<std::s
   } catch (const InputError& e) {
     const std::string what = e.what();
     EXPECT_NE(what.find(p.string()), std::string::npos) << what;
-    for (const auto& part : parts) EXPECT_NE(what.find(part), std::string::npos) << "missing '" << part << "' in: " << what;
+    for (const auto& part : parts)
+      EXPECT_NE(what.find(part), std::string::npos) << "missing '" << part << "' in: " << what;
   }
 }
 
@@ -141,7 +142,8 @@ TEST_F(ModelFileTest, RoundTripKeepsEveryTensorAndHeaderField) {
   EXPECT_EQ(m.info.extra, want.extra);
   // The loaded network computes what the saved one computes.
   std::vector<float> img(13200, 0.1f), k1(31 * 98, 0.5f), k2(14 * 47, 0.5f);
-  PilotNetBatch b{{img.data(), PilotNet::input_shape}, {k1.data(), PilotNet::keep1_shape}, {k2.data(), PilotNet::keep2_shape}};
+  PilotNetBatch b{
+      {img.data(), PilotNet::input_shape}, {k1.data(), PilotNet::keep1_shape}, {k2.data(), PilotNet::keep2_shape}};
   float a = follow.predict(b).data[0];
   EXPECT_EQ(m.follow->predict(b).data[0], a);
 }
@@ -276,7 +278,8 @@ TEST_F(ModelFileTest, NonFiniteValuesAreRefused) {
   std::memcpy(s.data() + blob_start + 4 * 7, &nan, 4);  // follow/conv1.weight element 7
   fix_crc(s);
   spit(dir / "nan.gdm", s);
-  expect_refused(dir / "nan.gdm", {"tensor 'follow/conv1.weight'", "expected finite float32 values, found nan at element 7"});
+  expect_refused(dir / "nan.gdm",
+                 {"tensor 'follow/conv1.weight'", "expected finite float32 values, found nan at element 7"});
 }
 
 TEST_F(ModelFileTest, HeaderThatDoesNotDescribeADrivingModelIsRefused) {
@@ -286,7 +289,8 @@ TEST_F(ModelFileTest, HeaderThatDoesNotDescribeADrivingModelIsRefused) {
     edit(j);
     return with(j, both(), name);
   };
-  expect_refused(edited("gaze.gdm", [](json& j) { j["kind"] = "gaze"; }), {"kind: expected \"driving\"", "found \"gaze\""});
+  expect_refused(edited("gaze.gdm", [](json& j) { j["kind"] = "gaze"; }),
+                 {"kind: expected \"driving\"", "found \"gaze\""});
   expect_refused(edited("nokind.gdm", [](json& j) { j.erase("kind"); }), {"kind: expected a string, found nothing"});
   expect_refused(edited("arch.gdm", [](json& j) { j["architecture"]["name"] = "pilotnet-rgb"; }),
                  {"architecture.name: expected \"pilotnet-gray\", found \"pilotnet-rgb\""});
@@ -304,8 +308,9 @@ TEST_F(ModelFileTest, HeaderThatDoesNotDescribeADrivingModelIsRefused) {
   expect_refused(edited("size.gdm", [](json& j) { j["input"]["width"] = 320; }), {"input: expected width 200"});
   expect_refused(edited("follow.gdm", [](json& j) { j["networks"]["follow"]["status"] = "not_trained"; }),
                  {"networks.follow.status"});
-  expect_refused(edited("status.gdm", [](json& j) { j["networks"]["overtake"]["status"] = "done"; }),
-                 {"networks.overtake.status: expected \"trained\", \"initialised\" or \"not_trained\", found \"done\""});
+  expect_refused(
+      edited("status.gdm", [](json& j) { j["networks"]["overtake"]["status"] = "done"; }),
+      {"networks.overtake.status: expected \"trained\", \"initialised\" or \"not_trained\", found \"done\""});
 }
 
 TEST_F(ModelFileTest, BlobsThatDoNotMatchTheArchitectureAreRefused) {
@@ -313,12 +318,14 @@ TEST_F(ModelFileTest, BlobsThatDoNotMatchTheArchitectureAreRefused) {
   {
     auto t = both();
     t.erase(t.begin() + 5);  // follow/conv3.bias
-    expect_refused(with(h, t, "missing.gdm"), {"tensor 'follow/conv3.bias': expected a tensor of shape [48], found nothing"});
+    expect_refused(with(h, t, "missing.gdm"),
+                   {"tensor 'follow/conv3.bias': expected a tensor of shape [48], found nothing"});
   }
   {
     auto t = both();
     t[10].shape = {100, 1151};  // follow/fc1.weight, with bytes that agree with the wrong shape
-    expect_refused(with(h, t, "shape.gdm"), {"tensor 'follow/fc1.weight': shape: expected [100,1152], found [100,1151]"});
+    expect_refused(with(h, t, "shape.gdm"),
+                   {"tensor 'follow/fc1.weight': shape: expected [100,1152], found [100,1151]"});
   }
   {
     auto t = both();
@@ -333,7 +340,8 @@ TEST_F(ModelFileTest, BlobsThatDoNotMatchTheArchitectureAreRefused) {
   }
   {
     auto t = refs(follow, "follow");  // overtake marked trained but absent
-    expect_refused(with(h, t, "noovertake.gdm"), {"tensor 'overtake/conv1.weight': expected a tensor of shape [24,1,5,5]"});
+    expect_refused(with(h, t, "noovertake.gdm"),
+                   {"tensor 'overtake/conv1.weight': expected a tensor of shape [24,1,5,5]"});
   }
 }
 

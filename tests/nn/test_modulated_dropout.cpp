@@ -168,7 +168,8 @@ TEST(ModulatedDropout, SeededMasksRepeatBitForBitAlsoAcrossThreadCounts) {
   for (int i = 0; i < s.n; ++i) {
     dropout_uniforms(1234, PilotNet::md2_stream, 7, static_cast<std::uint32_t>(i), hw, u.data());
     for (int p = 0; p < hw; ++p)
-      ASSERT_EQ(a.mask[static_cast<std::size_t>(i * hw + p)], keep[static_cast<std::size_t>(i * hw + p)] > u[static_cast<std::size_t>(p)] ? 1.0f : 0.0f);
+      ASSERT_EQ(a.mask[static_cast<std::size_t>(i * hw + p)],
+                keep[static_cast<std::size_t>(i * hw + p)] > u[static_cast<std::size_t>(p)] ? 1.0f : 0.0f);
   }
 }
 
@@ -232,7 +233,8 @@ TEST(ModulatedDropout, DeterministicModeIsExactlyFTimesK) {
       }
     // Expected drop rate 1 - mean K; deterministic mode draws nothing, so realised = expected.
     EXPECT_NEAR(md.drop_rates()[static_cast<std::size_t>(i)].expected, 1 - ksum / hw, 1e-6);
-    EXPECT_EQ(md.drop_rates()[static_cast<std::size_t>(i)].realised, md.drop_rates()[static_cast<std::size_t>(i)].expected);
+    EXPECT_EQ(md.drop_rates()[static_cast<std::size_t>(i)].realised,
+              md.drop_rates()[static_cast<std::size_t>(i)].expected);
   }
   // Backward multiplies by K as well.
   auto dy = random_vector(s.size(), 9);
@@ -271,7 +273,8 @@ TEST(ModulatedDropout, RowsFormReadsSharedInputsWithPerRowKeys) {
   std::vector<DropoutRow> rows = {{0, 0, 0, 10}, {0, 0, 1, 10}, {1, 1, 0, 11}, {1, 1, 1, 11}};
   ModulatedDropout md(4);
   std::vector<float> out(4 * s.sample_size());
-  md.forward_rows({f.data(), s}, {keep.data(), {2, 1, 5, 6}}, rows, {out.data(), s.with_n(4)}, DropoutMode::mc, 8, pool);
+  md.forward_rows({f.data(), s}, {keep.data(), {2, 1, 5, 6}}, rows, {out.data(), s.with_n(4)}, DropoutMode::mc, 8,
+                  pool);
   for (int r = 0; r < 4; ++r) {
     const int img = rows[static_cast<std::size_t>(r)].input;
     const std::uint32_t id = rows[static_cast<std::size_t>(r)].sample;

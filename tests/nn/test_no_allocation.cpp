@@ -35,7 +35,8 @@ TEST(NoAllocation, TrainingStepAndMcForwardAfterWarmUp) {
       k2(PilotNet::keep2_shape.with_n(n).size()), targets(n, 1.0f), dy(n), samples(2 * 10);
   cv::Mat gaze(66, 200, CV_32F, cv::Scalar(0));
   gaze.at<float>(30, 100) = 1;
-  PilotNetBatch b{{images.data(), PilotNet::input_shape.with_n(n)}, {k1.data(), PilotNet::keep1_shape.with_n(n)},
+  PilotNetBatch b{{images.data(), PilotNet::input_shape.with_n(n)},
+                  {k1.data(), PilotNet::keep1_shape.with_n(n)},
                   {k2.data(), PilotNet::keep2_shape.with_n(n)}};
   PilotNetBatch two{b.images.first(2), b.keep1.first(2), b.keep2.first(2)};
   McOptions mc;

@@ -43,7 +43,7 @@ TEST(PilotNet, HasTheDesignedParameters) {
   const std::vector<std::pair<std::string, std::vector<int>>> expect = {
       {"conv1.weight", {24, 1, 5, 5}},  {"conv1.bias", {24}}, {"conv2.weight", {36, 24, 5, 5}}, {"conv2.bias", {36}},
       {"conv3.weight", {48, 36, 5, 5}}, {"conv3.bias", {48}}, {"conv4.weight", {64, 48, 3, 3}}, {"conv4.bias", {64}},
-      {"conv5.weight", {64, 64, 3, 3}}, {"conv5.bias", {64}}, {"fc1.weight", {100, 1152}},     {"fc1.bias", {100}},
+      {"conv5.weight", {64, 64, 3, 3}}, {"conv5.bias", {64}}, {"fc1.weight", {100, 1152}},      {"fc1.bias", {100}},
       {"fc2.weight", {50, 100}},        {"fc2.bias", {50}},   {"fc3.weight", {10, 50}},         {"fc3.bias", {10}},
       {"fc4.weight", {1, 10}},          {"fc4.bias", {1}}};
   ASSERT_EQ(net.parameters().entries().size(), expect.size());
@@ -57,8 +57,10 @@ TEST(PilotNet, HasTheDesignedParameters) {
 TEST(PilotNet, InitialisationIsTorchDefaultAndSeeded) {
   ThreadPool pool(1);
   PilotNet a(pool, 7), b(pool, 7), c(pool, 8);
-  EXPECT_TRUE(std::equal(a.parameters().values().begin(), a.parameters().values().end(), b.parameters().values().begin()));
-  EXPECT_FALSE(std::equal(a.parameters().values().begin(), a.parameters().values().end(), c.parameters().values().begin()));
+  EXPECT_TRUE(
+      std::equal(a.parameters().values().begin(), a.parameters().values().end(), b.parameters().values().begin()));
+  EXPECT_FALSE(
+      std::equal(a.parameters().values().begin(), a.parameters().values().end(), c.parameters().values().begin()));
   for (std::size_t e = 0; e < a.parameters().entries().size(); ++e) {
     const ParamInfo& p = a.parameters().entries()[e];
     const float* v = a.parameters().value({static_cast<int>(e)});
@@ -89,9 +91,11 @@ TEST(PilotNet, ForwardMatchesDoubleReference) {
   for (DropoutMode mode : {DropoutMode::deterministic, DropoutMode::train}) {
     ConstTensor y = net.forward(b.view(), {mode, 99, 4});
     std::vector<float> got(y.data, y.data + y.size());
-    gd::nn::test::ReferencePilotNet ref(net, gd::nn::test::to_double(b.images), b.n, mask_of(net.md1()), mask_of(net.md2()));
+    gd::nn::test::ReferencePilotNet ref(net, gd::nn::test::to_double(b.images), b.n, mask_of(net.md1()),
+                                        mask_of(net.md2()));
     const auto& want = ref.forward();
-    EXPECT_LT(nmse(got.data(), want.data(), got.size()), 1e-10) << (mode == DropoutMode::train ? "train" : "deterministic");
+    EXPECT_LT(nmse(got.data(), want.data(), got.size()), 1e-10)
+        << (mode == DropoutMode::train ? "train" : "deterministic");
   }
 }
 
@@ -105,7 +109,8 @@ TEST(PilotNet, WholeNetworkGradientsMatchCentralDifferencesWithFrozenMasks) {
   const auto r = random_vector(static_cast<std::size_t>(n), 123);  // L = sum(r * y)
   net.parameters().zero_grad();
   net.backward({r.data(), {n, 1, 1, 1}});
-  gd::nn::test::ReferencePilotNet ref(net, gd::nn::test::to_double(b.images), n, mask_of(net.md1()), mask_of(net.md2()));
+  gd::nn::test::ReferencePilotNet ref(net, gd::nn::test::to_double(b.images), n, mask_of(net.md1()),
+                                      mask_of(net.md2()));
   ref.cache_base();
   {
     std::vector<float> yf(y.data, y.data + n);
@@ -217,7 +222,8 @@ TEST(PilotNet, ResultsAreBitForBitTheSameForOneOrTwoThreadsAndAnyBatch) {
     PilotNetBatch one_view{{b.images.data() + i * 13200, PilotNet::input_shape},
                            {b.keep1.data() + i * 31 * 98, PilotNet::keep1_shape},
                            {b.keep2.data() + i * 14 * 47, PilotNet::keep2_shape}};
-    EXPECT_NEAR(net.predict(one_view).data[0], batch_out[static_cast<std::size_t>(i)], 1e-5 * (1 + std::abs(batch_out[static_cast<std::size_t>(i)])));
+    EXPECT_NEAR(net.predict(one_view).data[0], batch_out[static_cast<std::size_t>(i)],
+                1e-5 * (1 + std::abs(batch_out[static_cast<std::size_t>(i)])));
   }
 }
 
@@ -240,7 +246,8 @@ TEST(PilotNet, McForwardEqualsPlainForwardsWithTheSameMasks) {
   for (int t = 0; t < T; ++t) {
     ConstTensor y = net.forward(b.view(), {DropoutMode::mc, 77, static_cast<std::uint32_t>(t), ids});
     for (int i = 0; i < 3; ++i)
-      EXPECT_NEAR(s64[static_cast<std::size_t>(i * T + t)], y.data[i], 1e-5 * (1 + std::abs(y.data[i]))) << i << " " << t;
+      EXPECT_NEAR(s64[static_cast<std::size_t>(i * T + t)], y.data[i], 1e-5 * (1 + std::abs(y.data[i])))
+          << i << " " << t;
   }
   // Different passes draw different masks: the samples of one image are not all equal.
   EXPECT_NE(s64[0], s64[1]);

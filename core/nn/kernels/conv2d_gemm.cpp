@@ -44,8 +44,8 @@ void col2im_add(const ConvGeometry& g, const float* col, int ld, int col0, float
   }
 }
 
-void conv2d_forward_group(const ConvGeometry& g, const float* x, int count, const float* w, const float* b,
-                          float* y, float* col, float* tmp) {
+void conv2d_forward_group(const ConvGeometry& g, const float* x, int count, const float* w, const float* b, float* y,
+                          float* col, float* tmp) {
   const int P = g.pixels(), K = g.patch(), C = g.out_channels, ld = P * count;
   for (int s = 0; s < count; ++s) im2col(g, x + static_cast<long>(s) * g.in_size(), col, ld, s * P);
   // One sample writes straight into its (Cout x P) output; a group goes through tmp (Cout x count*P).
@@ -62,8 +62,8 @@ void conv2d_forward_group(const ConvGeometry& g, const float* x, int count, cons
   }
 }
 
-void conv2d_backward_group(const ConvGeometry& g, const float* x, const float* dy, int count, const float* w,
-                           float* dw, float* db, float* dx, float* col, float* tmp, float* dcol) {
+void conv2d_backward_group(const ConvGeometry& g, const float* x, const float* dy, int count, const float* w, float* dw,
+                           float* db, float* dx, float* col, float* tmp, float* dcol) {
   const int P = g.pixels(), K = g.patch(), C = g.out_channels, ld = P * count;
   for (int s = 0; s < count; ++s) im2col(g, x + static_cast<long>(s) * g.in_size(), col, ld, s * P);
   const float* dyg = dy;

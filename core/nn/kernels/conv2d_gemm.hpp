@@ -12,8 +12,8 @@ struct ConvGeometry {
   int out_channels = 1, kernel = 1, stride = 1;
   int out_h() const { return (in_h - kernel) / stride + 1; }
   int out_w() const { return (in_w - kernel) / stride + 1; }
-  int pixels() const { return out_h() * out_w(); }              // P
-  int patch() const { return in_channels * kernel * kernel; }   // K
+  int pixels() const { return out_h() * out_w(); }             // P
+  int patch() const { return in_channels * kernel * kernel; }  // K
   int in_size() const { return in_channels * in_h * in_w; }
   int out_size() const { return out_channels * pixels(); }
 };
@@ -25,20 +25,22 @@ void im2col(const ConvGeometry& g, const float* x, float* col, int ld, int col0)
 void col2im_add(const ConvGeometry& g, const float* col, int ld, int col0, float* dx);
 
 // Workspace floats that the group functions need for `count` samples.
-inline long conv_col_floats(const ConvGeometry& g, int count) { return static_cast<long>(g.patch()) * g.pixels() * count; }
+inline long conv_col_floats(const ConvGeometry& g, int count) {
+  return static_cast<long>(g.patch()) * g.pixels() * count;
+}
 inline long conv_tmp_floats(const ConvGeometry& g, int count) {
   return count > 1 ? static_cast<long>(g.out_channels) * g.pixels() * count : 0;
 }
 
 // y[s] = W * im2col(x[s]) + b for the `count` samples at x (each in_size) -> y (each out_size).
 // w (Cout x K), b (Cout). col: conv_col_floats, tmp: conv_tmp_floats.
-void conv2d_forward_group(const ConvGeometry& g, const float* x, int count, const float* w, const float* b,
-                          float* y, float* col, float* tmp);
+void conv2d_forward_group(const ConvGeometry& g, const float* x, int count, const float* w, const float* b, float* y,
+                          float* col, float* tmp);
 
 // For the same samples and dy (each out_size): dw (Cout x K) += dy im2col(x)^T, db (Cout) += row sums of
 // dy, and, when dx != nullptr, dx (each in_size) = col2im(W^T dy) (overwritten).
 // col and dcol: conv_col_floats each, tmp: conv_tmp_floats.
-void conv2d_backward_group(const ConvGeometry& g, const float* x, const float* dy, int count, const float* w,
-                           float* dw, float* db, float* dx, float* col, float* tmp, float* dcol);
+void conv2d_backward_group(const ConvGeometry& g, const float* x, const float* dy, int count, const float* w, float* dw,
+                           float* db, float* dx, float* col, float* tmp, float* dcol);
 
 }  // namespace gd::nn::kernels

@@ -7,7 +7,7 @@ namespace gd::nn::kernels {
 
 // op(A) is m x k, op(B) is k x n, C is m x n; lda/ldb/ldc are the row strides of A, B, C as stored.
 // beta must be 0 (overwrite C) or 1 (accumulate into C).
-void sgemm(bool transpose_a, bool transpose_b, int m, int n, int k, const float* a, int lda, const float* b,
-           int ldb, float beta, float* c, int ldc);
+void sgemm(bool transpose_a, bool transpose_b, int m, int n, int k, const float* a, int lda, const float* b, int ldb,
+           float beta, float* c, int ldc);
 
 }  // namespace gd::nn::kernels

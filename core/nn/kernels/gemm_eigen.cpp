@@ -26,8 +26,8 @@ void product(const A& a, const B& b, float beta, Map& c) {
 }
 }  // namespace
 
-void sgemm(bool transpose_a, bool transpose_b, int m, int n, int k, const float* a, int lda, const float* b,
-           int ldb, float beta, float* c, int ldc) {
+void sgemm(bool transpose_a, bool transpose_b, int m, int n, int k, const float* a, int lda, const float* b, int ldb,
+           float beta, float* c, int ldc) {
   GD_CHECK(beta == 0.0f || beta == 1.0f, "sgemm supports beta 0 or 1");
   if (m == 0 || n == 0) return;
   Map cm(c, m, n, Eigen::OuterStride<>(ldc));
@@ -37,10 +37,14 @@ void sgemm(bool transpose_a, bool transpose_b, int m, int n, int k, const float*
   }
   ConstMap am(a, transpose_a ? k : m, transpose_a ? m : k, Eigen::OuterStride<>(lda));
   ConstMap bm(b, transpose_b ? n : k, transpose_b ? k : n, Eigen::OuterStride<>(ldb));
-  if (!transpose_a && !transpose_b) product(am, bm, beta, cm);
-  else if (!transpose_a && transpose_b) product(am, bm.transpose(), beta, cm);
-  else if (transpose_a && !transpose_b) product(am.transpose(), bm, beta, cm);
-  else product(am.transpose(), bm.transpose(), beta, cm);
+  if (!transpose_a && !transpose_b)
+    product(am, bm, beta, cm);
+  else if (!transpose_a && transpose_b)
+    product(am, bm.transpose(), beta, cm);
+  else if (transpose_a && !transpose_b)
+    product(am.transpose(), bm, beta, cm);
+  else
+    product(am.transpose(), bm.transpose(), beta, cm);
 }
 
 }  // namespace gd::nn::kernels

@@ -66,7 +66,8 @@ void dense_forward(const T* x, int n, int in, const T* weight, const T* bias, in
   for (int s = 0; s < n; ++s)
     for (int o = 0; o < out; ++o) {
       T acc = bias[o];
-      for (int i = 0; i < in; ++i) acc += weight[static_cast<std::size_t>(o) * in + i] * x[static_cast<std::size_t>(s) * in + i];
+      for (int i = 0; i < in; ++i)
+        acc += weight[static_cast<std::size_t>(o) * in + i] * x[static_cast<std::size_t>(s) * in + i];
       y[static_cast<std::size_t>(s) * out + o] = acc;
     }
 }
