@@ -68,7 +68,8 @@ json driving_model_header(const DrivingModelInfo& info) {
         {"height", in.height},
         {"channels", in.channels},
         {"resize", in.resize},
-        {"normalisation", {{"rule", in.normalisation}, {"scale", in.scale}, {"shift", in.shift}}}}},
+        {"normalisation", {{"rule", in.normalisation}, {"scale", in.scale}, {"shift", in.shift}}},
+        {"gaze_map", {{"width", in.map_width}, {"height", in.map_height}}}}},
       {"networks", {{"follow", network_json(info.follow)}, {"overtake", network_json(info.overtake)}}},
       {"training", training},
       {"metrics", info.metrics.is_object() ? info.metrics : json::object()},
@@ -238,6 +239,14 @@ DrivingModel driving_model_from(const ModelFile& file, ThreadPool& pool, Problem
       s.normalisation = r.string_or(*nm, "rule", "input.normalisation.rule", s.normalisation);
       s.scale = r.number_or(*nm, "scale", "input.normalisation.scale", s.scale);
       s.shift = r.number_or(*nm, "shift", "input.normalisation.shift", s.shift);
+      if (s.normalisation != "per_image_mean" && s.normalisation != "scale_shift")
+        r.error("input.normalisation.rule", "expected \"per_image_mean\" or \"scale_shift\", found \"" + s.normalisation + "\"");
+    }
+    if (const json* gm = r.get(*in, "gaze_map", "input.gaze_map", json::value_t::object, "an object", false)) {
+      s.map_width = static_cast<int>(r.number_or(*gm, "width", "input.gaze_map.width", s.map_width));
+      s.map_height = static_cast<int>(r.number_or(*gm, "height", "input.gaze_map.height", s.map_height));
+      if (s.map_width < 1 || s.map_height < 1 || s.map_width > 1000 || s.map_height > 1000)
+        r.error("input.gaze_map", "expected a size between 1x1 and 1000x1000, found " + gm->dump());
     }
   }
   // networks

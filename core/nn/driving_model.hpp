@@ -13,6 +13,7 @@
 #include <string>
 #include <string_view>
 
+#include "core/nn/input_spec.hpp"
 #include "core/nn/model_file.hpp"
 #include "core/nn/pilotnet.hpp"
 #include "core/util/problem.hpp"
@@ -30,18 +31,6 @@ float default_dp(DropoutVariant v);
 enum class NetworkStatus { trained, initialised, not_trained };
 std::string_view to_string(NetworkStatus s);
 std::optional<NetworkStatus> parse_network_status(std::string_view s);
-
-// How a frame becomes the network's input (DESIGN.md section 2). Issue 5 (the predictor) owns these
-// rules; the defaults are placeholders that it may refine.
-struct InputSpec {
-  // The band of the frame that is cropped, as fractions of its height/width (0 = top/left edge).
-  double crop_top = 0.35, crop_bottom = 1.0, crop_left = 0.0, crop_right = 1.0;
-  int width = 200, height = 66, channels = 1;
-  std::string resize = "INTER_AREA";
-  // x' = x * scale + shift on 8-bit gray values: [0,255] -> [-0.5, 0.5] by default.
-  std::string normalisation = "scale_shift";
-  double scale = 1.0 / 255.0, shift = -0.5;
-};
 
 struct NetworkInfo {
   NetworkStatus status = NetworkStatus::initialised;

@@ -1,1 +1,1 @@
-target_sources(gazedrop_core PRIVATE input_spec.cpp gaze_variant.cpp frame_set.cpp augment.cpp)
+target_sources(gazedrop_core PRIVATE gaze_provider.cpp frame_set.cpp augment.cpp)

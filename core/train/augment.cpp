@@ -22,17 +22,17 @@ AugmentParams draw_augment(const AugmentRanges& r, std::uint64_t seed, std::uint
   return {1.f + r.contrast * u(1), r.brightness * u(2), 1.f + r.gamma * u(3)};
 }
 
-void augment_into(const std::uint8_t* p, std::size_t n, const AugmentParams& a, float* out) {
+void augment_into(const std::uint8_t* p, std::size_t n, const AugmentParams& a, const nn::InputSpec& spec,
+                  float* scratch, float* out) {
   // One lookup table per image: 256 entries instead of n pow() calls.
   std::array<float, 256> lut;
+  const bool identity = a.contrast == 1.f && a.brightness == 0.f && a.gamma == 1.f;
   for (int v = 0; v < 256; ++v) {
     float x = std::clamp(a.contrast * (v / 255.f - 0.5f) + 0.5f + a.brightness, 0.f, 1.f);
-    lut[static_cast<std::size_t>(v)] = std::pow(x, a.gamma);
+    lut[static_cast<std::size_t>(v)] = identity ? static_cast<float>(v) : 255.f * std::pow(x, a.gamma);
   }
-  double sum = 0;
-  for (std::size_t i = 0; i < n; ++i) sum += lut[p[i]];
-  const float mean = static_cast<float>(sum / static_cast<double>(n));
-  for (std::size_t i = 0; i < n; ++i) out[i] = lut[p[i]] - mean;
+  for (std::size_t i = 0; i < n; ++i) scratch[i] = lut[p[i]];
+  nn::normalise_values(scratch, n, spec, out);
 }
 
 }  // namespace gd

@@ -1,8 +1,10 @@
 // Online augmentation of contrast, brightness and gamma (as the paper), drawn per (seed, epoch,
 // sample) so that a run repeats exactly; applied to the prepared 8-bit input and written out
-// normalised like normalise_image.
+// normalised by the model's rule (core/nn/input_spec.hpp).
 #pragma once
 #include <cstdint>
+
+#include "core/nn/input_spec.hpp"
 
 namespace gd {
 
@@ -17,8 +19,10 @@ struct AugmentParams {
 };
 
 AugmentParams draw_augment(const AugmentRanges& r, std::uint64_t seed, std::uint64_t epoch, std::uint64_t sample);
-// v = clamp(contrast * (p/255 - 0.5) + 0.5 + brightness, 0, 1) ^ gamma, then v - mean(v).
-void augment_into(const std::uint8_t* pixels, std::size_t n, const AugmentParams& a, float* out);
+// v = 255 * clamp(contrast * (p/255 - 0.5) + 0.5 + brightness, 0, 1) ^ gamma, then normalised.
+// `scratch` holds n floats. Identity parameters give exactly normalise_pixels.
+void augment_into(const std::uint8_t* pixels, std::size_t n, const AugmentParams& a, const nn::InputSpec& spec,
+                  float* scratch, float* out);
 
 // A small counter-based generator (splitmix64) for reproducible per-sample draws.
 std::uint64_t splitmix64(std::uint64_t x);

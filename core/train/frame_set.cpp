@@ -75,12 +75,12 @@ std::vector<std::size_t> PreparedFrames::select(SampleSplit split, NetworkKind n
   return out;
 }
 
-PreparedFrames PreparedFrames::build(const std::vector<DriveInput>& drives, std::vector<FrameRef> refs, const InputSpec& spec,
+PreparedFrames PreparedFrames::build(const std::vector<DriveInput>& drives, std::vector<FrameRef> refs, const nn::InputSpec& spec,
                                      const GazeProvider& gaze, Problems& problems, const ProgressFn& progress,
                                      const std::atomic<bool>* cancel, int threads) {
   PreparedFrames p;
   p.spec_ = spec;
-  p.has_maps_ = gaze.variant() != GazeVariant::uniform;
+  p.has_maps_ = gaze.variant() != nn::DropoutVariant::uniform;
   const std::size_t n = refs.size();
   p.images_.assign(n * p.image_bytes(), 0);
   if (p.has_maps_) p.maps_.assign(n * p.map_bytes(), 0);
@@ -95,7 +95,7 @@ PreparedFrames PreparedFrames::build(const std::vector<DriveInput>& drives, std:
       const FrameRef& r = refs[i];
       const Drive& d = *drives[static_cast<std::size_t>(r.drive)].drive;
       try {
-        cv::Mat img = prepare_image(*d.image(r.frame), spec);
+        cv::Mat img = nn::prepare_image(*d.image(r.frame), spec);
         std::copy(img.datastart, img.dataend, p.images_.begin() + static_cast<std::ptrdiff_t>(i * p.image_bytes()));
         if (p.has_maps_) {
           FrameGaze g = gaze.for_frame(d, r.frame);

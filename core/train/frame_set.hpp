@@ -13,8 +13,8 @@
 #include "core/drive/dataset.hpp"
 #include "core/drive/drive.hpp"
 #include "core/labels/segments.hpp"
-#include "core/train/gaze_variant.hpp"
-#include "core/train/input_spec.hpp"
+#include "core/nn/input_spec.hpp"
+#include "core/train/gaze_provider.hpp"
 
 namespace gd {
 
@@ -57,13 +57,13 @@ long excluded_frame_count(const std::vector<DriveInput>& drives);
 class PreparedFrames {
  public:
   using ProgressFn = std::function<void(long done, long total)>;
-  static PreparedFrames build(const std::vector<DriveInput>& drives, std::vector<FrameRef> refs, const InputSpec& spec,
+  static PreparedFrames build(const std::vector<DriveInput>& drives, std::vector<FrameRef> refs, const nn::InputSpec& spec,
                               const GazeProvider& gaze, Problems& problems, const ProgressFn& progress = nullptr,
                               const std::atomic<bool>* cancel = nullptr, int threads = 2);
 
   std::size_t size() const { return refs_.size(); }
   const std::vector<FrameRef>& refs() const { return refs_; }
-  const InputSpec& spec() const { return spec_; }
+  const nn::InputSpec& spec() const { return spec_; }
   const std::uint8_t* image(std::size_t i) const { return images_.data() + i * image_bytes(); }
   // nullptr for a constant map (uniform variant).
   const std::uint8_t* gaze(std::size_t i) const { return has_maps_ ? maps_.data() + i * map_bytes() : nullptr; }
@@ -76,7 +76,7 @@ class PreparedFrames {
 
  private:
   std::vector<FrameRef> refs_;
-  InputSpec spec_;
+  nn::InputSpec spec_;
   bool has_maps_ = false;
   std::vector<std::uint8_t> images_, maps_;
   std::vector<bool> fallback_;

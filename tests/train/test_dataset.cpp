@@ -5,12 +5,15 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "core/nn/input_spec.hpp"
 #include "core/train/augment.hpp"
 #include "core/train/frame_set.hpp"
 #include "tests/support/temp_dir.hpp"
 #include "tools/fixture_drive.hpp"
 
 using namespace gd;
+using nn::InputSpec;
+using nn::DropoutVariant;
 namespace fs = std::filesystem;
 
 namespace {
@@ -27,9 +30,9 @@ TEST(InputSpec, ImageAndGazeMapGoThroughTheSameCrop) {
   for (cv::Point2f at : {cv::Point2f(0.3f, 0.5f), cv::Point2f(0.8f, 0.3f), cv::Point2f(0.5f, 0.9f)}) {
     cv::Mat frame(160, 320, CV_8UC1, cv::Scalar(10));
     cv::circle(frame, {static_cast<int>(at.x * 320), static_cast<int>(at.y * 160)}, 3, cv::Scalar(250), -1);
-    cv::Mat img = prepare_image(frame, spec);
+    cv::Mat img = nn::prepare_image(frame, spec);
     ASSERT_EQ(img.size(), cv::Size(200, 66));
-    cv::Mat map = crop_map(gaze_map_from_points({{at.x, at.y, 0.0}}, 200, 100, 0.01), spec);
+    cv::Mat map = nn::crop_map(gaze_map_from_points({{at.x, at.y, 0.0}}, 200, 100, 0.01), spec);
     ASSERT_EQ(map.size(), cv::Size(100, 33));
     cv::Point pi = argmax(img), pm = argmax(map);
     // Same place in fractions of the crop (within a pixel of the coarser grid).
@@ -40,18 +43,10 @@ TEST(InputSpec, ImageAndGazeMapGoThroughTheSameCrop) {
   }
 }
 
-TEST(InputSpec, RoundTripsThroughJson) {
-  InputSpec s;
-  s.crop_top = 0.3;
-  s.map_width = 50;
-  EXPECT_EQ(InputSpec::from_json(s.to_json()), s);
-  EXPECT_EQ(InputSpec::from_json(nlohmann::json::object()), InputSpec{});
-}
-
 TEST(InputSpec, NormalisationHasZeroMeanAndUnitRange) {
   std::vector<std::uint8_t> p = {0, 255, 100, 155};
   std::vector<float> out(4);
-  normalise_image(p.data(), 4, out.data());
+  normalise_pixels(p.data(), 4, InputSpec{}, out.data());
   EXPECT_NEAR(out[0] + out[1] + out[2] + out[3], 0.f, 1e-6);
   EXPECT_NEAR(out[1] - out[0], 1.f, 1e-6);
 }
@@ -100,7 +95,7 @@ TEST_F(FrameSetTest, PreparedFramesAreDeterministicAndSkipBrokenImages) {
   add("T1_01", "T1", TrackSplit::seen, {});
   test::write_text(tmp / "T1_01" / "frames" / "000007.png", "broken");
   auto refs = enumerate_frames(inputs);
-  GazeProvider real(GazeVariant::real, InputSpec{});
+  GazeProvider real(DropoutVariant::real, InputSpec{});
   Problems p1, p2;
   PreparedFrames a = PreparedFrames::build(inputs, refs, InputSpec{}, real, p1, nullptr, nullptr, 2);
   PreparedFrames b = PreparedFrames::build(inputs, refs, InputSpec{}, real, p2, nullptr, nullptr, 1);
@@ -114,7 +109,7 @@ TEST_F(FrameSetTest, PreparedFramesAreDeterministicAndSkipBrokenImages) {
   }
   EXPECT_EQ(a.refs()[7].frame, 8);
   EXPECT_EQ(*std::max_element(a.gaze(0), a.gaze(0) + a.map_bytes()), 255);
-  GazeProvider uniform(GazeVariant::uniform, InputSpec{});
+  GazeProvider uniform(DropoutVariant::uniform, InputSpec{});
   Problems p3;
   PreparedFrames u = PreparedFrames::build(inputs, refs, InputSpec{}, uniform, p3);
   EXPECT_EQ(u.gaze(0), nullptr);
@@ -128,10 +123,10 @@ TEST_F(FrameSetTest, RealVariantFallsBackToTheBlobWithoutGazeAndCountsIt) {
   Problems p;
   drives.push_back(std::make_unique<Drive>(Drive::open(tmp / "nogaze", p)));
   std::vector<DriveInput> in = {{drives.back().get(), {}, TrackSplit::seen}};
-  GazeProvider real(GazeVariant::real, InputSpec{});
+  GazeProvider real(DropoutVariant::real, InputSpec{});
   PreparedFrames f = PreparedFrames::build(in, enumerate_frames(in), InputSpec{}, real, p);
   EXPECT_EQ(f.fallback_count(), 12);
-  GazeProvider estimated(GazeVariant::estimated, InputSpec{});
+  GazeProvider estimated(DropoutVariant::estimated, InputSpec{});
   EXPECT_THROW(estimated.for_frame(*drives.back(), 0), InputError);
 }
 
@@ -145,12 +140,12 @@ TEST(Augment, DeterministicPerSampleAndIdentityIsNormalisation) {
   EXPECT_LE(a.contrast, 1.3f);
   std::vector<std::uint8_t> px(1000);
   for (std::size_t i = 0; i < px.size(); ++i) px[i] = static_cast<std::uint8_t>((i * 37) % 256);
-  std::vector<float> x(1000), y(1000);
-  augment_into(px.data(), px.size(), AugmentParams{}, x.data());
-  normalise_image(px.data(), px.size(), y.data());
+  std::vector<float> x(1000), y(1000), scratch(1000);
+  augment_into(px.data(), px.size(), AugmentParams{}, InputSpec{}, scratch.data(), x.data());
+  normalise_pixels(px.data(), px.size(), InputSpec{}, y.data());
   for (std::size_t i = 0; i < px.size(); ++i) ASSERT_NEAR(x[i], y[i], 1e-5);
   // Brightness shifts before the clamp, gamma bends: both change the image but keep zero mean.
-  augment_into(px.data(), px.size(), {1.2f, 0.1f, 0.8f}, x.data());
+  augment_into(px.data(), px.size(), {1.2f, 0.1f, 0.8f}, InputSpec{}, scratch.data(), x.data());
   double sum = 0;
   for (float v : x) sum += v;
   EXPECT_NEAR(sum / 1000, 0.0, 1e-6);

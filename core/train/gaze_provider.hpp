@@ -1,0 +1,41 @@
+// The map G that modulates dropout, per frame, for a dropout variant (DESIGN.md section 2): uniform
+// (a constant: no map), real (the recorded gaze), estimated (the gaze network's output), blob (a
+// centre Gaussian). Every map comes out through the same crop as the image (core/nn/input_spec.hpp).
+#pragma once
+#include <functional>
+
+#include <opencv2/core.hpp>
+
+#include "core/drive/drive.hpp"
+#include "core/gaze/gaze_map.hpp"
+#include "core/nn/driving_model.hpp"
+
+namespace gd {
+
+struct FrameGaze {
+  cv::Mat map;            // CV_32F map_height x map_width, through the crop; empty = constant G
+  bool fallback = false;  // real/estimated without data for this frame: the centre blob stands in
+};
+
+// Estimated maps of a drive's frame covering the whole frame (CV_32F, any size); empty when absent.
+using EstimatedMapFn = std::function<cv::Mat(const Drive&, long frame)>;
+
+class GazeProvider {
+ public:
+  GazeProvider(nn::DropoutVariant variant, nn::InputSpec spec, GazeMapSettings settings = {},
+               EstimatedMapFn estimated = nullptr);
+  nn::DropoutVariant variant() const { return variant_; }
+  // Throws InputError for the estimated variant when no estimated source was given.
+  FrameGaze for_frame(const Drive& drive, long frame) const;
+
+ private:
+  nn::DropoutVariant variant_;
+  nn::InputSpec spec_;
+  GazeMapSettings settings_;
+  EstimatedMapFn estimated_;
+};
+
+// Full-frame maps are made at this width (height by the frame's aspect), then cropped.
+constexpr int kGazeWorkWidth = 200;
+
+}  // namespace gd
