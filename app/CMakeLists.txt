@@ -10,6 +10,8 @@ add_library(gazedrop_app STATIC
   command_gaze_compare.cpp
   command_gaze_eval.cpp
   command_review.cpp
+  command_train.cpp
+  interrupt.cpp
   command_sim.cpp
   tui/review_session.cpp
   tui/controller.cpp

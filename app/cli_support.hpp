@@ -30,6 +30,7 @@ void add_gaze_command(CLI::App& app, CommandTable& table);  // app/command_gaze.
 void add_review_command(CLI::App& app, CommandTable& table);
 void add_import_command(CLI::App& app, CommandTable& table);
 void add_sim_command(CLI::App& app, CommandTable& table);
+void add_train_command(CLI::App& app, CommandTable& table);
 int run_info(const std::string& path, bool json, bool deep);
 
 // Runs a command body, turning library errors into messages on stderr and exit code 1.
@@ -42,6 +43,7 @@ class Progress {
   explicit Progress(std::string label, long total);
   ~Progress();
   void update(long done, const std::string& note = "");
+  void set_total(long total) { total_ = total; }
   void finish();
 
  private:

@@ -1,0 +1,183 @@
+// `gazedrop train DATASET --out MODEL ...`: trains the follow and overtake networks of a driving
+// model set on a dataset's seen tracks, keeping the best epoch by validation MAE.
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+
+#include "app/cli_support.hpp"
+#include "app/interrupt.hpp"
+#include "core/train/trainer.hpp"
+#include "core/util/format.hpp"
+
+namespace gd::app {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+struct TrainArgs {
+  std::string dataset, out, variant, init;
+  double dp = NAN, lr = 1e-3;
+  int epochs = 10, batch = 64, threads = 2, progress_fd = -1;
+  long min_overtake = 200;
+  std::uint64_t seed = 1;
+  bool no_augment = false, force = false, json = false;
+};
+
+std::string duration(double s) {
+  if (!std::isfinite(s)) return "?";
+  int t = static_cast<int>(std::lround(s));
+  char buf[32];
+  if (t >= 3600) std::snprintf(buf, sizeof buf, "%d:%02d:%02d", t / 3600, t / 60 % 60, t % 60);
+  else std::snprintf(buf, sizeof buf, "%d:%02d", t / 60, t % 60);
+  return buf;
+}
+
+json network_json(const NetworkResult& r) {
+  return {{"trained", r.trained}, {"train_frames", r.train_frames}, {"val_frames", r.val_frames},
+          {"epochs_run", r.epochs_run}, {"best_epoch", r.best_epoch},
+          {"val_mae_deg", std::isfinite(r.best_val_mae) ? json(r.best_val_mae) : json(nullptr)},
+          {"initial_val_mae_deg", std::isfinite(r.initial_val_mae) ? json(r.initial_val_mae) : json(nullptr)},
+          {"note", r.note}};
+}
+
+int run_train(const TrainArgs& a) {
+  auto variant = nn::parse_dropout_variant(a.variant.empty() ? "real" : a.variant);
+  if (!variant) throw InputError("", 0, "--variant", "expected uniform, real, estimated or blob, found '" + a.variant + "'");
+  TrainOptions o;
+  o.variant = *variant;
+  o.dp = std::isnan(a.dp) ? nn::default_dp(o.variant) : static_cast<float>(a.dp);
+  if (!a.init.empty()) {
+    o.init = a.init;
+    // Fine-tuning keeps the model's variant and dp unless they are given.
+    Problems w;
+    nn::ThreadPool pool(1);
+    nn::DrivingModel m = nn::load_driving_model(a.init, pool, &w);
+    if (a.variant.empty()) o.variant = m.info.variant;
+    if (std::isnan(a.dp)) o.dp = m.info.dp;
+  }
+  if (!(o.dp >= 0 && o.dp <= 1)) throw InputError("", 0, "--dp", "expected a drop probability in [0,1], found " + shortest(o.dp));
+  o.epochs = a.epochs;
+  o.batch = a.batch;
+  o.learning_rate = static_cast<float>(a.lr);
+  o.seed = a.seed;
+  o.min_overtake_frames = a.min_overtake;
+  o.augment = !a.no_augment;
+  o.threads = a.threads;
+  o.out = a.out;
+  std::error_code ec;
+  if (fs::exists(o.out, ec) && !a.force)
+    throw InputError(o.out.string(), 0, "", "exists already (use --force to replace it)");
+  if (o.variant == nn::DropoutVariant::estimated)
+    throw InputError(a.dataset, 0, "--variant", "estimated needs estimated gaze maps from the gaze network: run `gazedrop gaze estimate DATASET --model GAZEMODEL` first");
+  if (!o.out.parent_path().empty()) fs::create_directories(o.out.parent_path(), ec);
+
+  InterruptGuard interrupt;
+  FILE* progress_pipe = a.progress_fd >= 0 ? ::fdopen(::dup(a.progress_fd), "w") : nullptr;
+  auto emit = [&](const json& j) {
+    if (!progress_pipe) return;
+    std::fputs((j.dump() + "\n").c_str(), progress_pipe);
+    std::fflush(progress_pipe);
+  };
+  Problems problems;
+  TrainingSetOptions so;
+  so.variant = o.variant;
+  so.threads = o.threads;
+  so.test_frames = false;
+  if (o.init) {
+    nn::ThreadPool pool(1);
+    so.spec = nn::load_driving_model(*o.init, pool).info.input;
+  }
+  std::cerr << "gazedrop train: preparing the frames of " << a.dataset << " (" << to_string(o.variant) << " gaze maps)\n";
+  emit({{"event", "prepare"}});
+  Progress prep("preparing", 1);
+  TrainingSet data = TrainingSet::open(a.dataset, so, problems, [&](long done, long total) {
+    prep.set_total(total);
+    prep.update(done);
+  }, &InterruptGuard::flag());
+  prep.finish();
+  if (!problems.empty()) print_problems(problems);
+  if (data.cancelled()) {
+    std::cerr << "gazedrop train: interrupted while preparing; nothing was written\n";
+    return exit_failed;
+  }
+  const FrameSetCounts& c = data.counts();
+  std::cerr << "  frames: train " << c.frames[0][0] << " follow + " << c.frames[0][1] << " overtake, validation "
+            << c.frames[1][0] << " + " << c.frames[1][1] << "; " << c.excluded << " excluded, " << c.recovery
+            << " recovery; " << data.frames().fallback_count() << " without gaze (centre blob used)\n";
+  std::cerr << "  " << to_string(o.variant) << " dropout, dp " << shortest(o.dp) << ", " << o.epochs << " epochs, batch "
+            << o.batch << ", lr " << shortest(o.learning_rate) << ", seed " << o.seed << (o.init ? ", from " + o.init->string() : "") << "\n";
+  emit({{"event", "frames"}, {"train_follow", c.frames[0][0]}, {"train_overtake", c.frames[0][1]},
+        {"val_follow", c.frames[1][0]}, {"val_overtake", c.frames[1][1]}});
+
+  const bool tty = ::isatty(2);
+  TrainResult r = train_driving_model(data, o, [&](const TrainProgress& p) {
+    json j = {{"event", p.epoch_end ? "epoch" : "step"}, {"network", p.network}, {"epoch", p.epoch}, {"epochs", p.epochs},
+              {"step", p.step}, {"steps", p.steps}, {"loss", p.loss}, {"elapsed_s", p.elapsed_s}};
+    if (std::isfinite(p.val_mae)) j["val_mae"] = p.val_mae;
+    if (std::isfinite(p.eta_s)) j["eta_s"] = p.eta_s;
+    emit(j);
+    if (p.epoch_end) {
+      std::fprintf(stderr, "%s%-8s epoch %2d/%d  loss %.5f  val MAE %.4f deg%s  %s elapsed, ETA %s\n", tty ? "\r\033[K" : "",
+                   p.network.c_str(), p.epoch, p.epochs, p.loss, p.val_mae, p.improved ? " (best, saved)" : "",
+                   duration(p.elapsed_s).c_str(), duration(p.eta_s).c_str());
+    } else if (tty) {
+      std::fprintf(stderr, "\r\033[K%-8s epoch %2d/%d  step %ld/%ld  loss %.5f  ETA %s", p.network.c_str(), p.epoch, p.epochs,
+                   p.step, p.steps, p.loss, duration(p.eta_s).c_str());
+    }
+  }, &InterruptGuard::flag());
+  json out = {{"model", r.out.string()}, {"variant", to_string(o.variant)}, {"dp", o.dp}, {"interrupted", r.interrupted},
+              {"seconds", r.seconds}, {"follow", network_json(r.follow)}, {"overtake", network_json(r.overtake)}};
+  emit({{"event", "done"}, {"result", out}});
+  if (progress_pipe) std::fclose(progress_pipe);
+  if (a.json) {
+    std::cout << out.dump(2) << "\n";
+  } else {
+    auto line = [](const char* name, const NetworkResult& n) {
+      std::cout << "  " << name << ": ";
+      if (!n.trained) { std::cout << "not trained" << (n.note.empty() ? "" : " (" + n.note + ")") << "\n"; return; }
+      std::cout << n.train_frames << " train / " << n.val_frames << " validation frames, best epoch " << n.best_epoch
+                << " of " << n.epochs_run << ", validation MAE " << fixed(n.best_val_mae, 4) << " deg"
+                << (std::isfinite(n.initial_val_mae) ? " (before: " + fixed(n.initial_val_mae, 4) + ")" : "")
+                << (n.note.empty() ? "" : "; " + n.note) << "\n";
+    };
+    std::cout << (r.follow.trained ? "wrote " : "did not write ") << r.out.string() << " in " << duration(r.seconds) << "\n";
+    line("follow", r.follow);
+    line("overtake", r.overtake);
+  }
+  if (r.interrupted) {
+    std::cerr << "gazedrop train: interrupted; " << (r.follow.trained ? r.out.string() + " holds the best epoch so far" : "nothing was written") << "\n";
+    return exit_failed;
+  }
+  return exit_ok;
+}
+
+}  // namespace
+
+void add_train_command(CLI::App& app, CommandTable& table) {
+  auto a = std::make_shared<TrainArgs>();
+  CLI::App* sub = app.add_subcommand("train", "Train a driving model set (follow + overtake PilotNets) on a dataset's seen tracks");
+  sub->add_option("DATASET", a->dataset, "A dataset folder (or one drive)")->required();
+  sub->add_option("--out", a->out, "The model file to write (.gdm)")->required();
+  sub->add_option("--variant", a->variant, "Dropout map: uniform, real (the recorded gaze; default), estimated, blob");
+  sub->add_option("--dp", a->dp, "Drop probability range: keep probability in [1-dp, 1]; default 0.7 for real, estimated "
+                                 "and blob, 0.1 for uniform (the paper's); with --init, the model's");
+  sub->add_option("--epochs", a->epochs, "Epochs per network (default 10)")->check(CLI::PositiveNumber);
+  sub->add_option("--batch", a->batch, "Batch size (default 64)")->check(CLI::Range(1, 4096));
+  sub->add_option("--lr", a->lr, "Adam learning rate (default 0.001)")->check(CLI::PositiveNumber);
+  sub->add_option("--seed", a->seed, "Seed of initialisation, shuffling, augmentation and masks (default 1)");
+  sub->add_option("--init", a->init, "Fine-tune this model instead of starting from scratch (keeps its variant and dp)");
+  sub->add_option("--threads", a->threads, "Threads (default 2)")->check(CLI::Range(1, 64));
+  sub->add_option("--min-overtake-frames", a->min_overtake, "Train the overtake network only with this many frames (default 200)");
+  sub->add_flag("--no-augment", a->no_augment, "No contrast/brightness/gamma augmentation");
+  sub->add_flag("--force", a->force, "Replace MODEL when it exists");
+  sub->add_flag("--json", a->json, "Print the result as JSON");
+  sub->add_option("--progress-fd", a->progress_fd, "Also write progress as JSON lines to this file descriptor")->group("");
+  sub->footer("Progress and logs go to stderr; Ctrl-C stops after the current step and keeps the best epoch so far.");
+  table.add(sub, [a] { return guarded([&] { return run_train(*a); }); });
+}
+
+}  // namespace gd::app

@@ -1,0 +1,55 @@
+#include "core/train/batch_builder.hpp"
+
+#include <numeric>
+
+#include "core/nn/check.hpp"
+
+namespace gd {
+
+BatchBuilder::BatchBuilder(const PreparedFrames& frames, float dp, int max_batch)
+    : frames_(frames), dp_(dp), max_batch_(max_batch) {
+  images_.ensure(nn::PilotNet::input_shape.with_n(max_batch).size());
+  keep1_.ensure(nn::PilotNet::keep1_shape.with_n(max_batch).size());
+  keep2_.ensure(nn::PilotNet::keep2_shape.with_n(max_batch).size());
+  targets_.resize(static_cast<std::size_t>(max_batch));
+  ids_.resize(static_cast<std::size_t>(max_batch));
+  scratch_.resize(frames.image_bytes());
+  gaze_.create(frames.spec().map_height, frames.spec().map_width, CV_32F);
+}
+
+nn::PilotNetBatch BatchBuilder::build(std::span<const std::size_t> indices, const AugmentRanges* augment,
+                                      std::uint64_t seed, std::uint64_t epoch) {
+  const int n = static_cast<int>(indices.size());
+  GD_CHECK(n > 0 && n <= max_batch_, "batch size out of range");
+  const std::size_t in = nn::PilotNet::input_shape.sample_size(), k1 = nn::PilotNet::keep1_shape.sample_size(),
+                    k2 = nn::PilotNet::keep2_shape.sample_size();
+  for (int b = 0; b < n; ++b) {
+    const std::size_t i = indices[static_cast<std::size_t>(b)];
+    float* img = images_.data() + static_cast<std::size_t>(b) * in;
+    if (augment) augment_into(frames_.image(i), in, draw_augment(*augment, seed, epoch, i), frames_.spec(), scratch_.data(), img);
+    else nn::normalise_pixels(frames_.image(i), in, frames_.spec(), img);
+    float* keep1 = keep1_.data() + static_cast<std::size_t>(b) * k1;
+    float* keep2 = keep2_.data() + static_cast<std::size_t>(b) * k2;
+    if (const std::uint8_t* g = frames_.gaze(i)) {
+      cv::Mat(frames_.spec().map_height, frames_.spec().map_width, CV_8U, const_cast<std::uint8_t*>(g)).convertTo(gaze_, CV_32F);
+      nn::pilotnet_keep_maps(gaze_, dp_, keep1, keep2);
+    } else {
+      nn::pilotnet_constant_keep_maps(dp_, keep1, keep2);
+    }
+    targets_[static_cast<std::size_t>(b)] = frames_.refs()[i].steering;
+    ids_[static_cast<std::size_t>(b)] = static_cast<std::uint32_t>(i);
+  }
+  return {{images_.data(), nn::PilotNet::input_shape.with_n(n)},
+          {keep1_.data(), nn::PilotNet::keep1_shape.with_n(n)},
+          {keep2_.data(), nn::PilotNet::keep2_shape.with_n(n)}};
+}
+
+float BatchBuilder::expected_drop_rate(int i) const {
+  const std::size_t k1 = nn::PilotNet::keep1_shape.sample_size(), k2 = nn::PilotNet::keep2_shape.sample_size();
+  const float* a = keep1_.data() + static_cast<std::size_t>(i) * k1;
+  const float* b = keep2_.data() + static_cast<std::size_t>(i) * k2;
+  double m1 = std::accumulate(a, a + k1, 0.0) / static_cast<double>(k1), m2 = std::accumulate(b, b + k2, 0.0) / static_cast<double>(k2);
+  return static_cast<float>(1.0 - 0.5 * (m1 + m2));
+}
+
+}  // namespace gd

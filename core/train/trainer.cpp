@@ -1,0 +1,197 @@
+#include "core/train/trainer.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+#include <random>
+
+#include "core/nn/adam.hpp"
+#include "core/nn/loss.hpp"
+#include "core/train/batch_builder.hpp"
+
+namespace gd {
+
+namespace {
+
+double now_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+
+struct Run {
+  const TrainingSet& data;
+  const TrainOptions& o;
+  const TrainProgressFn& progress;
+  const std::atomic<bool>* cancel;
+  nn::ThreadPool& pool;
+  double start = now_s();
+  long total_steps = 0, done_steps = 0;
+  bool cancelled() const { return cancel && *cancel; }
+};
+
+long steps_per_epoch(long frames, int batch) { return (frames + batch - 1) / batch; }
+
+}  // namespace
+
+double validation_mae(nn::PilotNet& net, const PreparedFrames& frames, std::span<const std::size_t> indices, float dp) {
+  if (indices.empty()) return NAN;
+  const int batch = 128;
+  BatchBuilder b(frames, dp, batch);
+  double sum = 0;
+  for (std::size_t at = 0; at < indices.size(); at += batch) {
+    auto chunk = indices.subspan(at, std::min<std::size_t>(batch, indices.size() - at));
+    nn::ConstTensor y = net.predict(b.build(chunk));
+    for (std::size_t i = 0; i < chunk.size(); ++i) sum += std::abs(y.data[i] - b.targets()[i]);
+  }
+  return sum / static_cast<double>(indices.size());
+}
+
+// Trains one network in place; `save` writes the model file with this network's best weights so far.
+static NetworkResult train_network(Run& run, nn::PilotNet& net, NetworkKind kind,
+                                   const std::function<void()>& save) {
+  const PreparedFrames& frames = run.data.frames();
+  const TrainOptions& o = run.o;
+  NetworkResult r;
+  std::vector<std::size_t> train = frames.select(SampleSplit::train, kind), val = frames.select(SampleSplit::val, kind);
+  r.train_frames = static_cast<long>(train.size());
+  r.val_frames = static_cast<long>(val.size());
+  const char* name = to_string(kind);
+  nn::Adam adam(net.parameters(), {o.learning_rate});
+  BatchBuilder builder(frames, o.dp, o.batch);
+  net.reserve(o.batch);
+  std::vector<float> best(net.parameters().values().begin(), net.parameters().values().end());
+  nn::FloatBuffer dy(static_cast<std::size_t>(o.batch));
+  r.initial_val_mae = validation_mae(net, frames, val, o.dp);
+  double best_mae = INFINITY;
+  std::mt19937_64 shuffle(o.seed * 1000003ull + static_cast<std::uint64_t>(kind));
+  const long steps = steps_per_epoch(r.train_frames, o.batch);
+  for (int epoch = 1; epoch <= o.epochs && !run.cancelled(); ++epoch) {
+    std::shuffle(train.begin(), train.end(), shuffle);
+    double loss_sum = 0;
+    long seen = 0;
+    double last_report = 0;
+    for (long s = 0; s < steps && !run.cancelled(); ++s) {
+      std::size_t a = static_cast<std::size_t>(s * o.batch), n = std::min<std::size_t>(o.batch, train.size() - a);
+      std::span<const std::size_t> idx(train.data() + a, n);
+      nn::PilotNetBatch batch = builder.build(idx, o.augment ? &o.augment_ranges : nullptr, o.seed, static_cast<std::uint64_t>(epoch));
+      nn::DropoutControl control{nn::DropoutMode::train, o.seed ^ (static_cast<std::uint64_t>(kind) << 40),
+                                 static_cast<std::uint32_t>((epoch - 1) * steps + s), builder.sample_ids()};
+      nn::ConstTensor y = net.forward(batch, control);
+      nn::Tensor g = dy.tensor(y.shape);
+      nn::LossValue loss = nn::mse_loss(y, builder.targets(), g);
+      net.parameters().zero_grad();
+      net.backward(g);
+      adam.step(net.parameters());
+      loss_sum += loss.mse * static_cast<double>(n);
+      seen += static_cast<long>(n);
+      ++run.done_steps;
+      double t = now_s();
+      if (run.progress && t - last_report > 0.5) {
+        last_report = t;
+        double elapsed = t - run.start;
+        run.progress({name, epoch, o.epochs, s + 1, steps, loss_sum / static_cast<double>(seen), NAN, best_mae,
+                      elapsed, elapsed / static_cast<double>(run.done_steps) * static_cast<double>(run.total_steps - run.done_steps),
+                      false, false});
+      }
+    }
+    if (run.cancelled()) break;
+    r.epochs_run = epoch;
+    // Without validation frames the train loss decides (and says so in the note).
+    double mae = val.empty() ? std::sqrt(loss_sum / std::max(1L, seen)) : validation_mae(net, frames, val, o.dp);
+    bool improved = mae < best_mae;
+    if (improved) {
+      best_mae = mae;
+      r.best_epoch = epoch;
+      std::copy(net.parameters().values().begin(), net.parameters().values().end(), best.begin());
+      save();
+    }
+    if (run.progress) {
+      double elapsed = now_s() - run.start;
+      run.progress({name, epoch, o.epochs, steps, steps, loss_sum / static_cast<double>(std::max(1L, seen)), mae,
+                    best_mae, elapsed,
+                    elapsed / static_cast<double>(std::max(1L, run.done_steps)) * static_cast<double>(run.total_steps - run.done_steps),
+                    true, improved});
+    }
+  }
+  if (r.best_epoch > 0) std::copy(best.begin(), best.end(), net.parameters().values().begin());
+  r.best_val_mae = best_mae;
+  r.trained = r.best_epoch > 0;
+  if (val.empty()) r.note = "no validation frames: the best epoch is chosen by the train loss";
+  return r;
+}
+
+TrainResult train_driving_model(const TrainingSet& data, const TrainOptions& o, const TrainProgressFn& progress,
+                                const std::atomic<bool>* cancel) {
+  const double t0 = now_s();
+  const PreparedFrames& frames = data.frames();
+  nn::ThreadPool pool(o.threads);
+  Run run{data, o, progress, cancel, pool};
+  const long follow_frames = static_cast<long>(frames.select(SampleSplit::train, NetworkKind::follow).size());
+  const long overtake_frames = static_cast<long>(frames.select(SampleSplit::train, NetworkKind::overtake).size());
+  if (follow_frames == 0)
+    throw InputError(data.path().string(), 0, "", "no training frames for the follow network (frames outside overtake segments on seen tracks)");
+
+  // Start from scratch or from --init.
+  std::optional<nn::DrivingModel> init;
+  if (o.init) {
+    Problems warnings;
+    init.emplace(nn::load_driving_model(*o.init, pool, &warnings));
+    if (!(init->info.input == frames.spec()))
+      throw InputError(o.init->string(), 0, "input", "expected the input spec the training data was prepared with, found another one");
+  }
+  nn::DrivingModelInfo info;
+  info.variant = o.variant;
+  info.dp = o.dp;
+  info.input = frames.spec();
+  info.data_hash = data.data_hash();
+  info.label_hash = data.label_hash();
+  info.training = {{"epochs", o.epochs}, {"batch", o.batch}, {"learning_rate", o.learning_rate}, {"seed", o.seed},
+                   {"augment", o.augment}, {"init", o.init ? o.init->string() : ""},
+                   {"dataset", data.path().string()}, {"min_overtake_frames", o.min_overtake_frames}};
+  auto follow = init ? std::move(init->follow) : std::make_unique<nn::PilotNet>(pool, o.seed);
+  std::unique_ptr<nn::PilotNet> overtake;
+  const bool train_overtake = overtake_frames >= o.min_overtake_frames;
+  if (train_overtake) overtake = init && init->overtake ? std::move(init->overtake) : std::make_unique<nn::PilotNet>(pool, o.seed + 1);
+  else if (init && init->overtake) overtake = std::move(init->overtake);  // keep the old one; too few frames to retrain it
+  follow->set_pool(pool);
+  if (overtake) overtake->set_pool(pool);
+  info.follow = {nn::NetworkStatus::initialised, 0, ""};
+  info.overtake = overtake ? nn::NetworkInfo{init && init->overtake ? init->info.overtake.status : nn::NetworkStatus::initialised, 0, ""}
+                           : nn::NetworkInfo{nn::NetworkStatus::not_trained, overtake_frames,
+                                             std::to_string(overtake_frames) + " overtake frames < " +
+                                                 std::to_string(o.min_overtake_frames) + ": the follow network serves overtake frames"};
+  run.total_steps = o.epochs * (steps_per_epoch(follow_frames, o.batch) + (train_overtake ? steps_per_epoch(overtake_frames, o.batch) : 0));
+
+  // The checkpoint holds the best of each network so far (an untrained overtake network is left out).
+  auto save = [&] {
+    nn::DrivingModelInfo i = info;
+    bool overtake_ok = overtake && i.overtake.status != nn::NetworkStatus::initialised;
+    if (!overtake_ok && i.overtake.status != nn::NetworkStatus::not_trained)
+      i.overtake = {nn::NetworkStatus::not_trained, overtake_frames, "not trained yet (checkpoint during training)"};
+    nn::save_driving_model(o.out, i, *follow, overtake_ok ? overtake.get() : nullptr);
+  };
+  TrainResult result;
+  result.out = o.out;
+  result.follow = train_network(run, *follow, NetworkKind::follow, [&] {
+    info.follow = {nn::NetworkStatus::trained, follow_frames, ""};
+    save();
+  });
+  if (train_overtake && !run.cancelled()) {
+    result.overtake = train_network(run, *overtake, NetworkKind::overtake, [&] {
+      info.overtake = {nn::NetworkStatus::trained, overtake_frames, ""};
+      save();
+    });
+  } else if (!train_overtake) {
+    result.overtake.note = info.overtake.note;
+    result.overtake.train_frames = overtake_frames;
+  }
+  result.interrupted = run.cancelled();
+  info.metrics = {{"follow", {{"val_mae_deg", result.follow.best_val_mae}, {"best_epoch", result.follow.best_epoch},
+                              {"train_frames", result.follow.train_frames}, {"val_frames", result.follow.val_frames}}},
+                  {"overtake", {{"val_mae_deg", result.overtake.best_val_mae}, {"best_epoch", result.overtake.best_epoch},
+                                {"train_frames", result.overtake.train_frames}, {"val_frames", result.overtake.val_frames}}}};
+  info.training["interrupted"] = result.interrupted;
+  if (result.follow.trained) save();  // the final header (metrics), with the best weights restored
+  result.seconds = now_s() - t0;
+  return result;
+}
+
+}  // namespace gd

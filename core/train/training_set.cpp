@@ -1,0 +1,44 @@
+#include "core/train/training_set.hpp"
+
+#include "core/labels/label_store.hpp"
+#include "core/util/hash.hpp"
+
+namespace gd {
+
+namespace fs = std::filesystem;
+
+TrainingSet TrainingSet::open(const fs::path& path, const TrainingSetOptions& o, Problems& problems,
+                              const PreparedFrames::ProgressFn& progress, const std::atomic<bool>* cancel) {
+  TrainingSet t;
+  t.path_ = path;
+  std::vector<fs::path> dirs;
+  std::optional<Dataset> ds;
+  if (is_drive_folder(path)) {
+    dirs.push_back(path);
+  } else {
+    ds.emplace(Dataset::open(path, problems));
+    dirs = ds->drive_dirs();
+  }
+  Fnv64 data, labels;
+  for (const auto& dir : dirs) {
+    auto d = std::make_unique<Drive>(Drive::open(dir, problems));
+    LabelStore store = LabelStore::open_read_only(*d, problems);
+    TrackSplit split = ds ? ds->split_of(d->meta().track) : TrackSplit::seen;
+    data.add(d->folder_name()).add_value(d->frame_count());
+    for (const auto& r : d->frames()) data.add_value(r.steering).add_value(r.t);
+    labels.add(d->folder_name()).add(store.hash());
+    t.inputs_.push_back({d.get(), store.segments(), split});
+    t.drives_.push_back(std::move(d));
+  }
+  t.data_hash_ = data.hex();
+  t.label_hash_ = labels.hex();
+  std::vector<FrameRef> refs = enumerate_frames(t.inputs_, o.split);
+  if (!o.test_frames) std::erase_if(refs, [](const FrameRef& r) { return r.split == SampleSplit::test; });
+  GazeProvider gaze(o.variant, o.spec, o.gaze, o.estimated);
+  t.frames_ = PreparedFrames::build(t.inputs_, std::move(refs), o.spec, gaze, problems, progress, cancel, o.threads);
+  t.cancelled_ = cancel && *cancel;
+  t.counts_ = count_frames(t.frames_.refs(), excluded_frame_count(t.inputs_));
+  return t;
+}
+
+}  // namespace gd

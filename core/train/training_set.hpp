@@ -1,0 +1,52 @@
+// A dataset opened for training or evaluation: its drives and labels (read-only, journal included),
+// the frame split (frame_set.hpp), the prepared inputs for one dropout variant, and the hashes of the
+// data and the labels that a model records.
+#pragma once
+#include <atomic>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/drive/dataset.hpp"
+#include "core/train/frame_set.hpp"
+
+namespace gd {
+
+struct TrainingSetOptions {
+  nn::DropoutVariant variant = nn::DropoutVariant::real;
+  nn::InputSpec spec;
+  GazeMapSettings gaze;
+  EstimatedMapFn estimated;
+  FrameSetOptions split;
+  int threads = 2;
+  bool test_frames = true;  // prepare the unseen tracks' frames too (eval); training does not need them
+};
+
+class TrainingSet {
+ public:
+  // `path` is a dataset folder (or one drive folder, which then counts as seen).
+  static TrainingSet open(const std::filesystem::path& path, const TrainingSetOptions& options, Problems& problems,
+                          const PreparedFrames::ProgressFn& progress = nullptr, const std::atomic<bool>* cancel = nullptr);
+
+  const std::filesystem::path& path() const { return path_; }
+  const PreparedFrames& frames() const { return frames_; }
+  const std::vector<DriveInput>& inputs() const { return inputs_; }
+  const Drive& drive(int i) const { return *drives_[static_cast<std::size_t>(i)]; }
+  std::size_t drive_count() const { return drives_.size(); }
+  const FrameSetCounts& counts() const { return counts_; }
+  const std::string& data_hash() const { return data_hash_; }
+  const std::string& label_hash() const { return label_hash_; }
+  bool cancelled() const { return cancelled_; }
+
+ private:
+  std::filesystem::path path_;
+  std::vector<std::unique_ptr<Drive>> drives_;
+  std::vector<DriveInput> inputs_;
+  PreparedFrames frames_;
+  FrameSetCounts counts_;
+  std::string data_hash_, label_hash_;
+  bool cancelled_ = false;
+};
+
+}  // namespace gd
