@@ -11,6 +11,7 @@ add_library(gazedrop_app STATIC
   command_gaze_eval.cpp
   command_review.cpp
   command_train.cpp
+  command_eval.cpp
   interrupt.cpp
   command_sim.cpp
   tui/review_session.cpp

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   add_import_command(app, table);
   add_sim_command(app, table);
   add_train_command(app, table);
+  add_eval_command(app, table);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

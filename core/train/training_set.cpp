@@ -33,7 +33,9 @@ TrainingSet TrainingSet::open(const fs::path& path, const TrainingSetOptions& o,
   t.data_hash_ = data.hex();
   t.label_hash_ = labels.hex();
   std::vector<FrameRef> refs = enumerate_frames(t.inputs_, o.split);
-  if (!o.test_frames) std::erase_if(refs, [](const FrameRef& r) { return r.split == SampleSplit::test; });
+  std::erase_if(refs, [&](const FrameRef& r) {
+    return (!o.test_frames && r.split == SampleSplit::test) || (!o.train_frames && r.split == SampleSplit::train);
+  });
   GazeProvider gaze(o.variant, o.spec, o.gaze, o.estimated);
   t.frames_ = PreparedFrames::build(t.inputs_, std::move(refs), o.spec, gaze, problems, progress, cancel, o.threads);
   t.cancelled_ = cancel && *cancel;

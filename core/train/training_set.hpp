@@ -20,7 +20,8 @@ struct TrainingSetOptions {
   EstimatedMapFn estimated;
   FrameSetOptions split;
   int threads = 2;
-  bool test_frames = true;  // prepare the unseen tracks' frames too (eval); training does not need them
+  bool train_frames = true;  // prepare the training frames (eval does not need them)
+  bool test_frames = true;   // prepare the unseen tracks' frames too (eval); training does not need them
 };
 
 class TrainingSet {

@@ -1,0 +1,153 @@
+// `gazedrop eval DATASET --model MODEL [--mc T] [--test-gaze SOURCE] [--json]`: the model's MAE per
+// track and for seen/unseen tracks, deterministic and with MC dropout, as the paper reports it.
+// Read-only: it never writes into the dataset.
+#include <cmath>
+#include <iostream>
+#include <map>
+
+#include "app/cli_support.hpp"
+#include "app/interrupt.hpp"
+#include "core/infer/predictor.hpp"
+#include "core/train/training_set.hpp"
+#include "core/util/format.hpp"
+
+namespace gd::app {
+
+using nlohmann::json;
+
+namespace {
+
+struct EvalArgs {
+  std::string dataset, model, test_gaze;
+  int mc = 0, threads = 2;
+  bool json = false;
+};
+
+struct Tally {
+  std::string split;
+  long frames = 0, mc_frames = 0, no_gaze = 0;
+  double abs_err = 0, mc_abs_err = 0, mc_var = 0, drop = 0;
+  void add(const FramePrediction& p, float target) {
+    ++frames;
+    abs_err += std::abs(p.deterministic - target);
+    drop += p.drop_rate;
+    no_gaze += p.gaze_fallback;
+    if (p.mc_passes > 0) {
+      ++mc_frames;
+      mc_abs_err += std::abs(p.mc_mean - target);
+      mc_var += p.mc_var;
+    }
+  }
+  void add(const Tally& t) {
+    frames += t.frames; mc_frames += t.mc_frames; no_gaze += t.no_gaze;
+    abs_err += t.abs_err; mc_abs_err += t.mc_abs_err; mc_var += t.mc_var; drop += t.drop;
+  }
+  static json num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+  double mae() const { return frames ? abs_err / static_cast<double>(frames) : NAN; }
+  double mc_mae() const { return mc_frames ? mc_abs_err / static_cast<double>(mc_frames) : NAN; }
+  double var() const { return mc_frames ? mc_var / static_cast<double>(mc_frames) : NAN; }
+  double drop_rate() const { return frames ? drop / static_cast<double>(frames) : NAN; }
+  json to_json() const {
+    nlohmann::ordered_json j;
+    if (!split.empty()) j["split"] = split;
+    j.update(nlohmann::ordered_json{{"frames", frames}, {"mae_deg", num(mae())}, {"mc_mae_deg", num(mc_mae())}, {"mc_var_deg2", num(var())},
+              {"drop_rate", num(drop_rate())}, {"no_gaze_frames", no_gaze}});
+    return json(j);
+  }
+};
+
+int run_eval(const EvalArgs& a) {
+  PredictionSettings ps;
+  ps.mc_passes = a.mc;
+  ps.threads = a.threads;
+  if (!a.test_gaze.empty()) {
+    ps.test_gaze = nn::parse_dropout_variant(a.test_gaze);
+    if (!ps.test_gaze) throw InputError("", 0, "--test-gaze", "expected uniform, real, estimated or blob, found '" + a.test_gaze + "'");
+  }
+  Problems warnings;
+  std::unique_ptr<Predictor> predictor = load_predictor(a.model, ps, &warnings);
+  if (predictor->gaze_variant() == nn::DropoutVariant::estimated)
+    throw InputError(a.model, 0, "--test-gaze", "estimated gaze needs the gaze network's maps: run `gazedrop gaze estimate` first");
+  InterruptGuard interrupt;
+  TrainingSetOptions so;
+  so.variant = predictor->gaze_variant();
+  so.spec = predictor->info().input;
+  so.threads = a.threads;
+  so.train_frames = false;
+  Progress prep("preparing", 1);
+  TrainingSet data = TrainingSet::open(a.dataset, so, warnings, [&](long d, long t) { prep.set_total(t); prep.update(d); },
+                                       &InterruptGuard::flag());
+  prep.finish();
+  if (data.cancelled()) return exit_failed;
+  if (!warnings.empty()) print_problems(warnings);
+  const PreparedFrames& frames = data.frames();
+  std::vector<std::size_t> idx(frames.size());
+  for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = i;
+  std::vector<FramePrediction> out(idx.size());
+  // In chunks, for progress and a prompt Ctrl-C.
+  Progress progress("evaluating", static_cast<long>(idx.size()));
+  const std::size_t chunk = 256;
+  for (std::size_t at = 0; at < idx.size(); at += chunk) {
+    std::size_t n = std::min(chunk, idx.size() - at);
+    predictor->predict_prepared(frames, std::span(idx).subspan(at, n), std::span(out).subspan(at, n), &InterruptGuard::flag());
+    if (InterruptGuard::flag()) return exit_failed;
+    progress.update(static_cast<long>(at + n));
+  }
+  progress.finish();
+  std::map<std::string, Tally> tracks;
+  Tally seen, unseen;
+  for (std::size_t i = 0; i < idx.size(); ++i) {
+    const FrameRef& r = frames.refs()[i];
+    const Drive& d = data.drive(r.drive);
+    Tally& t = tracks[d.meta().track];
+    t.split = r.split == SampleSplit::test ? "unseen" : "seen";
+    t.add(out[i], r.steering);
+  }
+  for (auto& [name, t] : tracks) (t.split == "seen" ? seen : unseen).add(t);
+  const nn::DrivingModelInfo& info = predictor->info();
+  if (a.json) {
+    json tj = json::object();
+    for (auto& [name, t] : tracks) tj[name] = t.to_json();
+    json j = {{"model", a.model}, {"variant", nn::to_string(info.variant)}, {"dp", info.dp}, {"mc_T", a.mc},
+              {"test_gaze", nn::to_string(predictor->gaze_variant())}, {"tracks", tj}, {"seen", seen.to_json()},
+              {"unseen", unseen.to_json()}};
+    std::cout << j.dump(2) << "\n";
+    return exit_ok;
+  }
+  std::cout << "eval " << a.dataset << " with " << a.model << " (" << nn::to_string(info.variant) << " dropout, dp "
+            << shortest(info.dp) << "), test gaze " << nn::to_string(predictor->gaze_variant())
+            << (a.mc > 0 ? ", MC T=" + std::to_string(a.mc) : ", no MC (--mc T)") << "\n\n";
+  std::printf("%-8s %-7s %7s %9s %9s %12s %9s %8s\n", "track", "split", "frames", "MAE deg", "MC MAE", "MC var deg2",
+              "drop", "no gaze");
+  auto row = [](const std::string& name, const Tally& t) {
+    auto f = [](double v, int d) { return std::isfinite(v) ? fixed(v, d) : std::string("n/a"); };
+    std::printf("%-8s %-7s %7ld %9s %9s %12s %9s %8ld\n", name.c_str(), t.split.c_str(), t.frames, f(t.mae(), 4).c_str(),
+                f(t.mc_mae(), 4).c_str(), f(t.var(), 5).c_str(), f(t.drop_rate(), 3).c_str(), t.no_gaze);
+  };
+  std::fflush(stdout);
+  for (auto& [name, t] : tracks) row(name, t);
+  seen.split = "";
+  unseen.split = "";
+  row("seen", seen);
+  row("unseen", unseen);
+  std::cout << "\nSeen tracks are evaluated on their validation frames (the held-out trial, or the last 15% of each drive),\n"
+               "unseen tracks on all their frames; frames in exclude segments are left out. MAE of the deterministic\n"
+               "prediction (F*K), MC MAE of the mean of T passes, MC var the mean population variance.\n";
+  return exit_ok;
+}
+
+}  // namespace
+
+void add_eval_command(CLI::App& app, CommandTable& table) {
+  auto a = std::make_shared<EvalArgs>();
+  CLI::App* sub = app.add_subcommand("eval", "Evaluate a driving model per track and for seen/unseen tracks (read-only)");
+  sub->add_option("DATASET", a->dataset, "A dataset folder (or one drive)")->required();
+  sub->add_option("--model", a->model, "The model file (.gdm)")->required();
+  sub->add_option("--mc", a->mc, "MC dropout passes T per frame (0 = none, the default; the paper uses 50)")->check(CLI::Range(0, 1000));
+  sub->add_option("--test-gaze", a->test_gaze, "Gaze source at test time (default: the model's variant): uniform, real, estimated, blob");
+  sub->add_option("--threads", a->threads, "Threads (default 2)")->check(CLI::Range(1, 64));
+  sub->add_flag("--json", a->json, "Print one JSON object");
+  table.add(sub, [a] { return guarded([&] { return run_eval(*a); }); });
+}
+
+}  // namespace gd::app

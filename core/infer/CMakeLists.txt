@@ -1,0 +1,1 @@
+target_sources(gazedrop_core PRIVATE predictor.cpp result_cache.cpp)
