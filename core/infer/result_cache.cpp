@@ -25,10 +25,9 @@ fs::path cache_path(const fs::path& dir, const std::string& key) { return dir / 
 }  // namespace
 
 std::string model_identity(const fs::path& model) {
+  // Of the whole content (not the stored trailer), so any change to the file changes the identity.
   std::string bytes = read_file(model);
-  std::uint32_t crc = 0;
-  if (bytes.size() >= 4) std::memcpy(&crc, bytes.data() + bytes.size() - 4, 4);
-  return hex64(crc).substr(8) + "-" + std::to_string(bytes.size());
+  return hex64(crc32(bytes.data(), bytes.size())).substr(8) + "-" + std::to_string(bytes.size());
 }
 
 std::string prediction_cache_key(const std::string& model_id, const std::string& label_hash, int passes, nn::DropoutVariant gaze) {

@@ -1,0 +1,88 @@
+// `gazedrop train` and `gazedrop eval` as a script runs them.
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+
+#include <nlohmann/json.hpp>
+
+#include "tests/support/temp_dir.hpp"
+#include "tools/fixture_drive.hpp"
+
+using namespace gd;
+namespace fs = std::filesystem;
+
+namespace {
+
+test::RunResult gazedrop(const std::string& args) { return test::run(std::string(GAZEDROP_BIN) + " " + args); }
+std::string q(const fs::path& p) { return test::shell_quote(p.string()); }
+
+struct CliTrainTest : ::testing::Test {
+  test::TempDir tmp;
+  fs::path ds = tmp / "ds";
+  void SetUp() override {
+    fixture::FixtureOptions o;
+    o.frames = 50;
+    o.overtake = {{20, 30}};
+    fixture::write_fixture_drive(ds / "T1_01", o);
+    o.track = "T3";
+    fixture::write_fixture_drive(ds / "T3_01", o);
+    test::write_text(ds / "dataset.json", R"({"format":"gazedrop-dataset/1","seen":["T1"],"unseen":["T3"]})");
+  }
+};
+
+TEST_F(CliTrainTest, TrainThenEvalWithJsonKeys) {
+  auto t = gazedrop("train " + q(ds) + " --variant real --epochs 2 --batch 16 --out " + q(tmp / "m.gdm"));
+  ASSERT_EQ(t.exit_code, 0) << t.err;
+  EXPECT_NE(t.out.find("wrote"), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("overtake: not trained"), std::string::npos) << t.out;  // 10 frames < 200
+  EXPECT_NE(t.err.find("follow   epoch  2/2"), std::string::npos) << t.err;
+  auto e = gazedrop("eval " + q(ds) + " --model " + q(tmp / "m.gdm") + " --mc 5 --json");
+  ASSERT_EQ(e.exit_code, 0) << e.err;
+  auto j = nlohmann::json::parse(e.out);
+  for (const char* k : {"model", "variant", "dp", "mc_T", "tracks", "seen", "unseen"}) EXPECT_TRUE(j.contains(k)) << k;
+  EXPECT_EQ(j["variant"], "real");
+  EXPECT_EQ(j["mc_T"], 5);
+  ASSERT_TRUE(j["tracks"].contains("T1"));
+  for (const char* k : {"split", "frames", "mae_deg", "mc_mae_deg", "mc_var_deg2", "drop_rate", "no_gaze_frames"})
+    EXPECT_TRUE(j["tracks"]["T1"].contains(k)) << k;
+  EXPECT_EQ(j["tracks"]["T1"]["split"], "seen");
+  EXPECT_EQ(j["tracks"]["T3"]["split"], "unseen");
+  EXPECT_EQ(j["tracks"]["T1"]["frames"], 8);   // the last 15% of the single seen drive
+  EXPECT_EQ(j["tracks"]["T3"]["frames"], 50);  // every frame of the unseen drive
+  for (const char* k : {"frames", "mae_deg", "mc_mae_deg", "mc_var_deg2", "drop_rate", "no_gaze_frames"})
+    EXPECT_TRUE(j["seen"].contains(k)) << k;
+  EXPECT_GT(j["unseen"]["mc_var_deg2"].get<double>(), 0.0);
+}
+
+TEST_F(CliTrainTest, RefusesToOverwriteAndBadModelsExitOne) {
+  ASSERT_EQ(gazedrop("train " + q(ds) + " --epochs 1 --out " + q(tmp / "m.gdm")).exit_code, 0);
+  auto again = gazedrop("train " + q(ds) + " --epochs 1 --out " + q(tmp / "m.gdm"));
+  EXPECT_EQ(again.exit_code, 1);
+  EXPECT_NE(again.err.find("exists already (use --force"), std::string::npos) << again.err;
+  std::string bytes = test::read_text(tmp / "m.gdm");
+  test::write_text(tmp / "cut.gdm", bytes.substr(0, bytes.size() / 2));
+  auto e = gazedrop("eval " + q(ds) + " --model " + q(tmp / "cut.gdm"));
+  EXPECT_EQ(e.exit_code, 1);
+  EXPECT_NE(e.err.find("cut.gdm"), std::string::npos) << e.err;
+  EXPECT_EQ(gazedrop("train " + q(ds) + " --epochs 0 --out " + q(tmp / "z.gdm")).exit_code, 2);
+  EXPECT_EQ(gazedrop("train " + q(ds) + " --variant fancy --out " + q(tmp / "z.gdm")).exit_code, 1);
+  auto h = gazedrop("train --help");
+  EXPECT_EQ(h.exit_code, 0);
+  EXPECT_NE(h.out.find("0.1 for uniform"), std::string::npos) << h.out;
+}
+
+TEST_F(CliTrainTest, InitKeepsTheVariantAndEvalWritesNothing) {
+  ASSERT_EQ(gazedrop("train " + q(ds) + " --variant blob --epochs 1 --out " + q(tmp / "a.gdm")).exit_code, 0);
+  auto f = gazedrop("train " + q(ds) + " --init " + q(tmp / "a.gdm") + " --epochs 1 --out " + q(tmp / "b.gdm") + " --json");
+  ASSERT_EQ(f.exit_code, 0) << f.err;
+  EXPECT_EQ(nlohmann::json::parse(f.out)["variant"], "blob");
+  std::vector<std::string> before;
+  for (auto& e : fs::recursive_directory_iterator(ds)) before.push_back(e.path().string());
+  auto e = gazedrop("eval " + q(ds) + " --model " + q(tmp / "b.gdm") + " --test-gaze uniform");
+  EXPECT_EQ(e.exit_code, 0) << e.err;
+  EXPECT_NE(e.out.find("test gaze uniform"), std::string::npos) << e.out;
+  std::vector<std::string> after;
+  for (auto& x : fs::recursive_directory_iterator(ds)) after.push_back(x.path().string());
+  EXPECT_EQ(before, after);
+}
+
+}  // namespace
