@@ -12,6 +12,7 @@ add_library(gazedrop_app STATIC
   command_review.cpp
   command_train.cpp
   command_eval.cpp
+  command_export.cpp
   interrupt.cpp
   command_sim.cpp
   tui/review_session.cpp

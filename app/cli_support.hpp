@@ -32,6 +32,7 @@ void add_import_command(CLI::App& app, CommandTable& table);
 void add_sim_command(CLI::App& app, CommandTable& table);
 void add_train_command(CLI::App& app, CommandTable& table);
 void add_eval_command(CLI::App& app, CommandTable& table);
+void add_export_command(CLI::App& app, CommandTable& table);
 int run_info(const std::string& path, bool json, bool deep);
 
 // Runs a command body, turning library errors into messages on stderr and exit code 1.

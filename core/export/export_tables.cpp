@@ -6,7 +6,8 @@
 
 namespace gd {
 
-static std::string cell(double v) { return std::isfinite(v) ? shortest(v) : ""; }
+// Model outputs and metrics are float precision: print them as floats (0.0245, not 0.024477526545524597).
+static std::string cell(double v) { return std::isfinite(v) ? shortest(static_cast<float>(v)) : ""; }
 
 std::string frames_table_csv(const std::vector<FrameTableRow>& rows, const Segments& segments) {
   std::string s = "frame,t,steering,predicted,mc_mean,mc_var,kl,cc,segment\n";
@@ -26,7 +27,8 @@ std::string annotations_csv(const Segments& segments, const std::vector<double>&
     if (seg.start >= n) continue;
     double start = t[static_cast<std::size_t>(seg.start)];
     double end = seg.end < n ? t[static_cast<std::size_t>(seg.end)] : t.back() + (fps > 0 ? 1.0 / fps : 0.0);
-    s += std::to_string(seg.start) + "," + shortest(start) + "," + to_string(seg.kind) + "," + shortest(end - start) + "\n";
+    double duration = std::round((end - start) * 1e6) / 1e6;  // microseconds: no 0.30000000000000027
+    s += std::to_string(seg.start) + "," + shortest(start) + "," + to_string(seg.kind) + "," + shortest(duration) + "\n";
   }
   return s;
 }

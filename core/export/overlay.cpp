@@ -6,12 +6,13 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/export/export_style.hpp"
+#include "core/export/timeline_plot.hpp"
 
 namespace gd {
 
 namespace {
 
-constexpr int kHeader = 58, kStrip = 74, kLegend = 34;
+constexpr int kHeader = 78, kStrip = 74, kLegend = 34;
 
 cv::Mat unit_map(const cv::Mat& m, cv::Size size) {
   cv::Mat out;
@@ -80,15 +81,20 @@ void triangle(cv::Mat& img, cv::Point tip, int size, bool pointing_down, const c
   cv::polylines(img, std::vector<std::vector<cv::Point>>{pts}, true, style::black, 1, cv::LINE_AA);
 }
 
-void draw_strip(cv::Mat& out, cv::Rect r, const OverlayData& d, double range) {
+void draw_strip(cv::Mat& out, cv::Rect r, const OverlayData& d) {
+  double range = d.steering_range > 0 ? d.steering_range
+                                      : steering_strip_range(std::max({std::isnan(d.human) ? 0.0 : std::abs(d.human),
+                                                                       std::isnan(d.predicted) ? 0.0 : std::abs(d.predicted)}));
   cv::rectangle(out, r, style::panel, cv::FILLED);
   const int x0 = r.x + 70, x1 = r.x + r.width - 70, y = r.y + r.height / 2;
   auto xs = [&](double deg) { return x0 + static_cast<int>(std::lround((std::clamp(deg, -range, range) + range) / (2 * range) * (x1 - x0))); };
   cv::line(out, {x0, y}, {x1, y}, style::light_gray, 1, cv::LINE_AA);
-  for (int deg = -static_cast<int>(range); deg <= static_cast<int>(range); deg += 5) {
+  auto ticks = nice_ticks(-range, range, 10);
+  double step = ticks.size() > 1 ? ticks[1] - ticks[0] : range;
+  for (double deg : ticks) {
     int x = xs(deg);
     cv::line(out, {x, y - (deg == 0 ? 8 : 4)}, {x, y + (deg == 0 ? 8 : 4)}, style::light_gray, 1, cv::LINE_AA);
-    std::string s = std::to_string(deg);
+    std::string s = style::value(deg, step >= 1 ? 0 : step >= 0.1 ? 1 : 2);
     style::text(out, s, {x - style::text_width(s, 0.38) / 2, y + 22}, 0.38, style::gray);
   }
   style::text(out, "left", {r.x + 8, y + 5}, 0.45, style::gray);
@@ -112,10 +118,15 @@ void draw_header(cv::Mat& out, int width, const OverlayData& d) {
   std::string l1 = d.drive + "   frame " + std::to_string(d.frame) + "   t " + style::value(d.t, 2) + " s" +
                    "   model " + (d.model.empty() ? "n/a" : d.model);
   style::text(out, l1, {10, 22}, 0.6, style::white, 1);
+  std::string gaze = "gaze vs real:  estimated KL " + style::value(d.kl, 2) + " CC " + style::value(d.cc, 2) +
+                     "   blob KL " + style::value(d.kl_blob, 2) + " CC " + style::value(d.cc_blob, 2);
+  style::text(out, gaze, {10, 69}, 0.48, style::light_gray, 1);
   std::string net = d.network.empty() ? "" : " (" + d.network + " net)";
-  std::string mc = std::isnan(d.mc_var) ? "MC var n/a" : "MC var " + style::value(d.mc_var, 3) + " deg^2 (T=" + std::to_string(d.mc_T) + ")";
+  std::string mc = std::isnan(d.mc_var) ? "MC var n/a"
+                                        : "MC mean " + style::value(d.mc_mean, 2, true) + " var " + style::value(d.mc_var, 4) +
+                                              " deg^2 (T=" + std::to_string(d.mc_T) + ")";
   std::string l2 = "human " + style::value(d.human, 2, true) + " deg   predicted " + style::value(d.predicted, 2, true) +
-                   " deg" + net + "   " + mc + "   KL " + style::value(d.kl, 2) + "  CC " + style::value(d.cc, 2);
+                   " deg" + net + "   " + mc;
   style::text(out, l2, {10, 47}, 0.48, style::light_gray, 1);
 }
 
@@ -146,6 +157,13 @@ void draw_legend(cv::Mat& out, cv::Rect r, const OverlayData& d) {
 
 }  // namespace
 
+double steering_strip_range(double max_abs) {
+  double want = std::max(0.25, 1.25 * max_abs);
+  for (double m : {0.25, 0.5, 1.0, 2.0, 2.5, 5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 45.0})
+    if (want <= m) return m;
+  return std::ceil(want / 10) * 10;
+}
+
 cv::Mat render_overlay(const OverlayData& d, const OverlayOptions& o) {
   const int scale = std::max(1, o.scale);
   const int iw = d.image.empty() ? 320 * scale : d.image.cols * scale, ih = d.image.empty() ? 160 * scale : d.image.rows * scale;
@@ -172,7 +190,7 @@ cv::Mat render_overlay(const OverlayData& d, const OverlayOptions& o) {
   }
   if (d.real_gaze.empty()) style::label(img, "real gaze: n/a", {10, ih - 12}, 0.5, style::white, style::panel);
   img.copyTo(out(img_rect));
-  draw_strip(out, {0, kHeader + ih, width, kStrip}, d, o.steering_range);
+  draw_strip(out, {0, kHeader + ih, width, kStrip}, d);
   draw_legend(out, {0, kHeader + ih + kStrip, width, kLegend}, d);
   return out;
 }

@@ -29,12 +29,15 @@ struct OverlayData {
   double kl_blob = NAN, cc_blob = NAN;
   bool overtake = false, exclude = false;
   std::string model;                  // model file name, "" = none
+  double steering_range = 0;          // half width of the steering strip, deg; 0 = from the values
 };
 
 struct OverlayOptions {
   int scale = 3;
-  double steering_range = 25;  // deg, half width of the steering strip
 };
+
+// A strip half-width that holds +-max_abs with room to spare, on a round number (deg).
+double steering_strip_range(double max_abs);
 
 // A BGR image: header, the scaled frame with overlays, the steering strip, the legend.
 cv::Mat render_overlay(const OverlayData& d, const OverlayOptions& o = {});

@@ -18,7 +18,9 @@ std::vector<double> nice_ticks(double lo, double hi, int count) {
   for (double m : {1.0, 2.0, 5.0, 10.0})
     if (raw <= m * mag) { step = m * mag; break; }
   std::vector<double> out;
-  for (double v = std::ceil(lo / step) * step; v <= hi + step * 1e-9; v += step) out.push_back(std::abs(v) < step * 1e-9 ? 0.0 : v);
+  // Integer multiples of the step, rounded at 1e-12: no drift from repeated addition.
+  for (long k = static_cast<long>(std::ceil(lo / step - 1e-9)); k * step <= hi + step * 1e-9; ++k)
+    out.push_back(std::round(static_cast<double>(k) * step * 1e12) / 1e12);
   return out;
 }
 

@@ -1,1 +1,1 @@
-target_sources(gazedrop_core PRIVATE predictor.cpp result_cache.cpp)
+target_sources(gazedrop_core PRIVATE predictor.cpp result_cache.cpp drive_predictions.cpp)

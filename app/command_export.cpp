@@ -1,0 +1,132 @@
+// `gazedrop export DRIVE [--frames A-B | --segments overtake] [--what overlay,timeline,video,csv]
+// [--model M] [--gaze-model G] [--scale S] --out DIR [--force]`: PNG overlays, timeline plots, MJPG
+// videos and CSV tables of a drive, as a reviewer puts them in a report. Never writes into the drive.
+#include <iostream>
+#include <sstream>
+
+#include "app/cli_support.hpp"
+#include "core/drive/dataset.hpp"
+#include "core/export/export_job.hpp"
+#include "core/infer/drive_predictions.hpp"
+#include "core/labels/label_store.hpp"
+#include "core/util/csv.hpp"
+
+namespace gd::app {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct ExportArgs {
+  std::string drive, frames, segments, what, model, gaze_model, out;
+  int scale = 3, mc = 50;
+  bool force = false, no_model = false, json = false;
+};
+
+FrameRange parse_range(const std::string& s, long n) {
+  auto dash = s.find('-');
+  auto a = parse_int(s.substr(0, dash)), b = dash == std::string::npos ? a : parse_int(s.substr(dash + 1));
+  if (!a || !b || *a < 0 || *b < *a)
+    throw InputError("", 0, "--frames", "expected A-B with 0 <= A <= B (inclusive, 0-based), found '" + s + "'");
+  if (*b >= n)
+    throw InputError("", 0, "--frames", "expected frames within 0-" + std::to_string(n - 1) + ", found '" + s + "'");
+  return {static_cast<long>(*a), static_cast<long>(*b)};
+}
+
+int run_export_command(const ExportArgs& a) {
+  Problems problems;
+  Drive drive = Drive::open(a.drive, problems);
+  LabelStore labels = LabelStore::open_read_only(drive, problems);
+  std::optional<Dataset> ds;
+  if (auto dir = dataset_of_drive(a.drive)) {
+    Problems ignored;
+    try { ds.emplace(Dataset::open(*dir, ignored)); } catch (const InputError&) {}
+  }
+  ExportPlan plan;
+  plan.out = a.out;
+  plan.scale = a.scale;
+  plan.force = a.force;
+  if (!a.frames.empty() && !a.segments.empty()) throw InputError("", 0, "--frames", "give --frames or --segments, not both");
+  if (!a.frames.empty()) {
+    plan.ranges.push_back(parse_range(a.frames, drive.frame_count()));
+  } else if (!a.segments.empty()) {
+    auto kind = segment_kind_from_string(a.segments);
+    if (!kind) throw InputError("", 0, "--segments", "expected overtake or exclude, found '" + a.segments + "'");
+    for (const auto& s : labels.segments())
+      if (s.kind == *kind) plan.ranges.push_back({s.start, s.end - 1});
+    if (plan.ranges.empty()) throw InputError(a.drive, 0, "--segments", "the drive has no " + a.segments + " segments");
+  } else {
+    plan.ranges.push_back({0, drive.frame_count() - 1});
+  }
+  // Default: overlays and a timeline for a range; a timeline and the tables for a whole drive.
+  std::string what = !a.what.empty() ? a.what : (a.frames.empty() && a.segments.empty()) ? "timeline,csv" : "overlay,timeline";
+  std::stringstream ws(what);
+  for (std::string w; std::getline(ws, w, ',');) {
+    auto x = export_what_from_string(std::string(trim(w)));
+    if (!x) throw InputError("", 0, "--what", "expected overlay, timeline, video or csv, found '" + w + "'");
+    if ((*x == ExportWhat::overlay || *x == ExportWhat::video) && !drive.has_images())
+      throw InputError(a.drive, 0, "--what", "this drive has no images: overlays and videos need frames");
+    plan.what.insert(*x);
+  }
+
+  DriveExportContext ctx;
+  ctx.drive = &drive;
+  ctx.segments = labels.segments();
+  std::optional<fs::path> model = !a.model.empty() ? std::optional<fs::path>(a.model) : ds ? ds->model_path() : std::nullopt;
+  if (a.no_model) model.reset();
+  std::optional<fs::path> gaze_model = !a.gaze_model.empty() ? std::optional<fs::path>(a.gaze_model) : ds ? ds->gaze_model_path() : std::nullopt;
+  std::unique_ptr<EstimatedGazeSource> estimated = open_estimated_gaze(drive, gaze_model);
+  ctx.estimated = estimated.get();
+  ctx.predictions.assign(static_cast<std::size_t>(drive.frame_count()), FramePrediction{});
+  if (model) {
+    PredictionSettings ps;
+    ps.mc_passes = a.mc;
+    std::unique_ptr<Predictor> predictor = load_predictor(*model, ps, &problems);
+    ctx.model_name = model->filename().string();
+    std::vector<long> frames;
+    for (const auto& r : plan.ranges)
+      for (long f = r.first; f <= r.last; ++f) frames.push_back(f);
+    std::cerr << "gazedrop export: predicting " << frames.size() << " frames with " << ctx.model_name << " (MC T=" << a.mc << ")\n";
+    ctx.predictions = drive_predictions(drive, ctx.segments, *predictor, {model_identity(*model), labels.hash()}, frames,
+                                        false, problems);
+  } else {
+    std::cerr << "gazedrop export: no model (the dataset names none and --model is not given): predictions are n/a\n";
+  }
+  if (!problems.empty()) print_problems(problems);
+  Progress progress("exporting", 1);
+  auto files = run_export(ctx, plan, [&](long done, long total) { progress.set_total(total); progress.update(done); });
+  progress.finish();
+  if (a.json) {
+    nlohmann::json j = nlohmann::json::array();
+    for (const auto& f : files) j.push_back(f.string());
+    std::cout << nlohmann::json{{"written", j}}.dump(2) << "\n";
+  } else {
+    for (const auto& f : files) std::cout << f.string() << "\n";
+  }
+  return exit_ok;
+}
+
+}  // namespace
+
+void add_export_command(CLI::App& app, CommandTable& table) {
+  auto a = std::make_shared<ExportArgs>();
+  CLI::App* sub = app.add_subcommand("export", "Export frame overlays, timeline plots, videos and CSV tables of a drive (read-only)");
+  sub->add_option("DRIVE", a->drive, "A drive folder")->required();
+  sub->add_option("--out", a->out, "The folder to write into")->required();
+  sub->add_option("--frames", a->frames, "A frame range A-B, inclusive and 0-based (default: the whole drive)");
+  sub->add_option("--segments", a->segments, "Every segment of this kind (overtake or exclude) instead of --frames");
+  sub->add_option("--what", a->what, "Comma list of overlay, timeline, video, csv (default: overlay,timeline for a range; "
+                                     "timeline,csv for the whole drive)");
+  sub->add_option("--model", a->model, "Driving model for the predictions (default: the dataset's model)");
+  sub->add_flag("--no-model", a->no_model, "Export without predictions even when the dataset names a model");
+  sub->add_option("--gaze-model", a->gaze_model, "Gaze model for estimated gaze (default: the dataset's)");
+  sub->add_option("--scale", a->scale, "Overlay upscaling of the frame (default 3)")->check(CLI::Range(1, 8));
+  sub->add_option("--mc", a->mc, "MC dropout passes for the uncertainty band (default 50; 0 = none)")->check(CLI::Range(0, 1000));
+  sub->add_flag("--force", a->force, "Replace files that exist");
+  sub->add_flag("--json", a->json, "Print the written files as JSON");
+  sub->footer("Files: <drive>_f000010_overlay.png, <drive>_f000010-000012_timeline.png, <drive>_f000010-000012_overlay.avi,\n"
+              "<drive>_frames.csv, <drive>_annotations.csv. Progress on stderr; the written files on stdout.");
+  table.add(sub, [a] { return guarded([&] { return run_export_command(*a); }); });
+}
+
+}  // namespace gd::app
