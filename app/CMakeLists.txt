@@ -17,6 +17,8 @@ add_library(gazedrop_app STATIC
   command_sim.cpp
   tui/review_session.cpp
   tui/controller.cpp
+  tui/export_task.cpp
+  tui/prediction_worker.cpp
   tui/terminal.cpp
   tui/review_main.cpp
 )

@@ -21,6 +21,17 @@ TimelineWindow timeline_window(const AppState& s, int plot_width) {
 
 namespace {
 
+// The smallest of 1, 2, 2.5, 5 x 10^k that is >= x (axis limits and tick steps people read easily).
+double nice_ceiling(double x) {
+  if (!(x > 0)) return 1;
+  double mag = std::pow(10.0, std::floor(std::log10(x)));
+  for (double m : {1.0, 2.0, 2.5, 5.0, 10.0})
+    if (x <= m * mag * (1 + 1e-9)) return m * mag;
+  return 10 * mag;
+}
+
+int decimals_for(double step) { return step >= 1 ? 0 : step >= 0.1 ? 1 : step >= 0.01 ? 2 : 3; }
+
 // Frames [a, b) covered by column `col` of `cols` over the window.
 std::pair<long, long> bucket(const TimelineWindow& w, int col, int cols) {
   double span = static_cast<double>(w.last - w.first + 1);
@@ -92,13 +103,13 @@ void draw_timeline(Canvas& c, Rect r, const AppState& s) {
   // Steering: 4 rows of braille (2 x 4 dots per cell), human in blue, prediction in vermillion.
   const int plot_rows = std::max(1, r.h - 5);
   const int dot_rows = plot_rows * 4, dot_cols = cols * 2;
-  float range = 1;
+  float range = 0;
   for (long f = w.first; f <= w.last; ++f) {
     range = std::max(range, std::abs(d->steering[static_cast<std::size_t>(f)]));
     float p = d->results.empty() ? NAN : d->results[static_cast<std::size_t>(f)].predicted;
     if (!std::isnan(p)) range = std::max(range, std::abs(p));
   }
-  range = std::ceil(range);
+  range = static_cast<float>(nice_ceiling(range));
   std::vector<std::uint8_t> human(static_cast<std::size_t>(cols * plot_rows), 0), pred(human.size(), 0);
   auto dot_bit = [](int dx, int dy) {  // braille dot numbering
     static const std::uint8_t bits[2][4] = {{0x01, 0x02, 0x04, 0x40}, {0x08, 0x10, 0x20, 0x80}};
@@ -139,9 +150,9 @@ void draw_timeline(Canvas& c, Rect r, const AppState& s) {
       put(col, y, ch, {colour, -1});
     }
   }
-  c.text(r.x, r.y + 1, "+" + fixed(range, 0), label, kTimelineMargin - 1);
+  c.text(r.x, r.y + 1, "+" + fixed(range, decimals_for(range)), label, kTimelineMargin - 1);
   c.text(r.x, r.y + plot_rows / 2 + (plot_rows > 1 ? 1 : 0), "steer", {palette::sky_blue, -1}, kTimelineMargin - 1);
-  if (plot_rows > 1) c.text(r.x, r.y + plot_rows, "-" + fixed(range, 0), label, kTimelineMargin - 1);
+  if (plot_rows > 1) c.text(r.x, r.y + plot_rows, "-" + fixed(range, decimals_for(range)), label, kTimelineMargin - 1);
 
   int y = r.y + 1 + plot_rows;
   float var_max = known_max(d->results, &FrameResult::mc_var), kl_max = known_max(d->results, &FrameResult::kl_est);
@@ -177,14 +188,16 @@ void draw_timeline(Canvas& c, Rect r, const AppState& s) {
   // Time axis with ticks every ~12 columns, and the cursor.
   if (y < r.y + r.h) {
     c.text(r.x, y, "t [s]", label, kTimelineMargin - 1);
-    for (int col = 0; col < cols; col += 12) {
-      auto [a, b] = bucket(w, col, cols);
-      (void)b;
-      std::string tick = fixed(frame_time(a), frame_time(w.last) - frame_time(w.first) < 20 ? 1 : 0);
-      if (col + static_cast<int>(tick.size()) < cols) {
-        put(col, y, c.unicode() ? U'╵' : '\'', label);
-        c.text(x0 + col + 1, y, tick, label);
-      }
+    // Ticks at round times, about one per 12 columns.
+    const double t0 = frame_time(w.first), t1 = frame_time(w.last);
+    const double step = nice_ceiling((t1 - t0) / std::max(1, cols / 12));
+    const double per_col = (t1 - t0) / std::max(1, cols - 1);
+    for (double tick = std::ceil(t0 / step) * step; tick <= t1 + 1e-9 && per_col > 0; tick += step) {
+      int col = static_cast<int>(std::lround((tick - t0) / per_col));
+      std::string text = fixed(tick, decimals_for(step));
+      if (col < 0 || col + 1 + static_cast<int>(text.size()) > cols) continue;
+      c.put(x0 + col, y, c.unicode() ? U'╵' : '\'', label);
+      c.text(x0 + col + 1, y, text, label);
     }
   }
   if (cursor_col >= 0) c.put(x0 + cursor_col, r.y + r.h - 1, c.unicode() ? U'▲' : '^', {palette::yellow, -1, true});

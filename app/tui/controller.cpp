@@ -30,6 +30,154 @@ DriveSession& Controller::session_drive() { return session_.drives()[static_cast
 
 void Controller::sync_labels() {
   session_.sync_labels(static_cast<std::size_t>(state_.active), *state_.drive());
+  if (!worker_) return;
+  // A changed overtake label changes the network of its frames: those predictions are stale.
+  const std::size_t a = static_cast<std::size_t>(state_.active);
+  const DriveSession& s = session_.drives()[a];
+  if (s.labels.hash() == label_hashes_[a]) return;
+  const bool two_networks = !worker_->predictor().overtake_served_by_follow();
+  auto& preds = predictions_[a];
+  for (long f = 0; f < static_cast<long>(preds.size()); ++f) {
+    FramePrediction& p = preds[static_cast<std::size_t>(f)];
+    if (!p.known() || !two_networks) continue;
+    if (p.network != (in_segment(s.labels.segments(), f, SegmentKind::overtake) ? 1 : 0)) {
+      p = FramePrediction{};
+      ui::FrameResult& r = state_.drive()->results[static_cast<std::size_t>(f)];
+      r.predicted = r.mc_mean = r.mc_var = r.drop_rate = NAN;
+      r.network = -1;
+      r.mc_T = 0;
+    }
+  }
+  start_prediction_job();
+}
+
+void Controller::apply_prediction(int drive, long frame, const FramePrediction& p) {
+  ui::FrameResult& r = state_.drives[static_cast<std::size_t>(drive)].results[static_cast<std::size_t>(frame)];
+  r.predicted = p.deterministic;
+  r.network = p.network;
+  r.mc_mean = p.mc_mean;
+  r.mc_var = p.mc_var;
+  r.mc_T = p.mc_passes;
+  r.drop_rate = p.drop_rate;
+  predictions_[static_cast<std::size_t>(drive)][static_cast<std::size_t>(frame)] = p;
+}
+
+void Controller::attach_predictions(PredictionWorker* worker, const std::string& model_name, const std::string& model_identity) {
+  worker_ = worker;
+  model_identity_ = model_identity;
+  predictions_.assign(session_.drives().size(), {});
+  label_hashes_.assign(session_.drives().size(), "");
+  for (std::size_t i = 0; i < session_.drives().size(); ++i) {
+    const DriveSession& s = session_.drives()[i];
+    state_.drives[i].model_name = model_name;
+    predictions_[i].assign(static_cast<std::size_t>(s.drive.frame_count()), FramePrediction{});
+    if (!worker_) continue;
+    // The cache makes a reopen instant: everything computed before shows at once.
+    DrivePredictionKey key{model_identity_, s.labels.hash()};
+    auto cached = load_prediction_cache(s.drive.path(), key.cache_key(worker_->predictor()), s.drive.frame_count());
+    for (long f = 0; f < s.drive.frame_count(); ++f)
+      if (cached[static_cast<std::size_t>(f)].known()) apply_prediction(static_cast<int>(i), f, cached[static_cast<std::size_t>(f)]);
+    label_hashes_[i] = s.labels.hash();
+  }
+  if (worker_) start_prediction_job();
+}
+
+void Controller::start_prediction_job() {
+  if (!worker_) return;
+  const std::size_t a = static_cast<std::size_t>(state_.active);
+  const DriveSession& s = session_.drives()[a];
+  PredictionJob job;
+  job.id = ++job_id_;
+  job.drive = state_.active;
+  job.source = &s.drive;
+  job.segments = s.labels.segments();
+  job.cache_key = DrivePredictionKey{model_identity_, s.labels.hash()}.cache_key(worker_->predictor());
+  job.known = predictions_[a];
+  label_hashes_[a] = s.labels.hash();
+  // Nearest frames to the cursor first.
+  const long n = s.drive.frame_count();
+  for (long d = 0; d <= n; ++d) {
+    if (state_.cursor + d < n) job.order.push_back(state_.cursor + d);
+    if (d > 0 && state_.cursor - d >= 0) job.order.push_back(state_.cursor - d);
+  }
+  worker_->submit(std::move(job));
+}
+
+void Controller::start_export(bool segment) {
+  if (export_ && !export_->done()) { set_message("an export is still running", true); return; }
+  const DriveSession& s = session_drive();
+  ExportPlan plan;
+  plan.out = state_.export_dir;
+  plan.force = true;  // the TUI's own export folder: a second e on a frame replaces its file
+  if (segment) {
+    auto seg = segment_at(state_.drive()->segments, state_.cursor);
+    if (!seg) { set_message("no segment under the cursor: E exports a segment, e the frame", true); return; }
+    plan.ranges = {{seg->start, seg->end - 1}};
+    plan.what = {ExportWhat::timeline};
+    if (s.drive.has_images()) plan.what.insert(ExportWhat::overlay);
+  } else {
+    if (!s.drive.has_images()) { set_message("this drive has no images: E exports a segment's timeline", true); return; }
+    plan.ranges = {{state_.cursor, state_.cursor}};
+    plan.what = {ExportWhat::overlay};
+  }
+  export_.reset();
+  export_ = std::make_unique<ExportTask>(s.drive, s.labels.segments(), predictions_.empty() ? std::vector<FramePrediction>() : predictions_[static_cast<std::size_t>(state_.active)],
+                                         state_.drive()->model_name, session_.gaze_model_path(static_cast<std::size_t>(state_.active)), plan);
+  set_message("exporting into " + state_.export_dir + "/ ...");
+}
+
+void Controller::poll_export(std::vector<ui::JobStatus>& jobs, bool& changed) {
+  if (!export_) return;
+  if (!export_->done()) {
+    jobs.push_back({export_->label(), export_->fraction(), export_->detail(), true, false});
+    return;
+  }
+  std::string error = export_->error();
+  auto files = export_->files();
+  export_.reset();
+  changed = true;
+  if (!error.empty()) { set_message("export failed: " + error, true); return; }
+  if (files.size() == 1) set_message("wrote " + files[0].string());
+  else if (!files.empty()) set_message("wrote " + std::to_string(files.size()) + " files: " + files.front().filename().string() + " ... " + files.back().filename().string() + " in " + state_.export_dir);
+}
+
+bool Controller::poll_jobs() {
+  bool changed = false;
+  std::vector<ui::JobStatus> export_jobs;
+  poll_export(export_jobs, changed);
+  if (!worker_) {
+    if (export_jobs.size() != state_.jobs.size()) changed = true;
+    if (!export_jobs.empty()) changed = true;
+    state_.jobs = std::move(export_jobs);
+    return changed;
+  }
+  for (const auto& r : worker_->take()) {
+    if (r.job != job_id_) continue;  // from a job that was replaced (other labels or drive)
+    apply_prediction(r.drive, r.frame, r.prediction);
+    changed = true;
+  }
+  PredictionWorker::Status st = worker_->status();
+  std::vector<ui::JobStatus> jobs;
+  const ui::FrameResult& cur = state_.drive()->results[static_cast<std::size_t>(state_.cursor)];
+  bool computing = st.running && std::isnan(cur.mc_var);
+  if (st.running || !st.error.empty()) {
+    ui::JobStatus j;
+    j.name = "MC T=" + std::to_string(worker_->predictor().settings().mc_passes);
+    j.fraction = st.total > 0 ? static_cast<double>(st.done) / static_cast<double>(st.total) : 1.0;
+    j.detail = st.error.empty() ? std::to_string(st.done) + "/" + std::to_string(st.total) + " frames of " +
+                                      state_.drives[static_cast<std::size_t>(std::max(0, st.drive))].name
+                                : st.error;
+    j.running = st.running;
+    j.failed = !st.error.empty();
+    jobs.push_back(j);
+  }
+  for (auto& e : export_jobs) { jobs.push_back(e); changed = true; }
+  if (jobs.size() != state_.jobs.size() || computing != state_.frame.mc_computing ||
+      (!jobs.empty() && jobs[0].detail != state_.jobs[0].detail))
+    changed = true;
+  state_.jobs = std::move(jobs);
+  state_.frame.mc_computing = computing;
+  return changed;
 }
 
 void Controller::set_message(std::string m, bool error) {
@@ -75,6 +223,7 @@ void Controller::move_to(long frame) {
   if (clamped != state_.cursor) {
     state_.cursor = clamped;
     load_current_frame();
+    if (worker_) worker_->prioritise(clamped);
   }
 }
 
@@ -123,6 +272,7 @@ void Controller::switch_drive(int delta) {
   state_.pending_mark.reset();
   state_.playing = false;
   load_current_frame();
+  start_prediction_job();  // the old drive's job stops; what it computed is in its cache
   const auto& d = *state_.drive();
   set_message(d.name + (d.editable ? "" : " (read-only: " + d.read_only_reason + ")"), !d.editable);
 }
@@ -212,9 +362,8 @@ bool Controller::on_action(Action a, long count) {
       }
       break;
     }
-    case Action::export_frame: case Action::export_segment:
-      set_message("export is not wired in this build yet", true);
-      break;
+    case Action::export_frame: start_export(false); break;
+    case Action::export_segment: start_export(true); break;
     case Action::next_drive: switch_drive(+1); break;
     case Action::prev_drive: switch_drive(-1); break;
     case Action::zoom_in: state_.zoom = std::min(state_.zoom + 1, 16); break;

@@ -5,6 +5,8 @@
 #include <functional>
 #include <string>
 
+#include "app/tui/export_task.hpp"
+#include "app/tui/prediction_worker.hpp"
 #include "app/tui/review_session.hpp"
 #include "core/gaze/frame_gaze_stats.hpp"
 #include "views/actions.hpp"
@@ -36,6 +38,12 @@ class Controller {
   // Loads the cursor's frame into the state (image, real gaze map, trail). Called after moves.
   void load_current_frame();
 
+  // Predictions: a worker that owns the model's predictor (null = no model: predictions are n/a).
+  // Loads each drive's cache and starts the active drive's MC job, nearest frames first.
+  void attach_predictions(PredictionWorker* worker, const std::string& model_name, const std::string& model_identity);
+  // Takes finished results and the job's progress into the state; true when something changed.
+  bool poll_jobs();
+
  private:
   void move_to(long frame);
   void set_message(std::string m, bool error = false);
@@ -48,6 +56,10 @@ class Controller {
   void switch_drive(int delta);
   DriveSession& session_drive();
   void sync_labels();
+  void start_prediction_job();
+  void start_export(bool segment);
+  void poll_export(std::vector<ui::JobStatus>& jobs, bool& changed);
+  void apply_prediction(int drive, long frame, const FramePrediction& p);
 
   ReviewSession& session_;
   ui::AppState& state_;
@@ -57,6 +69,12 @@ class Controller {
   std::size_t history_pos_ = 0;
   double play_clock_ = -1;  // steady time of the last playback step
   FrameGazeStatsCalculator gaze_stats_;
+  PredictionWorker* worker_ = nullptr;
+  std::string model_identity_;
+  long job_id_ = 0;
+  std::vector<std::vector<FramePrediction>> predictions_;  // per drive: every frame (unknown where not computed)
+  std::vector<std::string> label_hashes_;                   // per drive: the labels the predictions used
+  std::unique_ptr<ExportTask> export_;
 };
 
 }  // namespace gd::app

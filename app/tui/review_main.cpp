@@ -7,6 +7,7 @@
 
 #include "app/cli_support.hpp"
 #include "app/tui/controller.hpp"
+#include "app/tui/prediction_worker.hpp"
 #include "app/tui/terminal.hpp"
 #include "views/ncurses_canvas.hpp"
 #include "views/screen.hpp"
@@ -63,6 +64,7 @@ void event_loop(Terminal& term, Controller& ctl, ui::AppState& state) {
       if (ctl.quit()) break;
     }
     if (ctl.on_tick(now_s())) dirty = true;
+    if (ctl.poll_jobs()) dirty = true;
   }
 }
 
@@ -85,6 +87,22 @@ int run_review(const std::vector<std::filesystem::path>& paths) {
   Controller ctl(*session, state, ui::Keymap::defaults());
   if (problems.warning_count() > 0)
     state.message = std::to_string(problems.warning_count()) + " warnings while opening (gazedrop info shows them)";
+  // The model's predictions and MC uncertainty come from a background worker on one core.
+  std::unique_ptr<PredictionWorker> worker;
+  if (const auto& model = session->model_path()) {
+    try {
+      Problems model_warnings;
+      PredictionSettings ps;
+      ps.threads = 1;
+      worker = std::make_unique<PredictionWorker>(load_predictor(*model, ps, &model_warnings), [] { Terminal::wake(); });
+      ctl.attach_predictions(worker.get(), model->filename().string(), model_identity(*model));
+    } catch (const InputError& e) {
+      state.message = "model not loaded: " + (e.problems().items().empty() ? std::string(e.what()) : e.problems().items().front().str());
+      state.message_is_error = true;
+    }
+  } else {
+    state.message = "no model in dataset.json: predictions and uncertainty are n/a (gazedrop train makes one)";
+  }
   std::string log;
   try {
     Terminal term;

@@ -7,7 +7,8 @@ namespace gd::app {
 namespace fs = std::filesystem;
 
 static void open_drive(const fs::path& dir, const Dataset* dataset, std::vector<DriveSession>& out,
-                       Problems& problems, LabelStoreOptions options) {
+                       std::optional<fs::path>& model, Problems& problems, LabelStoreOptions options) {
+  if (dataset && !model) model = dataset->model_path();
   try {
     Problems local;
     Drive drive = Drive::open(dir, local);
@@ -52,10 +53,10 @@ ReviewSession ReviewSession::open(const std::vector<fs::path>& paths, Problems& 
         Problems ignored;
         try { ds.emplace(Dataset::open(*parent, ignored)); } catch (const InputError&) {}
       }
-      open_drive(path, ds ? &*ds : nullptr, s.drives_, problems, options);
+      open_drive(path, ds ? &*ds : nullptr, s.drives_, s.model_, problems, options);
     } else if (is_dataset_folder(path)) {
       Dataset ds = Dataset::open(path, problems);
-      for (const auto& dir : ds.drive_dirs()) open_drive(dir, &ds, s.drives_, problems, options);
+      for (const auto& dir : ds.drive_dirs()) open_drive(dir, &ds, s.drives_, s.model_, problems, options);
     } else {
       problems.warning(path.string(), 0, "", "expected a drive or dataset folder, found neither");
     }
@@ -66,6 +67,17 @@ ReviewSession ReviewSession::open(const std::vector<fs::path>& paths, Problems& 
     throw InputError(p);
   }
   return s;
+}
+
+std::optional<fs::path> ReviewSession::gaze_model_path(std::size_t i) const {
+  const DriveSession& s = drives_[i];
+  if (!s.dataset_dir) return std::nullopt;
+  Problems ignored;
+  try {
+    return Dataset::open(*s.dataset_dir, ignored).gaze_model_path();
+  } catch (const InputError&) {
+    return std::nullopt;
+  }
 }
 
 ui::DriveState ReviewSession::drive_state(std::size_t i) const {

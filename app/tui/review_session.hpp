@@ -35,11 +35,15 @@ class ReviewSession {
   std::vector<DriveSession>& drives() { return drives_; }
   const std::vector<DriveSession>& drives() const { return drives_; }
   ui::DriveState drive_state(std::size_t i) const;
+  // The driving model named by the first dataset that names one.
+  const std::optional<std::filesystem::path>& model_path() const { return model_; }
+  std::optional<std::filesystem::path> gaze_model_path(std::size_t drive) const;
   // Refreshes the label-derived fields of a drive's state after an edit or save.
   void sync_labels(std::size_t i, ui::DriveState& state) const;
 
  private:
   std::vector<DriveSession> drives_;
+  std::optional<std::filesystem::path> model_;
 };
 
 }  // namespace gd::app

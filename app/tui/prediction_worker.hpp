@@ -1,0 +1,78 @@
+// The background MC job of the review TUI: one worker thread that owns the predictor and computes a
+// drive's predictions (deterministic + MC) frame by frame in the order it is given (nearest to the
+// cursor first), publishes results for the UI thread to take, saves them to the drive's cache every
+// few seconds and at the end, and can be re-prioritised, replaced or cancelled at any moment. It
+// never touches ncurses; it wakes the UI loop through a callback.
+#pragma once
+#include <atomic>
+#include <condition_variable>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "core/infer/drive_predictions.hpp"
+
+namespace gd::app {
+
+struct PredictionJob {
+  long id = 0;                 // the UI's number for this job: results carry it
+  int drive = 0;               // index in the session (for the UI)
+  const Drive* source = nullptr;
+  Segments segments;           // the labels the predictions use (they pick the network)
+  std::string cache_key;       // where to save (prediction_cache_key)
+  std::vector<FramePrediction> known;  // one per frame; known entries are kept, the rest computed
+  std::vector<long> order;             // frames to compute, in this order
+};
+
+class PredictionWorker {
+ public:
+  PredictionWorker(std::unique_ptr<Predictor> predictor, std::function<void()> wake);
+  ~PredictionWorker();  // cancels the job and joins the thread
+  PredictionWorker(const PredictionWorker&) = delete;
+  PredictionWorker& operator=(const PredictionWorker&) = delete;
+
+  const Predictor& predictor() const { return *predictor_; }
+  // Replaces the current job (the old one stops after its current frames, its results are saved).
+  void submit(PredictionJob job);
+  // Computes this frame next, if the current job has it pending.
+  void prioritise(long frame);
+  void cancel();
+
+  struct Result {
+    long job = 0;
+    int drive = 0;
+    long frame = 0;
+    FramePrediction prediction;
+  };
+  std::vector<Result> take();  // results since the last call, in the order computed
+
+  struct Status {
+    bool running = false;
+    int drive = -1;
+    long done = 0, total = 0;  // frames of the job
+    std::string error;         // the last failure (a frame that cannot be decoded, a cache not written)
+  };
+  Status status() const;
+
+ private:
+  void run();
+  void save(const PredictionJob& job);
+
+  std::unique_ptr<Predictor> predictor_;
+  std::function<void()> wake_;
+  mutable std::mutex mutex_;
+  std::condition_variable cv_;
+  std::optional<PredictionJob> job_;  // guarded by mutex_
+  std::deque<long> queue_;            // frames still to compute
+  std::vector<Result> results_;
+  Status status_;
+  std::atomic<bool> stop_{false}, cancel_job_{false};
+  std::thread thread_;
+};
+
+}  // namespace gd::app
