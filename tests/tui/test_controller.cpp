@@ -3,7 +3,9 @@
 
 #include <curses.h>
 
+#include <chrono>
 #include <cmath>
+#include <thread>
 
 #include "app/tui/controller.hpp"
 #include "core/labels/label_store.hpp"
@@ -215,6 +217,26 @@ TEST_F(ControllerTest, MouseClickOnTheTimelineSeeks) {
   EXPECT_EQ(state.cursor, 39);
   ctl->on_mouse({app::MouseEvent::Kind::wheel_up, 0, 0}, 120, 40);
   EXPECT_EQ(state.cursor, 38);
+}
+
+TEST_F(ControllerTest, ExportOfTheFrameAndTheSegmentRunInTheBackground) {
+  keys(":set export_dir=" + (tmp / "exp").string() + "\n");
+  keys("12le");  // frame 12, inside the button's overtake segment 10..19
+  for (int i = 0; i < 200 && state.message.find("wrote") == std::string::npos; ++i) {
+    ctl->poll_jobs();
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  EXPECT_NE(state.message.find("T1_01_f000012_overlay.png"), std::string::npos) << state.message;
+  EXPECT_TRUE(fs::exists(tmp / "exp" / "T1_01_f000012_overlay.png"));
+  keys("E");
+  for (int i = 0; i < 500 && state.message.find("wrote 11 files") == std::string::npos; ++i) {
+    ctl->poll_jobs();
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  EXPECT_NE(state.message.find("wrote 11 files"), std::string::npos) << state.message;  // 10 overlays + the timeline
+  EXPECT_TRUE(fs::exists(tmp / "exp" / "T1_01_f000010-000019_timeline.png"));
+  keys("GE");  // frame 39: no segment there
+  EXPECT_TRUE(state.message_is_error);
 }
 
 TEST_F(ControllerTest, TooSmallTerminalSaysSo) {

@@ -1,0 +1,122 @@
+// The real binary in a real terminal: tmux runs `gazedrop review` on a copy of the sample data
+// (TERM=tmux-256color, UTF-8); the test types like a user (send-keys) and reads the screen
+// (capture-pane), then checks labels.json and the exported PNG.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <thread>
+
+#include <opencv2/imgcodecs.hpp>
+#include <nlohmann/json.hpp>
+
+#include "tests/support/temp_dir.hpp"
+
+using namespace gd;
+namespace fs = std::filesystem;
+
+namespace {
+
+class Tmux {
+ public:
+  explicit Tmux(const fs::path& cwd) : socket_("gdtest-" + std::to_string(::getpid())), cwd_(cwd) {}
+  ~Tmux() { test::run(base() + " kill-server"); }
+  std::string base() const { return "tmux -L " + socket_; }
+  bool start(const std::string& command) {
+    return test::run(base() + " new-session -d -s e2e -x 160 -y 50 -c " + test::shell_quote(cwd_.string()) + " " +
+                     test::shell_quote("env TERM=tmux-256color LANG=C.UTF-8 LC_ALL=C.UTF-8 " + command + "; sleep 30"))
+               .exit_code == 0;
+  }
+  void keys(const std::string& k) { test::run(base() + " send-keys -t e2e " + k); }
+  std::string screen() { return test::run(base() + " capture-pane -p -t e2e").out; }
+  // Polls the screen until it shows `text` (or the timeout passes); returns the last screen.
+  std::string wait_for(const std::string& text, double seconds = 10) {
+    auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    std::string s;
+    while (std::chrono::steady_clock::now() < end) {
+      s = screen();
+      if (s.find(text) != std::string::npos) return s;
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    return s;
+  }
+
+ private:
+  std::string socket_;
+  fs::path cwd_;
+};
+
+TEST(TmuxEndToEnd, StepMarkSaveExportQuit) {
+  if (test::run("command -v tmux").exit_code != 0) GTEST_SKIP() << "tmux is not installed (tools/setup.sh installs it)";
+  test::TempDir tmp;
+  fs::copy(fs::path(GAZEDROP_SOURCE_DIR) / "sample_data", tmp / "data", fs::copy_options::recursive);
+  std::error_code ec;
+  for (auto& e : fs::directory_iterator(tmp / "data")) fs::remove_all(e.path() / ".gazedrop", ec);
+  Tmux t(tmp.path());
+  ASSERT_TRUE(t.start(std::string(GAZEDROP_BIN) + " review data"));
+  std::string s = t.wait_for("Frame 0 / 239");
+  ASSERT_NE(s.find("T1_01"), std::string::npos) << s;
+  EXPECT_NE(s.find("model real.gdm"), std::string::npos) << s;
+
+  t.keys("2 0 l");
+  s = t.wait_for("Frame 20 / 239");
+  ASSERT_NE(s.find("Frame 20 / 239"), std::string::npos) << s;
+  t.keys("i 5 l o");
+  s = t.wait_for("overtake 20-25 added");
+  ASSERT_NE(s.find("overtake 20-25 added"), std::string::npos) << s;
+  EXPECT_NE(s.find("[+] 1 unsaved"), std::string::npos) << s;
+
+  t.keys(": w Enter");
+  s = t.wait_for("saved 1 drive");
+  ASSERT_NE(s.find("saved 1 drive"), std::string::npos) << s;
+
+  t.keys("e");
+  s = t.wait_for("wrote gazedrop-export/T1_01_f000025_overlay.png");
+  ASSERT_NE(s.find("wrote gazedrop-export/T1_01_f000025_overlay.png"), std::string::npos) << s;
+
+  t.keys("q");
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  EXPECT_EQ(t.screen().find("Frame 25 / 239"), std::string::npos) << "gazedrop did not quit";
+
+  auto labels = nlohmann::json::parse(test::read_text(tmp / "data" / "T1_01" / "labels.json"));
+  bool found = false;
+  for (const auto& seg : labels["segments"]) found = found || (seg["kind"] == "overtake" && seg["start"] == 20 && seg["end"] == 26);
+  EXPECT_TRUE(found) << labels.dump();
+  cv::Mat png = cv::imread((tmp / "gazedrop-export" / "T1_01_f000025_overlay.png").string());
+  ASSERT_FALSE(png.empty());
+  EXPECT_EQ(png.cols, 960);  // 320 px at the default 3x
+}
+
+TEST(TmuxEndToEnd, NotATerminalPointsToTheHeadlessCommands) {
+  auto r = test::run(std::string(GAZEDROP_BIN) + " review " + test::shell_quote((fs::path(GAZEDROP_SOURCE_DIR) / "sample_data").string()) + " < /dev/null");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("needs a terminal"), std::string::npos) << r.err;
+}
+
+TEST(TmuxEndToEnd, DumbTerminalIsExplained) {
+  if (test::run("command -v tmux").exit_code != 0) GTEST_SKIP() << "tmux is not installed";
+  test::TempDir tmp;
+  Tmux t(tmp.path());
+  ASSERT_TRUE(t.start("env TERM=dumb " + std::string(GAZEDROP_BIN) + " review " +
+                      test::shell_quote((fs::path(GAZEDROP_SOURCE_DIR) / "sample_data" / "T2_01").string())));
+  std::string s = t.wait_for("cannot move the cursor");
+  EXPECT_NE(s.find("TERM=dumb cannot move the cursor"), std::string::npos) << s;
+}
+
+TEST(TmuxEndToEnd, TinyTerminalSaysSoAndQuits) {
+  if (test::run("command -v tmux").exit_code != 0) GTEST_SKIP() << "tmux is not installed";
+  test::TempDir tmp;
+  fs::copy(fs::path(GAZEDROP_SOURCE_DIR) / "sample_data" / "T2_01", tmp / "T2_01", fs::copy_options::recursive);
+  Tmux t(tmp.path());
+  ASSERT_TRUE(t.start(std::string(GAZEDROP_BIN) + " review T2_01"));
+  t.wait_for("Frame 0");
+  test::run(t.base() + " resize-window -t e2e -x 50 -y 12");
+  std::string s = t.wait_for("terminal too small");
+  EXPECT_NE(s.find("terminal too small"), std::string::npos) << s;
+  test::run(t.base() + " resize-window -t e2e -x 160 -y 50");
+  s = t.wait_for("Frame 0");
+  EXPECT_NE(s.find("Frame 0"), std::string::npos) << s;
+  t.keys("q");
+}
+
+}  // namespace
