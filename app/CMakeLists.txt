@@ -17,6 +17,11 @@ add_library(gazedrop_app STATIC
   command_sim.cpp
   tui/review_session.cpp
   tui/controller.cpp
+  tui/controller_commands.cpp
+  tui/controller_jobs.cpp
+  tui/config.cpp
+  tui/flags.cpp
+  tui/retrain_job.cpp
   tui/export_task.cpp
   tui/prediction_worker.cpp
   tui/terminal.cpp

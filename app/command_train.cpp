@@ -20,7 +20,7 @@ namespace {
 
 struct TrainArgs {
   std::string dataset, out, variant, init;
-  double dp = NAN, lr = 1e-3;
+  double dp = NAN, lr = NAN;
   int epochs = 10, batch = 64, threads = 2, progress_fd = -1;
   long min_overtake = 200;
   std::uint64_t seed = 1;
@@ -62,7 +62,8 @@ int run_train(const TrainArgs& a) {
   if (!(o.dp >= 0 && o.dp <= 1)) throw InputError("", 0, "--dp", "expected a drop probability in [0,1], found " + shortest(o.dp));
   o.epochs = a.epochs;
   o.batch = a.batch;
-  o.learning_rate = static_cast<float>(a.lr);
+  // Fine-tuning takes smaller steps, so that a few epochs on edited labels refine rather than relearn.
+  o.learning_rate = static_cast<float>(std::isnan(a.lr) ? (a.init.empty() ? 1e-3 : 1e-4) : a.lr);
   o.seed = a.seed;
   o.min_overtake_frames = a.min_overtake;
   o.augment = !a.no_augment;
@@ -167,9 +168,10 @@ void add_train_command(CLI::App& app, CommandTable& table) {
                                  "and blob, 0.1 for uniform (the paper's); with --init, the model's");
   sub->add_option("--epochs", a->epochs, "Epochs per network (default 10)")->check(CLI::PositiveNumber);
   sub->add_option("--batch", a->batch, "Batch size (default 64)")->check(CLI::Range(1, 4096));
-  sub->add_option("--lr", a->lr, "Adam learning rate (default 0.001)")->check(CLI::PositiveNumber);
+  sub->add_option("--lr", a->lr, "Adam learning rate (default 0.001; 0.0001 with --init)")->check(CLI::PositiveNumber);
   sub->add_option("--seed", a->seed, "Seed of initialisation, shuffling, augmentation and masks (default 1)");
-  sub->add_option("--init", a->init, "Fine-tune this model instead of starting from scratch (keeps its variant and dp)");
+  sub->add_option("--init", a->init, "Fine-tune this model instead of starting from scratch (keeps its variant and dp; "
+                                     "an epoch is kept only when it beats the starting weights on validation)");
   sub->add_option("--threads", a->threads, "Threads (default 2)")->check(CLI::Range(1, 64));
   sub->add_option("--min-overtake-frames", a->min_overtake, "Train the overtake network only with this many frames (default 200)");
   sub->add_flag("--no-augment", a->no_augment, "No contrast/brightness/gamma augmentation");

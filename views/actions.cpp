@@ -72,6 +72,8 @@ Keymap Keymap::defaults() {
   b(Action::slow_down, {'-'});
   b(Action::prev_segment, {'['});
   b(Action::next_segment, {']'});
+  b(Action::flag_next, {'f'});
+  b(Action::flag_prev, {'F'});
   b(Action::mark_start, {'i'});
   b(Action::commit_overtake, {'o'});
   b(Action::move_start, {'I'});

@@ -22,6 +22,8 @@ namespace gd::ui {
   A(slow_down, "play slower")                                                    \
   A(prev_segment, "previous segment")                                            \
   A(next_segment, "next segment")                                                \
+  A(flag_next, "next flagged frame (:set flag=var>p95, err>0.5, kl>1.5)")        \
+  A(flag_prev, "previous flagged frame")                                         \
   A(mark_start, "pending segment start at the cursor")                           \
   A(commit_overtake, "overtake segment from the pending start to the cursor")    \
   A(move_start, "move the start of the segment under the cursor here")           \
@@ -36,7 +38,7 @@ namespace gd::ui {
   A(prev_drive, "previous drive")                                                \
   A(zoom_in, "zoom the timeline in")                                             \
   A(zoom_out, "zoom the timeline out")                                           \
-  A(command, "command line (:w save, :123 frame, :t 12.5 time, :set, :q)")       \
+  A(command, "command line (:w, :123, :t 12.5, :set, :worst N, :retrain, :q)")  \
   A(help, "this help")                                                           \
   A(quit, "quit (asks when edits are unsaved)")                                  \
   A(redraw, "redraw the screen")

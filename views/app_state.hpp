@@ -60,7 +60,29 @@ struct JobStatus {
   bool running = false, failed = false;
 };
 
-enum class Mode { normal, command, help, confirm_quit };
+// The retraining panel: progress of the child process, its loss/MAE per epoch, before/after.
+struct RetrainView {
+  bool visible = false;
+  std::string phase;   // "training", "evaluating", "done", "failed", "cancelled"
+  std::string out;     // the new model's file name
+  std::string network;
+  int epoch = 0, epochs = 0;
+  long step = 0, steps = 0;
+  double loss = NAN, eta_s = NAN, fraction = 0;
+  std::vector<float> losses, maes;  // per finished epoch (both networks, in order)
+  double before_seen = NAN, before_unseen = NAN, after_seen = NAN, after_unseen = NAN;
+  std::string message;
+};
+
+// A list to pick a frame from (:worst N).
+struct FrameList {
+  std::string title;
+  std::vector<long> frames;
+  std::vector<std::string> lines;
+  int selected = 0;
+};
+
+enum class Mode { normal, command, help, confirm_quit, list };
 
 struct AppState {
   std::vector<DriveState> drives;
@@ -79,6 +101,9 @@ struct AppState {
   std::vector<JobStatus> jobs;
   std::string export_dir = "gazedrop-export";
   int help_scroll = 0;
+  std::string flag_rule = "var>p95";  // f/F: the frames worth a look
+  RetrainView retrain;
+  FrameList list;
 
   const DriveState* drive() const { return drives.empty() ? nullptr : &drives[static_cast<std::size_t>(active)]; }
   DriveState* drive() { return drives.empty() ? nullptr : &drives[static_cast<std::size_t>(active)]; }

@@ -182,6 +182,88 @@ void draw_hint_line(Canvas& c, Rect r, const AppState& s, const Keymap& keys) {
   if (x + 8 < r.x + r.w) c.text(x, r.y, ":w save", kLabel);
 }
 
+static std::string duration(double s) {
+  if (!std::isfinite(s)) return "?";
+  int t = static_cast<int>(std::lround(s));
+  return std::to_string(t / 60) + ":" + (t % 60 < 10 ? "0" : "") + std::to_string(t % 60);
+}
+
+void draw_retrain_panel(Canvas& c, Rect r, const AppState& s) {
+  const RetrainView& v = s.retrain;
+  if (r.empty() || !v.visible) return;
+  int y = r.y;
+  bool bad = v.phase == "failed";
+  c.text(r.x, y++, "Retrain " + v.out + "  " + v.phase, bad ? Style{palette::vermillion, -1, true} : kHead, r.w);
+  if (y >= r.y + r.h) return;
+  // Progress bar.
+  int bar_w = std::max(4, r.w - 8);
+  int filled = static_cast<int>(std::lround(std::clamp(v.fraction, 0.0, 1.0) * bar_w));
+  for (int i = 0; i < bar_w; ++i)
+    c.put(r.x + 1 + i, y, c.unicode() ? (i < filled ? U'█' : U'░') : (i < filled ? '#' : '.'), {bad ? palette::vermillion : palette::orange, -1});
+  c.text(r.x + 2 + bar_w, y++, fixed(100 * v.fraction, 0) + "%", kLabel);
+  if (y >= r.y + r.h) return;
+  if (v.phase == "training" && !v.network.empty())
+    c.text(r.x + 1, y++, v.network + " epoch " + std::to_string(v.epoch) + "/" + std::to_string(v.epochs) + " step " +
+                             std::to_string(v.step) + "/" + std::to_string(v.steps) + " loss " + num(static_cast<float>(v.loss), 4) +
+                             " ETA " + duration(v.eta_s), kValue, r.w - 1);
+  else if (!v.message.empty())
+    c.text(r.x + 1, y++, v.message, bad ? Style{palette::vermillion, -1} : kValue, r.w - 1);
+  else
+    ++y;
+  // Loss and validation MAE per epoch as sparklines.
+  auto spark = [&](const char* label, const std::vector<float>& xs, std::int16_t colour) {
+    if (y >= r.y + r.h) return;
+    c.text(r.x + 1, y, label, kLabel, 5);
+    float mx = 0;
+    for (float x : xs) mx = std::max(mx, x);
+    static const char32_t bars[] = {U'▁', U'▂', U'▃', U'▄', U'▅', U'▆', U'▇', U'█'};
+    int n = std::min<int>(static_cast<int>(xs.size()), r.w - 16);
+    for (int i = 0; i < n; ++i) {
+      float x = xs[xs.size() - static_cast<std::size_t>(n) + static_cast<std::size_t>(i)];
+      int lvl = mx > 0 && !std::isnan(x) ? std::clamp(static_cast<int>(x / mx * 7.99f), 0, 7) : 0;
+      c.put(r.x + 6 + i, y, c.unicode() ? bars[lvl] : static_cast<char32_t>("_.-=+*#@"[lvl]), {colour, -1});
+    }
+    if (!xs.empty()) c.text(r.x + 7 + n, y, num(xs.back(), 4), kLabel);
+    ++y;
+  };
+  spark("loss", v.losses, palette::orange);
+  spark("MAE", v.maes, palette::vermillion);
+  if (y < r.y + r.h) {
+    c.text(r.x + 1, y, "val MAE", kLabel);
+    c.text(r.x + 13, y, "seen", kHead);
+    c.text(r.x + 22, y, "unseen", kHead);
+    ++y;
+  }
+  auto row = [&](const char* name, double seen, double unseen) {
+    if (y >= r.y + r.h) return;
+    c.text(r.x + 1, y, name, kLabel);
+    c.text(r.x + 13, y, num(static_cast<float>(seen), 4), std::isnan(seen) ? kLabel : kValue);
+    c.text(r.x + 22, y, num(static_cast<float>(unseen), 4), std::isnan(unseen) ? kLabel : kValue);
+    ++y;
+  };
+  row("before", v.before_seen, v.before_unseen);
+  row("after", v.after_seen, v.after_unseen);
+}
+
+void draw_list_overlay(Canvas& c, Rect r, const AppState& s) {
+  const FrameList& l = s.list;
+  int w = std::min(r.w - 4, 60), h = std::min(r.h - 2, static_cast<int>(l.lines.size()) + 3);
+  h = std::max(h, 4);
+  Rect box{r.x + (r.w - w) / 2, r.y + (r.h - h) / 2, w, h};
+  Style bg{palette::white, palette::panel_bg};
+  c.fill(box, U' ', bg);
+  c.box(box, {palette::sky_blue, palette::panel_bg}, l.title + " - Enter jumps, Esc closes");
+  int rows = h - 2;
+  int first = std::clamp(l.selected - rows / 2, 0, std::max(0, static_cast<int>(l.lines.size()) - rows));
+  if (l.lines.empty()) c.text(box.x + 2, box.y + 1, "nothing to list yet (the MC job fills it in)", bg, box.w - 4);
+  for (int i = 0; i < rows && first + i < static_cast<int>(l.lines.size()); ++i) {
+    bool sel = first + i == l.selected;
+    Style st = sel ? Style{palette::black, palette::light_gray} : bg;
+    c.fill({box.x + 1, box.y + 1 + i, box.w - 2, 1}, U' ', st);
+    c.text(box.x + 2, box.y + 1 + i, l.lines[static_cast<std::size_t>(first + i)], st, box.w - 4);
+  }
+}
+
 std::vector<std::string> help_lines(const Keymap& keys) {
   std::vector<std::string> lines;
   for (const auto& a : action_table()) {
@@ -193,8 +275,11 @@ std::vector<std::string> help_lines(const Keymap& keys) {
   }
   lines.push_back("");
   lines.push_back("A count repeats a motion: 25l. Mouse: click the timeline to seek, wheel steps.");
-  lines.push_back("Commands: :w save  :q quit  :wq  :q! quit without saving (edits stay in the journal)");
-  lines.push_back("          :123 frame 123  :t 12.5 time 12.5 s  :set export_dir=DIR");
+  lines.push_back("Commands (Tab completes):");
+  lines.push_back("  :w save  :q quit  :wq  :q! quit without saving (edits stay in the journal)");
+  lines.push_back("  :123 go to frame 123  :t 12.5 go to 12.5 s  :worst N the N most uncertain frames");
+  lines.push_back("  :set export_dir=DIR  :set flag=var>p95 (err>0.5, kl>1.5)  :set mc=T");
+  lines.push_back("  :retrain [epochs=N]  :cancel  :model revert");
   return lines;
 }
 

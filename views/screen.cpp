@@ -24,7 +24,8 @@ ScreenLayout layout_screen(int w, int h, const AppState& s) {
   // The frame takes what its aspect needs (plus its legend row); the timeline gets the rest.
   // The right column needs the stats (18 rows), the drive list and the jobs.
   const int drives_need = s.drives.size() > 1 ? std::min<int>(static_cast<int>(s.drives.size()) + 1, 8) : 0;
-  const int side_need = kStatsRows + drives_need + (s.jobs.empty() ? 0 : 1 + 2 * static_cast<int>(s.jobs.size()));
+  const int retrain_need = s.retrain.visible ? kRetrainRows : 0;
+  const int side_need = kStatsRows + drives_need + retrain_need + (s.jobs.empty() ? 0 : 1 + 2 * static_cast<int>(s.jobs.size()));
   int timeline_h = kTimelineHeight;
   if (images && d->width > 0 && d->height > 0) {
     int avail = h - 3 - kTimelineHeight;
@@ -41,10 +42,12 @@ ScreenLayout layout_screen(int w, int h, const AppState& s) {
   const int stats_h = std::min(mid_h, kStatsRows);
   l.stats = {side_x + 1, mid_top, side_width - 1, stats_h};
   int rest_y = mid_top + stats_h, rest_h = mid_h - stats_h;
-  int jobs_h = s.jobs.empty() ? 0 : std::min(rest_h, 1 + 2 * static_cast<int>(s.jobs.size()));
-  int drives_h = s.drives.size() > 1 ? rest_h - jobs_h : 0;
+  int retrain_h = std::min(rest_h, retrain_need);
+  int jobs_h = s.jobs.empty() ? 0 : std::min(rest_h - retrain_h, 1 + 2 * static_cast<int>(s.jobs.size()));
+  int drives_h = s.drives.size() > 1 ? rest_h - jobs_h - retrain_h : 0;
   l.drives = {side_x + 1, rest_y, side_width - 1, drives_h};
   l.jobs = {side_x + 1, rest_y + drives_h, side_width - 1, jobs_h};
+  l.retrain = {side_x + 1, rest_y + drives_h + jobs_h, side_width - 1, retrain_h};
   if (!images && s.drives.size() > 1) {  // without a frame view, the drive list sits beside the stats
     l.stats.w = side_width / 2;
     l.drives = {side_width / 2 + 1, mid_top, side_width / 2 - 1, mid_h - jobs_h};
@@ -72,6 +75,7 @@ void draw_screen(Canvas& c, const AppState& s, const Keymap& keys) {
     draw_stats_panel(c, l.stats, s);
     draw_drive_list(c, l.drives, s);
     draw_jobs_panel(c, l.jobs, s);
+    draw_retrain_panel(c, l.retrain, s);
     draw_timeline(c, l.timeline, s);
   }
   draw_status_bar(c, l.status, s);
@@ -79,6 +83,7 @@ void draw_screen(Canvas& c, const AppState& s, const Keymap& keys) {
   Rect all{0, 0, c.width(), c.height()};
   if (s.mode == Mode::help) draw_help_overlay(c, all, s, keys);
   if (s.mode == Mode::confirm_quit) draw_quit_prompt(c, all, s);
+  if (s.mode == Mode::list) draw_list_overlay(c, all, s);
 }
 
 }  // namespace gd::ui

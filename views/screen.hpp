@@ -12,7 +12,7 @@ constexpr int kStatsRows = 18;
 
 struct ScreenLayout {
   bool too_small = false;
-  Rect title, frame, stats, drives, jobs, timeline, status, hint;
+  Rect title, frame, stats, drives, jobs, retrain, timeline, status, hint;
 };
 
 ScreenLayout layout_screen(int width, int height, const AppState& s);

@@ -1,5 +1,7 @@
 #include "app/tui/controller.hpp"
 
+#include "app/tui/flags.hpp"
+
 #include <curses.h>
 
 #include <algorithm>
@@ -17,6 +19,8 @@ using ui::Action;
 
 Controller::Controller(ReviewSession& session, ui::AppState& state, ui::Keymap keymap)
     : session_(session), state_(state), keymap_(std::move(keymap)) {
+  std::error_code ec;
+  if (auto exe = std::filesystem::read_symlink("/proc/self/exe", ec); !ec) executable_ = exe;
   state_.drives.clear();
   for (std::size_t i = 0; i < session_.drives().size(); ++i) state_.drives.push_back(session_.drive_state(i));
   state_.active = 0;
@@ -24,6 +28,43 @@ Controller::Controller(ReviewSession& session, ui::AppState& state, ui::Keymap k
   load_current_frame();
   const auto& d = *state_.drive();
   if (!d.editable) set_message("read-only: " + d.read_only_reason, true);
+}
+
+Controller::~Controller() = default;
+
+void Controller::apply_config(const TuiConfig& config) {
+  state_.flag_rule = config.flag_rule;
+  state_.export_dir = config.export_dir;
+  mc_passes_ = config.mc_passes;
+}
+
+void Controller::jump_to_flagged(int direction) {
+  const ui::DriveState& d = *state_.drive();
+  auto rules = parse_flag_rules(state_.flag_rule);
+  if (!rules) { set_message("flag rule '" + state_.flag_rule + "' is not valid", true); return; }
+  auto f = next_flagged(d, state_.cursor, direction, *rules);
+  if (!f) {
+    set_message("no frame flagged by " + state_.flag_rule + " yet" + (worker_ ? " (the MC job is still filling in)" : " (no model: no predictions)"));
+    return;
+  }
+  move_to(*f);
+  set_message("flagged by " + state_.flag_rule + ": var " + fixed(flag_value(d, *f, FlagMetric::var), 4) + ", err " +
+              fixed(flag_value(d, *f, FlagMetric::err), 3) + ", KL " + fixed(flag_value(d, *f, FlagMetric::kl), 2));
+}
+
+void Controller::show_worst(std::size_t n) {
+  const ui::DriveState& d = *state_.drive();
+  ui::FrameList& l = state_.list;
+  l = {};
+  l.title = "the " + std::to_string(n) + " most uncertain frames of " + d.name;
+  for (long f : worst_frames(d, n)) {
+    const ui::FrameResult& r = d.results[static_cast<std::size_t>(f)];
+    l.frames.push_back(f);
+    l.lines.push_back("frame " + std::to_string(f) + "   var " + fixed(r.mc_var, 4) + " deg^2   err " +
+                      fixed(std::abs(r.predicted - d.steering[static_cast<std::size_t>(f)]), 3) + " deg" +
+                      (in_segment(d.segments, f, SegmentKind::overtake) ? "   overtake" : ""));
+  }
+  state_.mode = ui::Mode::list;
 }
 
 DriveSession& Controller::session_drive() { return session_.drives()[static_cast<std::size_t>(state_.active)]; }
@@ -49,135 +90,6 @@ void Controller::sync_labels() {
     }
   }
   start_prediction_job();
-}
-
-void Controller::apply_prediction(int drive, long frame, const FramePrediction& p) {
-  ui::FrameResult& r = state_.drives[static_cast<std::size_t>(drive)].results[static_cast<std::size_t>(frame)];
-  r.predicted = p.deterministic;
-  r.network = p.network;
-  r.mc_mean = p.mc_mean;
-  r.mc_var = p.mc_var;
-  r.mc_T = p.mc_passes;
-  r.drop_rate = p.drop_rate;
-  predictions_[static_cast<std::size_t>(drive)][static_cast<std::size_t>(frame)] = p;
-}
-
-void Controller::attach_predictions(PredictionWorker* worker, const std::string& model_name, const std::string& model_identity) {
-  worker_ = worker;
-  model_identity_ = model_identity;
-  predictions_.assign(session_.drives().size(), {});
-  label_hashes_.assign(session_.drives().size(), "");
-  for (std::size_t i = 0; i < session_.drives().size(); ++i) {
-    const DriveSession& s = session_.drives()[i];
-    state_.drives[i].model_name = model_name;
-    predictions_[i].assign(static_cast<std::size_t>(s.drive.frame_count()), FramePrediction{});
-    if (!worker_) continue;
-    // The cache makes a reopen instant: everything computed before shows at once.
-    DrivePredictionKey key{model_identity_, s.labels.hash()};
-    auto cached = load_prediction_cache(s.drive.path(), key.cache_key(worker_->predictor()), s.drive.frame_count());
-    for (long f = 0; f < s.drive.frame_count(); ++f)
-      if (cached[static_cast<std::size_t>(f)].known()) apply_prediction(static_cast<int>(i), f, cached[static_cast<std::size_t>(f)]);
-    label_hashes_[i] = s.labels.hash();
-  }
-  if (worker_) start_prediction_job();
-}
-
-void Controller::start_prediction_job() {
-  if (!worker_) return;
-  const std::size_t a = static_cast<std::size_t>(state_.active);
-  const DriveSession& s = session_.drives()[a];
-  PredictionJob job;
-  job.id = ++job_id_;
-  job.drive = state_.active;
-  job.source = &s.drive;
-  job.segments = s.labels.segments();
-  job.cache_key = DrivePredictionKey{model_identity_, s.labels.hash()}.cache_key(worker_->predictor());
-  job.known = predictions_[a];
-  label_hashes_[a] = s.labels.hash();
-  // Nearest frames to the cursor first.
-  const long n = s.drive.frame_count();
-  for (long d = 0; d <= n; ++d) {
-    if (state_.cursor + d < n) job.order.push_back(state_.cursor + d);
-    if (d > 0 && state_.cursor - d >= 0) job.order.push_back(state_.cursor - d);
-  }
-  worker_->submit(std::move(job));
-}
-
-void Controller::start_export(bool segment) {
-  if (export_ && !export_->done()) { set_message("an export is still running", true); return; }
-  const DriveSession& s = session_drive();
-  ExportPlan plan;
-  plan.out = state_.export_dir;
-  plan.force = true;  // the TUI's own export folder: a second e on a frame replaces its file
-  if (segment) {
-    auto seg = segment_at(state_.drive()->segments, state_.cursor);
-    if (!seg) { set_message("no segment under the cursor: E exports a segment, e the frame", true); return; }
-    plan.ranges = {{seg->start, seg->end - 1}};
-    plan.what = {ExportWhat::timeline};
-    if (s.drive.has_images()) plan.what.insert(ExportWhat::overlay);
-  } else {
-    if (!s.drive.has_images()) { set_message("this drive has no images: E exports a segment's timeline", true); return; }
-    plan.ranges = {{state_.cursor, state_.cursor}};
-    plan.what = {ExportWhat::overlay};
-  }
-  export_.reset();
-  export_ = std::make_unique<ExportTask>(s.drive, s.labels.segments(), predictions_.empty() ? std::vector<FramePrediction>() : predictions_[static_cast<std::size_t>(state_.active)],
-                                         state_.drive()->model_name, session_.gaze_model_path(static_cast<std::size_t>(state_.active)), plan);
-  set_message("exporting into " + state_.export_dir + "/ ...");
-}
-
-void Controller::poll_export(std::vector<ui::JobStatus>& jobs, bool& changed) {
-  if (!export_) return;
-  if (!export_->done()) {
-    jobs.push_back({export_->label(), export_->fraction(), export_->detail(), true, false});
-    return;
-  }
-  std::string error = export_->error();
-  auto files = export_->files();
-  export_.reset();
-  changed = true;
-  if (!error.empty()) { set_message("export failed: " + error, true); return; }
-  if (files.size() == 1) set_message("wrote " + files[0].string());
-  else if (!files.empty()) set_message("wrote " + std::to_string(files.size()) + " files: " + files.front().filename().string() + " ... " + files.back().filename().string() + " in " + state_.export_dir);
-}
-
-bool Controller::poll_jobs() {
-  bool changed = false;
-  std::vector<ui::JobStatus> export_jobs;
-  poll_export(export_jobs, changed);
-  if (!worker_) {
-    if (export_jobs.size() != state_.jobs.size()) changed = true;
-    if (!export_jobs.empty()) changed = true;
-    state_.jobs = std::move(export_jobs);
-    return changed;
-  }
-  for (const auto& r : worker_->take()) {
-    if (r.job != job_id_) continue;  // from a job that was replaced (other labels or drive)
-    apply_prediction(r.drive, r.frame, r.prediction);
-    changed = true;
-  }
-  PredictionWorker::Status st = worker_->status();
-  std::vector<ui::JobStatus> jobs;
-  const ui::FrameResult& cur = state_.drive()->results[static_cast<std::size_t>(state_.cursor)];
-  bool computing = st.running && std::isnan(cur.mc_var);
-  if (st.running || !st.error.empty()) {
-    ui::JobStatus j;
-    j.name = "MC T=" + std::to_string(worker_->predictor().settings().mc_passes);
-    j.fraction = st.total > 0 ? static_cast<double>(st.done) / static_cast<double>(st.total) : 1.0;
-    j.detail = st.error.empty() ? std::to_string(st.done) + "/" + std::to_string(st.total) + " frames of " +
-                                      state_.drives[static_cast<std::size_t>(std::max(0, st.drive))].name
-                                : st.error;
-    j.running = st.running;
-    j.failed = !st.error.empty();
-    jobs.push_back(j);
-  }
-  for (auto& e : export_jobs) { jobs.push_back(e); changed = true; }
-  if (jobs.size() != state_.jobs.size() || computing != state_.frame.mc_computing ||
-      (!jobs.empty() && jobs[0].detail != state_.jobs[0].detail))
-    changed = true;
-  state_.jobs = std::move(jobs);
-  state_.frame.mc_computing = computing;
-  return changed;
 }
 
 void Controller::set_message(std::string m, bool error) {
@@ -364,6 +276,8 @@ bool Controller::on_action(Action a, long count) {
     }
     case Action::export_frame: start_export(false); break;
     case Action::export_segment: start_export(true); break;
+    case Action::flag_next: jump_to_flagged(+1); break;
+    case Action::flag_prev: jump_to_flagged(-1); break;
     case Action::next_drive: switch_drive(+1); break;
     case Action::prev_drive: switch_drive(-1); break;
     case Action::zoom_in: state_.zoom = std::min(state_.zoom + 1, 16); break;
@@ -383,101 +297,13 @@ bool Controller::on_action(Action a, long count) {
   return !quit_;
 }
 
-void Controller::run_command(const std::string& raw) {
-  std::string line(trim(raw));
-  if (line.empty()) return;
-  history_.push_back(line);
-  if (line == "w") { save_all(); return; }
-  if (line == "q") { on_action(Action::quit); return; }
-  if (line == "q!") { quit_ = true; return; }
-  if (line == "wq" || line == "x") {
-    save_all();
-    if (!state_.any_unsaved()) quit_ = true;
-    return;
-  }
-  if (line == "help" || line == "h") { state_.mode = ui::Mode::help; return; }
-  if (auto frame = parse_int(line)) {
-    move_to(*frame);
-    if (*frame < 0 || *frame >= state_.drive()->frames)
-      set_message("frame " + line + " is outside 0.." + std::to_string(state_.drive()->frames - 1) + "; went to the nearest", true);
-    return;
-  }
-  if (line.rfind("t ", 0) == 0) {
-    auto t = parse_double(line.substr(2));
-    if (!t || !std::isfinite(*t)) { set_message("expected a time in seconds, found '" + line.substr(2) + "'", true); return; }
-    move_to(session_drive().drive.frame_at_time(*t));
-    return;
-  }
-  if (line.rfind("set ", 0) == 0) {
-    std::string kv(trim(line.substr(4)));
-    auto eq = kv.find('=');
-    std::string key = kv.substr(0, eq), value = eq == std::string::npos ? "" : kv.substr(eq + 1);
-    if (key == "export_dir" && !value.empty()) {
-      state_.export_dir = value;
-      set_message("export_dir=" + value);
-      return;
-    }
-    set_message("unknown setting '" + key + "' (known: export_dir=DIR)", true);
-    return;
-  }
-  set_message("unknown command ':" + line + "' (? lists the commands)", true);
-}
-
-bool Controller::handle_command_key(int key) {
-  std::string& buf = state_.command_line;
-  if (key == 27) { state_.mode = ui::Mode::normal; return true; }
-  if (key == '\n' || key == '\r' || key == KEY_ENTER) {
-    state_.mode = ui::Mode::normal;
-    std::string line = buf;
-    buf.clear();
-    run_command(line);
-    return !quit_;
-  }
-  if (key == KEY_BACKSPACE || key == 127 || key == 8) {
-    if (buf.empty()) { state_.mode = ui::Mode::normal; return true; }
-    // Remove one UTF-8 character.
-    do buf.pop_back(); while (!buf.empty() && (static_cast<unsigned char>(buf.back()) & 0xC0) == 0x80);
-    return true;
-  }
-  if (key == KEY_UP || key == KEY_DOWN) {
-    if (history_.empty()) return true;
-    if (key == KEY_UP && history_pos_ > 0) --history_pos_;
-    if (key == KEY_DOWN && history_pos_ < history_.size()) ++history_pos_;
-    buf = history_pos_ < history_.size() ? history_[history_pos_] : "";
-    return true;
-  }
-  if (key == 21) { buf.clear(); return true; }  // Ctrl-U
-  if (key >= 32 && key != 127 && key < KEY_MIN) buf += ui::utf8_encode(static_cast<char32_t>(key));
-  return true;
-}
-
-bool Controller::handle_help_key(int key) {
-  if (key == 27 || key == '?' || key == 'q' || key == KEY_F(1)) state_.mode = ui::Mode::normal;
-  else if (key == 'j' || key == KEY_DOWN) ++state_.help_scroll;
-  else if ((key == 'k' || key == KEY_UP) && state_.help_scroll > 0) --state_.help_scroll;
-  return true;
-}
-
-bool Controller::handle_quit_key(int key) {
-  if (key == 'y' || key == 'Y') {
-    save_all();
-    if (!state_.any_unsaved()) quit_ = true;
-    else state_.mode = ui::Mode::normal;
-  } else if (key == 'n' || key == 'N') {
-    quit_ = true;  // the edits stay in the journal and come back on the next open
-  } else if (key == 27 || key == 'c') {
-    state_.mode = ui::Mode::normal;
-    set_message("not quitting");
-  }
-  return !quit_;
-}
-
 bool Controller::on_key(int key) {
   if (key == KEY_RESIZE) return true;
   switch (state_.mode) {
     case ui::Mode::command: return handle_command_key(key);
     case ui::Mode::help: return handle_help_key(key);
     case ui::Mode::confirm_quit: return handle_quit_key(key);
+    case ui::Mode::list: return handle_list_key(key);
     case ui::Mode::normal: break;
   }
   if (key == 3) return on_action(Action::quit);  // Ctrl-C in raw mode

@@ -1,12 +1,20 @@
 // The review TUI's logic, without a terminal: keys and mouse events become actions, actions change
-// the session (label edits through the journaled LabelStore, saves, exports) and the views' state.
-// The event loop owns ncurses and calls this; the tests call it directly.
+// the session (label edits through the journaled LabelStore, saves, exports) and the views' state;
+// background work (the MC job, exports, retraining) is started here and polled by the event loop.
+// The event loop owns ncurses and calls this; the tests and the latency benchmark call it directly.
+// controller.cpp: keys, actions, edits; controller_commands.cpp: the `:` line and modal keys;
+// controller_jobs.cpp: predictions, exports, retraining, model switches.
 #pragma once
+#include <filesystem>
 #include <functional>
+#include <memory>
+#include <optional>
 #include <string>
 
+#include "app/tui/config.hpp"
 #include "app/tui/export_task.hpp"
 #include "app/tui/prediction_worker.hpp"
+#include "app/tui/retrain_job.hpp"
 #include "app/tui/review_session.hpp"
 #include "core/gaze/frame_gaze_stats.hpp"
 #include "views/actions.hpp"
@@ -23,6 +31,7 @@ struct MouseEvent {
 class Controller {
  public:
   Controller(ReviewSession& session, ui::AppState& state, ui::Keymap keymap);
+  ~Controller();
 
   // One key from the terminal (ncurses key code or character). Returns false to quit.
   bool on_key(int key);
@@ -38,11 +47,21 @@ class Controller {
   // Loads the cursor's frame into the state (image, real gaze map, trail). Called after moves.
   void load_current_frame();
 
-  // Predictions: a worker that owns the model's predictor (null = no model: predictions are n/a).
-  // Loads each drive's cache and starts the active drive's MC job, nearest frames first.
-  void attach_predictions(PredictionWorker* worker, const std::string& model_name, const std::string& model_identity);
-  // Takes finished results and the job's progress into the state; true when something changed.
+  // Settings from the config file (flag rule, MC passes, export folder); the keymap is given to the
+  // constructor.
+  void apply_config(const TuiConfig& config);
+  // Called (from any thread) when background work has news for the screen.
+  void set_wake(std::function<void()> wake) { wake_ = std::move(wake); }
+  // Loads a driving model for predictions: a background worker on one core computes every drive's
+  // MC results (cache first, nearest frames to the cursor next). nullopt: predictions are n/a.
+  // Returns false (and says why on the status line) when the model cannot be loaded.
+  bool load_model(const std::optional<std::filesystem::path>& model);
+  // Takes finished results and the jobs' progress into the state; true when something changed.
   bool poll_jobs();
+  // The running retraining, if any (for tests and the benchmark).
+  const RetrainJob* retrain_job() const { return retrain_.get(); }
+  // The executable that :retrain runs (default: this one, /proc/self/exe).
+  void set_executable(std::filesystem::path exe) { executable_ = std::move(exe); }
 
  private:
   void move_to(long frame);
@@ -53,13 +72,23 @@ class Controller {
   bool handle_command_key(int key);
   bool handle_help_key(int key);
   bool handle_quit_key(int key);
+  bool handle_list_key(int key);
+  void complete_command();
   void switch_drive(int delta);
   DriveSession& session_drive();
   void sync_labels();
+  void jump_to_flagged(int direction);
+  void show_worst(std::size_t n);
   void start_prediction_job();
   void start_export(bool segment);
   void poll_export(std::vector<ui::JobStatus>& jobs, bool& changed);
   void apply_prediction(int drive, long frame, const FramePrediction& p);
+  void start_retrain(int epochs);
+  void poll_retrain(bool& changed);
+  void finish_retrain();
+  void revert_model();
+  // Writes the dataset's current model (relative to it) and its history.
+  bool set_dataset_model(const std::filesystem::path& dataset, const std::filesystem::path& model, bool push_history);
 
   ReviewSession& session_;
   ui::AppState& state_;
@@ -69,12 +98,17 @@ class Controller {
   std::size_t history_pos_ = 0;
   double play_clock_ = -1;  // steady time of the last playback step
   FrameGazeStatsCalculator gaze_stats_;
-  PredictionWorker* worker_ = nullptr;
+  std::function<void()> wake_;
+  int mc_passes_ = 50;
+  std::optional<std::filesystem::path> model_path_;
+  std::unique_ptr<PredictionWorker> worker_;
   std::string model_identity_;
   long job_id_ = 0;
   std::vector<std::vector<FramePrediction>> predictions_;  // per drive: every frame (unknown where not computed)
   std::vector<std::string> label_hashes_;                   // per drive: the labels the predictions used
   std::unique_ptr<ExportTask> export_;
+  std::unique_ptr<RetrainJob> retrain_;
+  std::filesystem::path executable_ = "/proc/self/exe";
 };
 
 }  // namespace gd::app

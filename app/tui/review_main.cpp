@@ -7,7 +7,6 @@
 
 #include "app/cli_support.hpp"
 #include "app/tui/controller.hpp"
-#include "app/tui/prediction_worker.hpp"
 #include "app/tui/terminal.hpp"
 #include "views/ncurses_canvas.hpp"
 #include "views/screen.hpp"
@@ -83,29 +82,24 @@ int run_review(const std::vector<std::filesystem::path>& paths) {
     print_problems(e.problems());
     return exit_failed;
   }
+  TuiConfig config = load_tui_config(tui_config_path());
+  for (const auto& p : config.problems) std::cerr << p << "\n";
   ui::AppState state;
-  Controller ctl(*session, state, ui::Keymap::defaults());
+  Controller ctl(*session, state, config.keymap);
   if (problems.warning_count() > 0)
     state.message = std::to_string(problems.warning_count()) + " warnings while opening (gazedrop info shows them)";
+  ctl.apply_config(config);
+  ctl.set_wake([] { Terminal::wake(); });
   // The model's predictions and MC uncertainty come from a background worker on one core.
-  std::unique_ptr<PredictionWorker> worker;
-  if (const auto& model = session->model_path()) {
-    try {
-      Problems model_warnings;
-      PredictionSettings ps;
-      ps.threads = 1;
-      worker = std::make_unique<PredictionWorker>(load_predictor(*model, ps, &model_warnings), [] { Terminal::wake(); });
-      ctl.attach_predictions(worker.get(), model->filename().string(), model_identity(*model));
-    } catch (const InputError& e) {
-      state.message = "model not loaded: " + (e.problems().items().empty() ? std::string(e.what()) : e.problems().items().front().str());
-      state.message_is_error = true;
-    }
-  } else {
-    state.message = "no model in dataset.json: predictions and uncertainty are n/a (gazedrop train makes one)";
+  if (session->model_path()) ctl.load_model(session->model_path());
+  else state.message = "no model in dataset.json: predictions and uncertainty are n/a (gazedrop train makes one)";
+  if (!config.problems.empty()) {
+    state.message = config.problems.front() + (config.problems.size() > 1 ? " (and " + std::to_string(config.problems.size() - 1) + " more)" : "");
+    state.message_is_error = true;
   }
   std::string log;
   try {
-    Terminal term;
+    Terminal term(config.colors);
     log = term.log_path();
     event_loop(term, ctl, state);
     term.restore();

@@ -42,7 +42,7 @@ std::string terminal_problem() {
   return "";
 }
 
-Terminal::Terminal() {
+Terminal::Terminal(bool colors) {
   std::string problem = terminal_problem();
   if (!problem.empty()) throw std::runtime_error(problem);
   std::setlocale(LC_ALL, "");
@@ -79,7 +79,7 @@ Terminal::Terminal() {
   set_escdelay(25);
   mousemask(BUTTON1_PRESSED | BUTTON1_CLICKED | BUTTON4_PRESSED | BUTTON5_PRESSED, nullptr);
   mouseinterval(0);
-  if (has_colors() && !std::getenv("NO_COLOR")) {
+  if (colors && has_colors() && !std::getenv("NO_COLOR")) {
     start_color();
     use_default_colors();
     caps_.colors = COLORS >= 256 ? 256 : COLORS >= 8 ? 8 : 0;

@@ -14,7 +14,7 @@ struct TerminalCaps {
 class Terminal {
  public:
   // Throws std::runtime_error with a message for the user when the TUI cannot run here.
-  Terminal();
+  explicit Terminal(bool colors = true);
   ~Terminal();
   Terminal(const Terminal&) = delete;
   Terminal& operator=(const Terminal&) = delete;

@@ -45,7 +45,7 @@ double validation_mae(nn::PilotNet& net, const PreparedFrames& frames, std::span
 }
 
 // Trains one network in place; `save` writes the model file with this network's best weights so far.
-static NetworkResult train_network(Run& run, nn::PilotNet& net, NetworkKind kind,
+static NetworkResult train_network(Run& run, nn::PilotNet& net, NetworkKind kind, bool fine_tune,
                                    const std::function<void()>& save) {
   const PreparedFrames& frames = run.data.frames();
   const TrainOptions& o = run.o;
@@ -60,7 +60,8 @@ static NetworkResult train_network(Run& run, nn::PilotNet& net, NetworkKind kind
   std::vector<float> best(net.parameters().values().begin(), net.parameters().values().end());
   nn::FloatBuffer dy(static_cast<std::size_t>(o.batch));
   r.initial_val_mae = validation_mae(net, frames, val, o.dp);
-  double best_mae = INFINITY;
+  // Fine-tuning never makes a network worse on validation: its starting weights are a candidate.
+  double best_mae = fine_tune && std::isfinite(r.initial_val_mae) ? r.initial_val_mae : INFINITY;
   std::mt19937_64 shuffle(o.seed * 1000003ull + static_cast<std::uint64_t>(kind));
   const long steps = steps_per_epoch(r.train_frames, o.batch);
   for (int epoch = 1; epoch <= o.epochs && !run.cancelled(); ++epoch) {
@@ -111,10 +112,11 @@ static NetworkResult train_network(Run& run, nn::PilotNet& net, NetworkKind kind
                     true, improved});
     }
   }
-  if (r.best_epoch > 0) std::copy(best.begin(), best.end(), net.parameters().values().begin());
+  std::copy(best.begin(), best.end(), net.parameters().values().begin());
   r.best_val_mae = best_mae;
-  r.trained = r.best_epoch > 0;
+  r.trained = r.best_epoch > 0 || (fine_tune && std::isfinite(best_mae));
   if (val.empty()) r.note = "no validation frames: the best epoch is chosen by the train loss";
+  else if (fine_tune && r.best_epoch == 0 && r.epochs_run > 0) r.note = "no epoch beat the starting weights on validation: they are kept";
   return r;
 }
 
@@ -170,15 +172,19 @@ TrainResult train_driving_model(const TrainingSet& data, const TrainOptions& o, 
   };
   TrainResult result;
   result.out = o.out;
-  result.follow = train_network(run, *follow, NetworkKind::follow, [&] {
+  const bool fine_tune_follow = init.has_value();
+  const bool fine_tune_overtake = init && init->info.overtake.status == nn::NetworkStatus::trained;
+  result.follow = train_network(run, *follow, NetworkKind::follow, fine_tune_follow, [&] {
     info.follow = {nn::NetworkStatus::trained, follow_frames, ""};
     save();
   });
+  if (result.follow.trained) info.follow = {nn::NetworkStatus::trained, follow_frames, result.follow.note};
   if (train_overtake && !run.cancelled()) {
-    result.overtake = train_network(run, *overtake, NetworkKind::overtake, [&] {
+    result.overtake = train_network(run, *overtake, NetworkKind::overtake, fine_tune_overtake, [&] {
       info.overtake = {nn::NetworkStatus::trained, overtake_frames, ""};
       save();
     });
+    if (result.overtake.trained) info.overtake = {nn::NetworkStatus::trained, overtake_frames, result.overtake.note};
   } else if (!train_overtake) {
     result.overtake.note = info.overtake.note;
     result.overtake.train_frames = overtake_frames;

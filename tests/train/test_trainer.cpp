@@ -119,6 +119,27 @@ TEST_F(TrainerTest, InitFineTunesFromTheGivenModel) {
   EXPECT_NEAR(r.follow.initial_val_mae, validation_mae(*first.follow, d.frames(), val, o.dp), 1e-6);
 }
 
+TEST_F(TrainerTest, FineTuningNeverEndsWorseThanItStarted) {
+  TrainingSet d = data();
+  TrainOptions o = options("first.gdm");
+  o.epochs = 4;
+  train_driving_model(d, o, nullptr);
+  TrainOptions f = options("wild.gdm");
+  f.init = o.out;
+  f.epochs = 2;
+  f.learning_rate = 5.0f;  // steps far too large: every epoch is worse than the start
+  TrainResult r = train_driving_model(d, f, nullptr);
+  EXPECT_EQ(r.follow.best_epoch, 0);
+  EXPECT_TRUE(r.follow.trained);
+  EXPECT_DOUBLE_EQ(r.follow.best_val_mae, r.follow.initial_val_mae);
+  EXPECT_NE(r.follow.note.find("kept"), std::string::npos) << r.follow.note;
+  nn::ThreadPool pool(1);
+  nn::DrivingModel a = nn::load_driving_model(o.out, pool), b = nn::load_driving_model(f.out, pool);
+  auto va = a.follow->parameters().values(), vb = b.follow->parameters().values();
+  EXPECT_TRUE(std::equal(va.begin(), va.end(), vb.begin()));
+  EXPECT_EQ(b.info.follow.status, nn::NetworkStatus::trained);
+}
+
 TEST_F(TrainerTest, CancelLeavesTheLastGoodCheckpoint) {
   TrainingSet d = data();
   TrainOptions o = options("m.gdm");

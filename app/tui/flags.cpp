@@ -1,0 +1,108 @@
+#include "app/tui/flags.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "core/util/csv.hpp"
+#include "core/util/format.hpp"
+
+namespace gd::app {
+
+std::optional<std::vector<FlagRule>> parse_flag_rules(const std::string& spec, std::string* error) {
+  std::vector<FlagRule> rules;
+  std::stringstream ss(spec);
+  for (std::string part; std::getline(ss, part, ',');) {
+    std::string p(trim(part));
+    auto gt = p.find('>');
+    std::string name = p.substr(0, gt), value = gt == std::string::npos ? "" : p.substr(gt + 1);
+    FlagRule r;
+    if (name == "var") r.metric = FlagMetric::var;
+    else if (name == "err") r.metric = FlagMetric::err;
+    else if (name == "kl") r.metric = FlagMetric::kl;
+    else {
+      if (error) *error = "expected var, err or kl before '>', found '" + name + "'";
+      return std::nullopt;
+    }
+    if (!value.empty() && value[0] == 'p') {
+      r.percentile = true;
+      value = value.substr(1);
+    }
+    auto v = parse_double(value);
+    if (!v || !std::isfinite(*v) || *v < 0 || (r.percentile && *v > 100)) {
+      if (error) *error = "expected a threshold >= 0 (or a percentile p0..p100) after '" + name + ">', found '" + value + "'";
+      return std::nullopt;
+    }
+    r.threshold = *v;
+    rules.push_back(r);
+  }
+  if (rules.empty()) {
+    if (error) *error = "expected a rule such as var>p95, err>0.5 or kl>1.5";
+    return std::nullopt;
+  }
+  return rules;
+}
+
+std::string describe(const std::vector<FlagRule>& rules) {
+  std::string s;
+  for (const auto& r : rules)
+    s += (s.empty() ? "" : ",") + std::string(r.metric == FlagMetric::var ? "var" : r.metric == FlagMetric::err ? "err" : "kl") + ">" +
+         (r.percentile ? "p" : "") + shortest(r.threshold);
+  return s;
+}
+
+float flag_value(const ui::DriveState& d, long f, FlagMetric m) {
+  const ui::FrameResult& r = d.results[static_cast<std::size_t>(f)];
+  switch (m) {
+    case FlagMetric::var: return r.mc_var;
+    case FlagMetric::kl: return r.kl_est;
+    case FlagMetric::err: return std::isnan(r.predicted) ? NAN : std::abs(r.predicted - d.steering[static_cast<std::size_t>(f)]);
+  }
+  return NAN;
+}
+
+std::vector<FlagRule> resolve(const std::vector<FlagRule>& rules, const ui::DriveState& d) {
+  std::vector<FlagRule> out = rules;
+  for (auto& r : out) {
+    if (!r.percentile) continue;
+    std::vector<float> v;
+    for (long f = 0; f < d.frames; ++f)
+      if (float x = flag_value(d, f, r.metric); !std::isnan(x)) v.push_back(x);
+    r.percentile = false;
+    if (v.empty()) { r.threshold = INFINITY; continue; }
+    std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(std::floor(r.threshold / 100.0 * static_cast<double>(v.size()))));
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+    r.threshold = v[k];
+  }
+  return out;
+}
+
+bool flagged(const ui::DriveState& d, long f, const std::vector<FlagRule>& resolved) {
+  for (const auto& r : resolved)
+    if (float x = flag_value(d, f, r.metric); !std::isnan(x) && x > r.threshold) return true;
+  return false;
+}
+
+std::optional<long> next_flagged(const ui::DriveState& d, long from, int direction, const std::vector<FlagRule>& rules) {
+  if (d.frames <= 0) return std::nullopt;
+  std::vector<FlagRule> r = resolve(rules, d);
+  for (long k = 1; k <= d.frames; ++k) {
+    long f = ((from + direction * k) % d.frames + d.frames) % d.frames;
+    if (flagged(d, f, r)) return f;
+  }
+  return std::nullopt;
+}
+
+std::vector<long> worst_frames(const ui::DriveState& d, std::size_t n) {
+  std::vector<long> frames;
+  for (long f = 0; f < d.frames; ++f)
+    if (!std::isnan(d.results[static_cast<std::size_t>(f)].mc_var)) frames.push_back(f);
+  std::sort(frames.begin(), frames.end(), [&](long a, long b) {
+    float va = d.results[static_cast<std::size_t>(a)].mc_var, vb = d.results[static_cast<std::size_t>(b)].mc_var;
+    return va != vb ? va > vb : a < b;
+  });
+  if (frames.size() > n) frames.resize(n);
+  return frames;
+}
+
+}  // namespace gd::app

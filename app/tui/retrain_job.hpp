@@ -1,0 +1,85 @@
+// Retraining from the TUI as a child process: `gazedrop train DATASET --init CURRENT --out NEW
+// --threads 1 --progress-fd 3` at lower priority (nice 10), its progress read from a pipe as JSON
+// lines without ever blocking the UI; then two `gazedrop eval --json` children measure the
+// validation MAE before and after on seen and unseen tracks. A killed or failing child is reported
+// with its message (the last lines of its log); the UI and the labels are never affected.
+#pragma once
+#include <sys/types.h>
+
+#include <cmath>
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace gd::app {
+
+struct RetrainRequest {
+  std::filesystem::path executable;  // this gazedrop
+  std::filesystem::path dataset, current_model, out, log;
+  int epochs = 2;
+};
+
+struct MaePair {
+  double seen = NAN, unseen = NAN;
+};
+
+class RetrainJob {
+ public:
+  enum class Phase { training, evaluating, done, failed, cancelled };
+
+  explicit RetrainJob(RetrainRequest r);  // starts the train child; throws IoError
+  ~RetrainJob();                          // a child still running is stopped (SIGTERM) and reaped
+  RetrainJob(const RetrainJob&) = delete;
+  RetrainJob& operator=(const RetrainJob&) = delete;
+
+  // Reads what the children wrote and notices their exits; true when something changed. Never blocks.
+  bool poll();
+  void cancel();  // SIGINT to the child: it stops after its current step
+
+  Phase phase() const { return phase_; }
+  bool finished() const { return phase_ == Phase::done || phase_ == Phase::failed || phase_ == Phase::cancelled; }
+  const RetrainRequest& request() const { return req_; }
+
+  struct EpochPoint {
+    std::string network;
+    int epoch = 0;
+    double loss = NAN, val_mae = NAN;
+  };
+  const std::vector<EpochPoint>& epochs() const { return epochs_; }
+  // The latest step: network, epoch/epochs, step/steps, running loss, ETA in s.
+  std::string network() const { return network_; }
+  int epoch() const { return epoch_; }
+  int epochs_total() const { return epochs_total_; }
+  long step() const { return step_; }
+  long steps() const { return steps_; }
+  double loss() const { return loss_; }
+  double eta_s() const { return eta_s_; }
+  double fraction() const;
+  const MaePair& before() const { return before_; }
+  const MaePair& after() const { return after_; }
+  const std::string& message() const { return message_; }  // why it failed, or a note
+
+ private:
+  pid_t spawn(const std::vector<std::string>& args, int progress_fd, int stdout_fd);
+  void handle_line(const std::string& line);
+  void start_eval(bool after);
+  void fail(const std::string& why);
+  std::string log_tail() const;
+
+  RetrainRequest req_;
+  Phase phase_ = Phase::training;
+  pid_t child_ = -1;
+  int pipe_ = -1;    // the child's progress (train) or stdout (eval)
+  std::string buffer_, eval_out_;
+  bool eval_after_ = false;
+  std::vector<EpochPoint> epochs_;
+  std::string network_, message_;
+  int epoch_ = 0, epochs_total_ = 0;
+  long step_ = 0, steps_ = 0;
+  double loss_ = NAN, eta_s_ = NAN;
+  MaePair before_, after_;
+};
+
+}  // namespace gd::app
