@@ -23,5 +23,5 @@ gd_test(test_views views/test_text_canvas.cpp)
 gd_test(test_cli app/test_cli_info.cpp)
 add_dependencies(test_cli gazedrop)
 gd_test(test_nn nn/nn_test_support.cpp nn/test_layers.cpp nn/test_modulated_dropout.cpp nn/test_pilotnet.cpp nn/test_adam.cpp nn/test_model_file.cpp
-        nn/test_golden.cpp nn/test_thread_pool.cpp)
+        nn/test_golden.cpp nn/test_thread_pool.cpp nn/test_model_file_fuzz.cpp)
 gd_test(test_nn_alloc nn/test_no_allocation.cpp)

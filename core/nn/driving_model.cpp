@@ -226,12 +226,16 @@ DrivingModel driving_model_from(const ModelFile& file, ThreadPool& pool, Problem
             s.crop_left < s.crop_right && s.crop_right <= 1))
         r.error("input.crop", "expected 0 <= top < bottom <= 1 and 0 <= left < right <= 1, found " + c->dump());
     }
-    s.width = static_cast<int>(r.number_or(*in, "width", "input.width", s.width));
-    s.height = static_cast<int>(r.number_or(*in, "height", "input.height", s.height));
-    s.channels = static_cast<int>(r.number_or(*in, "channels", "input.channels", s.channels));
-    if (s.width != 200 || s.height != 66 || s.channels != 1)
+    // The size is the architecture's; read as integers so that no value can overflow an int.
+    std::int64_t size[3] = {s.width, s.height, s.channels};
+    const char* keys[3] = {"width", "height", "channels"};
+    for (int k = 0; k < 3; ++k)
+      if (const json* v =
+              r.get(*in, keys[k], std::string("input.") + keys[k], json::value_t::number_integer, "an integer", false))
+        size[k] = v->get<std::int64_t>();
+    if (size[0] != 200 || size[1] != 66 || size[2] != 1)
       r.error("input", "expected width 200, height 66, channels 1 (the architecture's input), found " +
-                           std::to_string(s.width) + "x" + std::to_string(s.height) + "x" + std::to_string(s.channels));
+                           std::to_string(size[0]) + "x" + std::to_string(size[1]) + "x" + std::to_string(size[2]));
     s.resize = r.string_or(*in, "resize", "input.resize", s.resize);
     if (const json* nm =
             r.get(*in, "normalisation", "input.normalisation", json::value_t::object, "an object", false)) {
