@@ -3,8 +3,12 @@
 // threads (the benchmark argument). The same workloads as ../shared/bench/torch-anchor (eval_b32,
 // mc_T50_n1, mc_T50_n16, train_b64): run both in one session and compare ratios (PERF.md).
 #include <benchmark/benchmark.h>
+#include <sys/resource.h>
+#include <unistd.h>
 
+#include <chrono>
 #include <cmath>
+#include <fstream>
 #include <random>
 
 #include "core/nn/adam.hpp"
@@ -59,7 +63,38 @@ struct Batch {
   }
 };
 
-void counters(benchmark::State& state, double items, double flop) {
+// CPU that other processes used (or the hypervisor stole) while a benchmark ran, in cores: the machine
+// is shared, and a figure measured while others ran is not a speed (the torch anchor's harness drops
+// such blocks; compare_nn.sh keeps only repetitions with foreign < 0.15 cores).
+class Interference {
+ public:
+  Interference() : wall_(std::chrono::steady_clock::now()), busy_(machine_busy()), own_(own_cpu()) {}
+  double foreign_cores() const {
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_).count();
+    return wall > 0 ? ((machine_busy() - busy_) - (own_cpu() - own_)) / wall : 0;
+  }
+
+ private:
+  static double machine_busy() {  // user nice system irq softirq steal, in seconds
+    std::ifstream f("/proc/stat");
+    std::string cpu;
+    double v[8] = {};
+    f >> cpu;
+    for (double& x : v) f >> x;
+    return (v[0] + v[1] + v[2] + v[5] + v[6] + v[7]) / static_cast<double>(sysconf(_SC_CLK_TCK));
+  }
+  static double own_cpu() {
+    rusage u{};
+    getrusage(RUSAGE_SELF, &u);
+    return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+           1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+  }
+  std::chrono::steady_clock::time_point wall_;
+  double busy_, own_;
+};
+
+void counters(benchmark::State& state, double items, double flop, const Interference& interference) {
+  state.counters["foreign"] = interference.foreign_cores();
   state.counters["img/s"] =
       benchmark::Counter(items * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   state.counters["GFLOP/s"] =
@@ -72,8 +107,10 @@ void BM_infer(benchmark::State& state) {
   PilotNet net(pool, 1);
   Batch b(batch, 7);
   net.reserve(batch);
+  net.predict(b.view());
+  Interference interference;
   for (auto _ : state) benchmark::DoNotOptimize(net.predict(b.view()).data[0]);
-  counters(state, batch, batch * forward_flop);
+  counters(state, batch, batch * forward_flop, interference);
 }
 BENCHMARK(BM_infer)
     ->ArgNames({"threads", "batch"})
@@ -93,12 +130,14 @@ void BM_mc_T50(benchmark::State& state) {
   o.seed = 3;
   std::vector<float> samples(static_cast<std::size_t>(images) * 50), mean(static_cast<std::size_t>(images)),
       var(static_cast<std::size_t>(images));
+  net.mc_forward(b.view(), o, samples);
+  Interference interference;
   for (auto _ : state) {
     net.mc_forward(b.view(), o, samples);
     mc_statistics(samples, 50, mean, var);
     benchmark::DoNotOptimize(mean.data());
   }
-  counters(state, images, images * 50 * forward_flop);
+  counters(state, images, images * 50 * forward_flop, interference);
   state.counters["ms/img"] = benchmark::Counter(images * static_cast<double>(state.iterations()) / 1e3,
                                                 benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
@@ -122,6 +161,7 @@ void BM_train(benchmark::State& state) {
   std::vector<float> dy(static_cast<std::size_t>(batch));
   net.reserve(batch);
   std::uint32_t step = 0;
+  Interference interference;
   for (auto _ : state) {
     const int k = static_cast<int>(step % 4);
     Batch& b = batches[static_cast<std::size_t>(k)];
@@ -136,7 +176,7 @@ void BM_train(benchmark::State& state) {
     benchmark::DoNotOptimize(l.mse);
     ++step;
   }
-  counters(state, batch, batch * train_flop);
+  counters(state, batch, batch * train_flop, interference);
 }
 BENCHMARK(BM_train)->ArgNames({"threads", "batch"})->Args({1, 64})->Args({2, 64})->UseRealTime();
 
@@ -154,6 +194,7 @@ void BM_conv(benchmark::State& state) {
   auto x = uniform(in.size(), 1, -1, 1), dy = uniform(out.size(), 2, -1, 1);
   std::vector<float> y(out.size()), dx(in.size());
   conv.forward({x.data(), in}, {y.data(), out}, pool);
+  Interference interference;
   for (auto _ : state) {
     if (backward)
       conv.backward({x.data(), in}, {y.data(), out}, {dy.data(), out}, layer == 0 ? Tensor{} : Tensor{dx.data(), in},
@@ -162,7 +203,7 @@ void BM_conv(benchmark::State& state) {
       conv.forward({x.data(), in}, {y.data(), out}, pool);
   }
   const double macs = static_cast<double>(out.size()) * conv.in_channels() * conv.kernel() * conv.kernel();
-  counters(state, batch, 2 * macs * (backward ? (layer == 0 ? 1 : 2) : 1));
+  counters(state, batch, 2 * macs * (backward ? (layer == 0 ? 1 : 2) : 1), interference);
 }
 BENCHMARK(BM_conv)
     ->ArgNames({"threads", "conv", "backward"})
