@@ -10,3 +10,8 @@ add_executable(bench_sim bench_sim.cpp)
 target_link_libraries(bench_sim PRIVATE gazedrop_core benchmark::benchmark gazedrop_flags)
 add_executable(bench_nn bench_nn.cpp)
 target_link_libraries(bench_nn PRIVATE gazedrop_core benchmark::benchmark gazedrop_flags)
+
+add_executable(bench_tui_latency bench_tui_latency.cpp)
+target_link_libraries(bench_tui_latency PRIVATE gazedrop_app benchmark::benchmark gazedrop_flags)
+target_compile_definitions(bench_tui_latency PRIVATE GAZEDROP_BIN="$<TARGET_FILE:gazedrop>")
+add_dependencies(bench_tui_latency gazedrop)

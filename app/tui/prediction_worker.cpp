@@ -1,5 +1,9 @@
 #include "app/tui/prediction_worker.hpp"
 
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 
@@ -72,6 +76,8 @@ void PredictionWorker::save(const PredictionJob& job) {
 }
 
 void PredictionWorker::run() {
+  // Below the UI thread: keys must never wait for the MC job (nice 10 applies to this thread only).
+  [[maybe_unused]] int rc = ::setpriority(PRIO_PROCESS, static_cast<id_t>(::syscall(SYS_gettid)), 10);
   PredictionJob job;  // the worker's own copy of the current job
   bool have_job = false;
   double last_save = now_s();

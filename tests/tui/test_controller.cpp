@@ -239,6 +239,37 @@ TEST_F(ControllerTest, ExportOfTheFrameAndTheSegmentRunInTheBackground) {
   EXPECT_TRUE(state.message_is_error);
 }
 
+TEST_F(ControllerTest, FlaggedFramesWorstListAndCompletion) {
+  for (long f = 0; f < 40; ++f) state.drive()->results[static_cast<std::size_t>(f)].mc_var = f == 33 ? 5.f : f == 21 ? 4.f : 0.1f;
+  keys(":set flag=var>1\n");
+  keys("f");
+  EXPECT_EQ(state.cursor, 21);
+  keys("f");
+  EXPECT_EQ(state.cursor, 33);
+  keys("F");
+  EXPECT_EQ(state.cursor, 21);
+  keys(":worst 2\n");
+  ASSERT_EQ(state.mode, ui::Mode::list);
+  EXPECT_EQ(state.list.frames, (std::vector<long>{33, 21}));
+  EXPECT_NE(screen().find("frame 33   var 5.0000"), std::string::npos) << screen();
+  keys("j\n");
+  EXPECT_EQ(state.mode, ui::Mode::normal);
+  EXPECT_EQ(state.cursor, 21);
+  keys(":set flag=speed>1\n");
+  EXPECT_TRUE(state.message_is_error);
+  keys(":mo");
+  ctl->on_key('\t');
+  EXPECT_EQ(state.command_line, "model revert");
+  ctl->on_key(27);
+  keys(":ret");
+  ctl->on_key('\t');
+  EXPECT_EQ(state.command_line, "retrain");
+  ctl->on_key(27);
+  keys(":retrain\n");  // this drive has no dataset around it
+  EXPECT_TRUE(state.message_is_error);
+  EXPECT_NE(state.message.find("needs a dataset"), std::string::npos) << state.message;
+}
+
 TEST_F(ControllerTest, TooSmallTerminalSaysSo) {
   std::string s = screen(60, 20);
   EXPECT_NE(s.find("terminal too small"), std::string::npos);

@@ -87,6 +87,49 @@ TEST(TmuxEndToEnd, StepMarkSaveExportQuit) {
   EXPECT_EQ(png.cols, 960);  // 320 px at the default 3x
 }
 
+TEST(TmuxEndToEnd, McFillsFlagJumpEditRetrainRevert) {
+  if (test::run("command -v tmux").exit_code != 0) GTEST_SKIP() << "tmux is not installed (tools/setup.sh installs it)";
+  test::TempDir tmp;
+  fs::copy(fs::path(GAZEDROP_SOURCE_DIR) / "sample_data", tmp / "data", fs::copy_options::recursive);
+  std::error_code ec;
+  for (auto& e : fs::directory_iterator(tmp / "data"))
+    if (e.is_directory()) fs::remove_all(e.path() / ".gazedrop", ec);
+  Tmux t(tmp.path());
+  ASSERT_TRUE(t.start(std::string(GAZEDROP_BIN) + " review data"));
+  std::string s = t.wait_for("MC T=50");
+  ASSERT_NE(s.find("MC T=50"), std::string::npos) << "the MC job did not start:\n" << s;
+  // Wait until the job panel is gone: the whole drive's uncertainty is known.
+  for (int i = 0; i < 600 && t.screen().find("frames of T1_01") != std::string::npos; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  EXPECT_TRUE(fs::exists(tmp / "data" / "T1_01" / ".gazedrop")) << "no prediction cache written";
+  t.keys("f");
+  s = t.wait_for("flagged by var>p95");
+  ASSERT_NE(s.find("flagged by var>p95"), std::string::npos) << s;
+  EXPECT_EQ(s.find("Frame 0 / 239"), std::string::npos) << "f did not move the cursor";
+  // An edit: an overtake segment over frames 0..5.
+  t.keys("g i 5 l o");
+  s = t.wait_for("overtake 0-5 added");
+  ASSERT_NE(s.find("overtake 0-5 added"), std::string::npos) << s;
+  t.keys(": r e t r a i n Space e p o c h s = 1 Enter");
+  s = t.wait_for("retrained:", 240);
+  ASSERT_NE(s.find("retrained:"), std::string::npos) << s;
+  EXPECT_NE(s.find("val MAE"), std::string::npos) << s;
+  EXPECT_NE(s.find("before"), std::string::npos) << s;
+  EXPECT_TRUE(fs::exists(tmp / "data" / "models" / "retrained-1.gdm"));
+  auto ds = nlohmann::json::parse(test::read_text(tmp / "data" / "dataset.json"));
+  EXPECT_EQ(ds["model"], "models/retrained-1.gdm");
+  auto labels = nlohmann::json::parse(test::read_text(tmp / "data" / "T1_01" / "labels.json"));
+  bool found = false;
+  for (const auto& seg : labels["segments"]) found = found || (seg["start"] == 0 && seg["end"] == 6);
+  EXPECT_TRUE(found) << labels.dump();
+  t.keys(": m o d e l Space r e v e r t Enter");
+  s = t.wait_for("back to models/real.gdm");
+  EXPECT_NE(s.find("back to models/real.gdm"), std::string::npos) << s;
+  ds = nlohmann::json::parse(test::read_text(tmp / "data" / "dataset.json"));
+  EXPECT_EQ(ds["model"], "models/real.gdm");
+  t.keys("q");
+}
+
 TEST(TmuxEndToEnd, NotATerminalPointsToTheHeadlessCommands) {
   auto r = test::run(std::string(GAZEDROP_BIN) + " review " + test::shell_quote((fs::path(GAZEDROP_SOURCE_DIR) / "sample_data").string()) + " < /dev/null");
   EXPECT_EQ(r.exit_code, 1);
