@@ -1,5 +1,6 @@
 // `gazedrop info PATH [--json] [--deep]`: a drive's or a dataset's summary and the problems found.
 // Read-only: it never writes into the folder.
+#include <cmath>
 #include <iostream>
 #include <optional>
 
@@ -125,7 +126,7 @@ void print_report(const DriveReport& r) {
     const DriveSummary& s = *r.summary;
     std::cout << "  track      " << m.track << " (" << r.split << ")" << (m.source.empty() ? "" : ", source: " + m.source) << "\n";
     std::cout << "  frames     " << s.frames << " " << to_string(m.frames) << " " << m.width << "x" << m.height << ", "
-              << fixed(s.duration_s, 1) << " s at " << shortest(m.fps) << " fps\n";
+              << fixed(s.duration_s, 1) << " s at " << (m.fps == std::round(m.fps) ? shortest(m.fps) : fixed(m.fps, 2)) << " fps\n";
     std::cout << "  steering   " << fixed(s.steering_min, 2) << " .. " << fixed(s.steering_max, 2)
               << " deg, mean |steering| " << fixed(s.steering_mean_abs, 2) << " deg\n";
     std::cout << "  speed      " << fixed(s.speed_min, 1) << " .. " << fixed(s.speed_max, 1) << " m/s\n";
