@@ -3,4 +3,5 @@ target_sources(gazedrop_core PRIVATE
   tensor.cpp parameters.cpp thread_pool.cpp
   conv2d.cpp dense.cpp activations.cpp modulated_dropout.cpp loss.cpp adam.cpp init.cpp
   pilotnet.cpp model_file.cpp driving_model.cpp input_spec.cpp
-  kernels/gemm_eigen.cpp kernels/conv2d_gemm.cpp)
+  conv2d_direct.cpp kernels/gemm_eigen.cpp kernels/conv2d_gemm.cpp
+  kernels/conv_direct.cpp kernels/conv_direct_avx512.cpp)

@@ -66,12 +66,21 @@ void Conv2D::forward(ConstTensor in, Tensor out, ThreadPool& pool) {
   GD_CHECK(out.shape == output_shape(in.shape), "conv2d output shape");
   const int n = in.shape.n;
   if (n == 0) return;
+  if (kernels_ != ConvKernels::gemm) {
+    forward_direct(in, out, pool, kernels_ == ConvKernels::direct ? kernels::Isa::best : kernels::Isa::portable);
+    return;
+  }
   const int group = group_size(g, n);
   ensure_workspaces(g, pool.size(), group, 0);
   pool.parallel_for(n, group, [&](int begin, int end, int thread) {
     auto& ws = workspaces_[static_cast<std::size_t>(thread)];
     kernels::conv2d_forward_group(g, in.sample(begin), end - begin, weight_, bias_, out.sample(begin), ws.col.data(),
                                   ws.tmp.data());
+    if (fused_relu_) {
+      float* y = out.sample(begin);
+      const std::size_t count = static_cast<std::size_t>(end - begin) * g.out_size();
+      for (std::size_t i = 0; i < count; ++i) y[i] = std::max(0.0f, y[i]);
+    }
   });
 }
 
@@ -82,6 +91,10 @@ void Conv2D::backward(ConstTensor in, ConstTensor out, ConstTensor dout, Tensor 
   GD_CHECK(din.empty() || din.shape == in.shape, "conv2d input gradient shape");
   const int n = in.shape.n;
   if (n == 0) return;
+  if (kernels_ != ConvKernels::gemm) {
+    backward_direct(in, dout, din, pool, kernels_ == ConvKernels::direct ? kernels::Isa::best : kernels::Isa::portable);
+    return;
+  }
   const int group = group_size(g, n), groups = (n + group - 1) / group, slots = std::min(groups, max_slots);
   ensure_workspaces(g, pool.size(), group, slots);
   const std::size_t wcount = static_cast<std::size_t>(out_channels_) * g.patch();

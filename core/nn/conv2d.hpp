@@ -1,15 +1,21 @@
 // Conv2D: valid (no padding) convolution, square kernel, stride s, weight (Cout,Cin,K,K) and bias (Cout)
-// as in torch. im2col + GEMM (kernels/conv2d_gemm), parallel over the batch: a task is a group of
-// consecutive samples (one GEMM), run with the thread's workspace; weight gradients are summed per slot
-// (a fixed run of groups) and the slots reduced in order, so results do not depend on the thread count.
+// as in torch. By default the direct kernels (kernels/conv_direct: AVX-512 when compiled in, issue 12);
+// im2col + GEMM (kernels/conv2d_gemm) on request. Parallel over the batch: a task is a sample or a group
+// of consecutive samples, run with the thread's workspace; weight gradients are summed per slot (a fixed
+// run of groups) and the slots reduced in order, so results do not depend on the thread count.
 #pragma once
 #include <string>
 #include <vector>
 
 #include "core/nn/kernels/conv2d_gemm.hpp"
+#include "core/nn/kernels/conv_direct.hpp"
 #include "core/nn/layer.hpp"
 
 namespace gd::nn {
+
+// Which kernels a Conv2D runs: direct (AVX-512 when compiled in, else portable), the portable direct
+// kernels (tests check both), or im2col + Eigen GEMM (the engine before issue 12, kept for comparison).
+enum class ConvKernels { direct, portable, gemm };
 
 class Conv2D : public Layer {
  public:
@@ -29,20 +35,34 @@ class Conv2D : public Layer {
   int stride() const { return stride_; }
   ParamId weight_id() const { return weight_id_; }
   ParamId bias_id() const { return bias_id_; }
+  void set_kernels(ConvKernels k) { kernels_ = k; }
+  ConvKernels kernels() const { return kernels_; }
+  // forward() writes max(0, conv) (the ReLU that follows fused into the store); backward() still takes
+  // the gradient with respect to the convolution's output (the caller applies ReLU's backward).
+  void set_fused_relu(bool on) { fused_relu_ = on; }
+  bool fused_relu() const { return fused_relu_; }
 
  private:
   kernels::ConvGeometry geometry(const Shape& in) const;
   int group_size(const kernels::ConvGeometry& g, int batch) const;
   struct Workspace {
     FloatBuffer col, tmp, dcol;
+    FloatBuffer xph, dyp, scratch;  // direct kernels
   };
   void ensure_workspaces(const kernels::ConvGeometry& g, int threads, int group, int slots);
+  const kernels::DirectPlan& plan(const kernels::ConvGeometry& g);
+  void forward_direct(ConstTensor in, Tensor out, ThreadPool& pool, kernels::Isa isa);
+  void backward_direct(ConstTensor in, ConstTensor dout, Tensor din, ThreadPool& pool, kernels::Isa isa);
 
   int in_channels_, out_channels_, kernel_, stride_;
   ParamId weight_id_, bias_id_;
   float *weight_ = nullptr, *bias_ = nullptr, *dweight_ = nullptr, *dbias_ = nullptr;
   std::vector<Workspace> workspaces_;    // per thread
   std::vector<FloatBuffer> slot_grads_;  // per slot: Cout*K weight then Cout bias gradients
+  ConvKernels kernels_ = ConvKernels::direct;
+  bool fused_relu_ = false;
+  std::vector<kernels::DirectPlan> plans_;  // one per input geometry seen (PilotNet: one)
+  FloatBuffer packed_w_;                    // weights packed for the direct kernels
 };
 
 }  // namespace gd::nn

@@ -6,12 +6,17 @@
 //      reference forward: per coordinate for small shapes, along random directions for large ones;
 //   4. parameter gradients accumulate (two backward passes give exactly twice one);
 //   5. the result does not depend on the thread count (1 vs 2 threads, bit for bit).
+// Every conv case runs with each kernel set of Conv2D (ConvKernels): the direct kernels as built
+// (AVX-512 under -march=native on an AVX-512 machine), the portable direct kernels, and im2col + GEMM.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <functional>
 #include <memory>
 #include <random>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "core/nn/activations.hpp"
 #include "core/nn/conv2d.hpp"
@@ -29,12 +34,13 @@ namespace {
 enum class Op { conv, dense, relu, flatten, dropout_frozen, dropout_deterministic };
 
 struct LayerCase {
-  const char* name;
+  std::string name;
   Op op;
   Shape in;
   int out = 0, kernel = 0, stride = 1;  // conv: out channels, kernel, stride; dense: out features
   int coordinates = 12;                 // per-coordinate finite differences per tensor (0: directions only)
   double max_nmse = 1e-10;
+  ConvKernels kernels = ConvKernels::direct;
 };
 
 void PrintTo(const LayerCase& c, std::ostream* os) { *os << c.name << " in " << c.in.str(); }
@@ -52,6 +58,7 @@ std::unique_ptr<Instance> make(const LayerCase& c, std::uint64_t seed) {
   switch (c.op) {
     case Op::conv:
       inst->layer = std::make_unique<Conv2D>(inst->arena, "conv", c.in.c, c.out, c.kernel, c.stride);
+      static_cast<Conv2D&>(*inst->layer).set_kernels(c.kernels);
       break;
     case Op::dense:
       inst->layer = std::make_unique<Dense>(inst->arena, "fc", static_cast<int>(c.in.sample_size()), c.out);
@@ -170,7 +177,7 @@ double dot(const std::vector<double>& a, const std::vector<double>& b) {
   return s;
 }
 
-const LayerCase cases[] = {
+const LayerCase base_cases[] = {
     // PilotNet's shapes (batch 2), then odd shapes that exercise sample groups and remainders.
     {"conv1_pilotnet", Op::conv, {2, 1, 66, 200}, 24, 5, 2, 0},
     {"conv2_pilotnet", Op::conv, {2, 24, 31, 98}, 36, 5, 2, 0},
@@ -181,6 +188,13 @@ const LayerCase cases[] = {
     {"conv_small_k5s2", Op::conv, {5, 3, 12, 13}, 6, 5, 2},
     {"conv_batch1_k2s3", Op::conv, {1, 2, 8, 10}, 3, 2, 3},
     {"conv_grouped_many", Op::conv, {37, 2, 5, 6}, 3, 3, 1},
+    // Shapes for the direct kernels' blocking: a row of 5 vectors (chunks 4 + 1) and an input-gradient
+    // row of 5; a 7x7 kernel (weight-gradient column blocks 4 + 3) with stride 3 and 29 output channels
+    // (a partial channel block); a 1x1 kernel; unused input columns (W - K not a multiple of s).
+    {"conv_wide_k3s2", Op::conv, {2, 3, 9, 150}, 5, 3, 2, 4},
+    {"conv_k7s3_cout29", Op::conv, {2, 2, 16, 23}, 29, 7, 3, 4},
+    {"conv_k1s1", Op::conv, {2, 5, 4, 4}, 3, 1, 1},
+    {"conv_k2s3_unused_columns", Op::conv, {2, 3, 9, 12}, 17, 2, 3},
     {"fc1_pilotnet", Op::dense, {4, 64, 1, 18}, 100, 0, 1, 0},
     {"fc2_pilotnet", Op::dense, {4, 100, 1, 1}, 50},
     {"fc3_pilotnet", Op::dense, {4, 50, 1, 1}, 10},
@@ -194,6 +208,22 @@ const LayerCase cases[] = {
     {"dropout_deterministic_md2", Op::dropout_deterministic, {3, 36, 14, 47}, 0, 0, 1, 8},
     {"dropout_deterministic_small", Op::dropout_deterministic, {2, 3, 5, 5}},
 };
+
+// base_cases, plus each conv case again with the portable direct kernels and with im2col + GEMM.
+std::vector<LayerCase> all_cases() {
+  std::vector<LayerCase> out;
+  for (const LayerCase& c : base_cases) {
+    out.push_back(c);
+    if (c.op != Op::conv) continue;
+    for (auto [k, suffix] : {std::pair{ConvKernels::portable, "_portable"}, {ConvKernels::gemm, "_gemm"}}) {
+      LayerCase v = c;
+      v.kernels = k;
+      v.name += suffix;
+      out.push_back(v);
+    }
+  }
+  return out;
+}
 
 class LayerCaseTest : public ::testing::TestWithParam<LayerCase> {};
 
@@ -308,8 +338,16 @@ TEST_P(LayerCaseTest, FastPathMatchesReferenceAndFiniteDifferences) {
   EXPECT_TRUE(std::equal(g2.begin(), g2.end(), grads.begin())) << c.name << " dparams, 1 vs 2 threads";
 }
 
-INSTANTIATE_TEST_SUITE_P(Layers, LayerCaseTest, ::testing::ValuesIn(cases),
-                         [](const ::testing::TestParamInfo<LayerCase>& i) { return std::string(i.param.name); });
+INSTANTIATE_TEST_SUITE_P(Layers, LayerCaseTest, ::testing::ValuesIn(all_cases()),
+                         [](const ::testing::TestParamInfo<LayerCase>& i) { return i.param.name; });
+
+TEST(Layers, DirectKernelsAreAvx512WhenTheBuildTargetsIt) {
+#ifdef __AVX512F__
+  EXPECT_TRUE(gd::nn::kernels::avx512_compiled());
+#else
+  EXPECT_FALSE(gd::nn::kernels::avx512_compiled());
+#endif
+}
 
 TEST(Layers, FlattenAndReluRunInPlace) {
   ThreadPool pool(2);

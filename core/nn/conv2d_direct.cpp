@@ -1,0 +1,108 @@
+// Conv2D's direct-kernel path (kernels/conv_direct): plans per geometry, packed weights, the per-thread
+// phase-split inputs, and the batch-parallel loops. Kept apart from conv2d.cpp (the layer and its
+// im2col + GEMM path) so that the layer file stays small.
+#include <algorithm>
+#include <cstring>
+
+#include "core/nn/check.hpp"
+#include "core/nn/conv2d.hpp"
+
+namespace gd::nn {
+
+namespace {
+// Weight gradients are summed per slot (a fixed run of sample groups) and the slots reduced in order.
+constexpr int direct_max_slots = 8;
+// Samples per weight-gradient call: as many as keep their phase-split inputs and padded output
+// gradients within about 768 KiB (the 1 MiB L2 of the machine, PERF.md), at most 8.
+int direct_group(const kernels::DirectPlan& p) {
+  const std::size_t per = p.xph_floats() + p.dyp_floats();
+  return static_cast<int>(std::clamp<std::size_t>((192u * 1024u) / std::max<std::size_t>(per, 1), 1, 8));
+}
+bool same(const kernels::ConvGeometry& a, const kernels::ConvGeometry& b) {
+  return a.in_channels == b.in_channels && a.in_h == b.in_h && a.in_w == b.in_w && a.out_channels == b.out_channels &&
+         a.kernel == b.kernel && a.stride == b.stride;
+}
+}  // namespace
+
+const kernels::DirectPlan& Conv2D::plan(const kernels::ConvGeometry& g) {
+  for (const auto& p : plans_)
+    if (same(p.g, g)) return p;
+  plans_.push_back(kernels::make_direct_plan(g));
+  return plans_.back();
+}
+
+void Conv2D::forward_direct(ConstTensor in, Tensor out, ThreadPool& pool, kernels::Isa isa) {
+  const kernels::DirectPlan& p = plan(geometry(in.shape));
+  const int n = in.shape.n;
+  float* wf = packed_w_.ensure(std::max(p.wf_floats(), p.wx_floats()));
+  kernels::pack_forward_weights(p, weight_, wf);
+  if (static_cast<int>(workspaces_.size()) < pool.size()) workspaces_.resize(static_cast<std::size_t>(pool.size()));
+  for (int t = 0; t < pool.size(); ++t) {
+    auto& ws = workspaces_[static_cast<std::size_t>(t)];
+    ws.xph.ensure(p.xph_floats());
+    ws.scratch.ensure(p.scratch_floats());
+  }
+  pool.parallel_for(n, 1, [&](int begin, int end, int thread) {
+    auto& ws = workspaces_[static_cast<std::size_t>(thread)];
+    for (int i = begin; i < end; ++i) {
+      kernels::split_phases(p, in.sample(i), ws.xph.data());
+      kernels::direct_forward(p, isa, ws.xph.data(), wf, bias_, fused_relu_, out.sample(i), ws.scratch.data());
+    }
+  });
+}
+
+void Conv2D::backward_direct(ConstTensor in, ConstTensor dout, Tensor din, ThreadPool& pool, kernels::Isa isa) {
+  const kernels::DirectPlan& p = plan(geometry(in.shape));
+  const int n = in.shape.n, group = direct_group(p), groups = (n + group - 1) / group;
+  const int slots = std::min(groups, direct_max_slots);
+  float* wx = nullptr;
+  if (!din.empty()) {
+    wx = packed_w_.ensure(std::max(p.wf_floats(), p.wx_floats()));
+    kernels::pack_dx_weights(p, weight_, wx);
+  }
+  if (static_cast<int>(workspaces_.size()) < pool.size()) workspaces_.resize(static_cast<std::size_t>(pool.size()));
+  for (int t = 0; t < pool.size(); ++t) {
+    auto& ws = workspaces_[static_cast<std::size_t>(t)];
+    ws.xph.ensure(p.xph_floats() * static_cast<std::size_t>(group));
+    ws.dyp.ensure(p.dyp_floats() * static_cast<std::size_t>(group));
+    ws.scratch.ensure(p.scratch_floats());
+  }
+  const std::size_t wcount = static_cast<std::size_t>(out_channels_) * p.g.patch();
+  if (static_cast<int>(slot_grads_.size()) < slots) slot_grads_.resize(static_cast<std::size_t>(slots));
+  for (int s = 0; s < slots; ++s) slot_grads_[static_cast<std::size_t>(s)].ensure(wcount + out_channels_);
+  const int pixels = p.g.pixels();
+  pool.run(slots, [&](int slot, int thread) {
+    auto& ws = workspaces_[static_cast<std::size_t>(thread)];
+    float* dw = slot_grads_[static_cast<std::size_t>(slot)].data();
+    float* db = dw + wcount;
+    std::memset(dw, 0, sizeof(float) * (wcount + out_channels_));
+    const int g0 = static_cast<int>(static_cast<long>(groups) * slot / slots);
+    const int g1 = static_cast<int>(static_cast<long>(groups) * (slot + 1) / slots);
+    for (int k = g0; k < g1; ++k) {
+      const int s0 = k * group, count = std::min(group, n - s0);
+      for (int i = 0; i < count; ++i) {
+        kernels::split_phases(p, in.sample(s0 + i), ws.xph.data() + p.xph_floats() * static_cast<std::size_t>(i));
+        kernels::pad_output_gradient(p, dout.sample(s0 + i),
+                                     ws.dyp.data() + p.dyp_floats() * static_cast<std::size_t>(i));
+        const float* dy = dout.sample(s0 + i);
+        for (int c = 0; c < out_channels_; ++c) {
+          float sum = 0;
+          for (int q = 0; q < pixels; ++q) sum += dy[static_cast<long>(c) * pixels + q];
+          db[c] += sum;
+        }
+      }
+      kernels::direct_backward_weights(p, isa, ws.xph.data(), ws.dyp.data(), count, dw);
+      if (wx)
+        for (int i = 0; i < count; ++i)
+          kernels::direct_backward_input(p, isa, ws.dyp.data() + p.dyp_floats() * static_cast<std::size_t>(i), wx,
+                                         din.sample(s0 + i), ws.scratch.data());
+    }
+  });
+  for (int slot = 0; slot < slots; ++slot) {
+    const float* dw = slot_grads_[static_cast<std::size_t>(slot)].data();
+    for (std::size_t i = 0; i < wcount; ++i) dweight_[i] += dw[i];
+    for (int c = 0; c < out_channels_; ++c) dbias_[c] += dw[wcount + static_cast<std::size_t>(c)];
+  }
+}
+
+}  // namespace gd::nn

@@ -1,0 +1,259 @@
+// Plans, packing, phase splitting and the loops around the micro-kernels of conv_direct.hpp, and the
+// portable micro-kernels (plain loops over the same layouts; the build's fallback without AVX-512).
+#include "core/nn/kernels/conv_direct.hpp"
+
+#include <algorithm>
+#include <cstring>
+
+#include "core/nn/check.hpp"
+#include "core/nn/kernels/conv_direct_micro.hpp"
+
+namespace gd::nn::kernels {
+
+namespace {
+
+int ceil_div(int a, int b) { return (a + b - 1) / b; }
+// The block size <= max_block that splits `total` into the fewest, most even blocks.
+int balanced(int total, int max_block) { return ceil_div(total, ceil_div(total, std::max(1, max_block))); }
+
+void tap_portable(int nv, int rc, const float* base, const int* src, const int* w, int taps, const float* wp,
+                  float* out) {
+  const int n = nv * 16;
+  std::fill(out, out + static_cast<long>(rc) * n, 0.0f);
+  for (int t = 0; t < taps; ++t) {
+    const float* s = base + src[t];
+    const float* ww = wp + static_cast<long>(w[t]) * rc;
+    for (int r = 0; r < rc; ++r) {
+      const float b = ww[r];
+      float* o = out + static_cast<long>(r) * n;
+      for (int l = 0; l < n; ++l) o[l] += b * s[l];
+    }
+  }
+}
+
+void weight_grad_portable(int rcw, int kb, const WeightGradArgs& a, float* sums) {
+  const int n = a.nv * 16;
+  for (int r = 0; r < rcw; ++r)
+    for (int c = 0; c < kb; ++c) {
+      float acc = 0;
+      for (int i = 0; i < a.count; ++i)
+        for (int oy = 0; oy < a.oh; ++oy) {
+          const float* d = a.dyp + i * a.dystride + r * a.dych + static_cast<long>(oy) * a.dyw;
+          const float* x = a.xph + i * a.xstride + oy * a.xrow + a.xkw[c];
+          for (int l = 0; l < n; ++l) acc += d[l] * x[l];
+        }
+      sums[r * kb + c] = acc;
+    }
+}
+
+// Runs the tap block (nv vectors, rc rows) with the ISA asked for.
+void run_taps(Isa isa, int nv, int rc, const float* base, const int* src, const int* w, int taps, const float* wp,
+              float* out) {
+  TapFn f = isa == Isa::best ? avx512_tap_kernel(nv, rc) : nullptr;
+  if (f)
+    f(base, src, w, taps, wp, out);
+  else
+    tap_portable(nv, rc, base, src, w, taps, wp, out);
+}
+
+}  // namespace
+
+bool avx512_compiled() { return avx512_tap_kernel(1, 1) != nullptr; }
+
+std::size_t DirectPlan::scratch_floats() const {
+  return static_cast<std::size_t>(std::max(rc * std::min(nv, max_tap_nv), rci * std::min(nvx, max_tap_nv))) * 16;
+}
+
+DirectPlan make_direct_plan(const ConvGeometry& g) {
+  DirectPlan p;
+  p.g = g;
+  const int k = g.kernel, s = g.stride, h = g.in_h, w = g.in_w, oh = g.out_h(), ow = g.out_w();
+  const int cin = g.in_channels, cout = g.out_channels;
+  GD_CHECK(oh > 0 && ow > 0, "direct conv: input smaller than the kernel");
+  // forward
+  p.nv = ceil_div(ow, 16);
+  p.pw = p.nv * 16 + (k - 1) / s;
+  const int nvc = std::min(p.nv, max_tap_nv);
+  p.rc = balanced(cout, std::min(max_tap_rc, (31 - nvc) / nvc));
+  p.cblocks = ceil_div(cout, p.rc);
+  for (int ci = 0; ci < cin; ++ci)
+    for (int kh = 0; kh < k; ++kh)
+      for (int kw = 0; kw < k; ++kw) {
+        p.fwd_src.push_back(((ci * h + kh) * s + kw % s) * p.pw + kw / s);
+        p.fwd_w.push_back((ci * k + kh) * k + kw);
+      }
+  // input gradient
+  p.nvx = ceil_div(ceil_div(w, s), 16);
+  p.dyl = (k - 1) / s;
+  p.dyw = p.dyl + std::max(p.nv, p.nvx) * 16;
+  const int nvxc = std::min(p.nvx, max_tap_nv);
+  p.rci = balanced(cin, std::min(max_tap_rc, (31 - nvxc) / nvxc));
+  p.ciblocks = ceil_div(cin, p.rci);
+  for (int y = 0; y < h; ++y)
+    for (int ph = 0; ph < s; ++ph) {
+      p.dx_begin.push_back(static_cast<int>(p.dx_src.size()));
+      for (int co = 0; co < cout; ++co)
+        for (int kh = 0; kh < k; ++kh) {
+          const int d = y - kh;
+          if (d < 0 || d % s != 0 || d / s >= oh) continue;
+          for (int kw = ph; kw < k; kw += s) {
+            p.dx_src.push_back((co * oh + d / s) * p.dyw + p.dyl - kw / s);
+            p.dx_w.push_back((co * k + kh) * k + kw);
+          }
+        }
+    }
+  p.dx_begin.push_back(static_cast<int>(p.dx_src.size()));
+  // weight gradient
+  p.kb = k <= max_w_kb ? k : ceil_div(k, ceil_div(k, max_w_kb));
+  p.rcw = balanced(cout, std::min(max_w_rc, 30 / (p.kb + 1)));
+  p.cpad = ceil_div(cout, p.rcw) * p.rcw;
+  return p;
+}
+
+void pack_forward_weights(const DirectPlan& p, const float* w, float* wf) {
+  const int taps = p.g.patch(), cout = p.g.out_channels;
+  for (int cb = 0; cb < p.cblocks; ++cb)
+    for (int t = 0; t < taps; ++t)
+      for (int r = 0; r < p.rc; ++r) {
+        const int co = cb * p.rc + r;
+        wf[(static_cast<long>(cb) * taps + t) * p.rc + r] = co < cout ? w[static_cast<long>(co) * taps + t] : 0.0f;
+      }
+}
+
+void pack_dx_weights(const DirectPlan& p, const float* w, float* wx) {
+  const int kk = p.g.kernel * p.g.kernel, cin = p.g.in_channels, cout = p.g.out_channels;
+  const int rows = cout * kk;
+  for (int ib = 0; ib < p.ciblocks; ++ib)
+    for (int co = 0; co < cout; ++co)
+      for (int q = 0; q < kk; ++q)
+        for (int r = 0; r < p.rci; ++r) {
+          const int ci = ib * p.rci + r;
+          wx[(static_cast<long>(ib) * rows + co * kk + q) * p.rci + r] =
+              ci < cin ? w[(static_cast<long>(co) * cin + ci) * kk + q] : 0.0f;
+        }
+}
+
+void split_phases(const DirectPlan& p, const float* x, float* xph) {
+  const int s = p.g.stride, h = p.g.in_h, w = p.g.in_w;
+  for (int ci = 0; ci < p.g.in_channels; ++ci)
+    for (int y = 0; y < h; ++y) {
+      const float* src = x + (static_cast<long>(ci) * h + y) * w;
+      for (int ph = 0; ph < s; ++ph) {
+        float* row = xph + ((static_cast<long>(ci) * h + y) * s + ph) * p.pw;
+        int j = 0;
+        if (s == 1) {
+          const int n = std::min(w, p.pw);
+          std::memcpy(row, src, sizeof(float) * static_cast<std::size_t>(n));
+          j = n;
+        } else {
+          for (; j < p.pw && j * s + ph < w; ++j) row[j] = src[j * s + ph];
+        }
+        for (; j < p.pw; ++j) row[j] = 0.0f;
+      }
+    }
+}
+
+void pad_output_gradient(const DirectPlan& p, const float* dy, float* dyp) {
+  const int oh = p.g.out_h(), ow = p.g.out_w();
+  std::memset(dyp, 0, sizeof(float) * p.dyp_floats());
+  for (int co = 0; co < p.g.out_channels; ++co)
+    for (int oy = 0; oy < oh; ++oy)
+      std::memcpy(dyp + (static_cast<long>(co) * oh + oy) * p.dyw + p.dyl, dy + (static_cast<long>(co) * oh + oy) * ow,
+                  sizeof(float) * static_cast<std::size_t>(ow));
+}
+
+void direct_forward(const DirectPlan& p, Isa isa, const float* xph, const float* wf, const float* b, bool relu,
+                    float* y, float* scratch) {
+  const int s = p.g.stride, oh = p.g.out_h(), ow = p.g.out_w(), cout = p.g.out_channels, taps = p.g.patch();
+  const long row_step = static_cast<long>(s) * s * p.pw;
+  for (int cb = 0; cb < p.cblocks; ++cb) {
+    const float* wp = wf + static_cast<long>(cb) * taps * p.rc;
+    const int rows = std::min(p.rc, cout - cb * p.rc);
+    for (int oy = 0; oy < oh; ++oy)
+      for (int v0 = 0; v0 < p.nv; v0 += max_tap_nv) {
+        const int nvc = std::min(max_tap_nv, p.nv - v0), n = nvc * 16;
+        run_taps(isa, nvc, p.rc, xph + oy * row_step + v0 * 16, p.fwd_src.data(), p.fwd_w.data(), taps, wp, scratch);
+        const int x0 = v0 * 16, cols = std::min(n, ow - x0);
+        for (int r = 0; r < rows; ++r) {
+          const int co = cb * p.rc + r;
+          const float bias = b[co];
+          const float* src = scratch + static_cast<long>(r) * n;
+          float* dst = y + (static_cast<long>(co) * oh + oy) * ow + x0;
+          if (relu)
+            for (int l = 0; l < cols; ++l) dst[l] = std::max(0.0f, src[l] + bias);
+          else
+            for (int l = 0; l < cols; ++l) dst[l] = src[l] + bias;
+        }
+      }
+  }
+}
+
+void direct_backward_input(const DirectPlan& p, Isa isa, const float* dyp, const float* wx, float* dx,
+                           float* scratch) {
+  const int s = p.g.stride, h = p.g.in_h, w = p.g.in_w, cin = p.g.in_channels;
+  const long wrows = static_cast<long>(p.g.out_channels) * p.g.kernel * p.g.kernel;
+  for (int ib = 0; ib < p.ciblocks; ++ib) {
+    const float* wp = wx + static_cast<long>(ib) * wrows * p.rci;
+    const int rows = std::min(p.rci, cin - ib * p.rci);
+    for (int y = 0; y < h; ++y)
+      for (int ph = 0; ph < s; ++ph) {
+        const int t0 = p.dx_begin[static_cast<std::size_t>(y * s + ph)];
+        const int t1 = p.dx_begin[static_cast<std::size_t>(y * s + ph + 1)];
+        for (int v0 = 0; v0 < p.nvx; v0 += max_tap_nv) {
+          const int nvc = std::min(max_tap_nv, p.nvx - v0), n = nvc * 16;
+          if (t1 > t0)
+            run_taps(isa, nvc, p.rci, dyp + v0 * 16, p.dx_src.data() + t0, p.dx_w.data() + t0, t1 - t0, wp, scratch);
+          else
+            std::fill(scratch, scratch + static_cast<long>(p.rci) * n, 0.0f);
+          for (int r = 0; r < rows; ++r) {
+            const float* src = scratch + static_cast<long>(r) * n;
+            float* dst = dx + (static_cast<long>(ib * p.rci + r) * h + y) * w;
+            for (int l = 0; l < n; ++l) {
+              const int col = (v0 * 16 + l) * s + ph;
+              if (col >= w) break;
+              dst[col] = src[l];
+            }
+          }
+        }
+      }
+  }
+}
+
+void direct_backward_weights(const DirectPlan& p, Isa isa, const float* xph, const float* dyp, int count,
+                             float* dw) {
+  const int s = p.g.stride, k = p.g.kernel, h = p.g.in_h, cin = p.g.in_channels, cout = p.g.out_channels;
+  const int oh = p.g.out_h();
+  WeightGradArgs a{};
+  a.xstride = static_cast<long>(p.xph_floats());
+  a.dystride = static_cast<long>(p.dyp_floats());
+  a.xrow = static_cast<long>(s) * s * p.pw;
+  a.dych = static_cast<long>(oh) * p.dyw;
+  a.dyw = p.dyw;
+  a.count = count;
+  a.oh = oh;
+  a.nv = p.nv;
+  float sums[max_w_rc * 8];
+  for (int cb = 0; cb < p.cpad / p.rcw; ++cb) {
+    const int rows = std::min(p.rcw, cout - cb * p.rcw);
+    a.dyp = dyp + static_cast<long>(cb) * p.rcw * a.dych + p.dyl;
+    for (int ci = 0; ci < cin; ++ci)
+      for (int kh = 0; kh < k; ++kh) {
+        a.xph = xph + (static_cast<long>(ci) * h + kh) * s * p.pw;
+        for (int kw0 = 0; kw0 < k; kw0 += p.kb) {
+          const int kbc = std::min(p.kb, k - kw0);
+          for (int c = 0; c < kbc; ++c) a.xkw[c] = ((kw0 + c) % s) * p.pw + (kw0 + c) / s;
+          WeightGradFn f = isa == Isa::best ? avx512_weight_grad_kernel(p.rcw, kbc) : nullptr;
+          if (f)
+            f(a, sums);
+          else
+            weight_grad_portable(p.rcw, kbc, a, sums);
+          for (int r = 0; r < rows; ++r) {
+            float* d = dw + ((static_cast<long>(cb * p.rcw + r) * cin + ci) * k + kh) * k + kw0;
+            for (int c = 0; c < kbc; ++c) d[c] += sums[r * kbc + c];
+          }
+        }
+      }
+  }
+}
+
+}  // namespace gd::nn::kernels

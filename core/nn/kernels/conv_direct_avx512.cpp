@@ -1,0 +1,138 @@
+// AVX-512 micro-kernels of conv_direct (see conv_direct_micro.hpp). Compiled in only when the
+// compiler targets AVX-512 (-march=native on the build machine); otherwise the lookups return nullptr
+// and conv_direct runs its portable kernels. Templates on the register block; the tables hold every
+// block that fits the 32 zmm registers (accumulators + the loaded vectors).
+#include <array>
+#include <utility>
+
+#include "core/nn/kernels/conv_direct_micro.hpp"
+
+#ifdef __AVX512F__
+// GCC 12 warns falsely (-Wuninitialized on __Y in avx512fintrin.h) inside _mm512_reduce_add_ps; the
+// warning is about the intrinsic's own code (as in gemm_eigen.cpp).
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+#include <immintrin.h>
+#endif
+
+namespace gd::nn::kernels {
+
+#ifdef __AVX512F__
+
+namespace {
+
+constexpr bool tap_fits(int nv, int rc) { return nv * rc + nv <= 31; }
+constexpr bool w_fits(int rcw, int kb) { return (kb + 1) * rcw <= 30; }
+
+template <int NV, int RC>
+void tap_avx512(const float* base, const int* src, const int* w, int taps, const float* wp, float* out) {
+  __m512 acc[RC][NV];
+#pragma GCC unroll 32
+  for (int r = 0; r < RC; ++r)
+#pragma GCC unroll 4
+    for (int v = 0; v < NV; ++v) acc[r][v] = _mm512_setzero_ps();
+  for (int t = 0; t < taps; ++t) {
+    const float* s = base + src[t];
+    const float* ww = wp + static_cast<long>(w[t]) * RC;
+    __m512 x[NV];
+#pragma GCC unroll 4
+    for (int v = 0; v < NV; ++v) x[v] = _mm512_loadu_ps(s + 16 * v);
+#pragma GCC unroll 32
+    for (int r = 0; r < RC; ++r) {
+      const __m512 b = _mm512_set1_ps(ww[r]);
+#pragma GCC unroll 4
+      for (int v = 0; v < NV; ++v) acc[r][v] = _mm512_fmadd_ps(b, x[v], acc[r][v]);
+    }
+  }
+#pragma GCC unroll 32
+  for (int r = 0; r < RC; ++r)
+#pragma GCC unroll 4
+    for (int v = 0; v < NV; ++v) _mm512_storeu_ps(out + (r * NV + v) * 16, acc[r][v]);
+}
+
+template <int RCW, int KB>
+void weight_grad_avx512(const WeightGradArgs& a, float* sums) {
+  __m512 acc[RCW][KB];
+#pragma GCC unroll 16
+  for (int r = 0; r < RCW; ++r)
+#pragma GCC unroll 8
+    for (int c = 0; c < KB; ++c) acc[r][c] = _mm512_setzero_ps();
+  for (int n = 0; n < a.count; ++n) {
+    const float* xs = a.xph + n * a.xstride;
+    const float* ds = a.dyp + n * a.dystride;
+    for (int oy = 0; oy < a.oh; ++oy) {
+      const float* xr = xs + oy * a.xrow;
+      const float* dr = ds + static_cast<long>(oy) * a.dyw;
+      for (int v = 0; v < a.nv; ++v) {
+        __m512 d[RCW];
+#pragma GCC unroll 16
+        for (int r = 0; r < RCW; ++r) d[r] = _mm512_loadu_ps(dr + r * a.dych + 16 * v);
+#pragma GCC unroll 8
+        for (int c = 0; c < KB; ++c) {
+          const __m512 x = _mm512_loadu_ps(xr + a.xkw[c] + 16 * v);
+#pragma GCC unroll 16
+          for (int r = 0; r < RCW; ++r) acc[r][c] = _mm512_fmadd_ps(d[r], x, acc[r][c]);
+        }
+      }
+    }
+  }
+#pragma GCC unroll 16
+  for (int r = 0; r < RCW; ++r)
+#pragma GCC unroll 8
+    for (int c = 0; c < KB; ++c) sums[r * KB + c] = _mm512_reduce_add_ps(acc[r][c]);
+}
+
+template <int NV, int RC>
+constexpr TapFn tap_entry() {
+  if constexpr (tap_fits(NV, RC))
+    return &tap_avx512<NV, RC>;
+  else
+    return nullptr;
+}
+template <int NV, int... R>
+constexpr std::array<TapFn, sizeof...(R)> tap_row(std::integer_sequence<int, R...>) {
+  return {tap_entry<NV, R + 1>()...};
+}
+constexpr std::array<std::array<TapFn, max_tap_rc>, max_tap_nv> tap_table = {
+    tap_row<1>(std::make_integer_sequence<int, max_tap_rc>{}), tap_row<2>(std::make_integer_sequence<int, max_tap_rc>{}),
+    tap_row<3>(std::make_integer_sequence<int, max_tap_rc>{}), tap_row<4>(std::make_integer_sequence<int, max_tap_rc>{})};
+
+template <int RCW, int KB>
+constexpr WeightGradFn w_entry() {
+  if constexpr (w_fits(RCW, KB))
+    return &weight_grad_avx512<RCW, KB>;
+  else
+    return nullptr;
+}
+template <int RCW, int... K>
+constexpr std::array<WeightGradFn, sizeof...(K)> w_row(std::integer_sequence<int, K...>) {
+  return {w_entry<RCW, K + 1>()...};
+}
+template <int... R>
+constexpr std::array<std::array<WeightGradFn, max_w_kb>, sizeof...(R)> w_rows(std::integer_sequence<int, R...>) {
+  return {w_row<R + 1>(std::make_integer_sequence<int, max_w_kb>{})...};
+}
+constexpr auto w_table = w_rows(std::make_integer_sequence<int, max_w_rc>{});
+
+}  // namespace
+
+TapFn avx512_tap_kernel(int nv, int rc) {
+  if (nv < 1 || nv > max_tap_nv || rc < 1 || rc > max_tap_rc) return nullptr;
+  return tap_table[static_cast<std::size_t>(nv - 1)][static_cast<std::size_t>(rc - 1)];
+}
+
+WeightGradFn avx512_weight_grad_kernel(int rcw, int kb) {
+  if (rcw < 1 || rcw > max_w_rc || kb < 1 || kb > max_w_kb) return nullptr;
+  return w_table[static_cast<std::size_t>(rcw - 1)][static_cast<std::size_t>(kb - 1)];
+}
+
+#else
+
+TapFn avx512_tap_kernel(int, int) { return nullptr; }
+WeightGradFn avx512_weight_grad_kernel(int, int) { return nullptr; }
+
+#endif
+
+}  // namespace gd::nn::kernels

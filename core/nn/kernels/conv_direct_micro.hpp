@@ -1,0 +1,32 @@
+// The micro-kernels behind conv_direct (internal to core/nn/kernels): the tap kernel (a register block
+// of rc rows x nv vectors of 16 outputs summed over a list of taps) and the weight-gradient kernel (a
+// block of rcw output channels x kb kernel columns reduced over pixels). conv_direct.cpp holds the
+// portable versions; conv_direct_avx512.cpp the AVX-512 ones (nullptr when not compiled in).
+#pragma once
+
+namespace gd::nn::kernels {
+
+// out[(r*nv + v)*16 + l] = sum_t wp[w[t]*rc + r] * base[src[t] + 16*v + l], r < rc, v < nv, l < 16.
+using TapFn = void (*)(const float* base, const int* src, const int* w, int taps, const float* wp, float* out);
+
+struct WeightGradArgs {
+  const float* xph;  // first sample's xph at (ci, kh, phase 0, j 0)
+  const float* dyp;  // first sample's dyp at (first channel of the block, oy 0, dyl)
+  long xstride, dystride;  // floats between consecutive samples
+  long xrow;               // floats between output rows in xph (s*s*pw)
+  long dych;               // floats between channels in dyp (OH*dyw)
+  int dyw, count, oh, nv;
+  int xkw[8];  // per kernel column of the block: (kw%s)*pw + kw/s
+};
+// sums[r*kb + c] = sum over samples, output rows oy, vectors v and lanes of
+// dyp[r*dych + oy*dyw + 16v + l] * xph[oy*xrow + xkw[c] + 16v + l].
+using WeightGradFn = void (*)(const WeightGradArgs& a, float* sums);
+
+inline constexpr int max_tap_nv = 4, max_tap_rc = 28, max_w_rc = 15, max_w_kb = 5;
+
+// The AVX-512 kernel for (nv, rc) or (rcw, kb); nullptr when AVX-512 is not compiled in or the block
+// does not fit the register file.
+TapFn avx512_tap_kernel(int nv, int rc);
+WeightGradFn avx512_weight_grad_kernel(int rcw, int kb);
+
+}  // namespace gd::nn::kernels
