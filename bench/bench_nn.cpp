@@ -1,7 +1,10 @@
-// PilotNet-gray speed: inference img/s at batch 32, MC dropout (T = 50) per image, and training
-// samples/s at batch 64 (keep maps from gaze maps, train-mode forward, MSE, backward, Adam), on 1 or 2
-// threads (the benchmark argument). The same workloads as ../shared/bench/torch-anchor (eval_b32,
-// mc_T50_n1, mc_T50_n16, train_b64): run both in one session and compare ratios (PERF.md).
+// PilotNet-gray speed (issue 12): inference img/s at batch 1, 32 and 256, MC dropout (T = 50) ms per
+// image for 1 and 16 images, and training samples/s at batch 64 (keep maps from gaze maps, train-mode
+// forward, MSE, backward, Adam), on 1 and 2 threads (the benchmark argument); each with the GFLOP/s
+// reached ("GFLOP/s", PERF.md's FLOP counts) and its fraction of the measured fp32 peak ("peak": 216
+// GFLOP/s per core). The same workloads as ../shared/bench/torch-anchor: bench/compare_torch.sh runs
+// both in one session and prints the ratios (PERF.md: the machine is noisy, compare ratios only).
+// BM_infer_gemm is the engine before issue 12 (im2col + Eigen GEMM), BM_conv the per-layer kernels.
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 #include <unistd.h>
@@ -20,6 +23,7 @@ using namespace gd::nn;
 namespace {
 
 constexpr double forward_flop = 46.46e6, train_flop = 135.7e6;  // per image / sample (PERF.md)
+constexpr double peak_gflops_per_core = 216;                     // measured 512-bit FMA peak (PERF.md)
 
 std::vector<float> uniform(std::size_t n, std::uint64_t seed, float lo, float hi) {
   std::mt19937_64 rng(seed);
@@ -65,7 +69,7 @@ struct Batch {
 
 // CPU that other processes used (or the hypervisor stole) while a benchmark ran, in cores: the machine
 // is shared, and a figure measured while others ran is not a speed (the torch anchor's harness drops
-// such blocks; compare_nn.sh keeps only repetitions with foreign < 0.15 cores).
+// such blocks; compare_torch.sh keeps only repetitions with foreign < 0.15 cores).
 class Interference {
  public:
   Interference() : wall_(std::chrono::steady_clock::now()), busy_(machine_busy()), own_(own_cpu()) {}
@@ -99,26 +103,35 @@ void counters(benchmark::State& state, double items, double flop, const Interfer
       benchmark::Counter(items * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   state.counters["GFLOP/s"] =
       benchmark::Counter(flop * static_cast<double>(state.iterations()) / 1e9, benchmark::Counter::kIsRate);
+  // Fraction of the peak of the threads used (the first benchmark argument is the thread count).
+  state.counters["peak"] = benchmark::Counter(
+      flop * static_cast<double>(state.iterations()) / 1e9 / (peak_gflops_per_core * static_cast<double>(state.range(0))),
+      benchmark::Counter::kIsRate);
 }
 
-void BM_infer(benchmark::State& state) {
+void use_kernels(PilotNet& net, ConvKernels k) {
+  for (int i = 0; i < 5; ++i) net.conv(i).set_kernels(k);
+}
+
+void infer(benchmark::State& state, ConvKernels kernels) {
   ThreadPool pool(static_cast<int>(state.range(0)));
   const int batch = static_cast<int>(state.range(1));
   PilotNet net(pool, 1);
+  use_kernels(net, kernels);
   Batch b(batch, 7);
   net.reserve(batch);
   net.predict(b.view());
   Interference interference;
   for (auto _ : state) benchmark::DoNotOptimize(net.predict(b.view()).data[0]);
   counters(state, batch, batch * forward_flop, interference);
+  state.counters["ms/batch"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) / 1e3,
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
-BENCHMARK(BM_infer)
-    ->ArgNames({"threads", "batch"})
-    ->Args({1, 32})
-    ->Args({2, 32})
-    ->Args({2, 1})
-    ->Args({2, 256})
-    ->UseRealTime();
+void BM_infer(benchmark::State& state) { infer(state, ConvKernels::direct); }
+void BM_infer_gemm(benchmark::State& state) { infer(state, ConvKernels::gemm); }
+BENCHMARK(BM_infer)->ArgNames({"threads", "batch"})->ArgsProduct({{1, 2}, {1, 32, 256}})->UseRealTime();
+BENCHMARK(BM_infer_gemm)->ArgNames({"threads", "batch"})->ArgsProduct({{1, 2}, {32}})->UseRealTime();
 
 void BM_mc_T50(benchmark::State& state) {
   ThreadPool pool(static_cast<int>(state.range(0)));
@@ -141,7 +154,7 @@ void BM_mc_T50(benchmark::State& state) {
   state.counters["ms/img"] = benchmark::Counter(images * static_cast<double>(state.iterations()) / 1e3,
                                                 benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
-BENCHMARK(BM_mc_T50)->ArgNames({"threads", "images"})->Args({1, 1})->Args({2, 1})->Args({2, 16})->UseRealTime();
+BENCHMARK(BM_mc_T50)->ArgNames({"threads", "images"})->ArgsProduct({{1, 2}, {1, 16}})->UseRealTime();
 
 void BM_train(benchmark::State& state) {
   ThreadPool pool(static_cast<int>(state.range(0)));
@@ -182,6 +195,7 @@ BENCHMARK(BM_train)->ArgNames({"threads", "batch"})->Args({1, 64})->Args({2, 64}
 
 // Per-layer kernels (where issue 12 starts): conv i (0..4 = conv1..conv5) forward, or backward with
 // weight and input gradients (conv1: weight gradients only, as in training), batch 64.
+// kernels: 0 direct (AVX-512 when built for it), 1 portable direct, 2 im2col + GEMM.
 void BM_conv(benchmark::State& state) {
   ThreadPool pool(static_cast<int>(state.range(0)));
   const int layer = static_cast<int>(state.range(1));
@@ -189,6 +203,7 @@ void BM_conv(benchmark::State& state) {
   const int batch = 64;
   PilotNet net(pool, 1);
   Conv2D& conv = net.conv(layer);
+  conv.set_kernels(static_cast<ConvKernels>(state.range(3)));
   static const Shape inputs[5] = {{1, 1, 66, 200}, {1, 24, 31, 98}, {1, 36, 14, 47}, {1, 48, 5, 22}, {1, 64, 3, 20}};
   const Shape in = inputs[layer].with_n(batch), out = conv.output_shape(in);
   auto x = uniform(in.size(), 1, -1, 1), dy = uniform(out.size(), 2, -1, 1);
@@ -206,8 +221,8 @@ void BM_conv(benchmark::State& state) {
   counters(state, batch, 2 * macs * (backward ? (layer == 0 ? 1 : 2) : 1), interference);
 }
 BENCHMARK(BM_conv)
-    ->ArgNames({"threads", "conv", "backward"})
-    ->ArgsProduct({{1}, {0, 1, 2, 3, 4}, {0, 1}})
+    ->ArgNames({"threads", "conv", "backward", "kernels"})
+    ->ArgsProduct({{1, 2}, {0, 1, 2, 3, 4}, {0, 1}, {0, 2}})
     ->UseRealTime();
 
 }  // namespace

@@ -28,6 +28,8 @@ PilotNet::PilotNet(ThreadPool& pool, std::uint64_t init_seed)
       fc4_(params_, "fc4", 10, 1) {
   params_.allocate();
   bind_all();
+  // Each conv is followed by a ReLU: the conv layers store max(0, .) themselves (one pass less per layer).
+  for (Conv2D* c : {&conv1_, &conv2_, &conv3_, &conv4_, &conv5_}) c->set_fused_relu(true);
   GD_CHECK(params_.parameter_count() == parameter_count, "PilotNet parameter count");
   init_uniform_fan_in(params_, init_seed);
 }
@@ -133,15 +135,11 @@ void PilotNet::forward_tail(int rows, ConstTensor keep2, std::span<const Dropout
       a4{a4_.data(), a4_shape.with_n(rows)}, a5{a5_.data(), a5_shape.with_n(rows)},
       f1{f1_.data(), f1_shape.with_n(rows)}, f2{f2_.data(), f2_shape.with_n(rows)},
       f3{f3_.data(), f3_shape.with_n(rows)}, y{y_.data(), y_shape.with_n(rows)};
-  conv2_.forward(d1, a2, pool);
-  relu_.forward(a2, a2, pool);
+  conv2_.forward(d1, a2, pool);  // ReLU fused (constructor)
   md2_.forward_rows(a2, keep2, rows2, d2, mode, seed, pool);
   conv3_.forward(d2, a3, pool);
-  relu_.forward(a3, a3, pool);
   conv4_.forward(a3, a4, pool);
-  relu_.forward(a4, a4, pool);
   conv5_.forward(a4, a5, pool);
-  relu_.forward(a5, a5, pool);
   fc1_.forward(a5.reshaped(flat_shape.with_n(rows)), f1, pool);
   relu_.forward(f1, f1, pool);
   fc2_.forward(f1, f2, pool);
@@ -157,8 +155,7 @@ ConstTensor PilotNet::forward(const PilotNetBatch& batch, const DropoutControl& 
   ensure(n, false);
   if (rows2_.size() < static_cast<std::size_t>(n)) rows2_.resize(static_cast<std::size_t>(n));
   Tensor a1{a1_.data(), a1_shape.with_n(n)}, d1{d1_.data(), a1_shape.with_n(n)};
-  conv1_.forward(batch.images, a1, *pool_);
-  relu_.forward(a1, a1, *pool_);
+  conv1_.forward(batch.images, a1, *pool_);  // ReLU fused
   md1_.forward(a1, batch.keep1, d1, dropout, *pool_);
   for (int i = 0; i < n; ++i)
     rows2_[static_cast<std::size_t>(i)] = {i, i, dropout.pass,
@@ -214,8 +211,7 @@ void PilotNet::mc_forward(const PilotNetBatch& batch, const McOptions& options, 
   if (n == 0) return;
   // The shared prefix: conv1 + ReLU once per image.
   Tensor prefix = prefix_.tensor(a1_shape.with_n(n));
-  conv1_.forward(batch.images, prefix, *pool_);
-  relu_.forward(prefix, prefix, *pool_);
+  conv1_.forward(batch.images, prefix, *pool_);  // ReLU fused
   const long total = static_cast<long>(n) * passes;
   const int chunk = static_cast<int>(std::min<long>(options.rows_per_batch, total));
   ensure(chunk, false);

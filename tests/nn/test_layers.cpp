@@ -383,3 +383,35 @@ TEST(Layers, ConvWithoutInputGradientStillGivesWeightGradients) {
 }
 
 }  // namespace
+
+namespace {
+
+// The fused ReLU stores exactly max(0, conv) with every kernel set, for one sample (split over the
+// threads by channel block) and for a batch (a sample per task).
+TEST(Layers, ConvFusedReluIsMaxOfZeroAndTheConvolution) {
+  ThreadPool pool(2);
+  for (ConvKernels k : {ConvKernels::direct, ConvKernels::portable, ConvKernels::gemm})
+    for (int n : {1, 5}) {
+      ParameterArena arena;
+      Conv2D conv(arena, "c", 3, 20, 5, 2);
+      arena.allocate();
+      conv.bind(arena);
+      auto p = random_vector(arena.values().size(), 11);
+      std::copy(p.begin(), p.end(), arena.values().begin());
+      conv.set_kernels(k);
+      Shape in{n, 3, 15, 40}, out = conv.output_shape(in);
+      auto x = random_vector(in.size(), 12);
+      std::vector<float> plain(out.size()), fused(out.size());
+      conv.forward({x.data(), in}, {plain.data(), out}, pool);
+      conv.set_fused_relu(true);
+      conv.forward({x.data(), in}, {fused.data(), out}, pool);
+      int negative = 0;
+      for (std::size_t i = 0; i < plain.size(); ++i) {
+        EXPECT_EQ(fused[i], std::max(0.0f, plain[i]));
+        negative += plain[i] < 0;
+      }
+      EXPECT_GT(negative, 0);  // the case exercises the clamp
+    }
+}
+
+}  // namespace

@@ -164,9 +164,14 @@ void pad_output_gradient(const DirectPlan& p, const float* dy, float* dyp) {
 
 void direct_forward(const DirectPlan& p, Isa isa, const float* xph, const float* wf, const float* b, bool relu,
                     float* y, float* scratch) {
+  direct_forward_blocks(p, isa, xph, wf, b, relu, y, scratch, 0, p.cblocks);
+}
+
+void direct_forward_blocks(const DirectPlan& p, Isa isa, const float* xph, const float* wf, const float* b,
+                           bool relu, float* y, float* scratch, int cb0, int cb1) {
   const int s = p.g.stride, oh = p.g.out_h(), ow = p.g.out_w(), cout = p.g.out_channels, taps = p.g.patch();
   const long row_step = static_cast<long>(s) * s * p.pw;
-  for (int cb = 0; cb < p.cblocks; ++cb) {
+  for (int cb = cb0; cb < cb1; ++cb) {
     const float* wp = wf + static_cast<long>(cb) * taps * p.rc;
     const int rows = std::min(p.rc, cout - cb * p.rc);
     for (int oy = 0; oy < oh; ++oy)
