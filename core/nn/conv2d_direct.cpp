@@ -13,10 +13,23 @@ namespace {
 // Weight gradients are summed per slot (a fixed run of sample groups) and the slots reduced in order.
 constexpr int direct_max_slots = 8;
 // Samples per weight-gradient call: as many as keep their phase-split inputs and padded output
-// gradients within about 768 KiB (the 1 MiB L2 of the machine, PERF.md), at most 8.
+// gradients within about 768 KiB (the 1 MiB L2 of the machine, PERF.md), at most 32 (small layers:
+// the weight-gradient kernel reduces its registers once per call, so it wants many pixels per call).
 int direct_group(const kernels::DirectPlan& p) {
   const std::size_t per = p.xph_floats() + p.dyp_floats();
-  return static_cast<int>(std::clamp<std::size_t>((192u * 1024u) / std::max<std::size_t>(per, 1), 1, 8));
+  return static_cast<int>(std::clamp<std::size_t>((192u * 1024u) / std::max<std::size_t>(per, 1), 1, 32));
+}
+// sum of x[0..n) in 16 interleaved partial sums (a plain float sum is one dependency chain that the
+// compiler may not vectorise; this one it does, and the order is fixed).
+float sum_floats(const float* x, int n) {
+  float part[16] = {};
+  int i = 0;
+  for (; i + 16 <= n; i += 16)
+    for (int l = 0; l < 16; ++l) part[l] += x[i + l];
+  for (int l = 0; i < n; ++i, ++l) part[l] += x[i];
+  float sum = 0;
+  for (float v : part) sum += v;
+  return sum;
 }
 bool same(const kernels::ConvGeometry& a, const kernels::ConvGeometry& b) {
   return a.in_channels == b.in_channels && a.in_h == b.in_h && a.in_w == b.in_w && a.out_channels == b.out_channels &&
@@ -102,11 +115,7 @@ void Conv2D::backward_direct(ConstTensor in, ConstTensor dout, Tensor din, Threa
         kernels::pad_output_gradient(p, dout.sample(s0 + i),
                                      ws.dyp.data() + p.dyp_floats() * static_cast<std::size_t>(i));
         const float* dy = dout.sample(s0 + i);
-        for (int c = 0; c < out_channels_; ++c) {
-          float sum = 0;
-          for (int q = 0; q < pixels; ++q) sum += dy[static_cast<long>(c) * pixels + q];
-          db[c] += sum;
-        }
+        for (int c = 0; c < out_channels_; ++c) db[c] += sum_floats(dy + static_cast<long>(c) * pixels, pixels);
       }
       kernels::direct_backward_weights(p, isa, ws.xph.data(), ws.dyp.data(), count, dw);
       if (wx)

@@ -135,9 +135,15 @@ void pack_dx_weights(const DirectPlan& p, const float* w, float* wx) {
 
 void split_phases(const DirectPlan& p, const float* x, float* xph) {
   const int s = p.g.stride, h = p.g.in_h, w = p.g.in_w;
+  const SplitRow2Fn split2 = s == 2 ? avx512_split_row2() : nullptr;
   for (int ci = 0; ci < p.g.in_channels; ++ci)
     for (int y = 0; y < h; ++y) {
       const float* src = x + (static_cast<long>(ci) * h + y) * w;
+      if (split2) {
+        float* row = xph + (static_cast<long>(ci) * h + y) * 2 * p.pw;
+        split2(src, w, p.pw, row, row + p.pw);
+        continue;
+      }
       for (int ph = 0; ph < s; ++ph) {
         float* row = xph + ((static_cast<long>(ci) * h + y) * s + ph) * p.pw;
         int j = 0;

@@ -116,7 +116,24 @@ constexpr std::array<std::array<WeightGradFn, max_w_kb>, sizeof...(R)> w_rows(st
 }
 constexpr auto w_table = w_rows(std::make_integer_sequence<int, max_w_rc>{});
 
+void split_row2_avx512(const float* src, int w, int pw, float* even, float* odd) {
+  const __m512i idx_even = _mm512_setr_epi32(0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
+  const __m512i idx_odd = _mm512_setr_epi32(1, 3, 5, 7, 9, 11, 13, 15, 17, 19, 21, 23, 25, 27, 29, 31);
+  int j = 0;
+  for (; j + 16 <= pw && 2 * j + 32 <= w; j += 16) {
+    const __m512 a = _mm512_loadu_ps(src + 2 * j), b = _mm512_loadu_ps(src + 2 * j + 16);
+    _mm512_storeu_ps(even + j, _mm512_permutex2var_ps(a, idx_even, b));
+    _mm512_storeu_ps(odd + j, _mm512_permutex2var_ps(a, idx_odd, b));
+  }
+  for (; j < pw; ++j) {
+    even[j] = 2 * j < w ? src[2 * j] : 0.0f;
+    odd[j] = 2 * j + 1 < w ? src[2 * j + 1] : 0.0f;
+  }
+}
+
 }  // namespace
+
+SplitRow2Fn avx512_split_row2() { return &split_row2_avx512; }
 
 TapFn avx512_tap_kernel(int nv, int rc) {
   if (nv < 1 || nv > max_tap_nv || rc < 1 || rc > max_tap_rc) return nullptr;
@@ -130,6 +147,7 @@ WeightGradFn avx512_weight_grad_kernel(int rcw, int kb) {
 
 #else
 
+SplitRow2Fn avx512_split_row2() { return nullptr; }
 TapFn avx512_tap_kernel(int, int) { return nullptr; }
 WeightGradFn avx512_weight_grad_kernel(int, int) { return nullptr; }
 

@@ -22,6 +22,11 @@ struct WeightGradArgs {
 // dyp[r*dych + oy*dyw + 16v + l] * xph[oy*xrow + xkw[c] + 16v + l].
 using WeightGradFn = void (*)(const WeightGradArgs& a, float* sums);
 
+// Stride-2 phase split of one input row: even[j] = src[2j], odd[j] = src[2j+1] for 2j+1 < w (even
+// also for 2j < w), j < pw; the rest of both rows 0.
+using SplitRow2Fn = void (*)(const float* src, int w, int pw, float* even, float* odd);
+SplitRow2Fn avx512_split_row2();
+
 inline constexpr int max_tap_nv = 4, max_tap_rc = 28, max_w_rc = 15, max_w_kb = 5;
 
 // The AVX-512 kernel for (nv, rc) or (rcw, kb); nullptr when AVX-512 is not compiled in or the block
