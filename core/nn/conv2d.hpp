@@ -47,7 +47,7 @@ class Conv2D : public Layer {
   int group_size(const kernels::ConvGeometry& g, int batch) const;
   struct Workspace {
     FloatBuffer col, tmp, dcol;
-    FloatBuffer xph, dyp, scratch;  // direct kernels
+    FloatBuffer xph, dyp, dyb, scratch;  // direct kernels
   };
   void ensure_workspaces(const kernels::ConvGeometry& g, int threads, int group, int slots);
   const kernels::DirectPlan& plan(const kernels::ConvGeometry& g);

@@ -16,7 +16,7 @@ constexpr int direct_max_slots = 8;
 // gradients within about 768 KiB (the 1 MiB L2 of the machine, PERF.md), at most 32 (small layers:
 // the weight-gradient kernel reduces its registers once per call, so it wants many pixels per call).
 int direct_group(const kernels::DirectPlan& p) {
-  const std::size_t per = p.xph_floats() + p.dyp_floats();
+  const std::size_t per = p.xph_floats() + p.dyb_floats();
   return static_cast<int>(std::clamp<std::size_t>((192u * 1024u) / std::max<std::size_t>(per, 1), 1, 32));
 }
 // sum of x[0..n) in 16 interleaved partial sums (a plain float sum is one dependency chain that the
@@ -94,7 +94,8 @@ void Conv2D::backward_direct(ConstTensor in, ConstTensor dout, Tensor din, Threa
   for (int t = 0; t < pool.size(); ++t) {
     auto& ws = workspaces_[static_cast<std::size_t>(t)];
     ws.xph.ensure(p.xph_floats() * static_cast<std::size_t>(group));
-    ws.dyp.ensure(p.dyp_floats() * static_cast<std::size_t>(group));
+    ws.dyb.ensure(p.dyb_floats() * static_cast<std::size_t>(group));
+    if (!din.empty()) ws.dyp.ensure(p.dyp_floats());
     ws.scratch.ensure(p.scratch_floats());
   }
   const std::size_t wcount = static_cast<std::size_t>(out_channels_) * p.g.patch();
@@ -112,16 +113,17 @@ void Conv2D::backward_direct(ConstTensor in, ConstTensor dout, Tensor din, Threa
       const int s0 = k * group, count = std::min(group, n - s0);
       for (int i = 0; i < count; ++i) {
         kernels::split_phases(p, in.sample(s0 + i), ws.xph.data() + p.xph_floats() * static_cast<std::size_t>(i));
-        kernels::pad_output_gradient(p, dout.sample(s0 + i),
-                                     ws.dyp.data() + p.dyp_floats() * static_cast<std::size_t>(i));
+        kernels::block_output_gradient(p, dout.sample(s0 + i),
+                                       ws.dyb.data() + p.dyb_floats() * static_cast<std::size_t>(i));
         const float* dy = dout.sample(s0 + i);
         for (int c = 0; c < out_channels_; ++c) db[c] += sum_floats(dy + static_cast<long>(c) * pixels, pixels);
       }
-      kernels::direct_backward_weights(p, isa, ws.xph.data(), ws.dyp.data(), count, dw);
+      kernels::direct_backward_weights(p, isa, ws.xph.data(), ws.dyb.data(), count, dw);
       if (wx)
-        for (int i = 0; i < count; ++i)
-          kernels::direct_backward_input(p, isa, ws.dyp.data() + p.dyp_floats() * static_cast<std::size_t>(i), wx,
-                                         din.sample(s0 + i), ws.scratch.data());
+        for (int i = 0; i < count; ++i) {
+          kernels::pad_output_gradient(p, dout.sample(s0 + i), ws.dyp.data());
+          kernels::direct_backward_input(p, isa, ws.dyp.data(), wx, din.sample(s0 + i), ws.scratch.data());
+        }
     }
   });
   for (int slot = 0; slot < slots; ++slot) {

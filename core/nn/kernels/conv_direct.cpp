@@ -32,16 +32,16 @@ void tap_portable(int nv, int rc, const float* base, const int* src, const int* 
 }
 
 void weight_grad_portable(int rcw, int kb, const WeightGradArgs& a, float* sums) {
-  const int n = a.nv * 16;
   for (int r = 0; r < rcw; ++r)
     for (int c = 0; c < kb; ++c) {
       float acc = 0;
       for (int i = 0; i < a.count; ++i)
-        for (int oy = 0; oy < a.oh; ++oy) {
-          const float* d = a.dyp + i * a.dystride + r * a.dych + static_cast<long>(oy) * a.dyw;
-          const float* x = a.xph + i * a.xstride + oy * a.xrow + a.xkw[c];
-          for (int l = 0; l < n; ++l) acc += d[l] * x[l];
-        }
+        for (int oy = 0; oy < a.oh; ++oy)
+          for (int v = 0; v < a.nv; ++v) {
+            const float* d = a.dyb + i * a.dystride + ((static_cast<long>(oy) * a.nv + v) * rcw + r) * 16;
+            const float* x = a.xph + i * a.xstride + oy * a.xrow + a.xkw[c] + 16 * v;
+            for (int l = 0; l < 16; ++l) acc += d[l] * x[l];
+          }
       sums[r * kb + c] = acc;
     }
 }
@@ -168,6 +168,21 @@ void pad_output_gradient(const DirectPlan& p, const float* dy, float* dyp) {
                   sizeof(float) * static_cast<std::size_t>(ow));
 }
 
+void block_output_gradient(const DirectPlan& p, const float* dy, float* dyb) {
+  const int oh = p.g.out_h(), ow = p.g.out_w(), cout = p.g.out_channels;
+  std::memset(dyb, 0, sizeof(float) * p.dyb_floats());
+  for (int co = 0; co < cout; ++co) {
+    const int cb = co / p.rcw, r = co % p.rcw;
+    for (int oy = 0; oy < oh; ++oy) {
+      const float* src = dy + (static_cast<long>(co) * oh + oy) * ow;
+      float* dst = dyb + ((static_cast<long>(cb) * oh + oy) * p.nv * p.rcw + r) * 16;
+      for (int v = 0; v < p.nv; ++v)
+        std::memcpy(dst + static_cast<long>(v) * p.rcw * 16, src + 16 * v,
+                    sizeof(float) * static_cast<std::size_t>(std::min(16, ow - 16 * v)));
+    }
+  }
+}
+
 void direct_forward(const DirectPlan& p, Isa isa, const float* xph, const float* wf, const float* b, bool relu,
                     float* y, float* scratch) {
   direct_forward_blocks(p, isa, xph, wf, b, relu, y, scratch, 0, p.cblocks);
@@ -230,23 +245,22 @@ void direct_backward_input(const DirectPlan& p, Isa isa, const float* dyp, const
   }
 }
 
-void direct_backward_weights(const DirectPlan& p, Isa isa, const float* xph, const float* dyp, int count,
+void direct_backward_weights(const DirectPlan& p, Isa isa, const float* xph, const float* dyb, int count,
                              float* dw) {
   const int s = p.g.stride, k = p.g.kernel, h = p.g.in_h, cin = p.g.in_channels, cout = p.g.out_channels;
   const int oh = p.g.out_h();
   WeightGradArgs a{};
   a.xstride = static_cast<long>(p.xph_floats());
-  a.dystride = static_cast<long>(p.dyp_floats());
+  a.dystride = static_cast<long>(p.dyb_floats());
   a.xrow = static_cast<long>(s) * s * p.pw;
-  a.dych = static_cast<long>(oh) * p.dyw;
-  a.dyw = p.dyw;
   a.count = count;
   a.oh = oh;
   a.nv = p.nv;
+  const long block = static_cast<long>(oh) * p.nv * p.rcw * 16;
   float sums[max_w_rc * 8];
   for (int cb = 0; cb < p.cpad / p.rcw; ++cb) {
     const int rows = std::min(p.rcw, cout - cb * p.rcw);
-    a.dyp = dyp + static_cast<long>(cb) * p.rcw * a.dych + p.dyl;
+    a.dyb = dyb + cb * block;
     for (int ci = 0; ci < cin; ++ci)
       for (int kh = 0; kh < k; ++kh) {
         a.xph = xph + (static_cast<long>(ci) * h + kh) * s * p.pw;

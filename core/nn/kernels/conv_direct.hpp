@@ -7,8 +7,9 @@
 // Layouts (per sample):
 //   xph  (Cin, H, s, pw): xph[ci][y][ph][j] = x[ci][y][j*s + ph] for j*s+ph < W, 0 elsewhere.
 //        Tap (ci,kh,kw) of output pixel (oy, ox) is xph[ci][oy*s+kh][kw%s][kw/s + ox].
-//   dyp  (Cpad, OH, dyw): dyp[co][oy][dyl + ox] = dy[co][oy][ox], 0 elsewhere (left pad dyl = (K-1)/s,
-//        channels padded with zero rows to a multiple of the weight-gradient block).
+//   dyp  (Cout, OH, dyw): dyp[co][oy][dyl + ox] = dy[co][oy][ox], 0 elsewhere (left pad dyl = (K-1)/s).
+//   dyb  (Cpad/rcw, OH, nv, rcw, 16): dy blocked for the weight gradient, dyb[cb][oy][v][r][l] =
+//        dy[cb*rcw + r][oy][16v + l], 0 past OW and Cout.
 //   packed forward weights  wf[cb][(ci*K+kh)*K+kw][rc]      = W[cb*rc + r][ci][kh][kw] (0 past Cout)
 //   packed dX weights       wx[ib][(co*K+kh)*K+kw][rci]    = W[co][ib*rci + r][kh][kw] (0 past Cin)
 // Every output is the sum over a list of "taps" (source offset, weight row) of a register block
@@ -54,7 +55,8 @@ struct DirectPlan {
   int cpad = 0;     // dyp channels: Cout rounded up to rcw
 
   std::size_t xph_floats() const { return static_cast<std::size_t>(g.in_channels) * g.in_h * g.stride * pw; }
-  std::size_t dyp_floats() const { return static_cast<std::size_t>(cpad) * g.out_h() * dyw; }
+  std::size_t dyp_floats() const { return static_cast<std::size_t>(g.out_channels) * g.out_h() * dyw; }
+  std::size_t dyb_floats() const { return static_cast<std::size_t>(cpad) * g.out_h() * nv * 16; }
   std::size_t wf_floats() const { return static_cast<std::size_t>(cblocks) * rc * g.patch(); }
   std::size_t wx_floats() const {
     return static_cast<std::size_t>(ciblocks) * rci * g.out_channels * g.kernel * g.kernel;
@@ -72,6 +74,7 @@ void pack_dx_weights(const DirectPlan& p, const float* w, float* wx);
 // One sample x (Cin,H,W) -> xph (xph_floats), one dy (Cout,OH,OW) -> dyp (dyp_floats).
 void split_phases(const DirectPlan& p, const float* x, float* xph);
 void pad_output_gradient(const DirectPlan& p, const float* dy, float* dyp);
+void block_output_gradient(const DirectPlan& p, const float* dy, float* dyb);
 
 // y (Cout,OH,OW) = conv(x) + b, then max(0, .) when relu. scratch: scratch_floats.
 void direct_forward(const DirectPlan& p, Isa isa, const float* xph, const float* wf, const float* b, bool relu,
@@ -83,8 +86,8 @@ void direct_forward_blocks(const DirectPlan& p, Isa isa, const float* xph, const
 // dx (Cin,H,W) = the input gradient of one sample (overwritten).
 void direct_backward_input(const DirectPlan& p, Isa isa, const float* dyp, const float* wx, float* dx,
                            float* scratch);
-// dw (Cout,Cin,K,K) += sum over the `count` samples (xph and dyp each of their plan size, consecutive)
+// dw (Cout,Cin,K,K) += sum over the `count` samples (xph and dyb each of their plan size, consecutive)
 // of dy (x) x. Bias gradients are not included.
-void direct_backward_weights(const DirectPlan& p, Isa isa, const float* xph, const float* dyp, int count, float* dw);
+void direct_backward_weights(const DirectPlan& p, Isa isa, const float* xph, const float* dyb, int count, float* dw);
 
 }  // namespace gd::nn::kernels

@@ -61,14 +61,13 @@ void weight_grad_avx512(const WeightGradArgs& a, float* sums) {
     for (int c = 0; c < KB; ++c) acc[r][c] = _mm512_setzero_ps();
   for (int n = 0; n < a.count; ++n) {
     const float* xs = a.xph + n * a.xstride;
-    const float* ds = a.dyp + n * a.dystride;
+    const float* dr = a.dyb + n * a.dystride;
     for (int oy = 0; oy < a.oh; ++oy) {
       const float* xr = xs + oy * a.xrow;
-      const float* dr = ds + static_cast<long>(oy) * a.dyw;
-      for (int v = 0; v < a.nv; ++v) {
+      for (int v = 0; v < a.nv; ++v, dr += RCW * 16) {
         __m512 d[RCW];
 #pragma GCC unroll 16
-        for (int r = 0; r < RCW; ++r) d[r] = _mm512_loadu_ps(dr + r * a.dych + 16 * v);
+        for (int r = 0; r < RCW; ++r) d[r] = _mm512_loadu_ps(dr + r * 16);
 #pragma GCC unroll 8
         for (int c = 0; c < KB; ++c) {
           const __m512 x = _mm512_loadu_ps(xr + a.xkw[c] + 16 * v);

@@ -11,15 +11,14 @@ using TapFn = void (*)(const float* base, const int* src, const int* w, int taps
 
 struct WeightGradArgs {
   const float* xph;  // first sample's xph at (ci, kh, phase 0, j 0)
-  const float* dyp;  // first sample's dyp at (first channel of the block, oy 0, dyl)
+  const float* dyb;  // first sample's blocked dy at the channel block: [oy][v][r][16], r < rcw
   long xstride, dystride;  // floats between consecutive samples
   long xrow;               // floats between output rows in xph (s*s*pw)
-  long dych;               // floats between channels in dyp (OH*dyw)
-  int dyw, count, oh, nv;
+  int count, oh, nv;
   int xkw[8];  // per kernel column of the block: (kw%s)*pw + kw/s
 };
-// sums[r*kb + c] = sum over samples, output rows oy, vectors v and lanes of
-// dyp[r*dych + oy*dyw + 16v + l] * xph[oy*xrow + xkw[c] + 16v + l].
+// sums[r*kb + c] = sum over samples, output rows oy, vectors v and lanes l of
+// dyb[((oy*nv + v)*rcw + r)*16 + l] * xph[oy*xrow + xkw[c] + 16v + l].
 using WeightGradFn = void (*)(const WeightGradArgs& a, float* sums);
 
 // Stride-2 phase split of one input row: even[j] = src[2j], odd[j] = src[2j+1] for 2j+1 < w (even
