@@ -17,16 +17,24 @@ int ceil_div(int a, int b) { return (a + b - 1) / b; }
 int balanced(int total, int max_block) { return ceil_div(total, ceil_div(total, std::max(1, max_block))); }
 
 void tap_portable(int nv, int rc, const float* base, const int* src, const int* w, int taps, const float* wp,
-                  float* out) {
+                  const TapOut& out) {
   const int n = nv * 16;
-  std::fill(out, out + static_cast<long>(rc) * n, 0.0f);
+  float acc[max_tap_rc * max_tap_nv * 16];
+  std::fill(acc, acc + static_cast<long>(rc) * n, 0.0f);
   for (int t = 0; t < taps; ++t) {
     const float* s = base + src[t];
     const float* ww = wp + static_cast<long>(w[t]) * rc;
     for (int r = 0; r < rc; ++r) {
       const float b = ww[r];
-      float* o = out + static_cast<long>(r) * n;
+      float* o = acc + static_cast<long>(r) * n;
       for (int l = 0; l < n; ++l) o[l] += b * s[l];
+    }
+  }
+  for (int r = 0; r < out.rows; ++r) {
+    const float bias = out.bias ? out.bias[r] : 0.0f;
+    for (int c = 0; c < out.cols; ++c) {
+      const float y = acc[r * n + c] + bias;
+      out.dst[r * out.stride + c] = out.relu ? std::max(0.0f, y) : y;
     }
   }
 }
@@ -48,7 +56,7 @@ void weight_grad_portable(int rcw, int kb, const WeightGradArgs& a, float* sums)
 
 // Runs the tap block (nv vectors, rc rows) with the ISA asked for.
 void run_taps(Isa isa, int nv, int rc, const float* base, const int* src, const int* w, int taps, const float* wp,
-              float* out) {
+              const TapOut& out) {
   TapFn f = isa == Isa::best ? avx512_tap_kernel(nv, rc) : nullptr;
   if (f)
     f(base, src, w, taps, wp, out);
@@ -198,20 +206,13 @@ void direct_forward_blocks(const DirectPlan& p, Isa isa, const float* xph, const
     for (int oy = 0; oy < oh; ++oy)
       for (int v0 = 0; v0 < p.nv; v0 += max_tap_nv) {
         const int nvc = std::min(max_tap_nv, p.nv - v0), n = nvc * 16;
-        run_taps(isa, nvc, p.rc, xph + oy * row_step + v0 * 16, p.fwd_src.data(), p.fwd_w.data(), taps, wp, scratch);
-        const int x0 = v0 * 16, cols = std::min(n, ow - x0);
-        for (int r = 0; r < rows; ++r) {
-          const int co = cb * p.rc + r;
-          const float bias = b[co];
-          const float* src = scratch + static_cast<long>(r) * n;
-          float* dst = y + (static_cast<long>(co) * oh + oy) * ow + x0;
-          if (relu)
-            for (int l = 0; l < cols; ++l) dst[l] = std::max(0.0f, src[l] + bias);
-          else
-            for (int l = 0; l < cols; ++l) dst[l] = src[l] + bias;
-        }
+        const int x0 = v0 * 16;
+        const TapOut o{y + (static_cast<long>(cb * p.rc) * oh + oy) * ow + x0, static_cast<long>(oh) * ow, b + cb * p.rc,
+                       rows, std::min(n, ow - x0), relu};
+        run_taps(isa, nvc, p.rc, xph + oy * row_step + x0, p.fwd_src.data(), p.fwd_w.data(), taps, wp, o);
       }
   }
+  (void)scratch;
 }
 
 void direct_backward_input(const DirectPlan& p, Isa isa, const float* dyp, const float* wx, float* dx,
@@ -227,8 +228,16 @@ void direct_backward_input(const DirectPlan& p, Isa isa, const float* dyp, const
         const int t1 = p.dx_begin[static_cast<std::size_t>(y * s + ph + 1)];
         for (int v0 = 0; v0 < p.nvx; v0 += max_tap_nv) {
           const int nvc = std::min(max_tap_nv, p.nvx - v0), n = nvc * 16;
+          if (s == 1 && t1 > t0) {  // unit stride: the block's sums are dx itself
+            const int j0 = v0 * 16;
+            run_taps(isa, nvc, p.rci, dyp + j0, p.dx_src.data() + t0, p.dx_w.data() + t0, t1 - t0, wp,
+                     TapOut{dx + (static_cast<long>(ib * p.rci) * h + y) * w + j0, static_cast<long>(h) * w, nullptr,
+                            rows, std::min(n, w - j0), false});
+            continue;
+          }
           if (t1 > t0)
-            run_taps(isa, nvc, p.rci, dyp + v0 * 16, p.dx_src.data() + t0, p.dx_w.data() + t0, t1 - t0, wp, scratch);
+            run_taps(isa, nvc, p.rci, dyp + v0 * 16, p.dx_src.data() + t0, p.dx_w.data() + t0, t1 - t0, wp,
+                     TapOut{scratch, n, nullptr, p.rci, n, false});
           else
             std::fill(scratch, scratch + static_cast<long>(p.rci) * n, 0.0f);
           for (int r = 0; r < rows; ++r) {

@@ -27,7 +27,7 @@ constexpr bool tap_fits(int nv, int rc) { return nv * rc + nv <= 31; }
 constexpr bool w_fits(int rcw, int kb) { return (kb + 1) * rcw <= 30; }
 
 template <int NV, int RC>
-void tap_avx512(const float* base, const int* src, const int* w, int taps, const float* wp, float* out) {
+void tap_avx512(const float* base, const int* src, const int* w, int taps, const float* wp, const TapOut& out) {
   __m512 acc[RC][NV];
 #pragma GCC unroll 32
   for (int r = 0; r < RC; ++r)
@@ -46,10 +46,23 @@ void tap_avx512(const float* base, const int* src, const int* w, int taps, const
       for (int v = 0; v < NV; ++v) acc[r][v] = _mm512_fmadd_ps(b, x[v], acc[r][v]);
     }
   }
+  const __m512 zero = _mm512_setzero_ps();
 #pragma GCC unroll 32
-  for (int r = 0; r < RC; ++r)
+  for (int r = 0; r < RC; ++r) {
+    if (r >= out.rows) break;
+    const __m512 bias = out.bias ? _mm512_set1_ps(out.bias[r]) : zero;
+    float* d = out.dst + r * out.stride;
 #pragma GCC unroll 4
-    for (int v = 0; v < NV; ++v) _mm512_storeu_ps(out + (r * NV + v) * 16, acc[r][v]);
+    for (int v = 0; v < NV; ++v) {
+      __m512 y = _mm512_add_ps(acc[r][v], bias);
+      if (out.relu) y = _mm512_max_ps(y, zero);
+      const int lanes = out.cols - 16 * v;
+      if (lanes >= 16)
+        _mm512_storeu_ps(d + 16 * v, y);
+      else if (lanes > 0)
+        _mm512_mask_storeu_ps(d + 16 * v, static_cast<__mmask16>((1u << lanes) - 1), y);
+    }
+  }
 }
 
 template <int RCW, int KB>

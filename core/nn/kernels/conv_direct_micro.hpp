@@ -6,8 +6,18 @@
 
 namespace gd::nn::kernels {
 
-// out[(r*nv + v)*16 + l] = sum_t wp[w[t]*rc + r] * base[src[t] + 16*v + l], r < rc, v < nv, l < 16.
-using TapFn = void (*)(const float* base, const int* src, const int* w, int taps, const float* wp, float* out);
+// Where a tap block's sums go: dst[r*stride + c] = f(sum(r, c) + bias[r]) for r < rows, c < cols
+// (bias nullptr: no bias; f = max(0, .) when relu, else identity).
+struct TapOut {
+  float* dst;
+  long stride;
+  const float* bias;
+  int rows, cols;
+  bool relu;
+};
+// sum(r, 16*v + l) = sum_t wp[w[t]*rc + r] * base[src[t] + 16*v + l], r < rc, v < nv, l < 16, written
+// as `out` says (the forward pass stores straight into the layer's output with bias and ReLU).
+using TapFn = void (*)(const float* base, const int* src, const int* w, int taps, const float* wp, const TapOut& out);
 
 struct WeightGradArgs {
   const float* xph;  // first sample's xph at (ci, kh, phase 0, j 0)
