@@ -69,8 +69,18 @@ void run_taps(Isa isa, int nv, int rc, const float* base, const int* src, const 
 bool avx512_compiled() { return avx512_tap_kernel(1, 1) != nullptr; }
 
 std::size_t DirectPlan::scratch_floats() const {
-  return static_cast<std::size_t>(std::max(rc * std::min(nv, max_tap_nv), rci * std::min(nvx, max_tap_nv))) * 16;
+  const int block = std::max(rc * std::min(nv, max_tap_nv), rci * std::min(nvx, max_tap_nv)) * 16;
+  return static_cast<std::size_t>(std::max(block, 2 * rci * nvx * 16));  // stride 2: both phases of a row
 }
+
+namespace {
+void merge_row2_portable(const float* even, const float* odd, int w, float* dst) {
+  for (int j = 0; 2 * j < w; ++j) {
+    dst[2 * j] = even[j];
+    if (2 * j + 1 < w) dst[2 * j + 1] = odd[j];
+  }
+}
+}  // namespace
 
 DirectPlan make_direct_plan(const ConvGeometry& g) {
   DirectPlan p;
@@ -222,7 +232,32 @@ void direct_backward_input(const DirectPlan& p, Isa isa, const float* dyp, const
   for (int ib = 0; ib < p.ciblocks; ++ib) {
     const float* wp = wx + static_cast<long>(ib) * wrows * p.rci;
     const int rows = std::min(p.rci, cin - ib * p.rci);
-    for (int y = 0; y < h; ++y)
+    for (int y = 0; y < h; ++y) {
+      if (s == 2) {
+        // Both phases of the row into scratch (even then odd, rci rows of L each), then interleaved.
+        const int L = p.nvx * 16;
+        for (int ph = 0; ph < 2; ++ph) {
+          const int t0 = p.dx_begin[static_cast<std::size_t>(y * 2 + ph)];
+          const int t1 = p.dx_begin[static_cast<std::size_t>(y * 2 + ph + 1)];
+          float* rowbuf = scratch + static_cast<long>(ph) * p.rci * L;
+          for (int v0 = 0; v0 < p.nvx; v0 += max_tap_nv) {
+            const int nvc = std::min(max_tap_nv, p.nvx - v0), j0 = v0 * 16;
+            if (t1 > t0)
+              run_taps(isa, nvc, p.rci, dyp + j0, p.dx_src.data() + t0, p.dx_w.data() + t0, t1 - t0, wp,
+                       TapOut{rowbuf + j0, L, nullptr, rows, nvc * 16, false});
+            else
+              for (int r = 0; r < rows; ++r) std::fill(rowbuf + r * L + j0, rowbuf + r * L + j0 + nvc * 16, 0.0f);
+          }
+        }
+        const MergeRow2Fn merge = isa == Isa::best ? avx512_merge_row2() : nullptr;
+        for (int r = 0; r < rows; ++r) {
+          float* dst = dx + (static_cast<long>(ib * p.rci + r) * h + y) * w;
+          const float* even = scratch + static_cast<long>(r) * L;
+          const float* odd = scratch + static_cast<long>(p.rci + r) * L;
+          (merge ? merge : merge_row2_portable)(even, odd, w, dst);
+        }
+        continue;
+      }
       for (int ph = 0; ph < s; ++ph) {
         const int t0 = p.dx_begin[static_cast<std::size_t>(y * s + ph)];
         const int t1 = p.dx_begin[static_cast<std::size_t>(y * s + ph + 1)];
@@ -251,6 +286,7 @@ void direct_backward_input(const DirectPlan& p, Isa isa, const float* dyp, const
           }
         }
       }
+    }
   }
 }
 

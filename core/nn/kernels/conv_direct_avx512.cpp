@@ -143,9 +143,25 @@ void split_row2_avx512(const float* src, int w, int pw, float* even, float* odd)
   }
 }
 
+void merge_row2_avx512(const float* even, const float* odd, int w, float* dst) {
+  const __m512i idx_lo = _mm512_setr_epi32(0, 16, 1, 17, 2, 18, 3, 19, 4, 20, 5, 21, 6, 22, 7, 23);
+  const __m512i idx_hi = _mm512_setr_epi32(8, 24, 9, 25, 10, 26, 11, 27, 12, 28, 13, 29, 14, 30, 15, 31);
+  int j = 0;
+  for (; 2 * j + 32 <= w; j += 16) {
+    const __m512 e = _mm512_loadu_ps(even + j), o = _mm512_loadu_ps(odd + j);
+    _mm512_storeu_ps(dst + 2 * j, _mm512_permutex2var_ps(e, idx_lo, o));
+    _mm512_storeu_ps(dst + 2 * j + 16, _mm512_permutex2var_ps(e, idx_hi, o));
+  }
+  for (; 2 * j < w; ++j) {
+    dst[2 * j] = even[j];
+    if (2 * j + 1 < w) dst[2 * j + 1] = odd[j];
+  }
+}
+
 }  // namespace
 
 SplitRow2Fn avx512_split_row2() { return &split_row2_avx512; }
+MergeRow2Fn avx512_merge_row2() { return &merge_row2_avx512; }
 
 TapFn avx512_tap_kernel(int nv, int rc) {
   if (nv < 1 || nv > max_tap_nv || rc < 1 || rc > max_tap_rc) return nullptr;
@@ -160,6 +176,7 @@ WeightGradFn avx512_weight_grad_kernel(int rcw, int kb) {
 #else
 
 SplitRow2Fn avx512_split_row2() { return nullptr; }
+MergeRow2Fn avx512_merge_row2() { return nullptr; }
 TapFn avx512_tap_kernel(int, int) { return nullptr; }
 WeightGradFn avx512_weight_grad_kernel(int, int) { return nullptr; }
 

@@ -35,6 +35,9 @@ using WeightGradFn = void (*)(const WeightGradArgs& a, float* sums);
 // also for 2j < w), j < pw; the rest of both rows 0.
 using SplitRow2Fn = void (*)(const float* src, int w, int pw, float* even, float* odd);
 SplitRow2Fn avx512_split_row2();
+// The inverse for one dx row: dst[2j] = even[j] (2j < w), dst[2j+1] = odd[j] (2j+1 < w).
+using MergeRow2Fn = void (*)(const float* even, const float* odd, int w, float* dst);
+MergeRow2Fn avx512_merge_row2();
 
 inline constexpr int max_tap_nv = 4, max_tap_rc = 28, max_w_rc = 15, max_w_kb = 5;
 
