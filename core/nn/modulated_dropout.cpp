@@ -91,10 +91,16 @@ void ModulatedDropout::forward_rows(ConstTensor in, ConstTensor keep, std::span<
         draw_mask(k, hw, seed, stream_, row.pass, row.sample, m);
       else if (mode == DropoutMode::deterministic)
         std::memcpy(m, k, sizeof(float) * static_cast<std::size_t>(hw));
-      double ksum = 0, msum = 0;
+      // In 8 partial double sums: one long chain of dependent adds cost more than the mask itself.
+      double ks[8] = {}, ms[8] = {};
       for (int p = 0; p < hw; ++p) {
-        ksum += k[p];
-        msum += m[p];
+        ks[p % 8] += k[p];
+        ms[p % 8] += m[p];
+      }
+      double ksum = 0, msum = 0;
+      for (int l = 0; l < 8; ++l) {
+        ksum += ks[l];
+        msum += ms[l];
       }
       DropRate& rate = rates_[static_cast<std::size_t>(r)];
       rate.expected = static_cast<float>(1.0 - ksum / hw);
