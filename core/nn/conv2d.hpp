@@ -63,7 +63,6 @@ class Conv2D : public Layer {
   bool fused_relu_ = false;
   std::vector<kernels::DirectPlan> plans_;  // one per input geometry seen (PilotNet: one)
   FloatBuffer packed_w_;                    // weights packed for the direct kernels
-  FloatBuffer shared_xph_;                  // small batches: the phase-split samples, shared by the threads
 };
 
 }  // namespace gd::nn

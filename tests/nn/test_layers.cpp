@@ -386,8 +386,7 @@ TEST(Layers, ConvWithoutInputGradientStillGivesWeightGradients) {
 
 namespace {
 
-// The fused ReLU stores exactly max(0, conv) with every kernel set, for one sample (split over the
-// threads by channel block) and for a batch (a sample per task).
+// The fused ReLU stores exactly max(0, conv) with every kernel set, for one sample and for a batch.
 TEST(Layers, ConvFusedReluIsMaxOfZeroAndTheConvolution) {
   ThreadPool pool(2);
   for (ConvKernels k : {ConvKernels::direct, ConvKernels::portable, ConvKernels::gemm})
