@@ -134,6 +134,27 @@ void ModulatedDropout::backward(ConstTensor dout, Tensor din, ThreadPool& pool) 
   });
 }
 
+void ModulatedDropout::backward_through_relu(ConstTensor dout, ConstTensor relu_out, Tensor din,
+                                             ThreadPool& pool) const {
+  if (din.empty()) return;
+  const Shape fs = dout.shape;
+  GD_CHECK(din.shape == fs && relu_out.shape == fs, "dropout gradient shape");
+  GD_CHECK(multiplier_view_.shape == (Shape{fs.n, 1, fs.h, fs.w}), "dropout backward without a matching forward");
+  const int hw = fs.h * fs.w;
+  pool.parallel_for(fs.n, 1, [&](int begin, int end, int) {
+    for (int r = begin; r < end; ++r) {
+      const float* m = multiplier_view_.sample(r);
+      for (int c = 0; c < fs.c; ++c) {
+        const std::size_t off = static_cast<std::size_t>(c) * hw;
+        const float* g = dout.sample(r) + off;
+        const float* a = relu_out.sample(r) + off;
+        float* d = din.sample(r) + off;
+        for (int p = 0; p < hw; ++p) d[p] = a[p] > 0.0f ? g[p] * m[p] : 0.0f;
+      }
+    }
+  });
+}
+
 void ModulatedDropout::configure(ConstTensor keep, const DropoutControl& control) {
   configured_keep_ = keep;
   configured_control_ = control;

@@ -70,6 +70,10 @@ class ModulatedDropout : public Layer {
                     std::uint64_t seed, ThreadPool& pool);
   // din = dout * (M or K of the last forward), per channel. din may be dout (in place).
   void backward(ConstTensor dout, Tensor din, ThreadPool& pool) const;
+  // The same and the backward of the ReLU before this layer in one pass (issue 12: one pass over the
+  // feature map less): din = relu_out > 0 ? dout * (M or K) : 0, relu_out being the ReLU's output (this
+  // layer's input). Bit for bit backward() followed by ReLU::backward. din may be dout.
+  void backward_through_relu(ConstTensor dout, ConstTensor relu_out, Tensor din, ThreadPool& pool) const;
 
   // Layer interface: forward with the keep map and control of the last configure().
   void configure(ConstTensor keep, const DropoutControl& control);

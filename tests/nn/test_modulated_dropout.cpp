@@ -7,6 +7,7 @@
 
 #include <cmath>
 
+#include "core/nn/activations.hpp"
 #include "core/nn/modulated_dropout.hpp"
 #include "core/nn/pilotnet.hpp"
 #include "core/nn/reference/reference_layers.hpp"
@@ -283,6 +284,34 @@ TEST(ModulatedDropout, RowsFormReadsSharedInputsWithPerRowKeys) {
     single.forward({f.data() + img * s.sample_size(), s.with_n(1)}, {keep.data() + img * 30, {1, 1, 5, 6}},
                    {o.data(), s.with_n(1)}, {DropoutMode::mc, 8, rows[static_cast<std::size_t>(r)].pass, &id}, pool);
     for (std::size_t i = 0; i < o.size(); ++i) ASSERT_EQ(out[r * s.sample_size() + i], o[i]);
+  }
+}
+
+}  // namespace
+
+namespace {
+
+// The fused dropout + ReLU backward equals the two layers' backward passes one after the other.
+TEST(ModulatedDropout, BackwardThroughReluEqualsBothBackwards) {
+  using namespace gd::nn;
+  ThreadPool pool(2);
+  const Shape fs{3, 4, 5, 7}, ms{3, 1, 5, 7};
+  auto x = gd::nn::test::random_vector(fs.size(), 1), g = gd::nn::test::random_vector(fs.size(), 2);
+  auto k = gd::nn::test::random_vector(ms.size(), 3, 0.3f, 1.0f);
+  std::vector<float> a(fs.size()), d(fs.size());
+  ReLU relu;
+  relu.forward({x.data(), fs}, {a.data(), fs}, pool);
+  for (DropoutMode mode : {DropoutMode::train, DropoutMode::deterministic}) {
+    ModulatedDropout md(5);
+    md.forward({a.data(), fs}, {k.data(), ms}, {d.data(), fs}, {mode, 9, 1}, pool);
+    std::vector<float> two(fs.size()), one(fs.size());
+    md.backward({g.data(), fs}, {two.data(), fs}, pool);
+    relu.backward({a.data(), fs}, {a.data(), fs}, {two.data(), fs}, {two.data(), fs}, pool);
+    md.backward_through_relu({g.data(), fs}, {a.data(), fs}, {one.data(), fs}, pool);
+    EXPECT_EQ(one, two);
+    int zero = 0;
+    for (float v : one) zero += v == 0.0f;
+    EXPECT_GT(zero, 0);
   }
 }
 
