@@ -1,6 +1,8 @@
-# nn: the CNN engine (tensors, layers, modulated dropout, PilotNet, Adam, the model file).
+# nn: the CNN engine (tensors, layers, modulated dropout, PilotNet, the gaze network, Adam, the model file).
 target_sources(gazedrop_core PRIVATE
   tensor.cpp parameters.cpp thread_pool.cpp
   conv2d.cpp dense.cpp activations.cpp modulated_dropout.cpp loss.cpp adam.cpp init.cpp
   pilotnet.cpp model_file.cpp driving_model.cpp input_spec.cpp
+  pad2d.cpp conv_transpose2d.cpp instance_norm.cpp gaze_activations.cpp concat.cpp dropout.cpp gaze_loss.cpp
+  gaze_net.cpp gaze_model.cpp
   kernels/gemm_eigen.cpp kernels/conv2d_gemm.cpp)

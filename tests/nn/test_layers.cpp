@@ -6,6 +6,9 @@
 //      reference forward: per coordinate for small shapes, along random directions for large ones;
 //   4. parameter gradients accumulate (two backward passes give exactly twice one);
 //   5. the result does not depend on the thread count (1 vs 2 threads, bit for bit).
+// The gaze network's layers (transposed convolution, zero padding, instance norm, leaky ReLU, tanh,
+// sigmoid, decoder dropout, the skip concatenation) are cases of the same table, with their references
+// in core/nn/reference/reference_gaze_layers.hpp.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -14,9 +17,16 @@
 #include <random>
 
 #include "core/nn/activations.hpp"
+#include "core/nn/concat.hpp"
 #include "core/nn/conv2d.hpp"
+#include "core/nn/conv_transpose2d.hpp"
 #include "core/nn/dense.hpp"
+#include "core/nn/dropout.hpp"
+#include "core/nn/gaze_activations.hpp"
+#include "core/nn/instance_norm.hpp"
 #include "core/nn/modulated_dropout.hpp"
+#include "core/nn/pad2d.hpp"
+#include "core/nn/reference/reference_gaze_layers.hpp"
 #include "core/nn/reference/reference_layers.hpp"
 #include "tests/nn/nn_test_support.hpp"
 
@@ -26,15 +36,44 @@ using gd::nn::test::random_vector;
 
 namespace {
 
-enum class Op { conv, dense, relu, flatten, dropout_frozen, dropout_deterministic };
+enum class Op {
+  conv, dense, relu, flatten, dropout_frozen, dropout_deterministic,
+  // the gaze network's
+  conv_transpose, pad, instance_norm, leaky_relu, tanh, sigmoid, dropout_train, concat
+};
 
 struct LayerCase {
   const char* name;
   Op op;
   Shape in;
-  int out = 0, kernel = 0, stride = 1;  // conv: out channels, kernel, stride; dense: out features
+  int out = 0, kernel = 0, stride = 1;  // conv: out channels, kernel, stride; dense: out features; concat: Ca
   int coordinates = 12;                 // per-coordinate finite differences per tensor (0: directions only)
   double max_nmse = 1e-10;
+  int padding = 0;  // conv_transpose and pad
+};
+
+constexpr float leaky_slope = 0.2f, dropout_p = 0.5f;
+
+// The concatenation as a one-input layer for the table: the input (N, Ca+Cb, H, W) holds a (N,Ca,H,W)
+// followed by b (N,Cb,H,W) in memory (not per sample), so the output is a real permutation of it.
+class ConcatAsLayer : public Layer {
+ public:
+  explicit ConcatAsLayer(int ca) : ca_(ca) {}
+  std::string_view kind() const override { return "concat"; }
+  Shape output_shape(const Shape& in) const override { return in; }
+  void forward(ConstTensor in, Tensor out, ThreadPool& pool) override {
+    auto [a, b] = parts(in.shape);
+    concat_.forward({in.data, a}, {in.data + a.size(), b}, out, pool);
+  }
+  void backward(ConstTensor in, ConstTensor, ConstTensor dout, Tensor din, ThreadPool& pool) override {
+    auto [a, b] = parts(in.shape);
+    concat_.backward(dout, {din.data, a}, {din.data + a.size(), b}, pool);
+  }
+  std::pair<Shape, Shape> parts(const Shape& s) const { return {{s.n, ca_, s.h, s.w}, {s.n, s.c - ca_, s.h, s.w}}; }
+
+ private:
+  int ca_;
+  ChannelConcat concat_;
 };
 
 void PrintTo(const LayerCase& c, std::ostream* os) { *os << c.name << " in " << c.in.str(); }
@@ -66,6 +105,30 @@ std::unique_ptr<Instance> make(const LayerCase& c, std::uint64_t seed) {
     case Op::dropout_deterministic:
       inst->layer = std::make_unique<ModulatedDropout>(7);
       break;
+    case Op::conv_transpose:
+      inst->layer = std::make_unique<ConvTranspose2D>(inst->arena, "up", c.in.c, c.out, c.kernel, c.stride, c.padding);
+      break;
+    case Op::pad:
+      inst->layer = std::make_unique<ZeroPad2D>(c.padding);
+      break;
+    case Op::instance_norm:
+      inst->layer = std::make_unique<InstanceNorm2D>(inst->arena, "norm", c.in.c);
+      break;
+    case Op::leaky_relu:
+      inst->layer = std::make_unique<LeakyReLU>(leaky_slope);
+      break;
+    case Op::tanh:
+      inst->layer = std::make_unique<Tanh>();
+      break;
+    case Op::sigmoid:
+      inst->layer = std::make_unique<Sigmoid>();
+      break;
+    case Op::dropout_train:
+      inst->layer = std::make_unique<Dropout>(dropout_p, 11);
+      break;
+    case Op::concat:
+      inst->layer = std::make_unique<ConcatAsLayer>(c.out);
+      break;
   }
   inst->arena.allocate();
   inst->layer->bind(inst->arena);
@@ -73,9 +136,21 @@ std::unique_ptr<Instance> make(const LayerCase& c, std::uint64_t seed) {
   auto p = random_vector(inst->arena.values().size(), seed + 1);
   std::copy(p.begin(), p.end(), inst->arena.values().begin());
   inst->x = random_vector(c.in.size(), seed + 2);
-  if (c.op == Op::relu)
+  if (c.op == Op::relu || c.op == Op::leaky_relu)
     for (auto& v : inst->x) v = v >= 0 ? v + 0.05f : v - 0.05f;
+  if (c.op == Op::tanh || c.op == Op::sigmoid)
+    for (auto& v : inst->x) v *= 3.0f;  // into the curved part
   inst->out_shape = inst->layer->output_shape(c.in);
+  if (c.op == Op::dropout_train) {
+    // Training mode with a fixed (seed, pass, samples) draws the same mask on every forward: draw it once
+    // here for the reference, and let the table's forward draw it again.
+    auto& d = static_cast<Dropout&>(*inst->layer);
+    d.configure({DropoutMode::train, 1234, 3});
+    ThreadPool one(1);
+    std::vector<float> y(c.in.size());
+    d.forward({inst->x.data(), c.in}, {y.data(), c.in}, one);
+    inst->mult.assign(d.mask().data, d.mask().data + c.in.size());
+  }
   if (c.op == Op::dropout_frozen || c.op == Op::dropout_deterministic) {
     auto& md = static_cast<ModulatedDropout&>(*inst->layer);
     Shape ms{c.in.n, 1, c.in.h, c.in.w};
@@ -124,6 +199,40 @@ std::vector<double> reference_forward(const LayerCase& c, const Instance& inst, 
       dropout_apply(x.data(), s.n, s.c, s.h * s.w, m.data(), y.data());
       break;
     }
+    case Op::conv_transpose: {
+      const double* w = p.data() + inst.arena.entries()[0].offset;
+      const double* b = p.data() + inst.arena.entries()[1].offset;
+      conv_transpose2d_forward(x.data(), s.n, s.c, s.h, s.w, w, b, c.out, c.kernel, c.stride, c.padding, y.data());
+      break;
+    }
+    case Op::pad:
+      pad2d_forward(x.data(), s.n, s.c, s.h, s.w, c.padding, y.data());
+      break;
+    case Op::instance_norm: {
+      const double* g = p.data() + inst.arena.entries()[0].offset;
+      const double* b = p.data() + inst.arena.entries()[1].offset;
+      instance_norm_forward(x.data(), s.n, s.c, s.h * s.w, g, b, 1e-5, y.data());
+      break;
+    }
+    case Op::leaky_relu:
+      leaky_relu_forward(x.data(), x.size(), static_cast<double>(leaky_slope), y.data());
+      break;
+    case Op::tanh:
+      tanh_forward(x.data(), x.size(), y.data());
+      break;
+    case Op::sigmoid:
+      sigmoid_forward(x.data(), x.size(), y.data());
+      break;
+    case Op::dropout_train: {
+      auto m = gd::nn::test::to_double(inst.mult);
+      dropout_forward(x.data(), m.data(), x.size(), y.data());
+      break;
+    }
+    case Op::concat: {
+      const std::size_t na = static_cast<std::size_t>(s.n) * c.out * s.h * s.w;
+      concat_forward(x.data(), x.data() + na, s.n, c.out, s.c - c.out, s.h * s.w, y.data());
+      break;
+    }
   }
   return y;
 }
@@ -161,6 +270,40 @@ void reference_backward(const LayerCase& c, const Instance& inst, const std::vec
       dropout_apply(dy.data(), s.n, s.c, s.h * s.w, m.data(), dx.data());
       break;
     }
+    case Op::conv_transpose: {
+      const auto& e = inst.arena.entries();
+      conv_transpose2d_backward(x.data(), s.n, s.c, s.h, s.w, p.data() + e[0].offset, c.out, c.kernel, c.stride,
+                                c.padding, dy.data(), dp.data() + e[0].offset, dp.data() + e[1].offset, dx.data());
+      break;
+    }
+    case Op::pad:
+      pad2d_backward(dy.data(), s.n, s.c, s.h, s.w, c.padding, dx.data());
+      break;
+    case Op::instance_norm: {
+      const auto& e = inst.arena.entries();
+      instance_norm_backward(x.data(), s.n, s.c, s.h * s.w, p.data() + e[0].offset, 1e-5, dy.data(),
+                             dp.data() + e[0].offset, dp.data() + e[1].offset, dx.data());
+      break;
+    }
+    case Op::leaky_relu:
+      leaky_relu_backward(x.data(), dy.data(), x.size(), static_cast<double>(leaky_slope), dx.data());
+      break;
+    case Op::tanh:
+      tanh_backward(x.data(), dy.data(), x.size(), dx.data());
+      break;
+    case Op::sigmoid:
+      sigmoid_backward(x.data(), dy.data(), x.size(), dx.data());
+      break;
+    case Op::dropout_train: {
+      auto m = gd::nn::test::to_double(inst.mult);
+      dropout_forward(dy.data(), m.data(), dy.size(), dx.data());
+      break;
+    }
+    case Op::concat: {
+      const std::size_t na = static_cast<std::size_t>(s.n) * c.out * s.h * s.w;
+      concat_backward(dy.data(), s.n, c.out, s.c - c.out, s.h * s.w, dx.data(), dx.data() + na);
+      break;
+    }
   }
 }
 
@@ -193,6 +336,29 @@ const LayerCase cases[] = {
     {"dropout_frozen_small", Op::dropout_frozen, {3, 5, 4, 7}},
     {"dropout_deterministic_md2", Op::dropout_deterministic, {3, 36, 14, 47}, 0, 0, 1, 8},
     {"dropout_deterministic_small", Op::dropout_deterministic, {2, 3, 5, 5}},
+    // The gaze network's layers: its shapes (docs/gaze-network.md), then odd ones.
+    {"conv_transpose_dec4", Op::conv_transpose, {3, 128, 4, 8}, 64, 4, 2, 0, 1e-10, 1},
+    {"conv_transpose_dec1", Op::conv_transpose, {2, 32, 32, 64}, 1, 4, 2, 0, 1e-10, 1},
+    {"conv_transpose_dec5_batch9", Op::conv_transpose, {9, 64, 2, 4}, 64, 4, 2, 0, 1e-10, 1},
+    {"conv_transpose_small_k4s2p1", Op::conv_transpose, {3, 3, 5, 6}, 4, 4, 2, 12, 1e-10, 1},
+    {"conv_transpose_k3s1p0", Op::conv_transpose, {2, 2, 4, 5}, 3, 3, 1, 12, 1e-10, 0},
+    {"conv_transpose_k3s3p1_gaps", Op::conv_transpose, {5, 2, 3, 4}, 2, 3, 3, 12, 1e-10, 1},
+    {"conv_transpose_k5s2p2", Op::conv_transpose, {2, 3, 4, 3}, 2, 5, 2, 12, 1e-10, 2},
+    {"conv_transpose_grouped_many", Op::conv_transpose, {37, 2, 2, 3}, 3, 4, 2, 8, 1e-10, 1},
+    {"pad_p1", Op::pad, {2, 3, 5, 7}, 0, 0, 1, 12, 1e-10, 1},
+    {"pad_p2_enc3", Op::pad, {3, 16, 8, 16}, 0, 0, 1, 8, 1e-10, 2},
+    {"instance_norm_small", Op::instance_norm, {3, 4, 5, 6}},
+    {"instance_norm_enc2", Op::instance_norm, {4, 32, 16, 32}, 0, 0, 1, 8},
+    {"instance_norm_dec5_2x4", Op::instance_norm, {5, 8, 2, 4}},
+    {"leaky_relu", Op::leaky_relu, {3, 4, 5, 6}},
+    {"leaky_relu_enc1", Op::leaky_relu, {2, 16, 32, 64}, 0, 0, 1, 8},
+    {"tanh", Op::tanh, {3, 4, 5, 6}},
+    {"sigmoid", Op::sigmoid, {3, 4, 5, 6}},
+    {"sigmoid_output", Op::sigmoid, {2, 1, 64, 128}, 0, 0, 1, 8},
+    {"dropout_train_small", Op::dropout_train, {3, 4, 5, 6}},
+    {"dropout_train_dec5", Op::dropout_train, {4, 64, 4, 8}, 0, 0, 1, 8},
+    {"concat_small", Op::concat, {3, 5, 4, 6}, 2},
+    {"concat_dec4_skip", Op::concat, {2, 128, 4, 8}, 64, 0, 1, 8},
 };
 
 class LayerCaseTest : public ::testing::TestWithParam<LayerCase> {};

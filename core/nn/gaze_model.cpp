@@ -1,0 +1,326 @@
+#include "core/nn/gaze_model.hpp"
+
+#include <cstring>
+
+#include "core/nn/check.hpp"
+#include "core/util/format.hpp"
+#include "core/util/fs.hpp"
+#include "core/util/hash.hpp"
+#include "core/util/problem.hpp"
+
+namespace gd::nn {
+
+using nlohmann::json;
+
+InputSpec gaze_input_spec(const GazeNetConfig& c) {
+  InputSpec s;
+  s.crop_top = 0.0;
+  s.crop_bottom = 1.0;
+  s.crop_left = 0.0;
+  s.crop_right = 1.0;
+  s.width = c.width;
+  s.height = c.height;
+  s.channels = 1;
+  s.resize = "INTER_AREA";
+  s.normalisation = "scale_shift";
+  s.scale = 2.0 / 255.0;
+  s.shift = -1.0;
+  s.map_width = c.width;
+  s.map_height = c.height;
+  return s;
+}
+
+static json output_json(const GazeNetConfig& c) {
+  return {{"activation", "sigmoid"},
+          {"width", c.width},
+          {"height", c.height},
+          {"covers", "whole frame"},
+          {"meaning", "the real gaze map divided by its maximum; divide by the sum for a distribution"}};
+}
+
+json gaze_model_header(const GazeModelInfo& info) {
+  const InputSpec& in = info.input;
+  json training = info.training.is_object() ? info.training : json::object();
+  training["data_hash"] = info.data_hash;
+  training["label_hash"] = info.label_hash;
+  return {{"format", "gazedrop-model"},
+          {"kind", "gaze"},
+          {"architecture", GazeGenerator::architecture(info.config)},
+          {"input",
+           {{"crop", {{"top", in.crop_top}, {"bottom", in.crop_bottom}, {"left", in.crop_left}, {"right", in.crop_right}}},
+            {"width", in.width},
+            {"height", in.height},
+            {"channels", in.channels},
+            {"resize", in.resize},
+            {"normalisation", {{"rule", in.normalisation}, {"scale", in.scale}, {"shift", in.shift}}}}},
+          {"output", output_json(info.config)},
+          {"training", training},
+          {"metrics", info.metrics.is_object() ? info.metrics : json::object()},
+          {"extra", info.extra.is_object() ? info.extra : json::object()}};
+}
+
+void save_gaze_model(const std::filesystem::path& path, const GazeModelInfo& info, const GazeGenerator& generator) {
+  GD_CHECK(generator.config() == info.config, "the generator's config must be the info's");
+  std::vector<TensorRef> tensors;
+  const ParameterArena& a = generator.parameters();
+  for (std::size_t i = 0; i < a.entries().size(); ++i) {
+    const ParamInfo& p = a.entries()[i];
+    tensors.push_back({"generator/" + p.name, std::vector<std::int64_t>(p.dims.begin(), p.dims.end()),
+                       a.value({static_cast<int>(i)})});
+  }
+  write_model_file(path, gaze_model_header(info), tensors);
+}
+
+std::string file_identity(std::string_view bytes) {
+  return hex64(crc32(bytes.data(), bytes.size())).substr(8) + "-" + std::to_string(bytes.size());
+}
+
+std::string gaze_model_identity(const std::filesystem::path& path) { return file_identity(read_file(path)); }
+
+namespace {
+
+std::string shape_str(const std::vector<std::int64_t>& shape) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < shape.size(); ++i) s += (i ? "," : "") + std::to_string(shape[i]);
+  return s + "]";
+}
+
+// Typed access to header fields that records every problem (as the driving model's reader).
+class Fields {
+ public:
+  explicit Fields(const ModelFile& f) : path_(f.path()) {}
+  void error(const std::string& field, const std::string& message) { problems_.error(path_, 0, field, message); }
+  const json* get(const json& obj, const std::string& key, const std::string& field, bool (*ok)(const json&),
+                  const char* expected, bool required) {
+    if (!obj.is_object() || !obj.contains(key)) {
+      if (required) error(field, std::string("expected ") + expected + ", found nothing");
+      return nullptr;
+    }
+    if (!ok(obj[key])) {
+      error(field, std::string("expected ") + expected + ", found " + obj[key].dump());
+      return nullptr;
+    }
+    return &obj[key];
+  }
+  static bool is_object(const json& j) { return j.is_object(); }
+  static bool is_string(const json& j) { return j.is_string(); }
+  static bool is_number(const json& j) { return j.is_number(); }
+  static bool is_int(const json& j) { return j.is_number_integer(); }
+  double number(const json& obj, const std::string& key, const std::string& field, double fallback, bool required) {
+    const json* v = get(obj, key, field, is_number, "a number", required);
+    return v ? v->get<double>() : fallback;
+  }
+  std::string string(const json& obj, const std::string& key, const std::string& field, const std::string& fallback,
+                     bool required) {
+    const json* v = get(obj, key, field, is_string, "a string", required);
+    return v ? v->get<std::string>() : fallback;
+  }
+  Problems& problems() { return problems_; }
+
+ private:
+  std::string path_;
+  Problems problems_;
+};
+
+}  // namespace
+
+GazeModel gaze_model_from(const ModelFile& file, ThreadPool& pool, std::string identity) {
+  const json& h = file.header();
+  Fields r(file);
+  GazeModel model;
+  model.path = file.path();
+  model.identity = std::move(identity);
+  GazeModelInfo& info = model.info;
+
+  const std::string kind = r.string(h, "kind", "kind", "", true);
+  if (h.contains("kind") && h["kind"].is_string() && kind != "gaze")
+    throw InputError(file.path(), 0, "kind",
+                     "expected \"gaze\" (a gaze network), found \"" + kind + "\"" +
+                         (kind == "driving" ? " (a driving model set: use it with --model, not as a gaze model)" : ""));
+  // architecture: its config, then the layer list derived from it, entry by entry.
+  bool config_ok = false;
+  if (const json* arch = r.get(h, "architecture", "architecture", Fields::is_object, "an object", true)) {
+    const std::string name = r.string(*arch, "name", "architecture.name", "", true);
+    const json* in = r.get(*arch, "input", "architecture.input", [](const json& j) { return j.is_array(); },
+                           "[1, H, W]", true);
+    const json* widths = r.get(*arch, "widths", "architecture.widths", [](const json& j) { return j.is_array(); },
+                               "an array of 5 channel counts", true);
+    if (arch->contains("name") && (*arch)["name"].is_string() && name != "unet-gaze") {
+      r.error("architecture.name", "expected \"unet-gaze\", found \"" + name + "\"");
+    } else if (in && widths) {
+      GazeNetConfig& c = info.config;
+      bool shape_ok = in->size() == 3 && (*in)[0] == 1 && (*in)[1].is_number_integer() && (*in)[2].is_number_integer();
+      if (!shape_ok) {
+        r.error("architecture.input", "expected [1, H, W], found " + in->dump());
+      } else {
+        c.height = (*in)[1].get<int>();
+        c.width = (*in)[2].get<int>();
+      }
+      bool widths_ok = widths->size() == 5;
+      for (const auto& v : *widths) widths_ok = widths_ok && v.is_number_integer();
+      if (!widths_ok) {
+        r.error("architecture.widths", "expected an array of 5 integers, found " + widths->dump());
+      } else {
+        for (std::size_t i = 0; i < 5; ++i) c.widths[i] = (*widths)[i].get<int>();
+      }
+      if (shape_ok && widths_ok) {
+        const std::string problem = check_gaze_net_config(c);
+        if (!problem.empty()) {
+          r.error("architecture." + problem.substr(0, problem.find(':')), problem.substr(problem.find(':') + 2));
+        } else {
+          const json want = GazeGenerator::architecture(c);
+          if (!arch->contains("output") || (*arch)["output"] != want["output"])
+            r.error("architecture.output", "expected " + want["output"].dump() + " (the input's size), found " +
+                                               (arch->contains("output") ? (*arch)["output"].dump() : "nothing"));
+          if (!arch->contains("layers") || !(*arch)["layers"].is_array()) {
+            r.error("architecture.layers", "expected an array of layers");
+          } else {
+            const json& layers = (*arch)["layers"];
+            const json& expect = want["layers"];
+            for (std::size_t i = 0; i < std::max(layers.size(), expect.size()); ++i) {
+              const std::string field = "architecture.layers[" + std::to_string(i) + "]";
+              if (i >= layers.size()) {
+                r.error(field, "expected " + expect[i].dump() + ", found nothing (too few layers)");
+                break;
+              }
+              if (i >= expect.size()) {
+                r.error(field, "expected no more layers, found " + layers[i].dump());
+                break;
+              }
+              if (layers[i] != expect[i]) {
+                r.error(field, "expected " + expect[i].dump() + ", found " + layers[i].dump());
+                break;
+              }
+            }
+          }
+          config_ok = true;
+        }
+      }
+    }
+  }
+  // input: every field optional (defaults from the config), but typed and consistent with the network.
+  info.input = gaze_input_spec(info.config);
+  if (const json* in = r.get(h, "input", "input", Fields::is_object, "an object", false)) {
+    InputSpec& s = info.input;
+    if (const json* c = r.get(*in, "crop", "input.crop", Fields::is_object, "an object", false)) {
+      s.crop_top = r.number(*c, "top", "input.crop.top", s.crop_top, false);
+      s.crop_bottom = r.number(*c, "bottom", "input.crop.bottom", s.crop_bottom, false);
+      s.crop_left = r.number(*c, "left", "input.crop.left", s.crop_left, false);
+      s.crop_right = r.number(*c, "right", "input.crop.right", s.crop_right, false);
+      if (s.crop_top != 0 || s.crop_bottom != 1 || s.crop_left != 0 || s.crop_right != 1)
+        r.error("input.crop", "expected the whole frame (top 0, bottom 1, left 0, right 1: the output covers the "
+                              "whole frame), found " + c->dump());
+    }
+    s.width = static_cast<int>(r.number(*in, "width", "input.width", s.width, false));
+    s.height = static_cast<int>(r.number(*in, "height", "input.height", s.height, false));
+    s.channels = static_cast<int>(r.number(*in, "channels", "input.channels", s.channels, false));
+    if (config_ok && (s.width != info.config.width || s.height != info.config.height || s.channels != 1))
+      r.error("input", "expected width " + std::to_string(info.config.width) + ", height " +
+                           std::to_string(info.config.height) + ", channels 1 (the architecture's input), found " +
+                           std::to_string(s.width) + "x" + std::to_string(s.height) + "x" + std::to_string(s.channels));
+    s.resize = r.string(*in, "resize", "input.resize", s.resize, false);
+    if (s.resize != "INTER_AREA") r.error("input.resize", "expected \"INTER_AREA\", found \"" + s.resize + "\"");
+    if (const json* nm = r.get(*in, "normalisation", "input.normalisation", Fields::is_object, "an object", false)) {
+      s.normalisation = r.string(*nm, "rule", "input.normalisation.rule", s.normalisation, false);
+      s.scale = r.number(*nm, "scale", "input.normalisation.scale", s.scale, false);
+      s.shift = r.number(*nm, "shift", "input.normalisation.shift", s.shift, false);
+      if (s.normalisation != "per_image_mean" && s.normalisation != "scale_shift")
+        r.error("input.normalisation.rule",
+                "expected \"per_image_mean\" or \"scale_shift\", found \"" + s.normalisation + "\"");
+    }
+  }
+  info.input.map_width = info.config.width;
+  info.input.map_height = info.config.height;
+  // output: the activation must be the generator's.
+  if (const json* out = r.get(h, "output", "output", Fields::is_object, "an object", true)) {
+    const std::string act = r.string(*out, "activation", "output.activation", "", true);
+    if (out->contains("activation") && (*out)["activation"].is_string() && act != "sigmoid")
+      r.error("output.activation", "expected \"sigmoid\", found \"" + act + "\"");
+  }
+  if (const json* t = r.get(h, "training", "training", Fields::is_object, "an object", false)) {
+    info.training = *t;
+    info.data_hash = r.string(*t, "data_hash", "training.data_hash", "", false);
+    info.label_hash = r.string(*t, "label_hash", "training.label_hash", "", false);
+    info.training.erase("data_hash");
+    info.training.erase("label_hash");
+  }
+  if (const json* m = r.get(h, "metrics", "metrics", Fields::is_object, "an object", false)) info.metrics = *m;
+  if (const json* e = r.get(h, "extra", "extra", Fields::is_object, "an object", false)) info.extra = *e;
+  if (r.problems().has_errors()) throw InputError(r.problems());
+
+  // The tensors against the architecture: exactly the generator's, by name and shape.
+  model.generator = std::make_unique<GazeGenerator>(pool, info.config);
+  ParameterArena& a = model.generator->parameters();
+  std::vector<bool> used(file.tensors().size(), false);
+  for (std::size_t i = 0; i < a.entries().size(); ++i) {
+    const ParamInfo& p = a.entries()[i];
+    const std::string name = "generator/" + p.name;
+    const std::vector<std::int64_t> want(p.dims.begin(), p.dims.end());
+    const StoredTensor* t = file.find(name);
+    if (!t) {
+      r.error("tensor '" + name + "'", "expected a tensor of shape " + shape_str(want) + ", found nothing");
+      continue;
+    }
+    used[static_cast<std::size_t>(t - file.tensors().data())] = true;
+    if (t->shape != want) {
+      r.error("tensor '" + name + "': shape", "expected " + shape_str(want) + ", found " + shape_str(t->shape));
+      continue;
+    }
+    file.copy_values(*t, a.value({static_cast<int>(i)}));
+  }
+  for (std::size_t i = 0; i < used.size(); ++i)
+    if (!used[i])
+      r.error("tensor '" + file.tensors()[i].name + "'",
+              "expected only the generator's tensors of the architecture, found an extra tensor");
+  if (r.problems().has_errors()) throw InputError(r.problems());
+  return model;
+}
+
+GazeModel load_gaze_model(const std::filesystem::path& path, ThreadPool& pool) {
+  std::string bytes = read_file(path);
+  std::string identity = file_identity(bytes);
+  return gaze_model_from(ModelFile::parse(std::move(bytes), path.string()), pool, std::move(identity));
+}
+
+GazeEstimator::GazeEstimator(const std::filesystem::path& model, int threads, int batch)
+    : pool_(std::make_unique<ThreadPool>(threads)), model_(load_gaze_model(model, *pool_)), batch_(batch) {
+  GD_CHECK(batch > 0, "batch > 0");
+}
+
+GazeEstimator::GazeEstimator(GazeModel model, std::unique_ptr<ThreadPool> pool, int batch)
+    : pool_(std::move(pool)), model_(std::move(model)), batch_(batch) {
+  GD_CHECK(batch > 0 && pool_, "batch > 0 and a pool");
+  model_.generator->set_pool(*pool_);
+}
+
+void GazeEstimator::prepare(const cv::Mat& frame, float* input) const {
+  const InputSpec& s = model_.info.input;
+  cv::Mat img = prepare_image(frame, s);
+  GD_CHECK(img.isContinuous() && img.type() == CV_8UC1, "prepared image");
+  normalise_pixels(img.ptr<std::uint8_t>(), static_cast<std::size_t>(s.width) * s.height, s, input);
+}
+
+cv::Mat GazeEstimator::estimate(const cv::Mat& frame) {
+  std::vector<cv::Mat> maps;
+  estimate(std::span<const cv::Mat>(&frame, 1), maps);
+  return maps.front();
+}
+
+void GazeEstimator::estimate(std::span<const cv::Mat> frames, std::vector<cv::Mat>& maps) {
+  const GazeNetConfig& c = model_.info.config;
+  const std::size_t per = static_cast<std::size_t>(c.width) * c.height;
+  maps.resize(frames.size());
+  for (std::size_t at = 0; at < frames.size(); at += static_cast<std::size_t>(batch_)) {
+    const int n = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(batch_), frames.size() - at));
+    Tensor x = input_.tensor(model_.generator->input_shape(n));
+    for (int i = 0; i < n; ++i) prepare(frames[at + static_cast<std::size_t>(i)], x.sample(i));
+    ConstTensor y = model_.generator->predict(x);
+    for (int i = 0; i < n; ++i) {
+      cv::Mat m(c.height, c.width, CV_32F);
+      std::memcpy(m.ptr<float>(), y.sample(i), sizeof(float) * per);
+      maps[at + static_cast<std::size_t>(i)] = m;
+    }
+  }
+}
+
+}  // namespace gd::nn
