@@ -36,5 +36,5 @@ gd_test(test_sim sim/test_geometry.cpp sim/test_scenario.cpp sim/test_expert.cpp
         sim/test_render.cpp sim/test_cli_sim.cpp)
 add_dependencies(test_sim gazedrop)
 gd_test(test_nn nn/nn_test_support.cpp nn/test_layers.cpp nn/test_modulated_dropout.cpp nn/test_pilotnet.cpp nn/test_adam.cpp nn/test_model_file.cpp
-        nn/test_golden.cpp nn/test_thread_pool.cpp nn/test_gaze_net.cpp)
+        nn/test_golden.cpp nn/test_thread_pool.cpp nn/test_gaze_net.cpp nn/test_gaze_model.cpp)
 gd_test(test_nn_alloc nn/test_no_allocation.cpp)

@@ -25,9 +25,8 @@ fs::path cache_path(const fs::path& dir, const std::string& key) { return dir / 
 }  // namespace
 
 std::string model_identity(const fs::path& model) {
-  // Of the whole content (not the stored trailer), so any change to the file changes the identity.
-  std::string bytes = read_file(model);
-  return hex64(crc32(bytes.data(), bytes.size())).substr(8) + "-" + std::to_string(bytes.size());
+  // Of the whole content, so any change to the file changes the identity.
+  return content_identity(read_file(model));
 }
 
 std::string prediction_cache_key(const std::string& model_id, const std::string& label_hash, int passes, nn::DropoutVariant gaze) {

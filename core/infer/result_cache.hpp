@@ -14,7 +14,7 @@
 
 namespace gd {
 
-// "crc32hex-size" of a model file's whole content.
+// content_identity() ("fnv64hex-size") of a model file's whole content.
 std::string model_identity(const std::filesystem::path& model);
 std::string prediction_cache_key(const std::string& model_identity, const std::string& label_hash, int passes,
                                  nn::DropoutVariant gaze);

@@ -71,9 +71,7 @@ void save_gaze_model(const std::filesystem::path& path, const GazeModelInfo& inf
   write_model_file(path, gaze_model_header(info), tensors);
 }
 
-std::string file_identity(std::string_view bytes) {
-  return hex64(crc32(bytes.data(), bytes.size())).substr(8) + "-" + std::to_string(bytes.size());
-}
+std::string file_identity(std::string_view bytes) { return content_identity(bytes); }
 
 std::string gaze_model_identity(const std::filesystem::path& path) { return file_identity(read_file(path)); }
 

@@ -43,7 +43,7 @@ struct GazeModel {
   GazeModelInfo info;
   std::unique_ptr<GazeGenerator> generator;
   std::string path;      // as given
-  std::string identity;  // "crc32hex-size" of the file's whole content: the key of its cached maps
+  std::string identity;  // content_identity() of the file ("fnv64hex-size"): the key of its cached maps
 };
 
 // Reads and checks a gaze model; the generator runs on `pool`. Throws InputError naming the file and
@@ -51,7 +51,7 @@ struct GazeModel {
 GazeModel load_gaze_model(const std::filesystem::path& path, ThreadPool& pool);
 // The same from a container already read; `identity` is stored as given.
 GazeModel gaze_model_from(const ModelFile& file, ThreadPool& pool, std::string identity = "");
-// "crc32hex-size" of a file's whole content (the same rule as the driving models' prediction caches).
+// content_identity() of a file's bytes (the same rule as the driving models' prediction caches).
 std::string file_identity(std::string_view bytes);
 // Reads the file; throws InputError when it cannot.
 std::string gaze_model_identity(const std::filesystem::path& path);

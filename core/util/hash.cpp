@@ -40,4 +40,8 @@ std::string hex64(std::uint64_t v) {
 
 std::string Fnv64::hex() const { return hex64(h_); }
 
+std::string content_identity(std::string_view bytes) {
+  return Fnv64().add(bytes).hex() + "-" + std::to_string(bytes.size());
+}
+
 }  // namespace gd

@@ -24,4 +24,9 @@ class Fnv64 {
 
 std::string hex64(std::uint64_t v);
 
+// "fnv64hex-size" of a file's whole content: the identity that keys caches of a model's results. (Not
+// a CRC32 of the whole file: a file that ends in the CRC32 of its other bytes, as every model file does,
+// has the same CRC32 whatever its content: the CRC residue.)
+std::string content_identity(std::string_view bytes);
+
 }  // namespace gd

@@ -122,6 +122,17 @@ TEST_F(PredictorTest, CacheRoundTripsAndEditingALabelInvalidatesIt) {
   bytes[bytes.size() / 2] ^= 1;
   test::write_text(tmp / "m2.gdm", bytes);
   EXPECT_NE(model_identity(tmp / "m2.gdm"), id);
+  // Two valid models of the same size (every driving model file has the same size) differ too: the
+  // identity is not a CRC32 of the whole file, which is the same for every file ending in its own CRC.
+  {
+    nn::ThreadPool pool(1);
+    nn::PilotNet other(pool, 999);
+    nn::save_driving_model(tmp / "m3.gdm", nn::DrivingModelInfo{}, other, nullptr);
+    nn::PilotNet another(pool, 1000);
+    nn::save_driving_model(tmp / "m4.gdm", nn::DrivingModelInfo{}, another, nullptr);
+    ASSERT_EQ(fs::file_size(tmp / "m3.gdm"), fs::file_size(tmp / "m4.gdm"));
+    EXPECT_NE(model_identity(tmp / "m3.gdm"), model_identity(tmp / "m4.gdm"));
+  }
   // A corrupt cache file is ignored.
   fs::path f = drive->path() / ".gazedrop" / ("predictions-" + k1 + ".bin");
   std::string c = test::read_text(f);
