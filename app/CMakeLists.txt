@@ -9,6 +9,8 @@ add_library(gazedrop_app STATIC
   command_gaze.cpp
   command_gaze_compare.cpp
   command_gaze_eval.cpp
+  command_gaze_train.cpp
+  command_gaze_estimate.cpp
   command_review.cpp
   command_train.cpp
   command_eval.cpp

@@ -6,6 +6,9 @@
 #include <cstdio>
 #include <iostream>
 
+#include "core/drive/dataset.hpp"
+#include "core/gaze/estimated_gaze.hpp"
+#include "core/train/gaze_provider.hpp"
 #include "core/util/fs.hpp"
 
 namespace gd::app {
@@ -21,6 +24,40 @@ int CommandTable::run_parsed() const {
     if (depth > best_depth) { best = &e; best_depth = depth; }
   }
   return best ? best->run() : -1;
+}
+
+std::string cached_estimated_maps(const std::string& dataset, const std::string& gaze_model, bool seen_only,
+                                  std::function<cv::Mat(const Drive&, long)>& fn) {
+  namespace fs = std::filesystem;
+  std::vector<fs::path> dirs;
+  std::optional<fs::path> model;
+  if (!gaze_model.empty()) {
+    std::error_code ec;
+    if (!fs::is_regular_file(gaze_model, ec))
+      throw InputError(gaze_model, 0, "--gaze-model", "not found (expected a gaze model file)");
+    model = gaze_model;
+  }
+  if (is_drive_folder(dataset)) {
+    dirs.push_back(dataset);
+  } else {
+    Problems ignored;
+    Dataset ds = Dataset::open(dataset, ignored);
+    if (!model) {
+      std::error_code ec;
+      if (auto m = ds.gaze_model_path(); m && fs::is_regular_file(*m, ec)) model = m;
+    }
+    for (const auto& dir : ds.drive_dirs()) {
+      if (seen_only) {
+        Problems p;
+        Drive d = Drive::open(dir, p, 1u << 20);
+        if (ds.split_of(d.meta().track) != TrackSplit::seen) continue;
+      }
+      dirs.push_back(dir);
+    }
+  }
+  const std::string identity = require_cached_estimates(dirs, model, dataset);
+  fn = estimated_map_fn(identity);
+  return identity;
 }
 
 void print_problems(const Problems& problems) {

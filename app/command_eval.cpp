@@ -18,7 +18,7 @@ using nlohmann::json;
 namespace {
 
 struct EvalArgs {
-  std::string dataset, model, test_gaze;
+  std::string dataset, model, test_gaze, gaze_model;
   int mc = 0, threads = 2;
   bool json = false;
 };
@@ -66,8 +66,18 @@ int run_eval(const EvalArgs& a) {
   }
   Problems warnings;
   std::unique_ptr<Predictor> predictor = load_predictor(a.model, ps, &warnings);
-  if (predictor->gaze_variant() == nn::DropoutVariant::estimated)
-    throw InputError(a.model, 0, "--test-gaze", "estimated gaze needs the gaze network's maps: run `gazedrop gaze estimate` first");
+  std::string gaze_identity;
+  if (predictor->gaze_variant() == nn::DropoutVariant::estimated) {
+    // The maps `gazedrop gaze estimate` cached for every drive (refused, naming the command, when missing).
+    EstimatedMapFn estimated;
+    gaze_identity = cached_estimated_maps(a.dataset, a.gaze_model, false, estimated);
+    Problems again;
+    predictor = load_predictor(a.model, ps, &again, estimated);
+    const auto& trained_on = predictor->info().training;
+    if (trained_on.contains("gaze_model") && trained_on["gaze_model"] != gaze_identity)
+      std::cerr << "gazedrop eval: note: the model was trained on the maps of gaze model "
+                << trained_on["gaze_model"].get<std::string>() << ", evaluated on those of " << gaze_identity << "\n";
+  }
   InterruptGuard interrupt;
   TrainingSetOptions so;
   so.variant = predictor->gaze_variant();
@@ -109,7 +119,7 @@ int run_eval(const EvalArgs& a) {
     json tj = json::object();
     for (auto& [name, t] : tracks) tj[name] = t.to_json();
     json j = {{"model", a.model}, {"variant", nn::to_string(info.variant)}, {"dp", info.dp}, {"mc_T", a.mc},
-              {"test_gaze", nn::to_string(predictor->gaze_variant())}, {"tracks", tj}, {"seen", seen.to_json()},
+              {"test_gaze", nn::to_string(predictor->gaze_variant())}, {"gaze_model", gaze_identity}, {"tracks", tj}, {"seen", seen.to_json()},
               {"unseen", unseen.to_json()}};
     std::cout << j.dump(2) << "\n";
     return exit_ok;
@@ -144,7 +154,11 @@ void add_eval_command(CLI::App& app, CommandTable& table) {
   sub->add_option("DATASET", a->dataset, "A dataset folder (or one drive)")->required();
   sub->add_option("--model", a->model, "The model file (.gdm)")->required();
   sub->add_option("--mc", a->mc, "MC dropout passes T per frame (0 = none, the default; the paper uses 50)")->check(CLI::Range(0, 1000));
-  sub->add_option("--test-gaze", a->test_gaze, "Gaze source at test time (default: the model's variant): uniform, real, estimated, blob");
+  sub->add_option("--test-gaze", a->test_gaze, "Gaze source at test time (default: the model's variant): uniform, real, "
+                                               "estimated (the maps cached by `gazedrop gaze estimate`), blob");
+  sub->add_option("--gaze-model", a->gaze_model,
+                  "With estimated test gaze: the gaze model whose cached maps to use (default: the dataset's "
+                  "gaze_model, else the newest cache)");
   sub->add_option("--threads", a->threads, "Threads (default 2)")->check(CLI::Range(1, 64));
   sub->add_flag("--json", a->json, "Print one JSON object");
   table.add(sub, [a] { return guarded([&] { return run_eval(*a); }); });

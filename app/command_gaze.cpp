@@ -1,5 +1,5 @@
-// `gazedrop gaze ...`: the group that holds the gaze-map commands (compare, eval; train and estimate
-// come with the gaze network).
+// `gazedrop gaze ...`: the group that holds the gaze-map commands (compare, eval, and the gaze network's
+// train and estimate).
 #include "app/command_gaze.hpp"
 
 #include "core/util/csv.hpp"
@@ -17,10 +17,13 @@ std::optional<MapSize> parse_map_size(const std::string& text, int limit) {
 
 void add_gaze_command(CLI::App& app, CommandTable& table) {
   CLI::App* gaze =
-      app.add_subcommand("gaze", "Gaze maps: compare an estimated map with a real one; evaluate the gaze maps of a dataset");
+      app.add_subcommand("gaze", "Gaze maps: compare an estimated map with a real one; evaluate the gaze maps of a dataset; "
+                                 "train the gaze network and cache its estimated maps");
   gaze->require_subcommand(1);
   add_gaze_compare_command(*gaze, table);
   add_gaze_eval_command(*gaze, table);
+  add_gaze_train_command(*gaze, table);
+  add_gaze_estimate_command(*gaze, table);
 }
 
 }  // namespace gd::app

@@ -13,6 +13,8 @@ namespace gd::app {
 
 void add_gaze_compare_command(CLI::App& gaze, CommandTable& table);
 void add_gaze_eval_command(CLI::App& gaze, CommandTable& table);
+void add_gaze_train_command(CLI::App& gaze, CommandTable& table);
+void add_gaze_estimate_command(CLI::App& gaze, CommandTable& table);
 
 // "128x64" -> {128, 64}; for options such as --size. Empty optional when malformed or out of 1..limit.
 struct MapSize {

@@ -19,7 +19,7 @@ using nlohmann::json;
 namespace {
 
 struct TrainArgs {
-  std::string dataset, out, variant, init;
+  std::string dataset, out, variant, init, gaze_model;
   double dp = NAN, lr = 1e-3;
   int epochs = 10, batch = 64, threads = 2, progress_fd = -1;
   long min_overtake = 200;
@@ -71,8 +71,13 @@ int run_train(const TrainArgs& a) {
   std::error_code ec;
   if (fs::exists(o.out, ec) && !a.force)
     throw InputError(o.out.string(), 0, "", "exists already (use --force to replace it)");
-  if (o.variant == nn::DropoutVariant::estimated)
-    throw InputError(a.dataset, 0, "--variant", "estimated needs estimated gaze maps from the gaze network: run `gazedrop gaze estimate DATASET --model GAZEMODEL` first");
+  // The estimated variant reads the maps that `gazedrop gaze estimate` cached (refused, naming the command,
+  // when a seen drive has none).
+  EstimatedMapFn estimated;
+  if (o.variant == nn::DropoutVariant::estimated) {
+    o.gaze_model = cached_estimated_maps(a.dataset, a.gaze_model, true, estimated);
+    std::cerr << "gazedrop train: estimated gaze maps of gaze model " << o.gaze_model << " (cached)\n";
+  }
   if (!o.out.parent_path().empty()) fs::create_directories(o.out.parent_path(), ec);
 
   InterruptGuard interrupt;
@@ -87,6 +92,7 @@ int run_train(const TrainArgs& a) {
   so.variant = o.variant;
   so.threads = o.threads;
   so.test_frames = false;
+  so.estimated = estimated;
   if (o.init) {
     nn::ThreadPool pool(1);
     so.spec = nn::load_driving_model(*o.init, pool).info.input;
@@ -162,7 +168,11 @@ void add_train_command(CLI::App& app, CommandTable& table) {
   CLI::App* sub = app.add_subcommand("train", "Train a driving model set (follow + overtake PilotNets) on a dataset's seen tracks");
   sub->add_option("DATASET", a->dataset, "A dataset folder (or one drive)")->required();
   sub->add_option("--out", a->out, "The model file to write (.gdm)")->required();
-  sub->add_option("--variant", a->variant, "Dropout map: uniform, real (the recorded gaze; default), estimated, blob");
+  sub->add_option("--variant", a->variant, "Dropout map: uniform, real (the recorded gaze; default), estimated (the "
+                                           "gaze network's maps cached by `gazedrop gaze estimate`), blob");
+  sub->add_option("--gaze-model", a->gaze_model,
+                  "With --variant estimated: the gaze model whose cached maps to use (default: the dataset's "
+                  "gaze_model, else the newest cache)");
   sub->add_option("--dp", a->dp, "Drop probability range: keep probability in [1-dp, 1]; default 0.7 for real, estimated "
                                  "and blob, 0.1 for uniform (the paper's); with --init, the model's");
   sub->add_option("--epochs", a->epochs, "Epochs per network (default 10)")->check(CLI::PositiveNumber);

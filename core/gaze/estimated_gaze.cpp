@@ -1,15 +1,169 @@
 #include "core/gaze/estimated_gaze.hpp"
 
+#include <deque>
+#include <map>
+#include <mutex>
+#include <set>
+
+#include "core/gaze/gaze_cache.hpp"
+#include "core/nn/gaze_model.hpp"
+#include "core/util/problem.hpp"
+
 namespace gd {
 
-std::unique_ptr<EstimatedGazeSource> open_estimated_gaze(const Drive& drive,
-                                                         const std::optional<std::filesystem::path>& gaze_model) {
-  (void)drive;  // the cache reader (issue 9) looks in drive.path() / ".gazedrop"
-  if (gaze_model)
-    return std::make_unique<NoEstimatedGaze>("the gaze network comes in a later issue: " + gaze_model->string() +
-                                             " cannot be used yet, and no estimated maps are cached");
-  return std::make_unique<NoEstimatedGaze>(
-      "no estimated gaze maps: the gaze network and its cache come in a later issue");
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string estimate_command(const fs::path& where) {
+  return "`gazedrop gaze estimate " + (where.empty() ? std::string("DATASET") : where.string()) + " --model GAZEMODEL`";
+}
+
+class CachedEstimatedGaze final : public EstimatedGazeSource {
+ public:
+  explicit CachedEstimatedGaze(EstimatedGazeMaps maps) : maps_(std::move(maps)) {}
+  std::optional<cv::Mat> map(long frame) override {
+    if (!maps_.has(frame)) return std::nullopt;
+    return maps_.map(frame);
+  }
+  bool available() const override { return maps_.count() > 0; }
+  std::string description() const override {
+    return "cached estimates of gaze model " + (maps_.model_file.empty() ? maps_.model_identity : maps_.model_file) +
+           " (" + maps_.model_identity + ")";
+  }
+
+ private:
+  EstimatedGazeMaps maps_;
+};
+
+// Runs the model on the frames asked for; keeps the most recent maps (the TUI asks twice per move).
+class ModelEstimatedGaze final : public EstimatedGazeSource {
+ public:
+  ModelEstimatedGaze(const Drive& drive, std::unique_ptr<nn::GazeEstimator> estimator, std::string path)
+      : drive_(drive), estimator_(std::move(estimator)), path_(std::move(path)) {}
+  std::optional<cv::Mat> map(long frame) override {
+    if (frame < 0 || frame >= drive_.frame_count() || !drive_.has_images()) return std::nullopt;
+    for (const auto& [f, m] : recent_)
+      if (f == frame) return m;
+    cv::Mat m = estimator_->estimate(*drive_.image(frame));  // InputError when the frame cannot be decoded
+    recent_.emplace_front(frame, m);
+    if (recent_.size() > 32) recent_.pop_back();
+    return m;
+  }
+  bool available() const override { return drive_.has_images() && drive_.frame_count() > 0; }
+  std::string description() const override {
+    return "computed on demand by gaze model " + path_ + " (no cache; " + estimate_command({}) + " makes one)";
+  }
+
+ private:
+  Drive drive_;  // a copy: the caller's may move (it shares the decoded-frame cache)
+  std::unique_ptr<nn::GazeEstimator> estimator_;
+  std::string path_;
+  std::deque<std::pair<long, cv::Mat>> recent_;
+};
+
+std::string first_problem(const InputError& e) {
+  return e.problems().items().empty() ? std::string(e.what()) : e.problems().items().front().str();
+}
+
+}  // namespace
+
+std::unique_ptr<EstimatedGazeSource> open_cached_estimated_gaze(const Drive& drive,
+                                                                const std::optional<std::string>& identity) {
+  std::string why;
+  std::optional<EstimatedGazeMaps> maps =
+      identity ? read_estimated_gaze_cache(drive, *identity, &why) : read_newest_estimated_gaze_cache(drive, &why);
+  if (maps) return std::make_unique<CachedEstimatedGaze>(std::move(*maps));
+  return std::make_unique<NoEstimatedGaze>(why);
+}
+
+std::unique_ptr<EstimatedGazeSource> open_estimated_gaze(const Drive& drive, const std::optional<fs::path>& gaze_model) {
+  if (!gaze_model) {
+    std::string why;
+    if (auto maps = read_newest_estimated_gaze_cache(drive, &why)) return std::make_unique<CachedEstimatedGaze>(std::move(*maps));
+    return std::make_unique<NoEstimatedGaze>("no estimated gaze maps (" + why + ") and no gaze model named: " +
+                                             estimate_command({}) + " makes them");
+  }
+  std::string identity;
+  try {
+    identity = nn::gaze_model_identity(*gaze_model);
+  } catch (const InputError& e) {
+    return std::make_unique<NoEstimatedGaze>("gaze model not usable: " + first_problem(e));
+  }
+  if (auto maps = read_estimated_gaze_cache(drive, identity)) return std::make_unique<CachedEstimatedGaze>(std::move(*maps));
+  if (!drive.has_images())
+    return std::make_unique<NoEstimatedGaze>("the drive has no images, so the gaze model " + gaze_model->string() +
+                                             " cannot estimate its gaze");
+  try {
+    auto estimator = std::make_unique<nn::GazeEstimator>(*gaze_model, 1, 8);
+    return std::make_unique<ModelEstimatedGaze>(drive, std::move(estimator), gaze_model->string());
+  } catch (const InputError& e) {
+    return std::make_unique<NoEstimatedGaze>("gaze model not usable: " + first_problem(e));
+  }
+}
+
+struct SharedEstimatedGaze::Impl {
+  std::optional<std::string> identity;
+  std::optional<fs::path> model;
+  std::mutex mutex;
+  std::map<std::string, std::unique_ptr<EstimatedGazeSource>> sources;  // by drive folder
+};
+
+SharedEstimatedGaze::SharedEstimatedGaze(std::optional<std::string> identity, std::optional<fs::path> model)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->identity = std::move(identity);
+  impl_->model = std::move(model);
+}
+
+SharedEstimatedGaze::~SharedEstimatedGaze() = default;
+
+cv::Mat SharedEstimatedGaze::map(const Drive& drive, long frame) {
+  std::lock_guard lock(impl_->mutex);
+  auto& source = impl_->sources[drive.path().string()];
+  if (!source) {
+    if (impl_->model && !impl_->identity)
+      source = open_estimated_gaze(drive, impl_->model);
+    else
+      source = open_cached_estimated_gaze(drive, impl_->identity);
+  }
+  auto m = source->map(frame);
+  return m ? *m : cv::Mat();
+}
+
+std::string require_cached_estimates(const std::vector<fs::path>& drive_dirs, const std::optional<fs::path>& gaze_model,
+                                     const fs::path& dataset) {
+  std::vector<Drive> drives;
+  Problems ignored;
+  for (const auto& dir : drive_dirs) drives.push_back(Drive::open(dir, ignored, 1u << 20));
+  std::string identity;
+  if (gaze_model) {
+    identity = nn::gaze_model_identity(*gaze_model);  // InputError when unreadable
+  } else {
+    // The newest cache of the first drive that has one names the model; every drive must have it.
+    for (const auto& d : drives)
+      if (auto m = read_newest_estimated_gaze_cache(d)) {
+        identity = m->model_identity;
+        break;
+      }
+    if (identity.empty())
+      throw InputError(dataset.string(), 0, "",
+                       "expected estimated gaze maps cached in the drives' .gazedrop/ folders, found none: run " +
+                           estimate_command(dataset) + " first");
+  }
+  Problems missing;
+  for (const auto& d : drives) {
+    std::string why;
+    if (!read_estimated_gaze_cache(d, identity, &why))
+      missing.error(d.path().string(), 0, "",
+                    "expected the estimated gaze maps of gaze model " +
+                        (gaze_model ? gaze_model->string() : identity) + ", found " + why);
+  }
+  if (missing.has_errors()) {
+    missing.error(dataset.string(), 0, "", "run " + estimate_command(dataset) + (gaze_model ? "" : " (with the gaze model you mean)") +
+                                               " to cache the estimated maps of every drive");
+    throw InputError(missing);
+  }
+  return identity;
 }
 
 }  // namespace gd

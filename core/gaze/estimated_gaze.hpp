@@ -1,18 +1,23 @@
 // Where estimated gaze maps come from, frame by frame: the seam between the metrics (`gaze eval`, the
-// TUI's stats panel, exports) and the gaze network. The gaze network (issue 9) adds the sources that
-// read a drive's cache `<drive>/.gazedrop/` (maps keyed by the gaze model's hash) and that run a gaze
-// model; it changes open_estimated_gaze() and nothing that calls it. Sources never write into a drive.
+// TUI's stats panel, exports, training with the estimated variant) and the gaze network. Two sources: the
+// maps cached in `<drive>/.gazedrop/` by `gazedrop gaze estimate` (gaze_cache.hpp, keyed by the gaze
+// model's identity), and a gaze model run on demand, frame by frame. Sources never write into a drive.
 #pragma once
 #include <filesystem>
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
 #include "core/drive/drive.hpp"
 
 namespace gd {
+
+namespace nn {
+class GazeEstimator;
+}
 
 class EstimatedGazeSource {
  public:
@@ -38,10 +43,39 @@ class NoEstimatedGaze final : public EstimatedGazeSource {
   std::string reason_;
 };
 
-// The estimated gaze of a drive: the maps cached in `<drive>/.gazedrop/` for `gaze_model` (or for any
-// model when none is named), else maps computed by running `gaze_model`. Until the gaze network exists
-// this returns a NoEstimatedGaze saying so.
+// The estimated gaze of a drive: the maps cached in `<drive>/.gazedrop/` for `gaze_model` (or the newest
+// cache of any model when none is named), else maps computed by running `gaze_model` on each frame
+// asked for (the last 32 are kept). A NoEstimatedGaze says why when there is neither (no cache and no
+// model, or a model file that is refused). Not thread safe: one source per thread. The source keeps no
+// reference to `drive` (it may move).
 std::unique_ptr<EstimatedGazeSource> open_estimated_gaze(const Drive& drive,
                                                          const std::optional<std::filesystem::path>& gaze_model);
+// Cached maps only: those of the model with this identity (or the newest of any model), else none.
+std::unique_ptr<EstimatedGazeSource> open_cached_estimated_gaze(const Drive& drive,
+                                                                const std::optional<std::string>& model_identity);
+
+// Estimated maps shared by threads (PreparedFrames decodes on two; the TUI's prediction worker): one
+// source per drive, opened on first use, each used under a lock. `model_identity` names the cache to
+// read (none: the newest); `gaze_model`, when given, is run where no cache exists (otherwise frames
+// without a cached map get none, which the estimated variant replaces by the centre blob).
+class SharedEstimatedGaze {
+ public:
+  SharedEstimatedGaze(std::optional<std::string> model_identity, std::optional<std::filesystem::path> gaze_model);
+  ~SharedEstimatedGaze();
+  // CV_32F, or empty when the frame has no estimate.
+  cv::Mat map(const Drive& drive, long frame);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// For training and evaluating with the estimated variant from cached maps: the identity of the gaze model
+// whose maps are cached for every drive: the named model's, else the newest cache common to all drives.
+// Throws InputError naming the drives without such a cache and the command that makes them
+// (`gazedrop gaze estimate <dataset> --model GAZEMODEL`).
+std::string require_cached_estimates(const std::vector<std::filesystem::path>& drive_dirs,
+                                     const std::optional<std::filesystem::path>& gaze_model,
+                                     const std::filesystem::path& dataset);
 
 }  // namespace gd

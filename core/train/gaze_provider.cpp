@@ -1,8 +1,16 @@
 #include "core/train/gaze_provider.hpp"
 
 #include <cmath>
+#include <memory>
+
+#include "core/gaze/estimated_gaze.hpp"
 
 namespace gd {
+
+EstimatedMapFn estimated_map_fn(std::optional<std::string> model_identity, std::optional<std::filesystem::path> gaze_model) {
+  auto shared = std::make_shared<SharedEstimatedGaze>(std::move(model_identity), std::move(gaze_model));
+  return [shared](const Drive& drive, long frame) { return shared->map(drive, frame); };
+}
 
 using nn::DropoutVariant;
 

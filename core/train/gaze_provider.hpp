@@ -6,6 +6,10 @@
 
 #include <opencv2/core.hpp>
 
+#include <filesystem>
+#include <optional>
+#include <string>
+
 #include "core/drive/drive.hpp"
 #include "core/gaze/gaze_map.hpp"
 #include "core/nn/driving_model.hpp"
@@ -18,7 +22,14 @@ struct FrameGaze {
 };
 
 // Estimated maps of a drive's frame covering the whole frame (CV_32F, any size); empty when absent.
+// Called from several threads at once (PreparedFrames::build).
 using EstimatedMapFn = std::function<cv::Mat(const Drive&, long frame)>;
+
+// The estimated maps of core/gaze/estimated_gaze.hpp's SharedEstimatedGaze as an EstimatedMapFn: the
+// cache of the model with `model_identity` (none: the newest cache), or, when `gaze_model` is given
+// and no identity, the cache of that model else the model run on demand.
+EstimatedMapFn estimated_map_fn(std::optional<std::string> model_identity,
+                                std::optional<std::filesystem::path> gaze_model = std::nullopt);
 
 class GazeProvider {
  public:

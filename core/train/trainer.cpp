@@ -146,6 +146,7 @@ TrainResult train_driving_model(const TrainingSet& data, const TrainOptions& o, 
   info.training = {{"epochs", o.epochs}, {"batch", o.batch}, {"learning_rate", o.learning_rate}, {"seed", o.seed},
                    {"augment", o.augment}, {"init", o.init ? o.init->string() : ""},
                    {"dataset", data.path().string()}, {"min_overtake_frames", o.min_overtake_frames}};
+  if (!o.gaze_model.empty()) info.training["gaze_model"] = o.gaze_model;
   auto follow = init ? std::move(init->follow) : std::make_unique<nn::PilotNet>(pool, o.seed);
   std::unique_ptr<nn::PilotNet> overtake;
   const bool train_overtake = overtake_frames >= o.min_overtake_frames;

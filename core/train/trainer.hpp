@@ -30,6 +30,7 @@ struct TrainOptions {
   std::optional<std::filesystem::path> init;  // fine-tune this model instead of starting from scratch
   std::filesystem::path out;
   int threads = 2;
+  std::string gaze_model;  // the estimated variant: the identity of the gaze model whose maps it trained on
 };
 
 struct TrainProgress {

@@ -1,0 +1,140 @@
+// `gazedrop gaze estimate DATASET --model GAZEMODEL [--force] [--json]`: runs a gaze model over every frame
+// of every drive (seen and unseen) and caches the estimated maps in each drive's `.gazedrop/`, keyed by
+// the model's identity (core/gaze/gaze_cache.hpp). A drive whose cache is already valid for the model is
+// skipped (unless --force); a cache folder that cannot be written is skipped with a note.
+#include <iostream>
+
+#include <nlohmann/json.hpp>
+
+#include "app/command_gaze.hpp"
+#include "app/interrupt.hpp"
+#include "core/drive/dataset.hpp"
+#include "core/gaze/estimate_drive.hpp"
+#include "core/gaze/gaze_cache.hpp"
+
+namespace gd::app {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+struct EstimateArgs {
+  std::string dataset, model;
+  int threads = 2;
+  bool force = false, json = false;
+};
+
+int run_gaze_estimate(const EstimateArgs& a) {
+  const fs::path path = a.dataset;
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw InputError(path.string(), 0, "", "not found (expected a dataset or a drive folder)");
+  std::vector<fs::path> dirs;
+  Problems problems;
+  if (is_drive_folder(path)) {
+    dirs.push_back(path);
+  } else if (is_dataset_folder(path)) {
+    dirs = Dataset::open(path, problems).drive_dirs();
+  } else {
+    throw InputError(path.string(), 0, "", "expected a dataset (folders of drives) or a drive folder, found neither");
+  }
+  if (dirs.empty()) throw InputError(path.string(), 0, "", "expected at least one drive folder, found none");
+  nn::GazeEstimator estimator(a.model, a.threads, 16);  // InputError naming the file and the check
+  std::vector<Drive> drives;
+  long total = 0;
+  json rows = json::array();
+  long failed = 0;
+  for (const auto& dir : dirs) {
+    Problems p;
+    try {
+      drives.push_back(Drive::open(dir, p, 16u << 20));
+      total += drives.back().has_images() ? drives.back().frame_count() : 0;
+    } catch (const InputError&) {
+      problems.append(p);
+      ++failed;
+      rows.push_back({{"drive", dir.string()}, {"status", "refused"}});
+    }
+  }
+  std::cerr << "gazedrop gaze estimate: " << drives.size() << " drives, " << total << " frames with "
+            << fs::path(a.model).filename().string() << " (" << estimator.identity() << ")\n";
+  InterruptGuard interrupt;
+  Progress progress("estimating", total);
+  long done = 0, estimated = 0;
+  for (const Drive& d : drives) {
+    json row = {{"drive", d.folder_name()}};
+    const fs::path cache = estimated_gaze_cache_path(d.path(), estimator.identity());
+    row["cache"] = cache.string();
+    if (!d.has_images()) {
+      row["status"] = "skipped";
+      row["note"] = "no images (frames: none): nothing to estimate from";
+      rows.push_back(row);
+      continue;
+    }
+    if (!a.force && read_estimated_gaze_cache(d, estimator.identity())) {
+      row["status"] = "up to date";
+      done += d.frame_count();
+      progress.update(done, d.folder_name());
+      rows.push_back(row);
+      continue;
+    }
+    const long before = done;
+    EstimatedGazeMaps maps = estimate_drive_gaze(
+        d, estimator, problems, [&](long k) { progress.update(before + k, d.folder_name()); }, &InterruptGuard::flag());
+    if (InterruptGuard::flag()) {
+      progress.finish();
+      std::cerr << "gazedrop gaze estimate: interrupted; " << d.folder_name()
+                << " was not cached (the drives before it are)\n";
+      return exit_failed;
+    }
+    done += d.frame_count();
+    std::string note;
+    if (write_estimated_gaze_cache(d, maps, &note)) {
+      row["status"] = "estimated";
+      row["frames"] = maps.count();
+      estimated += maps.count();
+    } else {
+      row["status"] = "skipped";
+      row["note"] = note;
+      problems.warning(d.path().string(), 0, "", note);
+    }
+    rows.push_back(row);
+  }
+  progress.finish();
+  print_problems(problems);
+  if (a.json) {
+    std::cout << json{{"model", a.model}, {"identity", estimator.identity()}, {"frames_estimated", estimated},
+                      {"drives", rows}}
+                     .dump(2)
+              << "\n";
+  } else {
+    for (const auto& r : rows) {
+      std::cout << r["drive"].get<std::string>() << ": " << r["status"].get<std::string>();
+      if (r.contains("frames")) std::cout << ", " << r["frames"].get<long>() << " frames -> " << r["cache"].get<std::string>();
+      if (r.contains("note")) std::cout << " (" << r["note"].get<std::string>() << ")";
+      std::cout << "\n";
+    }
+    std::cout << estimated << " frames estimated with " << a.model << "\n";
+  }
+  return failed > 0 || problems.has_errors() ? exit_failed : exit_ok;
+}
+
+}  // namespace
+
+void add_gaze_estimate_command(CLI::App& gaze, CommandTable& table) {
+  auto a = std::make_shared<EstimateArgs>();
+  CLI::App* sub = gaze.add_subcommand(
+      "estimate", "Cache the estimated gaze maps of every drive of a dataset (in each drive's .gazedrop/)");
+  sub->add_option("DATASET", a->dataset, "A dataset folder (or one drive)")->required();
+  sub->add_option("--model", a->model, "The gaze model (.gdm, from gazedrop gaze train)")->required();
+  sub->add_option("--threads", a->threads, "Threads (default 2)")->check(CLI::Range(1, 64));
+  sub->add_flag("--force", a->force, "Estimate again even where the cache is valid for this model");
+  sub->add_flag("--json", a->json, "Print the result as JSON");
+  sub->footer(
+      "The cache is keyed by the gaze model's content and stamped with the drive's, so it is never stale; .gazedrop/ is "
+      "safe to delete. A folder that cannot be written is skipped with a note. The TUI, exports, gaze eval, "
+      "train --variant estimated and eval --test-gaze estimated read it.\n"
+      "Exit status: 0 = ok (warnings allowed), 1 = the model or a drive was refused, or interrupted, 2 = usage error.");
+  table.add(sub, [a] { return guarded([&] { return run_gaze_estimate(*a); }); });
+}
+
+}  // namespace gd::app

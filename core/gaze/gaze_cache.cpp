@@ -1,0 +1,224 @@
+#include "core/gaze/gaze_cache.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include <nlohmann/json.hpp>
+
+#include "core/util/fs.hpp"
+#include "core/util/hash.hpp"
+
+namespace gd {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr char kMagic[8] = {'G', 'D', 'G', 'A', 'Z', 'E', '1', '\n'};
+constexpr const char* kFormat = "gazedrop-estimated-gaze/1";
+constexpr const char* kPrefix = "estimated-gaze-";
+constexpr std::size_t kKeep = 3;
+
+void put_u32(std::string& s, std::uint32_t v) {
+  for (int i = 0; i < 4; ++i) s.push_back(static_cast<char>((v >> (8 * i)) & 0xFF));
+}
+std::uint32_t get_u32(const std::string& s, std::size_t at) {
+  std::uint32_t v = 0;
+  for (int i = 0; i < 4; ++i) v |= static_cast<std::uint32_t>(static_cast<unsigned char>(s[at + i])) << (8 * i);
+  return v;
+}
+
+// Parses one cache file; none with the reason when it is not a valid cache of this drive.
+std::optional<EstimatedGazeMaps> parse(const std::string& bytes, const std::string& stamp, long frames, std::string& why) {
+  if (bytes.size() < sizeof kMagic + 8 || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0) {
+    why = "not an estimated-gaze cache (magic)";
+    return std::nullopt;
+  }
+  if (get_u32(bytes, bytes.size() - 4) != crc32(bytes.data(), bytes.size() - 4)) {
+    why = "damaged (CRC32 mismatch)";
+    return std::nullopt;
+  }
+  const std::size_t h = get_u32(bytes, sizeof kMagic);
+  if (sizeof kMagic + 4 + h + 4 > bytes.size()) {
+    why = "damaged (header length)";
+    return std::nullopt;
+  }
+  EstimatedGazeMaps m;
+  try {
+    const auto j = nlohmann::json::parse(bytes.begin() + sizeof kMagic + 4,
+                                         bytes.begin() + static_cast<std::ptrdiff_t>(sizeof kMagic + 4 + h));
+    if (j.value("format", "") != kFormat) {
+      why = "another cache format";
+      return std::nullopt;
+    }
+    m.model_identity = j.at("model").get<std::string>();
+    m.model_file = j.value("model_file", "");
+    m.drive_stamp = j.at("drive_stamp").get<std::string>();
+    m.frames = j.at("frames").get<long>();
+    m.width = j.at("width").get<int>();
+    m.height = j.at("height").get<int>();
+  } catch (const nlohmann::json::exception&) {
+    why = "damaged (header)";
+    return std::nullopt;
+  }
+  if (m.drive_stamp != stamp || m.frames != frames) {
+    why = "stale (the drive changed since it was written)";
+    return std::nullopt;
+  }
+  if (m.width < 1 || m.height < 1 || m.width > 4096 || m.height > 4096 || m.frames < 0) {
+    why = "damaged (map size)";
+    return std::nullopt;
+  }
+  const std::size_t n = static_cast<std::size_t>(m.frames), per = static_cast<std::size_t>(m.width) * m.height;
+  const std::size_t at = sizeof kMagic + 4 + h;
+  if (bytes.size() != at + n + n * per + 4) {
+    why = "damaged (size)";
+    return std::nullopt;
+  }
+  m.present.assign(bytes.begin() + static_cast<std::ptrdiff_t>(at), bytes.begin() + static_cast<std::ptrdiff_t>(at + n));
+  m.values.assign(bytes.begin() + static_cast<std::ptrdiff_t>(at + n),
+                  bytes.begin() + static_cast<std::ptrdiff_t>(at + n + n * per));
+  return m;
+}
+
+std::vector<fs::path> cache_files_newest_first(const fs::path& drive_dir) {
+  std::vector<std::pair<fs::file_time_type, fs::path>> files;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(drive_dir / ".gazedrop", ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind(kPrefix, 0) == 0 && e.path().extension() == ".bin") files.push_back({e.last_write_time(ec), e.path()});
+  }
+  std::sort(files.begin(), files.end(), [](const auto& a, const auto& b) {
+    return a.first != b.first ? a.first > b.first : a.second > b.second;
+  });
+  std::vector<fs::path> out;
+  for (auto& f : files) out.push_back(f.second);
+  return out;
+}
+
+}  // namespace
+
+EstimatedGazeMaps::EstimatedGazeMaps(std::string identity, std::string file, const Drive& drive, int w, int h)
+    : model_identity(std::move(identity)),
+      model_file(std::move(file)),
+      drive_stamp(drive_content_stamp(drive)),
+      frames(drive.frame_count()),
+      width(w),
+      height(h),
+      present(static_cast<std::size_t>(drive.frame_count()), 0),
+      values(static_cast<std::size_t>(drive.frame_count()) * w * h, 0) {}
+
+long EstimatedGazeMaps::count() const { return static_cast<long>(std::count(present.begin(), present.end(), 1)); }
+
+cv::Mat EstimatedGazeMaps::map(long frame) const {
+  if (!has(frame)) return {};
+  const std::size_t per = static_cast<std::size_t>(width) * height;
+  cv::Mat u8(height, width, CV_8U, const_cast<std::uint8_t*>(values.data() + static_cast<std::size_t>(frame) * per));
+  cv::Mat out;
+  u8.convertTo(out, CV_32F, 1.0 / 255.0);
+  return out;
+}
+
+void EstimatedGazeMaps::set(long frame, const cv::Mat& map) {
+  if (frame < 0 || frame >= frames || map.type() != CV_32F || map.rows != height || map.cols != width) return;
+  const std::size_t per = static_cast<std::size_t>(width) * height;
+  std::uint8_t* dst = values.data() + static_cast<std::size_t>(frame) * per;
+  for (int y = 0; y < height; ++y) {
+    const float* src = map.ptr<float>(y);
+    for (int x = 0; x < width; ++x) {
+      const float v = std::isfinite(src[x]) ? std::clamp(src[x], 0.0f, 1.0f) : 0.0f;
+      dst[static_cast<std::size_t>(y) * width + x] = static_cast<std::uint8_t>(std::lround(255.0f * v));
+    }
+  }
+  present[static_cast<std::size_t>(frame)] = 1;
+}
+
+std::string drive_content_stamp(const Drive& drive) {
+  Fnv64 h;
+  h.add_value(drive.frame_count()).add_value(drive.meta().width).add_value(drive.meta().height);
+  for (const auto& r : drive.frames()) h.add_value(r.t).add_value(r.steering);
+  if (drive.has_images()) {
+    std::error_code ec;
+    for (long f = 0; f < drive.frame_count(); ++f) {
+      const auto size = fs::file_size(drive.frame_path(f), ec);
+      h.add_value(ec ? std::uintmax_t(0) : size);
+    }
+  }
+  return h.hex();
+}
+
+fs::path estimated_gaze_cache_path(const fs::path& drive_dir, const std::string& model_identity) {
+  return drive_dir / ".gazedrop" / (std::string(kPrefix) + model_identity + ".bin");
+}
+
+std::optional<EstimatedGazeMaps> read_estimated_gaze_cache(const Drive& drive, const std::string& model_identity,
+                                                           std::string* why) {
+  const fs::path path = estimated_gaze_cache_path(drive.path(), model_identity);
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) {
+    if (why) *why = "no estimated maps cached for this gaze model";
+    return std::nullopt;
+  }
+  std::string reason;
+  try {
+    auto m = parse(read_file(path), drive_content_stamp(drive), drive.frame_count(), reason);
+    if (m && m->model_identity != model_identity) {
+      m.reset();
+      reason = "written for another gaze model";
+    }
+    if (!m && why) *why = path.string() + ": " + reason + "; ignored";
+    return m;
+  } catch (const InputError&) {
+    if (why) *why = path.string() + ": unreadable; ignored";
+    return std::nullopt;
+  }
+}
+
+std::optional<EstimatedGazeMaps> read_newest_estimated_gaze_cache(const Drive& drive, std::string* why) {
+  const std::string stamp = drive_content_stamp(drive);
+  std::string last;
+  for (const auto& path : cache_files_newest_first(drive.path())) {
+    std::string reason;
+    try {
+      if (auto m = parse(read_file(path), stamp, drive.frame_count(), reason)) return m;
+    } catch (const InputError&) {
+      reason = "unreadable";
+    }
+    last = path.string() + ": " + reason + "; ignored";
+  }
+  if (why) *why = last.empty() ? "no estimated gaze maps cached in " + (drive.path() / ".gazedrop").string() : last;
+  return std::nullopt;
+}
+
+bool write_estimated_gaze_cache(const Drive& drive, const EstimatedGazeMaps& m, std::string* note) {
+  const fs::path folder = drive.path() / ".gazedrop";
+  std::error_code ec;
+  fs::create_directories(folder, ec);
+  if (!is_writable_directory(folder)) {
+    if (note) *note = folder.string() + ": cannot be written; the estimated maps of this drive are not cached";
+    return false;
+  }
+  const nlohmann::json header = {{"format", kFormat},        {"model", m.model_identity}, {"model_file", m.model_file},
+                                 {"drive_stamp", m.drive_stamp}, {"frames", m.frames},        {"width", m.width},
+                                 {"height", m.height}};
+  const std::string h = header.dump();
+  std::string bytes(kMagic, sizeof kMagic);
+  bytes.reserve(sizeof kMagic + 4 + h.size() + m.present.size() + m.values.size() + 4);
+  put_u32(bytes, static_cast<std::uint32_t>(h.size()));
+  bytes += h;
+  bytes.append(reinterpret_cast<const char*>(m.present.data()), m.present.size());
+  bytes.append(reinterpret_cast<const char*>(m.values.data()), m.values.size());
+  put_u32(bytes, crc32(bytes.data(), bytes.size()));
+  try {
+    atomic_write_file(estimated_gaze_cache_path(drive.path(), m.model_identity), bytes);
+  } catch (const IoError& e) {
+    if (note) *note = std::string(e.what()) + "; the estimated maps of this drive are not cached";
+    return false;
+  }
+  const auto files = cache_files_newest_first(drive.path());
+  for (std::size_t i = kKeep; i < files.size(); ++i) fs::remove(files[i], ec);
+  return true;
+}
+
+}  // namespace gd
