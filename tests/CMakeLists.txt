@@ -21,7 +21,8 @@ gd_test(test_gaze gaze/test_gaze_map.cpp gaze/test_saliency_metrics.cpp gaze/tes
         gaze/test_saliency_io.cpp gaze/test_frame_gaze_stats.cpp gaze/test_gaze_eval.cpp)
 gd_test(test_labels labels/test_segments.cpp labels/test_label_store.cpp labels/test_kill.cpp)
 gd_test(test_views views/test_text_canvas.cpp)
-gd_test(test_tui tui/test_controller.cpp tui/test_screens.cpp)
+gd_test(test_tui tui/test_controller.cpp tui/test_screens.cpp tui/test_tmux_e2e.cpp tui/test_flags_config.cpp)
+add_dependencies(test_tui gazedrop)
 gd_test(test_cli app/test_cli_info.cpp app/test_cli_gaze.cpp app/test_cli_train.cpp)
 gd_test(test_export export/test_export.cpp)
 gd_test(test_train train/test_dataset.cpp train/test_trainer.cpp infer/test_predictor.cpp)
@@ -36,5 +37,5 @@ gd_test(test_sim sim/test_geometry.cpp sim/test_scenario.cpp sim/test_expert.cpp
         sim/test_render.cpp sim/test_cli_sim.cpp)
 add_dependencies(test_sim gazedrop)
 gd_test(test_nn nn/nn_test_support.cpp nn/test_layers.cpp nn/test_modulated_dropout.cpp nn/test_pilotnet.cpp nn/test_adam.cpp nn/test_model_file.cpp
-        nn/test_golden.cpp nn/test_thread_pool.cpp nn/test_gaze_net.cpp nn/test_gaze_model.cpp)
+        nn/test_golden.cpp nn/test_thread_pool.cpp nn/test_model_file_fuzz.cpp nn/test_gaze_net.cpp nn/test_gaze_model.cpp)
 gd_test(test_nn_alloc nn/test_no_allocation.cpp)
