@@ -8,6 +8,8 @@
 
 #include "core/drive/dataset.hpp"
 #include "core/gaze/estimated_gaze.hpp"
+#include "core/gaze/gaze_cache.hpp"
+#include "core/nn/gaze_model.hpp"
 #include "core/train/gaze_provider.hpp"
 #include "core/util/fs.hpp"
 
@@ -26,7 +28,7 @@ int CommandTable::run_parsed() const {
   return best ? best->run() : -1;
 }
 
-std::string cached_estimated_maps(const std::string& dataset, const std::string& gaze_model, bool seen_only,
+std::string estimated_maps_for(const std::string& dataset, const std::string& gaze_model, bool seen_only,
                                   std::function<cv::Mat(const Drive&, long)>& fn) {
   namespace fs = std::filesystem;
   std::vector<fs::path> dirs;
@@ -39,6 +41,14 @@ std::string cached_estimated_maps(const std::string& dataset, const std::string&
   }
   if (is_drive_folder(dataset)) {
     dirs.push_back(dataset);
+    if (auto parent = dataset_of_drive(dataset); parent && !model) {
+      try {
+        Problems ignored;
+        std::error_code ec;
+        if (auto m = Dataset::open(*parent, ignored).gaze_model_path(); m && fs::is_regular_file(*m, ec)) model = m;
+      } catch (const InputError&) {
+      }
+    }
   } else {
     Problems ignored;
     Dataset ds = Dataset::open(dataset, ignored);
@@ -55,8 +65,26 @@ std::string cached_estimated_maps(const std::string& dataset, const std::string&
       dirs.push_back(dir);
     }
   }
-  const std::string identity = require_cached_estimates(dirs, model, dataset);
-  fn = estimated_map_fn(identity);
+  if (!model) {
+    // No gaze model: the maps cached for every drive (the newest common cache), refused naming the command.
+    const std::string identity = require_cached_estimates(dirs, model, dataset);
+    fn = estimated_map_fn(identity);
+    return identity;
+  }
+  // A gaze model: its cached maps where `gaze estimate` made them, else the model run on the frames.
+  const std::string identity = nn::gaze_model_identity(*model);
+  nn::ThreadPool check_pool(1);
+  (void)nn::load_gaze_model(*model, check_pool);  // refuse a damaged model here, naming the check
+  long uncached = 0;
+  for (const auto& dir : dirs) {
+    Problems p;
+    Drive d = Drive::open(dir, p, 1u << 20);
+    if (!read_estimated_gaze_cache(d, identity)) ++uncached;
+  }
+  if (uncached > 0)
+    std::cerr << "gazedrop: " << uncached << " of " << dirs.size() << " drives have no cached maps of gaze model "
+              << model->string() << ": computing them from the model (`gazedrop gaze estimate` caches them)\n";
+  fn = estimated_map_fn(std::nullopt, *model);
   return identity;
 }
 

@@ -36,12 +36,14 @@ void add_eval_command(CLI::App& app, CommandTable& table);
 void add_export_command(CLI::App& app, CommandTable& table);
 int run_info(const std::string& path, bool json, bool deep);
 
-// For `train --variant estimated` and `eval --test-gaze estimated`: the estimated maps cached for the
-// drives of DATASET (a dataset or one drive; `seen_only`: the seen tracks' drives), from the gaze model
-// `gaze_model` (empty: the dataset's gaze_model, else the newest cache). Returns the gaze model's identity
-// and sets `fn`; throws InputError naming the drives without maps and the `gazedrop gaze estimate`
-// command that makes them.
-std::string cached_estimated_maps(const std::string& dataset, const std::string& gaze_model, bool seen_only,
+// For `train --variant estimated`, `eval --test-gaze estimated`, the TUI and exports: the estimated maps of
+// the drives of DATASET (a dataset or one drive; `seen_only`: the seen tracks' drives) from the gaze model
+// `gaze_model` (empty: the dataset's gaze_model): its maps cached by `gazedrop gaze estimate` where they
+// exist, else the model run on the frames (a note on stderr says how many drives have no cache). Without
+// any gaze model: the newest cache common to every drive. Returns the gaze model's identity and sets `fn`;
+// throws InputError for a damaged gaze model, or, without one, naming the drives without maps and the
+// `gazedrop gaze estimate` command that makes them.
+std::string estimated_maps_for(const std::string& dataset, const std::string& gaze_model, bool seen_only,
                                   std::function<cv::Mat(const Drive&, long)>& fn);
 
 // Runs a command body, turning library errors into messages on stderr and exit code 1.

@@ -67,10 +67,10 @@ int run_eval(const EvalArgs& a) {
   Problems warnings;
   std::unique_ptr<Predictor> predictor = load_predictor(a.model, ps, &warnings);
   std::string gaze_identity;
+  EstimatedMapFn estimated;
   if (predictor->gaze_variant() == nn::DropoutVariant::estimated) {
-    // The maps `gazedrop gaze estimate` cached for every drive (refused, naming the command, when missing).
-    EstimatedMapFn estimated;
-    gaze_identity = cached_estimated_maps(a.dataset, a.gaze_model, false, estimated);
+    // The gaze model's maps (cached by `gazedrop gaze estimate`, else computed), or the newest common cache.
+    gaze_identity = estimated_maps_for(a.dataset, a.gaze_model, false, estimated);
     Problems again;
     predictor = load_predictor(a.model, ps, &again, estimated);
     const auto& trained_on = predictor->info().training;
@@ -84,6 +84,7 @@ int run_eval(const EvalArgs& a) {
   so.spec = predictor->info().input;
   so.threads = a.threads;
   so.train_frames = false;
+  so.estimated = estimated;  // the frames' dropout maps of the estimated variant
   Progress prep("preparing", 1);
   TrainingSet data = TrainingSet::open(a.dataset, so, warnings, [&](long d, long t) { prep.set_total(t); prep.update(d); },
                                        &InterruptGuard::flag());
@@ -155,10 +156,10 @@ void add_eval_command(CLI::App& app, CommandTable& table) {
   sub->add_option("--model", a->model, "The model file (.gdm)")->required();
   sub->add_option("--mc", a->mc, "MC dropout passes T per frame (0 = none, the default; the paper uses 50)")->check(CLI::Range(0, 1000));
   sub->add_option("--test-gaze", a->test_gaze, "Gaze source at test time (default: the model's variant): uniform, real, "
-                                               "estimated (the maps cached by `gazedrop gaze estimate`), blob");
+                                               "estimated (the gaze network's maps: cached by `gazedrop gaze estimate`, else computed), blob");
   sub->add_option("--gaze-model", a->gaze_model,
-                  "With estimated test gaze: the gaze model whose cached maps to use (default: the dataset's "
-                  "gaze_model, else the newest cache)");
+                  "With estimated test gaze: the gaze model whose maps to use, cached or computed (default: the "
+                  "dataset's gaze_model, else the newest cache)");
   sub->add_option("--threads", a->threads, "Threads (default 2)")->check(CLI::Range(1, 64));
   sub->add_flag("--json", a->json, "Print one JSON object");
   table.add(sub, [a] { return guarded([&] { return run_eval(*a); }); });

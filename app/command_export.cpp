@@ -7,6 +7,8 @@
 #include "app/cli_support.hpp"
 #include "core/drive/dataset.hpp"
 #include "core/export/export_job.hpp"
+#include "core/gaze/estimated_gaze.hpp"
+#include "core/train/gaze_provider.hpp"
 #include "core/infer/drive_predictions.hpp"
 #include "core/labels/label_store.hpp"
 #include "core/util/csv.hpp"
@@ -81,13 +83,17 @@ int run_export_command(const ExportArgs& a) {
   if (model) {
     PredictionSettings ps;
     ps.mc_passes = a.mc;
-    std::unique_ptr<Predictor> predictor = load_predictor(*model, ps, &problems);
+    // The estimated variant drives with the same estimated maps the overlay shows.
+    std::unique_ptr<Predictor> predictor = load_predictor(*model, ps, &problems, estimated_map_fn(std::nullopt, gaze_model));
+    std::string identity = model_identity(*model);
+    if (predictor->gaze_variant() == nn::DropoutVariant::estimated)
+      identity += "+gaze-" + estimated_gaze_identity(drive, gaze_model);
     ctx.model_name = model->filename().string();
     std::vector<long> frames;
     for (const auto& r : plan.ranges)
       for (long f = r.first; f <= r.last; ++f) frames.push_back(f);
     std::cerr << "gazedrop export: predicting " << frames.size() << " frames with " << ctx.model_name << " (MC T=" << a.mc << ")\n";
-    ctx.predictions = drive_predictions(drive, ctx.segments, *predictor, {model_identity(*model), labels.hash()}, frames,
+    ctx.predictions = drive_predictions(drive, ctx.segments, *predictor, {identity, labels.hash()}, frames,
                                         false, problems);
   } else {
     std::cerr << "gazedrop export: no model (the dataset names none and --model is not given): predictions are n/a\n";

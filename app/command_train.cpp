@@ -72,12 +72,12 @@ int run_train(const TrainArgs& a) {
   std::error_code ec;
   if (fs::exists(o.out, ec) && !a.force)
     throw InputError(o.out.string(), 0, "", "exists already (use --force to replace it)");
-  // The estimated variant reads the maps that `gazedrop gaze estimate` cached (refused, naming the command,
-  // when a seen drive has none).
+  // The estimated variant: the gaze model's maps cached by `gazedrop gaze estimate`, else the model run on
+  // the frames (estimated_maps_for).
   EstimatedMapFn estimated;
   if (o.variant == nn::DropoutVariant::estimated) {
-    o.gaze_model = cached_estimated_maps(a.dataset, a.gaze_model, true, estimated);
-    std::cerr << "gazedrop train: estimated gaze maps of gaze model " << o.gaze_model << " (cached)\n";
+    o.gaze_model = estimated_maps_for(a.dataset, a.gaze_model, true, estimated);
+    std::cerr << "gazedrop train: estimated gaze maps of gaze model " << o.gaze_model << "\n";
   }
   if (!o.out.parent_path().empty()) fs::create_directories(o.out.parent_path(), ec);
 
@@ -170,10 +170,10 @@ void add_train_command(CLI::App& app, CommandTable& table) {
   sub->add_option("DATASET", a->dataset, "A dataset folder (or one drive)")->required();
   sub->add_option("--out", a->out, "The model file to write (.gdm)")->required();
   sub->add_option("--variant", a->variant, "Dropout map: uniform, real (the recorded gaze; default), estimated (the "
-                                           "gaze network's maps cached by `gazedrop gaze estimate`), blob");
+                                           "gaze network's maps: cached by `gazedrop gaze estimate`, else computed), blob");
   sub->add_option("--gaze-model", a->gaze_model,
-                  "With --variant estimated: the gaze model whose cached maps to use (default: the dataset's "
-                  "gaze_model, else the newest cache)");
+                  "With --variant estimated: the gaze model whose maps to use, cached or computed (default: the "
+                  "dataset's gaze_model, else the newest cache)");
   sub->add_option("--dp", a->dp, "Drop probability range: keep probability in [1-dp, 1]; default 0.7 for real, estimated "
                                  "and blob, 0.1 for uniform (the paper's); with --init, the model's");
   sub->add_option("--epochs", a->epochs, "Epochs per network (default 10)")->check(CLI::PositiveNumber);

@@ -27,6 +27,8 @@ gd_test(test_cli app/test_cli_info.cpp app/test_cli_gaze.cpp app/test_cli_train.
 gd_test(test_export export/test_export.cpp)
 gd_test(test_train train/test_dataset.cpp train/test_trainer.cpp infer/test_predictor.cpp)
 add_dependencies(test_cli gazedrop)
+gd_test(test_gaze_net train/test_gaze_trainer.cpp app/test_cli_gaze_net.cpp)
+add_dependencies(test_gaze_net gazedrop)
 gd_test(test_import import/test_gaze_formats.cpp import/test_gaze_import.cpp
         import/test_udacity.cpp import/test_import_cli.cpp import/test_import_realdata.cpp
         import/test_table_reader.cpp import/test_import_robustness.cpp)

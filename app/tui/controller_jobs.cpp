@@ -9,6 +9,8 @@
 #include "core/util/format.hpp"
 #include "core/util/fs.hpp"
 #include "core/drive/dataset.hpp"
+#include "core/gaze/estimated_gaze.hpp"
+#include "core/train/gaze_provider.hpp"
 
 namespace gd::app {
 
@@ -47,8 +49,12 @@ bool Controller::load_model(const std::optional<std::filesystem::path>& model) {
     PredictionSettings ps;
     ps.threads = 1;  // one core: the other stays with the UI (and a retraining child)
     ps.mc_passes = mc_passes_;
-    auto predictor = load_predictor(*model, ps, &warnings);
+    // The estimated variant's maps: each drive's dataset's gaze model (its cache, else run on the frames),
+    // else the newest cache; the prediction cache key then names that source too.
+    auto predictor = load_predictor(*model, ps, &warnings, estimated_map_fn(std::nullopt));
     model_identity_ = model_identity(*model);
+    if (predictor->gaze_variant() == nn::DropoutVariant::estimated && !session_.drives().empty())
+      model_identity_ += "+gaze-" + estimated_gaze_identity(session_.drives().front().drive, std::nullopt);
     worker_ = std::make_unique<PredictionWorker>(std::move(predictor), wake_);
   } catch (const InputError& e) {
     model_path_.reset();

@@ -5,6 +5,7 @@
 #include <mutex>
 #include <set>
 
+#include "core/drive/dataset.hpp"
 #include "core/gaze/gaze_cache.hpp"
 #include "core/nn/gaze_model.hpp"
 #include "core/util/problem.hpp"
@@ -102,6 +103,31 @@ std::unique_ptr<EstimatedGazeSource> open_estimated_gaze(const Drive& drive, con
   }
 }
 
+std::optional<fs::path> dataset_gaze_model(const fs::path& drive_dir) {
+  auto dataset = dataset_of_drive(drive_dir);
+  if (!dataset) return std::nullopt;
+  try {
+    Problems ignored;
+    std::error_code ec;
+    auto m = Dataset::open(*dataset, ignored).gaze_model_path();
+    if (m && fs::is_regular_file(*m, ec)) return m;
+  } catch (const InputError&) {
+  }
+  return std::nullopt;
+}
+
+std::string estimated_gaze_identity(const Drive& drive, const std::optional<fs::path>& gaze_model) {
+  const std::optional<fs::path> model = gaze_model ? gaze_model : dataset_gaze_model(drive.path());
+  if (model) {
+    try {
+      return nn::gaze_model_identity(*model);
+    } catch (const InputError&) {
+    }
+  }
+  if (auto maps = read_newest_estimated_gaze_cache(drive)) return maps->model_identity;
+  return "none";
+}
+
 struct SharedEstimatedGaze::Impl {
   std::optional<std::string> identity;
   std::optional<fs::path> model;
@@ -123,8 +149,10 @@ cv::Mat SharedEstimatedGaze::map(const Drive& drive, long frame) {
   if (!source) {
     if (impl_->model && !impl_->identity)
       source = open_estimated_gaze(drive, impl_->model);
-    else
+    else if (impl_->identity)
       source = open_cached_estimated_gaze(drive, impl_->identity);
+    else
+      source = open_estimated_gaze(drive, dataset_gaze_model(drive.path()));
   }
   auto m = source->map(frame);
   return m ? *m : cv::Mat();

@@ -54,10 +54,19 @@ std::unique_ptr<EstimatedGazeSource> open_estimated_gaze(const Drive& drive,
 std::unique_ptr<EstimatedGazeSource> open_cached_estimated_gaze(const Drive& drive,
                                                                 const std::optional<std::string>& model_identity);
 
+// The gaze_model named by the dataset.json of the drive's parent folder, when it names one that exists.
+std::optional<std::filesystem::path> dataset_gaze_model(const std::filesystem::path& drive_dir);
+
+// What the estimated maps of a drive come from, for keys of caches of results computed from them: the
+// identity of `gaze_model` (else the drive's dataset_gaze_model()), else that of the newest cache, else
+// "none".
+std::string estimated_gaze_identity(const Drive& drive, const std::optional<std::filesystem::path>& gaze_model);
+
 // Estimated maps shared by threads (PreparedFrames decodes on two; the TUI's prediction worker): one
 // source per drive, opened on first use, each used under a lock. `model_identity` names the cache to
-// read (none: the newest); `gaze_model`, when given, is run where no cache exists (otherwise frames
-// without a cached map get none, which the estimated variant replaces by the centre blob).
+// read (frames without a cached map get none, which the estimated variant replaces by the centre blob);
+// else `gaze_model`, when given, is used as open_estimated_gaze() does (its cache, else run on the
+// frames); with neither, each drive's dataset_gaze_model() is (its cache, else run), else the newest cache.
 class SharedEstimatedGaze {
  public:
   SharedEstimatedGaze(std::optional<std::string> model_identity, std::optional<std::filesystem::path> gaze_model);

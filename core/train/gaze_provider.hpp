@@ -26,8 +26,9 @@ struct FrameGaze {
 using EstimatedMapFn = std::function<cv::Mat(const Drive&, long frame)>;
 
 // The estimated maps of core/gaze/estimated_gaze.hpp's SharedEstimatedGaze as an EstimatedMapFn: the
-// cache of the model with `model_identity` (none: the newest cache), or, when `gaze_model` is given
-// and no identity, the cache of that model else the model run on demand.
+// cache of the model with `model_identity`; else, when `gaze_model` is given, the cache of that model
+// else the model run on demand; with neither, each drive's dataset's gaze_model the same way, else the
+// newest cache.
 EstimatedMapFn estimated_map_fn(std::optional<std::string> model_identity,
                                 std::optional<std::filesystem::path> gaze_model = std::nullopt);
 

@@ -106,7 +106,7 @@ TEST(FrameGazeStats, DriveWithoutGaze) {
   EXPECT_EQ(source.calls, 0);  // no real map: the estimate is not even fetched
 }
 
-TEST(EstimatedGaze, UntilTheGazeNetworkThereAreNoEstimates) {
+TEST(EstimatedGaze, WithoutACacheOrAUsableModelThereAreNoEstimates) {
   test::TempDir tmp;
   fixture::FixtureOptions o;
   o.kind = FrameKind::none;

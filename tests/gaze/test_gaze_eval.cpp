@@ -90,11 +90,11 @@ TEST_F(GazeEvalDataset, MeansOverFramesPerTrackAndSplit) {
   EXPECT_EQ(r.seen.blob.frames, t1.blob.frames);
   EXPECT_NEAR(*r.seen.blob.kl(), kl1, 1e-12);
   EXPECT_NEAR(*r.unseen.blob.cc(), cc3, 1e-12);
-  // No gaze network yet: the estimated row is empty, and says why.
+  // No cache and no gaze model: the estimated row is empty, and says why.
   EXPECT_EQ(r.seen.estimated.frames + r.unseen.estimated.frames, 0);
   EXPECT_FALSE(r.seen.estimated.kl());
   ASSERT_EQ(r.estimated_notes.size(), 1u);
-  EXPECT_NE(r.estimated_notes[0].find("later issue"), std::string::npos);
+  EXPECT_NE(r.estimated_notes[0].find("gazedrop gaze estimate"), std::string::npos);
   EXPECT_EQ(r.drives_failed, 0);
 }
 

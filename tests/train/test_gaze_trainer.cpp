@@ -1,0 +1,232 @@
+// The gaze network's training and its estimates cache: training on a tiny fixture lowers the L1 of the
+// generator on its training frames and writes a model that loads and computes what the trained network
+// computed; the cache of a drive's estimated maps round-trips, is keyed by the gaze model's identity (a
+// different model does not read it), is refused when stale or damaged with a reason; estimated sources
+// read the cache, else run the model, and never write into the drive.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/gaze/estimate_drive.hpp"
+#include "core/gaze/estimated_gaze.hpp"
+#include "core/gaze/gaze_cache.hpp"
+#include "core/nn/gaze_model.hpp"
+#include "core/train/gaze_trainer.hpp"
+#include "core/util/fs.hpp"
+#include "core/util/hash.hpp"
+#include "tests/support/temp_dir.hpp"
+#include "tools/fixture_drive.hpp"
+
+using namespace gd;
+namespace fs = std::filesystem;
+
+namespace {
+
+nn::GazeNetConfig tiny_config() {
+  nn::GazeNetConfig c;
+  c.width = 64;
+  c.height = 32;
+  c.widths = {4, 6, 8, 8, 8};
+  c.disc_widths = {4, 6, 8};
+  return c;
+}
+
+// Mean |G(x) - target| over the training frames, inputs without augmentation, dropout off.
+double train_l1(nn::GazeGenerator& g, const GazeTrainingData& data) {
+  const nn::GazeNetConfig& c = data.config();
+  const std::size_t per = static_cast<std::size_t>(c.width) * c.height;
+  nn::FloatBuffer buf;
+  double sum = 0;
+  for (std::size_t f : data.train()) {
+    nn::Tensor x = buf.tensor(g.input_shape(1));
+    nn::normalise_pixels(data.set().frames().image(f), per, data.set().frames().spec(), x.data);
+    nn::ConstTensor y = g.predict(x);
+    const std::uint8_t* t = data.target(f);
+    for (std::size_t k = 0; k < per; ++k) sum += std::abs(y.data[k] - t[k] / 255.0);
+  }
+  return sum / static_cast<double>(data.train().size() * per);
+}
+
+struct GazeTrainerTest : ::testing::Test {
+  test::TempDir tmp;
+  fs::path ds = tmp / "ds";
+  void SetUp() override {
+    fixture::FixtureOptions o;
+    o.frames = 40;
+    fixture::write_fixture_drive(ds / "T1_01", o);
+    o.track = "T3";
+    o.seed = 2;
+    fixture::write_fixture_drive(ds / "T3_01", o);
+    test::write_text(ds / "dataset.json", R"({"format":"gazedrop-dataset/1","seen":["T1"],"unseen":["T3"]})");
+  }
+  GazeTrainingData data() {
+    Problems p;
+    return GazeTrainingData::open(ds, tiny_config(), {}, p, nullptr, nullptr, 1);
+  }
+};
+
+TEST_F(GazeTrainerTest, L1TrainingLowersL1AndWritesALoadableModel) {
+  GazeTrainingData d = data();
+  // One seen drive: its last 15% validates; frames without gaze in their window have no target.
+  EXPECT_GT(d.train().size(), 20u);
+  EXPECT_GT(d.val().size(), 0u);
+  GazeTrainOptions o;
+  o.config = tiny_config();
+  o.epochs = 10;
+  o.batch = 8;
+  o.gan = false;
+  o.learning_rate = 2e-3f;
+  o.lr_decay = false;
+  o.threads = 1;
+  o.out = tmp / "g.gdm";
+  nn::ThreadPool pool(1);
+  nn::GazeGenerator initial(pool, o.config, o.seed);  // the trainer's starting point (same seed)
+  const double before = train_l1(initial, d);
+  int epoch_ends = 0;
+  GazeTrainResult r = train_gaze_network(d, o, [&](const GazeTrainProgress& p) { epoch_ends += p.epoch_end; });
+  EXPECT_EQ(epoch_ends, 10);
+  ASSERT_TRUE(r.saved);
+  EXPECT_EQ(r.epochs_run, 10);
+  EXPECT_GE(r.best_epoch, 1);
+  EXPECT_TRUE(std::isfinite(r.best_val_kl));
+  EXPECT_LE(r.best_val_kl, r.initial_val_kl);
+  nn::GazeModel m = nn::load_gaze_model(o.out, pool);
+  EXPECT_EQ(m.info.config.widths, o.config.widths);  // (the discriminator is not stored)
+  EXPECT_EQ(m.info.config.width, 64);
+  EXPECT_EQ(m.info.metrics["best_epoch"], r.best_epoch);
+  EXPECT_NEAR(m.info.metrics["val_kl"].get<double>(), r.best_val_kl, 1e-12);
+  const double after = train_l1(*m.generator, d);
+  EXPECT_LT(after, 0.5 * before) << "before " << before << " after " << after;
+  // The stored network is the one validated: its validation KL is the one reported.
+  EXPECT_NEAR(validate_gaze(*m.generator, d, d.val()).kl, r.best_val_kl, 1e-9);
+}
+
+TEST_F(GazeTrainerTest, GanTrainingRunsAndACancelWritesNothing) {
+  GazeTrainingData d = data();
+  GazeTrainOptions o;
+  o.config = tiny_config();
+  o.epochs = 1;
+  o.batch = 8;
+  o.threads = 1;
+  o.out = tmp / "gan.gdm";
+  GazeTrainResult r = train_gaze_network(d, o, nullptr);
+  ASSERT_TRUE(r.saved);
+  nn::ThreadPool pool(1);
+  EXPECT_EQ(nn::load_gaze_model(o.out, pool).info.training["gan"], true);
+  std::atomic<bool> cancel{true};
+  o.out = tmp / "cancelled.gdm";
+  GazeTrainResult c = train_gaze_network(d, o, nullptr, &cancel);
+  EXPECT_TRUE(c.interrupted);
+  EXPECT_FALSE(c.saved);
+  EXPECT_FALSE(fs::exists(o.out));
+}
+
+// A model with the tiny configuration and its initial weights (seed), saved.
+fs::path save_model(const fs::path& path, std::uint64_t seed) {
+  nn::ThreadPool pool(1);
+  nn::GazeGenerator g(pool, tiny_config(), seed);
+  nn::GazeModelInfo info;
+  info.config = tiny_config();
+  info.input = nn::gaze_input_spec(info.config);
+  nn::save_gaze_model(path, info, g);
+  return path;
+}
+
+TEST_F(GazeTrainerTest, CacheRoundTripsAndIsKeyedByTheModel) {
+  Problems p;
+  Drive drive = Drive::open(ds / "T1_01", p);
+  const fs::path a = save_model(tmp / "a.gdm", 1), b = save_model(tmp / "b.gdm", 2);
+  nn::GazeEstimator est(a, 1, 8);
+  EXPECT_EQ(est.identity(), content_identity(read_file(a)));
+  EstimatedGazeMaps maps = estimate_drive_gaze(drive, est, p);
+  ASSERT_EQ(maps.count(), 40);
+  ASSERT_TRUE(write_estimated_gaze_cache(drive, maps));
+  auto back = read_estimated_gaze_cache(drive, est.identity());
+  ASSERT_TRUE(back);
+  EXPECT_EQ(back->values, maps.values);
+  // The cached map is the estimator's output to 8 bits.
+  cv::Mat direct = est.estimate(*drive.image(7));
+  EXPECT_LE(cv::norm(direct, back->map(7), cv::NORM_INF), 0.5 / 255 + 1e-6);
+  // Another model's identity finds no cache.
+  std::string why;
+  EXPECT_FALSE(read_estimated_gaze_cache(drive, nn::gaze_model_identity(b), &why));
+  EXPECT_NE(why.find("no estimated maps cached for this gaze model"), std::string::npos) << why;
+  // open_estimated_gaze: with model a, the cache; with model b, the model run on demand.
+  auto cached = open_estimated_gaze(drive, a);
+  EXPECT_NE(cached->description().find("cached"), std::string::npos) << cached->description();
+  EXPECT_EQ(cv::norm(*cached->map(7), back->map(7), cv::NORM_INF), 0.0);
+  auto computed = open_estimated_gaze(drive, b);
+  EXPECT_NE(computed->description().find("computed on demand"), std::string::npos) << computed->description();
+  nn::GazeEstimator est_b(b, 1, 8);
+  EXPECT_LE(cv::norm(*computed->map(7), est_b.estimate(*drive.image(7)), cv::NORM_INF), 1e-6);
+  EXPECT_GT(cv::norm(*computed->map(7), direct, cv::NORM_INF), 1e-4);  // two different networks
+  // The dataset names no gaze model here: estimated_gaze_identity takes the newest cache's.
+  EXPECT_EQ(estimated_gaze_identity(drive, std::nullopt), est.identity());
+  EXPECT_EQ(estimated_gaze_identity(drive, b), nn::gaze_model_identity(b));
+}
+
+TEST_F(GazeTrainerTest, DamagedOrStaleCachesAreIgnoredWithAReason) {
+  Problems p;
+  Drive drive = Drive::open(ds / "T1_01", p);
+  const fs::path a = save_model(tmp / "a.gdm", 1);
+  nn::GazeEstimator est(a, 1, 8);
+  ASSERT_TRUE(write_estimated_gaze_cache(drive, estimate_drive_gaze(drive, est, p)));
+  const fs::path cache = estimated_gaze_cache_path(drive.path(), est.identity());
+  std::string bytes = read_file(cache);
+  std::string why;
+  // One flipped byte in the maps: the CRC fails.
+  std::string damaged = bytes;
+  damaged[damaged.size() / 2] ^= 0x40;
+  atomic_write_file(cache, damaged);
+  EXPECT_FALSE(read_estimated_gaze_cache(drive, est.identity(), &why));
+  EXPECT_NE(why.find(cache.string()), std::string::npos) << why;
+  EXPECT_NE(why.find("ignored"), std::string::npos) << why;
+  auto source = open_estimated_gaze(drive, a);  // falls back to running the model
+  EXPECT_TRUE(source->available());
+  EXPECT_TRUE(source->map(3));
+  // Truncated, and empty.
+  for (std::size_t keep : {bytes.size() - 7, std::size_t{5}, std::size_t{0}}) {
+    atomic_write_file(cache, bytes.substr(0, keep));
+    why.clear();
+    EXPECT_FALSE(read_estimated_gaze_cache(drive, est.identity(), &why)) << keep;
+    EXPECT_FALSE(why.empty());
+    EXPECT_FALSE(read_newest_estimated_gaze_cache(drive));
+  }
+  // Intact again, but the drive changed (a frame's steering): stale.
+  atomic_write_file(cache, bytes);
+  ASSERT_TRUE(read_estimated_gaze_cache(drive, est.identity()));
+  std::string csv = test::read_text(drive.path() / "frames.csv");
+  const auto row = csv.find("\n5,");
+  ASSERT_NE(row, std::string::npos);
+  const auto steering = csv.find(',', csv.find(',', row + 1) + 1) + 1;  // after the frame and t fields
+  csv.replace(steering, csv.find(',', steering) - steering, "7.25");
+  test::write_text(drive.path() / "frames.csv", csv);
+  Drive changed = Drive::open(drive.path(), p);
+  why.clear();
+  EXPECT_FALSE(read_estimated_gaze_cache(changed, est.identity(), &why));
+  EXPECT_NE(why.find("stale"), std::string::npos) << why;
+}
+
+TEST_F(GazeTrainerTest, DamagedGazeModelsGiveAReasonNotACrash) {
+  Problems p;
+  Drive drive = Drive::open(ds / "T1_01", p);
+  const fs::path a = save_model(tmp / "a.gdm", 1);
+  std::string bytes = read_file(a);
+  bytes[bytes.size() / 3] ^= 0x01;
+  test::write_text(tmp / "bad.gdm", bytes);
+  auto source = open_estimated_gaze(drive, tmp / "bad.gdm");
+  EXPECT_FALSE(source->available());
+  EXPECT_NE(source->description().find("gaze model not usable"), std::string::npos) << source->description();
+  EXPECT_NE(source->description().find("bad.gdm"), std::string::npos) << source->description();
+  try {
+    nn::GazeEstimator e(tmp / "bad.gdm");
+    FAIL() << "a damaged gaze model loaded";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("crc32"), std::string::npos) << e.what();
+  }
+  // A driving-model-sized missing file.
+  auto missing = open_estimated_gaze(drive, tmp / "none.gdm");
+  EXPECT_FALSE(missing->available());
+}
+
+}  // namespace
