@@ -197,10 +197,10 @@ void add_gaze_eval_command(CLI::App& gaze, CommandTable& table) {
   sub->add_flag("--json", opts->json, "Print one JSON object instead of the table");
   sub->footer(
       "Frames without gaze (no recorded map, no valid sample in the window) are skipped and counted. Estimated maps "
-      "come "
-      "from each drive's .gazedrop/ cache; the gaze network that fills it comes in a later issue, so the estimated row "
-      "is "
-      "n/a until then.\nExit status: 0 = ok (warnings allowed), 1 = a drive or the dataset was refused, 2 = usage "
+      "come from the gaze model's cache in each drive's .gazedrop/ (`gazedrop gaze estimate`), else from the gaze "
+      "model itself (--gaze-model, else the dataset's gaze_model; nothing is written), else from the newest cache; the "
+      "estimated row is n/a without any.\nExit status: 0 = ok (warnings allowed), 1 = a drive or the dataset was "
+      "refused, 2 = usage "
       "error.");
   table.add(sub, [opts] { return guarded([&] { return run_eval(*opts); }); });
 }

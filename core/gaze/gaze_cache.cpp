@@ -15,8 +15,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr char kMagic[8] = {'G', 'D', 'G', 'A', 'Z', 'E', '1', '\n'};
-constexpr const char* kFormat = "gazedrop-estimated-gaze/1";
+constexpr char kMagic[8] = {'G', 'D', 'G', 'A', 'Z', 'E', '2', '\n'};
+constexpr const char* kFormat = "gazedrop-estimated-gaze/2";
 constexpr const char* kPrefix = "estimated-gaze-";
 constexpr std::size_t kKeep = 3;
 
@@ -72,13 +72,13 @@ std::optional<EstimatedGazeMaps> parse(const std::string& bytes, const std::stri
   }
   const std::size_t n = static_cast<std::size_t>(m.frames), per = static_cast<std::size_t>(m.width) * m.height;
   const std::size_t at = sizeof kMagic + 4 + h;
-  if (bytes.size() != at + n + n * per + 4) {
+  if (bytes.size() != at + n + 2 * n * per + 4) {
     why = "damaged (size)";
     return std::nullopt;
   }
   m.present.assign(bytes.begin() + static_cast<std::ptrdiff_t>(at), bytes.begin() + static_cast<std::ptrdiff_t>(at + n));
-  m.values.assign(bytes.begin() + static_cast<std::ptrdiff_t>(at + n),
-                  bytes.begin() + static_cast<std::ptrdiff_t>(at + n + n * per));
+  m.values.resize(n * per);
+  std::memcpy(m.values.data(), bytes.data() + at + n, 2 * n * per);  // little-endian bfloat16
   return m;
 }
 
@@ -114,21 +114,28 @@ long EstimatedGazeMaps::count() const { return static_cast<long>(std::count(pres
 cv::Mat EstimatedGazeMaps::map(long frame) const {
   if (!has(frame)) return {};
   const std::size_t per = static_cast<std::size_t>(width) * height;
-  cv::Mat u8(height, width, CV_8U, const_cast<std::uint8_t*>(values.data() + static_cast<std::size_t>(frame) * per));
-  cv::Mat out;
-  u8.convertTo(out, CV_32F, 1.0 / 255.0);
+  const std::uint16_t* src = values.data() + static_cast<std::size_t>(frame) * per;
+  cv::Mat out(height, width, CV_32F);
+  float* dst = out.ptr<float>();
+  for (std::size_t i = 0; i < per; ++i) {
+    const std::uint32_t bits = static_cast<std::uint32_t>(src[i]) << 16;
+    std::memcpy(dst + i, &bits, 4);
+  }
   return out;
 }
 
 void EstimatedGazeMaps::set(long frame, const cv::Mat& map) {
   if (frame < 0 || frame >= frames || map.type() != CV_32F || map.rows != height || map.cols != width) return;
   const std::size_t per = static_cast<std::size_t>(width) * height;
-  std::uint8_t* dst = values.data() + static_cast<std::size_t>(frame) * per;
+  std::uint16_t* dst = values.data() + static_cast<std::size_t>(frame) * per;
   for (int y = 0; y < height; ++y) {
     const float* src = map.ptr<float>(y);
     for (int x = 0; x < width; ++x) {
       const float v = std::isfinite(src[x]) ? std::clamp(src[x], 0.0f, 1.0f) : 0.0f;
-      dst[static_cast<std::size_t>(y) * width + x] = static_cast<std::uint8_t>(std::lround(255.0f * v));
+      std::uint32_t bits;
+      std::memcpy(&bits, &v, 4);
+      bits += 0x7FFFu + ((bits >> 16) & 1u);  // round to nearest even (v is finite and in [0, 1]: no overflow)
+      dst[static_cast<std::size_t>(y) * width + x] = static_cast<std::uint16_t>(bits >> 16);
     }
   }
   present[static_cast<std::size_t>(frame)] = 1;
@@ -187,7 +194,7 @@ std::optional<EstimatedGazeMaps> read_newest_estimated_gaze_cache(const Drive& d
     }
     last = path.string() + ": " + reason + "; ignored";
   }
-  if (why) *why = last.empty() ? "no estimated gaze maps cached in " + (drive.path() / ".gazedrop").string() : last;
+  if (why) *why = last.empty() ? "no estimated gaze maps cached in the drive's .gazedrop/" : last;
   return std::nullopt;
 }
 
@@ -204,11 +211,11 @@ bool write_estimated_gaze_cache(const Drive& drive, const EstimatedGazeMaps& m, 
                                  {"height", m.height}};
   const std::string h = header.dump();
   std::string bytes(kMagic, sizeof kMagic);
-  bytes.reserve(sizeof kMagic + 4 + h.size() + m.present.size() + m.values.size() + 4);
+  bytes.reserve(sizeof kMagic + 4 + h.size() + m.present.size() + 2 * m.values.size() + 4);
   put_u32(bytes, static_cast<std::uint32_t>(h.size()));
   bytes += h;
   bytes.append(reinterpret_cast<const char*>(m.present.data()), m.present.size());
-  bytes.append(reinterpret_cast<const char*>(m.values.data()), m.values.size());
+  bytes.append(reinterpret_cast<const char*>(m.values.data()), 2 * m.values.size());
   put_u32(bytes, crc32(bytes.data(), bytes.size()));
   try {
     atomic_write_file(estimated_gaze_cache_path(drive.path(), m.model_identity), bytes);

@@ -1,15 +1,18 @@
 // The estimated gaze maps of a drive cached in `<drive>/.gazedrop/` by `gazedrop gaze estimate` (and read
 // by the TUI, exports, `gaze eval`, `train --variant estimated` and `eval --test-gaze estimated`): one file
-// per (drive, gaze model), `estimated-gaze-<model identity>.bin`, holding every frame's map as 8-bit
-// values. A cache is keyed by the gaze model's identity (content_identity of its file) and stamped with
+// per (drive, gaze model), `estimated-gaze-<model identity>.bin`, holding every frame's map as bfloat16
+// (the top 16 bits of the float32, rounded: 8 significant bits, float32's range). 8-bit values were
+// tried first: they turn the sigmoid's small tails into zeros, and the KL divergence, which takes
+// log(Q / P), came out 2-3x worse from the cache than from the model; IEEE half floats still flush
+// values below 6e-8 to zero. A cache is keyed by the gaze model's identity (content_identity of its file) and stamped with
 // the drive's content (frame count, size, times, steering, image file sizes), so a stale cache (another
 // model, a re-recorded drive) is never used; a damaged one fails its CRC32 and is ignored. `.gazedrop/`
 // is a cache: deleting it loses nothing that `gaze estimate` cannot remake.
 //
-// Layout (little-endian): magic "GDGAZE1\n" (8 bytes); u32 H; H bytes of JSON {"format":
-// "gazedrop-estimated-gaze/1", "model": identity, "model_file": name, "drive_stamp", "frames": N,
-// "width": W, "height": Hm}; N bytes, 1 where the frame has a map; N*W*Hm bytes, the maps in frame order,
-// row-major, value round(255 * m) of the network's output m in [0,1] (0 for frames without a map);
+// Layout (little-endian): magic "GDGAZE2\n" (8 bytes); u32 H; H bytes of JSON {"format":
+// "gazedrop-estimated-gaze/2", "model": identity, "model_file": name, "drive_stamp", "frames": N,
+// "width": W, "height": Hm}; N bytes, 1 where the frame has a map; N*W*Hm bfloat16 values (u16 each), the
+// maps in frame order, row-major, the network's output m in [0,1] (0 for frames without a map);
 // u32 CRC32 of every byte before it.
 #pragma once
 #include <cstdint>
@@ -31,7 +34,7 @@ struct EstimatedGazeMaps {
   long frames = 0;
   int width = 0, height = 0;
   std::vector<std::uint8_t> present;  // per frame
-  std::vector<std::uint8_t> values;   // frames * width * height
+  std::vector<std::uint16_t> values;  // frames * width * height, bfloat16 bits
 
   EstimatedGazeMaps() = default;
   EstimatedGazeMaps(std::string identity, std::string file, const Drive& drive, int width, int height);
@@ -39,7 +42,7 @@ struct EstimatedGazeMaps {
   long count() const;  // frames with a map
   // CV_32F height x width in [0, 1]; empty when the frame has none.
   cv::Mat map(long frame) const;
-  // Stores a CV_32F map in [0, 1] of this size (values are clamped and rounded to 8 bits).
+  // Stores a CV_32F map of this size (values clamped to [0, 1], non-finite as 0, rounded to bfloat16).
   void set(long frame, const cv::Mat& map);
 };
 

@@ -10,6 +10,7 @@
 #include "core/gaze/estimate_drive.hpp"
 #include "core/gaze/estimated_gaze.hpp"
 #include "core/gaze/gaze_cache.hpp"
+#include "core/gaze/saliency_metrics.hpp"
 #include "core/nn/gaze_model.hpp"
 #include "core/train/gaze_trainer.hpp"
 #include "core/util/fs.hpp"
@@ -144,9 +145,19 @@ TEST_F(GazeTrainerTest, CacheRoundTripsAndIsKeyedByTheModel) {
   auto back = read_estimated_gaze_cache(drive, est.identity());
   ASSERT_TRUE(back);
   EXPECT_EQ(back->values, maps.values);
-  // The cached map is the estimator's output to 8 bits.
-  cv::Mat direct = est.estimate(*drive.image(7));
-  EXPECT_LE(cv::norm(direct, back->map(7), cv::NORM_INF), 0.5 / 255 + 1e-6);
+  // The cached map is the estimator's output to bfloat16 precision (relative 2^-8), small tails
+  // included: the KL against the real map, which takes log(Q / P), is the same from the cache.
+  cv::Mat direct = est.estimate(*drive.image(7)), from_cache = back->map(7);
+  for (int y = 0; y < direct.rows; ++y)
+    for (int x = 0; x < direct.cols; ++x)
+      ASSERT_LE(std::abs(direct.at<float>(y, x) - from_cache.at<float>(y, x)), 4e-3f * direct.at<float>(y, x))
+          << x << "," << y;
+  for (long f : {7L, 20L, 33L}) {
+    RealGaze real = real_gaze_map(drive, f, 64, 32);
+    ASSERT_FALSE(real.map.empty()) << f;
+    const double kl_direct = *kl_divergence(real.map, est.estimate(*drive.image(f))).value;
+    EXPECT_NEAR(*kl_divergence(real.map, back->map(f)).value, kl_direct, 5e-3) << f;
+  }
   // Another model's identity finds no cache.
   std::string why;
   EXPECT_FALSE(read_estimated_gaze_cache(drive, nn::gaze_model_identity(b), &why));
@@ -163,6 +174,28 @@ TEST_F(GazeTrainerTest, CacheRoundTripsAndIsKeyedByTheModel) {
   // The dataset names no gaze model here: estimated_gaze_identity takes the newest cache's.
   EXPECT_EQ(estimated_gaze_identity(drive, std::nullopt), est.identity());
   EXPECT_EQ(estimated_gaze_identity(drive, b), nn::gaze_model_identity(b));
+}
+
+TEST_F(GazeTrainerTest, CachedMapsKeepSmallTailsSoTheKlIsUnchanged) {
+  // A sharp estimate (a Gaussian of sigma 3 px at 64 x 32: 1e-6 at 16 px from its peak) compared with a
+  // real map elsewhere: the KL is dominated by the tail values, which the cache must keep.
+  Problems p;
+  Drive drive = Drive::open(ds / "T1_01", p);
+  EstimatedGazeMaps maps("id", "m.gdm", drive, 64, 32);
+  cv::Mat est(32, 64, CV_32F), real(32, 64, CV_32F);
+  for (int y = 0; y < 32; ++y)
+    for (int x = 0; x < 64; ++x) {
+      est.at<float>(y, x) = std::exp(-((x - 20.0f) * (x - 20.0f) + (y - 12.0f) * (y - 12.0f)) / (2 * 9.0f));
+      real.at<float>(y, x) = std::exp(-((x - 30.0f) * (x - 30.0f) + (y - 14.0f) * (y - 14.0f)) / (2 * 16.0f));
+    }
+  maps.set(4, est);
+  cv::Mat back = maps.map(4);
+  const double kl = *kl_divergence(real, est).value;
+  EXPECT_NEAR(*kl_divergence(real, back).value, kl, 5e-3);
+  EXPECT_GT(back.at<float>(12, 50), 0.0f);  // 30 px away: ~2e-22, kept (8 bits or half floats make it 0)
+  EXPECT_NEAR(back.at<float>(12, 50) / est.at<float>(12, 50), 1.0, 2e-3);
+  EXPECT_FALSE(maps.has(3));
+  EXPECT_TRUE(maps.map(3).empty());
 }
 
 TEST_F(GazeTrainerTest, DamagedOrStaleCachesAreIgnoredWithAReason) {

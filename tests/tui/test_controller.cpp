@@ -9,6 +9,7 @@
 
 #include "app/tui/controller.hpp"
 #include "core/labels/label_store.hpp"
+#include "core/nn/gaze_model.hpp"
 #include "tests/support/temp_dir.hpp"
 #include "tools/fixture_drive.hpp"
 #include "views/screen.hpp"
@@ -283,6 +284,53 @@ TEST_F(ControllerTest, HelpIsGeneratedFromTheActionTable) {
   EXPECT_NE(s.find("Ctrl-r"), std::string::npos);
   ctl->on_key(27);
   EXPECT_EQ(state.mode, ui::Mode::normal);
+}
+
+
+
+// A dataset that names a gaze model (no cache): the stats panel gets real-vs-estimated KL/CC computed by
+// the model, and a driving model of the estimated variant predicts in the background from the same maps.
+TEST(ControllerEstimatedGaze, DatasetGazeModelFeedsTheStatsAndThePredictor) {
+  test::TempDir tmp;
+  const fs::path ds = tmp / "ds";
+  fixture::write_fixture_drive(ds / "T1_01");
+  {
+    nn::ThreadPool pool(1);
+    nn::GazeNetConfig c;
+    c.width = 64;
+    c.height = 32;
+    c.widths = {4, 4, 4, 4, 4};
+    nn::GazeGenerator g(pool, c, 3);
+    nn::GazeModelInfo info;
+    info.config = c;
+    info.input = nn::gaze_input_spec(c);
+    fs::create_directories(ds / "models");
+    nn::save_gaze_model(ds / "models" / "gaze.gdm", info, g);
+  }
+  test::write_text(ds / "dataset.json", R"({"format":"gazedrop-dataset/1","seen":["T1"],"unseen":[],"gaze_model":"models/gaze.gdm"})");
+  auto t = test::run(std::string(GAZEDROP_BIN) + " train " + test::shell_quote(ds.string()) +
+                     " --variant estimated --epochs 1 --batch 16 --out " + test::shell_quote((ds / "models" / "m.gdm").string()));
+  ASSERT_EQ(t.exit_code, 0) << t.err;
+  test::write_text(ds / "dataset.json", R"({"format":"gazedrop-dataset/1","seen":["T1"],"unseen":[],"model":"models/m.gdm","gaze_model":"models/gaze.gdm"})");
+  Problems p;
+  app::ReviewSession session = app::ReviewSession::open({ds}, p, {false});
+  ui::AppState state;
+  app::Controller ctl(session, state, ui::Keymap::defaults());
+  ASSERT_TRUE(session.model_path());
+  ASSERT_TRUE(ctl.load_model(session.model_path())) << state.message;  // as review_main does
+  for (char c : std::string("25l")) ctl.on_key(c);
+  ASSERT_EQ(state.cursor, 25);
+  const ui::FrameResult& r = state.drive()->results[25];
+  EXPECT_TRUE(std::isfinite(r.kl_est));
+  EXPECT_TRUE(std::isfinite(r.cc_est));
+  for (int i = 0; i < 500 && std::isnan(state.drive()->results[25].predicted); ++i) {
+    ctl.poll_jobs();
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  EXPECT_TRUE(std::isfinite(state.drive()->results[25].predicted)) << state.message;
+  std::error_code ec;  // the TUI never caches estimates (only `gaze estimate` does)
+  for (const auto& e : fs::directory_iterator(ds / "T1_01" / ".gazedrop", ec))
+    EXPECT_EQ(e.path().filename().string().rfind("estimated-gaze-", 0), std::string::npos) << e.path();
 }
 
 }  // namespace
