@@ -92,15 +92,17 @@ std::unique_ptr<EstimatedGazeSource> open_estimated_gaze(const Drive& drive, con
     return std::make_unique<NoEstimatedGaze>("gaze model not usable: " + first_problem(e));
   }
   if (auto maps = read_estimated_gaze_cache(drive, identity)) return std::make_unique<CachedEstimatedGaze>(std::move(*maps));
-  if (!drive.has_images())
-    return std::make_unique<NoEstimatedGaze>("the drive has no images, so the gaze model " + gaze_model->string() +
-                                             " cannot estimate its gaze");
+  // The model is checked first: a damaged file is what the user must hear about, images or not.
+  std::unique_ptr<nn::GazeEstimator> estimator;
   try {
-    auto estimator = std::make_unique<nn::GazeEstimator>(*gaze_model, 1, 8);
-    return std::make_unique<ModelEstimatedGaze>(drive, std::move(estimator), gaze_model->string());
+    estimator = std::make_unique<nn::GazeEstimator>(*gaze_model, 1, 8);
   } catch (const InputError& e) {
     return std::make_unique<NoEstimatedGaze>("gaze model not usable: " + first_problem(e));
   }
+  if (!drive.has_images())
+    return std::make_unique<NoEstimatedGaze>("the drive has no images, so the gaze model " + gaze_model->string() +
+                                             " cannot estimate its gaze");
+  return std::make_unique<ModelEstimatedGaze>(drive, std::move(estimator), gaze_model->string());
 }
 
 std::optional<fs::path> dataset_gaze_model(const fs::path& drive_dir) {

@@ -194,10 +194,10 @@ TEST_F(EvalDataset, OptionsSizeModelAndSingleDrive) {
   auto missing = gazedrop("gaze eval --gaze-model " + q(tmp / "nope.gdm") + " " + q(ds));
   EXPECT_EQ(missing.exit_code, 1);
   EXPECT_NE(missing.err.find("nope.gdm"), std::string::npos) << missing.err;
-  test::write_text(tmp / "g.gdm", "a gaze model from the future");
-  auto later = gazedrop("gaze eval --gaze-model " + q(tmp / "g.gdm") + " " + q(ds));
-  EXPECT_EQ(later.exit_code, 0) << later.err;
-  EXPECT_NE(later.err.find("the gaze network comes in a later issue"), std::string::npos) << later.err;
+  test::write_text(tmp / "g.gdm", "not a gaze model");
+  auto bad = gazedrop("gaze eval --gaze-model " + q(tmp / "g.gdm") + " " + q(ds));
+  EXPECT_EQ(bad.exit_code, 0) << bad.err;  // the table without estimated rows, and why
+  EXPECT_NE(bad.err.find("gaze model not usable: " + (tmp / "g.gdm").string()), std::string::npos) << bad.err;
   auto one = gazedrop("gaze eval --json " + q(ds / "T3_01"));
   ASSERT_EQ(one.exit_code, 0) << one.err;
   auto o = nlohmann::json::parse(one.out);
