@@ -25,24 +25,15 @@ int run_compare(const CompareOptions& o) {
   std::optional<FixationMap> fixations;
   if (!o.points.empty()) fixations = fixation_map(read_fixation_points_csv(o.points), real.cols, real.rows);
 
-  SaliencyMap q(real, "real map (" + o.real + ")");
-  SaliencyMap p(estimated, "estimated map (" + o.estimated + ")", q.size());
-  SaliencyScores s;
-  s.size = q.size();
-  s.kl = kl_divergence(q, p);
-  s.cc = correlation_coefficient(q, p);
-  s.sim = similarity(q, p);
-  if (fixations) {
-    s.fixated_pixels = static_cast<long>(fixations->pixels.size());
-    s.nss = normalized_scanpath_saliency(p, *fixations);
-    s.auc_judd = auc_judd(p, *fixations);
-  }
+  SaliencyScores s = saliency_scores(real, estimated, fixations ? &*fixations : nullptr,
+                                     "real map (" + o.real + ")", "estimated map (" + o.estimated + ")");
   const std::pair<const char*, const MetricResult*> metrics[] = {
       {"kl", &s.kl}, {"cc", &s.cc}, {"nss", &s.nss}, {"sim", &s.sim}, {"auc_judd", &s.auc_judd}};
 
   nlohmann::ordered_json warnings = nlohmann::ordered_json::array();
   for (const auto& [name, r] : metrics)
     for (const auto& w : r->warnings) {
+      if (w.issue == SaliencyIssue::no_fixations) continue;  // the 'n/a' says it
       std::cerr << "gazedrop gaze compare: warning: " << name << ": " << w.message << "\n";
       warnings.push_back({{"metric", name}, {"issue", to_string(w.issue)}, {"message", w.message}});
     }

@@ -26,6 +26,8 @@ class DriveReader {
   void scan_gaze_maps();
 
  private:
+  std::optional<CsvFile> read_table(const fs::path& path, const std::string& expected_header);
+  void wrong_header(const std::string& file, const CsvRow& header, const std::string& expected);
   Drive& d_;
   Problems& p_;
 };
@@ -85,28 +87,39 @@ void DriveReader::read_drive_json() {
 
 static const char* kFramesHeader[] = {"frame", "t", "steering", "speed", "overtake_button", "recovery"};
 
-void DriveReader::read_frames_csv(bool check_count) {
-  fs::path path = d_.dir_ / "frames.csv";
+// A table with a header row; nothing (and a problem recorded) when it cannot be read or is empty.
+std::optional<CsvFile> DriveReader::read_table(const fs::path& path, const std::string& expected_header) {
   std::optional<CsvFile> csv;
   try {
     csv.emplace(CsvFile::read(path));
   } catch (const InputError& e) {
     p_.append(e.problems());
-    return;
+    return std::nullopt;
   }
+  if (csv->rows().empty()) {
+    p_.error(csv->path(), 1, "header", "expected '" + expected_header + "', found an empty file");
+    return std::nullopt;
+  }
+  return csv;
+}
+
+void DriveReader::wrong_header(const std::string& file, const CsvRow& header, const std::string& expected) {
+  std::string found;
+  for (auto h : header.fields) found += (found.empty() ? "" : ",") + std::string(h);
+  p_.error(file, header.line, "header", "expected '" + expected + "', found '" + found + "'");
+}
+
+void DriveReader::read_frames_csv(bool check_count) {
+  const char* expected = "frame,t,steering,speed,overtake_button[,recovery]";
+  std::optional<CsvFile> csv = read_table(d_.dir_ / "frames.csv", expected);
+  if (!csv) return;
   const std::string file = csv->path();
   const auto& rows = csv->rows();
-  if (rows.empty()) {
-    p_.error(file, 1, "header", "expected 'frame,t,steering,speed,overtake_button[,recovery]', found an empty file");
-    return;
-  }
   const auto& header = rows[0].fields;
   bool header_ok = header.size() == 5 || header.size() == 6;
   for (std::size_t i = 0; header_ok && i < header.size(); ++i) header_ok = header[i] == kFramesHeader[i];
   if (!header_ok) {
-    std::string found;
-    for (auto h : header) found += (found.empty() ? "" : ",") + std::string(h);
-    p_.error(file, rows[0].line, "header", "expected 'frame,t,steering,speed,overtake_button[,recovery]', found '" + found + "'");
+    wrong_header(file, rows[0], expected);
     return;
   }
   const std::size_t ncol = header.size();
@@ -247,24 +260,13 @@ void DriveReader::read_gaze_csv() {
   fs::path path = d_.dir_ / "gaze.csv";
   std::error_code ec;
   if (!fs::exists(path, ec)) return;
-  std::optional<CsvFile> csv;
-  try {
-    csv.emplace(CsvFile::read(path));
-  } catch (const InputError& e) {
-    p_.append(e.problems());
-    return;
-  }
+  std::optional<CsvFile> csv = read_table(path, "t,x,y,valid");
+  if (!csv) return;
   const std::string file = csv->path();
   const auto& rows = csv->rows();
-  if (rows.empty()) {
-    p_.error(file, 1, "header", "expected 't,x,y,valid', found an empty file");
-    return;
-  }
   const auto& h = rows[0].fields;
   if (h.size() != 4 || h[0] != "t" || h[1] != "x" || h[2] != "y" || h[3] != "valid") {
-    std::string found;
-    for (auto f : h) found += (found.empty() ? "" : ",") + std::string(f);
-    p_.error(file, rows[0].line, "header", "expected 't,x,y,valid', found '" + found + "'");
+    wrong_header(file, rows[0], "t,x,y,valid");
     return;
   }
   double last_t = -INFINITY;

@@ -380,9 +380,10 @@ MetricResult auc_judd(const cv::Mat& estimated, cv::Size real_size, const Fixati
   return auc_judd(SaliencyMap(estimated, "estimated map", real_size), fixations);
 }
 
-SaliencyScores saliency_scores(const cv::Mat& real, const cv::Mat& estimated, const FixationMap* fixations) {
-  SaliencyMap q(real, "real map");
-  SaliencyMap p(estimated, "estimated map", q.size());
+SaliencyScores saliency_scores(const cv::Mat& real, const cv::Mat& estimated, const FixationMap* fixations,
+                               const std::string& real_name, const std::string& estimated_name) {
+  SaliencyMap q(real, real_name);
+  SaliencyMap p(estimated, estimated_name, q.size());
   SaliencyScores s;
   s.size = q.size();
   s.kl = kl_divergence(q, p);

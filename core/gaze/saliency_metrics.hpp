@@ -139,8 +139,10 @@ struct SaliencyScores {
 };
 
 // All five metrics; NSS and AUC-Judd are not available when `fixations` is null. `fixations` must be on
-// real's grid (fixation_map(points, real.cols, real.rows)).
-SaliencyScores saliency_scores(const cv::Mat& real, const cv::Mat& estimated, const FixationMap* fixations);
+// real's grid (fixation_map(points, real.cols, real.rows)). The names appear in the maps' messages.
+SaliencyScores saliency_scores(const cv::Mat& real, const cv::Mat& estimated, const FixationMap* fixations,
+                               const std::string& real_name = "real map",
+                               const std::string& estimated_name = "estimated map");
 
 // Bilinear resize in double with half-pixel centres (cv::resize INTER_LINEAR's rule): src single-channel
 // of any depth, dst CV_64F of width x height (reallocated only when its size or type differs).

@@ -96,7 +96,8 @@ bool TableReader::next() {
   return true;
 }
 
-// The same rules as CsvFile::parse, on one line held in `line` (quoted fields are unescaped in place).
+// The rules of CsvFile::parse (or runs of blanks as one separator) on one line held in `line`; quoted
+// fields are unescaped in place.
 void TableReader::split(std::string& line) {
   row_.fields.clear();
   char* base = line.data();
@@ -111,34 +112,9 @@ void TableReader::split(std::string& line) {
       row_.fields.emplace_back(base + start, i - start);
     }
   }
-  const char delim = options_.delimiter;
-  const bool space_delim = delim == ' ' || delim == '\t';
-  std::size_t i = 0;
-  while (true) {
-    std::size_t start = i, q = start;
-    while (q < len && (base[q] == ' ' || base[q] == '\t') && !space_delim) ++q;
-    std::string_view field;
-    if (q < len && base[q] == '"') {
-      std::size_t r = q + 1, w = q + 1;
-      while (r < len) {
-        if (base[r] == '"') {
-          if (r + 1 < len && base[r + 1] == '"') { base[w++] = '"'; r += 2; continue; }
-          break;
-        }
-        base[w++] = base[r++];
-      }
-      field = std::string_view(base + q + 1, w - (q + 1));
-      i = r < len ? r + 1 : len;
-      while (i < len && base[i] != delim) ++i;
-    } else {
-      while (i < len && base[i] != delim) ++i;
-      field = std::string_view(base + start, i - start);
-      if (!space_delim) field = trim(field);
-    }
-    row_.fields.push_back(field);
-    if (i >= len) break;
-    ++i;
-  }
+  CsvOptions csv;
+  csv.delimiter = options_.delimiter;
+  split_csv_line(base, len, csv, row_.fields);
 }
 
 std::size_t TableReader::estimated_rows() const {

@@ -13,6 +13,44 @@ std::string_view trim(std::string_view s) {
   return s;
 }
 
+void split_csv_line(char* base, std::size_t len, const CsvOptions& options, std::vector<std::string_view>& fields) {
+  const bool space_delim = options.delimiter == ' ' || options.delimiter == '\t';
+  std::size_t i = 0;
+  while (true) {
+    if (options.collapse_delimiters)
+      while (i < len && base[i] == options.delimiter) ++i;
+    std::size_t start = i;
+    std::string_view field;
+    std::size_t q = start;
+    while (q < len && (base[q] == ' ' || base[q] == '\t') && !space_delim) ++q;
+    if (q < len && base[q] == '"') {
+      // Quoted field: unescape "" in place; content ends at the closing quote.
+      std::size_t r = q + 1, w = q + 1;
+      while (r < len) {
+        if (base[r] == '"') {
+          if (r + 1 < len && base[r + 1] == '"') { base[w++] = '"'; r += 2; continue; }
+          break;
+        }
+        base[w++] = base[r++];
+      }
+      field = std::string_view(base + q + 1, w - (q + 1));
+      i = r < len ? r + 1 : len;
+      while (i < len && base[i] != options.delimiter) ++i;
+    } else {
+      while (i < len && base[i] != options.delimiter) ++i;
+      field = std::string_view(base + start, i - start);
+      if (!space_delim) field = trim(field);
+    }
+    fields.push_back(field);
+    if (i >= len) break;
+    ++i;  // skip the delimiter
+    if (options.collapse_delimiters) {
+      while (i < len && base[i] == options.delimiter) ++i;
+      if (i >= len) break;
+    }
+  }
+}
+
 CsvFile CsvFile::read(const std::filesystem::path& path, CsvOptions options) {
   return parse(read_file(path), path.string(), options);
 }
@@ -28,7 +66,6 @@ CsvFile CsvFile::parse(std::string content, std::string display_path, CsvOptions
       static_cast<unsigned char>(data[2]) == 0xBF)
     pos = 3;
   long line = 0;
-  const bool space_delim = options.delimiter == ' ' || options.delimiter == '\t';
   while (pos < n) {
     ++line;
     std::size_t end = f.content_.find('\n', pos);
@@ -43,42 +80,7 @@ CsvFile CsvFile::parse(std::string content, std::string display_path, CsvOptions
 
     CsvRow row;
     row.line = line;
-    std::size_t i = 0;
-    const std::size_t len = text.size();
-    char* base = data + (text.data() - data);
-    while (true) {
-      if (options.collapse_delimiters)
-        while (i < len && base[i] == options.delimiter) ++i;
-      std::size_t start = i;
-      std::string_view field;
-      std::size_t q = start;
-      while (q < len && (base[q] == ' ' || base[q] == '\t') && !space_delim) ++q;
-      if (q < len && base[q] == '"') {
-        // Quoted field: unescape "" in place; content ends at the closing quote.
-        std::size_t r = q + 1, w = q + 1;
-        while (r < len) {
-          if (base[r] == '"') {
-            if (r + 1 < len && base[r + 1] == '"') { base[w++] = '"'; r += 2; continue; }
-            break;
-          }
-          base[w++] = base[r++];
-        }
-        field = std::string_view(base + q + 1, w - (q + 1));
-        i = r < len ? r + 1 : len;
-        while (i < len && base[i] != options.delimiter) ++i;
-      } else {
-        while (i < len && base[i] != options.delimiter) ++i;
-        field = std::string_view(base + start, i - start);
-        if (!space_delim) field = trim(field);
-      }
-      row.fields.push_back(field);
-      if (i >= len) break;
-      ++i;  // skip the delimiter
-      if (options.collapse_delimiters) {
-        while (i < len && base[i] == options.delimiter) ++i;
-        if (i >= len) break;
-      }
-    }
+    split_csv_line(data + (text.data() - data), text.size(), options, row.fields);
     f.rows_.push_back(std::move(row));
   }
   return f;

@@ -41,6 +41,10 @@ class CsvFile {
   bool last_line_unterminated_ = false;
 };
 
+// Splits one line (without its line end) into fields by the rules above; quoted fields are unescaped in
+// place, so the views point into `base`. Appends to `fields`.
+void split_csv_line(char* base, std::size_t len, const CsvOptions& options, std::vector<std::string_view>& fields);
+
 // Whole-field numeric parsing. parse_double accepts "nan"/"inf" (callers check finiteness) and a
 // leading '+'; neither accepts trailing garbage.
 std::optional<double> parse_double(std::string_view s);
