@@ -27,6 +27,8 @@ gd_test(test_cli app/test_cli_info.cpp app/test_cli_gaze.cpp app/test_cli_train.
 gd_test(test_export export/test_export.cpp)
 gd_test(test_train train/test_dataset.cpp train/test_trainer.cpp infer/test_predictor.cpp)
 add_dependencies(test_cli gazedrop)
+gd_test(test_gaze_net train/test_gaze_trainer.cpp app/test_cli_gaze_net.cpp)
+add_dependencies(test_gaze_net gazedrop)
 gd_test(test_import import/test_gaze_formats.cpp import/test_gaze_import.cpp
         import/test_udacity.cpp import/test_import_cli.cpp import/test_import_realdata.cpp
         import/test_table_reader.cpp import/test_import_robustness.cpp)
@@ -37,5 +39,5 @@ gd_test(test_sim sim/test_geometry.cpp sim/test_scenario.cpp sim/test_expert.cpp
         sim/test_render.cpp sim/test_cli_sim.cpp)
 add_dependencies(test_sim gazedrop)
 gd_test(test_nn nn/nn_test_support.cpp nn/test_layers.cpp nn/test_modulated_dropout.cpp nn/test_pilotnet.cpp nn/test_adam.cpp nn/test_model_file.cpp
-        nn/test_golden.cpp nn/test_thread_pool.cpp nn/test_model_file_fuzz.cpp)
+        nn/test_golden.cpp nn/test_thread_pool.cpp nn/test_model_file_fuzz.cpp nn/test_gaze_net.cpp nn/test_gaze_model.cpp)
 gd_test(test_nn_alloc nn/test_no_allocation.cpp)
