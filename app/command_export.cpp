@@ -25,14 +25,27 @@ struct ExportArgs {
   bool force = false, no_model = false, json = false;
 };
 
-FrameRange parse_range(const std::string& s, long n) {
+std::optional<FrameRange> parse_range_syntax(const std::string& s) {
   auto dash = s.find('-');
   auto a = parse_int(s.substr(0, dash)), b = dash == std::string::npos ? a : parse_int(s.substr(dash + 1));
-  if (!a || !b || *a < 0 || *b < *a)
-    throw InputError("", 0, "--frames", "expected A-B with 0 <= A <= B (inclusive, 0-based), found '" + s + "'");
-  if (*b >= n)
+  if (!a || !b || *a < 0 || *b < *a) return std::nullopt;
+  return FrameRange{static_cast<long>(*a), static_cast<long>(*b)};
+}
+
+// A malformed range is a usage error (exit 2, checked by CLI11); a range past the drive's end is not.
+const CLI::Validator frame_range_syntax(
+    [](std::string& s) {
+      return parse_range_syntax(s) ? std::string()
+                                   : "expected A-B with 0 <= A <= B (inclusive, 0-based), found '" + s + "'";
+    },
+    "A-B");
+
+FrameRange parse_range(const std::string& s, long n) {
+  auto r = parse_range_syntax(s);
+  if (!r) throw InputError("", 0, "--frames", "expected A-B with 0 <= A <= B (inclusive, 0-based), found '" + s + "'");
+  if (r->last >= n)
     throw InputError("", 0, "--frames", "expected frames within 0-" + std::to_string(n - 1) + ", found '" + s + "'");
-  return {static_cast<long>(*a), static_cast<long>(*b)};
+  return *r;
 }
 
 int run_export_command(const ExportArgs& a) {
@@ -96,7 +109,8 @@ int run_export_command(const ExportArgs& a) {
     ctx.predictions = drive_predictions(drive, ctx.segments, *predictor, {identity, labels.hash()}, frames,
                                         false, problems);
   } else {
-    std::cerr << "gazedrop export: no model (the dataset names none and --model is not given): predictions are n/a\n";
+    std::cerr << "gazedrop export: no model ("
+              << (a.no_model ? "--no-model" : "the dataset names none and --model is not given") << "): predictions are n/a\n";
   }
   if (!problems.empty()) print_problems(problems);
   Progress progress("exporting", 1);
@@ -119,7 +133,8 @@ void add_export_command(CLI::App& app, CommandTable& table) {
   CLI::App* sub = app.add_subcommand("export", "Export frame overlays, timeline plots, videos and CSV tables of a drive (read-only)");
   sub->add_option("DRIVE", a->drive, "A drive folder")->required();
   sub->add_option("--out", a->out, "The folder to write into")->required();
-  sub->add_option("--frames", a->frames, "A frame range A-B, inclusive and 0-based (default: the whole drive)");
+  sub->add_option("--frames", a->frames, "A frame range A-B, inclusive and 0-based (default: the whole drive)")
+      ->check(frame_range_syntax);
   sub->add_option("--segments", a->segments, "Every segment of this kind (overtake or exclude) instead of --frames");
   sub->add_option("--what", a->what, "Comma list of overlay, timeline, video, csv (default: overlay,timeline for a range; "
                                      "timeline,csv for the whole drive)");

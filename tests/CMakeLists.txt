@@ -23,7 +23,7 @@ gd_test(test_labels labels/test_segments.cpp labels/test_label_store.cpp labels/
 gd_test(test_views views/test_text_canvas.cpp)
 gd_test(test_tui tui/test_controller.cpp tui/test_screens.cpp tui/test_tmux_e2e.cpp tui/test_flags_config.cpp)
 add_dependencies(test_tui gazedrop)
-gd_test(test_cli app/test_cli_info.cpp app/test_cli_gaze.cpp app/test_cli_train.cpp)
+gd_test(test_cli app/test_cli_info.cpp app/test_cli_gaze.cpp app/test_cli_train.cpp app/test_cli_export.cpp)
 gd_test(test_export export/test_export.cpp)
 gd_test(test_train train/test_dataset.cpp train/test_trainer.cpp infer/test_predictor.cpp)
 add_dependencies(test_cli gazedrop)

@@ -5,6 +5,7 @@
 #include <curses.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 #include "core/gaze/gaze_map.hpp"
@@ -114,18 +115,53 @@ void Controller::load_current_frame() {
   // Display resolution is enough for the heat map; the metrics use their own size.
   const int w = 160, h = std::max(1, s.drive.meta().height * 160 / std::max(1, s.drive.meta().width));
   f.trail = gaze_points_in_window(s.drive.gaze(), f.t, 0.5);
-  ui::FrameResult& r = state_.drive()->results[static_cast<std::size_t>(state_.cursor)];
   try {
     f.real_gaze = real_gaze_map(s.drive, state_.cursor, w, h).map;
     if (s.estimated && s.estimated->available())
       if (auto m = s.estimated->map(state_.cursor)) f.estimated_gaze = *m;
     // KL and CC at the metrics' resolution, on every cursor move (well under a millisecond).
-    FrameGazeStats g = gaze_stats_.frame(s.drive, state_.cursor, s.estimated.get());
-    if (g.vs_blob) { r.kl_blob = static_cast<float>(g.vs_blob->kl); r.cc_blob = static_cast<float>(g.vs_blob->cc); }
-    if (g.vs_estimated) { r.kl_est = static_cast<float>(g.vs_estimated->kl); r.cc_est = static_cast<float>(g.vs_estimated->cc); }
+    compute_gaze_stats(state_.active, state_.cursor);
   } catch (const InputError& e) {
     set_message(e.problems().items().front().str(), true);
   }
+}
+
+void Controller::compute_gaze_stats(int drive, long frame) {
+  const DriveSession& s = session_.drives()[static_cast<std::size_t>(drive)];
+  ui::FrameResult& r = state_.drives[static_cast<std::size_t>(drive)].results[static_cast<std::size_t>(frame)];
+  FrameGazeStats g = gaze_stats_.frame(s.drive, frame, s.estimated.get());
+  if (g.vs_blob) { r.kl_blob = static_cast<float>(g.vs_blob->kl); r.cc_blob = static_cast<float>(g.vs_blob->cc); }
+  if (g.vs_estimated) { r.kl_est = static_cast<float>(g.vs_estimated->kl); r.cc_est = static_cast<float>(g.vs_estimated->cc); }
+}
+
+bool Controller::fill_gaze_stats(double budget_s) {
+  using clock = std::chrono::steady_clock;
+  const auto deadline = clock::now() + std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(budget_s));
+  const int n = static_cast<int>(state_.drives.size());
+  if (static_cast<int>(stats_next_.size()) != n) stats_next_.assign(static_cast<std::size_t>(n), 0);
+  bool changed = false;
+  for (int k = 0; k < n; ++k) {
+    const int d = (state_.active + k) % n;  // the drive on screen first
+    long& next = stats_next_[static_cast<std::size_t>(d)];
+    const long frames = static_cast<long>(state_.drives[static_cast<std::size_t>(d)].results.size());
+    for (; next < frames; ++next) {
+      if (clock::now() >= deadline) return changed;
+      try {
+        compute_gaze_stats(d, next);
+      } catch (const InputError&) {
+        // The frame's problem is shown when the cursor gets there.
+      }
+      changed = true;
+    }
+  }
+  return changed;
+}
+
+bool Controller::gaze_stats_pending() const {
+  if (stats_next_.size() != state_.drives.size()) return !state_.drives.empty();
+  for (std::size_t d = 0; d < state_.drives.size(); ++d)
+    if (stats_next_[d] < static_cast<long>(state_.drives[d].results.size())) return true;
+  return false;
 }
 
 void Controller::move_to(long frame) {
@@ -355,6 +391,7 @@ bool Controller::on_tick(double now) {
 }
 
 double Controller::next_tick_in(double now) const {
+  if (gaze_stats_pending()) return 0.0;
   if (!state_.playing) return 1.0;
   const ui::DriveState* d = state_.drive();
   double interval = 1.0 / std::max(0.1, d->fps * state_.play_speed);

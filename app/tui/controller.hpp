@@ -39,8 +39,14 @@ class Controller {
   void on_mouse(const MouseEvent& e, int screen_w, int screen_h);
   // Advances playback to `now` (seconds on a steady clock); returns true when the frame changed.
   bool on_tick(double now);
-  // Seconds until the next playback frame is due (or a long wait when not playing).
+  // Seconds until the next playback frame is due (or a long wait when not playing); 0 while gaze
+  // statistics remain to be filled.
   double next_tick_in(double now) const;
+  // Computes KL/CC (real vs estimated and vs the centre blob) of frames not visited yet, the drive on
+  // screen first, for about budget_s seconds; true when some were filled. Runs on the UI thread between
+  // keys: the estimated-gaze source and the calculator are not shared with the MC worker.
+  bool fill_gaze_stats(double budget_s);
+  bool gaze_stats_pending() const;
 
   const ui::Keymap& keymap() const { return keymap_; }
   bool quit() const { return quit_; }
@@ -65,6 +71,7 @@ class Controller {
 
  private:
   void move_to(long frame);
+  void compute_gaze_stats(int drive, long frame);
   void set_message(std::string m, bool error = false);
   bool apply_edit(const LabelEdit& e, const std::string& what);
   void save_all();
@@ -98,6 +105,7 @@ class Controller {
   std::size_t history_pos_ = 0;
   double play_clock_ = -1;  // steady time of the last playback step
   FrameGazeStatsCalculator gaze_stats_;
+  std::vector<long> stats_next_;  // per drive: the next frame fill_gaze_stats computes
   std::function<void()> wake_;
   int mc_passes_ = 50;
   std::optional<std::filesystem::path> model_path_;

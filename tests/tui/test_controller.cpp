@@ -75,6 +75,34 @@ TEST_F(ControllerTest, StepsStopAtTheEndsAndCountsRepeat) {
   EXPECT_EQ(state.cursor, 25);
 }
 
+TEST_F(ControllerTest, GazeStatsFillInTheBackgroundAsWhenVisited) {
+  EXPECT_TRUE(ctl->gaze_stats_pending());
+  EXPECT_EQ(ctl->next_tick_in(0.0), 0.0);  // the event loop keeps going while frames remain
+  EXPECT_FALSE(ctl->fill_gaze_stats(0.0));  // no time, no work
+  EXPECT_TRUE(std::isnan(state.drive()->results[39].kl_blob));
+  int slices = 0;
+  while (ctl->fill_gaze_stats(0.05)) ++slices;
+  EXPECT_GE(slices, 1);
+  EXPECT_FALSE(ctl->gaze_stats_pending());
+  EXPECT_EQ(ctl->next_tick_in(0.0), 1.0);
+  std::vector<float> kl, cc;
+  int known = 0;
+  for (const auto& r : state.drive()->results) {
+    known += std::isfinite(r.kl_blob);
+    kl.push_back(r.kl_blob);
+    cc.push_back(r.cc_blob);
+  }
+  EXPECT_GE(known, 38);  // every frame with tracker samples in its window
+  // Visiting a frame computes the same numbers again.
+  for (long f : {5L, 17L, 39L}) {
+    state.drive()->results[static_cast<std::size_t>(f)].kl_blob = NAN;
+    keys(":" + std::to_string(f) + "\n");
+    EXPECT_EQ(state.drive()->results[static_cast<std::size_t>(f)].kl_blob, kl[static_cast<std::size_t>(f)]) << f;
+    EXPECT_EQ(state.drive()->results[static_cast<std::size_t>(f)].cc_blob, cc[static_cast<std::size_t>(f)]) << f;
+  }
+  EXPECT_NE(kl[5], kl[17]);  // per-frame values, not one number copied
+}
+
 TEST_F(ControllerTest, MarkCommitSaveWritesTheSegment) {
   keys("25li5lo");  // overtake 25..30
   EXPECT_EQ(state.drive()->unsaved_edits, 1);
