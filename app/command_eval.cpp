@@ -26,10 +26,11 @@ struct EvalArgs {
 struct Tally {
   std::string split;
   long frames = 0, mc_frames = 0, no_gaze = 0;
-  double abs_err = 0, mc_abs_err = 0, mc_var = 0, drop = 0;
+  double abs_err = 0, mc_abs_err = 0, mc_var = 0, drop = 0, zero_abs_err = 0;
   void add(const FramePrediction& p, float target) {
     ++frames;
     abs_err += std::abs(p.deterministic - target);
+    zero_abs_err += std::abs(target);
     drop += p.drop_rate;
     no_gaze += p.gaze_fallback;
     if (p.mc_passes > 0) {
@@ -41,9 +42,12 @@ struct Tally {
   void add(const Tally& t) {
     frames += t.frames; mc_frames += t.mc_frames; no_gaze += t.no_gaze;
     abs_err += t.abs_err; mc_abs_err += t.mc_abs_err; mc_var += t.mc_var; drop += t.drop;
+    zero_abs_err += t.zero_abs_err;
   }
   static json num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
   double mae() const { return frames ? abs_err / static_cast<double>(frames) : NAN; }
+  // The trivial baseline: always steering 0 deg (the mean |steering|), so a MAE can be read against it.
+  double zero_mae() const { return frames ? zero_abs_err / static_cast<double>(frames) : NAN; }
   double mc_mae() const { return mc_frames ? mc_abs_err / static_cast<double>(mc_frames) : NAN; }
   double var() const { return mc_frames ? mc_var / static_cast<double>(mc_frames) : NAN; }
   double drop_rate() const { return frames ? drop / static_cast<double>(frames) : NAN; }
@@ -51,7 +55,7 @@ struct Tally {
     nlohmann::ordered_json j;
     if (!split.empty()) j["split"] = split;
     j.update(nlohmann::ordered_json{{"frames", frames}, {"mae_deg", num(mae())}, {"mc_mae_deg", num(mc_mae())}, {"mc_var_deg2", num(var())},
-              {"drop_rate", num(drop_rate())}, {"no_gaze_frames", no_gaze}});
+              {"drop_rate", num(drop_rate())}, {"no_gaze_frames", no_gaze}, {"zero_mae_deg", num(zero_mae())}});
     return json(j);
   }
 };
@@ -128,12 +132,13 @@ int run_eval(const EvalArgs& a) {
   std::cout << "eval " << a.dataset << " with " << a.model << " (" << nn::to_string(info.variant) << " dropout, dp "
             << shortest(info.dp) << "), test gaze " << nn::to_string(predictor->gaze_variant())
             << (a.mc > 0 ? ", MC T=" + std::to_string(a.mc) : ", no MC (--mc T)") << "\n\n";
-  std::printf("%-8s %-7s %7s %9s %9s %12s %9s %8s\n", "track", "split", "frames", "MAE deg", "MC MAE", "MC var deg2",
-              "drop", "no gaze");
+  std::printf("%-8s %-7s %7s %9s %9s %12s %9s %8s %9s\n", "track", "split", "frames", "MAE deg", "MC MAE", "MC var deg2",
+              "drop", "no gaze", "zero MAE");
   auto row = [](const std::string& name, const Tally& t) {
     auto f = [](double v, int d) { return std::isfinite(v) ? fixed(v, d) : std::string("n/a"); };
-    std::printf("%-8s %-7s %7ld %9s %9s %12s %9s %8ld\n", name.c_str(), t.split.c_str(), t.frames, f(t.mae(), 4).c_str(),
-                f(t.mc_mae(), 4).c_str(), f(t.var(), 5).c_str(), f(t.drop_rate(), 3).c_str(), t.no_gaze);
+    std::printf("%-8s %-7s %7ld %9s %9s %12s %9s %8ld %9s\n", name.c_str(), t.split.c_str(), t.frames, f(t.mae(), 4).c_str(),
+                f(t.mc_mae(), 4).c_str(), f(t.var(), 5).c_str(), f(t.drop_rate(), 3).c_str(), t.no_gaze,
+                f(t.zero_mae(), 4).c_str());
   };
   std::fflush(stdout);
   for (auto& [name, t] : tracks) row(name, t);
@@ -143,7 +148,8 @@ int run_eval(const EvalArgs& a) {
   row("unseen", unseen);
   std::cout << "\nSeen tracks are evaluated on their validation frames (the held-out trial, or the last 15% of each drive),\n"
                "unseen tracks on all their frames; frames in exclude segments are left out. MAE of the deterministic\n"
-               "prediction (F*K), MC MAE of the mean of T passes, MC var the mean population variance.\n";
+               "prediction (F*K), MC MAE of the mean of T passes, MC var the mean population variance; zero MAE is the\n"
+               "trivial baseline of always steering 0 deg (the mean |steering|).\n";
   return exit_ok;
 }
 

@@ -1,6 +1,9 @@
 // `gazedrop train` and `gazedrop eval` as a script runs them.
 #include <gtest/gtest.h>
+
 #include <sys/stat.h>
+
+#include <cmath>
 
 #include <nlohmann/json.hpp>
 
@@ -51,6 +54,13 @@ TEST_F(CliTrainTest, TrainThenEvalWithJsonKeys) {
   for (const char* k : {"frames", "mae_deg", "mc_mae_deg", "mc_var_deg2", "drop_rate", "no_gaze_frames"})
     EXPECT_TRUE(j["seen"].contains(k)) << k;
   EXPECT_GT(j["unseen"]["mc_var_deg2"].get<double>(), 0.0);
+  // The zero baseline is the mean |steering| of the frames evaluated: the fixture steers 10 sin(0.2 i).
+  double zero = 0;
+  for (int i = 0; i < 50; ++i) zero += std::abs(10.0 * std::sin(i * 0.2)) / 50.0;
+  EXPECT_NEAR(j["tracks"]["T3"]["zero_mae_deg"].get<double>(), zero, 1e-4);
+  auto text = gazedrop("eval " + q(ds) + " --model " + q(tmp / "m.gdm"));
+  ASSERT_EQ(text.exit_code, 0) << text.err;
+  EXPECT_NE(text.out.find("zero MAE"), std::string::npos) << text.out;
 }
 
 TEST_F(CliTrainTest, RefusesToOverwriteAndBadModelsExitOne) {
