@@ -146,6 +146,34 @@ TEST(TmuxEndToEnd, DumbTerminalIsExplained) {
   EXPECT_NE(s.find("TERM=dumb cannot move the cursor"), std::string::npos) << s;
 }
 
+// kill -TERM (a closing terminal, a logout): the terminal is handed back sane and the edit made just
+// before is in the journal, so `gazedrop info` counts it and the next session replays it.
+TEST(TmuxEndToEnd, SigtermRestoresTheTerminalAndKeepsTheEdit) {
+  if (test::run("command -v tmux").exit_code != 0) GTEST_SKIP() << "tmux is not installed";
+  test::TempDir tmp;
+  fs::copy(fs::path(GAZEDROP_SOURCE_DIR) / "sample_data" / "T2_01", tmp / "T2_01", fs::copy_options::recursive);
+  fs::remove_all(tmp / "T2_01" / ".gazedrop");
+  Tmux t(tmp.path());
+  ASSERT_TRUE(t.start(std::string(GAZEDROP_BIN) + " review T2_01; echo exit=$?; stty -a | tr '\\n' ' '; echo"));
+  ASSERT_NE(t.wait_for("Frame 0").find("Frame 0"), std::string::npos);
+  t.keys("3 0 l i 2 0 l o");  // an overtake segment 30..50, journaled, not saved
+  ASSERT_NE(t.wait_for("1 unsaved").find("1 unsaved"), std::string::npos) << t.screen();
+  auto first_line = [](std::string v) { return v.substr(0, v.find('\n')); };
+  const std::string shell = first_line(test::run(t.base() + " display -p -t e2e '#{pane_pid}'").out);
+  const std::string pid = first_line(test::run("pgrep -P " + shell).out);
+  ASSERT_FALSE(pid.empty()) << "no child of the pane's shell " << shell;
+  ASSERT_EQ(test::run("kill -TERM " + pid).exit_code, 0);
+  t.wait_for("exit=");
+  const std::string s = test::run(t.base() + " capture-pane -p -J -t e2e").out;  // -J: stty's long line unwrapped
+  ASSERT_NE(s.find("exit="), std::string::npos) << s;
+  // Canonical mode and echo are back on: the shell after gazedrop gets a usable terminal.
+  EXPECT_NE(s.find(" icanon"), std::string::npos) << s;
+  EXPECT_EQ(s.find("-icanon"), std::string::npos) << s;
+  EXPECT_EQ(s.find("-echo "), std::string::npos) << s;
+  auto info = test::run(std::string(GAZEDROP_BIN) + " info " + test::shell_quote((tmp / "T2_01").string()));
+  EXPECT_NE(info.out.find("1 unsaved edits in labels.journal"), std::string::npos) << info.out;
+}
+
 TEST(TmuxEndToEnd, TinyTerminalSaysSoAndQuits) {
   if (test::run("command -v tmux").exit_code != 0) GTEST_SKIP() << "tmux is not installed";
   test::TempDir tmp;
