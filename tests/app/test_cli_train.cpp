@@ -63,6 +63,25 @@ TEST_F(CliTrainTest, TrainThenEvalWithJsonKeys) {
   EXPECT_NE(text.out.find("zero MAE"), std::string::npos) << text.out;
 }
 
+// Ctrl-C during training (SIGINT to the process, as a terminal sends it): it stops at once, exits 1,
+// and the file on disk is the best epoch so far, whole and loadable, with no temporary left beside it.
+TEST_F(CliTrainTest, SigintLeavesTheBestEpochSoFar) {
+  const fs::path out = tmp / "m.gdm";
+  auto r = test::run("sh -c " + test::shell_quote(std::string(GAZEDROP_BIN) + " train " + q(ds) +
+                                                  " --epochs 1000 --batch 16 --out " + q(out) + " & pid=$!; "
+                                                  "while [ ! -f " + q(out) + " ]; do sleep 0.05; done; "
+                                                  "kill -INT $pid; wait $pid; echo rc=$?"));
+  EXPECT_NE(r.out.find("rc=1"), std::string::npos) << r.out << r.err;
+  EXPECT_NE(r.err.find("interrupted; " + out.string() + " holds the best epoch so far"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("epoch 1000/1000"), std::string::npos) << r.err;  // it did stop
+  std::vector<std::string> left;
+  for (const auto& e : fs::directory_iterator(tmp.path())) left.push_back(e.path().filename().string());
+  std::sort(left.begin(), left.end());
+  EXPECT_EQ(left, (std::vector<std::string>{"ds", "m.gdm"}));
+  auto e = gazedrop("eval " + q(ds) + " --model " + q(out) + " --json");
+  EXPECT_EQ(e.exit_code, 0) << e.err;
+}
+
 TEST_F(CliTrainTest, RefusesToOverwriteAndBadModelsExitOne) {
   ASSERT_EQ(gazedrop("train " + q(ds) + " --epochs 1 --out " + q(tmp / "m.gdm")).exit_code, 0);
   auto again = gazedrop("train " + q(ds) + " --epochs 1 --out " + q(tmp / "m.gdm"));
