@@ -38,7 +38,32 @@ std::string tick_label(double v, double step) {
   return fixed(v, decimals);
 }
 
-void axes(cv::Mat& img, const Panel& p, const std::string& ylabel, bool xlabels, bool right_axis = false) {
+// A rotated axis label, centred on the panel's height, with its left edge at x.
+void vertical_label(cv::Mat& img, const Panel& p, const std::string& label, int x, const cv::Scalar& colour) {
+  int w = style::text_width(label, 0.48) + 8;
+  cv::Mat lab(22, w, CV_8UC3, style::white);
+  style::text(lab, label, {4, 16}, 0.48, colour);
+  cv::Mat rot;
+  cv::rotate(lab, rot, cv::ROTATE_90_COUNTERCLOCKWISE);
+  x = std::max(0, x);
+  int y = p.r.y + std::max(0, (p.r.height - rot.rows) / 2);
+  if (y + rot.rows <= img.rows && x + rot.cols <= img.cols) rot.copyTo(img(cv::Rect(x, y, rot.cols, rot.rows)));
+}
+
+// Ticks and a label on the panel's right edge, for a second series on its own scale (CC beside KL).
+void right_axis(cv::Mat& img, const Panel& p, const std::string& label, const cv::Scalar& colour) {
+  auto yt = nice_ticks(p.y0, p.y1, 4);
+  double ystep = yt.size() > 1 ? yt[1] - yt[0] : 1;
+  const int xr = p.r.x + p.r.width;
+  for (double v : yt) {
+    int y = p.py(v);
+    cv::line(img, {xr, y}, {xr + 4, y}, colour, 1);
+    style::text(img, tick_label(v, ystep), {xr + 8, y + 5}, 0.42, colour);
+  }
+  vertical_label(img, p, label, xr + 40, colour);
+}
+
+void axes(cv::Mat& img, const Panel& p, const std::string& ylabel, bool xlabels) {
   cv::rectangle(img, p.r, style::gray, 1);
   auto yt = nice_ticks(p.y0, p.y1, 4);
   double ystep = yt.size() > 1 ? yt[1] - yt[0] : 1;
@@ -49,15 +74,7 @@ void axes(cv::Mat& img, const Panel& p, const std::string& ylabel, bool xlabels,
     std::string s = tick_label(v, ystep);
     style::text(img, s, {p.r.x - 8 - style::text_width(s, 0.42), y + 5}, 0.42, style::black);
   }
-  (void)right_axis;
-  // The y label, rotated: draw it on a small image and rotate.
-  int w = style::text_width(ylabel, 0.48) + 8;
-  cv::Mat lab(22, w, CV_8UC3, style::white);
-  style::text(lab, ylabel, {4, 16}, 0.48, style::black);
-  cv::Mat rot;
-  cv::rotate(lab, rot, cv::ROTATE_90_COUNTERCLOCKWISE);
-  int x = std::max(0, p.r.x - 78), y = p.r.y + std::max(0, (p.r.height - rot.rows) / 2);
-  if (y + rot.rows <= img.rows && x + rot.cols <= img.cols) rot.copyTo(img(cv::Rect(x, y, rot.cols, rot.rows)));
+  vertical_label(img, p, ylabel, p.r.x - 78, style::black);
   auto xt = nice_ticks(p.x0, p.x1, 10);
   double xstep = xt.size() > 1 ? xt[1] - xt[0] : 1;
   for (double v : xt) {
@@ -124,11 +141,33 @@ std::pair<double, double> range_of(std::initializer_list<const std::vector<doubl
   return {lo - pad, hi + pad};
 }
 
-void legend_item(cv::Mat& img, int& x, int y, const cv::Scalar& c, const std::string& s, bool area = false) {
-  if (area) style::blend_rect(img, {x, y - 10, 26, 12}, c, 0.35);
-  else cv::line(img, {x, y - 4}, {x + 26, y - 4}, c, 3, cv::LINE_AA);
-  x += 32;
-  x += style::text(img, s, {x, y}, 0.46, style::black) + 22;
+struct LegendItem {
+  cv::Scalar colour;
+  std::string text;
+  bool area = false;  // a shaded box (bands, segments) instead of a line
+};
+
+int legend_item_width(const LegendItem& it) { return 32 + style::text_width(it.text, 0.46) + 22; }
+
+// The legend from x0 on, in rows of at most `width` pixels; returns the number of rows.
+int legend_rows(const std::vector<LegendItem>& items, int x0, int width) {
+  int rows = 1, x = x0;
+  for (const auto& it : items) {
+    if (x > x0 && x + legend_item_width(it) - 22 > x0 + width) { ++rows; x = x0; }
+    x += legend_item_width(it);
+  }
+  return rows;
+}
+
+void draw_legend(cv::Mat& img, const std::vector<LegendItem>& items, int x0, int y, int width) {
+  int x = x0;
+  for (const auto& it : items) {
+    if (x > x0 && x + legend_item_width(it) - 22 > x0 + width) { x = x0; y += 20; }
+    if (it.area) style::blend_rect(img, {x, y - 10, 26, 12}, it.colour, 0.35);
+    else cv::line(img, {x, y - 4}, {x + 26, y - 4}, it.colour, 3, cv::LINE_AA);
+    style::text(img, it.text, {x + 32, y}, 0.46, style::black);
+    x += legend_item_width(it);
+  }
 }
 
 bool all_nan(const std::vector<double>& v) {
@@ -139,23 +178,26 @@ bool all_nan(const std::vector<double>& v) {
 
 cv::Mat render_timeline(const TimelineData& d, cv::Size size) {
   cv::Mat img(size, CV_8UC3, style::white);
-  const int left = 100, right = 30, top = 70, bottom = 50, gap = 42;
+  // The legend wraps on narrow images; the plots start below it.
+  const std::vector<LegendItem> legend = {
+      {style::sky_blue, "human steering"},
+      {style::vermillion, all_nan(d.predicted) ? "predicted: n/a" : "predicted"},
+      {style::vermillion, "MC mean +-1 sigma", true},
+      {style::blue, all_nan(d.mc_var) ? "MC variance: n/a" : "MC variance"},
+      {style::bluish_green, all_nan(d.kl) ? "KL: n/a" : "KL (est. vs real)"},
+      {style::black, all_nan(d.cc) ? "CC: n/a" : "CC (right axis)"},
+      {style::orange, "overtake", true},
+      {style::reddish_purple, "exclude", true}};
+  const int left = 100, right = 70, bottom = 50, gap = 42;  // right: the CC axis
+  const int w = size.width - left - right;
+  const int legend_w = size.width - left - 10;
+  const int top = 70 + 20 * (legend_rows(legend, left, legend_w) - 1);
   const int h = size.height - top - bottom - 2 * gap;
   const int h1 = h * 45 / 100, h2 = h * 25 / 100, h3 = h - h1 - h2;
-  const int w = size.width - left - right;
   double x0 = d.t.empty() ? 0 : d.t.front(), x1 = d.t.empty() ? 1 : d.t.back();
   if (x1 <= x0) x1 = x0 + 1;
   style::text(img, d.title, {left, 28}, 0.75, style::black, 2);
-  // Legend.
-  int lx = left, ly = 56;
-  legend_item(img, lx, ly, style::sky_blue, "human steering");
-  legend_item(img, lx, ly, style::vermillion, all_nan(d.predicted) ? "predicted: n/a" : "predicted");
-  legend_item(img, lx, ly, style::vermillion, "MC mean +-1 sigma", true);
-  legend_item(img, lx, ly, style::blue, all_nan(d.mc_var) ? "MC variance: n/a" : "MC variance");
-  legend_item(img, lx, ly, style::bluish_green, all_nan(d.kl) ? "KL: n/a" : "KL (est. vs real)");
-  legend_item(img, lx, ly, style::black, all_nan(d.cc) ? "CC: n/a" : "CC");
-  legend_item(img, lx, ly, style::orange, "overtake", true);
-  legend_item(img, lx, ly, style::reddish_purple, "exclude", true);
+  draw_legend(img, legend, left, 56, legend_w);
 
   auto [s0, s1] = range_of({&d.human, &d.predicted, &d.mc_mean}, 0, 0);
   double lim = std::max(std::abs(s0), std::abs(s1));
@@ -174,12 +216,17 @@ cv::Mat render_timeline(const TimelineData& d, cv::Size size) {
   series(img, var, d.t, d.mc_var, style::blue);
   if (all_nan(d.mc_var)) style::text(img, "n/a", {var.r.x + w / 2 - 15, var.r.y + h2 / 2 + 6}, 0.7, style::gray, 2);
 
-  auto [k0, k1] = range_of({&d.kl, &d.cc}, 0, 0);
+  // KL (0..max) on the left axis, CC (-1..1, usually 0..1) on its own right axis: on one scale a KL
+  // peak of 5 flattens the CC line.
+  auto [k0, k1] = range_of({&d.kl}, 0, 0);
+  auto [c0, c1] = range_of({&d.cc}, 0, 0);
   Panel kl{{left, top + h1 + h2 + 2 * gap, w, h3}, x0, x1, std::min(k0, 0.0), std::max(k1, 1.0)};
+  Panel cc{kl.r, x0, x1, std::min(c0, 0.0), 1.0};
   shade_segments(img, kl, d);
-  axes(img, kl, "KL / CC", true);
+  axes(img, kl, "KL", true);
+  right_axis(img, cc, "CC", style::black);
   series(img, kl, d.t, d.kl, style::bluish_green);
-  series(img, kl, d.t, d.cc, style::black, 1);
+  series(img, cc, d.t, d.cc, style::black, 1);
   if (all_nan(d.kl) && all_nan(d.cc)) style::text(img, "n/a", {kl.r.x + w / 2 - 15, kl.r.y + h3 / 2 + 6}, 0.7, style::gray, 2);
   std::string xl = "time [s]";
   style::text(img, xl, {left + w / 2 - style::text_width(xl, 0.5) / 2, size.height - 12}, 0.5, style::black);
