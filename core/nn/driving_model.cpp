@@ -2,6 +2,7 @@
 
 #include "core/nn/check.hpp"
 #include "core/nn/model_file.hpp"
+#include "core/nn/model_reader.hpp"
 #include "core/util/format.hpp"
 
 namespace gd::nn {
@@ -98,50 +99,7 @@ void save_driving_model(const std::filesystem::path& path, const DrivingModelInf
 
 namespace {
 
-// Collects every problem of a driving model header, then throws them together.
-class HeaderReader {
- public:
-  HeaderReader(const ModelFile& f) : file_(f) {}
-
-  void error(const std::string& field, const std::string& message) { problems_.error(file_.path(), 0, field, message); }
-  const json* get(const json& obj, const std::string& key, const std::string& field, json::value_t type,
-                  const char* expected, bool required) {
-    if (!obj.is_object() || !obj.contains(key)) {
-      if (required) error(field, std::string("expected ") + expected + ", found nothing");
-      return nullptr;
-    }
-    const json& v = obj[key];
-    bool ok = type == json::value_t::number_float ? v.is_number() : v.type() == type;
-    if (type == json::value_t::number_integer) ok = v.is_number_integer();
-    if (!ok) {
-      error(field, std::string("expected ") + expected + ", found " + v.dump());
-      return nullptr;
-    }
-    return &v;
-  }
-  std::string string_or(const json& obj, const std::string& key, const std::string& field, const std::string& fallback,
-                        bool required = false) {
-    auto v = get(obj, key, field, json::value_t::string, "a string", required);
-    return v ? v->get<std::string>() : fallback;
-  }
-  double number_or(const json& obj, const std::string& key, const std::string& field, double fallback) {
-    auto v = get(obj, key, field, json::value_t::number_float, "a number", false);
-    return v ? v->get<double>() : fallback;
-  }
-  Problems& problems() { return problems_; }
-
- private:
-  const ModelFile& file_;
-  Problems problems_;
-};
-
-std::string shape_str(const std::vector<std::int64_t>& shape) {
-  std::string s = "[";
-  for (std::size_t i = 0; i < shape.size(); ++i) s += (i ? "," : "") + std::to_string(shape[i]);
-  return s + "]";
-}
-
-NetworkInfo read_network(HeaderReader& r, const json& networks, const std::string& name) {
+NetworkInfo read_network(ModelReader& r, const json& networks, const std::string& name) {
   NetworkInfo n;
   const std::string field = "networks." + name;
   const json* o = r.get(networks, name, field, json::value_t::object, "an object", true);
@@ -160,7 +118,7 @@ NetworkInfo read_network(HeaderReader& r, const json& networks, const std::strin
 }  // namespace
 
 DrivingModel driving_model_from(const ModelFile& file, ThreadPool& pool, Problems* warnings) {
-  HeaderReader r(file);
+  ModelReader r(file);
   const json& h = file.header();
   DrivingModel model;
   DrivingModelInfo& info = model.info;
@@ -178,27 +136,8 @@ DrivingModel driving_model_from(const ModelFile& file, ThreadPool& pool, Problem
     else if (!arch->contains("input") || (*arch)["input"] != expected_arch["input"])
       r.error("architecture.input", "expected " + expected_arch["input"].dump() + ", found " +
                                         (arch->contains("input") ? (*arch)["input"].dump() : "nothing"));
-    else if (!arch->contains("layers") || !(*arch)["layers"].is_array())
-      r.error("architecture.layers", "expected an array of layers");
-    else {
-      const json& layers = (*arch)["layers"];
-      const json& want = expected_arch["layers"];
-      for (std::size_t i = 0; i < std::max(layers.size(), want.size()); ++i) {
-        const std::string field = "architecture.layers[" + std::to_string(i) + "]";
-        if (i >= layers.size()) {
-          r.error(field, "expected " + want[i].dump() + ", found nothing (too few layers)");
-          break;
-        }
-        if (i >= want.size()) {
-          r.error(field, "expected no more layers, found " + layers[i].dump());
-          break;
-        }
-        if (layers[i] != want[i]) {
-          r.error(field, "expected " + want[i].dump() + ", found " + layers[i].dump());
-          break;
-        }
-      }
-    }
+    else
+      r.check_layers(*arch, expected_arch["layers"]);
   }
   // dropout
   if (const json* d = r.get(h, "dropout", "dropout", json::value_t::object, "an object", true)) {
@@ -271,33 +210,14 @@ DrivingModel driving_model_from(const ModelFile& file, ThreadPool& pool, Problem
   }
   if (const json* m = r.get(h, "metrics", "metrics", json::value_t::object, "an object", false)) info.metrics = *m;
   if (const json* e = r.get(h, "extra", "extra", json::value_t::object, "an object", false)) info.extra = *e;
-  if (r.problems().has_errors()) throw InputError(r.problems());
+  r.throw_if_errors();
 
   // The blobs against the architecture: every tensor of every network with weights, nothing else.
   model.follow = std::make_unique<PilotNet>(pool);
   if (info.overtake.status != NetworkStatus::not_trained) model.overtake = std::make_unique<PilotNet>(pool);
   std::vector<bool> used(file.tensors().size(), false);
-  auto load = [&](const std::string& prefix, PilotNet& net) {
-    ParameterArena& a = net.parameters();
-    for (std::size_t i = 0; i < a.entries().size(); ++i) {
-      const ParamInfo& p = a.entries()[i];
-      const std::string name = prefix + "/" + p.name;
-      const std::vector<std::int64_t> want(p.dims.begin(), p.dims.end());
-      const StoredTensor* t = file.find(name);
-      if (!t) {
-        r.error("tensor '" + name + "'", "expected a tensor of shape " + shape_str(want) + ", found nothing");
-        continue;
-      }
-      used[static_cast<std::size_t>(t - file.tensors().data())] = true;
-      if (t->shape != want) {
-        r.error("tensor '" + name + "': shape", "expected " + shape_str(want) + ", found " + shape_str(t->shape));
-        continue;
-      }
-      file.copy_values(*t, a.value({static_cast<int>(i)}));
-    }
-  };
-  load("follow", *model.follow);
-  if (model.overtake) load("overtake", *model.overtake);
+  r.load_tensors("follow", model.follow->parameters(), used);
+  if (model.overtake) r.load_tensors("overtake", model.overtake->parameters(), used);
   for (std::size_t i = 0; i < used.size(); ++i)
     if (!used[i])
       r.error("tensor '" + file.tensors()[i].name + "'",
@@ -307,7 +227,7 @@ DrivingModel driving_model_from(const ModelFile& file, ThreadPool& pool, Problem
                                   ? " (networks.overtake.status is \"not_trained\")"
                                   : "") +
                   ", found an extra tensor");
-  if (r.problems().has_errors()) throw InputError(r.problems());
+  r.throw_if_errors();
   if (warnings && !model.overtake)
     warnings->warning(file.path(), 0, "networks.overtake",
                       "the overtake network is not trained" +

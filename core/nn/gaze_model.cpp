@@ -3,6 +3,7 @@
 #include <cstring>
 
 #include "core/nn/check.hpp"
+#include "core/nn/model_reader.hpp"
 #include "core/util/format.hpp"
 #include "core/util/fs.hpp"
 #include "core/util/hash.hpp"
@@ -75,73 +76,26 @@ std::string file_identity(std::string_view bytes) { return content_identity(byte
 
 std::string gaze_model_identity(const std::filesystem::path& path) { return file_identity(read_file(path)); }
 
-namespace {
-
-std::string shape_str(const std::vector<std::int64_t>& shape) {
-  std::string s = "[";
-  for (std::size_t i = 0; i < shape.size(); ++i) s += (i ? "," : "") + std::to_string(shape[i]);
-  return s + "]";
-}
-
-// Typed access to header fields that records every problem (as the driving model's reader).
-class Fields {
- public:
-  explicit Fields(const ModelFile& f) : path_(f.path()) {}
-  void error(const std::string& field, const std::string& message) { problems_.error(path_, 0, field, message); }
-  const json* get(const json& obj, const std::string& key, const std::string& field, bool (*ok)(const json&),
-                  const char* expected, bool required) {
-    if (!obj.is_object() || !obj.contains(key)) {
-      if (required) error(field, std::string("expected ") + expected + ", found nothing");
-      return nullptr;
-    }
-    if (!ok(obj[key])) {
-      error(field, std::string("expected ") + expected + ", found " + obj[key].dump());
-      return nullptr;
-    }
-    return &obj[key];
-  }
-  static bool is_object(const json& j) { return j.is_object(); }
-  static bool is_string(const json& j) { return j.is_string(); }
-  static bool is_number(const json& j) { return j.is_number(); }
-  static bool is_int(const json& j) { return j.is_number_integer(); }
-  double number(const json& obj, const std::string& key, const std::string& field, double fallback, bool required) {
-    const json* v = get(obj, key, field, is_number, "a number", required);
-    return v ? v->get<double>() : fallback;
-  }
-  std::string string(const json& obj, const std::string& key, const std::string& field, const std::string& fallback,
-                     bool required) {
-    const json* v = get(obj, key, field, is_string, "a string", required);
-    return v ? v->get<std::string>() : fallback;
-  }
-  Problems& problems() { return problems_; }
-
- private:
-  std::string path_;
-  Problems problems_;
-};
-
-}  // namespace
-
 GazeModel gaze_model_from(const ModelFile& file, ThreadPool& pool, std::string identity) {
   const json& h = file.header();
-  Fields r(file);
+  ModelReader r(file);
   GazeModel model;
   model.path = file.path();
   model.identity = std::move(identity);
   GazeModelInfo& info = model.info;
 
-  const std::string kind = r.string(h, "kind", "kind", "", true);
+  const std::string kind = r.string_or(h, "kind", "kind", "", true);
   if (h.contains("kind") && h["kind"].is_string() && kind != "gaze")
     throw InputError(file.path(), 0, "kind",
                      "expected \"gaze\" (a gaze network), found \"" + kind + "\"" +
                          (kind == "driving" ? " (a driving model set: use it with --model, not as a gaze model)" : ""));
   // architecture: its config, then the layer list derived from it, entry by entry.
   bool config_ok = false;
-  if (const json* arch = r.get(h, "architecture", "architecture", Fields::is_object, "an object", true)) {
-    const std::string name = r.string(*arch, "name", "architecture.name", "", true);
-    const json* in = r.get(*arch, "input", "architecture.input", [](const json& j) { return j.is_array(); },
+  if (const json* arch = r.get(h, "architecture", "architecture", json::value_t::object, "an object", true)) {
+    const std::string name = r.string_or(*arch, "name", "architecture.name", "", true);
+    const json* in = r.get(*arch, "input", "architecture.input", json::value_t::array,
                            "[1, H, W]", true);
-    const json* widths = r.get(*arch, "widths", "architecture.widths", [](const json& j) { return j.is_array(); },
+    const json* widths = r.get(*arch, "widths", "architecture.widths", json::value_t::array,
                                "an array of 5 channel counts", true);
     if (arch->contains("name") && (*arch)["name"].is_string() && name != "unet-gaze") {
       r.error("architecture.name", "expected \"unet-gaze\", found \"" + name + "\"");
@@ -170,27 +124,7 @@ GazeModel gaze_model_from(const ModelFile& file, ThreadPool& pool, std::string i
           if (!arch->contains("output") || (*arch)["output"] != want["output"])
             r.error("architecture.output", "expected " + want["output"].dump() + " (the input's size), found " +
                                                (arch->contains("output") ? (*arch)["output"].dump() : "nothing"));
-          if (!arch->contains("layers") || !(*arch)["layers"].is_array()) {
-            r.error("architecture.layers", "expected an array of layers");
-          } else {
-            const json& layers = (*arch)["layers"];
-            const json& expect = want["layers"];
-            for (std::size_t i = 0; i < std::max(layers.size(), expect.size()); ++i) {
-              const std::string field = "architecture.layers[" + std::to_string(i) + "]";
-              if (i >= layers.size()) {
-                r.error(field, "expected " + expect[i].dump() + ", found nothing (too few layers)");
-                break;
-              }
-              if (i >= expect.size()) {
-                r.error(field, "expected no more layers, found " + layers[i].dump());
-                break;
-              }
-              if (layers[i] != expect[i]) {
-                r.error(field, "expected " + expect[i].dump() + ", found " + layers[i].dump());
-                break;
-              }
-            }
-          }
+          r.check_layers(*arch, want["layers"]);
           config_ok = true;
         }
       }
@@ -198,30 +132,30 @@ GazeModel gaze_model_from(const ModelFile& file, ThreadPool& pool, std::string i
   }
   // input: every field optional (defaults from the config), but typed and consistent with the network.
   info.input = gaze_input_spec(info.config);
-  if (const json* in = r.get(h, "input", "input", Fields::is_object, "an object", false)) {
+  if (const json* in = r.get(h, "input", "input", json::value_t::object, "an object", false)) {
     InputSpec& s = info.input;
-    if (const json* c = r.get(*in, "crop", "input.crop", Fields::is_object, "an object", false)) {
-      s.crop_top = r.number(*c, "top", "input.crop.top", s.crop_top, false);
-      s.crop_bottom = r.number(*c, "bottom", "input.crop.bottom", s.crop_bottom, false);
-      s.crop_left = r.number(*c, "left", "input.crop.left", s.crop_left, false);
-      s.crop_right = r.number(*c, "right", "input.crop.right", s.crop_right, false);
+    if (const json* c = r.get(*in, "crop", "input.crop", json::value_t::object, "an object", false)) {
+      s.crop_top = r.number_or(*c, "top", "input.crop.top", s.crop_top, false);
+      s.crop_bottom = r.number_or(*c, "bottom", "input.crop.bottom", s.crop_bottom, false);
+      s.crop_left = r.number_or(*c, "left", "input.crop.left", s.crop_left, false);
+      s.crop_right = r.number_or(*c, "right", "input.crop.right", s.crop_right, false);
       if (s.crop_top != 0 || s.crop_bottom != 1 || s.crop_left != 0 || s.crop_right != 1)
         r.error("input.crop", "expected the whole frame (top 0, bottom 1, left 0, right 1: the output covers the "
                               "whole frame), found " + c->dump());
     }
-    s.width = static_cast<int>(r.number(*in, "width", "input.width", s.width, false));
-    s.height = static_cast<int>(r.number(*in, "height", "input.height", s.height, false));
-    s.channels = static_cast<int>(r.number(*in, "channels", "input.channels", s.channels, false));
+    s.width = static_cast<int>(r.number_or(*in, "width", "input.width", s.width, false));
+    s.height = static_cast<int>(r.number_or(*in, "height", "input.height", s.height, false));
+    s.channels = static_cast<int>(r.number_or(*in, "channels", "input.channels", s.channels, false));
     if (config_ok && (s.width != info.config.width || s.height != info.config.height || s.channels != 1))
       r.error("input", "expected width " + std::to_string(info.config.width) + ", height " +
                            std::to_string(info.config.height) + ", channels 1 (the architecture's input), found " +
                            std::to_string(s.width) + "x" + std::to_string(s.height) + "x" + std::to_string(s.channels));
-    s.resize = r.string(*in, "resize", "input.resize", s.resize, false);
+    s.resize = r.string_or(*in, "resize", "input.resize", s.resize, false);
     if (s.resize != "INTER_AREA") r.error("input.resize", "expected \"INTER_AREA\", found \"" + s.resize + "\"");
-    if (const json* nm = r.get(*in, "normalisation", "input.normalisation", Fields::is_object, "an object", false)) {
-      s.normalisation = r.string(*nm, "rule", "input.normalisation.rule", s.normalisation, false);
-      s.scale = r.number(*nm, "scale", "input.normalisation.scale", s.scale, false);
-      s.shift = r.number(*nm, "shift", "input.normalisation.shift", s.shift, false);
+    if (const json* nm = r.get(*in, "normalisation", "input.normalisation", json::value_t::object, "an object", false)) {
+      s.normalisation = r.string_or(*nm, "rule", "input.normalisation.rule", s.normalisation, false);
+      s.scale = r.number_or(*nm, "scale", "input.normalisation.scale", s.scale, false);
+      s.shift = r.number_or(*nm, "shift", "input.normalisation.shift", s.shift, false);
       if (s.normalisation != "per_image_mean" && s.normalisation != "scale_shift")
         r.error("input.normalisation.rule",
                 "expected \"per_image_mean\" or \"scale_shift\", found \"" + s.normalisation + "\"");
@@ -230,47 +164,32 @@ GazeModel gaze_model_from(const ModelFile& file, ThreadPool& pool, std::string i
   info.input.map_width = info.config.width;
   info.input.map_height = info.config.height;
   // output: the activation must be the generator's.
-  if (const json* out = r.get(h, "output", "output", Fields::is_object, "an object", true)) {
-    const std::string act = r.string(*out, "activation", "output.activation", "", true);
+  if (const json* out = r.get(h, "output", "output", json::value_t::object, "an object", true)) {
+    const std::string act = r.string_or(*out, "activation", "output.activation", "", true);
     if (out->contains("activation") && (*out)["activation"].is_string() && act != "sigmoid")
       r.error("output.activation", "expected \"sigmoid\", found \"" + act + "\"");
   }
-  if (const json* t = r.get(h, "training", "training", Fields::is_object, "an object", false)) {
+  if (const json* t = r.get(h, "training", "training", json::value_t::object, "an object", false)) {
     info.training = *t;
-    info.data_hash = r.string(*t, "data_hash", "training.data_hash", "", false);
-    info.label_hash = r.string(*t, "label_hash", "training.label_hash", "", false);
+    info.data_hash = r.string_or(*t, "data_hash", "training.data_hash", "", false);
+    info.label_hash = r.string_or(*t, "label_hash", "training.label_hash", "", false);
     info.training.erase("data_hash");
     info.training.erase("label_hash");
   }
-  if (const json* m = r.get(h, "metrics", "metrics", Fields::is_object, "an object", false)) info.metrics = *m;
-  if (const json* e = r.get(h, "extra", "extra", Fields::is_object, "an object", false)) info.extra = *e;
-  if (r.problems().has_errors()) throw InputError(r.problems());
+  if (const json* m = r.get(h, "metrics", "metrics", json::value_t::object, "an object", false)) info.metrics = *m;
+  if (const json* e = r.get(h, "extra", "extra", json::value_t::object, "an object", false)) info.extra = *e;
+  r.throw_if_errors();
 
   // The tensors against the architecture: exactly the generator's, by name and shape.
   model.generator = std::make_unique<GazeGenerator>(pool, info.config);
   ParameterArena& a = model.generator->parameters();
   std::vector<bool> used(file.tensors().size(), false);
-  for (std::size_t i = 0; i < a.entries().size(); ++i) {
-    const ParamInfo& p = a.entries()[i];
-    const std::string name = "generator/" + p.name;
-    const std::vector<std::int64_t> want(p.dims.begin(), p.dims.end());
-    const StoredTensor* t = file.find(name);
-    if (!t) {
-      r.error("tensor '" + name + "'", "expected a tensor of shape " + shape_str(want) + ", found nothing");
-      continue;
-    }
-    used[static_cast<std::size_t>(t - file.tensors().data())] = true;
-    if (t->shape != want) {
-      r.error("tensor '" + name + "': shape", "expected " + shape_str(want) + ", found " + shape_str(t->shape));
-      continue;
-    }
-    file.copy_values(*t, a.value({static_cast<int>(i)}));
-  }
+  r.load_tensors("generator", a, used);
   for (std::size_t i = 0; i < used.size(); ++i)
     if (!used[i])
       r.error("tensor '" + file.tensors()[i].name + "'",
               "expected only the generator's tensors of the architecture, found an extra tensor");
-  if (r.problems().has_errors()) throw InputError(r.problems());
+  r.throw_if_errors();
   return model;
 }
 

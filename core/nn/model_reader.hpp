@@ -1,0 +1,45 @@
+// Reading a model file's JSON header and tensors with every problem recorded (file, field, what was
+// expected and what was found), so that a damaged file is reported whole and then refused at once.
+// Shared by the driving model and the gaze model readers.
+#pragma once
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "core/nn/model_file.hpp"
+#include "core/nn/parameters.hpp"
+#include "core/util/problem.hpp"
+
+namespace gd::nn {
+
+class ModelReader {
+ public:
+  using json = nlohmann::json;
+  explicit ModelReader(const ModelFile& file) : file_(file) {}
+
+  void error(const std::string& field, const std::string& message) { problems_.error(file_.path(), 0, field, message); }
+  // obj[key] when present and of `type` (number_float accepts any number, number_integer only
+  // integers); otherwise records a problem (a missing key only when required) and returns nullptr.
+  const json* get(const json& obj, const std::string& key, const std::string& field, json::value_t type,
+                  const char* expected, bool required);
+  std::string string_or(const json& obj, const std::string& key, const std::string& field, const std::string& fallback,
+                        bool required = false);
+  double number_or(const json& obj, const std::string& key, const std::string& field, double fallback,
+                   bool required = false);
+  // arch["layers"] against the expected list: the first difference, or a missing or extra layer.
+  void check_layers(const json& arch, const json& expected);
+  // Copies "<prefix>/<name>" of the file into each parameter of `arena`, checking shapes; marks the
+  // tensors it used in `used` (one flag per file tensor) so that the caller can report extra ones.
+  void load_tensors(const std::string& prefix, ParameterArena& arena, std::vector<bool>& used);
+
+  const Problems& problems() const { return problems_; }
+  // Throws InputError with every problem recorded so far, if any is an error.
+  void throw_if_errors() const;
+
+ private:
+  const ModelFile& file_;
+  Problems problems_;
+};
+
+}  // namespace gd::nn
