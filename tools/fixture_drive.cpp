@@ -1,6 +1,7 @@
 #include "tools/fixture_drive.hpp"
 
 #include <cmath>
+#include <fstream>
 #include <random>
 
 #include <opencv2/imgproc.hpp>
@@ -61,6 +62,15 @@ std::filesystem::path write_fixture_drive(const std::filesystem::path& dir, cons
   }
   w.finish();
   return dir;
+}
+
+void write_fixture_dataset(const std::filesystem::path& dir, FixtureOptions o, unsigned unseen_seed) {
+  o.track = "T1";
+  write_fixture_drive(dir / "T1_01", o);
+  o.track = "T3";
+  o.seed = unseen_seed;
+  write_fixture_drive(dir / "T3_01", o);
+  std::ofstream(dir / "dataset.json") << R"({"format":"gazedrop-dataset/1","seen":["T1"],"unseen":["T3"]})";
 }
 
 }  // namespace gd::fixture

@@ -23,6 +23,9 @@ struct FixtureOptions {
 
 // Writes a drive folder through DriveWriter and returns its path.
 std::filesystem::path write_fixture_drive(const std::filesystem::path& dir, const FixtureOptions& o = {});
+// A dataset of two fixture drives, T1_01 on the seen track T1 and T3_01 on the unseen T3 (`o` with
+// its track set and seed `unseen_seed`), and the dataset.json that says so.
+void write_fixture_dataset(const std::filesystem::path& dir, FixtureOptions o = {}, unsigned unseen_seed = 1);
 cv::Mat fixture_frame(long index, int width, int height);
 
 }  // namespace gd::fixture

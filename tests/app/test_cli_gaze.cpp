@@ -136,11 +136,7 @@ struct EvalDataset : ::testing::Test {
     ds = tmp / "ds";
     fixture::FixtureOptions o;
     o.kind = FrameKind::none;
-    fixture::write_fixture_drive(ds / "T1_01", o);
-    o.track = "T3";
-    o.seed = 5;
-    fixture::write_fixture_drive(ds / "T3_01", o);
-    test::write_text(ds / "dataset.json", R"({"format":"gazedrop-dataset/1","seen":["T1"],"unseen":["T3"]})");
+    fixture::write_fixture_dataset(ds, o, 5);
   }
 };
 

@@ -26,11 +26,7 @@ TEST(CliInfo, SummarisesADrive) {
 
 TEST(CliInfo, JsonForADataset) {
   test::TempDir tmp;
-  fixture::write_fixture_drive(tmp / "T1_01");
-  fixture::FixtureOptions o;
-  o.track = "T3";
-  fixture::write_fixture_drive(tmp / "T3_01", o);
-  test::write_text(tmp / "dataset.json", R"({"format":"gazedrop-dataset/1","seen":["T1"],"unseen":["T3"]})");
+  fixture::write_fixture_dataset(tmp.path());
   auto r = gazedrop("info --json " + test::shell_quote(tmp.path().string()));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   auto j = nlohmann::json::parse(r.out);

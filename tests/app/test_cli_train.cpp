@@ -25,10 +25,7 @@ struct CliTrainTest : ::testing::Test {
     fixture::FixtureOptions o;
     o.frames = 50;
     o.overtake = {{20, 30}};
-    fixture::write_fixture_drive(ds / "T1_01", o);
-    o.track = "T3";
-    fixture::write_fixture_drive(ds / "T3_01", o);
-    test::write_text(ds / "dataset.json", R"({"format":"gazedrop-dataset/1","seen":["T1"],"unseen":["T3"]})");
+    fixture::write_fixture_dataset(ds, o);
   }
 };
 

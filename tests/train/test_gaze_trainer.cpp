@@ -52,13 +52,7 @@ struct GazeTrainerTest : ::testing::Test {
   test::TempDir tmp;
   fs::path ds = tmp / "ds";
   void SetUp() override {
-    fixture::FixtureOptions o;
-    o.frames = 40;
-    fixture::write_fixture_drive(ds / "T1_01", o);
-    o.track = "T3";
-    o.seed = 2;
-    fixture::write_fixture_drive(ds / "T3_01", o);
-    test::write_text(ds / "dataset.json", R"({"format":"gazedrop-dataset/1","seen":["T1"],"unseen":["T3"]})");
+    fixture::write_fixture_dataset(ds, {}, 2);  // 40 frames each
   }
   GazeTrainingData data() {
     Problems p;
