@@ -127,11 +127,11 @@ void draw_frame_view(Canvas& c, Rect r, const AppState& s) {
   if (half) {
     item("█", {palette::heat_tint(100, 0.8f), -1}, f.real_gaze.empty() ? "real gaze: n/a" : "real gaze");
     item("█", {palette::bluish_green, -1}, f.estimated_gaze.empty() ? "estimated: n/a" : "estimated");
-    item("█", {palette::white, -1}, "gaze trail " + std::to_string(n));
+    item("█", {palette::white, -1}, "gaze trail 0.5 s: " + std::to_string(n) + (n == 1 ? " sample" : " samples"));
   } else {
     item("~", {}, f.real_gaze.empty() ? "real gaze: n/a" : "real gaze");
     item("&", {}, f.estimated_gaze.empty() ? "estimated: n/a" : "estimated");
-    item("o", {}, "trail " + std::to_string(n));
+    item("o", {}, "trail 0.5 s: " + std::to_string(n) + (n == 1 ? " sample" : " samples"));
   }
 }
 

@@ -58,10 +58,13 @@ void Controller::show_worst(std::size_t n) {
   ui::FrameList& l = state_.list;
   l = {};
   l.title = "the " + std::to_string(n) + " most uncertain frames of " + d.name;
+  const std::size_t digits = std::to_string(std::max(0L, d.frames - 1)).size();
   for (long f : worst_frames(d, n)) {
     const ui::FrameResult& r = d.results[static_cast<std::size_t>(f)];
     l.frames.push_back(f);
-    l.lines.push_back("frame " + std::to_string(f) + "   var " + fixed(r.mc_var, 4) + " deg^2   err " +
+    std::string number = std::to_string(f);
+    number.insert(0, digits - std::min(digits, number.size()), ' ');  // the columns line up
+    l.lines.push_back("frame " + number + "   var " + fixed(r.mc_var, 4) + " deg^2   err " +
                       fixed(std::abs(r.predicted - d.steering[static_cast<std::size_t>(f)]), 3) + " deg" +
                       (in_segment(d.segments, f, SegmentKind::overtake) ? "   overtake" : ""));
   }
