@@ -124,14 +124,22 @@ void draw_frame_view(Canvas& c, Rect r, const AppState& s) {
     x += c.text(x, legend_row.y, sym, st);
     x += c.text(x, legend_row.y, " " + label + "  ", dim);
   };
+  // The trail's sample count, said in full when the row has room for it (a clipped "trail 0.5 s"
+  // would read as a count).
+  const std::string samples = std::to_string(n) + (n == 1 ? " sample" : " samples");
+  auto trail_label = [&](const std::string& name) {
+    const std::string full = name + " 0.5 s: " + samples;
+    const int used = x - legend_row.x + 2;  // the symbol and its space
+    return used + static_cast<int>(full.size()) <= legend_row.w ? full : name + " " + std::to_string(n);
+  };
   if (half) {
     item("█", {palette::heat_tint(100, 0.8f), -1}, f.real_gaze.empty() ? "real gaze: n/a" : "real gaze");
     item("█", {palette::bluish_green, -1}, f.estimated_gaze.empty() ? "estimated: n/a" : "estimated");
-    item("█", {palette::white, -1}, "gaze trail 0.5 s: " + std::to_string(n) + (n == 1 ? " sample" : " samples"));
+    item("█", {palette::white, -1}, trail_label("gaze trail"));
   } else {
     item("~", {}, f.real_gaze.empty() ? "real gaze: n/a" : "real gaze");
     item("&", {}, f.estimated_gaze.empty() ? "estimated: n/a" : "estimated");
-    item("o", {}, "trail 0.5 s: " + std::to_string(n) + (n == 1 ? " sample" : " samples"));
+    item("o", {}, trail_label("trail"));
   }
 }
 
