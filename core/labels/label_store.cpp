@@ -70,6 +70,7 @@ LabelStore LabelStore::open(const fs::path& dir, long frame_count, const std::ve
   } else {
     s.segments_ = normalise(segments_from_button(button));
   }
+  s.saved_ = s.segments_;
   fs::path jpath = dir / "labels.journal";
   JournalContents j = read_journal(jpath, problems);
   if (!j.exists) return s;
@@ -171,6 +172,7 @@ void LabelStore::save() {
   atomic_write_file(dir_ / "labels.json", j.dump(2) + "\n");
   ++generation_;
   journal_seq_ = 0;
+  saved_ = segments_;
   // The old journal names the old generation, so a crash before this line replays nothing twice.
   journal_ = JournalWriter::create(dir_ / "labels.journal", generation_, options_.sync);
   pending_resume_.reset();

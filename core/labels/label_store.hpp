@@ -32,8 +32,10 @@ class LabelStore {
   const Segments& segments() const { return segments_; }
   long generation() const { return generation_; }       // of labels.json; 0 before the first save
   long edit_count() const { return edit_count_; }       // edits ever applied (saved + journaled)
-  long unsaved_edits() const { return journal_seq_; }   // in the journal, not yet in labels.json
-  bool dirty() const { return journal_seq_ > 0; }
+  // Edits in the journal, not yet in labels.json; 0 when they net out (undone back to the saved
+  // segments): nothing to save then, and replaying them gives the same segments.
+  long unsaved_edits() const { return dirty() ? journal_seq_ : 0; }
+  bool dirty() const { return journal_seq_ > 0 && segments_ != saved_; }
   bool from_button() const { return generation_ == 0; }
   bool editable() const { return lock_.held(); }
   std::string hash() const;  // of the segments, for cache keys
@@ -56,6 +58,7 @@ class LabelStore {
   long frame_count_ = 0;
   LabelStoreOptions options_;
   Segments segments_;
+  Segments saved_;  // as labels.json (or the overtake button, before the first save) holds them
   long generation_ = 0, edit_count_ = 0, journal_seq_ = 0;
   std::vector<Step> undo_, redo_;
   DriveLock lock_;

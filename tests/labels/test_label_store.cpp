@@ -49,6 +49,29 @@ TEST(LabelStore, EditIsInTheJournalBeforeItIsVisibleAndReplaysOnReopen) {
   EXPECT_TRUE(p.empty()) << p.str();
 }
 
+TEST(LabelStore, UndoneBackToTheSavedSegmentsIsNothingToSave) {
+  test::TempDir d;
+  Problems p;
+  {
+    LabelStore s = open_edit(d.path(), p);
+    s.apply(LabelEdit::add({EX, 50, 60}));
+    s.undo();
+    EXPECT_FALSE(s.dirty());  // as the button left them
+    EXPECT_EQ(s.unsaved_edits(), 0);
+    s.redo();
+    EXPECT_TRUE(s.dirty());
+    EXPECT_EQ(s.unsaved_edits(), 3);  // add, undo, redo: all in the journal
+    s.save();
+    s.apply(LabelEdit::set_end({EX, 50, 60}, 70));
+    s.undo();
+    EXPECT_FALSE(s.dirty());  // as labels.json holds them
+  }
+  LabelStore r = open_read(d.path(), p);
+  EXPECT_EQ(r.segments(), (Segments{{OT, 20, 30}, {EX, 50, 60}}));  // the journal replays to the same
+  EXPECT_EQ(r.unsaved_edits(), 0);
+  EXPECT_TRUE(p.empty()) << p.str();
+}
+
 TEST(LabelStore, SaveStartsANewGenerationAndTheOldJournalIsNotReplayedTwice) {
   test::TempDir d;
   Problems p;
