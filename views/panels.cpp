@@ -153,7 +153,11 @@ void draw_status_bar(Canvas& c, Rect r, const AppState& s) {
     c.put(x, r.y, U' ', {palette::dark_gray, palette::white});  // the cursor
     return;
   }
-  const char* mode = s.mode == Mode::help ? " HELP " : s.playing ? " PLAY " : " NORMAL ";
+  const char* mode = s.mode == Mode::help           ? " HELP "
+                     : s.mode == Mode::confirm_quit ? " QUIT? "
+                     : s.mode == Mode::list         ? " LIST "
+                     : s.playing                    ? " PLAY "
+                                                    : " NORMAL ";
   int x = r.x + c.text(r.x, r.y, mode, {palette::black, s.playing ? palette::orange : palette::sky_blue, true});
   long unsaved = 0;
   for (const auto& d : s.drives) unsaved += d.unsaved_edits;

@@ -165,6 +165,7 @@ TEST_F(ControllerTest, QuitAsksOnlyWithUnsavedEdits) {
   EXPECT_FALSE(ctl->quit());
   EXPECT_EQ(state.mode, ui::Mode::confirm_quit);
   EXPECT_NE(screen().find("1 unsaved edits in 1 drive."), std::string::npos);
+  EXPECT_NE(screen().find(" QUIT? "), std::string::npos);  // the status bar says which mode the keys are in
   ctl->on_key(27);
   EXPECT_EQ(state.mode, ui::Mode::normal);
   keys("qy");
