@@ -1,7 +1,8 @@
 // Key-to-screen latency of the review TUI at 160x50, measured through its controller and text
 // canvas (the same code the ncurses loop runs, minus the terminal's own output), while the
-// background MC job runs and a :retrain child trains at low priority. A key every 20 ms, as a fast
-// typist; reported as percentiles (p50, p90, p99, max in ms). Target: p99 under 20 ms.
+// background MC job runs, a :retrain child trains at low priority and, between keys, the UI thread
+// fills the drives' KL/CC as the event loop does. Bursts of keys 20 ms apart, as a fast typist, with
+// pauses; reported as percentiles (p50, p90, p99, max in ms). Target: p99 under 20 ms.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -28,7 +29,7 @@ static void BM_key_to_screen(benchmark::State& state) {
   for (auto& e : fs::directory_iterator(tmp))
     if (e.is_directory()) fs::remove_all(e.path() / ".gazedrop", ec);
   std::vector<double> lat;
-  bool retrain_seen = false, mc_seen = false;
+  bool retrain_seen = false, mc_seen = false, stats_seen = false;
   for (auto _ : state) {
     Problems p;
     auto session = app::ReviewSession::open({tmp}, p);
@@ -39,8 +40,22 @@ static void BM_key_to_screen(benchmark::State& state) {
     for (char c : std::string(":retrain epochs=5\r")) ctl.on_key(c);
     const int keys[] = {'l', 'l', 'L', 'h', 'l', 'H', 'l', 'l'};
     ui::TextCanvas canvas(160, 50);
+    double due = now_ms();
     for (int i = 0; i < static_cast<int>(state.range(0)); ++i) {
-      double t0 = now_ms();
+      // Between keys the event loop fills the drives' KL/CC in 8 ms slices; a key that arrives
+      // during a slice waits for it, so the latency counts from when the key was due.
+      // Bursts of 40 keys with a 300 ms pause between them: the fill runs in the pauses (it waits
+      // for 150 ms without input), and the first key after a pause may find a slice running.
+      due += i % 40 == 0 ? 300 : 20;
+      while (now_ms() < due) {
+        if (ctl.fill_gaze_stats(now_ms() / 1000.0, 0.008)) {
+          stats_seen = true;
+        } else {
+          const double wait = std::min(due - now_ms(), 1000.0 * ctl.next_tick_in(now_ms() / 1000.0) + 0.5);
+          std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(std::max(0.0, wait)));
+        }
+      }
+      double t0 = due;
       ctl.on_key(keys[i % 8]);
       ctl.poll_jobs();
       canvas.clear();
@@ -48,7 +63,6 @@ static void BM_key_to_screen(benchmark::State& state) {
       lat.push_back(now_ms() - t0);
       retrain_seen = retrain_seen || (ctl.retrain_job() && !ctl.retrain_job()->finished());
       mc_seen = mc_seen || !st.jobs.empty();
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
     for (char c : std::string(":cancel\r")) ctl.on_key(c);
   }
@@ -61,6 +75,7 @@ static void BM_key_to_screen(benchmark::State& state) {
   state.counters["keys"] = static_cast<double>(lat.size());
   state.counters["retrain_running"] = retrain_seen;
   state.counters["mc_job_running"] = mc_seen;
+  state.counters["stats_filling"] = stats_seen;
   fs::remove_all(tmp);
 }
 BENCHMARK(BM_key_to_screen)->Arg(400)->Iterations(1)->Unit(benchmark::kMillisecond);

@@ -137,7 +137,8 @@ void Controller::compute_gaze_stats(int drive, long frame) {
   if (g.vs_estimated) { r.kl_est = static_cast<float>(g.vs_estimated->kl); r.cc_est = static_cast<float>(g.vs_estimated->cc); }
 }
 
-bool Controller::fill_gaze_stats(double budget_s) {
+bool Controller::fill_gaze_stats(double now, double budget_s) {
+  if (now < last_input_ + kIdleBeforeFill) return false;  // the user is typing: keys first
   using clock = std::chrono::steady_clock;
   const auto deadline = clock::now() + std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(budget_s));
   const int n = static_cast<int>(state_.drives.size());
@@ -336,7 +337,14 @@ bool Controller::on_action(Action a, long count) {
   return !quit_;
 }
 
+namespace {
+double steady_seconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+}  // namespace
+
 bool Controller::on_key(int key) {
+  last_input_ = steady_seconds();
   if (key == KEY_RESIZE) return true;
   switch (state_.mode) {
     case ui::Mode::command: return handle_command_key(key);
@@ -368,6 +376,7 @@ bool Controller::on_key(int key) {
 }
 
 void Controller::on_mouse(const MouseEvent& e, int w, int h) {
+  last_input_ = steady_seconds();
   if (state_.mode != ui::Mode::normal) return;
   if (e.kind == MouseEvent::Kind::wheel_up) { on_action(Action::step_back); return; }
   if (e.kind == MouseEvent::Kind::wheel_down) { on_action(Action::step_forward); return; }
@@ -394,12 +403,12 @@ bool Controller::on_tick(double now) {
 }
 
 double Controller::next_tick_in(double now) const {
-  if (gaze_stats_pending()) return 0.0;
-  if (!state_.playing) return 1.0;
+  const double fill_in = gaze_stats_pending() ? std::max(0.0, last_input_ + kIdleBeforeFill - now) : 1.0;
+  if (!state_.playing) return fill_in;
   const ui::DriveState* d = state_.drive();
   double interval = 1.0 / std::max(0.1, d->fps * state_.play_speed);
   if (play_clock_ < 0) return 0;
-  return std::max(0.0, play_clock_ + interval - now);
+  return std::min(fill_in, std::max(0.0, play_clock_ + interval - now));
 }
 
 }  // namespace gd::app

@@ -39,13 +39,15 @@ class Controller {
   void on_mouse(const MouseEvent& e, int screen_w, int screen_h);
   // Advances playback to `now` (seconds on a steady clock); returns true when the frame changed.
   bool on_tick(double now);
-  // Seconds until the next playback frame is due (or a long wait when not playing); 0 while gaze
-  // statistics remain to be filled.
+  // Seconds until the next playback frame or gaze-statistics slice is due (`now` on the steady
+  // clock, in seconds; a long wait when neither is).
   double next_tick_in(double now) const;
   // Computes KL/CC (real vs estimated and vs the centre blob) of frames not visited yet, the drive on
-  // screen first, for about budget_s seconds; true when some were filled. Runs on the UI thread between
-  // keys: the estimated-gaze source and the calculator are not shared with the MC worker.
-  bool fill_gaze_stats(double budget_s);
+  // screen first, for about budget_s seconds; true when some were filled. Runs on the UI thread (the
+  // estimated-gaze source and the calculator are not shared with the MC worker), and only once no
+  // key or click came for kIdleBeforeFill seconds, so that typing never waits for a slice.
+  bool fill_gaze_stats(double now, double budget_s);
+  static constexpr double kIdleBeforeFill = 0.15;
   bool gaze_stats_pending() const;
 
   const ui::Keymap& keymap() const { return keymap_; }
@@ -106,6 +108,7 @@ class Controller {
   double play_clock_ = -1;  // steady time of the last playback step
   FrameGazeStatsCalculator gaze_stats_;
   std::vector<long> stats_next_;  // per drive: the next frame fill_gaze_stats computes
+  double last_input_ = -1e9;      // steady seconds of the last key or click
   std::function<void()> wake_;
   int mc_passes_ = 50;
   std::optional<std::filesystem::path> model_path_;

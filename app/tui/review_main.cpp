@@ -64,7 +64,7 @@ void event_loop(Terminal& term, Controller& ctl, ui::AppState& state) {
     }
     if (ctl.on_tick(now_s())) dirty = true;
     if (ctl.poll_jobs()) dirty = true;
-    if (ctl.fill_gaze_stats(0.008)) dirty = true;  // short slices: a key waits at most one
+    if (ctl.fill_gaze_stats(now_s(), 0.008)) dirty = true;  // short slices: a key waits at most one
   }
 }
 

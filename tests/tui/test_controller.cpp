@@ -75,16 +75,26 @@ TEST_F(ControllerTest, StepsStopAtTheEndsAndCountsRepeat) {
   EXPECT_EQ(state.cursor, 25);
 }
 
+double steady_now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
 TEST_F(ControllerTest, GazeStatsFillInTheBackgroundAsWhenVisited) {
   EXPECT_TRUE(ctl->gaze_stats_pending());
-  EXPECT_EQ(ctl->next_tick_in(0.0), 0.0);  // the event loop keeps going while frames remain
-  EXPECT_FALSE(ctl->fill_gaze_stats(0.0));  // no time, no work
+  EXPECT_EQ(ctl->next_tick_in(steady_now()), 0.0);  // the event loop keeps going while frames remain
+  EXPECT_FALSE(ctl->fill_gaze_stats(steady_now(), 0.0));  // no time, no work
   EXPECT_TRUE(std::isnan(state.drive()->results[39].kl_blob));
+  // While the user types, the fill waits: a key never queues behind a slice.
+  keys("l");
+  const double typed = steady_now();
+  EXPECT_FALSE(ctl->fill_gaze_stats(typed, 1.0));
+  EXPECT_GT(ctl->next_tick_in(typed), 0.1);
+  EXPECT_LE(ctl->next_tick_in(typed), app::Controller::kIdleBeforeFill);
   int slices = 0;
-  while (ctl->fill_gaze_stats(0.05)) ++slices;
+  while (ctl->fill_gaze_stats(typed + 1.0, 0.05)) ++slices;
   EXPECT_GE(slices, 1);
   EXPECT_FALSE(ctl->gaze_stats_pending());
-  EXPECT_EQ(ctl->next_tick_in(0.0), 1.0);
+  EXPECT_EQ(ctl->next_tick_in(typed + 1.0), 1.0);
   std::vector<float> kl, cc;
   int known = 0;
   for (const auto& r : state.drive()->results) {
