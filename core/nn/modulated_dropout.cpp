@@ -117,6 +117,17 @@ void ModulatedDropout::forward_rows(ConstTensor in, ConstTensor keep, std::span<
 }
 
 void ModulatedDropout::backward(ConstTensor dout, Tensor din, ThreadPool& pool) const {
+  backward_masked(dout, nullptr, din, pool);
+}
+
+void ModulatedDropout::backward_through_relu(ConstTensor dout, ConstTensor relu_out, Tensor din,
+                                             ThreadPool& pool) const {
+  GD_CHECK(relu_out.shape == dout.shape, "dropout gradient shape");
+  backward_masked(dout, &relu_out, din, pool);
+}
+
+void ModulatedDropout::backward_masked(ConstTensor dout, const ConstTensor* relu_out, Tensor din,
+                                       ThreadPool& pool) const {
   if (din.empty()) return;
   const Shape fs = dout.shape;
   GD_CHECK(din.shape == fs, "dropout gradient shape");
@@ -126,30 +137,15 @@ void ModulatedDropout::backward(ConstTensor dout, Tensor din, ThreadPool& pool) 
     for (int r = begin; r < end; ++r) {
       const float* m = multiplier_view_.sample(r);
       for (int c = 0; c < fs.c; ++c) {
-        const float* g = dout.sample(r) + static_cast<std::size_t>(c) * hw;
-        float* d = din.sample(r) + static_cast<std::size_t>(c) * hw;
-        for (int p = 0; p < hw; ++p) d[p] = g[p] * m[p];
-      }
-    }
-  });
-}
-
-void ModulatedDropout::backward_through_relu(ConstTensor dout, ConstTensor relu_out, Tensor din,
-                                             ThreadPool& pool) const {
-  if (din.empty()) return;
-  const Shape fs = dout.shape;
-  GD_CHECK(din.shape == fs && relu_out.shape == fs, "dropout gradient shape");
-  GD_CHECK(multiplier_view_.shape == (Shape{fs.n, 1, fs.h, fs.w}), "dropout backward without a matching forward");
-  const int hw = fs.h * fs.w;
-  pool.parallel_for(fs.n, 1, [&](int begin, int end, int) {
-    for (int r = begin; r < end; ++r) {
-      const float* m = multiplier_view_.sample(r);
-      for (int c = 0; c < fs.c; ++c) {
         const std::size_t off = static_cast<std::size_t>(c) * hw;
         const float* g = dout.sample(r) + off;
-        const float* a = relu_out.sample(r) + off;
         float* d = din.sample(r) + off;
-        for (int p = 0; p < hw; ++p) d[p] = a[p] > 0.0f ? g[p] * m[p] : 0.0f;
+        if (relu_out) {  // the two loops apart, so that each vectorises
+          const float* a = relu_out->sample(r) + off;
+          for (int p = 0; p < hw; ++p) d[p] = a[p] > 0.0f ? g[p] * m[p] : 0.0f;
+        } else {
+          for (int p = 0; p < hw; ++p) d[p] = g[p] * m[p];
+        }
       }
     }
   });

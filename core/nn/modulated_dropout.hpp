@@ -90,6 +90,8 @@ class ModulatedDropout : public Layer {
   }
 
  private:
+  // dout times the mask, zero where relu_out is not positive (when given).
+  void backward_masked(ConstTensor dout, const ConstTensor* relu_out, Tensor din, ThreadPool& pool) const;
   std::uint32_t stream_;
   FloatBuffer multiplier_;
   Tensor multiplier_view_;
