@@ -1,7 +1,7 @@
 // Key-to-screen latency of the review TUI at 160x50, measured through its controller and text
 // canvas (the same code the ncurses loop runs, minus the terminal's own output), while the
 // background MC job runs, a :retrain child trains at low priority and, between keys, the UI thread
-// fills the drives' KL/CC as the event loop does. Bursts of keys 20 ms apart, as a fast typist, with
+// fills the drive's KL/CC as the event loop does. Bursts of keys 20 ms apart, as a fast typist, with
 // pauses; reported as percentiles (p50, p90, p99, max in ms). Target: p99 under 20 ms.
 #include <benchmark/benchmark.h>
 
@@ -42,7 +42,7 @@ static void BM_key_to_screen(benchmark::State& state) {
     ui::TextCanvas canvas(160, 50);
     double due = now_ms();
     for (int i = 0; i < static_cast<int>(state.range(0)); ++i) {
-      // Between keys the event loop fills the drives' KL/CC in 8 ms slices; a key that arrives
+      // Between keys the event loop fills the drive's KL/CC in 8 ms slices; a key that arrives
       // during a slice waits for it, so the latency counts from when the key was due.
       // Bursts of 40 keys with a 300 ms pause between them: the fill runs in the pauses (it waits
       // for 150 ms without input), and the first key after a pause may find a slice running.

@@ -143,29 +143,29 @@ bool Controller::fill_gaze_stats(double now, double budget_s) {
   const auto deadline = clock::now() + std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(budget_s));
   const int n = static_cast<int>(state_.drives.size());
   if (static_cast<int>(stats_next_.size()) != n) stats_next_.assign(static_cast<std::size_t>(n), 0);
+  // The drive on screen only: a dataset of many long drives without a cache would otherwise keep
+  // a core busy running the gaze network for drives nobody looks at.
+  const int d = state_.active;
+  if (d < 0 || d >= n) return false;
   bool changed = false;
-  for (int k = 0; k < n; ++k) {
-    const int d = (state_.active + k) % n;  // the drive on screen first
-    long& next = stats_next_[static_cast<std::size_t>(d)];
-    const long frames = static_cast<long>(state_.drives[static_cast<std::size_t>(d)].results.size());
-    for (; next < frames; ++next) {
-      if (clock::now() >= deadline) return changed;
-      try {
-        compute_gaze_stats(d, next);
-      } catch (const InputError&) {
-        // The frame's problem is shown when the cursor gets there.
-      }
-      changed = true;
+  long& next = stats_next_[static_cast<std::size_t>(d)];
+  const long frames = static_cast<long>(state_.drives[static_cast<std::size_t>(d)].results.size());
+  for (; next < frames; ++next) {
+    if (clock::now() >= deadline) return changed;
+    try {
+      compute_gaze_stats(d, next);
+    } catch (const InputError&) {
+      // The frame's problem is shown when the cursor gets there.
     }
+    changed = true;
   }
   return changed;
 }
 
 bool Controller::gaze_stats_pending() const {
-  if (stats_next_.size() != state_.drives.size()) return !state_.drives.empty();
-  for (std::size_t d = 0; d < state_.drives.size(); ++d)
-    if (stats_next_[d] < static_cast<long>(state_.drives[d].results.size())) return true;
-  return false;
+  const std::size_t d = static_cast<std::size_t>(state_.active);
+  if (state_.active < 0 || d >= state_.drives.size()) return false;
+  return d >= stats_next_.size() || stats_next_[d] < static_cast<long>(state_.drives[d].results.size());
 }
 
 void Controller::move_to(long frame) {

@@ -42,8 +42,8 @@ class Controller {
   // Seconds until the next playback frame or gaze-statistics slice is due (`now` on the steady
   // clock, in seconds; a long wait when neither is).
   double next_tick_in(double now) const;
-  // Computes KL/CC (real vs estimated and vs the centre blob) of frames not visited yet, the drive on
-  // screen first, for about budget_s seconds; true when some were filled. Runs on the UI thread (the
+  // Computes KL/CC (real vs estimated and vs the centre blob) of the frames of the drive on screen
+  // not visited yet, for about budget_s seconds; true when some were filled. Runs on the UI thread (the
   // estimated-gaze source and the calculator are not shared with the MC worker), and only once no
   // key or click came for kIdleBeforeFill seconds, so that typing never waits for a slice.
   bool fill_gaze_stats(double now, double budget_s);
