@@ -74,12 +74,16 @@ TEST_F(CliGazeNet, TrainEstimateReuseAndAnotherModel) {
   // Run again: the caches are valid for this model and reused.
   auto reuse = gazedrop("gaze estimate " + q(ds) + " --model " + q(out) + " --json");
   ASSERT_EQ(reuse.exit_code, 0) << reuse.err;
-  for (const auto& d : json::parse(reuse.out)["drives"]) EXPECT_EQ(d["status"], "up to date") << d.dump();
+  const json rj = json::parse(reuse.out);  // named: a range-for over a temporary's member dangles
+  ASSERT_EQ(rj["drives"].size(), 2u);
+  for (const auto& d : rj["drives"]) EXPECT_EQ(d["status"], "up to date") << d.dump();
   // Another model (another seed): its own cache beside the first.
   const fs::path other = train("g2.gdm", "--gan off --seed 2");
   auto e2 = gazedrop("gaze estimate " + q(ds) + " --model " + q(other) + " --json");
   ASSERT_EQ(e2.exit_code, 0) << e2.err;
-  for (const auto& d : json::parse(e2.out)["drives"]) EXPECT_EQ(d["status"], "estimated") << d.dump();
+  const json e2j = json::parse(e2.out);
+  ASSERT_EQ(e2j["drives"].size(), 2u);
+  for (const auto& d : e2j["drives"]) EXPECT_EQ(d["status"], "estimated") << d.dump();
   EXPECT_EQ(cache_files(ds / "T1_01").size(), 2u);
 }
 
