@@ -1,13 +1,18 @@
 #include "app/tui/review_session.hpp"
 
 #include <algorithm>
+#include <map>
 
 namespace gd::app {
 
 namespace fs = std::filesystem;
 
+// The gaze models of the datasets opened, by path: each is read once and shared by its drives.
+using GazeModels = std::map<std::string, std::shared_ptr<SharedGazeModel>>;
+
 static void open_drive(const fs::path& dir, const Dataset* dataset, std::vector<DriveSession>& out,
-                       std::optional<fs::path>& model, Problems& problems, LabelStoreOptions options) {
+                       std::optional<fs::path>& model, GazeModels& gaze_models, Problems& problems,
+                       LabelStoreOptions options) {
   if (dataset && !model) model = dataset->model_path();
   try {
     Problems local;
@@ -28,7 +33,13 @@ static void open_drive(const fs::path& dir, const Dataset* dataset, std::vector<
       s.split = to_string(dataset->split_of(s.drive.meta().track));
       s.dataset_dir = dataset->path();
     }
-    s.estimated = open_estimated_gaze(s.drive, dataset ? dataset->gaze_model_path() : std::nullopt);
+    std::shared_ptr<SharedGazeModel> gaze_model;
+    if (auto path = dataset ? dataset->gaze_model_path() : std::nullopt) {
+      auto& shared = gaze_models[path->string()];
+      if (!shared) shared = std::make_shared<SharedGazeModel>(*path);
+      gaze_model = shared;
+    }
+    s.estimated = open_estimated_gaze(s.drive, gaze_model);
     out.push_back(std::move(s));
   } catch (const InputError& e) {
     for (auto p : e.problems().items()) {
@@ -41,6 +52,7 @@ static void open_drive(const fs::path& dir, const Dataset* dataset, std::vector<
 
 ReviewSession ReviewSession::open(const std::vector<fs::path>& paths, Problems& problems, LabelStoreOptions options) {
   ReviewSession s;
+  GazeModels gaze_models;
   for (const auto& path : paths) {
     std::error_code ec;
     if (!fs::exists(path, ec)) {
@@ -53,10 +65,10 @@ ReviewSession ReviewSession::open(const std::vector<fs::path>& paths, Problems& 
         Problems ignored;
         try { ds.emplace(Dataset::open(*parent, ignored)); } catch (const InputError&) {}
       }
-      open_drive(path, ds ? &*ds : nullptr, s.drives_, s.model_, problems, options);
+      open_drive(path, ds ? &*ds : nullptr, s.drives_, s.model_, gaze_models, problems, options);
     } else if (is_dataset_folder(path)) {
       Dataset ds = Dataset::open(path, problems);
-      for (const auto& dir : ds.drive_dirs()) open_drive(dir, &ds, s.drives_, s.model_, problems, options);
+      for (const auto& dir : ds.drive_dirs()) open_drive(dir, &ds, s.drives_, s.model_, gaze_models, problems, options);
     } else {
       problems.warning(path.string(), 0, "", "expected a drive or dataset folder, found neither");
     }

@@ -40,7 +40,7 @@ class CachedEstimatedGaze final : public EstimatedGazeSource {
 // Runs the model on the frames asked for; keeps the most recent maps (the TUI asks twice per move).
 class ModelEstimatedGaze final : public EstimatedGazeSource {
  public:
-  ModelEstimatedGaze(const Drive& drive, std::unique_ptr<nn::GazeEstimator> estimator, std::string path)
+  ModelEstimatedGaze(const Drive& drive, std::shared_ptr<nn::GazeEstimator> estimator, std::string path)
       : drive_(drive), estimator_(std::move(estimator)), path_(std::move(path)) {}
   std::optional<cv::Mat> map(long frame) override {
     if (frame < 0 || frame >= drive_.frame_count() || !drive_.has_images()) return std::nullopt;
@@ -58,7 +58,7 @@ class ModelEstimatedGaze final : public EstimatedGazeSource {
 
  private:
   Drive drive_;  // a copy: the caller's may move (it shares the decoded-frame cache)
-  std::unique_ptr<nn::GazeEstimator> estimator_;
+  std::shared_ptr<nn::GazeEstimator> estimator_;  // shared with the other drives of the dataset
   std::string path_;
   std::deque<std::pair<long, cv::Mat>> recent_;
 };
@@ -78,31 +78,47 @@ std::unique_ptr<EstimatedGazeSource> open_cached_estimated_gaze(const Drive& dri
   return std::make_unique<NoEstimatedGaze>(why);
 }
 
+SharedGazeModel::SharedGazeModel(fs::path path) : path_(std::move(path)) {
+  try {
+    identity_ = nn::gaze_model_identity(path_);
+  } catch (const InputError& e) {
+    error_ = "gaze model not usable: " + first_problem(e);
+  }
+}
+
+SharedGazeModel::~SharedGazeModel() = default;
+
+std::shared_ptr<nn::GazeEstimator> SharedGazeModel::estimator() {
+  if (estimator_ || !error_.empty()) return estimator_;
+  try {
+    estimator_ = std::make_shared<nn::GazeEstimator>(path_, 1, 8);
+  } catch (const InputError& e) {
+    error_ = "gaze model not usable: " + first_problem(e);  // drives with a cache still use it
+  }
+  return estimator_;
+}
+
 std::unique_ptr<EstimatedGazeSource> open_estimated_gaze(const Drive& drive, const std::optional<fs::path>& gaze_model) {
+  return open_estimated_gaze(drive, gaze_model ? std::make_shared<SharedGazeModel>(*gaze_model) : nullptr);
+}
+
+std::unique_ptr<EstimatedGazeSource> open_estimated_gaze(const Drive& drive, const std::shared_ptr<SharedGazeModel>& gaze_model) {
   if (!gaze_model) {
     std::string why;
     if (auto maps = read_newest_estimated_gaze_cache(drive, &why)) return std::make_unique<CachedEstimatedGaze>(std::move(*maps));
     return std::make_unique<NoEstimatedGaze>("no estimated gaze maps (" + why + ") and no gaze model named: " +
                                              estimate_command({}) + " makes them");
   }
-  std::string identity;
-  try {
-    identity = nn::gaze_model_identity(*gaze_model);
-  } catch (const InputError& e) {
-    return std::make_unique<NoEstimatedGaze>("gaze model not usable: " + first_problem(e));
-  }
-  if (auto maps = read_estimated_gaze_cache(drive, identity)) return std::make_unique<CachedEstimatedGaze>(std::move(*maps));
+  if (!gaze_model->identity()) return std::make_unique<NoEstimatedGaze>(gaze_model->error());
+  if (auto maps = read_estimated_gaze_cache(drive, *gaze_model->identity()))
+    return std::make_unique<CachedEstimatedGaze>(std::move(*maps));
   // The model is checked first: a damaged file is what the user must hear about, images or not.
-  std::unique_ptr<nn::GazeEstimator> estimator;
-  try {
-    estimator = std::make_unique<nn::GazeEstimator>(*gaze_model, 1, 8);
-  } catch (const InputError& e) {
-    return std::make_unique<NoEstimatedGaze>("gaze model not usable: " + first_problem(e));
-  }
+  std::shared_ptr<nn::GazeEstimator> estimator = gaze_model->estimator();
+  if (!estimator) return std::make_unique<NoEstimatedGaze>(gaze_model->error());
   if (!drive.has_images())
-    return std::make_unique<NoEstimatedGaze>("the drive has no images, so the gaze model " + gaze_model->string() +
+    return std::make_unique<NoEstimatedGaze>("the drive has no images, so the gaze model " + gaze_model->path().string() +
                                              " cannot estimate its gaze");
-  return std::make_unique<ModelEstimatedGaze>(drive, std::move(estimator), gaze_model->string());
+  return std::make_unique<ModelEstimatedGaze>(drive, std::move(estimator), gaze_model->path().string());
 }
 
 std::optional<fs::path> dataset_gaze_model(const fs::path& drive_dir) {
@@ -135,6 +151,13 @@ struct SharedEstimatedGaze::Impl {
   std::optional<fs::path> model;
   std::mutex mutex;
   std::map<std::string, std::unique_ptr<EstimatedGazeSource>> sources;  // by drive folder
+  std::map<std::string, std::shared_ptr<SharedGazeModel>> models;       // by model path, read once
+  std::shared_ptr<SharedGazeModel> model_at(const std::optional<fs::path>& path) {
+    if (!path) return nullptr;
+    auto& m = models[path->string()];
+    if (!m) m = std::make_shared<SharedGazeModel>(*path);
+    return m;
+  }
 };
 
 SharedEstimatedGaze::SharedEstimatedGaze(std::optional<std::string> identity, std::optional<fs::path> model)
@@ -150,11 +173,11 @@ cv::Mat SharedEstimatedGaze::map(const Drive& drive, long frame) {
   auto& source = impl_->sources[drive.path().string()];
   if (!source) {
     if (impl_->model && !impl_->identity)
-      source = open_estimated_gaze(drive, impl_->model);
+      source = open_estimated_gaze(drive, impl_->model_at(impl_->model));
     else if (impl_->identity)
       source = open_cached_estimated_gaze(drive, impl_->identity);
     else
-      source = open_estimated_gaze(drive, dataset_gaze_model(drive.path()));
+      source = open_estimated_gaze(drive, impl_->model_at(dataset_gaze_model(drive.path())));
   }
   auto m = source->map(frame);
   return m ? *m : cv::Mat();

@@ -43,6 +43,28 @@ class NoEstimatedGaze final : public EstimatedGazeSource {
   std::string reason_;
 };
 
+// A gaze model file read once for many drives: its identity is hashed once and, when drives without
+// a cache need it, one estimator is built and shared by them, so that a dataset of N drives reads
+// and builds the model once, not N times. Not thread safe, as the sources it feeds.
+class SharedGazeModel {
+ public:
+  explicit SharedGazeModel(std::filesystem::path path);
+  ~SharedGazeModel();
+  const std::filesystem::path& path() const { return path_; }
+  // The model's content identity, or nullopt when the file cannot be read (error() says why).
+  const std::optional<std::string>& identity() const { return identity_; }
+  const std::string& error() const { return error_; }
+  // The estimator, built on the first call; nullptr when the model is refused (error() says why;
+  // its identity still names the caches that drives may have).
+  std::shared_ptr<nn::GazeEstimator> estimator();
+
+ private:
+  std::filesystem::path path_;
+  std::optional<std::string> identity_;
+  std::string error_;
+  std::shared_ptr<nn::GazeEstimator> estimator_;
+};
+
 // The estimated gaze of a drive: the maps cached in `<drive>/.gazedrop/` for `gaze_model` (or the newest
 // cache of any model when none is named), else maps computed by running `gaze_model` on each frame
 // asked for (the last 32 are kept). A NoEstimatedGaze says why when there is neither (no cache and no
@@ -50,6 +72,8 @@ class NoEstimatedGaze final : public EstimatedGazeSource {
 // reference to `drive` (it may move).
 std::unique_ptr<EstimatedGazeSource> open_estimated_gaze(const Drive& drive,
                                                          const std::optional<std::filesystem::path>& gaze_model);
+// The same with a model shared by several drives' sources (nullptr: no model named).
+std::unique_ptr<EstimatedGazeSource> open_estimated_gaze(const Drive& drive, const std::shared_ptr<SharedGazeModel>& gaze_model);
 // Cached maps only: those of the model with this identity (or the newest of any model), else none.
 std::unique_ptr<EstimatedGazeSource> open_cached_estimated_gaze(const Drive& drive,
                                                                 const std::optional<std::string>& model_identity);

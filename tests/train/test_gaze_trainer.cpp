@@ -234,6 +234,23 @@ TEST_F(GazeTrainerTest, DamagedOrStaleCachesAreIgnoredWithAReason) {
   EXPECT_NE(why.find("stale"), std::string::npos) << why;
 }
 
+TEST_F(GazeTrainerTest, DrivesShareOneGazeModelReadOnce) {
+  Problems p;
+  Drive d1 = Drive::open(ds / "T1_01", p), d3 = Drive::open(ds / "T3_01", p);
+  const fs::path a = save_model(tmp / "a.gdm", 1);
+  auto shared = std::make_shared<SharedGazeModel>(a);
+  ASSERT_TRUE(shared->identity());
+  EXPECT_EQ(*shared->identity(), nn::gaze_model_identity(a));
+  auto s1 = open_estimated_gaze(d1, shared), s3 = open_estimated_gaze(d3, shared);
+  ASSERT_TRUE(s1->available() && s3->available()) << s1->description();
+  // One estimator for both drives (the shared model's, plus one reference in each source).
+  EXPECT_EQ(shared->estimator().use_count(), 4);
+  // The maps are those of a source with a model of its own.
+  auto own = open_estimated_gaze(d3, a);
+  EXPECT_EQ(cv::norm(*s3->map(5), *own->map(5), cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(*s1->map(5), *open_estimated_gaze(d1, a)->map(5), cv::NORM_INF), 0.0);
+}
+
 TEST_F(GazeTrainerTest, DamagedGazeModelsGiveAReasonNotACrash) {
   Problems p;
   Drive drive = Drive::open(ds / "T1_01", p);
