@@ -54,7 +54,6 @@ static json network_json(const NetworkInfo& n) {
 }
 
 json driving_model_header(const DrivingModelInfo& info) {
-  const InputSpec& in = info.input;
   json training = info.training.is_object() ? info.training : json::object();
   training["data_hash"] = info.data_hash;
   training["label_hash"] = info.label_hash;
@@ -63,14 +62,7 @@ json driving_model_header(const DrivingModelInfo& info) {
       {"kind", "driving"},
       {"architecture", PilotNet::architecture()},
       {"dropout", {{"variant", to_string(info.variant)}, {"dp", std::stod(shortest(info.dp))}}},
-      {"input",
-       {{"crop", {{"top", in.crop_top}, {"bottom", in.crop_bottom}, {"left", in.crop_left}, {"right", in.crop_right}}},
-        {"width", in.width},
-        {"height", in.height},
-        {"channels", in.channels},
-        {"resize", in.resize},
-        {"normalisation", {{"rule", in.normalisation}, {"scale", in.scale}, {"shift", in.shift}}},
-        {"gaze_map", {{"width", in.map_width}, {"height", in.map_height}}}}},
+      {"input", input_spec_json(info.input, true)},
       {"networks", {{"follow", network_json(info.follow)}, {"overtake", network_json(info.overtake)}}},
       {"training", training},
       {"metrics", info.metrics.is_object() ? info.metrics : json::object()},

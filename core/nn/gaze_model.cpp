@@ -40,20 +40,13 @@ static json output_json(const GazeNetConfig& c) {
 }
 
 json gaze_model_header(const GazeModelInfo& info) {
-  const InputSpec& in = info.input;
   json training = info.training.is_object() ? info.training : json::object();
   training["data_hash"] = info.data_hash;
   training["label_hash"] = info.label_hash;
   return {{"format", "gazedrop-model"},
           {"kind", "gaze"},
           {"architecture", GazeGenerator::architecture(info.config)},
-          {"input",
-           {{"crop", {{"top", in.crop_top}, {"bottom", in.crop_bottom}, {"left", in.crop_left}, {"right", in.crop_right}}},
-            {"width", in.width},
-            {"height", in.height},
-            {"channels", in.channels},
-            {"resize", in.resize},
-            {"normalisation", {{"rule", in.normalisation}, {"scale", in.scale}, {"shift", in.shift}}}}},
+          {"input", input_spec_json(info.input, false)},
           {"output", output_json(info.config)},
           {"training", training},
           {"metrics", info.metrics.is_object() ? info.metrics : json::object()},

@@ -7,6 +7,18 @@
 
 namespace gd::nn {
 
+nlohmann::json input_spec_json(const InputSpec& in, bool with_gaze_map) {
+  nlohmann::json j = {
+      {"crop", {{"top", in.crop_top}, {"bottom", in.crop_bottom}, {"left", in.crop_left}, {"right", in.crop_right}}},
+      {"width", in.width},
+      {"height", in.height},
+      {"channels", in.channels},
+      {"resize", in.resize},
+      {"normalisation", {{"rule", in.normalisation}, {"scale", in.scale}, {"shift", in.shift}}}};
+  if (with_gaze_map) j["gaze_map"] = {{"width", in.map_width}, {"height", in.map_height}};
+  return j;
+}
+
 cv::Rect crop_rect(const InputSpec& s, int w, int h) {
   int x0 = static_cast<int>(std::lround(s.crop_left * w)), x1 = static_cast<int>(std::lround(s.crop_right * w));
   int y0 = static_cast<int>(std::lround(s.crop_top * h)), y1 = static_cast<int>(std::lround(s.crop_bottom * h));

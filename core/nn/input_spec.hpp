@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <string>
 
+#include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
 namespace gd::nn {
@@ -27,6 +28,10 @@ struct InputSpec {
   int map_width = 100, map_height = 33;  // stored gaze maps; the dropout layers resize them
   bool operator==(const InputSpec&) const = default;
 };
+
+// The model file's "input" header object (docs/model-format.md); the gaze map size only for driving
+// models, whose dropout reads it.
+nlohmann::json input_spec_json(const InputSpec& s, bool with_gaze_map);
 
 // The crop band of a w x h frame in pixels.
 cv::Rect crop_rect(const InputSpec& s, int frame_width, int frame_height);
