@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "core/nn/gaze_net.hpp"
 #include "core/nn/pilotnet.hpp"
 
 namespace gd::nn::test {
@@ -24,6 +25,16 @@ double check_tensor(const std::string& name, const float* got, const float* want
 
 // A smooth random gaze map (one or two Gaussian blobs, sum 1), CV_32F h x w.
 cv::Mat random_gaze_map(int h, int w, std::uint64_t seed);
+
+// A gaze network small enough for fast tests (the smallest legal size, 32 x 64).
+inline GazeNetConfig tiny_gaze_config() {
+  GazeNetConfig c;
+  c.height = 32;
+  c.width = 64;
+  c.widths = {3, 4, 5, 6, 7};
+  c.disc_widths = {3, 4, 5};
+  return c;
+}
 
 // PilotNet in double from core/nn/reference, with frozen dropout multipliers (mask or K) per layer.
 // Activations of the base parameters are cached so that a perturbation of layer l recomputes from l.

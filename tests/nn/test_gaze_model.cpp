@@ -19,10 +19,8 @@ using nlohmann::json;
 namespace {
 
 GazeNetConfig tiny() {
-  GazeNetConfig c;
-  c.height = 32;
-  c.width = 64;
-  c.widths = {3, 4, 5, 6, 7};
+  GazeNetConfig c = test::tiny_gaze_config();
+  c.disc_widths = GazeNetConfig{}.disc_widths;  // the file keeps the generator only
   return c;
 }
 

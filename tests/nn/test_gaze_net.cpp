@@ -22,15 +22,7 @@ using gd::nn::test::random_vector;
 
 namespace {
 
-// A small configuration that keeps the tests fast (the smallest legal size, 32 x 64).
-GazeNetConfig tiny() {
-  GazeNetConfig c;
-  c.height = 32;
-  c.width = 64;
-  c.widths = {3, 4, 5, 6, 7};
-  c.disc_widths = {3, 4, 5};
-  return c;
-}
+GazeNetConfig tiny() { return test::tiny_gaze_config(); }
 
 TEST(GazeNet, DefaultShapesAndParameterCount) {
   ThreadPool pool(2);
