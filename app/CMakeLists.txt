@@ -17,6 +17,8 @@ add_library(gazedrop_app STATIC
   command_export.cpp
   interrupt.cpp
   command_sim.cpp
+  command_drive.cpp
+  model_policy.cpp
   tui/review_session.cpp
   tui/controller.cpp
   tui/controller_commands.cpp

@@ -24,7 +24,8 @@ gd_test(test_views views/test_text_canvas.cpp)
 gd_test(test_tui tui/test_controller.cpp tui/test_screens.cpp tui/test_tmux_e2e.cpp tui/test_flags_config.cpp
          tui/test_retrain_failures.cpp)
 add_dependencies(test_tui gazedrop)
-gd_test(test_cli app/test_cli_info.cpp app/test_cli_gaze.cpp app/test_cli_train.cpp app/test_cli_export.cpp)
+gd_test(test_cli app/test_cli_info.cpp app/test_cli_gaze.cpp app/test_cli_train.cpp app/test_cli_export.cpp
+        app/test_cli_drive.cpp)
 gd_test(test_export export/test_export.cpp)
 gd_test(test_train train/test_dataset.cpp train/test_trainer.cpp infer/test_predictor.cpp)
 add_dependencies(test_cli gazedrop)
@@ -37,7 +38,7 @@ gd_test(test_import import/test_gaze_formats.cpp import/test_gaze_import.cpp
 target_compile_definitions(test_import PRIVATE GAZEDROP_REALDATA="${PROJECT_SOURCE_DIR}/../shared/realdata")
 add_dependencies(test_import gazedrop)
 gd_test(test_sim sim/test_geometry.cpp sim/test_scenario.cpp sim/test_expert.cpp sim/test_gaze_model.cpp
-        sim/test_render.cpp sim/test_cli_sim.cpp)
+        sim/test_render.cpp sim/test_cli_sim.cpp sim/test_closed_loop.cpp)
 add_dependencies(test_sim gazedrop)
 gd_test(test_nn nn/nn_test_support.cpp nn/test_layers.cpp nn/test_modulated_dropout.cpp nn/test_pilotnet.cpp nn/test_adam.cpp nn/test_model_file.cpp
         nn/test_golden.cpp nn/test_thread_pool.cpp nn/test_model_file_fuzz.cpp nn/test_gaze_net.cpp nn/test_gaze_model.cpp)

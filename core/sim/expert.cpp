@@ -38,6 +38,15 @@ void ExpertDriver::reset(const Scenario& sc) {
   base_cruise_ = sc.cruise_speed();
 }
 
+void ExpertDriver::take_over(const Scenario& sc, int home_lane) {
+  intent_.manoeuvre = Manoeuvre::keep_lane;
+  intent_.home_lane = intent_.target_lane = home_lane;
+  intent_.overtaken_id = -1;
+  intent_.overtake_button = false;
+  intent_.recovery = RecoveryPhase::none;
+  cooldown_until_ = sc.time() + 3.0;
+}
+
 double ExpertDriver::pure_pursuit(const Scenario& sc, double s_target, double lateral_target) {
   const VehicleState& ego = sc.ego();
   double tx, ty;

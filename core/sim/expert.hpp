@@ -50,6 +50,10 @@ class ExpertDriver {
   explicit ExpertDriver(ExpertOptions options);
   // Starts a drive: the home lane is the current lane, the base cruise speed the scenario's.
   void reset(const Scenario& sc);
+  // After someone else put the car back on the road (closed-loop evaluation's intervention): drops
+  // any manoeuvre or recovery episode, keeps `home_lane`, and waits a few seconds before the next
+  // overtake. The random streams go on (unlike reset), so the rest of the drive stays reproducible.
+  void take_over(const Scenario& sc, int home_lane);
   // Decides the next frame's steering from the scenario's state; call once per frame, then step.
   ExpertDecision decide(const Scenario& sc);
   const DriverIntent& intent() const { return intent_; }

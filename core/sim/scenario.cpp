@@ -195,9 +195,11 @@ void Scenario::update_status(bool count_infractions) {
   was_on_road_ = st.on_road;
 }
 
-void Scenario::respawn() {
+void Scenario::respawn() { respawn(Lanes::nearest(ego_lateral_)); }
+
+void Scenario::respawn(int lane) {
   const Road& road = track_->road();
-  const int lane = Lanes::nearest(ego_lateral_);
+  lane = std::clamp(lane, 0, Lanes::count - 1);
   const double s = ego_s_;
   const double rear_s = s - spec_.centre_offset();
   road.point(rear_s, Lanes::centre(lane), ego_.x, ego_.y);

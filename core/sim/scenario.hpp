@@ -97,9 +97,11 @@ class Scenario {
   void render(cv::Mat& out) const;
   void render(cv::Mat& out, cv::Mat* labels) const;
 
-  // After an infraction: puts the ego at the centre of the nearest lane at its current position,
-  // heading along the road, steering straight, and moves traffic out of its way. Counters stay.
+  // After an infraction: puts the ego at the centre of the nearest lane (or of `lane`) at its
+  // current position, heading along the road, steering straight, and moves traffic out of its way.
+  // Counters stay.
   void respawn();
+  void respawn(int lane);
 
   const EgoStatus& status() const { return status_; }
   double time() const { return static_cast<double>(tick_) / tick_rate; }

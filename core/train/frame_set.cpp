@@ -66,6 +66,28 @@ FrameSetCounts count_frames(const std::vector<FrameRef>& refs, long excluded) {
   return c;
 }
 
+void PreparedFrames::store_map(const cv::Mat& map, std::uint8_t* out) {
+  double mx = 0;
+  cv::minMaxLoc(map, nullptr, &mx);
+  cv::Mat m8(map.rows, map.cols, CV_8U, out);
+  map.convertTo(m8, CV_8U, mx > 0 ? 255.0 / mx : 0.0);
+}
+
+PreparedFrames PreparedFrames::single(const nn::InputSpec& spec, const cv::Mat& frame, const FrameGaze& gaze, FrameRef ref) {
+  PreparedFrames p;
+  p.spec_ = spec;
+  const cv::Mat img = nn::prepare_image(frame, spec);
+  p.images_.assign(img.datastart, img.dataend);
+  p.has_maps_ = !gaze.map.empty();
+  if (p.has_maps_) {
+    p.maps_.resize(p.map_bytes());
+    store_map(gaze.map, p.maps_.data());
+  }
+  p.fallback_.push_back(gaze.fallback);
+  p.refs_.push_back(ref);
+  return p;
+}
+
 long PreparedFrames::fallback_count() const { return static_cast<long>(std::count(fallback_.begin(), fallback_.end(), true)); }
 
 std::vector<std::size_t> PreparedFrames::select(SampleSplit split, NetworkKind network) const {
@@ -100,11 +122,7 @@ PreparedFrames PreparedFrames::build(const std::vector<DriveInput>& drives, std:
         if (p.has_maps_) {
           FrameGaze g = gaze.for_frame(d, r.frame);
           fallback[i] = g.fallback;
-          double mx = 0;
-          cv::minMaxLoc(g.map, nullptr, &mx);
-          cv::Mat m8;
-          g.map.convertTo(m8, CV_8U, mx > 0 ? 255.0 / mx : 0.0);
-          std::copy(m8.datastart, m8.dataend, p.maps_.begin() + static_cast<std::ptrdiff_t>(i * p.map_bytes()));
+          store_map(g.map, p.maps_.data() + i * p.map_bytes());
         }
       } catch (const InputError& e) {
         ok[i] = 0;

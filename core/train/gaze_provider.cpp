@@ -21,30 +21,48 @@ static int work_height(int w, int h) {
 GazeProvider::GazeProvider(DropoutVariant variant, nn::InputSpec spec, GazeMapSettings settings, EstimatedMapFn estimated)
     : variant_(variant), spec_(spec), settings_(settings), estimated_(std::move(estimated)) {}
 
+FrameGaze GazeProvider::through_crop(const cv::Mat& full_frame_map, int wh) const {
+  FrameGaze g;
+  if (full_frame_map.empty()) {
+    g.map = nn::crop_map(center_blob(kGazeWorkWidth, wh), spec_);
+    g.fallback = true;
+  } else {
+    g.map = nn::crop_map(full_frame_map, spec_);
+  }
+  return g;
+}
+
 FrameGaze GazeProvider::for_frame(const Drive& drive, long frame) const {
   const int wh = work_height(drive.meta().width, drive.meta().height);
-  auto blob = [&] { return nn::crop_map(center_blob(kGazeWorkWidth, wh), spec_); };
-  FrameGaze g;
   switch (variant_) {
-    case DropoutVariant::uniform: return g;
-    case DropoutVariant::blob: g.map = blob(); return g;
-    case DropoutVariant::real: {
-      RealGaze r = real_gaze_map(drive, frame, kGazeWorkWidth, wh, settings_);
-      if (r.map.empty()) { g.map = blob(); g.fallback = true; }
-      else g.map = nn::crop_map(r.map, spec_);
-      return g;
-    }
-    case DropoutVariant::estimated: {
+    case DropoutVariant::uniform: return {};
+    case DropoutVariant::blob: return {nn::crop_map(center_blob(kGazeWorkWidth, wh), spec_), false};
+    case DropoutVariant::real: return through_crop(real_gaze_map(drive, frame, kGazeWorkWidth, wh, settings_).map, wh);
+    case DropoutVariant::estimated:
       if (!estimated_)
         throw InputError(drive.path().string(), 0, "",
                          "the estimated variant needs estimated gaze maps: run `gazedrop gaze estimate` with a gaze model first");
-      cv::Mat m = estimated_(drive, frame);
-      if (m.empty()) { g.map = blob(); g.fallback = true; }
-      else g.map = nn::crop_map(m, spec_);
-      return g;
-    }
+      return through_crop(estimated_(drive, frame), wh);
   }
-  return g;
+  return {};
+}
+
+FrameGaze GazeProvider::for_image(int frame_width, int frame_height, const ImageSources& sources) const {
+  const int wh = work_height(frame_width, frame_height);
+  switch (variant_) {
+    case DropoutVariant::uniform: return {};
+    case DropoutVariant::blob: return {nn::crop_map(center_blob(kGazeWorkWidth, wh), spec_), false};
+    case DropoutVariant::real: {
+      if (!sources.samples) return through_crop({}, wh);
+      const auto points = gaze_points_in_window(*sources.samples, sources.t, settings_.window_s);
+      return through_crop(gaze_map_from_points(points, kGazeWorkWidth, wh, settings_.sigma_frac), wh);
+    }
+    case DropoutVariant::estimated:
+      if (!sources.estimated)
+        throw InputError("", 0, "--gaze-model", "the estimated variant needs a gaze network to estimate the gaze");
+      return through_crop(sources.estimated(), wh);
+  }
+  return {};
 }
 
 }  // namespace gd

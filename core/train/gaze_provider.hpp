@@ -40,7 +40,19 @@ class GazeProvider {
   // Throws InputError for the estimated variant when no estimated source was given.
   FrameGaze for_frame(const Drive& drive, long frame) const;
 
+  // The same for a frame outside any drive (closed-loop driving): the real map from eye-tracker
+  // `samples` (sorted by time) in the window ending at `t`, the estimate from `estimated` (a
+  // full-frame map, any size; empty when absent).
+  struct ImageSources {
+    const std::vector<GazeSample>* samples = nullptr;
+    double t = 0;
+    std::function<cv::Mat()> estimated;
+  };
+  FrameGaze for_image(int frame_width, int frame_height, const ImageSources& sources) const;
+
  private:
+  // A full-frame map (or, when empty, the centre blob as a fallback) through the crop.
+  FrameGaze through_crop(const cv::Mat& full_frame_map, int work_height) const;
   nn::DropoutVariant variant_;
   nn::InputSpec spec_;
   GazeMapSettings settings_;
