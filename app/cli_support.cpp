@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 
 #include "core/drive/dataset.hpp"
@@ -11,9 +12,15 @@
 #include "core/gaze/gaze_cache.hpp"
 #include "core/nn/gaze_model.hpp"
 #include "core/train/gaze_provider.hpp"
+#include "core/util/csv.hpp"
 #include "core/util/fs.hpp"
 
 namespace gd::app {
+
+void CommandTable::add(CLI::App* sub, std::function<int()> run) {
+  sub->add_flag("--quiet")->description("No progress lines on stderr");
+  entries_.push_back({sub, std::move(run)});
+}
 
 int CommandTable::run_parsed() const {
   // Deepest parsed subcommand first, so that `gaze compare` runs compare, not gaze.
@@ -25,7 +32,9 @@ int CommandTable::run_parsed() const {
     for (const CLI::App* p = e.sub->get_parent(); p; p = p->get_parent()) ++depth;
     if (depth > best_depth) { best = &e; best_depth = depth; }
   }
-  return best ? best->run() : -1;
+  if (!best) return -1;
+  Progress::set_quiet(best->sub->count("--quiet") > 0);
+  return best->run();
 }
 
 std::string estimated_maps_for(const std::string& dataset, const std::string& gaze_model, bool seen_only,
@@ -112,23 +121,52 @@ static double now_s() {
   return duration<double>(steady_clock::now().time_since_epoch()).count();
 }
 
+namespace {
+bool quiet_progress = false;
+// Seconds between progress lines when stderr is not a terminal: 5, or GAZEDROP_PROGRESS_SECONDS.
+double log_every() {
+  static const double every = [] {
+    const char* v = std::getenv("GAZEDROP_PROGRESS_SECONDS");
+    const auto parsed = v ? parse_double(v) : std::nullopt;
+    return parsed && *parsed >= 0 && *parsed <= 3600 ? *parsed : 5.0;
+  }();
+  return every;
+}
+}  // namespace
+
+void Progress::set_quiet(bool quiet) { quiet_progress = quiet; }
+bool Progress::quiet() { return quiet_progress; }
+
 Progress::Progress(std::string label, long total)
     : label_(std::move(label)), total_(total), tty_(::isatty(2) == 1), start_(now_s()) {}
 
 Progress::~Progress() { finish(); }
 
+std::string Progress::eta(double frac, double elapsed) const {
+  if (!(frac > 0.01) || frac >= 1) return "";
+  return " eta " + std::to_string(static_cast<long>(elapsed / frac - elapsed)) + "s";
+}
+
 void Progress::update(long done, const std::string& note) {
-  if (!tty_) return;
-  double t = now_s();
+  if (quiet_progress || finished_) return;
+  const double t = now_s();
+  const double frac = total_ > 0 ? static_cast<double>(done) / static_cast<double>(total_) : 1.0;
+  const double elapsed = t - start_;
+  if (!tty_) {
+    if (t - (last_draw_ < 0 ? start_ : last_draw_) < log_every()) return;
+    last_draw_ = t;
+    std::fprintf(stderr, "%s: %ld/%ld (%d%%) %lds elapsed%s%s%s\n", label_.c_str(), done, total_,
+                 static_cast<int>(100 * frac), static_cast<long>(elapsed), eta(frac, elapsed).c_str(),
+                 note.empty() ? "" : " ", note.c_str());
+    std::fflush(stderr);
+    return;
+  }
   if (done < total_ && t - last_draw_ < 0.1) return;
   last_draw_ = t;
-  double frac = total_ > 0 ? static_cast<double>(done) / static_cast<double>(total_) : 1.0;
   int width = 30, filled = static_cast<int>(frac * width);
   std::string bar(static_cast<std::size_t>(filled), '#');
   bar.resize(static_cast<std::size_t>(width), '.');
-  double elapsed = t - start_;
-  std::string eta = frac > 0.01 && done < total_ ? " eta " + std::to_string(static_cast<int>(elapsed / frac - elapsed)) + "s" : "";
-  std::fprintf(stderr, "\r%s [%s] %ld/%ld%s %s\033[K", label_.c_str(), bar.c_str(), done, total_, eta.c_str(), note.c_str());
+  std::fprintf(stderr, "\r%s [%s] %ld/%ld%s %s\033[K", label_.c_str(), bar.c_str(), done, total_, eta(frac, elapsed).c_str(), note.c_str());
   std::fflush(stderr);
 }
 

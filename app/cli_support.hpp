@@ -17,7 +17,8 @@ enum ExitCode { exit_ok = 0, exit_failed = 1, exit_usage = 2 };
 // Subcommands register here; main runs the one that was parsed.
 class CommandTable {
  public:
-  void add(CLI::App* sub, std::function<int()> run) { entries_.push_back({sub, std::move(run)}); }
+  // Registers a subcommand; every one takes --quiet (no progress lines on stderr).
+  void add(CLI::App* sub, std::function<int()> run);
   // Runs the parsed subcommand (nested ones first); returns -1 when none was given.
   int run_parsed() const;
 
@@ -51,9 +52,13 @@ std::string estimated_maps_for(const std::string& dataset, const std::string& ga
 int guarded(const std::function<int()>& body);
 void print_problems(const Problems& problems);
 
-// A one-line progress bar on stderr, drawn only when stderr is a terminal.
+// Progress on stderr: a bar redrawn in place on a terminal; elsewhere (a log file, a pipe) one
+// plain line every few seconds, so that a long command run from a script shows it is alive.
+// --quiet turns both off.
 class Progress {
  public:
+  static void set_quiet(bool quiet);
+  static bool quiet();
   explicit Progress(std::string label, long total);
   ~Progress();
   void update(long done, const std::string& note = "");
@@ -66,6 +71,7 @@ class Progress {
   bool tty_, finished_ = false;
   double start_;
   double last_draw_ = -1;
+  std::string eta(double frac, double elapsed) const;
 };
 
 }  // namespace gd::app

@@ -18,6 +18,9 @@ using nlohmann::json;
 
 namespace {
 
+// A validation MAE above this share of the zero baseline's is "near" it.
+constexpr double kNearZeroBaseline = 0.9;
+
 struct TrainArgs {
   std::string dataset, out, variant, init, gaze_model;
   double dp = NAN, lr = NAN;
@@ -42,6 +45,31 @@ json network_json(const NetworkResult& r) {
           {"val_mae_deg", std::isfinite(r.best_val_mae) ? json(r.best_val_mae) : json(nullptr)},
           {"initial_val_mae_deg", std::isfinite(r.initial_val_mae) ? json(r.initial_val_mae) : json(nullptr)},
           {"note", r.note}};
+}
+
+// A network whose validation MAE ends close to always steering 0 has most likely learnt a constant
+// (the plateau a high drop rate can hold it on): say so, since its file looks like any other.
+void warn_if_near_zero_baseline(const TrainingSet& data, const TrainResult& r) {
+  const auto& refs = data.frames().refs();
+  auto check = [&](const char* name, const NetworkResult& n, NetworkKind kind) {
+    if (!n.trained || !std::isfinite(n.best_val_mae)) return;
+    double zero = 0;
+    long count = 0;
+    for (const FrameRef& f : refs)
+      if (f.split == SampleSplit::val && f.network == kind) {
+        zero += std::fabs(f.steering);
+        ++count;
+      }
+    if (count == 0) return;
+    zero /= static_cast<double>(count);
+    if (n.best_val_mae < kNearZeroBaseline * zero) return;
+    std::cerr << "gazedrop train: warning: the " << name << " network's validation MAE " << fixed(n.best_val_mae, 4)
+              << " deg is within " << static_cast<int>(std::lround(100 * (1 - kNearZeroBaseline)))
+              << "% of always steering 0 (" << fixed(zero, 4)
+              << " deg): it has probably learnt a near-constant output; try another --seed, a lower --dp or more epochs\n";
+  };
+  check("follow", r.follow, NetworkKind::follow);
+  check("overtake", r.overtake, NetworkKind::overtake);
 }
 
 int run_train(const TrainArgs& a) {
@@ -121,6 +149,7 @@ int run_train(const TrainArgs& a) {
         {"val_follow", c.frames[1][0]}, {"val_overtake", c.frames[1][1]}});
 
   const bool tty = ::isatty(2);
+  double epoch_started = 0;  // elapsed_s at the end of the last epoch
   TrainResult r = train_driving_model(data, o, [&](const TrainProgress& p) {
     json j = {{"event", p.epoch_end ? "epoch" : "step"}, {"network", p.network}, {"epoch", p.epoch}, {"epochs", p.epochs},
               {"step", p.step}, {"steps", p.steps}, {"loss", p.loss}, {"elapsed_s", p.elapsed_s}};
@@ -128,14 +157,19 @@ int run_train(const TrainArgs& a) {
     if (std::isfinite(p.eta_s)) j["eta_s"] = p.eta_s;
     emit(j);
     if (p.epoch_end) {
-      std::fprintf(stderr, "%s%-8s epoch %2d/%d  loss %.5f  val MAE %.4f deg%s  %s elapsed, ETA %s\n", tty ? "\r\033[K" : "",
-                   p.network.c_str(), p.epoch, p.epochs, p.loss, p.val_mae, p.improved ? " (best, saved)" : "",
-                   duration(p.elapsed_s).c_str(), duration(p.eta_s).c_str());
+      // Samples/s over the whole epoch: training steps, validation and saving included.
+      const long samples = c.frames[0][p.network == "overtake" ? 1 : 0];
+      const double rate = samples / std::max(1e-9, p.elapsed_s - epoch_started);
+      epoch_started = p.elapsed_s;
+      std::fprintf(stderr, "%s%-8s epoch %2d/%d  loss %.5f  val MAE %.4f deg%s  %.0f samples/s  %s elapsed, ETA %s\n",
+                   tty ? "\r\033[K" : "", p.network.c_str(), p.epoch, p.epochs, p.loss, p.val_mae,
+                   p.improved ? " (best, saved)" : "", rate, duration(p.elapsed_s).c_str(), duration(p.eta_s).c_str());
     } else if (tty) {
       std::fprintf(stderr, "\r\033[K%-8s epoch %2d/%d  step %ld/%ld  loss %.5f  ETA %s", p.network.c_str(), p.epoch, p.epochs,
                    p.step, p.steps, p.loss, duration(p.eta_s).c_str());
     }
   }, &InterruptGuard::flag());
+  warn_if_near_zero_baseline(data, r);
   json out = {{"model", r.out.string()}, {"variant", to_string(o.variant)}, {"dp", o.dp}, {"interrupted", r.interrupted},
               {"seconds", r.seconds}, {"follow", network_json(r.follow)}, {"overtake", network_json(r.overtake)}};
   emit({{"event", "done"}, {"result", out}});

@@ -16,7 +16,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-test::RunResult gazedrop(const std::string& args) { return test::run(std::string(GAZEDROP_BIN) + " " + args); }
+test::RunResult gazedrop(const std::string& args, const std::string& env = "") {
+  return test::run(env + std::string(GAZEDROP_BIN) + " " + args);
+}
 std::string q(const fs::path& p) { return test::shell_quote(p.string()); }
 
 }  // namespace
@@ -99,4 +101,15 @@ TEST(CliDrive, ARecordedEpisodeOpensAndPredictsAsTheClosedLoopDid) {
     EXPECT_EQ(static_cast<float>(*parse_double(row[2])), static_cast<float>(*parse_double(row[3])))
         << "the deterministic prediction steered";
   }
+}
+
+TEST(CliDrive, ProgressLinesWhenStderrIsNotATerminalUnlessQuiet) {
+  // A line every 0.05 s here instead of every 5 s.
+  auto r = gazedrop("drive --policy expert --track T4 --km 30 --traffic none", "GAZEDROP_PROGRESS_SECONDS=0.05 ");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("driving: "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("elapsed"), std::string::npos) << r.err;
+  auto q = gazedrop("drive --policy expert --track T4 --km 30 --traffic none --quiet", "GAZEDROP_PROGRESS_SECONDS=0.05 ");
+  ASSERT_EQ(q.exit_code, 0) << q.err;
+  EXPECT_EQ(q.err, "");
 }

@@ -112,3 +112,17 @@ TEST_F(CliTrainTest, InitKeepsTheVariantAndEvalWritesNothing) {
 }
 
 }  // namespace
+
+TEST_F(CliTrainTest, WarnsWhenTheNetworkEndsNearTheZeroBaseline) {
+  // A learning rate too small to move the weights: the network stays near its initial, almost
+  // constant output, whose error is about that of always steering 0.
+  auto t = gazedrop("train " + q(ds) + " --variant uniform --epochs 1 --batch 16 --lr 1e-9 --out " + q(tmp / "m.gdm"));
+  ASSERT_EQ(t.exit_code, 0) << t.err;
+  EXPECT_NE(t.err.find("warning: the follow network's validation MAE"), std::string::npos) << t.err;
+  EXPECT_NE(t.err.find("of always steering 0"), std::string::npos) << t.err;
+  EXPECT_NE(t.err.find("samples/s"), std::string::npos) << t.err;
+  // A network that learnt something says nothing of the kind.
+  auto good = gazedrop("train " + q(ds) + " --variant uniform --epochs 8 --batch 8 --lr 1e-3 --out " + q(tmp / "g.gdm"));
+  ASSERT_EQ(good.exit_code, 0) << good.err;
+  EXPECT_EQ(good.err.find("always steering 0"), std::string::npos) << good.err;
+}
