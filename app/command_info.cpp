@@ -172,7 +172,7 @@ int run_info(const InfoOptions& o) {
       try { ds.emplace(Dataset::open(*parent, ignored)); } catch (const InputError&) {}
     }
     DriveReport r = inspect_drive(path, o.deep, ds ? &*ds : nullptr);
-    if (o.json) std::cout << json({{"kind", "drive"}, {"drive", report_json(r)}}).dump(2) << "\n";
+    if (o.json) std::cout << json({{"kind", "drive"}, {"drive", report_json(r)}}).dump(2, ' ', false, json::error_handler_t::replace) << "\n";  // never throws on odd bytes
     else print_report(r);
     return failed(r) ? exit_failed : exit_ok;
   }
@@ -196,7 +196,7 @@ int run_info(const InfoOptions& o) {
               {"seen", ds.meta().seen}, {"unseen", ds.meta().unseen}, {"model", ds.meta().model},
               {"gaze_model", ds.meta().gaze_model}, {"frames", frames}, {"duration_s", duration},
               {"drives", drives}, {"problems", problems_json(dproblems)}};
-    std::cout << j.dump(2) << "\n";
+    std::cout << j.dump(2, ' ', false, json::error_handler_t::replace) << "\n";  // never throws on odd bytes
     return any_failed ? exit_failed : exit_ok;
   }
   auto join = [](const std::vector<std::string>& v) {

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/util/fs.hpp"
+#include "core/util/json_parse.hpp"
 
 namespace gd::app {
 
@@ -75,8 +76,10 @@ void RetrainJob::handle_line(const std::string& line) {
     eval_out_ += line + "\n";
     return;
   }
-  nlohmann::json j = nlohmann::json::parse(line, nullptr, false);
-  if (j.is_discarded() || !j.is_object()) return;
+  Problems ignored;  // a line that is not a progress event (depth and duplicate keys refused as in files)
+  const auto parsed = parse_json(line, "retrain output", ignored, 0);
+  if (!parsed || !parsed->is_object()) return;
+  const nlohmann::json& j = *parsed;
   std::string ev = j.value("event", "");
   if (ev == "step" || ev == "epoch") {
     network_ = j.value("network", "");
@@ -168,9 +171,10 @@ bool RetrainJob::poll() {
         if (ok) start_eval(false);
         else fail("training failed (" + how + "): " + log_tail());
       } else if (phase_ == Phase::evaluating) {
-        nlohmann::json j = nlohmann::json::parse(eval_out_, nullptr, false);
+        Problems ignored;
+        const nlohmann::json j = parse_json(eval_out_, "eval output", ignored, 0).value_or(nlohmann::json());
         MaePair m;
-        if (ok && !j.is_discarded() && j.is_object()) {
+        if (ok && j.is_object()) {
           auto get = [&](const char* k) {
             return j.contains(k) && j[k].contains("mae_deg") && j[k]["mae_deg"].is_number() ? j[k]["mae_deg"].get<double>() : NAN;
           };

@@ -55,6 +55,24 @@ static std::vector<std::string> string_list(JsonFile& f, const char* key, Proble
   return out;
 }
 
+// A model path of dataset.json: relative to the dataset and inside it (docs/drive-format.md), so that
+// a dataset someone else made cannot point gazedrop at /dev/zero or at files outside it. Paths the
+// user gives on the command line are not checked: they are the user's choice.
+static std::string inside_path(JsonFile& f, const char* key, Problems& problems) {
+  const std::string s = f.string_field(key, false);
+  if (s.empty()) return s;
+  const fs::path p(s);
+  const fs::path normal = p.lexically_normal();
+  std::string why;
+  if (p.is_absolute() || p.has_root_name() || p.has_root_directory()) why = "an absolute path";
+  else if (!normal.empty() && *normal.begin() == "..") why = "a path that leaves the dataset";
+  else if (normal.empty() || normal == "." || !normal.has_filename()) why = "a path that names no file";
+  if (why.empty()) return s;
+  problems.error(f.path(), f.line_of(key), key,
+                 "expected a file path relative to the dataset and inside it, found " + why + " ('" + s + "')");
+  return "";
+}
+
 Dataset Dataset::open(const fs::path& dir, Problems& problems) {
   Dataset d;
   d.dir_ = dir;
@@ -75,8 +93,8 @@ Dataset Dataset::open(const fs::path& dir, Problems& problems) {
         local.error(f.path(), f.line_of("format"), "format", "expected 'gazedrop-dataset/1', found '" + format + "'");
       d.meta_.seen = string_list(f, "seen", local);
       d.meta_.unseen = string_list(f, "unseen", local);
-      d.meta_.model = f.string_field("model", false);
-      d.meta_.gaze_model = f.string_field("gaze_model", false);
+      d.meta_.model = inside_path(f, "model", local);
+      d.meta_.gaze_model = inside_path(f, "gaze_model", local);
       for (const auto& t : d.meta_.seen)
         if (std::find(d.meta_.unseen.begin(), d.meta_.unseen.end(), t) != d.meta_.unseen.end())
           local.error(f.path(), f.line_of("unseen"), "unseen", "expected tracks not also in 'seen', found '" + t + "' in both");

@@ -16,6 +16,13 @@ namespace gd {
 
 class FrameCache;
 
+// The largest values drive.json may claim (docs/drive-format.md): checked before anything is sized
+// by them.
+inline constexpr long max_frame_count = 100'000'000;  // 115 days at 10 fps
+inline constexpr int max_image_side = 16384;          // width and height, pixels
+inline constexpr double max_fps = 1000;
+inline constexpr double max_gaze_rate_hz = 100000;
+
 enum class FrameKind { png, jpg, none };
 const char* to_string(FrameKind k);
 

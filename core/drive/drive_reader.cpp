@@ -1,7 +1,10 @@
 // Strict reading of a drive folder: every problem is collected with file, line and field, and the
 // drive is refused only after all files were checked.
 #include <algorithm>
+#include <charconv>
 #include <cmath>
+#include <limits>
+#include <optional>
 #include <set>
 
 #include "core/drive/drive.hpp"
@@ -30,6 +33,12 @@ class DriveReader {
   void wrong_header(const std::string& file, const CsvRow& header, const std::string& expected);
   Drive& d_;
   Problems& p_;
+
+ public:
+  // Rows of frames.csv after the header; -1 when it could not be read. drive.json's frame_count is
+  // a claim: nothing is sized by it until frames.csv agrees.
+  long rows_read_ = -1;
+  bool count_agrees() const { return rows_read_ == d_.meta_.frame_count; }
 };
 
 void DriveReader::read_drive_json() {
@@ -43,10 +52,10 @@ void DriveReader::read_drive_json() {
   m.name = f.string_field("name", true);
   m.track = f.string_field("track", true);
   m.source = f.string_field("source", true);
-  m.fps = f.number_field("fps", true, 0.0, false);
-  m.frame_count = f.integer_field("frame_count", true, 0);
-  m.width = static_cast<int>(f.integer_field("width", true, 1));
-  m.height = static_cast<int>(f.integer_field("height", true, 1));
+  m.fps = f.number_field("fps", true, 0.0, false, 0, max_fps);
+  m.frame_count = static_cast<long>(f.integer_field("frame_count", true, 0, max_frame_count));
+  m.width = static_cast<int>(f.integer_field("width", true, 1, max_image_side));
+  m.height = static_cast<int>(f.integer_field("height", true, 1, max_image_side));
   std::string frames = f.string_field("frames", true);
   if (frames == "png") m.frames = FrameKind::png;
   else if (frames == "jpg") m.frames = FrameKind::jpg;
@@ -64,8 +73,10 @@ void DriveReader::read_drive_json() {
     } else {
       GazeInfo gi;
       if (g.contains("rate_hz")) {
-        if (g["rate_hz"].is_number() && g["rate_hz"].get<double>() >= 0) gi.rate_hz = g["rate_hz"].get<double>();
-        else p_.error(f.path(), f.line_of("rate_hz"), "gaze.rate_hz", "expected a number >= 0, found " + g["rate_hz"].dump());
+        const auto& r = g["rate_hz"];
+        if (r.is_number() && r.get<double>() >= 0 && r.get<double>() <= max_gaze_rate_hz) gi.rate_hz = r.get<double>();
+        else p_.error(f.path(), f.line_of("rate_hz"), "gaze.rate_hz",
+                      "expected a number from 0 to " + shortest(max_gaze_rate_hz) + ", found " + r.dump());
       }
       if (g.contains("device")) {
         if (g["device"].is_string()) gi.device = g["device"].get<std::string>();
@@ -124,28 +135,32 @@ void DriveReader::read_frames_csv(bool check_count) {
   }
   const std::size_t ncol = header.size();
   d_.has_recovery_column_ = ncol == 6;
-  long expected_frame = 0;
+  // A row's frame number is its position. A wrong number is reported once: the rows that continue
+  // its numbering (a duplicated or skipped row shifts all later ones) are not reported again.
+  std::optional<long long> previous;
   double last_t = -INFINITY;
   for (std::size_t r = 1; r < rows.size(); ++r) {
     const CsvRow& row = rows[r];
+    const long long position = static_cast<long long>(r) - 1;
     if (row.fields.size() != ncol) {
       p_.error(file, row.line, "", "expected " + std::to_string(ncol) + " fields, found " +
                                        std::to_string(row.fields.size()) +
                                        (r + 1 == rows.size() ? " (truncated last row?)" : ""));
-      ++expected_frame;
+      previous.reset();
       continue;
     }
     FrameRow fr;
     auto frame = parse_int(row.fields[0]);
     if (!frame) {
       p_.error(file, row.line, "frame", "expected a frame number, found " + describe_field(row.fields[0]));
-    } else if (*frame != expected_frame) {
-      p_.error(file, row.line, "frame",
-               "expected " + std::to_string(expected_frame) + " (frames are numbered 0..N-1 in order), found " +
-                   std::to_string(*frame));
-      expected_frame = static_cast<long>(*frame);
+    } else if (*frame != position) {
+      const bool continues = previous && *previous < std::numeric_limits<long long>::max() && *frame == *previous + 1;
+      if (!continues)
+        p_.error(file, row.line, "frame",
+                 "expected " + std::to_string(position) + " (frames are numbered 0..N-1 in order), found " +
+                     std::to_string(*frame));
     }
-    ++expected_frame;
+    previous = frame;
     auto number = [&](std::size_t col, const char* name, double& out) {
       auto v = parse_double(row.fields[col]);
       if (!v || !std::isfinite(*v)) {
@@ -177,6 +192,7 @@ void DriveReader::read_frames_csv(bool check_count) {
     d_.rows_.push_back(fr);
   }
   long n = static_cast<long>(rows.size()) - 1;
+  rows_read_ = n;
   if (check_count) {
     if (n != d_.meta_.frame_count)
       p_.error(file, 0, "", "expected " + std::to_string(d_.meta_.frame_count) +
@@ -192,7 +208,9 @@ static bool parse_frame_name(const std::string& name, long& index, std::string& 
   if (dot == std::string::npos || dot < 6) return false;
   for (std::size_t i = 0; i < dot; ++i)
     if (name[i] < '0' || name[i] > '9') return false;
-  index = std::stol(name.substr(0, dot));
+  // Too many digits for a long (no drive has that many frames) is not a frame name, not a crash.
+  auto [end, ec] = std::from_chars(name.data(), name.data() + dot, index);
+  if (ec != std::errc() || end != name.data() + dot) return false;
   ext = name.substr(dot + 1);
   return true;
 }
@@ -218,7 +236,7 @@ void DriveReader::scan_frames_folder() {
   const std::string want = to_string(m.frames);
   const long n = m.frame_count;
   std::vector<bool> present(static_cast<std::size_t>(std::max(0L, n)), false);
-  std::vector<long> extra, wrong_kind;
+  std::vector<long> extra, wrong_kind, not_regular;
   std::string wrong_ext;
   long ignored = 0;
   for (const auto& entry : fs::directory_iterator(dir, ec)) {
@@ -232,6 +250,12 @@ void DriveReader::scan_frames_folder() {
     if (ext != want) {
       wrong_kind.push_back(index);
       wrong_ext = ext;
+      continue;
+    }
+    std::error_code kind_ec;
+    if (!entry.is_regular_file(kind_ec)) {  // a FIFO or device would block or never end when decoded
+      not_regular.push_back(index);
+      if (index < n) present[static_cast<std::size_t>(index)] = true;  // reported once, not also as missing
       continue;
     }
     if (index >= n) extra.push_back(index);
@@ -253,6 +277,10 @@ void DriveReader::scan_frames_folder() {
     p_.error(dir.string(), 0, "", "expected only ." + want + " frames (one kind per drive), found " +
                                       std::to_string(wrong_kind.size()) + " ." + wrong_ext + ": " +
                                       first_names(wrong_kind, wrong_ext));
+  std::sort(not_regular.begin(), not_regular.end());
+  if (!not_regular.empty())
+    p_.error(dir.string(), 0, "", "expected regular files, found " + std::to_string(not_regular.size()) +
+                                      " that are not (a FIFO, device or folder): " + first_names(not_regular, want));
   if (ignored > 0) p_.warning(dir.string(), 0, "", std::to_string(ignored) + " files that are not frames were ignored");
 }
 
@@ -321,13 +349,15 @@ void DriveReader::scan_gaze_maps() {
   fs::path dir = d_.dir_ / "gaze_maps";
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) return;
-  const long n = d_.meta_.frame_count;
+  const long n = count_agrees() ? d_.meta_.frame_count : std::max(0L, rows_read_);
   d_.gaze_map_frames_.assign(static_cast<std::size_t>(std::max(0L, n)), false);
   long outside = 0;
   for (const auto& entry : fs::directory_iterator(dir, ec)) {
     long index = 0;
     std::string ext;
-    if (!parse_frame_name(entry.path().filename().string(), index, ext) || ext != "png") continue;
+    std::error_code kind_ec;
+    if (!parse_frame_name(entry.path().filename().string(), index, ext) || ext != "png" || !entry.is_regular_file(kind_ec))
+      continue;
     if (index < n) d_.gaze_map_frames_[static_cast<std::size_t>(index)] = true;
     else ++outside;
   }
@@ -353,7 +383,7 @@ Drive Drive::open(const fs::path& dir, Problems& problems, std::size_t cache_byt
   r.read_drive_json();
   bool meta_ok = !local.has_errors();
   r.read_frames_csv(meta_ok);
-  if (meta_ok) r.scan_frames_folder();
+  if (meta_ok && r.count_agrees()) r.scan_frames_folder();
   r.read_gaze_csv();
   r.scan_gaze_maps();
   problems.append(local);

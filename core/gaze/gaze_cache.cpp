@@ -6,7 +6,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/util/checked.hpp"
 #include "core/util/fs.hpp"
+#include "core/util/json_parse.hpp"
 #include "core/util/hash.hpp"
 
 namespace gd {
@@ -29,6 +31,58 @@ std::uint32_t get_u32(const std::string& s, std::size_t at) {
   return v;
 }
 
+struct CacheHeader {
+  std::string format, model, model_file, drive_stamp;
+  long frames = -1;
+  int width = 0, height = 0;
+};
+
+constexpr std::size_t kMaxHeader = 1u << 20;  // the JSON header gazedrop writes is ~200 bytes
+
+// The JSON header; none with the reason when it is not one gazedrop wrote.
+std::optional<CacheHeader> parse_header(std::string_view text, std::string& why) {
+  CacheHeader c;
+  try {
+    const auto j = parse_json(text, "", 0);
+    if (!j.is_object() || j.value("format", "") != kFormat) {
+      why = "another cache format";
+      return std::nullopt;
+    }
+    c.model = j.at("model").get<std::string>();
+    c.model_file = j.value("model_file", "");
+    c.drive_stamp = j.at("drive_stamp").get<std::string>();
+    // Range-checked before narrowing: a huge claim must not become a small size.
+    const auto& f = j.at("frames");
+    const auto& w = j.at("width");
+    const auto& h = j.at("height");
+    if (!f.is_number_integer() || !w.is_number_integer() || !h.is_number_integer() || f.get<std::int64_t>() < 0 ||
+        f.get<std::int64_t>() > max_frame_count || w.get<std::int64_t>() < 1 || w.get<std::int64_t>() > 4096 ||
+        h.get<std::int64_t>() < 1 || h.get<std::int64_t>() > 4096) {
+      why = "damaged (map size)";
+      return std::nullopt;
+    }
+    c.frames = static_cast<long>(f.get<std::int64_t>());
+    c.width = static_cast<int>(w.get<std::int64_t>());
+    c.height = static_cast<int>(h.get<std::int64_t>());
+  } catch (const nlohmann::json::exception&) {
+    why = "damaged (header)";
+    return std::nullopt;
+  } catch (const InputError&) {
+    why = "damaged (header)";
+    return std::nullopt;
+  }
+  return c;
+}
+
+// The file size that a header claims: magic, u32, header, presence bytes, maps, CRC32.
+std::optional<std::uint64_t> claimed_size(std::uint64_t header_len, const CacheHeader& c) {
+  const std::uint64_t n = static_cast<std::uint64_t>(c.frames);
+  const auto values = checked_mul(n, static_cast<std::uint64_t>(c.width) * static_cast<std::uint64_t>(c.height));
+  const auto value_bytes = values ? checked_mul(*values, 2) : std::nullopt;
+  const auto with_present = value_bytes ? checked_add(*value_bytes, n) : std::nullopt;
+  return with_present ? checked_add(*with_present, sizeof kMagic + 4 + header_len + 4) : std::nullopt;
+}
+
 // Parses one cache file; none with the reason when it is not a valid cache of this drive.
 std::optional<EstimatedGazeMaps> parse(const std::string& bytes, const std::string& stamp, long frames, std::string& why) {
   if (bytes.size() < sizeof kMagic + 8 || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0) {
@@ -40,46 +94,65 @@ std::optional<EstimatedGazeMaps> parse(const std::string& bytes, const std::stri
     return std::nullopt;
   }
   const std::size_t h = get_u32(bytes, sizeof kMagic);
-  if (sizeof kMagic + 4 + h + 4 > bytes.size()) {
+  if (!fits(sizeof kMagic + 4, h, bytes.size() - 4)) {
     why = "damaged (header length)";
     return std::nullopt;
   }
+  auto header = parse_header(std::string_view(bytes).substr(sizeof kMagic + 4, h), why);
+  if (!header) return std::nullopt;
   EstimatedGazeMaps m;
-  try {
-    const auto j = nlohmann::json::parse(bytes.begin() + sizeof kMagic + 4,
-                                         bytes.begin() + static_cast<std::ptrdiff_t>(sizeof kMagic + 4 + h));
-    if (j.value("format", "") != kFormat) {
-      why = "another cache format";
-      return std::nullopt;
-    }
-    m.model_identity = j.at("model").get<std::string>();
-    m.model_file = j.value("model_file", "");
-    m.drive_stamp = j.at("drive_stamp").get<std::string>();
-    m.frames = j.at("frames").get<long>();
-    m.width = j.at("width").get<int>();
-    m.height = j.at("height").get<int>();
-  } catch (const nlohmann::json::exception&) {
-    why = "damaged (header)";
-    return std::nullopt;
-  }
+  m.model_identity = header->model;
+  m.model_file = header->model_file;
+  m.drive_stamp = header->drive_stamp;
+  m.frames = header->frames;
+  m.width = header->width;
+  m.height = header->height;
   if (m.drive_stamp != stamp || m.frames != frames) {
     why = "stale (the drive changed since it was written)";
     return std::nullopt;
   }
-  if (m.width < 1 || m.height < 1 || m.width > 4096 || m.height > 4096 || m.frames < 0) {
-    why = "damaged (map size)";
+  const auto size = claimed_size(h, *header);
+  if (!size || bytes.size() != *size) {
+    why = "damaged (size)";
     return std::nullopt;
   }
   const std::size_t n = static_cast<std::size_t>(m.frames), per = static_cast<std::size_t>(m.width) * m.height;
   const std::size_t at = sizeof kMagic + 4 + h;
-  if (bytes.size() != at + n + 2 * n * per + 4) {
-    why = "damaged (size)";
-    return std::nullopt;
-  }
   m.present.assign(bytes.begin() + static_cast<std::ptrdiff_t>(at), bytes.begin() + static_cast<std::ptrdiff_t>(at + n));
   m.values.resize(n * per);
   std::memcpy(m.values.data(), bytes.data() + at + n, 2 * n * per);  // little-endian bfloat16
   return m;
+}
+
+// The bytes of a cache file, read only as far as its header allows: a file whose size differs from
+// what its header claims (or that is not a regular file) is refused before the maps are read.
+std::optional<std::string> read_cache_bytes(const fs::path& path, std::string& why) {
+  try {
+    InputFile f = InputFile::open(path);
+    std::string bytes = f.read(sizeof kMagic + 4);
+    if (bytes.size() < sizeof kMagic + 4 || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0) {
+      why = "not an estimated-gaze cache (magic)";
+      return std::nullopt;
+    }
+    const std::size_t h = get_u32(bytes, sizeof kMagic);
+    if (h > kMaxHeader || !fits(sizeof kMagic + 4, h, f.size())) {
+      why = "damaged (header length)";
+      return std::nullopt;
+    }
+    bytes += f.read(h);
+    auto header = parse_header(std::string_view(bytes).substr(sizeof kMagic + 4), why);
+    if (!header) return std::nullopt;
+    const auto size = claimed_size(h, *header);
+    if (!size || *size != f.size() || *size > default_max_file_bytes) {
+      why = "damaged (size)";
+      return std::nullopt;
+    }
+    bytes += f.read(static_cast<std::size_t>(*size - bytes.size()));
+    return bytes;
+  } catch (const InputError&) {
+    why = "unreadable";
+    return std::nullopt;
+  }
 }
 
 std::vector<fs::path> cache_files_newest_first(const fs::path& drive_dir) {
@@ -168,18 +241,14 @@ std::optional<EstimatedGazeMaps> read_estimated_gaze_cache(const Drive& drive, c
     return std::nullopt;
   }
   std::string reason;
-  try {
-    auto m = parse(read_file(path), drive_content_stamp(drive), drive.frame_count(), reason);
-    if (m && m->model_identity != model_identity) {
-      m.reset();
-      reason = "written for another gaze model";
-    }
-    if (!m && why) *why = path.string() + ": " + reason + "; ignored";
-    return m;
-  } catch (const InputError&) {
-    if (why) *why = path.string() + ": unreadable; ignored";
-    return std::nullopt;
+  std::optional<EstimatedGazeMaps> m;
+  if (auto bytes = read_cache_bytes(path, reason)) m = parse(*bytes, drive_content_stamp(drive), drive.frame_count(), reason);
+  if (m && m->model_identity != model_identity) {
+    m.reset();
+    reason = "written for another gaze model";
   }
+  if (!m && why) *why = path.string() + ": " + reason + "; ignored";
+  return m;
 }
 
 std::optional<EstimatedGazeMaps> read_newest_estimated_gaze_cache(const Drive& drive, std::string* why) {
@@ -187,11 +256,8 @@ std::optional<EstimatedGazeMaps> read_newest_estimated_gaze_cache(const Drive& d
   std::string last;
   for (const auto& path : cache_files_newest_first(drive.path())) {
     std::string reason;
-    try {
-      if (auto m = parse(read_file(path), stamp, drive.frame_count(), reason)) return m;
-    } catch (const InputError&) {
-      reason = "unreadable";
-    }
+    if (auto bytes = read_cache_bytes(path, reason))
+      if (auto m = parse(*bytes, stamp, drive.frame_count(), reason)) return m;
     last = path.string() + ": " + reason + "; ignored";
   }
   if (why) *why = last.empty() ? "no estimated gaze maps cached in the drive's .gazedrop/" : last;

@@ -25,7 +25,7 @@ std::string png_truncation(const std::string& b) {
     const auto byte = [&](std::size_t i) { return static_cast<std::uint32_t>(static_cast<unsigned char>(b[i])); };
     const std::uint64_t length = (byte(pos) << 24) | (byte(pos + 1) << 16) | (byte(pos + 2) << 8) | byte(pos + 3);
     const std::string type = b.substr(pos + 4, 4);
-    if (pos + 12 + length > b.size())
+    if (12 + length > b.size() - pos)  // pos + 8 <= size: no wrap-around
       return "a truncated PNG: chunk '" + type + "' at byte " + std::to_string(pos) + " needs " +
              std::to_string(12 + length) + " bytes, the file has " + std::to_string(b.size() - pos) + " left";
     if (type == "IEND") return {};

@@ -50,6 +50,10 @@ std::optional<ImageHeader> jpeg_size(std::ifstream& f, std::string* why) {
 }  // namespace
 
 std::optional<ImageHeader> read_image_header(const std::filesystem::path& path, std::string* why) {
+  // stat first: opening a FIFO (or a device) named by a log row would block or never end.
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
+    return fail(why, "is not a regular file");
   std::ifstream f(path, std::ios::binary);
   if (!f) return fail(why, "cannot be opened");
   std::array<unsigned char, 24> b{};

@@ -13,18 +13,19 @@
 namespace gd {
 
 TableReader::TableReader(std::string path, TableOptions options) : path_(std::move(path)), options_(options) {
-  fd_ = ::open(path_.c_str(), O_RDONLY | O_CLOEXEC);
+  // O_NONBLOCK until fstat shows a regular file: a FIFO would block the open, a device never end.
+  fd_ = ::open(path_.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK | O_NOCTTY);
   if (fd_ < 0)
     throw InputError(path_, 0, "", errno == ENOENT ? std::string("file not found") : std::string("cannot open: ") + std::strerror(errno));
   struct stat st {};
-  if (::fstat(fd_, &st) == 0) {
-    if (S_ISDIR(st.st_mode)) {
-      ::close(fd_);
-      fd_ = -1;
-      throw InputError(path_, 0, "", "expected a file, found a folder");
-    }
-    file_size_ = static_cast<std::size_t>(st.st_size);
+  if (::fstat(fd_, &st) != 0 || !S_ISREG(st.st_mode)) {
+    const bool dir = S_ISDIR(st.st_mode);
+    ::close(fd_);
+    fd_ = -1;
+    throw InputError(path_, 0, "", dir ? "expected a file, found a folder" : "expected a regular file, found a FIFO, device or socket");
   }
+  file_size_ = static_cast<std::size_t>(st.st_size);
+  if (int flags = ::fcntl(fd_, F_GETFL); flags >= 0) ::fcntl(fd_, F_SETFL, flags & ~O_NONBLOCK);
   // 1 MiB chunks, or less for a small file: fresh pages cost ~11 us each here, so a 1 KB file must
   // not touch 256 of them.
   buf_.resize(std::clamp<std::size_t>(file_size_ + 1, 4096, std::size_t{1} << 20));

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cstring>
 
+#include "core/nn/model_file.hpp"
+#include "core/util/checked.hpp"
 #include "core/util/fs.hpp"
 #include "core/util/hash.hpp"
 
@@ -25,8 +27,9 @@ fs::path cache_path(const fs::path& dir, const std::string& key) { return dir / 
 }  // namespace
 
 std::string model_identity(const fs::path& model) {
-  // Of the whole content, so any change to the file changes the identity.
-  return content_identity(read_file(model));
+  // Of the whole content, so any change to the file changes the identity; read as a model file, so
+  // a foreign or never-ending file is refused before it is read whole.
+  return content_identity(nn::read_model_file_bytes(model));
 }
 
 std::string prediction_cache_key(const std::string& model_id, const std::string& label_hash, int passes, nn::DropoutVariant gaze) {
@@ -35,18 +38,23 @@ std::string prediction_cache_key(const std::string& model_id, const std::string&
 
 std::vector<FramePrediction> load_prediction_cache(const fs::path& dir, const std::string& key, long frames) {
   std::vector<FramePrediction> out(static_cast<std::size_t>(std::max(0L, frames)));
+  const std::size_t head = sizeof kMagic + 16 + 8;
+  // The size this drive's cache must have, computed without wrap-around; any other file is ignored
+  // before it is read.
+  const auto size = checked_add(head + 4, checked_mul(out.size(), sizeof(Record)).value_or(UINT64_MAX));
   std::string bytes;
   try {
-    bytes = read_file(cache_path(dir, key));
+    InputFile f = InputFile::open(cache_path(dir, key));
+    if (!size || f.size() != *size) return out;
+    bytes = f.read(static_cast<std::size_t>(*size));
   } catch (const InputError&) {
     return out;
   }
-  const std::size_t head = sizeof kMagic + 16 + 8;
-  if (bytes.size() < head + 4 || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0) return out;
+  if (bytes.size() != *size || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0) return out;
   if (bytes.compare(sizeof kMagic, 16, key) != 0) return out;
   std::int64_t n = 0;
   std::memcpy(&n, bytes.data() + sizeof kMagic + 16, 8);
-  if (n != frames || bytes.size() != head + static_cast<std::size_t>(n) * sizeof(Record) + 4) return out;
+  if (n != frames) return out;
   std::uint32_t crc = 0;
   std::memcpy(&crc, bytes.data() + bytes.size() - 4, 4);
   if (crc != crc32(bytes.data(), bytes.size() - 4)) return out;

@@ -3,19 +3,26 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <optional>
+
 #include "core/util/csv.hpp"
 #include "core/util/fs.hpp"
+#include "core/util/json_parse.hpp"
 
 namespace gd {
 
 namespace fs = std::filesystem;
+
+// The journal grows by one short line per edit; a file far larger than any session makes is not one.
+constexpr std::uint64_t kMaxJournalBytes = 256u << 20;
 
 JournalContents read_journal(const fs::path& path, Problems& problems) {
   JournalContents c;
   std::error_code ec;
   if (!fs::exists(path, ec)) return c;
   c.exists = true;
-  std::string text = read_file(path);
+  std::string text = read_file(path, kMaxJournalBytes);
+  const std::string file = path.string();
   std::size_t pos = 0;
   long line = 0;
   long expected_seq = 1;
@@ -27,39 +34,65 @@ JournalContents read_journal(const fs::path& path, Problems& problems) {
       break;
     }
     std::string_view l(text.data() + pos, nl - pos);
-    nlohmann::json j = nlohmann::json::parse(l, nullptr, false);
-    bool ok = !j.is_discarded() && j.is_object();
-    if (ok && line == 1) {
-      ok = j.value("format", "") == "gazedrop-journal/1" && j.contains("generation") && j["generation"].is_number_integer();
-      if (ok) c.generation = j["generation"].get<long>();
-      else problems.warning(path.string(), line, "header", "expected {\"format\": \"gazedrop-journal/1\", \"generation\": G}, found " + std::string(l.substr(0, 60)));
-    } else if (ok) {
+    pos = nl + 1;
+    std::optional<nlohmann::json> j;
+    try {
+      j = parse_json(l, file, line);
+    } catch (const InputError& e) {
+      for (auto p : e.problems().items()) {
+        p.severity = Severity::warning;
+        problems.add(p);
+      }
+    }
+    if (j && !j->is_object()) {
+      problems.warning(file, line, "", "expected a JSON object, found " + describe_field(l));
+      j.reset();
+    }
+    if (line == 1) {
+      if (j && j->value("format", "") == "gazedrop-journal/1" && j->contains("generation") &&
+          (*j)["generation"].is_number_integer()) {
+        c.generation = (*j)["generation"].get<long>();
+        c.good_bytes = pos;
+        continue;
+      }
+      if (j)
+        problems.warning(file, line, "header", "expected {\"format\": \"gazedrop-journal/1\", \"generation\": G}, found " +
+                                                   describe_field(l.substr(0, 60)));
+      // Without its header the journal extends no known generation: nothing in it can be replayed.
+      c.generation = -1;
+      c.corrupt = true;
+      c.bad_lines.push_back(line);
+      break;
+    }
+    bool ok = j.has_value();
+    if (ok) {
       try {
-        if (!j.contains("seq") || !j["seq"].is_number_integer()) throw std::invalid_argument("expected an integer 'seq'");
-        long seq = j["seq"].get<long>();
-        LabelEdit e = LabelEdit::from_json(j);
+        if (!j->contains("seq") || !(*j)["seq"].is_number_integer()) throw std::invalid_argument("seq: expected an integer");
+        long seq = (*j)["seq"].get<long>();
+        LabelEdit e = LabelEdit::from_json(*j);
         if (seq < expected_seq) {
-          problems.warning(path.string(), line, "seq", "expected " + std::to_string(expected_seq) + ", found " + std::to_string(seq) + " (a repeated entry, skipped)");
+          problems.warning(file, line, "seq", "expected " + std::to_string(expected_seq) + ", found " + std::to_string(seq) + " (a repeated entry, skipped)");
         } else {
-          if (seq != expected_seq)
-            problems.warning(path.string(), line, "seq", "expected " + std::to_string(expected_seq) + ", found " + std::to_string(seq));
-          c.entries.push_back({seq, std::move(e)});
+          if (seq != expected_seq && c.bad_lines.empty())
+            problems.warning(file, line, "seq", "expected " + std::to_string(expected_seq) + ", found " + std::to_string(seq));
+          c.entries.push_back({seq, line, std::move(e)});
           expected_seq = seq + 1;
         }
       } catch (const std::invalid_argument& e) {
-        problems.warning(path.string(), line, "", e.what());
+        problems.warning(file, line, "", e.what());
+        ok = false;
+      } catch (const nlohmann::json::exception& e) {
+        problems.warning(file, line, "", std::string("expected a journal entry, found ") + e.what());
         ok = false;
       }
-    } else {
-      problems.warning(path.string(), line, "", "expected a JSON object, found " + describe_field(l));
     }
     if (!ok) {
-      if (line == 1) c.generation = -1;
       c.corrupt = true;
-      break;
+      c.bad_lines.push_back(line);
+      ++expected_seq;  // the unreadable line held one edit (the next sequence number is not reported again)
+      continue;
     }
-    pos = nl + 1;
-    c.good_bytes = pos;
+    if (c.bad_lines.empty()) c.good_bytes = pos;
   }
   if (c.corrupt || c.torn_tail) c.torn_tail = c.good_bytes < text.size();
   return c;

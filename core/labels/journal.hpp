@@ -11,7 +11,8 @@
 namespace gd {
 
 struct JournalEntry {
-  long seq = 0;  // 1, 2, 3, ... within a generation
+  long seq = 0;   // 1, 2, 3, ... within a generation
+  long line = 0;  // in the file
   LabelEdit edit;
 };
 
@@ -21,10 +22,13 @@ struct JournalContents {
   std::vector<JournalEntry> entries;
   std::size_t good_bytes = 0;  // the file length up to the end of the last whole, valid line
   bool torn_tail = false;      // bytes after good_bytes (an interrupted write)
-  bool corrupt = false;        // a bad line before the end; entries stop before it
+  bool corrupt = false;        // whole lines that could not be read (bad_lines); the entries around them are kept
+  std::vector<long> bad_lines;
 };
 
-// Reads what the journal holds; problems (a bad header, a corrupt line) become warnings.
+// Reads what the journal holds; problems (a bad header, a corrupt line) become warnings. A corrupt
+// line does not end the reading: the entries after it are returned too (docs/drive-format.md says
+// which of them are replayed).
 JournalContents read_journal(const std::filesystem::path& path, Problems& problems);
 
 class JournalWriter {

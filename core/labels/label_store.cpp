@@ -86,22 +86,64 @@ LabelStore LabelStore::open(const fs::path& dir, long frame_count, const std::ve
     }
     return s;
   }
+  std::vector<const JournalEntry*> replayed;
+  long not_replayed = 0;
   for (const auto& entry : j.entries) {
     try {
       Segments next = apply_edit(s.segments_, entry.edit, frame_count);
       s.commit(entry.edit, next);
+      replayed.push_back(&entry);
     } catch (const std::invalid_argument& e) {
-      problems.warning(jpath.string(), 0, "seq " + std::to_string(entry.seq), std::string("edit not replayed: ") + e.what());
+      ++not_replayed;
+      problems.warning(jpath.string(), entry.line, "seq " + std::to_string(entry.seq), std::string("edit not replayed: ") + e.what());
     }
     s.journal_seq_ = entry.seq;
   }
-  if (j.corrupt && edit) {
-    // Keep the unreadable rest for the user before the next append cuts it off.
-    fs::copy_file(jpath, dir / "labels.journal.corrupt", fs::copy_options::overwrite_existing, ec);
-    problems.warning(jpath.string(), 0, "", "the journal has an unreadable line; edits before it were replayed, a copy is in labels.journal.corrupt");
-  }
+  if (j.corrupt) s.recover_corrupt_journal(j, replayed, not_replayed, edit, problems);
   s.pending_resume_ = j;
   return s;
+}
+
+// The first free labels.journal.corrupt-N: an earlier copy is never replaced.
+static fs::path corrupt_copy_path(const fs::path& dir) {
+  std::error_code ec;
+  for (int n = 1;; ++n) {
+    fs::path p = dir / ("labels.journal.corrupt-" + std::to_string(n));
+    if (!fs::exists(p, ec)) return p;
+  }
+}
+
+void LabelStore::recover_corrupt_journal(JournalContents& j, const std::vector<const JournalEntry*>& replayed,
+                                         long not_replayed, bool edit, Problems& problems) {
+  const fs::path jpath = dir_ / "labels.journal";
+  std::string lines;
+  for (std::size_t i = 0; i < j.bad_lines.size() && i < 5; ++i) lines += (i ? ", " : "") + std::to_string(j.bad_lines[i]);
+  if (j.bad_lines.size() > 5) lines += ", ...";
+  journal_warning_ = std::to_string(j.bad_lines.size()) + " unreadable line" + (j.bad_lines.size() == 1 ? "" : "s") +
+                     " (" + lines + "): those edits are lost; " + std::to_string(replayed.size()) + " other edits replayed" +
+                     (not_replayed ? ", " + std::to_string(not_replayed) + " that no longer apply skipped" : "");
+  if (!edit) {
+    problems.warning(jpath.string(), j.bad_lines.front(), "", journal_warning_ + " (read-only: the journal is left as it is)");
+    return;
+  }
+  // Keep the original byte for byte, then replace the journal by the edits that were replayed, so
+  // that the labels on screen, the journal and the next save agree.
+  const fs::path copy = corrupt_copy_path(dir_);
+  atomic_write_file(copy, read_file(jpath));
+  std::string text = nlohmann::json({{"format", "gazedrop-journal/1"}, {"generation", generation_}}).dump() + "\n";
+  long seq = 0;
+  for (const JournalEntry* e : replayed) {
+    nlohmann::json line = e->edit.to_json();
+    line["seq"] = ++seq;
+    text += line.dump() + "\n";
+  }
+  atomic_write_file(jpath, text);
+  journal_seq_ = seq;
+  journal_warning_ += "; the original is kept as " + copy.filename().string();
+  problems.warning(jpath.string(), j.bad_lines.front(), "", journal_warning_);
+  j.good_bytes = text.size();
+  j.torn_tail = false;
+  j.corrupt = false;
 }
 
 std::string LabelStore::hash() const {

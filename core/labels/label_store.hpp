@@ -39,6 +39,9 @@ class LabelStore {
   bool from_button() const { return generation_ == 0; }
   bool editable() const { return lock_.held(); }
   std::string hash() const;  // of the segments, for cache keys
+  // Non-empty when labels.journal had unreadable lines: what was lost, what was replayed and where
+  // the original is kept. For the status line (info prints it among the problems).
+  const std::string& journal_warning() const { return journal_warning_; }
 
   // Applies an edit: journaled and flushed first, then in effect. Throws std::invalid_argument
   // when it does not apply and IoError when it cannot be journaled (nothing changes then).
@@ -52,6 +55,8 @@ class LabelStore {
 
  private:
   void commit(const LabelEdit& edit, const Segments& next);
+  void recover_corrupt_journal(JournalContents& j, const std::vector<const JournalEntry*>& replayed, long not_replayed,
+                               bool edit, Problems& problems);
   struct Step { Segments before, after; std::string what; };
 
   std::filesystem::path dir_;
@@ -64,6 +69,7 @@ class LabelStore {
   DriveLock lock_;
   JournalWriter journal_;
   std::optional<JournalContents> pending_resume_;  // journal to continue on the first edit
+  std::string journal_warning_;
 };
 
 }  // namespace gd

@@ -1,7 +1,10 @@
 #include "core/labels/segments.hpp"
 
 #include <algorithm>
+#include <cstdint>
 #include <stdexcept>
+
+#include "core/drive/drive.hpp"
 
 namespace gd {
 
@@ -85,6 +88,10 @@ static Segment segment_from(const nlohmann::json& j) {
     throw std::invalid_argument("expected a segment {kind, start, end}, found " + j.dump());
   auto kind = segment_kind_from_string(j["kind"].get<std::string>());
   if (!kind) throw std::invalid_argument("expected kind 'overtake' or 'exclude', found " + j["kind"].dump());
+  // Checked before narrowing: 2^64 - 1 must not become -1.
+  for (const char* key : {"start", "end"})
+    if (j[key].is_number_unsigned() && j[key].get<std::uint64_t>() > static_cast<std::uint64_t>(max_frame_count))
+      throw std::invalid_argument(std::string(key) + ": expected a frame number <= " + std::to_string(max_frame_count) + ", found " + j[key].dump());
   return {*kind, j["start"].get<long>(), j["end"].get<long>()};
 }
 

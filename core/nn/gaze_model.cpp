@@ -67,7 +67,7 @@ void save_gaze_model(const std::filesystem::path& path, const GazeModelInfo& inf
 
 std::string file_identity(std::string_view bytes) { return content_identity(bytes); }
 
-std::string gaze_model_identity(const std::filesystem::path& path) { return file_identity(read_file(path)); }
+std::string gaze_model_identity(const std::filesystem::path& path) { return file_identity(read_model_file_bytes(path)); }
 
 GazeModel gaze_model_from(const ModelFile& file, ThreadPool& pool, std::string identity) {
   const json& h = file.header();
@@ -187,7 +187,7 @@ GazeModel gaze_model_from(const ModelFile& file, ThreadPool& pool, std::string i
 }
 
 GazeModel load_gaze_model(const std::filesystem::path& path, ThreadPool& pool) {
-  std::string bytes = read_file(path);
+  std::string bytes = read_model_file_bytes(path);
   std::string identity = file_identity(bytes);
   return gaze_model_from(ModelFile::parse(std::move(bytes), path.string()), pool, std::move(identity));
 }

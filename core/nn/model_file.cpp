@@ -8,6 +8,7 @@
 #include "core/util/format.hpp"
 #include "core/util/fs.hpp"
 #include "core/util/hash.hpp"
+#include "core/util/json_parse.hpp"
 #include "core/util/problem.hpp"
 
 namespace gd::nn {
@@ -112,44 +113,73 @@ void write_model_file(const std::filesystem::path& path, const nlohmann::json& h
   atomic_write_file(path, encode_model_file(header, tensors));
 }
 
-ModelFile ModelFile::read(const std::filesystem::path& path) { return parse(read_file(path), path.string()); }
+namespace {
 
-ModelFile ModelFile::parse(std::string bytes, std::string display_path) {
-  const std::string& p = display_path;
+// Checks 1-3 of docs/model-format.md on the first bytes `head` of a file of `file_size` bytes: the
+// magic, the version and the sizes. Returns the blob start S. Every sum is bounded before it is
+// formed, so no size in the file can wrap around.
+std::uint64_t check_fixed_header(const std::string& head, std::uint64_t file_size, const std::string& p) {
   auto refuse = [&](const std::string& field, const std::string& message) { throw InputError(p, 0, field, message); };
   const std::string magic_hex = hex_bytes(std::string(reinterpret_cast<const char*>(model_magic), 8), 8);
-
   // 1. magic
-  if (bytes.size() < sizeof model_magic || std::memcmp(bytes.data(), model_magic, sizeof model_magic) != 0) {
-    if (bytes.empty()) refuse("magic", "expected a gazedrop model file (magic " + magic_hex + "), found an empty file");
-    refuse("magic", "expected " + magic_hex + " (a gazedrop model file), found " + hex_bytes(bytes, 8));
+  if (head.size() < sizeof model_magic || std::memcmp(head.data(), model_magic, sizeof model_magic) != 0) {
+    if (head.empty()) refuse("magic", "expected a gazedrop model file (magic " + magic_hex + "), found an empty file");
+    refuse("magic", "expected " + magic_hex + " (a gazedrop model file), found " + hex_bytes(head, 8));
   }
   // 2. version
-  if (bytes.size() < 12)
+  if (head.size() < 12)
     refuse("size", "expected at least " + std::to_string(model_fixed_header_bytes + 4) + " bytes, found " +
-                       std::to_string(bytes.size()) + ": the file is truncated");
-  const std::uint32_t version = get_u32(bytes, 8);
+                       std::to_string(file_size) + ": the file is truncated");
+  const std::uint32_t version = get_u32(head, 8);
   if (version != model_format_version)
     refuse("version", "expected format version " + std::to_string(model_format_version) + ", found " +
                           std::to_string(version) +
                           (version > model_format_version ? " (written by a newer gazedrop?)" : ""));
   // 3. sizes
-  if (bytes.size() < model_fixed_header_bytes + 4)
+  if (head.size() < model_fixed_header_bytes || file_size < model_fixed_header_bytes + 4)
     refuse("size", "expected at least " + std::to_string(model_fixed_header_bytes + 4) + " bytes, found " +
-                       std::to_string(bytes.size()) + ": the file is truncated");
-  const std::uint64_t header_len = get_u32(bytes, 12), blob_len = get_u64(bytes, 16);
+                       std::to_string(file_size) + ": the file is truncated");
+  const std::uint64_t header_len = get_u32(head, 12), blob_len = get_u64(head, 16);
+  if (header_len > model_max_header_bytes)
+    refuse("size", "expected a JSON header of at most " + std::to_string(model_max_header_bytes) + " bytes, found " +
+                       std::to_string(header_len) + ": the file is corrupted");
+  if (blob_len > model_max_file_bytes)
+    refuse("size", "expected a tensor blob of at most " + std::to_string(model_max_file_bytes) + " bytes, found " +
+                       std::to_string(blob_len) + ": the file is corrupted");
   const std::uint64_t blob_start =
       model_fixed_header_bytes + header_len + padding_to(model_fixed_header_bytes + header_len, model_blob_alignment);
-  if (blob_len > (std::uint64_t(1) << 40))
-    refuse("size", "expected a tensor blob length below 1 TiB, found " + std::to_string(blob_len) +
-                       " bytes: the file is corrupted");
-  const std::uint64_t expected = blob_start + blob_len + 4;
-  if (bytes.size() != expected)
+  const std::uint64_t expected = blob_start + blob_len + 4;  // both terms bounded above: no wrap-around
+  if (file_size != expected)
     refuse("size", "expected " + std::to_string(expected) + " bytes (24 fixed + " + std::to_string(header_len) +
                        " header + " + std::to_string(blob_start - model_fixed_header_bytes - header_len) +
                        " padding + " + std::to_string(blob_len) + " tensor data + 4 CRC32), found " +
-                       std::to_string(bytes.size()) +
-                       (bytes.size() < expected ? ": the file is truncated" : ": trailing bytes after the CRC32"));
+                       std::to_string(file_size) +
+                       (file_size < expected ? ": the file is truncated" : ": trailing bytes after the CRC32"));
+  return blob_start;
+}
+
+}  // namespace
+
+std::string read_model_file_bytes(const std::filesystem::path& path) {
+  InputFile f = InputFile::open(path);
+  // The fixed header first: a foreign or huge file is refused before the rest is read.
+  std::string bytes = f.read(model_fixed_header_bytes);
+  check_fixed_header(bytes, f.size(), path.string());
+  bytes += f.read(static_cast<std::size_t>(f.size() - bytes.size()));
+  if (bytes.size() != f.size())
+    throw InputError(path.string(), 0, "size", "expected " + std::to_string(f.size()) + " bytes, found " +
+                                                   std::to_string(bytes.size()) + ": the file shrank while read");
+  return bytes;
+}
+
+ModelFile ModelFile::read(const std::filesystem::path& path) { return parse(read_model_file_bytes(path), path.string()); }
+
+ModelFile ModelFile::parse(std::string bytes, std::string display_path) {
+  const std::string& p = display_path;
+  auto refuse = [&](const std::string& field, const std::string& message) { throw InputError(p, 0, field, message); };
+  // 1.-3. magic, version, sizes
+  const std::uint64_t blob_start = check_fixed_header(bytes.substr(0, model_fixed_header_bytes), bytes.size(), p);
+  const std::uint64_t header_len = get_u32(bytes, 12), blob_len = get_u64(bytes, 16);
   // 4. CRC32 of everything before the trailer
   const std::uint32_t stored = get_u32(bytes, bytes.size() - 4);
   const std::uint32_t computed = gd::crc32(bytes.data(), bytes.size() - 4);
@@ -159,10 +189,15 @@ ModelFile ModelFile::parse(std::string bytes, std::string display_path) {
   // 5. the JSON header
   nlohmann::json header;
   try {
-    header = nlohmann::json::parse(bytes.begin() + model_fixed_header_bytes,
-                                   bytes.begin() + static_cast<std::ptrdiff_t>(model_fixed_header_bytes + header_len));
-  } catch (const nlohmann::json::exception& e) {
-    refuse("header", std::string("expected a JSON object, found invalid JSON: ") + e.what());
+    header = parse_json(std::string_view(bytes).substr(model_fixed_header_bytes, header_len), p, 1);
+  } catch (const InputError& e) {
+    // The line is within the JSON header; the field is the header's key.
+    const Problem& q = e.problems().items().front();
+    const std::string where = "line " + std::to_string(q.line) + ": " + (q.field.empty() ? "" : q.field + ": ");
+    const std::string syntax = "expected valid JSON, found ";
+    if (q.message.rfind(syntax, 0) == 0)
+      refuse("header", "expected a JSON object, found invalid JSON (" + where + q.message.substr(syntax.size()) + ")");
+    refuse("header", where + q.message);
   }
   if (!header.is_object()) refuse("header", "expected a JSON object, found " + std::string(header.type_name()));
   // 6. the tensor table
@@ -191,8 +226,9 @@ ModelFile ModelFile::parse(std::string bytes, std::string display_path) {
       if (!d.is_number_integer() || d.get<std::int64_t>() <= 0 || d.get<std::int64_t>() > (std::int64_t(1) << 32))
         refuse(tf + ": shape", "expected positive integers, found " + e["shape"].dump());
       t.shape.push_back(d.get<std::int64_t>());
+      // count <= blob_len <= 2^31 and each dimension <= 2^32 keep the product far from wrapping.
       t.count *= static_cast<std::size_t>(d.get<std::int64_t>());
-      if (t.count > blob_len)
+      if (t.count > blob_len / sizeof(float))
         refuse(tf + ": shape", "expected a shape that fits the tensor data, found " + e["shape"].dump());
     }
     for (const char* key : {"offset", "bytes"})
@@ -208,10 +244,11 @@ ModelFile ModelFile::parse(std::string bytes, std::string display_path) {
     if (t.offset < previous_end)
       refuse(tf + ": offset", "expected tensors in increasing, non-overlapping order (>= " +
                                   std::to_string(previous_end) + "), found " + std::to_string(t.offset));
-    if (t.offset + nbytes > blob_len)
+    // Never form offset + bytes before both are known to be inside the blob: it could wrap around.
+    if (t.offset > blob_len || nbytes > blob_len - t.offset)
       refuse(tf + ": offset", "expected the tensor inside the " + std::to_string(blob_len) +
-                                  "-byte tensor data, found bytes " + std::to_string(t.offset) + ".." +
-                                  std::to_string(t.offset + nbytes));
+                                  "-byte tensor data, found " + std::to_string(nbytes) + " bytes at offset " +
+                                  std::to_string(t.offset));
     previous_end = t.offset + nbytes;
     // A trained network never holds NaN or infinity: such a file is the result of a failed run.
     for (std::size_t k = 0; k < t.count; ++k) {

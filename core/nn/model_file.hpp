@@ -19,6 +19,9 @@ inline constexpr std::uint32_t model_format_version = 1;
 inline constexpr unsigned char model_magic[8] = {0x89, 'G', 'D', 'M', 0x0D, 0x0A, 0x1A, 0x0A};
 inline constexpr std::size_t model_fixed_header_bytes = 24;  // magic, version, header length, blob length
 inline constexpr std::size_t model_blob_alignment = 64;
+// Limits of a file gazedrop reads (docs/model-format.md): far above any network it trains.
+inline constexpr std::uint64_t model_max_header_bytes = 16u << 20;   // 16 MiB of JSON
+inline constexpr std::uint64_t model_max_file_bytes = std::uint64_t(2) << 30;  // 2 GiB of tensor data
 
 // A tensor to write: values are float32, C order, shape as stored (e.g. torch's (Cout,Cin,KH,KW)).
 struct TensorRef {
@@ -41,6 +44,11 @@ std::string encode_model_file(const nlohmann::json& header, std::span<const Tens
 // encode_model_file + atomic_write_file. Throws IoError.
 void write_model_file(const std::filesystem::path& path, const nlohmann::json& header,
                       std::span<const TensorRef> tensors);
+
+// The bytes of a model file, read only after its magic, version and sizes were checked (a foreign,
+// huge or never-ending file is refused having read 24 bytes); no more than the header says. Throws
+// InputError. For the file's identity and ModelFile::parse.
+std::string read_model_file_bytes(const std::filesystem::path& path);
 
 class ModelFile {
  public:

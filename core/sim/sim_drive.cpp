@@ -12,6 +12,7 @@
 #include "core/sim/rng.hpp"
 #include "core/util/format.hpp"
 #include "core/util/fs.hpp"
+#include "core/util/json_parse.hpp"
 
 namespace gd::sim {
 
@@ -146,13 +147,8 @@ DatasetMeta existing_dataset_meta(const fs::path& dir) {
   std::error_code ec;
   const fs::path path = dir / "dataset.json";
   if (!fs::exists(path, ec)) return m;
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(read_file(path));
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(path.string(), 0, "", std::string("expected JSON to keep its model entries, found a parse error: ") + e.what() +
-                                           " (fix or remove the file)");
-  }
+  // parse_json refuses what any dataset.json reader refuses (too deep, duplicate keys, bad JSON).
+  const nlohmann::json j = parse_json(read_file(path), path.string());
   if (!j.is_object()) throw InputError(path.string(), 0, "", "expected a JSON object, found " + std::string(j.type_name()));
   for (auto it = j.begin(); it != j.end(); ++it) {
     if (it.key() == "model" && it->is_string()) m.model = it->get<std::string>();

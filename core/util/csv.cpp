@@ -58,9 +58,9 @@ CsvFile CsvFile::read(const std::filesystem::path& path, CsvOptions options) {
 CsvFile CsvFile::parse(std::string content, std::string display_path, CsvOptions options) {
   CsvFile f;
   f.path_ = std::move(display_path);
-  f.content_ = std::move(content);
-  char* data = f.content_.data();
-  std::size_t n = f.content_.size();
+  f.content_ = std::make_unique<std::string>(std::move(content));
+  char* data = f.content_->data();
+  std::size_t n = f.content_->size();
   std::size_t pos = 0;
   if (n >= 3 && static_cast<unsigned char>(data[0]) == 0xEF && static_cast<unsigned char>(data[1]) == 0xBB &&
       static_cast<unsigned char>(data[2]) == 0xBF)
@@ -68,7 +68,7 @@ CsvFile CsvFile::parse(std::string content, std::string display_path, CsvOptions
   long line = 0;
   while (pos < n) {
     ++line;
-    std::size_t end = f.content_.find('\n', pos);
+    std::size_t end = f.content_->find('\n', pos);
     bool terminated = end != std::string::npos;
     if (!terminated) end = n;
     std::size_t stop = end;
@@ -108,8 +108,8 @@ std::optional<long long> parse_int(std::string_view s) {
 
 std::string describe_field(std::string_view s) {
   if (s.empty()) return "empty";
-  std::string out = "'";
-  for (char c : s.substr(0, 40)) out += (static_cast<unsigned char>(c) < 0x20) ? '?' : c;
+  // Non-UTF-8 and control bytes as \xNN: the message stays printable and valid UTF-8 (info --json).
+  std::string out = "'" + escape_bytes(s.substr(0, 40));
   if (s.size() > 40) out += "...";
   return out + "'";
 }

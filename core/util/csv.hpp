@@ -2,6 +2,7 @@
 // Handles "\n", "\r\n" and "\r\r\n" line ends, a UTF-8 BOM, and optional double-quoted fields.
 #pragma once
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -36,7 +37,9 @@ class CsvFile {
  private:
   CsvFile() = default;
   std::string path_;
-  std::string content_;  // fields view into this; quoted fields with "" are unescaped in place
+  // Fields view into this string. It lives on the heap so that it never moves: moving a short
+  // std::string moves its characters (small-string optimisation) and would leave the views dangling.
+  std::unique_ptr<std::string> content_;
   std::vector<CsvRow> rows_;
   bool last_line_unterminated_ = false;
 };

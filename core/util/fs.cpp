@@ -15,29 +15,70 @@ std::string errno_message(const std::string& what, const std::filesystem::path& 
   return path.string() + ": " + what + ": " + std::strerror(errno);
 }
 
-std::string read_file(const std::filesystem::path& path) {
-  int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+static const char* file_kind(mode_t mode) {
+  if (S_ISDIR(mode)) return "a folder";
+  if (S_ISFIFO(mode)) return "a FIFO";
+  if (S_ISCHR(mode)) return "a character device";
+  if (S_ISBLK(mode)) return "a block device";
+  if (S_ISSOCK(mode)) return "a socket";
+  return "not a regular file";
+}
+
+InputFile InputFile::open(const std::filesystem::path& path) {
+  // O_NONBLOCK: opening a FIFO for reading would otherwise wait for a writer.
+  int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK | O_NOCTTY);
   if (fd < 0) {
     std::string why = errno == ENOENT ? "file not found" : std::string("cannot open: ") + std::strerror(errno);
     throw InputError(path.string(), 0, "", why);
   }
-  std::string out;
   struct stat st {};
-  if (::fstat(fd, &st) == 0 && st.st_size > 0) out.reserve(static_cast<std::size_t>(st.st_size));  // one allocation
-  char buf[1 << 16];
-  while (true) {
-    ssize_t r = ::read(fd, buf, sizeof buf);
+  const bool examined = ::fstat(fd, &st) == 0;
+  if (!examined || !S_ISREG(st.st_mode)) {
+    const std::string kind = examined ? file_kind(st.st_mode) : "a file that cannot be examined";
+    ::close(fd);
+    throw InputError(path.string(), 0, "", "expected a regular file, found " + kind);
+  }
+  const int flags = ::fcntl(fd, F_GETFL);
+  if (flags >= 0) ::fcntl(fd, F_SETFL, flags & ~O_NONBLOCK);
+  InputFile f;
+  f.path_ = path;
+  f.fd_ = fd;
+  f.size_ = static_cast<std::uint64_t>(st.st_size);
+  return f;
+}
+
+InputFile::InputFile(InputFile&& o) noexcept : path_(std::move(o.path_)), fd_(o.fd_), size_(o.size_) { o.fd_ = -1; }
+
+InputFile::~InputFile() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+void InputFile::check_size(std::uint64_t max_bytes) const {
+  if (size_ > max_bytes)
+    throw InputError(path_.string(), 0, "", "expected a file of at most " + std::to_string(max_bytes) + " bytes, found " +
+                                                std::to_string(size_) + " bytes");
+}
+
+std::string InputFile::read(std::size_t n) {
+  std::string out(n, '\0');
+  std::size_t got = 0;
+  while (got < n) {
+    ssize_t r = ::read(fd_, out.data() + got, n - got);
     if (r < 0) {
       if (errno == EINTR) continue;
-      std::string why = std::string("cannot read: ") + std::strerror(errno);
-      ::close(fd);
-      throw InputError(path.string(), 0, "", why);
+      throw InputError(path_.string(), 0, "", std::string("cannot read: ") + std::strerror(errno));
     }
     if (r == 0) break;
-    out.append(buf, static_cast<std::size_t>(r));
+    got += static_cast<std::size_t>(r);
   }
-  ::close(fd);
+  out.resize(got);
   return out;
+}
+
+std::string read_file(const std::filesystem::path& path, std::uint64_t max_bytes) {
+  InputFile f = InputFile::open(path);
+  f.check_size(max_bytes);
+  return f.read(static_cast<std::size_t>(f.size()));
 }
 
 static void write_all(int fd, std::string_view data, const std::filesystem::path& path) {

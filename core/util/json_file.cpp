@@ -4,6 +4,7 @@
 
 #include "core/util/format.hpp"
 #include "core/util/fs.hpp"
+#include "core/util/json_parse.hpp"
 
 namespace gd {
 
@@ -35,17 +36,9 @@ JsonFile JsonFile::parse(std::string text, std::string display_path, Problems& p
   f.path_ = std::move(display_path);
   f.text_ = std::move(text);
   f.problems_ = &problems;
-  try {
-    f.json_ = nlohmann::json::parse(f.text_);
-  } catch (const nlohmann::json::parse_error& e) {
-    std::size_t byte = e.byte > 0 ? e.byte - 1 : 0;
-    long line = 1;
-    for (std::size_t i = 0; i < byte && i < f.text_.size(); ++i) line += f.text_[i] == '\n';
-    std::string what = e.what();
-    auto pos = what.find("syntax error");
-    problems.error(f.path_, line, "", "expected valid JSON, found a " + (pos != std::string::npos ? what.substr(pos) : std::string("syntax error")));
-    return f;
-  }
+  auto parsed = parse_json(f.text_, f.path_, problems);
+  if (!parsed) return f;
+  f.json_ = std::move(*parsed);
   if (!f.json_.is_object()) {
     problems.error(f.path_, 1, "", "expected a JSON object, found " + json_type_name(f.json_));
     return f;
@@ -78,8 +71,10 @@ std::string JsonFile::string_field(const std::string& key, bool required, const 
   return v.get<std::string>();
 }
 
-double JsonFile::number_field(const std::string& key, bool required, double min, bool min_inclusive, double fallback) {
-  std::string expected = std::string("a number ") + (min_inclusive ? ">= " : "> ") + shortest(min);
+// The messages name the bound that was broken: "an integer >= 1" or "an integer <= 16384".
+double JsonFile::number_field(const std::string& key, bool required, double min, bool min_inclusive, double fallback,
+                              double max) {
+  const std::string expected = std::string("a number ") + (min_inclusive ? ">= " : "> ") + shortest(min);
   if (!present(key, required, expected.c_str())) return fallback;
   const auto& v = json_[key];
   if (!v.is_number() || !std::isfinite(v.get<double>()) ||
@@ -87,14 +82,26 @@ double JsonFile::number_field(const std::string& key, bool required, double min,
     problems_->error(path_, line_of(key), key, "expected " + expected + ", found " + v.dump());
     return fallback;
   }
+  if (v.get<double>() > max) {
+    problems_->error(path_, line_of(key), key, "expected a number <= " + shortest(max) + ", found " + v.dump());
+    return fallback;
+  }
   return v.get<double>();
 }
 
-long long JsonFile::integer_field(const std::string& key, bool required, long long min, long long fallback) {
-  std::string expected = "an integer >= " + std::to_string(min);
+long long JsonFile::integer_field(const std::string& key, bool required, long long min, long long max,
+                                  long long fallback) {
+  const std::string expected = "an integer >= " + std::to_string(min);
   if (!present(key, required, expected.c_str())) return fallback;
   const auto& v = json_[key];
-  if (!v.is_number_integer() || v.get<long long>() < min) {
+  // nlohmann holds integers as int64 or uint64: compare in the type it holds, never after a cast.
+  const bool above = v.is_number_unsigned() ? max < 0 || v.get<std::uint64_t>() > static_cast<std::uint64_t>(max)
+                                            : v.is_number_integer() && v.get<std::int64_t>() > max;
+  if (above) {
+    problems_->error(path_, line_of(key), key, "expected an integer <= " + std::to_string(max) + ", found " + v.dump());
+    return fallback;
+  }
+  if (!v.is_number_integer() || v.get<std::int64_t>() < min) {
     problems_->error(path_, line_of(key), key, "expected " + expected + ", found " + v.dump());
     return fallback;
   }

@@ -1,6 +1,7 @@
 // A JSON file read for validation: parse errors with line and column, typed field access that records
 // `file:line: field: expected ..., found ...` problems (the line of a key is found in the text).
 #pragma once
+#include <cmath>
 #include <filesystem>
 #include <string>
 
@@ -26,8 +27,11 @@ class JsonFile {
 
   // Top-level fields; a missing required field or a wrong type is recorded and a default returned.
   std::string string_field(const std::string& key, bool required, const std::string& fallback = "");
-  double number_field(const std::string& key, bool required, double min, bool min_inclusive = true, double fallback = 0);
-  long long integer_field(const std::string& key, bool required, long long min, long long fallback = 0);
+  // A finite number >= min (> min unless min_inclusive) and <= max.
+  double number_field(const std::string& key, bool required, double min, bool min_inclusive = true, double fallback = 0,
+                      double max = HUGE_VAL);
+  // An integer in [min, max], checked before any narrowing (4294967297 is not 1, 2^31 is not negative).
+  long long integer_field(const std::string& key, bool required, long long min, long long max, long long fallback = 0);
 
  private:
   bool present(const std::string& key, bool required, const char* expected);

@@ -17,7 +17,46 @@ static std::string kind_key(const Problem& p) {
   return std::to_string(static_cast<int>(p.severity)) + "|" + p.file + "|" + p.field + "|" + head;
 }
 
+// The length of the valid UTF-8 sequence at s[i] (1..4), or 0 when the byte starts none.
+static std::size_t utf8_length(std::string_view s, std::size_t i) {
+  const auto b = [&](std::size_t k) { return static_cast<unsigned char>(s[k]); };
+  const unsigned char c = b(i);
+  if (c < 0x80) return 1;
+  std::size_t n = c >= 0xC2 && c <= 0xDF ? 2 : c >= 0xE0 && c <= 0xEF ? 3 : c >= 0xF0 && c <= 0xF4 ? 4 : 0;
+  if (n == 0 || i + n > s.size()) return 0;
+  for (std::size_t k = 1; k < n; ++k)
+    if ((b(i + k) & 0xC0) != 0x80) return 0;
+  // Overlong forms, surrogates and code points above U+10FFFF.
+  if ((c == 0xE0 && b(i + 1) < 0xA0) || (c == 0xED && b(i + 1) > 0x9F) || (c == 0xF0 && b(i + 1) < 0x90) ||
+      (c == 0xF4 && b(i + 1) > 0x8F))
+    return 0;
+  return n;
+}
+
+std::string escape_bytes(std::string_view s, bool controls) {
+  static const char* digits = "0123456789abcdef";
+  std::string out;
+  out.reserve(s.size());
+  for (std::size_t i = 0; i < s.size();) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    const std::size_t n = utf8_length(s, i);
+    if (n == 0 || (controls && (c < 0x20 || c == 0x7F))) {
+      out += "\\x";
+      out += digits[c >> 4];
+      out += digits[c & 15];
+      ++i;
+    } else {
+      out.append(s.substr(i, n));
+      i += n;
+    }
+  }
+  return out;
+}
+
 void Problems::add(Problem p) {
+  // Messages quote bytes from files: keep them valid UTF-8 whatever the file held.
+  p.field = escape_bytes(p.field, false);
+  p.message = escape_bytes(p.message, false);
   (p.severity == Severity::error ? errors_ : warnings_)++;
   std::string key = kind_key(p);
   if (++seen_per_kind_[key] > cap_) {

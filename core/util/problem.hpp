@@ -5,6 +5,7 @@
 #include <map>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace gd {
@@ -59,5 +60,10 @@ class InputError : public std::runtime_error {
  private:
   Problems problems_;
 };
+
+// `s` with every byte that is not part of a valid UTF-8 sequence written as `\xNN` (and, with
+// `controls`, control characters too), so that messages quoting file bytes stay valid UTF-8 text
+// and a JSON dump of them never throws.
+std::string escape_bytes(std::string_view s, bool controls = true);
 
 }  // namespace gd

@@ -1,6 +1,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <optional>
+
+#include <nlohmann/json.hpp>
 
 #include "core/util/csv.hpp"
 
@@ -44,4 +47,29 @@ TEST(Csv, StrictNumbers) {
   EXPECT_FALSE(parse_int("4.2"));
   EXPECT_EQ(describe_field(""), "empty");
   EXPECT_EQ(describe_field("abc"), "'abc'");
+}
+
+// A file of 15 bytes or less is held inline by std::string (small-string optimisation): moving the
+// CsvFile used to move those bytes and leave every field view pointing into the moved-from object.
+TEST(Csv, FieldViewsSurviveMovesOfShortFiles) {
+  CsvFile a = CsvFile::parse("t,x,y,valid\n", "gaze.csv");
+  CsvFile b = std::move(a);
+  std::optional<CsvFile> c;
+  c.emplace(std::move(b));
+  CsvFile d = CsvFile::parse("q\n", "other.csv");
+  d = std::move(*c);
+  c.reset();
+  ASSERT_EQ(d.rows().size(), 1u);
+  ASSERT_EQ(d.rows()[0].fields.size(), 4u);
+  EXPECT_EQ(d.rows()[0].fields[0], "t");
+  EXPECT_EQ(d.rows()[0].fields[3], "valid");
+}
+
+// Messages quote file bytes: non-UTF-8 and control bytes are escaped so that the text stays valid
+// UTF-8 (info --json dumps it) and printable.
+TEST(Csv, DescribeFieldEscapesBytesThatAreNotUtf8) {
+  EXPECT_EQ(describe_field("a\xff" "b"), "'a\\xffb'");
+  EXPECT_EQ(describe_field("\xc3\xa9t\xc3"), "'\xc3\xa9t\\xc3'");  // a cut UTF-8 sequence at the end
+  EXPECT_EQ(describe_field("a\tb"), "'a\\x09b'");
+  EXPECT_NO_THROW(nlohmann::json(describe_field("\xfe\xff")).dump());
 }

@@ -35,3 +35,31 @@ TEST(Fs, ReadMissingFileNamesIt) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/zz.csv: file not found"), std::string::npos);
   }
 }
+
+// Files that never end or never open: a FIFO would block read_file forever and /dev/zero grow the
+// buffer without bound; both are refused at once, naming the kind of file.
+TEST(Fs, ReadRefusesFifosAndDevicesWithoutBlocking) {
+  test::TempDir d;
+  ASSERT_EQ(::mkfifo((d / "fifo").c_str(), 0644), 0);
+  for (const auto& [path, kind] : {std::pair<std::string, std::string>{(d / "fifo").string(), "a FIFO"},
+                                   {"/dev/zero", "a character device"}, {d.path().string(), "a folder"}}) {
+    try {
+      read_file(path);
+      ADD_FAILURE() << "read " << path;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(path + ": expected a regular file, found " + kind), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(Fs, ReadRefusesAFileAboveItsCapBeforeReadingIt) {
+  test::TempDir d;
+  test::write_text(d / "big", std::string(100, 'x'));
+  try {
+    read_file(d / "big", 64);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("big: expected a file of at most 64 bytes, found 100 bytes"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(read_file(d / "big", 100).size(), 100u);
+}

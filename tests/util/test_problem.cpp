@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include "core/util/problem.hpp"
 
 using namespace gd;
@@ -20,4 +22,13 @@ TEST(Problems, CapsRepeatsOfOneKindButCountsThem) {
   auto lines = ps.lines();
   ASSERT_EQ(lines.size(), 5u);  // 3 stored errors, 1 warning, 1 summary
   EXPECT_NE(lines.back().find("7 more errors"), std::string::npos);
+}
+
+// A problem message that quotes raw bytes stays valid UTF-8, so a JSON dump of it never throws.
+TEST(Problems, MessagesWithInvalidUtf8AreEscaped) {
+  Problems p;
+  p.error("f.csv", 2, "x\xff", "expected a number, found 'a\xff\xc3\xa9'");
+  EXPECT_EQ(p.items()[0].message, "expected a number, found 'a\\xff\xc3\xa9'");
+  EXPECT_EQ(p.items()[0].field, "x\\xff");
+  EXPECT_NO_THROW(nlohmann::json(p.str()).dump());
 }
