@@ -3,6 +3,9 @@
 // file is refused with an InputError that names the file and the check that failed.
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
+#include <chrono>
 #include <cstring>
 #include <fstream>
 
@@ -105,6 +108,9 @@ class ModelFileTest : public ::testing::Test {
     t.insert(t.end(), o.begin(), o.end());
     return t;
   }
+
+  // The 24 fixed bytes of a valid file.
+  std::string good_head() { return slurp(saved()).substr(0, 24); }
 
   gd::test::TempDir dir;
   ThreadPool pool{1};
@@ -362,3 +368,61 @@ TEST_F(ModelFileTest, WritesAreAtomicReplacements) {
 }
 
 }  // namespace
+
+// A tensor offset near 2^64 passed `offset + bytes > blob_len` by wrap-around: 2^64 - 8064 read far
+// outside the buffer (ASan: heap-buffer-overflow in ModelFile::parse) and 2^64 - 4 loaded silently
+// with weights shifted by 4 bytes. Every such check is now `offset > len || bytes > len - offset`.
+TEST_F(ModelFileTest, TensorOffsetsNearTwoToThe64AreRefused) {
+  const std::string good = slurp(saved());
+  const std::uint32_t h = u32_at(good, 12);
+  const std::size_t blob_start = (24 + h + 63) / 64 * 64;
+  const std::string blob = good.substr(blob_start, good.size() - 4 - blob_start);
+  const json header = json::parse(good.substr(24, h));
+  for (const std::uint64_t offset : {std::uint64_t(18446744073709551612ull), std::uint64_t(18446744073709551615ull - 8063)}) {
+    json j = header;
+    ASSERT_EQ(j["tensors"][2]["name"], "follow/conv2.weight");
+    j["tensors"][2]["offset"] = offset;
+    spit(dir / "wrap.gdm", raw_model_file(j.dump(), blob));
+    expect_refused(dir / "wrap.gdm", {"tensor 'follow/conv2.weight': offset: expected the tensor inside the",
+                                      "at offset " + std::to_string(offset)});
+  }
+}
+
+// The JSON header goes through the shared parser: duplicate keys and deep nesting are refused.
+TEST_F(ModelFileTest, HeaderWithDuplicateKeysOrDeepNestingIsRefused) {
+  const std::string good = slurp(saved());
+  const std::uint32_t h = u32_at(good, 12);
+  const std::size_t blob_start = (24 + h + 63) / 64 * 64;
+  const std::string blob = good.substr(blob_start, good.size() - 4 - blob_start);
+  std::string text = good.substr(24, h);
+  std::string dup = text;
+  dup.insert(dup.find('{') + 1, "\n \"kind\": \"gaze\",");
+  spit(dir / "dup.gdm", raw_model_file(dup, blob));
+  expect_refused(dir / "dup.gdm", {"header: line", "kind: expected each key once in an object, found 'kind' again"});
+  std::string deep = text;
+  deep.insert(deep.find('{') + 1, "\n \"deep\": " + std::string(100000, '[') + std::string(100000, ']') + ",");
+  spit(dir / "deep.gdm", raw_model_file(deep, blob));
+  expect_refused(dir / "deep.gdm", {"header: line 2: deep: expected JSON nested at most 32 levels deep"});
+}
+
+// `--model /dev/zero` grew without bound and a FIFO blocked forever; a 3 GiB sparse file was read
+// whole before its magic was checked. Now only regular files are opened, and the 24-byte fixed header
+// is checked before anything else is read.
+TEST_F(ModelFileTest, NeverEndingAndHugeFilesAreRefusedBeforeTheyAreRead) {
+  expect_refused("/dev/zero", {"expected a regular file, found a character device"});
+  ASSERT_EQ(::mkfifo((dir / "fifo.gdm").c_str(), 0644), 0);
+  expect_refused(dir / "fifo.gdm", {"expected a regular file, found a FIFO"});
+  EXPECT_THROW(read_model_file_bytes(dir / "fifo.gdm"), InputError);
+
+  const auto sparse = [&](const std::string& name, const std::string& head) {
+    spit(dir / name, head);
+    std::filesystem::resize_file(dir / name, std::uint64_t(3) << 30);
+    return dir / name;
+  };
+  std::string fixed = good_head();
+  const auto t0 = std::chrono::steady_clock::now();
+  expect_refused(sparse("foreign.gdm", "not a model"), {"magic: expected 89 47 44 4D"});
+  expect_refused(sparse("claims.gdm", fixed), {"size: expected", "found 3221225472"});
+  EXPECT_THROW(read_model_file_bytes(dir / "claims.gdm"), InputError);
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 0.5);
+}
