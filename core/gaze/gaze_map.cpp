@@ -1,4 +1,5 @@
 #include "core/gaze/gaze_map.hpp"
+#include "core/gaze/gaze_map_dense.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -20,6 +21,7 @@ std::vector<GazePoint> gaze_points_in_window(const std::vector<GazeSample>& samp
 // sum_i g_y,i(r) * g_x,i(c) as one (H x n)(n x W) product: fast for the ~30 samples of a window.
 cv::Mat gaze_map_from_points(const std::vector<GazePoint>& points, int width, int height, double sigma_frac) {
   if (points.empty() || width <= 0 || height <= 0) return {};
+  if (points.size() > gaze_map_direct_limit) return gaze_map_from_many_points(points, width, height, sigma_frac);
   const int n = static_cast<int>(points.size());
   const double sigma = std::max(1e-6, sigma_frac * width);
   const double inv2s2 = 1.0 / (2 * sigma * sigma);

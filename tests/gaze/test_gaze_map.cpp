@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <chrono>
+
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/drive/drive.hpp"
@@ -89,3 +91,25 @@ TEST(GazeMap, RealGazeOfADriveAndRecordedMapsWin) {
 }
 
 }  // namespace
+
+// 200,000 samples at one timestamp made `export` run past 30 s: the direct sum costs samples x
+// width x height (and 380 MB of Gaussian factors). Above gaze_map_direct_limit samples the map is
+// splatted and convolved: fast, and the same map up to a fraction of a pixel.
+TEST(GazeMap, ManySamplesInOneWindowAreFastAndMatchTheDirectSum) {
+  std::vector<GazeSample> samples;
+  for (int i = 0; i < 200000; ++i) samples.push_back({5.0, 0.3f + 0.4f * static_cast<float>(i % 2), 0.5f, true});
+  samples.push_back({5.5, 0.9f, 0.9f, true});
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto points = gaze_points_in_window(samples, 5.2, 0.5);
+  ASSERT_EQ(points.size(), 200000u);
+  cv::Mat many = gaze_map_from_points(points, 320, 160, 0.05);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_LT(s, 0.5) << "a window of 200,000 samples took " << s << " s";
+  cv::Mat two = gaze_map_from_points({{0.3f, 0.5f, 5.0}, {0.7f, 0.5f, 5.0}}, 320, 160, 0.05);
+  ASSERT_FALSE(many.empty());
+  EXPECT_NEAR(cv::sum(many)[0], 1.0, 1e-4);
+  double peak = 0, diff = 0;
+  cv::minMaxLoc(two, nullptr, &peak);
+  cv::minMaxLoc(cv::abs(many - two), nullptr, &diff);
+  EXPECT_LT(diff, 2e-3 * peak) << diff << " vs peak " << peak;
+}
