@@ -73,7 +73,7 @@ TuiConfig load_tui_config(const fs::path& path) {
   std::string why;
   if (parse_flag_rules(flag, &why)) c.flag_rule = flag;
   else problems.error(f.path(), f.line_of("flag"), "flag", why);
-  c.mc_passes = static_cast<int>(f.integer_field("mc_passes", false, 1, c.mc_passes));
+  c.mc_passes = static_cast<int>(f.integer_field("mc_passes", false, 1, 1000, c.mc_passes));
   c.export_dir = f.string_field("export_dir", false, c.export_dir);
   if (j.contains("colors")) {
     if (j["colors"].is_boolean()) c.colors = j["colors"].get<bool>();

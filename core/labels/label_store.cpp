@@ -17,8 +17,9 @@ static Segments read_labels_json(const fs::path& path, long frame_count, long& g
     std::string format = f.string_field("format", true);
     if (!format.empty() && format != "gazedrop-labels/1")
       local.error(f.path(), f.line_of("format"), "format", "expected 'gazedrop-labels/1', found '" + format + "'");
-    generation = static_cast<long>(f.integer_field("generation", true, 1, 1));
-    edit_count = static_cast<long>(f.integer_field("edit_count", false, 0, 0));
+    constexpr long long kMaxCount = 1LL << 53;  // a counter, exact as a JSON number everywhere
+    generation = static_cast<long>(f.integer_field("generation", true, 1, kMaxCount, 1));
+    edit_count = static_cast<long>(f.integer_field("edit_count", false, 0, kMaxCount, 0));
     if (!f.json().contains("segments") || !f.json()["segments"].is_array()) {
       local.error(f.path(), f.line_of("segments"), "segments", "expected an array of {kind, start, end}");
     } else {

@@ -235,3 +235,51 @@ TEST(LabelStore, LockOfAKilledProcessBlocksNobody) {
 }
 
 }  // namespace
+
+// A corrupt middle line of labels.journal: the later valid edits were not replayed, the next save
+// dropped them and nothing said so. Now the journal is read past the bad line, every later edit that
+// still applies is replayed in order, the store says what happened (journal_warning, a warning with
+// the line), and an editor keeps the original as labels.journal.corrupt-N before rewriting it.
+TEST(LabelStore, CorruptMiddleLineIsReportedKeptAndLaterEditsReplayed) {
+  test::TempDir d;
+  const fs::path hostile = fs::path(GAZEDROP_TESTDATA) / "labels" / "corrupt_middle.journal";
+  const std::string original = test::read_text(hostile);
+  fs::copy_file(hostile, d / "labels.journal");
+  const Segments expected{{OT, 20, 35}, {EX, 50, 60}, {EX, 80, 90}};
+  {
+    Problems p;
+    LabelStore ro = open_read(d.path(), p);
+    EXPECT_EQ(ro.segments(), expected);
+    EXPECT_NE(p.str().find("labels.journal:3: warning: expected valid JSON"), std::string::npos) << p.str();
+    EXPECT_NE(p.str().find("labels.journal:6: seq 5: warning: edit not replayed"), std::string::npos) << p.str();
+    EXPECT_NE(ro.journal_warning().find("1 unreadable line (3): those edits are lost; 3 other edits replayed, 1 that no longer apply skipped"),
+              std::string::npos)
+        << ro.journal_warning();
+    EXPECT_EQ(test::read_text(d / "labels.journal"), original);  // read-only writes nothing
+    EXPECT_FALSE(fs::exists(d / "labels.journal.corrupt-1"));
+  }
+  {
+    Problems p;
+    LabelStore s = open_edit(d.path(), p);
+    EXPECT_EQ(s.segments(), expected);
+    EXPECT_NE(s.journal_warning().find("the original is kept as labels.journal.corrupt-1"), std::string::npos) << s.journal_warning();
+    EXPECT_EQ(test::read_text(d / "labels.journal.corrupt-1"), original);
+    EXPECT_TRUE(s.dirty());
+    s.apply(LabelEdit::add({EX, 92, 95}));
+  }
+  {
+    Problems p;
+    LabelStore s = open_edit(d.path(), p);  // the rewritten journal replays cleanly, with the new edit
+    EXPECT_TRUE(p.empty()) << p.str();
+    EXPECT_EQ(s.segments(), (Segments{{OT, 20, 35}, {EX, 50, 60}, {EX, 80, 90}, {EX, 92, 95}}));
+    s.save();
+  }
+  Problems p;
+  EXPECT_EQ(open_read(d.path(), p).segments(), (Segments{{OT, 20, 35}, {EX, 50, 60}, {EX, 80, 90}, {EX, 92, 95}}));
+  // A second corrupt journal never replaces the first copy.
+  test::write_text(d / "labels.journal", "{\"format\":\"gazedrop-journal/1\",\"generation\":1}\nnot json\n");
+  Problems q;
+  LabelStore again = open_edit(d.path(), q);
+  EXPECT_EQ(test::read_text(d / "labels.journal.corrupt-1"), original);
+  EXPECT_TRUE(fs::exists(d / "labels.journal.corrupt-2"));
+}
