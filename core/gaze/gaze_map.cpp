@@ -17,27 +17,38 @@ std::vector<GazePoint> gaze_points_in_window(const std::vector<GazeSample>& samp
   return out;
 }
 
-// sum_i g_y,i(r) * g_x,i(c) as one (H x n)(n x W) product: fast for the ~30 samples of a window.
+// sum_i g_y,i(r) * g_x,i(c): a separable sum of ~30 Gaussians, computed with plain loops. Not
+// cv::gemm: that calls the system BLAS, whose thread pool (OpenBLAS) does not survive a fork in
+// another thread of the TUI (docs/review-tui.md, "Background jobs").
 cv::Mat gaze_map_from_points(const std::vector<GazePoint>& points, int width, int height, double sigma_frac) {
   if (points.empty() || width <= 0 || height <= 0) return {};
   const int n = static_cast<int>(points.size());
   const double sigma = std::max(1e-6, sigma_frac * width);
   const double inv2s2 = 1.0 / (2 * sigma * sigma);
-  cv::Mat gy(height, n, CV_32F), gx(n, width, CV_32F);
+  std::vector<float> gy(static_cast<std::size_t>(height) * n), gx(static_cast<std::size_t>(n) * width);
   for (int i = 0; i < n; ++i) {
     const double cx = points[static_cast<std::size_t>(i)].x * width, cy = points[static_cast<std::size_t>(i)].y * height;
     for (int r = 0; r < height; ++r) {
       double d = r + 0.5 - cy;
-      gy.at<float>(r, i) = static_cast<float>(std::exp(-d * d * inv2s2));
+      gy[static_cast<std::size_t>(r) * n + i] = static_cast<float>(std::exp(-d * d * inv2s2));
     }
-    float* row = gx.ptr<float>(i);
+    float* row = gx.data() + static_cast<std::size_t>(i) * width;
     for (int c = 0; c < width; ++c) {
       double d = c + 0.5 - cx;
       row[c] = static_cast<float>(std::exp(-d * d * inv2s2));
     }
   }
-  cv::Mat map = gy * gx;
-  double sum = cv::sum(map)[0];
+  cv::Mat map(height, width, CV_32F, cv::Scalar(0));
+  double sum = 0;
+  for (int r = 0; r < height; ++r) {
+    float* out = map.ptr<float>(r);
+    for (int i = 0; i < n; ++i) {
+      const float a = gy[static_cast<std::size_t>(r) * n + i];
+      const float* g = gx.data() + static_cast<std::size_t>(i) * width;
+      for (int c = 0; c < width; ++c) out[c] += a * g[c];
+    }
+    for (int c = 0; c < width; ++c) sum += out[c];
+  }
   if (!(sum > 0)) return {};
   map *= 1.0 / sum;
   return map;

@@ -1,4 +1,11 @@
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <future>
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -15,6 +22,37 @@ cv::Point argmax(const cv::Mat& m) {
   cv::Point p;
   cv::minMaxLoc(m, nullptr, nullptr, nullptr, &p);
   return p;
+}
+
+// Gaze maps are computed on the TUI's worker thread while other threads may fork (a library, a
+// child process): with OpenBLAS as the system BLAS, a fork tears its thread pool down under a call
+// in flight, so the maps must never enter the system BLAS. The alarm ends a hung run.
+TEST(GazeMap, SurvivesForksInAnotherThread) {
+  ::alarm(60);
+  std::vector<GazePoint> points;
+  for (int i = 0; i < 30; ++i) points.push_back({0.3f + 0.01f * static_cast<float>(i), 0.5f, i / 60.0});
+  std::atomic<bool> stop{false};
+  std::atomic<long> maps{0};
+  auto worker = std::async(std::launch::async, [&] {
+    while (!stop) {
+      cv::Mat m = gaze_map_from_points(points, 320, 160, 0.05);
+      if (!m.empty()) ++maps;
+    }
+  });
+  for (int i = 0; i < 30; ++i) {
+    pid_t pid = ::fork();
+    if (pid == 0) ::_exit(0);
+    ::waitpid(pid, nullptr, 0);
+    ::usleep(5000);
+  }
+  stop = true;
+  if (worker.wait_for(std::chrono::seconds(10)) != std::future_status::ready) {
+    ADD_FAILURE() << "gaze_map_from_points hung after a fork in another thread (" << maps << " maps)";
+    std::fflush(nullptr);
+    ::_exit(1);  // the thread cannot be joined
+  }
+  ::alarm(0);
+  EXPECT_GT(maps.load(), 0);
 }
 
 TEST(GazeMap, HasUnitMassAndPeaksAtThePoint) {
