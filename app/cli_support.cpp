@@ -28,15 +28,30 @@ int CommandTable::run_parsed() const {
   return best ? best->run() : -1;
 }
 
+void require_usable_gaze_model(const std::filesystem::path& path, const std::string& option) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw InputError(path.string(), 0, option, "not found (expected a gaze model file)");
+  try {
+    nn::ThreadPool pool(1);
+    nn::load_gaze_model(path, pool);
+  } catch (const InputError& e) {
+    const auto& items = e.problems().items();
+    std::string why = e.what();
+    if (!items.empty())  // the file is named once, by this message
+      why = items.front().file == path.string() ? (items.front().field.empty() ? "" : items.front().field + ": ") + items.front().message
+                                                : items.front().str();
+    throw InputError(path.string(), 0, option, "cannot be used as a gaze model: " + why);
+  }
+}
+
 std::string estimated_maps_for(const std::string& dataset, const std::string& gaze_model, bool seen_only,
                                   std::function<cv::Mat(const Drive&, long)>& fn) {
   namespace fs = std::filesystem;
   std::vector<fs::path> dirs;
   std::optional<fs::path> model;
   if (!gaze_model.empty()) {
-    std::error_code ec;
-    if (!fs::is_regular_file(gaze_model, ec))
-      throw InputError(gaze_model, 0, "--gaze-model", "not found (expected a gaze model file)");
+    require_usable_gaze_model(gaze_model, "--gaze-model");
     model = gaze_model;
   }
   if (is_drive_folder(dataset)) {

@@ -46,6 +46,11 @@ int run_info(const std::string& path, bool json, bool deep);
 std::string estimated_maps_for(const std::string& dataset, const std::string& gaze_model, bool seen_only,
                                   std::function<cv::Mat(const Drive&, long)>& fn);
 
+// A gaze model the user named on the command line (`option`, e.g. "--gaze-model") must be usable: a
+// regular file that loads as a gaze model. Throws InputError naming the file and the reason otherwise
+// (exit 1), instead of the silent fallback that a dataset's own gaze_model gets.
+void require_usable_gaze_model(const std::filesystem::path& path, const std::string& option);
+
 // Runs a command body, turning library errors into messages on stderr and exit code 1.
 int guarded(const std::function<int()>& body);
 void print_problems(const Problems& problems);

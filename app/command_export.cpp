@@ -89,6 +89,7 @@ int run_export_command(const ExportArgs& a) {
   ctx.segments = labels.segments();
   std::optional<fs::path> model = !a.model.empty() ? std::optional<fs::path>(a.model) : ds ? ds->model_path() : std::nullopt;
   if (a.no_model) model.reset();
+  if (!a.gaze_model.empty()) require_usable_gaze_model(a.gaze_model, "--gaze-model");
   std::optional<fs::path> gaze_model = !a.gaze_model.empty() ? std::optional<fs::path>(a.gaze_model) : ds ? ds->gaze_model_path() : std::nullopt;
   std::unique_ptr<EstimatedGazeSource> estimated = open_estimated_gaze(drive, gaze_model);
   ctx.estimated = estimated.get();

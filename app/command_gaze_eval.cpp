@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "app/cli_support.hpp"
 #include "app/command_gaze.hpp"
 #include "core/drive/dataset.hpp"
 #include "core/gaze/gaze_eval.hpp"
@@ -130,8 +131,7 @@ int run_eval(const EvalOptions& o) {
   options.stats.width = size->width;
   options.stats.height = size->height;
   if (!o.gaze_model.empty()) {
-    if (!fs::is_regular_file(o.gaze_model, ec))
-      throw InputError(o.gaze_model, 0, "--gaze-model", "not found (expected a gaze model file)");
+    require_usable_gaze_model(o.gaze_model, "--gaze-model");
     options.gaze_model = o.gaze_model;
   } else if (dataset && dataset->gaze_model_path() && fs::is_regular_file(*dataset->gaze_model_path(), ec)) {
     options.gaze_model = dataset->gaze_model_path();

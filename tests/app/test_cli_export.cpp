@@ -30,6 +30,25 @@ struct ExportFixture : ::testing::Test {
   test::TempDir tmp;
 };
 
+TEST_F(ExportFixture, CorruptGazeModelNamedByTheUserIsAnError) {
+  // A real gaze model with one byte flipped (its CRC no longer matches), and one that is no model.
+  std::string bytes = test::read_text(fs::path(GAZEDROP_SOURCE_DIR) / "sample_data" / "models" / "gaze.gdm");
+  bytes[bytes.size() / 2] = static_cast<char>(bytes[bytes.size() / 2] ^ 0x55);
+  test::write_text(tmp / "bad.gdm", bytes);
+  test::write_text(tmp / "text.gdm", "not a gaze model");
+  for (const char* name : {"bad.gdm", "text.gdm"}) {
+    auto r = gazedrop("export " + drive() + " --frames 0-0 --what overlay --no-model --gaze-model " +
+                      test::shell_quote((tmp / name).string()) + " --out " + out());
+    EXPECT_EQ(r.exit_code, 1) << name << ": " << r.err;
+    EXPECT_NE(r.err.find((tmp / name).string() + ": --gaze-model: cannot be used as a gaze model: "), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(tmp / "out" / "d_f000000_overlay.png")) << name;
+  }
+  // The intact model is used.
+  auto ok = gazedrop("export " + drive() + " --frames 0-0 --what overlay --no-model --gaze-model " +
+                     test::shell_quote((fs::path(GAZEDROP_SOURCE_DIR) / "sample_data" / "models" / "gaze.gdm").string()) + " --out " + out());
+  EXPECT_EQ(ok.exit_code, 0) << ok.err;
+}
+
 TEST_F(ExportFixture, RangeWritesDecodableOverlaysAndATimeline) {
   auto r = gazedrop("export " + drive() + " --frames 3-4 --out " + out() + " --no-model --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;

@@ -192,8 +192,10 @@ TEST_F(EvalDataset, OptionsSizeModelAndSingleDrive) {
   EXPECT_NE(missing.err.find("nope.gdm"), std::string::npos) << missing.err;
   test::write_text(tmp / "g.gdm", "not a gaze model");
   auto bad = gazedrop("gaze eval --gaze-model " + q(tmp / "g.gdm") + " " + q(ds));
-  EXPECT_EQ(bad.exit_code, 0) << bad.err;  // the table without estimated rows, and why
-  EXPECT_NE(bad.err.find("gaze model not usable: " + (tmp / "g.gdm").string()), std::string::npos) << bad.err;
+  // A model the user named that cannot be used is an error naming the file and the reason.
+  EXPECT_EQ(bad.exit_code, 1) << bad.err;
+  EXPECT_NE(bad.err.find((tmp / "g.gdm").string() + ": --gaze-model: cannot be used as a gaze model: "), std::string::npos) << bad.err;
+  EXPECT_TRUE(bad.out.empty()) << bad.out;
   auto one = gazedrop("gaze eval --json " + q(ds / "T3_01"));
   ASSERT_EQ(one.exit_code, 0) << one.err;
   auto o = nlohmann::json::parse(one.out);
