@@ -1,5 +1,9 @@
 #include "core/drive/drive_writer.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cmath>
 
 #include <opencv2/imgcodecs.hpp>
@@ -10,6 +14,28 @@
 namespace gd {
 
 namespace fs = std::filesystem;
+
+namespace {
+
+// Creates or truncates `path` with `content`, without fsync (the drive folder is made whole by its
+// last file, drive.json). Throws IoError naming the file and errno ("No space left on device").
+void write_whole_file(const fs::path& path, std::string_view content) {
+  int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw IoError(errno_message("cannot create the file", path));
+  while (!content.empty()) {
+    ssize_t w = ::write(fd, content.data(), content.size());
+    if (w < 0 && errno == EINTR) continue;
+    if (w < 0) {
+      std::string msg = errno_message("write failed", path);
+      ::close(fd);
+      throw IoError(msg);
+    }
+    content.remove_prefix(static_cast<std::size_t>(w));
+  }
+  if (::close(fd) != 0) throw IoError(errno_message("close failed", path));
+}
+
+}  // namespace
 
 DriveWriter::DriveWriter(fs::path dir, DriveMeta meta, bool force) : dir_(std::move(dir)), meta_(std::move(meta)) {
   std::error_code ec;
@@ -43,7 +69,11 @@ void DriveWriter::add_frame(const FrameRow& row, const cv::Mat& image) {
     if (png_strategy_ >= 0) params.insert(params.end(), {cv::IMWRITE_PNG_STRATEGY, png_strategy_});
   }
   else params = {cv::IMWRITE_JPEG_QUALITY, jpeg_quality_};
-  if (!cv::imwrite(path.string(), image, params)) throw IoError(path.string() + ": cannot write the image");
+  // Encoded in memory, written by us: a failed write (a full disk) is an IoError naming the file and
+  // errno, never libpng's own "Write Error" on stderr.
+  std::vector<uchar> bytes;
+  if (!cv::imencode(std::string(".") + to_string(meta_.frames), image, bytes, params)) throw IoError(path.string() + ": cannot encode the image");
+  write_whole_file(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
   rows_.push_back(row);
 }
 

@@ -1,5 +1,7 @@
 #include "core/sim/sim_drive.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -194,54 +196,92 @@ std::vector<DatasetDrive> generate_dataset(const DatasetSpec& spec,
       }
     if (p.has_errors()) throw InputError(p);
   }
+  const bool created_out = !fs::exists(spec.out, ec);
   fs::create_directories(spec.out, ec);
   if (ec) throw IoError(spec.out.string() + ": cannot create the folder: " + ec.message());
 
   std::vector<DatasetDrive> out;
-  for (const std::string& name : spec.tracks) {
-    DriveSpec ds = spec.drive;
-    ds.track = name;
-    auto track = Track::make(name, road_length_for(ds));
-    for (int trial = 1; trial <= spec.trials; ++trial) {
-      ds.trial = trial;
-      DriveMeta m;
-      m.name = drive_name(name, trial);
-      m.track = name;
-      m.source = spec.source;
-      m.fps = ds.fps;
-      m.width = ds.width;
-      m.height = ds.height;
-      m.frames = FrameKind::png;
-      m.gaze = GazeInfo{60.0, "simulated eye tracker", "recorded"};
-      DriveWriter writer(spec.out / m.name, m, spec.force);
-      writer.set_png_compression(spec.png_compression);
-      writer.set_png_strategy(cv::IMWRITE_PNG_STRATEGY_RLE);
-      const std::string label = m.name;
-      DriveLock lock;
-      if (fs::exists(spec.out / m.name / ".lock", ec)) lock = DriveLock::acquire(spec.out / m.name);
-      DriveLog log = simulate_drive(
-          ds, &writer, track, [&](long done, long total) {
-            if (progress) progress(label, done, total);
-          },
-          false);
-      DatasetDrive r;
-      r.name = m.name;
-      r.track = name;
-      r.frames = log.frame_count;
-      r.overtakes = log.overtakes;
-      r.recovery_frames = log.recovery_frames;
-      r.overtake_frames = log.overtake_frames;
-      r.steering_min = log.steering_min;
-      r.steering_max = log.steering_max;
-      r.gaze_samples = static_cast<long>(log.gaze.size());
-      for (const auto& g : log.gaze) r.gaze_valid += g.valid ? 1 : 0;
-      out.push_back(r);
+  // Each drive is written into a hidden folder beside its target and renamed into place when whole,
+  // so that a failure (a full disk) leaves no partial drive; a new dataset folder is removed then.
+  fs::path tmp;
+  try {
+    for (const std::string& name : spec.tracks) {
+      DriveSpec ds = spec.drive;
+      ds.track = name;
+      auto track = Track::make(name, road_length_for(ds));
+      for (int trial = 1; trial <= spec.trials; ++trial) {
+        ds.trial = trial;
+        DriveMeta m;
+        m.name = drive_name(name, trial);
+        m.track = name;
+        m.source = spec.source;
+        m.fps = ds.fps;
+        m.width = ds.width;
+        m.height = ds.height;
+        m.frames = FrameKind::png;
+        m.gaze = GazeInfo{60.0, "simulated eye tracker", "recorded"};
+        const fs::path final_dir = spec.out / m.name;
+        tmp = spec.out / ("." + m.name + ".tmp." + std::to_string(::getpid()));
+        fs::remove_all(tmp, ec);
+        DriveWriter writer(tmp, m, false);
+        writer.set_png_compression(spec.png_compression);
+        writer.set_png_strategy(cv::IMWRITE_PNG_STRATEGY_RLE);
+        const std::string label = m.name;
+        DriveLog log = simulate_drive(
+            ds, &writer, track, [&](long done, long total) {
+              if (progress) progress(label, done, total);
+            },
+            false);
+        {
+          DriveLock lock;  // the drive replaced is not opened by an editor meanwhile
+          if (fs::exists(final_dir / ".lock", ec)) lock = DriveLock::acquire(final_dir);
+          if (fs::exists(final_dir, ec)) fs::remove_all(final_dir, ec);
+          if (ec) throw IoError(final_dir.string() + ": cannot replace the old drive: " + ec.message());
+          fs::rename(tmp, final_dir, ec);
+          if (ec) throw IoError(final_dir.string() + ": cannot move the new drive into place: " + ec.message());
+        }
+        tmp.clear();
+        fsync_directory(spec.out);
+        DatasetDrive r;
+        r.name = m.name;
+        r.track = name;
+        r.frames = log.frame_count;
+        r.overtakes = log.overtakes;
+        r.recovery_frames = log.recovery_frames;
+        r.overtake_frames = log.overtake_frames;
+        r.steering_min = log.steering_min;
+        r.steering_max = log.steering_max;
+        r.gaze_samples = static_cast<long>(log.gaze.size());
+        for (const auto& g : log.gaze) r.gaze_valid += g.valid ? 1 : 0;
+        out.push_back(r);
+      }
     }
+  } catch (const IoError& e) {
+    std::string what = e.what();
+    const std::string t = tmp.string();
+    if (!t.empty()) {
+      fs::remove_all(tmp, ec);
+      // Name the file as the user knows it: the drive's, not the hidden folder's.
+      const std::string final_dir = (tmp.parent_path() / tmp.filename().string().substr(1, tmp.filename().string().rfind(".tmp.") - 1)).string();
+      for (std::size_t at; (at = what.find(t)) != std::string::npos;) what.replace(at, t.size(), final_dir);
+    }
+    if (created_out) fs::remove_all(spec.out, ec);
+    throw IoError(what + (created_out ? " (nothing was kept: " + spec.out.string() + " is removed)"
+                                      : " (the drives written before stay; this one was not kept)"));
+  } catch (...) {
+    if (!tmp.empty()) fs::remove_all(tmp, ec);
+    if (created_out) fs::remove_all(spec.out, ec);
+    throw;
   }
   meta.seen.clear();
   meta.unseen.clear();
   for (const auto& t : track_names()) (track_style(t).seen ? meta.seen : meta.unseen).push_back(t);
-  write_dataset_json(spec.out, meta);
+  try {
+    write_dataset_json(spec.out, meta);
+  } catch (const IoError& e) {
+    if (created_out) fs::remove_all(spec.out, ec);
+    throw IoError(std::string(e.what()) + (created_out ? " (nothing was kept: " + spec.out.string() + " is removed)" : ""));
+  }
   return out;
 }
 

@@ -134,3 +134,35 @@ TEST(CliSim, BadArgumentsAreRefusedWithTheField) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_FALSE(fs::exists(tmp / "x"));
 }
+
+// A full disk (a 1 MB tmpfs): exit 1 with a message naming the file and the reason, no raw libpng
+// message, and no partial drive or dataset folder left behind.
+TEST(CliSim, FullDiskNamesTheFileAndLeavesNoPartialDrive) {
+  test::TempDir tmp;
+  const fs::path small_disk = tmp / "disk";
+  fs::create_directories(small_disk);
+  if (test::run("mount -t tmpfs -o size=1m tmpfs " + test::shell_quote(small_disk.string())).exit_code != 0)
+    GTEST_SKIP() << "cannot mount a small tmpfs here (needs root)";
+  struct Unmount {
+    fs::path p;
+    ~Unmount() { test::run("umount " + test::shell_quote(p.string())); }
+  } unmount{small_disk};
+  auto r = gazedrop("sim --out " + test::shell_quote((small_disk / "ds").string()) + " --tracks T1,T2 --seconds 20 --seed 1 --fps 10");
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_EQ(r.err.find("libpng"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("No space left on device"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find((small_disk / "ds" / "T1_01").string() + "/"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find(".tmp."), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(small_disk / "ds")) << "a partial dataset folder was left";
+  // Into an existing dataset: the drives written before stay whole, the failed one is not kept.
+  fs::create_directories(small_disk / "ds2");
+  test::write_text(small_disk / "ds2" / "keep.txt", "x");
+  auto f = gazedrop("sim --out " + test::shell_quote((small_disk / "ds2").string()) +
+                    " --force --tracks T1,T2 --seconds 20 --seed 1 --fps 10");
+  EXPECT_EQ(f.exit_code, 1) << f.err;
+  for (const auto& e : fs::directory_iterator(small_disk / "ds2")) {
+    const std::string name = e.path().filename().string();
+    EXPECT_EQ(name.find(".tmp."), std::string::npos) << name;
+    if (e.is_directory()) EXPECT_TRUE(fs::exists(e.path() / "drive.json")) << "partial drive " << name;
+  }
+}
