@@ -104,6 +104,7 @@ struct AppState {
   std::string flag_rule = "var>p95";  // f/F: the frames worth a look
   RetrainView retrain;
   FrameList list;
+  std::vector<std::string> quit_jobs;  // the quit prompt: the running jobs that quitting cancels
 
   const DriveState* drive() const { return drives.empty() ? nullptr : &drives[static_cast<std::size_t>(active)]; }
   DriveState* drive() { return drives.empty() ? nullptr : &drives[static_cast<std::size_t>(active)]; }

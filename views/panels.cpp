@@ -308,10 +308,22 @@ void draw_quit_prompt(Canvas& c, Rect r, const AppState& s) {
   int drives = 0;
   for (const auto& d : s.drives)
     if (d.unsaved_edits > 0) { unsaved += d.unsaved_edits; ++drives; }
-  std::vector<std::string> lines = {
-      std::to_string(unsaved) + " unsaved edits in " + std::to_string(drives) + (drives == 1 ? " drive." : " drives."),
-      "They are safe in the journal either way.", "", "y  save and quit", "n  quit without saving", "Esc  go back"};
-  int w = 46, h = static_cast<int>(lines.size()) + 2;
+  std::vector<std::string> lines;
+  if (unsaved > 0) {
+    lines.push_back(std::to_string(unsaved) + " unsaved edits in " + std::to_string(drives) + (drives == 1 ? " drive." : " drives."));
+    lines.push_back("They are safe in the journal either way.");
+  }
+  for (const auto& j : s.quit_jobs) lines.push_back("Running: " + j + ".");
+  if (!s.quit_jobs.empty()) lines.push_back(s.quit_jobs.size() == 1 ? "Quitting cancels it." : "Quitting cancels them.");
+  lines.push_back("");
+  if (unsaved > 0) {
+    lines.push_back("y  save and quit");
+    lines.push_back("n  quit without saving");
+  } else {
+    lines.push_back("y  quit");
+  }
+  lines.push_back("Esc  go back");
+  int w = 56, h = static_cast<int>(lines.size()) + 2;
   Rect box{r.x + (r.w - w) / 2, r.y + (r.h - h) / 2, w, h};
   Style bg{palette::white, palette::panel_bg};
   c.fill(box, U' ', bg);

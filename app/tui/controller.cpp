@@ -31,7 +31,20 @@ Controller::Controller(ReviewSession& session, ui::AppState& state, ui::Keymap k
   if (!d.editable) set_message("read-only: " + d.read_only_reason, true);
 }
 
-Controller::~Controller() = default;
+// Jobs first, each within a bounded time (docs/review-tui.md, "Background jobs"): the retraining
+// child is stopped and its partial model deleted, the export cancelled, the MC worker stopped.
+Controller::~Controller() {
+  retrain_.reset();
+  export_.reset();
+  worker_.reset();
+}
+
+std::vector<std::string> Controller::running_jobs() const {
+  std::vector<std::string> jobs;
+  if (retrain_ && !retrain_->finished()) jobs.push_back("retraining " + retrain_->request().out.filename().string());
+  if (export_ && !export_->done()) jobs.push_back("an export");
+  return jobs;
+}
 
 void Controller::apply_config(const TuiConfig& config) {
   state_.flag_rule = config.flag_rule;
@@ -329,7 +342,8 @@ bool Controller::on_action(Action a, long count) {
       break;
     case Action::help: state_.mode = ui::Mode::help; state_.help_scroll = 0; break;
     case Action::quit:
-      if (state_.any_unsaved()) state_.mode = ui::Mode::confirm_quit;
+      state_.quit_jobs = running_jobs();
+      if (state_.any_unsaved() || !state_.quit_jobs.empty()) state_.mode = ui::Mode::confirm_quit;
       else quit_ = true;
       break;
     case Action::redraw: break;

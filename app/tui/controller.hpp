@@ -66,6 +66,8 @@ class Controller {
   bool load_model(const std::optional<std::filesystem::path>& model);
   // Takes finished results and the jobs' progress into the state; true when something changed.
   bool poll_jobs();
+  // The jobs that quitting would cancel ("retraining retrained-2.gdm", "an export").
+  std::vector<std::string> running_jobs() const;
   // The running retraining, if any (for tests and the benchmark).
   const RetrainJob* retrain_job() const { return retrain_.get(); }
   // The executable that :retrain runs (default: this one, /proc/self/exe).
@@ -90,6 +92,8 @@ class Controller {
   void show_worst(std::size_t n);
   void start_prediction_job();
   void start_export(bool segment);
+  void cancel_jobs();
+  bool recheck_locks();
   void poll_export(std::vector<ui::JobStatus>& jobs, bool& changed);
   void apply_prediction(int drive, long frame, const FramePrediction& p);
   void start_retrain(int epochs);
@@ -109,6 +113,7 @@ class Controller {
   FrameGazeStatsCalculator gaze_stats_;
   std::vector<long> stats_next_;  // per drive: the next frame fill_gaze_stats computes
   double last_input_ = -1e9;      // steady seconds of the last key or click
+  double last_lock_check_ = -1e9; // steady seconds of the last retry of the read-only drives' locks
   std::function<void()> wake_;
   int mc_passes_ = 50;
   std::optional<std::filesystem::path> model_path_;

@@ -23,15 +23,11 @@ void Controller::run_command(const std::string& raw) {
   if (line == "q!") { quit_ = true; return; }
   if (line == "wq" || line == "x") {
     save_all();
-    if (!state_.any_unsaved()) quit_ = true;
+    if (!state_.any_unsaved()) on_action(Action::quit);  // still asks when jobs are running
     return;
   }
   if (line == "help" || line == "h") { state_.mode = ui::Mode::help; return; }
-  if (line == "cancel") {
-    if (retrain_ && !retrain_->finished()) { retrain_->cancel(); set_message("cancelling the retraining..."); }
-    else set_message("nothing to cancel", true);
-    return;
-  }
+  if (line == "cancel") { cancel_jobs(); return; }
   if (line == "model revert") { revert_model(); return; }
   if (line == "retrain" || line.rfind("retrain ", 0) == 0) {
     int epochs = 2;
@@ -164,14 +160,17 @@ bool Controller::handle_help_key(int key) {
   return true;
 }
 
+// y: save (when there are edits) and quit; n: quit without saving (only offered with edits: without,
+// it goes back like Esc). Quitting cancels the running jobs (~Controller).
 bool Controller::handle_quit_key(int key) {
+  const bool unsaved = state_.any_unsaved();
   if (key == 'y' || key == 'Y') {
-    save_all();
+    if (unsaved) save_all();
     if (!state_.any_unsaved()) quit_ = true;
     else state_.mode = ui::Mode::normal;
-  } else if (key == 'n' || key == 'N') {
+  } else if ((key == 'n' || key == 'N') && unsaved) {
     quit_ = true;  // the edits stay in the journal and come back on the next open
-  } else if (key == 27 || key == 'c') {
+  } else if (key == 27 || key == 'c' || key == 'n' || key == 'N') {
     state_.mode = ui::Mode::normal;
     set_message("not quitting");
   }

@@ -2,6 +2,7 @@
 #include <curses.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 #include "app/tui/controller.hpp"
@@ -85,6 +86,7 @@ void Controller::start_prediction_job() {
   job.source = &s.drive;
   job.segments = s.labels.segments();
   job.cache_key = DrivePredictionKey{model_identity_, s.labels.hash()}.cache_key(worker_->predictor());
+  job.save_cache = s.labels.editable();  // read-only means no writes into the drive, the cache included
   job.known = predictions_[a];
   label_hashes_[a] = s.labels.hash();
   // Nearest frames to the cursor first.
@@ -119,6 +121,20 @@ void Controller::start_export(bool segment) {
   set_message("exporting into " + state_.export_dir + "/ ...");
 }
 
+void Controller::cancel_jobs() {
+  std::vector<std::string> what;
+  if (retrain_ && !retrain_->finished()) {
+    retrain_->cancel();
+    what.push_back("the retraining");
+  }
+  if (export_ && !export_->done() && !export_->cancelled()) {
+    export_->cancel();
+    what.push_back("the export");
+  }
+  if (what.empty()) { set_message("nothing to cancel (no retraining or export is running)", true); return; }
+  set_message("cancelling " + (what.size() == 2 ? what[0] + " and " + what[1] : what[0]) + "...");
+}
+
 void Controller::poll_export(std::vector<ui::JobStatus>& jobs, bool& changed) {
   if (!export_) return;
   if (!export_->done()) {
@@ -129,13 +145,47 @@ void Controller::poll_export(std::vector<ui::JobStatus>& jobs, bool& changed) {
   auto files = export_->files();
   export_.reset();
   changed = true;
+  if (error == "cancelled") {
+    set_message("export cancelled (the files it wrote before stay in " + state_.export_dir + "/)");
+    return;
+  }
   if (!error.empty()) { set_message("export failed: " + error, true); return; }
   if (files.size() == 1) set_message("wrote " + files[0].string());
   else if (!files.empty()) set_message("wrote " + std::to_string(files.size()) + " files: " + files.front().filename().string() + " ... " + files.back().filename().string() + " in " + state_.export_dir);
 }
 
-bool Controller::poll_jobs() {
+// Every 2 s: a read-only drive whose other editor has ended becomes editable, and a drive still
+// locked names its current holder (never the pid of one that is gone).
+bool Controller::recheck_locks() {
+  const double now = std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  if (now - last_lock_check_ < 2.0) return false;
+  last_lock_check_ = now;
   bool changed = false;
+  for (std::size_t i = 0; i < session_.drives().size(); ++i) {
+    ui::DriveState& d = state_.drives[i];
+    if (d.editable) continue;
+    const std::string before = d.read_only_reason;
+    Problems warnings;
+    const bool now_editable = session_.retry_edit(i, warnings);
+    if (now_editable && static_cast<int>(i) == state_.active) {
+      sync_labels();                       // the other editor may have saved other labels
+      if (worker_) start_prediction_job();  // its results are cached from now on
+    } else {
+      session_.sync_labels(i, d);
+    }
+    if (now_editable) {
+      set_message(d.name + " is editable now: its edit lock is free (the other gazedrop has ended)");
+      changed = true;
+    } else if (d.read_only_reason != before) {
+      if (static_cast<int>(i) == state_.active) set_message("read-only: " + d.read_only_reason, true);
+      changed = true;
+    }
+  }
+  return changed;
+}
+
+bool Controller::poll_jobs() {
+  bool changed = recheck_locks();
   poll_retrain(changed);
   std::vector<ui::JobStatus> export_jobs;
   poll_export(export_jobs, changed);
@@ -247,7 +297,7 @@ void Controller::poll_retrain(bool& changed) {
   v.after_seen = j.after().seen;
   v.after_unseen = j.after().unseen;
   v.message = j.phase() == RetrainJob::Phase::evaluating ? "measuring validation MAE before and after" : j.message();
-  if (j.finished()) finish_retrain();
+  if (j.finished() && !j.child_running()) finish_retrain();  // a cancelled child is reaped (and its file deleted) first
 }
 
 void Controller::finish_retrain() {

@@ -17,9 +17,13 @@ ExportTask::ExportTask(const Drive& drive, Segments segments, std::vector<FrameP
       c.predictions = predictions;
       c.estimated = estimated.get();
       c.model_name = model_name;
+      c.cancel = &cancel_;
       auto files = run_export(c, plan, [this](long d, long t) { progress_ = d; total_ = t; });
       std::lock_guard lock(mutex_);
       files_ = std::move(files);
+    } catch (const ExportCancelled&) {
+      std::lock_guard lock(mutex_);
+      error_ = "cancelled";
     } catch (const InputError& e) {
       std::lock_guard lock(mutex_);
       error_ = e.problems().items().empty() ? e.what() : e.problems().items().front().str();
@@ -31,7 +35,10 @@ ExportTask::ExportTask(const Drive& drive, Segments segments, std::vector<FrameP
   });
 }
 
-ExportTask::~ExportTask() { thread_.join(); }
+ExportTask::~ExportTask() {
+  cancel_ = true;
+  thread_.join();
+}
 
 double ExportTask::fraction() const { return total_ > 0 ? static_cast<double>(progress_) / static_cast<double>(total_) : 0.0; }
 

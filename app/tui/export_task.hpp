@@ -19,8 +19,11 @@ class ExportTask {
   // Copies what it needs (segments, predictions); `drive` must outlive the task.
   ExportTask(const Drive& drive, Segments segments, std::vector<FramePrediction> predictions, std::string model_name,
              std::optional<std::filesystem::path> gaze_model, ExportPlan plan);
-  ~ExportTask();  // waits for the export to finish
+  ~ExportTask();  // cancels the export and waits for the frame in progress
 
+  // Stops the export before its next frame (the files written so far stay); done() follows shortly.
+  void cancel() { cancel_ = true; }
+  bool cancelled() const { return cancel_; }
   bool done() const { return done_; }
   double fraction() const;
   std::string label() const { return label_; }
@@ -31,7 +34,7 @@ class ExportTask {
 
  private:
   std::string label_, detail_;
-  std::atomic<bool> done_{false};
+  std::atomic<bool> done_{false}, cancel_{false};
   std::atomic<long> progress_{0}, total_{1};
   mutable std::mutex mutex_;
   std::vector<std::filesystem::path> files_;

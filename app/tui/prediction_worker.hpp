@@ -2,7 +2,9 @@
 // drive's predictions (deterministic + MC) frame by frame in the order it is given (nearest to the
 // cursor first), publishes results for the UI thread to take, saves them to the drive's cache every
 // few seconds and at the end, and can be re-prioritised, replaced or cancelled at any moment. It
-// never touches ncurses; it wakes the UI loop through a callback.
+// never touches ncurses; it wakes the UI loop through a callback. Its destructor never waits long: a
+// frame that does not finish within a bounded time leaves the thread behind (docs/review-tui.md,
+// "Background jobs").
 #pragma once
 #include <atomic>
 #include <condition_variable>
@@ -25,6 +27,7 @@ struct PredictionJob {
   const Drive* source = nullptr;
   Segments segments;           // the labels the predictions use (they pick the network)
   std::string cache_key;       // where to save (prediction_cache_key)
+  bool save_cache = true;      // false for a read-only drive: nothing is written into it
   std::vector<FramePrediction> known;  // one per frame; known entries are kept, the rest computed
   std::vector<long> order;             // frames to compute, in this order
 };
@@ -32,11 +35,18 @@ struct PredictionJob {
 class PredictionWorker {
  public:
   PredictionWorker(std::unique_ptr<Predictor> predictor, std::function<void()> wake);
-  ~PredictionWorker();  // cancels the job and joins the thread
+  // Cancels the job and joins the thread, waiting at most `stop_timeout_s`; a thread still busy
+  // then (a library call that never returns) is detached with the state it uses, and counted by
+  // abandoned_threads().
+  ~PredictionWorker();
   PredictionWorker(const PredictionWorker&) = delete;
   PredictionWorker& operator=(const PredictionWorker&) = delete;
 
-  const Predictor& predictor() const { return *predictor_; }
+  static constexpr double stop_timeout_s = 2.0;
+  // Worker threads left running by a destructor in this process: exit with _exit, not exit, then.
+  static int abandoned_threads();
+
+  const Predictor& predictor() const;
   // Replaces the current job (the old one stops after its current frames, its results are saved).
   void submit(PredictionJob job);
   // Computes this frame next, if the current job has it pending.
@@ -60,18 +70,11 @@ class PredictionWorker {
   Status status() const;
 
  private:
-  void run();
-  void save(const PredictionJob& job);
+  struct State;  // what the thread uses; shared with it, so that a detached thread never dangles
+  static void run(State& s);
+  static void save(State& s, const PredictionJob& job);
 
-  std::unique_ptr<Predictor> predictor_;
-  std::function<void()> wake_;
-  mutable std::mutex mutex_;
-  std::condition_variable cv_;
-  std::optional<PredictionJob> job_;  // guarded by mutex_
-  std::deque<long> queue_;            // frames still to compute
-  std::vector<Result> results_;
-  Status status_;
-  std::atomic<bool> stop_{false}, cancel_job_{false};
+  std::shared_ptr<State> state_;
   std::thread thread_;
 };
 

@@ -2,12 +2,16 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <spawn.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <cstring>
+#include <thread>
 
 #include <nlohmann/json.hpp>
 
@@ -21,44 +25,91 @@ RetrainJob::RetrainJob(RetrainRequest r) : req_(std::move(r)) {
   child_ = spawn({req_.executable.string(), "train", req_.dataset.string(), "--init", req_.current_model.string(), "--out",
                   req_.out.string(), "--epochs", std::to_string(req_.epochs), "--threads", "1", "--progress-fd", "3"},
                  fds[1], -1);
+  train_pid_ = child_;
   ::close(fds[1]);
   pipe_ = fds[0];
   ::fcntl(pipe_, F_SETFL, O_NONBLOCK);
 }
 
-RetrainJob::~RetrainJob() {
-  if (child_ > 0) {
-    ::kill(child_, SIGTERM);
-    ::waitpid(child_, nullptr, 0);
+namespace {
+
+// Waits up to `seconds` for the child to exit; true when it was reaped.
+bool reap_within(pid_t pid, double seconds) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (true) {
+    pid_t r = ::waitpid(pid, nullptr, WNOHANG);
+    if (r == pid || (r < 0 && errno != EINTR)) return true;
+    if (std::chrono::steady_clock::now() >= end) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
-  if (pipe_ >= 0) ::close(pipe_);
 }
 
+}  // namespace
+
+RetrainJob::~RetrainJob() {
+  // Never blocks for long: the train child stops after its current step on SIGTERM; one that does
+  // not within a second is killed. A run that did not finish never leaves a model file.
+  if (child_ > 0) {
+    ::kill(child_, SIGTERM);
+    if (!reap_within(child_, 1.0)) {
+      ::kill(child_, SIGKILL);
+      reap_within(child_, 5.0);
+    }
+    child_ = -1;
+  }
+  if (pipe_ >= 0) ::close(pipe_);
+  if (phase_ != Phase::done) remove_partial_model();
+}
+
+void RetrainJob::remove_partial_model() const {
+  std::error_code ec;
+  std::filesystem::remove(req_.out, ec);
+  // What atomic_write_file of the train child leaves when it is killed inside a write.
+  if (train_pid_ > 0)
+    std::filesystem::remove(req_.out.parent_path() / ("." + req_.out.filename().string() + ".tmp." + std::to_string(train_pid_)), ec);
+}
+
+// posix_spawn, not fork: a fork in this threaded process runs the libraries' fork handlers (OpenBLAS
+// tears its thread pool down under a running call in the MC worker) and copies locks held by other
+// threads; posix_spawn runs none of that (docs/review-tui.md, "Background jobs").
 pid_t RetrainJob::spawn(const std::vector<std::string>& args, int progress_fd, int stdout_fd) {
   int log = ::open(req_.log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
   if (log < 0) throw IoError(errno_message("cannot open the retraining log", req_.log));
-  pid_t pid = ::fork();
-  if (pid < 0) {
-    ::close(log);
+  // Above fd 3, so that dup2 onto 0..3 never meets a source that is itself a target.
+  int progress = progress_fd >= 0 ? ::fcntl(progress_fd, F_DUPFD_CLOEXEC, 10) : -1;
+  int out = stdout_fd >= 0 ? ::fcntl(stdout_fd, F_DUPFD_CLOEXEC, 10) : -1;
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_adddup2(&fa, out >= 0 ? out : log, 1);
+  posix_spawn_file_actions_adddup2(&fa, log, 2);
+  if (progress >= 0) posix_spawn_file_actions_adddup2(&fa, progress, 3);
+  // The child starts with default signal handling and nothing blocked, whatever the TUI installed.
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  sigset_t defaults, none;
+  sigemptyset(&defaults);
+  for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGPIPE, SIGWINCH}) sigaddset(&defaults, sig);
+  sigemptyset(&none);
+  posix_spawnattr_setsigdefault(&attr, &defaults);
+  posix_spawnattr_setsigmask(&attr, &none);
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGDEF | POSIX_SPAWN_SETSIGMASK);
+  std::vector<char*> argv;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  pid_t pid = -1;
+  int rc = ::posix_spawn(&pid, argv[0], &fa, &attr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  posix_spawnattr_destroy(&attr);
+  ::close(log);
+  if (progress >= 0) ::close(progress);
+  if (out >= 0) ::close(out);
+  if (rc != 0) {
+    errno = rc;
     throw IoError(errno_message("cannot start the training process", req_.executable));
   }
-  if (pid == 0) {
-    // The child: low priority, no terminal, logs to the file, progress on fd 3.
-    [[maybe_unused]] int rc = ::setpriority(PRIO_PROCESS, 0, 10);
-    int devnull = ::open("/dev/null", O_RDONLY);
-    ::dup2(devnull, 0);
-    ::dup2(stdout_fd >= 0 ? stdout_fd : log, 1);
-    ::dup2(log, 2);
-    if (progress_fd >= 0) ::dup2(progress_fd, 3);
-    ::signal(SIGINT, SIG_DFL);
-    ::signal(SIGTERM, SIG_DFL);
-    std::vector<char*> argv;
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    ::execv(argv[0], argv.data());
-    _exit(127);
-  }
-  ::close(log);
+  // Low priority (nice 10), set from here: posix_spawn has no attribute for it.
+  [[maybe_unused]] int prio = ::setpriority(PRIO_PROCESS, static_cast<id_t>(pid), 10);
   return pid;
 }
 
@@ -130,6 +181,9 @@ void RetrainJob::start_eval(bool after) {
 bool RetrainJob::poll() {
   if (finished() && child_ < 0) return false;
   bool changed = false;
+  // A cancelled child that is still busy after a few seconds (loading the data) is killed.
+  if (phase_ == Phase::cancelled && child_ > 0 && std::chrono::steady_clock::now() - cancelled_at_ > std::chrono::seconds(3))
+    ::kill(child_, SIGKILL);
   if (pipe_ >= 0) {
     char buf[4096];
     ssize_t n;
@@ -162,8 +216,7 @@ bool RetrainJob::poll() {
       std::string how = WIFSIGNALED(status) ? std::string("killed by signal ") + std::to_string(WTERMSIG(status))
                                             : "exit status " + std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1);
       if (phase_ == Phase::cancelled) {
-        std::error_code ec;
-        std::filesystem::remove(req_.out, ec);  // a cancelled run never becomes a model
+        remove_partial_model();  // a cancelled run never becomes a model
       } else if (phase_ == Phase::training) {
         if (ok) start_eval(false);
         else fail("training failed (" + how + "): " + log_tail());
@@ -195,6 +248,7 @@ void RetrainJob::cancel() {
   if (finished()) return;
   phase_ = Phase::cancelled;
   message_ = "cancelled; the current model is unchanged";
+  cancelled_at_ = std::chrono::steady_clock::now();
   if (child_ > 0) ::kill(child_, SIGINT);
 }
 

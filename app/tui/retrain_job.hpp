@@ -6,8 +6,8 @@
 #pragma once
 #include <sys/types.h>
 
+#include <chrono>
 #include <cmath>
-
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -30,13 +30,17 @@ class RetrainJob {
   enum class Phase { training, evaluating, done, failed, cancelled };
 
   explicit RetrainJob(RetrainRequest r);  // starts the train child; throws IoError
-  ~RetrainJob();                          // a child still running is stopped (SIGTERM) and reaped
+  // A child still running is stopped (SIGTERM, SIGKILL after 1 s) and reaped; unless the job is
+  // done, the model file it was writing is deleted.
+  ~RetrainJob();
   RetrainJob(const RetrainJob&) = delete;
   RetrainJob& operator=(const RetrainJob&) = delete;
 
   // Reads what the children wrote and notices their exits; true when something changed. Never blocks.
   bool poll();
-  void cancel();  // SIGINT to the child: it stops after its current step
+  void cancel();  // SIGINT to the child: it stops after its current step; the partial model is deleted
+  // True while a child (train or eval) runs: a cancelled job is over once this is false.
+  bool child_running() const { return child_ > 0; }
 
   Phase phase() const { return phase_; }
   bool finished() const { return phase_ == Phase::done || phase_ == Phase::failed || phase_ == Phase::cancelled; }
@@ -67,10 +71,13 @@ class RetrainJob {
   void start_eval(bool after);
   void fail(const std::string& why);
   std::string log_tail() const;
+  void remove_partial_model() const;
 
   RetrainRequest req_;
   Phase phase_ = Phase::training;
   pid_t child_ = -1;
+  pid_t train_pid_ = -1;
+  std::chrono::steady_clock::time_point cancelled_at_;  // the train child (its temporary file is named after it)
   int pipe_ = -1;    // the child's progress (train) or stdout (eval)
   std::string buffer_, eval_out_;
   bool eval_after_ = false;

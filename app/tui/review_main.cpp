@@ -1,7 +1,11 @@
 #include "app/tui/review_main.hpp"
 
+#include <unistd.h>
+
 #include <chrono>
+#include <cstdio>
 #include <iostream>
+#include <optional>
 
 #include <curses.h>
 
@@ -68,6 +72,20 @@ void event_loop(Terminal& term, Controller& ctl, ui::AppState& state) {
   }
 }
 
+// Stops the jobs (each within a bounded time; the journal is on disk already). A worker thread stuck
+// in a library call cannot be joined: then the process ends with _exit, without running the static
+// destructors under it (docs/review-tui.md, "Background jobs").
+int finish(std::optional<Controller>& controller, int code) {
+  controller.reset();
+  if (PredictionWorker::abandoned_threads() > 0) {
+    std::cerr << "gazedrop: a background job did not stop in time; exiting without it\n";
+    std::cerr.flush();
+    std::fflush(nullptr);
+    ::_exit(code);
+  }
+  return code;
+}
+
 }  // namespace
 
 int run_review(const std::vector<std::filesystem::path>& paths) {
@@ -86,7 +104,8 @@ int run_review(const std::vector<std::filesystem::path>& paths) {
   TuiConfig config = load_tui_config(tui_config_path());
   for (const auto& p : config.problems) std::cerr << p << "\n";
   ui::AppState state;
-  Controller ctl(*session, state, config.keymap);
+  std::optional<Controller> controller(std::in_place, *session, state, config.keymap);
+  Controller& ctl = *controller;
   if (problems.warning_count() > 0)
     state.message = std::to_string(problems.warning_count()) + " warnings while opening (gazedrop info shows them)";
   ctl.apply_config(config);
@@ -108,14 +127,14 @@ int run_review(const std::vector<std::filesystem::path>& paths) {
     // The terminal is restored by Terminal's destructor before we print; the journal holds every edit.
     std::cerr << "gazedrop: " << e.what() << "\n";
     if (!log.empty()) std::cerr << "(library messages are in " << log << "; your edits are in each drive's labels.journal)\n";
-    return exit_failed;
+    return finish(controller, exit_failed);
   }
   long unsaved = 0;
   for (const auto& d : state.drives) unsaved += d.unsaved_edits;
   if (unsaved > 0)
     std::cerr << "gazedrop: " << unsaved << " unsaved edits are kept in labels.journal and come back when you reopen\n";
   if (Terminal::stop_requested()) std::cerr << "gazedrop: stopped by a signal; every edit is in the journal\n";
-  return exit_ok;
+  return finish(controller, exit_ok);
 }
 
 }  // namespace gd::app

@@ -52,6 +52,7 @@ static void open_drive(const fs::path& dir, const Dataset* dataset, std::vector<
 
 ReviewSession ReviewSession::open(const std::vector<fs::path>& paths, Problems& problems, LabelStoreOptions options) {
   ReviewSession s;
+  s.options_ = options;
   GazeModels gaze_models;
   for (const auto& path : paths) {
     std::error_code ec;
@@ -89,6 +90,24 @@ std::optional<fs::path> ReviewSession::gaze_model_path(std::size_t i) const {
     return Dataset::open(*s.dataset_dir, ignored).gaze_model_path();
   } catch (const InputError&) {
     return std::nullopt;
+  }
+}
+
+bool ReviewSession::retry_edit(std::size_t i, Problems& problems) {
+  DriveSession& s = drives_[i];
+  if (s.labels.editable()) return false;
+  try {
+    DriveLock::acquire(s.drive.path()).release();  // free now? (open_for_edit takes it for good)
+    Problems local;
+    LabelStore labels = LabelStore::open_for_edit(s.drive, local, options_);
+    for (const auto& p : local.items())
+      if (p.severity == Severity::warning) problems.add(p);
+    s.labels = std::move(labels);
+    s.read_only_reason.clear();
+    return true;
+  } catch (const InputError& e) {
+    if (!e.problems().items().empty()) s.read_only_reason = e.problems().items().front().message;
+    return false;
   }
 }
 

@@ -10,6 +10,7 @@
 #include "core/drive/dataset.hpp"
 #include "core/drive/drive.hpp"
 #include "core/gaze/estimated_gaze.hpp"
+#include "core/labels/drive_lock.hpp"
 #include "core/labels/label_store.hpp"
 #include "views/app_state.hpp"
 
@@ -38,12 +39,17 @@ class ReviewSession {
   // The driving model named by the first dataset that names one.
   const std::optional<std::filesystem::path>& model_path() const { return model_; }
   std::optional<std::filesystem::path> gaze_model_path(std::size_t drive) const;
+  // A read-only drive whose lock is free now (its other editor ended, even by kill -9: the kernel
+  // drops a dead holder's lock) is opened for editing: true then. Otherwise its reason is renewed
+  // (another holder, another pid). Cheap when the lock is still held: one open and one flock.
+  bool retry_edit(std::size_t i, Problems& problems);
   // Refreshes the label-derived fields of a drive's state after an edit or save.
   void sync_labels(std::size_t i, ui::DriveState& state) const;
 
  private:
   std::vector<DriveSession> drives_;
   std::optional<std::filesystem::path> model_;
+  LabelStoreOptions options_;
 };
 
 }  // namespace gd::app

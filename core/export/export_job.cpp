@@ -80,6 +80,7 @@ TimelineData timeline_data(const DriveExportContext& c, FrameRange range, FrameG
   t.first_frame = range.first;
   t.segments = c.segments;
   for (long f = range.first; f <= range.last; ++f) {
+    if (c.cancel && *c.cancel) throw ExportCancelled();
     t.t.push_back(d.frames()[static_cast<std::size_t>(f)].t);
     t.human.push_back(d.frames()[static_cast<std::size_t>(f)].steering);
     const FramePrediction* p = prediction(c, f);
@@ -141,6 +142,7 @@ std::vector<fs::path> run_export(const DriveExportContext& c, const ExportPlan& 
     const std::string name = c.drive->folder_name(), span = "_f" + six(r.first) + "-" + six(r.last);
     if (p.what.count(ExportWhat::overlay))
       for (long f = r.first; f <= r.last; ++f) {
+        if (c.cancel && *c.cancel) throw ExportCancelled();
         fs::path path = p.out / (name + "_f" + six(f) + "_overlay.png");
         write_png(path, render_overlay(overlay_data(c, f, stats), oo));
         step(path);
@@ -156,6 +158,11 @@ std::vector<fs::path> run_export(const DriveExportContext& c, const ExportPlan& 
       cv::VideoWriter video;
       double fps = c.drive->meta().fps > 0 ? c.drive->meta().fps : 10;
       for (long f = r.first; f <= r.last; ++f) {
+        if (c.cancel && *c.cancel) {
+          video.release();
+          fs::remove(tmp, ec);
+          throw ExportCancelled();
+        }
         cv::Mat frame = render_overlay(overlay_data(c, f, stats), oo);
         if (!video.isOpened() &&
             !video.open(tmp.string(), cv::CAP_OPENCV_MJPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps, frame.size()))

@@ -5,10 +5,12 @@
 //   <drive>_frames.csv, <drive>_annotations.csv.
 // Existing files are refused (all of them listed) unless `force`; nothing is written into the drive.
 #pragma once
+#include <atomic>
 #include <filesystem>
 #include <functional>
 #include <optional>
 #include <set>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -39,6 +41,13 @@ struct DriveExportContext {
   std::string model_name;
   GazeMapSettings gaze;
   double steering_range = 0;  // overlay strip half width, deg; 0 = from the drive's steering (set by overlay_data)
+  const std::atomic<bool>* cancel = nullptr;  // when set, the export stops before the next frame (ExportCancelled)
+};
+
+// Thrown by run_export (and timeline_data) when the context's cancel flag is set; the files written
+// before stay, none is left half written.
+struct ExportCancelled : std::runtime_error {
+  ExportCancelled() : std::runtime_error("export cancelled") {}
 };
 
 // The overlay of one frame (real gaze at the frame's size, estimated map, trail, numbers).
