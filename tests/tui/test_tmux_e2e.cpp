@@ -10,6 +10,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <nlohmann/json.hpp>
 
+#include "core/labels/drive_lock.hpp"
+#include "core/util/problem.hpp"
 #include "tests/support/temp_dir.hpp"
 
 using namespace gd;
@@ -173,6 +175,52 @@ TEST(TmuxEndToEnd, SigtermRestoresTheTerminalAndKeepsTheEdit) {
   auto info = test::run(std::string(GAZEDROP_BIN) + " info " + test::shell_quote((tmp / "T2_01").string()));
   EXPECT_NE(info.out.find("1 unsaved edits in labels.journal"), std::string::npos) << info.out;
 }
+
+// SIGTERM or SIGHUP (a closed terminal) while a retraining runs and the MC worker computes: the
+// process exits within seconds, its training child is gone, the partial model is deleted and the
+// drives' locks are free.
+class SignalDuringRetrain : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(SignalDuringRetrain, ExitsPromptlyAndLeavesNothingBehind) {
+  if (test::run("command -v tmux").exit_code != 0) GTEST_SKIP() << "tmux is not installed";
+  test::TempDir tmp;
+  fs::copy(fs::path(GAZEDROP_SOURCE_DIR) / "sample_data", tmp / "data", fs::copy_options::recursive);
+  std::error_code ec;
+  for (auto& e : fs::directory_iterator(tmp / "data"))
+    if (e.is_directory()) fs::remove_all(e.path() / ".gazedrop", ec);
+  Tmux t(tmp.path());
+  ASSERT_TRUE(t.start(std::string(GAZEDROP_BIN) + " review data; echo exit=$?"));
+  ASSERT_NE(t.wait_for("MC T=50").find("MC T=50"), std::string::npos) << t.screen();
+  t.keys(": r e t r a i n Space e p o c h s = 5 0 0 Enter");
+  ASSERT_NE(t.wait_for("retraining retrained-1.gdm").find("retraining retrained-1.gdm"), std::string::npos) << t.screen();
+  auto first_line = [](std::string v) { return v.substr(0, v.find('\n')); };
+  const std::string shell = first_line(test::run(t.base() + " display -p -t e2e '#{pane_pid}'").out);
+  const std::string pid = first_line(test::run("pgrep -P " + shell).out);
+  ASSERT_FALSE(pid.empty());
+  const std::string child = first_line(test::run("pgrep -P " + pid).out);
+  ASSERT_FALSE(child.empty()) << "no training child";
+  // Until its first epoch is saved (then a half-written model exists), or a minute.
+  for (int i = 0; i < 600 && !fs::exists(tmp / "data" / "models" / "retrained-1.gdm"); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  const auto t0 = std::chrono::steady_clock::now();
+  ASSERT_EQ(test::run(std::string("kill -") + GetParam() + " " + pid).exit_code, 0);
+  const std::string s = t.wait_for("exit=", 10);
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_NE(s.find("exit="), std::string::npos) << "gazedrop did not exit on SIG" << GetParam() << ":\n" << s;
+  EXPECT_LT(took, 6.0);
+  EXPECT_NE(test::run("kill -0 " + child).exit_code, 0) << "the training child " << child << " is still running";
+  EXPECT_FALSE(fs::exists(tmp / "data" / "models" / "retrained-1.gdm")) << "the partial model was left";
+  for (auto& e : fs::directory_iterator(tmp / "data"))
+    if (fs::exists(e.path() / "drive.json")) {
+      try {
+        DriveLock::acquire(e.path());
+      } catch (const InputError& err) {
+        ADD_FAILURE() << "still locked: " << err.what();
+      }
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(Signals, SignalDuringRetrain, ::testing::Values("TERM", "HUP"));
 
 TEST(TmuxEndToEnd, TinyTerminalSaysSoAndQuits) {
   if (test::run("command -v tmux").exit_code != 0) GTEST_SKIP() << "tmux is not installed";
