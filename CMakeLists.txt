@@ -50,8 +50,10 @@ if(GAZEDROP_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "GAZEDROP_FUZZ needs clang (libFuzzer): CC=clang-14 CXX=clang++-14 cmake ...")
   endif()
-  # Coverage for libFuzzer in our code; the harnesses link the fuzzer itself (tests/fuzz).
-  target_compile_options(gazedrop_flags INTERFACE -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -g)
+  # Coverage for libFuzzer in our code; the harnesses link the fuzzer itself (tests/fuzz). -O1 builds
+  # in half the time of -O2 and runs nearly as fast under ASan.
+  target_compile_options(gazedrop_flags INTERFACE -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                                                  -O1 -gline-tables-only)
   target_link_options(gazedrop_flags INTERFACE -fsanitize=address,undefined)
 endif()
 # The source tree's sample_data, the last place `gazedrop` with no argument looks.

@@ -22,7 +22,7 @@ if [ "${1:-}" = --stop ]; then stop=1; shift; fi
 
 build=build-fuzz
 if [ ! -f $build/CMakeCache.txt ]; then
-  CC=clang-14 CXX=clang++-14 cmake -S . -B $build -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGAZEDROP_FUZZ=ON \
+  CC=clang-14 CXX=clang++-14 cmake -S . -B $build -DCMAKE_BUILD_TYPE=Fuzz -DGAZEDROP_FUZZ=ON \
     -DGAZEDROP_BUILD_BENCH=OFF >/dev/null
 fi
 cmake --build $build --target fuzz_$target -j"${FUZZ_JOBS:-2}" >/dev/null

@@ -6,9 +6,23 @@ set(GAZEDROP_FUZZ_TARGETS
   driving_model gaze_model gaze_cache prediction_cache
   import_udacity import_pupil import_tobii_csv import_tobii_tsv import_dreyeve import_datad)
 
+set(reader_core gazedrop_core)
+if(GAZEDROP_FUZZ)
+  # The harnesses need the readers, not the simulator, training, export or inference: compiling only
+  # these sources with clang and the sanitizers halves the fuzz build.
+  get_target_property(core_sources gazedrop_core SOURCES)
+  list(FILTER core_sources EXCLUDE REGEX "/(sim|train|export)/|/infer/(predictor|drive_predictions)|/gaze/(estimate_drive|estimated_gaze|gaze_eval|frame_gaze_stats|saliency)")
+  add_library(gazedrop_fuzz_core STATIC ${core_sources})
+  target_include_directories(gazedrop_fuzz_core PUBLIC ${PROJECT_SOURCE_DIR})
+  target_include_directories(gazedrop_fuzz_core SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+  target_link_libraries(gazedrop_fuzz_core
+    PUBLIC ${OpenCV_LIBS} Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads PRIVATE gazedrop_flags)
+  set(reader_core gazedrop_fuzz_core)
+endif()
+
 add_library(gazedrop_fuzz_support STATIC fuzz_support.cpp)
 target_include_directories(gazedrop_fuzz_support PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(gazedrop_fuzz_support PUBLIC gazedrop_core PRIVATE gazedrop_flags)
+target_link_libraries(gazedrop_fuzz_support PUBLIC ${reader_core} PRIVATE gazedrop_flags)
 
 foreach(t IN LISTS GAZEDROP_FUZZ_TARGETS)
   if(GAZEDROP_FUZZ)
@@ -23,8 +37,6 @@ foreach(t IN LISTS GAZEDROP_FUZZ_TARGETS)
   target_link_libraries(fuzz_${t} PRIVATE gazedrop_fuzz_support gazedrop_flags)
 endforeach()
 
-if(NOT GAZEDROP_FUZZ)
-  # Writes the binary seeds of corpus/ (models and caches cannot be cut from sample_data).
-  add_executable(make_fuzz_seeds make_fuzz_seeds.cpp)
-  target_link_libraries(make_fuzz_seeds PRIVATE gazedrop_fuzz_support gazedrop_flags)
-endif()
+# Writes the binary seeds of corpus/ (models and caches cannot be cut from sample_data).
+add_executable(make_fuzz_seeds make_fuzz_seeds.cpp)
+target_link_libraries(make_fuzz_seeds PRIVATE gazedrop_fuzz_support gazedrop_flags)
