@@ -1,6 +1,6 @@
 # One fuzz harness per reader (docs/testing.md). With GAZEDROP_FUZZ (clang) each becomes a libFuzzer
-# program fuzz_<name>; otherwise the same source is linked with replay_main.cpp into replay_<name>,
-# and ctest replays its corpus, corpus/<name>/, through it (under the sanitizers in CI).
+# program fuzz_<name>. In every build the same source is also linked with replay_main.cpp into
+# replay_<name>, and ctest replays its corpus, corpus/<name>/, through it (under the sanitizers in CI).
 set(GAZEDROP_FUZZ_TARGETS
   drive_json frames_csv gaze_csv gaze_maps labels_json labels_journal dataset_json
   driving_model gaze_model gaze_cache prediction_cache
@@ -28,13 +28,13 @@ foreach(t IN LISTS GAZEDROP_FUZZ_TARGETS)
   if(GAZEDROP_FUZZ)
     add_executable(fuzz_${t} fuzz_${t}.cpp)
     target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
-  else()
-    add_executable(fuzz_${t} fuzz_${t}.cpp replay_main.cpp)
-    set_target_properties(fuzz_${t} PROPERTIES OUTPUT_NAME replay_${t})
-    add_test(NAME fuzz_replay.${t} COMMAND replay_${t} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${t})
-    set_tests_properties(fuzz_replay.${t} PROPERTIES TIMEOUT 120 LABELS fuzz_replay)
+    target_link_libraries(fuzz_${t} PRIVATE gazedrop_fuzz_support gazedrop_flags)
   endif()
-  target_link_libraries(fuzz_${t} PRIVATE gazedrop_fuzz_support gazedrop_flags)
+  add_executable(replay_${t} fuzz_${t}.cpp replay_main.cpp)
+  target_link_libraries(replay_${t} PRIVATE gazedrop_fuzz_support gazedrop_flags)
+  add_test(NAME fuzz_replay.${t} COMMAND replay_${t} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${t})
+  set_tests_properties(fuzz_replay.${t} PROPERTIES TIMEOUT 120 LABELS fuzz_replay
+                       ENVIRONMENT "UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1")
 endforeach()
 
 # Writes the binary seeds of corpus/ (models and caches cannot be cut from sample_data).
