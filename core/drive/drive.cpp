@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/drive/frame_cache.hpp"
+#include "core/import/image_header.hpp"
 
 namespace gd {
 
@@ -55,6 +56,13 @@ std::filesystem::path Drive::gaze_map_path(long frame) const {
 }
 
 static cv::Mat decode_frame(const std::filesystem::path& path, int width, int height) {
+  // The header's size before decoding: a small file can claim a huge image, and decoding it would
+  // take seconds and gigabytes before the size check below.
+  if (auto h = read_image_header(path); h && (h->width != width || h->height != height))
+    throw InputError(path.string(), 0, "size",
+                     "expected " + std::to_string(width) + "x" + std::to_string(height) +
+                         " (drive.json width x height), found " + std::to_string(h->width) + "x" +
+                         std::to_string(h->height) + " in its header");
   cv::Mat m = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
   if (m.empty()) throw InputError(path.string(), 0, "", "cannot decode the image (missing, truncated or not an image)");
   if (m.depth() == CV_16U) m.convertTo(m, CV_8U, 1.0 / 257.0);

@@ -6,6 +6,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "core/import/image_header.hpp"
+
 namespace gd {
 
 std::vector<GazePoint> gaze_points_in_window(const std::vector<GazeSample>& samples, double t, double window_s) {
@@ -48,6 +50,16 @@ cv::Mat center_blob(int width, int height, double sigma_frac) {
 }
 
 cv::Mat load_gaze_map_png(const std::filesystem::path& path, int width, int height) {
+  // The header first: a file of a few bytes can claim a huge image (or be another format that
+  // OpenCV would decode), and decoding it would take seconds and gigabytes.
+  std::string why;
+  const auto header = read_image_header(path, &why);
+  if (!header || header->kind != FrameKind::png)
+    throw InputError(path.string(), 0, "", "expected a PNG gaze map, found a file that " + (header ? "is a JPEG" : why));
+  if (header->width > kMaxGazeMapSide || header->height > kMaxGazeMapSide)
+    throw InputError(path.string(), 0, "size", "expected a gaze map of at most " + std::to_string(kMaxGazeMapSide) + "x" +
+                                                   std::to_string(kMaxGazeMapSide) + ", found " + std::to_string(header->width) +
+                                                   "x" + std::to_string(header->height));
   cv::Mat m = cv::imread(path.string(), cv::IMREAD_ANYDEPTH | cv::IMREAD_GRAYSCALE);
   if (m.empty()) throw InputError(path.string(), 0, "", "cannot decode the gaze map (missing, truncated or not an image)");
   cv::Mat f;

@@ -29,8 +29,10 @@ cv::Mat gaze_map_from_points(const std::vector<GazePoint>& points, int width, in
 // fallback of the real variant for frames without gaze).
 cv::Mat center_blob(int width, int height, double sigma_frac = 0.1);
 
-// Reads a recorded gaze map (8/16-bit, gray or colour, read as gray), resized to width x height
-// (bilinear) and normalised to sum 1. Throws InputError naming the file when it cannot be decoded.
+// Reads a recorded gaze map (a PNG of at most kMaxGazeMapSide per side, 8/16-bit, gray or colour,
+// read as gray), resized to width x height (bilinear) and normalised to sum 1. Throws InputError
+// naming the file when it is not such a PNG or cannot be decoded.
+inline constexpr int kMaxGazeMapSide = 4096;
 cv::Mat load_gaze_map_png(const std::filesystem::path& path, int width, int height);
 
 struct RealGaze {

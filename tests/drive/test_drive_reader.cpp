@@ -137,6 +137,21 @@ TEST_F(DriveReaderTest, FrameOfWrongSizeIsReportedOnDecode) {
   EXPECT_NO_THROW(d.image(5));
 }
 
+TEST_F(DriveReaderTest, FrameClaimingAHugeSizeIsRefusedFromItsHeader) {
+  // 1.3 KB that claim 20000x20000: decoding them took seconds and hundreds of MB.
+  const fs::path bomb = fs::path(GAZEDROP_SOURCE_DIR) / "tests/fuzz/corpus/gaze_maps/hang-png-claims-20000x20000";
+  fs::copy_file(bomb, dir / "frames" / "000004.png", fs::copy_options::overwrite_existing);
+  Problems p;
+  Drive d = Drive::open(dir, p);
+  try {
+    d.image(4);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("000004.png: size: expected 64x32 (drive.json width x height), found 20000x20000 in its header"),
+              std::string::npos) << e.what();
+  }
+}
+
 TEST_F(DriveReaderTest, CorruptPngIsReportedOnDecodeNotACrash) {
   std::string png = test::read_text(dir / "frames" / "000006.png");
   test::write_text(dir / "frames" / "000006.png", png.substr(0, png.size() / 3));

@@ -88,4 +88,22 @@ TEST(GazeMap, RealGazeOfADriveAndRecordedMapsWin) {
   EXPECT_FALSE(real_gaze_map(d, 6, 64, 32).recorded);
 }
 
+// A few bytes can claim a huge image, or be another format that OpenCV decodes: refused from the
+// header, before the decoder allocates anything (both inputs hung the gaze_maps fuzz harness).
+TEST(GazeMap, RecordedMapsAreRefusedFromTheirHeaderWhenHugeOrNotPng) {
+  const std::string corpus = std::string(GAZEDROP_SOURCE_DIR) + "/tests/fuzz/corpus/gaze_maps/";
+  auto message = [](const std::string& path) {
+    try {
+      load_gaze_map_png(path, 64, 32);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  std::string m = message(corpus + "hang-png-claims-20000x20000");
+  EXPECT_NE(m.find("size: expected a gaze map of at most 4096x4096, found 20000x20000"), std::string::npos) << m;
+  m = message(corpus + "hang-pgm-claims-30000x30000");
+  EXPECT_NE(m.find("expected a PNG gaze map, found a file that is neither a JPEG nor a PNG"), std::string::npos) << m;
+}
+
 }  // namespace
