@@ -15,6 +15,7 @@ namespace fs = std::filesystem;
 
 // The journal grows by one short line per edit; a file far larger than any session makes is not one.
 constexpr std::uint64_t kMaxJournalBytes = 256u << 20;
+constexpr long kMaxSeq = 1'000'000'000'000'000;
 
 JournalContents read_journal(const fs::path& path, Problems& problems) {
   JournalContents c;
@@ -49,7 +50,8 @@ JournalContents read_journal(const fs::path& path, Problems& problems) {
       j.reset();
     }
     if (line == 1) {
-      if (j && j->value("format", "") == "gazedrop-journal/1" && j->contains("generation") &&
+      // == on the json value, not value("format", ""), which throws when "format" is not a string.
+      if (j && j->contains("format") && (*j)["format"] == "gazedrop-journal/1" && j->contains("generation") &&
           (*j)["generation"].is_number_integer()) {
         c.generation = (*j)["generation"].get<long>();
         c.good_bytes = pos;
@@ -69,6 +71,8 @@ JournalContents read_journal(const fs::path& path, Problems& problems) {
       try {
         if (!j->contains("seq") || !(*j)["seq"].is_number_integer()) throw std::invalid_argument("seq: expected an integer");
         long seq = (*j)["seq"].get<long>();
+        // Far above any session's edits, and far enough below LONG_MAX that seq + 1 cannot overflow.
+        if (seq > kMaxSeq) throw std::invalid_argument("seq: expected at most " + std::to_string(kMaxSeq) + ", found " + std::to_string(seq));
         LabelEdit e = LabelEdit::from_json(*j);
         if (seq < expected_seq) {
           problems.warning(file, line, "seq", "expected " + std::to_string(expected_seq) + ", found " + std::to_string(seq) + " (a repeated entry, skipped)");

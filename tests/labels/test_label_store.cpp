@@ -124,6 +124,22 @@ TEST(LabelStore, JournalOfAnUnknownGenerationIsKeptAsideNotReplayed) {
   EXPECT_TRUE(fs::exists(d / "labels.journal.orphan"));
 }
 
+// Found by fuzzing labels.journal: a header whose "format" is not a string threw nlohmann's
+// type_error out of the reader, and a seq of 2^63 - 1 overflowed (seq + 1).
+TEST(LabelStore, JournalWithAForeignHeaderOrAHugeSeqIsReportedNotACrash) {
+  test::TempDir d;
+  test::write_text(d / "labels.journal", "{\"format\":5,\"generation\":0}\n");
+  Problems p;
+  EXPECT_EQ(open_read(d.path(), p).segments(), (Segments{{OT, 20, 30}}));
+  EXPECT_NE(p.str().find("header: expected {\"format\": \"gazedrop-journal/1\""), std::string::npos) << p.str();
+  test::write_text(d / "labels.journal",
+                   "{\"format\":\"gazedrop-journal/1\",\"generation\":0}\n"
+                   "{\"seq\":9223372036854775807,\"op\":\"add\",\"target\":{\"kind\":\"exclude\",\"start\":1,\"end\":2}}\n");
+  Problems q;
+  EXPECT_EQ(open_read(d.path(), q).segments(), (Segments{{OT, 20, 30}}));
+  EXPECT_NE(q.str().find("seq: expected at most 1000000000000000, found 9223372036854775807"), std::string::npos) << q.str();
+}
+
 TEST(LabelStore, UndoRedoAndTheirReplay) {
   test::TempDir d;
   Problems p;
