@@ -124,7 +124,7 @@ TEST(LabelStore, JournalOfAnUnknownGenerationIsKeptAsideNotReplayed) {
   EXPECT_TRUE(fs::exists(d / "labels.journal.orphan"));
 }
 
-// Found by fuzzing labels.journal: a header whose "format" is not a string threw nlohmann's
+// Found with the labels_journal fuzz harness: a header whose "format" is not a string threw nlohmann's
 // type_error out of the reader, and a seq of 2^63 - 1 overflowed (seq + 1).
 TEST(LabelStore, JournalWithAForeignHeaderOrAHugeSeqIsReportedNotACrash) {
   test::TempDir d;
