@@ -2,8 +2,11 @@
 # Installs, from Debian's archive, exactly what gazedrop's build and tests need. Idempotent, and
 # quiet when everything is already installed. Needs root only when something is missing.
 set -eu
+# g++ brings ASan and UBSan (libasan8, libubsan1) for the sanitizer run of .ci/run, whose fuzz
+# corpus replays need no clang. `--fuzz` adds clang and libFuzzer for tools/fuzz.sh (docs/testing.md).
 pkgs="g++ cmake make pkg-config libopencv-dev libeigen3-dev libncurses-dev nlohmann-json3-dev libcli11-dev
       libgtest-dev libgmock-dev libbenchmark-dev tmux"
+[ "${1:-}" = --fuzz ] && pkgs="$pkgs clang-14 libclang-rt-14-dev"
 missing=""
 for p in $pkgs; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"
