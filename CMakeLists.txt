@@ -16,6 +16,7 @@ option(GAZEDROP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanit
 option(GAZEDROP_NATIVE "Compile for the build machine's CPU (-march=native, enables AVX-512 kernels)" ON)
 option(GAZEDROP_BUILD_TESTS "Build the test suite" ON)
 option(GAZEDROP_BUILD_BENCH "Build the benchmarks" ON)
+option(GAZEDROP_FUZZ "Build the libFuzzer harnesses (clang; docs/testing.md) instead of their replay drivers" OFF)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -45,6 +46,16 @@ if(GAZEDROP_SANITIZE)
   target_compile_options(gazedrop_flags INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
   target_link_options(gazedrop_flags INTERFACE -fsanitize=address,undefined)
 endif()
+if(GAZEDROP_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "GAZEDROP_FUZZ needs clang (libFuzzer): CC=clang-14 CXX=clang++-14 cmake ...")
+  endif()
+  # Coverage for libFuzzer in our code; the harnesses link the fuzzer itself (tests/fuzz). -O1 builds
+  # in half the time of -O2 and runs nearly as fast under ASan.
+  target_compile_options(gazedrop_flags INTERFACE -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                                                  -O1 -gline-tables-only)
+  target_link_options(gazedrop_flags INTERFACE -fsanitize=address,undefined)
+endif()
 # The source tree's sample_data, the last place `gazedrop` with no argument looks.
 target_compile_definitions(gazedrop_flags INTERFACE GAZEDROP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
@@ -55,8 +66,11 @@ add_subdirectory(views)
 add_subdirectory(app)
 add_subdirectory(tools)
 
-if(GAZEDROP_BUILD_TESTS)
+if(GAZEDROP_BUILD_TESTS OR GAZEDROP_FUZZ)
   enable_testing()
+  add_subdirectory(tests/fuzz)
+endif()
+if(GAZEDROP_BUILD_TESTS AND NOT GAZEDROP_FUZZ)
   add_subdirectory(tests)
 endif()
 if(GAZEDROP_BUILD_BENCH)
