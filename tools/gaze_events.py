@@ -107,10 +107,10 @@ def directions(ax, ay):
     return np.stack([tx / n, ty / n, 1 / n], axis=1)
 
 
-def ivt(t, ax, ay, valid, threshold=30.0, min_duration=0.060):
+def ivt(t, ax, ay, valid, threshold=30.0, min_duration=0.060, median=True):
     """Fixation durations (s) of a Tobii-style I-VT filter (see the module docstring)."""
     fx, fy = ax.copy(), ay.copy()
-    inner = valid[1:-1] & valid[:-2] & valid[2:]
+    inner = valid[1:-1] & valid[:-2] & valid[2:] & median
     for a, out in ((ax, fx), (ay, fy)):
         med = np.median(np.stack([a[:-2], a[1:-1], a[2:]]), axis=0)
         out[1:-1] = np.where(inner, med, a[1:-1])
@@ -134,9 +134,9 @@ def runs(t, mask, period, min_duration=0.0):
     return dur[dur >= min_duration - 1e-9]
 
 
-def stats(r):
+def stats(r, median=True):
     total = float(r.t[-1] - r.t[0] + np.median(np.diff(r.t)))
-    fix = ivt(r.t, r.ax, r.ay, r.valid)
+    fix = ivt(r.t, r.ax, r.ay, r.valid, median=median)
     vx, vy = r.ax[r.valid], r.ay[r.valid]
     s = {
         "name": r.name,
@@ -183,8 +183,10 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("inputs", nargs="+", help="drive folders, gaze.csv files, folders of drives, etg_samples.txt")
     ap.add_argument("--json", action="store_true", help="print a JSON list instead of the table")
+    ap.add_argument("--no-median", action="store_true",
+                    help="skip the 3-sample median (a robustness check: real gaze hardly changes without it)")
     a = ap.parse_args()
-    all_stats = [stats(r) for p in a.inputs for r in expand(p)]
+    all_stats = [stats(r, median=not a.no_median) for p in a.inputs for r in expand(p)]
     print(json.dumps(all_stats, indent=1) if a.json else table(all_stats))
 
 

@@ -10,6 +10,20 @@ namespace gd::sim {
 
 namespace {
 
+// Parameters matched to real driver gaze under an I-VT filter (docs/simulator.md, "The gaze model").
+// Planned fixations are shorter than the detected ones: consecutive fixations on the same target
+// (a re-aimed tangent point) are often joined by a step too small for a 30 deg/s filter.
+constexpr double kFixationMedian = 0.20, kFixationSigmaLog = 0.55, kFixationMin = 0.1, kFixationMax = 1.6;  // s
+constexpr double kPursuitDegS = 12;    // fastest smooth pursuit, well below the 30 deg/s of I-VT filters
+constexpr double kCatchUpDeg = 1.0;    // lag behind the pursued target that ends the fixation
+constexpr double kRoadsideMaxDeg = 12;  // roadside glances go to objects within this of the view's centre
+constexpr double kDriftDeg = 0.1, kDriftTime = 0.3;  // fixational drift: sd, correlation time (s)
+constexpr double kNoiseDeg = 0.12;     // tracker noise per sample and axis
+constexpr double kBiasDeg = 0.3;       // calibration bias per drive and axis
+constexpr double kBlinkInterval = 3.5, kBlinkMin = 0.1, kBlinkMax = 0.25;  // s: ~16 blinks a minute
+constexpr double kLossInterval = 60, kLossMin = 0.15, kLossMax = 0.6;      // s
+constexpr double kDropout = 0.004;     // single lost samples
+
 double smooth(double u) {
   u = std::clamp(u, 0.0, 1.0);
   return u * u * u * (10 - 15 * u + 6 * u * u);
@@ -53,8 +67,9 @@ void GazeModel::reset() {
   saccade_durations_.clear();
   has_target_ = false;
   index_ = 0;
-  gx_ = 0.5;
-  gy_ = 0.4;
+  gx_ = ex_ = 0.5;
+  gy_ = ey_ = 0.4;
+  drift_x_ = drift_y_ = 0;
   blink_end_ = loss_end_ = -1;
 }
 
@@ -209,8 +224,11 @@ GazeModel::Target GazeModel::choose(const Scenario& sc, const DriverIntent& inte
       const Camera& cam = sc.camera();
       for (const SceneryObject& o : objects) {
         double x, y;
+        // Far-off-axis objects would take a head turn, which the car-fixed view does not record
+        // as such; drivers glance at what is near their line of sight.
         const bool ok = o.kind != ObjectKind::field && o.s > sc.ego_s() + 25 &&
-                        project_normalised(cam, o.x, o.y, scenery_focus_height(o), x, y);
+                        project_normalised(cam, o.x, o.y, scenery_focus_height(o), x, y) &&
+                        std::abs(x - 0.5) * cam.width() * cam.degrees_per_pixel() < kRoadsideMaxDeg;
         const double wt = ok ? (o.kind == ObjectKind::sign ? 5.0 : o.kind == ObjectKind::building ? 2.0 : 1.0) : 0.0;
         weights.push_back(wt);
         wsum += wt;
@@ -241,24 +259,29 @@ void GazeModel::sample(const Scenario& sc, const DriverIntent& intent) {
   const double t = sc.time();
   const Camera& cam = sc.camera();
   const double deg_px = 1.0 / cam.degrees_per_pixel();  // pixels per degree
+  const double deg_x = deg_px / cam.width(), deg_y = deg_px / cam.height();  // one degree, normalised
   if (index_ == 0) {
-    next_blink_ = rng_.exponential(4.6);
-    next_loss_ = rng_.exponential(60.0);
-    bias_x_ = rng_.normal(0, 0.3) * deg_px / cam.width();
-    bias_y_ = rng_.normal(0, 0.3) * deg_px / cam.height();
+    next_blink_ = rng_.exponential(kBlinkInterval);
+    next_loss_ = rng_.exponential(kLossInterval);
+    bias_x_ = rng_.normal(0, kBiasDeg) * deg_x;
+    bias_y_ = rng_.normal(0, kBiasDeg) * deg_y;
   }
   if (t >= next_blink_) {
-    blink_end_ = t + rng_.uniform(0.1, 0.25);
-    next_blink_ = blink_end_ + rng_.exponential(4.4);
+    blink_end_ = t + rng_.uniform(kBlinkMin, kBlinkMax);
+    next_blink_ = blink_end_ + rng_.exponential(kBlinkInterval);
   }
   if (t >= next_loss_) {
-    loss_end_ = t + rng_.uniform(0.15, 0.6);
-    next_loss_ = loss_end_ + rng_.exponential(60.0);
+    loss_end_ = t + rng_.uniform(kLossMin, kLossMax);
+    next_loss_ = loss_end_ + rng_.exponential(kLossInterval);
   }
   double px = gx_, py = gy_;
   GazeTarget looked_at = target_.kind;
   bool located = has_target_ && locate(sc, target_, px, py, &looked_at);
-  if (!located || t >= fixation_end_) {
+  // The target got away from the pursuing eye (a fast roadside object, the tangent point jumping
+  // to the far point at a curve's end): the fixation ends and a saccade goes to the next target.
+  const bool escaped = located && t >= fixation_start_ &&
+                       std::hypot((px - ex_) / deg_x, (py - ey_) / deg_y) > kCatchUpDeg;
+  if (!located || escaped || t >= fixation_end_) {
     target_ = choose(sc, intent);
     if (!locate(sc, target_, px, py, &looked_at)) {
       target_.kind = looked_at = GazeTarget::far_point;
@@ -270,33 +293,41 @@ void GazeModel::sample(const Scenario& sc, const DriverIntent& intent) {
       }
     }
     has_target_ = true;
-    const double amplitude = std::hypot((px - gx_) * cam.width(), (py - gy_) * cam.height()) * cam.degrees_per_pixel();
+    const double amplitude = std::hypot((px - gx_) / deg_x, (py - gy_) / deg_y);
     const double duration = std::min(0.15, 0.021 + 0.0022 * amplitude);
     sx0_ = gx_;
     sy0_ = gy_;
     saccade_start_ = t;
     fixation_start_ = t + duration;
-    fixation_end_ = fixation_start_ + std::clamp(rng_.lognormal_median(0.3, 0.45), 0.1, 1.6);
+    fixation_end_ = fixation_start_ + std::clamp(rng_.lognormal_median(kFixationMedian, kFixationSigmaLog),
+                                                 kFixationMin, kFixationMax);
     saccade_durations_.push_back(duration);
     fixation_durations_.push_back(fixation_end_ - fixation_start_);
-    drift_x_ = drift_y_ = 0;
   }
   if (t < fixation_start_) {
     const double u = smooth((t - saccade_start_) / std::max(1e-6, fixation_start_ - saccade_start_));
     gx_ = sx0_ + (px - sx0_) * u;
     gy_ = sy0_ + (py - sy0_) * u;
+    ex_ = px;  // the saccade lands on the target where it is then
+    ey_ = py;
   } else {
-    // Fixational drift: a slow, bounded random walk (about 0.1 deg).
-    drift_x_ = 0.9 * drift_x_ + rng_.normal(0, 0.04) * deg_px / cam.width();
-    drift_y_ = 0.9 * drift_y_ + rng_.normal(0, 0.04) * deg_px / cam.height();
-    gx_ = px + drift_x_;
-    gy_ = py + drift_y_;
+    // Smooth pursuit: the eye follows the target, at most kPursuitDegS.
+    const double lag = std::hypot((px - ex_) / deg_x, (py - ey_) / deg_y);
+    const double step = kPursuitDegS / 60.0;
+    const double k = lag > step ? step / lag : 1.0;
+    ex_ += (px - ex_) * k;
+    ey_ += (py - ey_) * k;
+    // Fixational drift: a slow, bounded random walk (sd kDriftDeg, correlation time kDriftTime).
+    const double a = std::exp(-1.0 / (60.0 * kDriftTime)), innovation = kDriftDeg * std::sqrt(1 - a * a);
+    drift_x_ = a * drift_x_ + rng_.normal(0, innovation) * deg_x;
+    drift_y_ = a * drift_y_ + rng_.normal(0, innovation) * deg_y;
+    gx_ = ex_ + drift_x_;
+    gy_ = ey_ + drift_y_;
   }
   ++target_counts_[static_cast<std::size_t>(looked_at)];
-  // Tracker noise (0.25 deg) and calibration bias.
-  const double x = gx_ + bias_x_ + rng_.normal(0, 0.25) * deg_px / cam.width();
-  const double y = gy_ + bias_y_ + rng_.normal(0, 0.25) * deg_px / cam.height();
-  const bool dropped = rng_.chance(0.004);
+  const double x = gx_ + bias_x_ + rng_.normal(0, kNoiseDeg) * deg_x;
+  const double y = gy_ + bias_y_ + rng_.normal(0, kNoiseDeg) * deg_y;
+  const bool dropped = rng_.chance(kDropout);
   GazeSample g;
   g.t = t;
   g.valid = t >= blink_end_ && t >= loss_end_ && !dropped && x >= 0 && x <= 1 && y >= 0 && y <= 1;

@@ -1,11 +1,13 @@
 // The simulated eye tracker: where the driver looks, sampled at 60 Hz and projected into the
-// driver-view image (x, y in [0, 1], origin top-left). The driver makes fixations of a few hundred
-// milliseconds (log-normal, median 0.3 s) joined by saccades whose durations follow the main
-// sequence (21 ms + 2.2 ms per degree). Targets: the far point of the lane ~2 s ahead, or in a curve
-// the tangent point of the lane's inner edge (so gaze leads the steering, as Land and Lee found);
-// the lead car as it gets close; the target lane and the overtaken car during an overtake; other
-// cars; occasionally a roadside object. Samples carry fixational drift, tracker noise and a small
-// calibration bias; blinks (about 13 a minute, 100-250 ms) and tracker losses are invalid samples.
+// driver-view image (x, y in [0, 1], origin top-left). The driver makes fixations (log-normal
+// durations) joined by saccades whose durations follow the main sequence (21 ms + 2.2 ms per
+// degree). Targets: the far point of the lane ~2 s ahead, or in a curve the tangent point of the
+// lane's inner edge (so gaze leads the steering, as Land and Lee found); the lead car as it gets
+// close; the target lane and the overtaken car during an overtake; other cars; occasionally a
+// roadside object. During a fixation the eye pursues its target no faster than smooth pursuit at
+// these speeds allows, and makes a new saccade when the target gets away. Samples carry slow
+// fixational drift, tracker noise and a small calibration bias; blinks and tracker losses are
+// invalid samples. Parameters and how they were matched to real driver gaze: docs/simulator.md.
 #pragma once
 #include <cstdint>
 #include <vector>
@@ -58,6 +60,7 @@ class GazeModel {
   Target target_;
   bool has_target_ = false;
   double gx_ = 0.5, gy_ = 0.4;          // the eye's point of regard (before tracker noise)
+  double ex_ = 0.5, ey_ = 0.4;          // the pursued point during a fixation (before drift)
   double sx0_ = 0.5, sy0_ = 0.4;        // saccade start
   double saccade_start_ = 0, fixation_start_ = 0, fixation_end_ = 0;
   double drift_x_ = 0, drift_y_ = 0, bias_x_ = 0, bias_y_ = 0;

@@ -1,10 +1,12 @@
-// The simulated eye tracker: rate, losses, fixation statistics, where the gaze lands, and that the
-// gaze follows the road's curvature (what gaze-modulated dropout exploits).
+// The simulated eye tracker: rate, losses, fixation statistics (planned, and as an I-VT filter
+// detects them, against real driver gaze), where the gaze lands, and that the gaze follows the
+// road's curvature (what gaze-modulated dropout exploits).
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 
+#include "core/gaze/fixation_detector.hpp"
 #include "core/sim/gaze_model.hpp"
 #include "core/sim/sim_drive.hpp"
 
@@ -84,10 +86,11 @@ TEST(GazeModel, SixtyHertzWithAFewPercentInvalid) {
   const double share = static_cast<double>(invalid) / 3600.0;
   EXPECT_GT(share, 0.01);
   EXPECT_LT(share, 0.09);
-  // Fixations of a few hundred ms, saccades of tens of ms.
-  EXPECT_GT(r.fixations.size(), 100u);
-  EXPECT_GT(median(r.fixations), 0.2);
-  EXPECT_LT(median(r.fixations), 0.45);
+  // Planned fixations of a couple of hundred ms (a detector joins some: see the I-VT test below),
+  // saccades of tens of ms.
+  EXPECT_GT(r.fixations.size(), 150u);
+  EXPECT_GT(median(r.fixations), 0.15);
+  EXPECT_LT(median(r.fixations), 0.3);
   EXPECT_GT(median(r.saccades), 0.021);
   EXPECT_LT(median(r.saccades), 0.08);
   EXPECT_LE(*std::max_element(r.saccades.begin(), r.saccades.end()), 0.15);
@@ -194,4 +197,52 @@ TEST(GazeModel, TangentPointSitsOnTheInsideOfACurve) {
   Scenario sc(c);
   double x, y;
   EXPECT_FALSE(GazeModel::tangent_point(sc, 1, x, y));
+}
+
+TEST(GazeModel, FixatesLikeRealDriversUnderAnIvtFilter) {
+  // Real driver gaze (DR(eye)VE run 01, docs/simulator.md) under the same I-VT filter: median
+  // fixation 0.23 s, 2.7 fixations/s, 3.7% invalid. Every track's simulated gaze stays in the band.
+  for (const char* track : {"T1", "T2", "T3", "T4", "T5"}) {
+    DriveSpec spec;
+    spec.track = track;
+    spec.seed = 11;
+    spec.seconds = 180;
+    spec.fps = 10;
+    const DriveLog log = simulate_drive(spec, nullptr, nullptr, {}, false);
+    gd::IvtSettings ivt;
+    ivt.width = spec.width;
+    ivt.height = spec.height;
+    const gd::FixationSummary f = gd::summarise_fixations(log.gaze, ivt);
+    std::printf("%s: %ld fixations, median %.3f s, %.2f/s, %.1f%% invalid\n", track, f.fixations, f.median_s,
+                f.per_second, 100 * f.invalid_share);
+    EXPECT_GT(f.median_s, 0.2) << track;
+    EXPECT_LT(f.median_s, 0.3) << track;
+    EXPECT_GT(f.per_second, 2.3) << track;
+    EXPECT_LT(f.per_second, 3.0) << track;
+    EXPECT_GT(f.invalid_share, 0.04) << track;
+    EXPECT_LT(f.invalid_share, 0.11) << track;
+  }
+}
+
+TEST(GazeModel, IvtFilterSplitsAtSaccadesAndIgnoresSlowMotion) {
+  // 60 Hz: 0.5 s still, a 10 deg jump over two samples, 0.4 s of 10 deg/s pursuit, a blink of
+  // 0.2 s, then 0.05 s (3 samples: too short) still.
+  gd::IvtSettings ivt;
+  const double focal = 0.5 * ivt.width / std::tan(M_PI / 6);  // 60 deg
+  const auto at = [&](double deg) { return static_cast<float>(0.5 + focal * std::tan(deg * M_PI / 180) / ivt.width); };
+  std::vector<gd::GazeSample> g;
+  double deg = 0;
+  const auto push = [&](bool valid) { g.push_back({static_cast<double>(g.size()) / 60, at(deg), 0.4f, valid}); };
+  for (int k = 0; k < 30; ++k) push(true);
+  for (int k = 0; k < 2; ++k) { deg += 5; push(true); }
+  for (int k = 0; k < 24; ++k) { deg += 10.0 / 60; push(true); }
+  for (int k = 0; k < 12; ++k) push(false);
+  for (int k = 0; k < 3; ++k) push(true);
+  const std::vector<gd::Fixation> f = gd::detect_fixations(g, ivt);
+  ASSERT_EQ(f.size(), 2u);
+  EXPECT_NEAR(f[0].duration, 0.5, 0.02);
+  EXPECT_NEAR(f[1].duration, 0.4, 0.05);
+  const gd::FixationSummary s = gd::summarise_fixations(g, ivt);
+  EXPECT_NEAR(s.invalid_share, 12.0 / 71, 1e-9);
+  EXPECT_NEAR(s.median_s, 0.5 * (f[0].duration + f[1].duration), 1e-9);
 }
