@@ -13,12 +13,12 @@ namespace {
 // Parameters matched to real driver gaze under an I-VT filter (docs/simulator.md, "The gaze model").
 // Planned fixations are shorter than the detected ones: consecutive fixations on the same target
 // (a re-aimed tangent point) are often joined by a step too small for a 30 deg/s filter.
-constexpr double kFixationMedian = 0.20, kFixationSigmaLog = 0.55, kFixationMin = 0.1, kFixationMax = 1.6;  // s
+constexpr double kFixationMedian = 0.22, kFixationSigmaLog = 0.55, kFixationMin = 0.1, kFixationMax = 1.6;  // s
 constexpr double kPursuitDegS = 12;    // fastest smooth pursuit, well below the 30 deg/s of I-VT filters
 constexpr double kCatchUpDeg = 1.0;    // lag behind the pursued target that ends the fixation
 constexpr double kRoadsideMaxDeg = 12;  // roadside glances go to objects within this of the view's centre
 constexpr double kDriftDeg = 0.1, kDriftTime = 0.3;  // fixational drift: sd, correlation time (s)
-constexpr double kNoiseDeg = 0.12;     // tracker noise per sample and axis
+constexpr double kNoiseDeg = 0.08;     // tracker noise per sample and axis
 constexpr double kBiasDeg = 0.3;       // calibration bias per drive and axis
 constexpr double kBlinkInterval = 3.5, kBlinkMin = 0.1, kBlinkMax = 0.25;  // s: ~16 blinks a minute
 constexpr double kLossInterval = 60, kLossMin = 0.15, kLossMax = 0.6;      // s
