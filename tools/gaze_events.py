@@ -186,7 +186,13 @@ def main():
     ap.add_argument("--no-median", action="store_true",
                     help="skip the 3-sample median (a robustness check: real gaze hardly changes without it)")
     a = ap.parse_args()
-    all_stats = [stats(r, median=not a.no_median) for p in a.inputs for r in expand(p)]
+    all_stats = []
+    for p in a.inputs:
+        for r in expand(p):
+            s = stats(r, median=not a.no_median)
+            if len(a.inputs) > 1 and os.path.isdir(p) and not os.path.exists(os.path.join(p, "gaze.csv")):
+                s["name"] = os.path.basename(os.path.normpath(p)) + "/" + s["name"]  # tell folders apart
+            all_stats.append(s)
     print(json.dumps(all_stats, indent=1) if a.json else table(all_stats))
 
 
