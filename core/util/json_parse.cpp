@@ -50,10 +50,15 @@ struct Level {
   std::string key;                   // the current key, for the field name of a problem
 };
 
+// "gaze.device"; a deep path is cut after four keys ("notes.n.n.n...").
 std::string field_of(const std::vector<Level>& levels) {
   std::string f;
-  for (const auto& l : levels)
-    if (l.object && !l.key.empty()) f += (f.empty() ? "" : ".") + l.key;
+  int keys = 0;
+  for (const auto& l : levels) {
+    if (!l.object || l.key.empty()) continue;
+    if (++keys > 4) return f + "...";
+    f += (f.empty() ? "" : ".") + l.key;
+  }
   return f;
 }
 

@@ -1,6 +1,8 @@
 // `import udacity` on logs written by the tests (with small JPEG/PNG frames): header or none, "," or
 // ", ", relative or Windows paths, missing images, timestamps from the names, unit conversions, and
 // every refusal writing nothing.
+#include <sys/stat.h>
+
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/drive/drive.hpp"
@@ -321,3 +323,22 @@ TEST(ImageHeader, SizesFromJpegAndPngHeaders) {
 }
 
 }  // namespace
+
+// A log row naming a FIFO blocked the import forever (the image header was read with an ifstream);
+// a FIFO as the log itself blocked the table reader. Both are refused at once.
+TEST(UdacityImport, FifosAreRefusedWithoutBlocking) {
+  Recording r;
+  r.write_log(", ", true, kRows);
+  const fs::path img = r.dir() / "IMG" / (std::string("center_") + kStamps[2] + ".jpg");
+  fs::remove(img);
+  ASSERT_EQ(::mkfifo(img.c_str(), 0644), 0);
+  std::string why;
+  EXPECT_FALSE(read_image_header(img, &why));
+  EXPECT_EQ(why, "is not a regular file");
+  std::string m = refusal([&] { import_udacity(opts(r)); });
+  EXPECT_TRUE(contains(m, "found 1 unreadable: IMG/center_2016_12_01_13_30_48_490.jpg (is not a regular file)")) << m;
+  fs::remove(r.log());
+  ASSERT_EQ(::mkfifo(r.log().c_str(), 0644), 0);
+  m = refusal([&] { import_udacity(opts(r)); });
+  EXPECT_TRUE(contains(m, "driving_log.csv: expected a regular file, found a FIFO, device or socket")) << m;
+}
