@@ -1,9 +1,11 @@
 #!/bin/sh
 # Installs, from Debian's archive, exactly what gazedrop's build and tests need. Idempotent, and
 # quiet when everything is already installed. Needs root only when something is missing.
+# libopenblas0-pthread makes OpenBLAS the system BLAS, as on many machines (python3-numpy pulls it
+# in): the TUI's job tests must pass beside its thread pool and fork handler (docs/review-tui.md).
 set -eu
 pkgs="g++ cmake make pkg-config libopencv-dev libeigen3-dev libncurses-dev nlohmann-json3-dev libcli11-dev
-      libgtest-dev libgmock-dev libbenchmark-dev tmux"
+      libgtest-dev libgmock-dev libbenchmark-dev tmux libopenblas0-pthread"
 missing=""
 for p in $pkgs; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"
