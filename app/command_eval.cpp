@@ -69,6 +69,7 @@ int run_eval(const EvalArgs& a) {
     if (!ps.test_gaze) throw InputError("", 0, "--test-gaze", "expected uniform, real, estimated or blob, found '" + a.test_gaze + "'");
   }
   Problems warnings;
+  if (!a.gaze_model.empty()) require_usable_gaze_model(a.gaze_model, "--gaze-model");  // named: must load, used or not
   std::unique_ptr<Predictor> predictor = load_predictor(a.model, ps, &warnings);
   std::string gaze_identity;
   EstimatedMapFn estimated;

@@ -75,6 +75,7 @@ int run_train(const TrainArgs& a) {
   // The estimated variant: the gaze model's maps cached by `gazedrop gaze estimate`, else the model run on
   // the frames (estimated_maps_for).
   EstimatedMapFn estimated;
+  if (!a.gaze_model.empty()) require_usable_gaze_model(a.gaze_model, "--gaze-model");  // named: must load, used or not
   if (o.variant == nn::DropoutVariant::estimated) {
     o.gaze_model = estimated_maps_for(a.dataset, a.gaze_model, true, estimated);
     std::cerr << "gazedrop train: estimated gaze maps of gaze model " << o.gaze_model << "\n";

@@ -112,3 +112,22 @@ TEST_F(CliTrainTest, InitKeepsTheVariantAndEvalWritesNothing) {
 }
 
 }  // namespace
+
+namespace {
+
+// A --gaze-model the user names must load, whether the variant uses it or not.
+TEST(CliGazeModelOption, TrainAndEvalRefuseAGazeModelThatDoesNotLoad) {
+  test::TempDir tmp;
+  const fs::path sample = fs::path(GAZEDROP_SOURCE_DIR) / "sample_data";
+  test::write_text(tmp / "bad.gdm", test::read_text(sample / "models" / "gaze.gdm").substr(0, 5000));
+  const std::string want = (tmp / "bad.gdm").string() + ": --gaze-model: cannot be used as a gaze model: ";
+  auto t = gazedrop("train " + q(sample) + " --epochs 1 --gaze-model " + q(tmp / "bad.gdm") + " --out " + q(tmp / "m.gdm"));
+  EXPECT_EQ(t.exit_code, 1) << t.err;
+  EXPECT_NE(t.err.find(want), std::string::npos) << t.err;
+  EXPECT_FALSE(fs::exists(tmp / "m.gdm"));
+  auto e = gazedrop("eval " + q(sample) + " --model " + q(sample / "models" / "real.gdm") + " --gaze-model " + q(tmp / "bad.gdm"));
+  EXPECT_EQ(e.exit_code, 1) << e.err;
+  EXPECT_NE(e.err.find(want), std::string::npos) << e.err;
+}
+
+}  // namespace
