@@ -58,7 +58,9 @@ RetrainJob::~RetrainJob() {
     child_ = -1;
   }
   if (pipe_ >= 0) ::close(pipe_);
-  if (phase_ != Phase::done) remove_partial_model();
+  // Kept: a model that became current (done), and one whose training completed but whose
+  // evaluation failed (whole, not current). Anything cancelled, stopped or failed in training goes.
+  if (phase_ != Phase::done && !(phase_ == Phase::failed && trained_)) remove_partial_model();
 }
 
 void RetrainJob::remove_partial_model() const {
@@ -218,6 +220,7 @@ bool RetrainJob::poll() {
       if (phase_ == Phase::cancelled) {
         remove_partial_model();  // a cancelled run never becomes a model
       } else if (phase_ == Phase::training) {
+        trained_ = ok;
         if (ok) start_eval(false);
         else fail("training failed (" + how + "): " + log_tail());
       } else if (phase_ == Phase::evaluating) {

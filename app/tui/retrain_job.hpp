@@ -30,8 +30,8 @@ class RetrainJob {
   enum class Phase { training, evaluating, done, failed, cancelled };
 
   explicit RetrainJob(RetrainRequest r);  // starts the train child; throws IoError
-  // A child still running is stopped (SIGTERM, SIGKILL after 1 s) and reaped; unless the job is
-  // done, the model file it was writing is deleted.
+  // A child still running is stopped (SIGTERM, SIGKILL after 1 s) and reaped; the model file is
+  // deleted unless the job is done or only its evaluation failed (the model is whole then).
   ~RetrainJob();
   RetrainJob(const RetrainJob&) = delete;
   RetrainJob& operator=(const RetrainJob&) = delete;
@@ -81,6 +81,7 @@ class RetrainJob {
   int pipe_ = -1;    // the child's progress (train) or stdout (eval)
   std::string buffer_, eval_out_;
   bool eval_after_ = false;
+  bool trained_ = false;  // the train child exited 0: its model file is whole
   std::vector<EpochPoint> epochs_;
   std::string network_, message_;
   int epoch_ = 0, epochs_total_ = 0;

@@ -91,6 +91,7 @@ TEST_F(RetrainFailureTest, KilledTrainingIsReported) {
   std::string m = retrain_with(script("killed", "kill -9 $$"), ":retrain epochs=1");
   EXPECT_NE(m.find("training failed (killed by signal 9)"), std::string::npos) << m;
   expect_unchanged();
+  EXPECT_FALSE(fs::exists(ds / "models" / "retrained-1.gdm"));
 }
 
 TEST_F(RetrainFailureTest, FailedEvaluationKeepsTheCurrentModel) {
@@ -100,6 +101,7 @@ TEST_F(RetrainFailureTest, FailedEvaluationKeepsTheCurrentModel) {
   std::string m = retrain_with(exe, ":retrain epochs=1");
   EXPECT_NE(m.find("evaluation failed (exit status 1): write failed: No space left on device"), std::string::npos) << m;
   expect_unchanged();
+  EXPECT_TRUE(fs::exists(ds / "models" / "retrained-1.gdm")) << "the trained model is whole: it stays, not current";
 }
 
 TEST_F(RetrainFailureTest, CancelStopsTrainingAndLeavesNoModel) {
