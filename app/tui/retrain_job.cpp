@@ -22,9 +22,15 @@ namespace gd::app {
 RetrainJob::RetrainJob(RetrainRequest r) : req_(std::move(r)) {
   int fds[2];
   if (::pipe2(fds, O_CLOEXEC) != 0) throw IoError(errno_message("cannot create a pipe for the training progress", req_.log));
-  child_ = spawn({req_.executable.string(), "train", req_.dataset.string(), "--init", req_.current_model.string(), "--out",
-                  req_.out.string(), "--epochs", std::to_string(req_.epochs), "--threads", "1", "--progress-fd", "3"},
-                 fds[1], -1);
+  try {
+    child_ = spawn({req_.executable.string(), "train", req_.dataset.string(), "--init", req_.current_model.string(), "--out",
+                    req_.out.string(), "--epochs", std::to_string(req_.epochs), "--threads", "1", "--progress-fd", "3"},
+                   fds[1], -1);
+  } catch (...) {
+    ::close(fds[0]);
+    ::close(fds[1]);
+    throw;
+  }
   train_pid_ = child_;
   ::close(fds[1]);
   pipe_ = fds[0];
@@ -48,7 +54,7 @@ bool reap_within(pid_t pid, double seconds) {
 
 RetrainJob::~RetrainJob() {
   // Never blocks for long: the train child stops after its current step on SIGTERM; one that does
-  // not within a second is killed. A run that did not finish never leaves a model file.
+  // not within a second is killed.
   if (child_ > 0) {
     ::kill(child_, SIGTERM);
     if (!reap_within(child_, 1.0)) {
