@@ -1,11 +1,13 @@
 #!/bin/sh
 # Installs, from Debian's archive, exactly what gazedrop's build and tests need. Idempotent, and
 # quiet when everything is already installed. Needs root only when something is missing.
+# libopenblas0-pthread makes OpenBLAS the system BLAS, as on many machines (python3-numpy pulls it
+# in): the TUI's job tests must pass beside its thread pool and fork handler (docs/review-tui.md).
 set -eu
 # g++ brings ASan and UBSan (libasan8, libubsan1) for the sanitizer run of .ci/run, whose fuzz
 # corpus replays need no clang. `--fuzz` adds clang and libFuzzer for tools/fuzz.sh (docs/testing.md).
 pkgs="g++ cmake make pkg-config libopencv-dev libeigen3-dev libncurses-dev nlohmann-json3-dev libcli11-dev
-      libgtest-dev libgmock-dev libbenchmark-dev tmux"
+      libgtest-dev libgmock-dev libbenchmark-dev tmux libopenblas0-pthread"
 [ "${1:-}" = --fuzz ] && pkgs="$pkgs clang-14 libclang-rt-14-dev"
 missing=""
 for p in $pkgs; do

@@ -23,9 +23,15 @@ namespace gd::app {
 RetrainJob::RetrainJob(RetrainRequest r) : req_(std::move(r)) {
   int fds[2];
   if (::pipe2(fds, O_CLOEXEC) != 0) throw IoError(errno_message("cannot create a pipe for the training progress", req_.log));
-  child_ = spawn({req_.executable.string(), "train", req_.dataset.string(), "--init", req_.current_model.string(), "--out",
-                  req_.out.string(), "--epochs", std::to_string(req_.epochs), "--threads", "1", "--progress-fd", "3"},
-                 fds[1], -1);
+  try {
+    child_ = spawn({req_.executable.string(), "train", req_.dataset.string(), "--init", req_.current_model.string(), "--out",
+                    req_.out.string(), "--epochs", std::to_string(req_.epochs), "--threads", "1", "--progress-fd", "3"},
+                   fds[1], -1);
+  } catch (...) {
+    ::close(fds[0]);
+    ::close(fds[1]);
+    throw;
+  }
   train_pid_ = child_;
   ::close(fds[1]);
   pipe_ = fds[0];
@@ -49,7 +55,7 @@ bool reap_within(pid_t pid, double seconds) {
 
 RetrainJob::~RetrainJob() {
   // Never blocks for long: the train child stops after its current step on SIGTERM; one that does
-  // not within a second is killed. A run that did not finish never leaves a model file.
+  // not within a second is killed.
   if (child_ > 0) {
     ::kill(child_, SIGTERM);
     if (!reap_within(child_, 1.0)) {
@@ -59,7 +65,9 @@ RetrainJob::~RetrainJob() {
     child_ = -1;
   }
   if (pipe_ >= 0) ::close(pipe_);
-  if (phase_ != Phase::done) remove_partial_model();
+  // Kept: a model that became current (done), and one whose training completed but whose
+  // evaluation failed (whole, not current). Anything cancelled, stopped or failed in training goes.
+  if (phase_ != Phase::done && !(phase_ == Phase::failed && trained_)) remove_partial_model();
 }
 
 void RetrainJob::remove_partial_model() const {
@@ -221,6 +229,7 @@ bool RetrainJob::poll() {
       if (phase_ == Phase::cancelled) {
         remove_partial_model();  // a cancelled run never becomes a model
       } else if (phase_ == Phase::training) {
+        trained_ = ok;
         if (ok) start_eval(false);
         else fail("training failed (" + how + "): " + log_tail());
       } else if (phase_ == Phase::evaluating) {
