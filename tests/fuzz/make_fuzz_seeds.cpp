@@ -49,7 +49,7 @@ int main(int argc, char** argv) {
 
   // Gaze: a whole tiny network (the smallest legal size).
   nn::GazeModelInfo info;
-  info.config = test::tiny_gaze_config();
+  info.config = nn::test::tiny_gaze_config();
   info.config.disc_widths = nn::GazeNetConfig{}.disc_widths;
   info.input = nn::gaze_input_spec(info.config);
   nn::GazeGenerator generator(pool, info.config, 7);
