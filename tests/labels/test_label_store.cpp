@@ -131,7 +131,7 @@ TEST(LabelStore, JournalWithAForeignHeaderOrAHugeSeqIsReportedNotACrash) {
   test::write_text(d / "labels.journal", "{\"format\":5,\"generation\":0}\n");
   Problems p;
   EXPECT_EQ(open_read(d.path(), p).segments(), (Segments{{OT, 20, 30}}));
-  EXPECT_NE(p.str().find("header: expected {\"format\": \"gazedrop-journal/1\""), std::string::npos) << p.str();
+  EXPECT_NE(p.str().find("labels.journal:1: header: warning: expected {\"format\": \"gazedrop-journal/1\""), std::string::npos) << p.str();
   test::write_text(d / "labels.journal",
                    "{\"format\":\"gazedrop-journal/1\",\"generation\":0}\n"
                    "{\"seq\":9223372036854775807,\"op\":\"add\",\"target\":{\"kind\":\"exclude\",\"start\":1,\"end\":2}}\n");
