@@ -113,6 +113,13 @@ int run_review(const std::vector<std::filesystem::path>& paths) {
   // The model's predictions and MC uncertainty come from a background worker on one core.
   if (session->model_path()) ctl.load_model(session->model_path());
   else state.message = "no model in dataset.json: predictions and uncertainty are n/a (gazedrop train makes one)";
+  // A damaged journal is the loudest news: edits may be missing from what the screen shows.
+  for (const DriveSession& d : session->drives())
+    if (!d.labels.journal_warning().empty()) {
+      state.message = d.drive.folder_name() + ": labels.journal: " + d.labels.journal_warning();
+      state.message_is_error = true;
+      break;
+    }
   if (!config.problems.empty()) {
     state.message = config.problems.front() + (config.problems.size() > 1 ? " (and " + std::to_string(config.problems.size() - 1) + " more)" : "");
     state.message_is_error = true;

@@ -120,16 +120,20 @@ void LabelStore::recover_corrupt_journal(JournalContents& j, const std::vector<c
   std::string lines;
   for (std::size_t i = 0; i < j.bad_lines.size() && i < 5; ++i) lines += (i ? ", " : "") + std::to_string(j.bad_lines[i]);
   if (j.bad_lines.size() > 5) lines += ", ...";
-  journal_warning_ = std::to_string(j.bad_lines.size()) + " unreadable line" + (j.bad_lines.size() == 1 ? "" : "s") +
-                     " (" + lines + "): those edits are lost; " + std::to_string(replayed.size()) + " other edits replayed" +
-                     (not_replayed ? ", " + std::to_string(not_replayed) + " that no longer apply skipped" : "");
+  // Most important first: a status line shows only its start.
+  const std::string lost = std::to_string(j.bad_lines.size()) + " unreadable line" + (j.bad_lines.size() == 1 ? "" : "s") +
+                           " (" + lines + "): those edits are lost";
+  const std::string rest = std::to_string(replayed.size()) + " other edits replayed" +
+                           (not_replayed ? ", " + std::to_string(not_replayed) + " that no longer apply skipped" : "");
   if (!edit) {
+    journal_warning_ = lost + "; " + rest;
     problems.warning(jpath.string(), j.bad_lines.front(), "", journal_warning_ + " (read-only: the journal is left as it is)");
     return;
   }
   // Keep the original byte for byte, then replace the journal by the edits that were replayed, so
   // that the labels on screen, the journal and the next save agree.
   const fs::path copy = corrupt_copy_path(dir_);
+  journal_warning_ = lost + "; the original is kept as " + copy.filename().string() + "; " + rest;
   atomic_write_file(copy, read_file(jpath));
   std::string text = nlohmann::json({{"format", "gazedrop-journal/1"}, {"generation", generation_}}).dump() + "\n";
   long seq = 0;
@@ -140,7 +144,6 @@ void LabelStore::recover_corrupt_journal(JournalContents& j, const std::vector<c
   }
   atomic_write_file(jpath, text);
   journal_seq_ = seq;
-  journal_warning_ += "; the original is kept as " + copy.filename().string();
   problems.warning(jpath.string(), j.bad_lines.front(), "", journal_warning_);
   j.good_bytes = text.size();
   j.torn_tail = false;

@@ -222,6 +222,21 @@ TEST_P(SignalDuringRetrain, ExitsPromptlyAndLeavesNothingBehind) {
 
 INSTANTIATE_TEST_SUITE_P(Signals, SignalDuringRetrain, ::testing::Values("TERM", "HUP"));
 
+TEST(TmuxEndToEnd, ACorruptJournalIsNamedOnTheStatusLine) {
+  if (test::run("command -v tmux").exit_code != 0) GTEST_SKIP() << "tmux is not installed";
+  test::TempDir tmp;
+  fs::copy(fs::path(GAZEDROP_SOURCE_DIR) / "sample_data" / "T2_01", tmp / "T2_01", fs::copy_options::recursive);
+  fs::remove(tmp / "T2_01" / "labels.json");
+  fs::copy_file(fs::path(GAZEDROP_TESTDATA) / "labels" / "corrupt_middle.journal", tmp / "T2_01" / "labels.journal");
+  Tmux t(tmp.path());
+  ASSERT_TRUE(t.start(std::string(GAZEDROP_BIN) + " review T2_01"));
+  std::string s = t.wait_for("unreadable line");
+  EXPECT_NE(s.find("T2_01: labels.journal: 1 unreadable line (3)"), std::string::npos) << s;
+  EXPECT_NE(s.find("labels.journal.corrupt-1"), std::string::npos) << s;
+  EXPECT_TRUE(fs::exists(tmp / "T2_01" / "labels.journal.corrupt-1"));
+  t.keys("q");
+}
+
 TEST(TmuxEndToEnd, TinyTerminalSaysSoAndQuits) {
   if (test::run("command -v tmux").exit_code != 0) GTEST_SKIP() << "tmux is not installed";
   test::TempDir tmp;
