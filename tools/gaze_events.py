@@ -23,7 +23,7 @@ and no merging. Rate = fixations / recording duration. Invalid: valid = 0 (gazed
 event, NaN or a point outside the scene frame (DR(eye)VE). For DR(eye)VE the tracker's own
 Fixation events (runs of Fixation rows) are reported too.
 
-  /usr/bin/python3 tools/gaze_events.py /tmp/g /work/shared/realdata/dreyeve/01/etg_samples.txt [--json]
+  /usr/bin/python3 tools/gaze_events.py /tmp/g ../shared/realdata/dreyeve/01/etg_samples.txt [--json]
 """
 import argparse
 import json
