@@ -119,9 +119,10 @@ TEST(AppFaults, KillDuringSaveRetrainAndRevertLeavesWholeFiles) {
     retrained_seen += d.meta().model != "models/m.gdm";
     history_seen += d.meta().extra.contains("model_history");
     // The labels: labels.json parses (when saved) and the drive opens for editing with its journal.
-    if (fs::exists(ds / "T1_01" / "labels.json"))
+    if (fs::exists(ds / "T1_01" / "labels.json")) {
       EXPECT_FALSE(nlohmann::json::parse(test::read_text(ds / "T1_01" / "labels.json"), nullptr, false).is_discarded())
           << "round " << round;
+    }
     Problems lp;
     Drive drive = Drive::open(ds / "T1_01", lp);
     LabelStore labels = LabelStore::open_for_edit(drive, lp, {false});

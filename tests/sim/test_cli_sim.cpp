@@ -163,6 +163,8 @@ TEST(CliSim, FullDiskNamesTheFileAndLeavesNoPartialDrive) {
   for (const auto& e : fs::directory_iterator(small_disk / "ds2")) {
     const std::string name = e.path().filename().string();
     EXPECT_EQ(name.find(".tmp."), std::string::npos) << name;
-    if (e.is_directory()) EXPECT_TRUE(fs::exists(e.path() / "drive.json")) << "partial drive " << name;
+    if (e.is_directory()) {
+      EXPECT_TRUE(fs::exists(e.path() / "drive.json")) << "partial drive " << name;
+    }
   }
 }
