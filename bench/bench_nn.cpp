@@ -1,10 +1,10 @@
-// PilotNet-gray speed (issue 12): inference img/s at batch 1, 32 and 256, MC dropout (T = 50) ms per
+// PilotNet-gray speed (docs/nn-speed.md): inference img/s at batch 1, 32 and 256, MC dropout (T = 50) ms per
 // image for 1 and 16 images, and training samples/s at batch 64 (keep maps from gaze maps, train-mode
 // forward, MSE, backward, Adam), on 1 and 2 threads (the benchmark argument); each with the GFLOP/s
-// reached ("GFLOP/s", PERF.md's FLOP counts) and its fraction of the measured fp32 peak ("peak": 216
+// reached ("GFLOP/s", the FLOP counts of docs/nn-speed.md) and its fraction of the measured fp32 peak ("peak": 216
 // GFLOP/s per core). The same workloads as ../shared/bench/torch-anchor: bench/compare_torch.sh runs
-// both in one session and prints the ratios (PERF.md: the machine is noisy, compare ratios only).
-// BM_infer_gemm is the engine before issue 12 (im2col + Eigen GEMM), BM_conv the per-layer kernels.
+// both in one session and prints the ratios (docs/nn-speed.md: the machine is noisy, compare ratios only).
+// BM_infer_gemm is the engine before the direct kernels (im2col + Eigen GEMM), BM_conv the per-layer kernels.
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 #include <unistd.h>
@@ -22,8 +22,8 @@ using namespace gd::nn;
 
 namespace {
 
-constexpr double forward_flop = 46.46e6, train_flop = 135.7e6;  // per image / sample (PERF.md)
-constexpr double peak_gflops_per_core = 216;                     // measured 512-bit FMA peak (PERF.md)
+constexpr double forward_flop = 46.46e6, train_flop = 135.7e6;  // per image / sample (docs/nn-speed.md)
+constexpr double peak_gflops_per_core = 216;                     // measured 512-bit FMA peak (docs/nn-speed.md)
 
 std::vector<float> uniform(std::size_t n, std::uint64_t seed, float lo, float hi) {
   std::mt19937_64 rng(seed);
@@ -193,7 +193,7 @@ void BM_train(benchmark::State& state) {
 }
 BENCHMARK(BM_train)->ArgNames({"threads", "batch"})->Args({1, 64})->Args({2, 64})->UseRealTime();
 
-// Per-layer kernels (where issue 12 starts): conv i (0..4 = conv1..conv5) forward, or backward with
+// Per-layer kernels (where the direct kernels start): conv i (0..4 = conv1..conv5) forward, or backward with
 // weight and input gradients (conv1: weight gradients only, as in training), batch 64.
 // kernels: 0 direct (AVX-512 when built for it), 1 portable direct, 2 im2col + GEMM.
 void BM_conv(benchmark::State& state) {

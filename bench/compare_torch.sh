@@ -1,5 +1,5 @@
 #!/bin/bash
-# gazedrop's PilotNet engine next to the PyTorch anchor, in one run (PERF.md: the machine is noisy,
+# gazedrop's PilotNet engine next to the PyTorch anchor, in one run (docs/nn-speed.md: the machine is noisy,
 # compare ratios measured side by side, never absolute figures from different runs).
 # usage: bench/compare_torch.sh [--build DIR] [--threads "1 2"] [--repetitions N] [--rounds R] [--json FILE]
 # For each thread count: BUILD_DIR/bench_nn (inference batch 1/32/256, MC T=50 for 1 and 16 images,

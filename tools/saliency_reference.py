@@ -3,7 +3,7 @@
 
 An independent implementation, written from the definitions of the MIT saliency benchmark code
 (github.com/cvzoya/saliency, code_forMetrics: KLdiv.m, CC.m, NSS.m, similarity.m, AUC_Judd.m) and
-DESIGN.md section 2, not from gazedrop's C++. It writes tests/data/gaze/saliency_reference.json: small maps,
+docs/method.md, not from gazedrop's C++. It writes tests/data/gaze/saliency_reference.json: small maps,
 fixation points and the expected KL, CC, NSS, SIM and AUC-Judd, which the C++ test compares against.
 CI never runs this script; rerun it only when the cases change:
 

@@ -1,6 +1,6 @@
 // Saliency metrics of the MIT saliency benchmark (Bylinskii et al., "What do different evaluation
 // metrics tell us about saliency models?", TPAMI 2018; github.com/cvzoya/saliency, code_forMetrics):
-// KL, CC, NSS, SIM and AUC-Judd between an estimated gaze map P and the real one Q (DESIGN.md section 2).
+// KL, CC, NSS, SIM and AUC-Judd between an estimated gaze map P and the real one Q (docs/method.md, docs/saliency-metrics.md).
 //
 // Conventions, shared by every function here:
 // - Maps are single-channel cv::Mat of any depth (8U, 16U, 32F, 64F), any size, non-negative and finite.

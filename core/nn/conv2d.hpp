@@ -1,5 +1,5 @@
 // Conv2D: valid (no padding) convolution, square kernel, stride s, weight (Cout,Cin,K,K) and bias (Cout)
-// as in torch. By default the direct kernels (kernels/conv_direct: AVX-512 when compiled in, issue 12);
+// as in torch. By default the direct kernels (kernels/conv_direct: AVX-512 when compiled in);
 // im2col + GEMM (kernels/conv2d_gemm) on request. Parallel over the batch: a task is a sample or a group
 // of consecutive samples, run with the thread's workspace; weight gradients are summed per slot (a fixed
 // run of groups) and the slots reduced in order, so results do not depend on the thread count.
@@ -14,7 +14,7 @@
 namespace gd::nn {
 
 // Which kernels a Conv2D runs: direct (AVX-512 when compiled in, else portable), the portable direct
-// kernels (tests check both), or im2col + Eigen GEMM (the engine before issue 12, kept for comparison).
+// kernels (tests check both), or im2col + Eigen GEMM (the engine before the direct kernels, kept for comparison).
 enum class ConvKernels { direct, portable, gemm };
 
 class Conv2D : public Layer {

@@ -13,7 +13,7 @@ namespace {
 // Weight gradients are summed per slot (a fixed run of sample groups) and the slots reduced in order.
 constexpr int direct_max_slots = 8;
 // Samples per weight-gradient call: as many as keep their phase-split inputs and padded output
-// gradients within about 768 KiB (the 1 MiB L2 of the machine, PERF.md), at most 32 (small layers:
+// gradients within about 768 KiB (the 1 MiB L2 of the reference machine, docs/nn-speed.md), at most 32 (small layers:
 // the weight-gradient kernel reduces its registers once per call, so it wants many pixels per call).
 int direct_group(const kernels::DirectPlan& p) {
   const std::size_t per = p.xph_floats() + p.dyb_floats();

@@ -1,4 +1,4 @@
-// The gaze network (Pix2Pix, Isola et al. 2017; DESIGN.md section 2; docs/gaze-network.md): a U-Net
+// The gaze network (Pix2Pix, Isola et al. 2017; docs/method.md, docs/gaze-network.md): a U-Net
 // generator from the grayscale frame to a gaze map over the whole frame, and the PatchGAN discriminator
 // on (frame, map) pairs that trains it. Defaults: 64 x 128 (H x W) in and out, widths 16-32-64-64-64.
 //

@@ -1,4 +1,4 @@
-// Modulated dropout (Chen et al. 2019, Algorithm 1; DESIGN.md section 2) and its keep-probability maps.
+// Modulated dropout (Chen et al. 2019, Algorithm 1; docs/method.md) and its keep-probability maps.
 //
 // For features F (N,C,H,W) and a keep map K (N,1,H,W) per sample:
 //   train / mc:     U ~ U(0,1) of shape (N,1,H,W), M = (K > U), F * M  (one mask for all C channels of a
@@ -70,7 +70,7 @@ class ModulatedDropout : public Layer {
                     std::uint64_t seed, ThreadPool& pool);
   // din = dout * (M or K of the last forward), per channel. din may be dout (in place).
   void backward(ConstTensor dout, Tensor din, ThreadPool& pool) const;
-  // The same and the backward of the ReLU before this layer in one pass (issue 12: one pass over the
+  // The same and the backward of the ReLU before this layer in one pass (one pass over the
   // feature map less): din = relu_out > 0 ? dout * (M or K) : 0, relu_out being the ReLU's output (this
   // layer's input). Bit for bit backward() followed by ReLU::backward. din may be dout.
   void backward_through_relu(ConstTensor dout, ConstTensor relu_out, Tensor din, ThreadPool& pool) const;

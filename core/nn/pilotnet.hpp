@@ -1,4 +1,4 @@
-// PilotNet-gray with gaze-modulated dropout (DESIGN.md section 2):
+// PilotNet-gray with gaze-modulated dropout (docs/method.md):
 //   input (N,1,66,200)
 //   conv1 24@5x5 s2 -> ReLU -> MD1        (N,24,31,98)   keep map (N,1,31,98)
 //   conv2 36@5x5 s2 -> ReLU -> MD2        (N,36,14,47)   keep map (N,1,14,47)
@@ -82,7 +82,7 @@ class PilotNet {
   // Row r of the last forward: the mean of MD1's and MD2's drop rates (DropRate).
   DropRate drop_rate(int row) const;
 
-  // The layers, in order (for tests and for the kernels of issue 12).
+  // The layers, in order (for tests and for the direct kernels).
   // conv(0..4) = conv1..conv5, dense(0..3) = fc1..fc4.
   Conv2D& conv(int i);
   Dense& dense(int i);

@@ -1,6 +1,6 @@
 // Tensors of the NN engine: (N,C,H,W) row-major float views over memory owned elsewhere, and the
 // grow-only aligned buffers that own activations and workspaces (allocation is expensive on our
-// machines, so a buffer is sized once and reused; see PERF.md).
+// machines, so a buffer is sized once and reused; see docs/nn-speed.md).
 #pragma once
 #include <cstddef>
 #include <memory>

@@ -1,4 +1,4 @@
-# The highway simulator (DESIGN.md section 6, docs/simulator.md).
+# The highway simulator (docs/simulator.md).
 target_sources(gazedrop_core PRIVATE
   rng.cpp road.cpp tracks.cpp track.cpp scenery.cpp camera.cpp vehicle.cpp traffic.cpp
   painter.cpp renderer.cpp render_objects.cpp scenario.cpp expert.cpp gaze_model.cpp sim_drive.cpp closed_loop.cpp)

@@ -1,4 +1,4 @@
-// Which frames train which network, and which frames validate and test (DESIGN.md sections 2-3):
+// Which frames train which network, and which frames validate and test (docs/training.md):
 // the follow network learns frames outside overtake segments, the overtake network frames inside;
 // frames in exclude segments are left out, recovery frames kept. Seen tracks train and validate
 // (the held-out trial of a track with several drives, else the last 15% of each drive); unseen

@@ -1,4 +1,4 @@
-// The map G that modulates dropout, per frame, for a dropout variant (DESIGN.md section 2): uniform
+// The map G that modulates dropout, per frame, for a dropout variant (docs/method.md): uniform
 // (a constant: no map), real (the recorded gaze), estimated (the gaze network's output), blob (a
 // centre Gaussian). Every map comes out through the same crop as the image (core/nn/input_spec.hpp).
 #pragma once

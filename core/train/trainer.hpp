@@ -1,4 +1,4 @@
-// Training of a driving model set (DESIGN.md section 2): the follow network on frames outside
+// Training of a driving model set (docs/method.md): the follow network on frames outside
 // overtake segments, the overtake network on frames inside (not trained below a frame threshold:
 // the follow network then serves), MSE with Adam, online augmentation, gaze-modulated dropout in
 // training mode with a fresh mask every step. The best epoch by validation MAE is kept, and the

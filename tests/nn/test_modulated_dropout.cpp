@@ -1,4 +1,4 @@
-// ModulatedDropout against its definition (DESIGN.md section 2, Algorithm 1), not against its own
+// ModulatedDropout against its definition (docs/method.md, Algorithm 1), not against its own
 // output: keep maps against an independent bilinear + min-max implementation, the kept fraction per
 // location against K over many draws (binomial tolerance), masks that repeat bit for bit for a seed
 // (also with 1 vs 2 threads and across batch positions), F*K exactly in deterministic mode, one mask

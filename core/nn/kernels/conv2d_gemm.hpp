@@ -1,8 +1,8 @@
-// Conv2D kernels by im2col + GEMM in the (Cout x K)(K x pixels) orientation (PERF.md: the other
+// Conv2D kernels by im2col + GEMM in the (Cout x K)(K x pixels) orientation (docs/nn-speed.md: the other
 // orientation collapses in Eigen). No padding, square kernel, equal strides. A "group" is a run of
 // consecutive samples whose columns sit side by side in one GEMM, so that layers with few output
 // pixels (conv4: 60, conv5: 18) still multiply wide enough matrices. These are the functions that
-// issue 12 replaces with AVX-512 kernels; Conv2D (layers) owns threads and workspaces.
+// the direct AVX-512 kernels replace; Conv2D (layers) owns threads and workspaces.
 #pragma once
 
 namespace gd::nn::kernels {
