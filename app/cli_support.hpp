@@ -36,6 +36,7 @@ void add_train_command(CLI::App& app, CommandTable& table);
 void add_eval_command(CLI::App& app, CommandTable& table);
 void add_export_command(CLI::App& app, CommandTable& table);
 void add_drive_command(CLI::App& app, CommandTable& table);  // app/command_drive.cpp
+void add_report_command(CLI::App& app, CommandTable& table);  // app/command_report.cpp
 int run_info(const std::string& path, bool json, bool deep);
 
 // For `train --variant estimated`, `eval --test-gaze estimated`, the TUI and exports: the estimated maps of

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   add_eval_command(app, table);
   add_export_command(app, table);
   add_drive_command(app, table);
+  add_report_command(app, table);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -14,7 +14,7 @@ function(gd_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
 
-gd_test(test_util util/test_csv.cpp util/test_json_parse.cpp util/test_problem.cpp util/test_fs.cpp util/test_hash.cpp util/test_fast_log.cpp)
+gd_test(test_util util/test_csv.cpp util/test_json_parse.cpp util/test_problem.cpp util/test_fs.cpp util/test_hash.cpp util/test_fast_log.cpp util/test_stats.cpp)
 gd_test(test_drive drive/test_drive_reader.cpp drive/test_drive_writer.cpp drive/test_frame_cache.cpp
         drive/test_dataset.cpp drive/test_hostile_drives.cpp)
 gd_test(test_gaze gaze/test_gaze_map.cpp gaze/test_saliency_metrics.cpp gaze/test_saliency_reference.cpp
@@ -27,8 +27,8 @@ add_dependencies(test_tui gazedrop)
 gd_test(test_faults faults/test_app_faults.cpp)
 add_dependencies(test_faults gazedrop)
 gd_test(test_cli app/test_cli_info.cpp app/test_cli_gaze.cpp app/test_cli_train.cpp app/test_cli_export.cpp
-        app/test_cli_drive.cpp)
-gd_test(test_export export/test_export.cpp)
+        app/test_cli_drive.cpp app/test_report.cpp)
+gd_test(test_export export/test_export.cpp export/test_chart.cpp)
 gd_test(test_train train/test_dataset.cpp train/test_trainer.cpp infer/test_predictor.cpp)
 add_dependencies(test_cli gazedrop)
 gd_test(test_gaze_net train/test_gaze_trainer.cpp app/test_cli_gaze_net.cpp)

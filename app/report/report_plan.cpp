@@ -1,0 +1,57 @@
+#include "app/report/report_plan.hpp"
+
+#include <algorithm>
+
+#include "core/util/format.hpp"
+
+namespace gd::app {
+
+std::string RunSpec::id() const {
+  return std::string(nn::to_string(variant)) + "_dp" + shortest(dp) + "_s" + std::to_string(seed);
+}
+
+std::vector<RunSpec> ReportPlan::runs() const {
+  std::vector<RunSpec> out;
+  auto add = [&](nn::DropoutVariant v, double dp, std::uint64_t seed) {
+    RunSpec r{v, dp, seed};
+    if (std::none_of(out.begin(), out.end(), [&](const RunSpec& o) { return o.id() == r.id(); })) out.push_back(r);
+  };
+  // Seed by seed, so that a report cut short still holds complete, paired seeds.
+  for (std::uint64_t s : seeds) {
+    add(nn::DropoutVariant::uniform, uniform_dp, s);
+    add(nn::DropoutVariant::real, gaze_dp, s);
+    add(nn::DropoutVariant::estimated, gaze_dp, s);
+    add(nn::DropoutVariant::blob, gaze_dp, s);
+    add(nn::DropoutVariant::uniform, matched_uniform_dp, s);
+    for (double dp : dp_sweep) {
+      add(nn::DropoutVariant::uniform, dp, s);
+      add(nn::DropoutVariant::real, dp, s);
+    }
+  }
+  return out;
+}
+
+std::vector<std::uint64_t> first_seeds(int n) {
+  std::vector<std::uint64_t> s;
+  for (int i = 1; i <= n; ++i) s.push_back(static_cast<std::uint64_t>(i));
+  return s;
+}
+
+ReportPlan quick_plan() { return ReportPlan{}; }
+
+ReportPlan full_plan() {
+  ReportPlan p;
+  p.name = "full";
+  // 5 tracks x 4 trials x 100 s x 20 fps = 40,000 frames, of which the seen tracks give 16,000.
+  p.sim.trials = 4;
+  p.sim.seconds = 100;
+  p.sim.fps = 20;
+  p.seeds = first_seeds(5);
+  p.dp_sweep = {0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8};
+  p.mc_stride = 4;
+  p.gaze_epochs = 20;
+  p.closed_loop_episodes = 2;
+  return p;
+}
+
+}  // namespace gd::app

@@ -1,0 +1,135 @@
+// `gazedrop report`: a tiny plan runs every experiment end to end, writes the markdown and charts
+// from its results, resumes after a stop without redoing what was done, and judges claims by the
+// signs of the paired differences.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "app/report/report_runner.hpp"
+#include "app/report/report_writer.hpp"
+#include "tests/support/temp_dir.hpp"
+
+using namespace gd;
+using namespace gd::app;
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+ReportPlan tiny_plan() {
+  ReportPlan p;
+  p.name = "tiny";
+  p.sim.trials = 1;
+  p.sim.seconds = 10;
+  p.seeds = {1};
+  p.dp_sweep = {0.1, 0.7};
+  p.epochs = 1;
+  p.mc_passes = 4;
+  p.mc_stride = 7;
+  p.gaze_epochs = 1;
+  p.closed_loop_km = 0.15;
+  p.closed_loop_traffic = {"none"};
+  return p;
+}
+
+std::string text(const fs::path& p) { return test::read_text(p); }
+
+}  // namespace
+
+TEST(Report, TinyPlanRunsEveryExperimentWritesTheReportAndResumes) {
+  test::TempDir dir;
+  ReportInputs in;
+  in.out = dir / "rep";
+  in.plan = tiny_plan();
+  in.command_line = "test";
+  std::vector<std::string> lines;
+  std::atomic<bool> cancel{false};
+  // Stop after the first trained model: the results hold it, and the report says it is unfinished.
+  json first = run_report(in, [&](const std::string& l) {
+    lines.push_back(l);
+    if (l.rfind("[1/", 0) == 0) cancel = true;
+  }, &cancel);
+  EXPECT_TRUE(first.value("interrupted", false));
+  ASSERT_EQ(first["runs"].size(), 1u);
+  const std::string first_id = first["runs"].begin().key();
+  const auto first_model = fs::last_write_time(first["runs"][first_id]["model"].get<std::string>());
+
+  cancel = false;
+  lines.clear();
+  json r = run_report(in, [&](const std::string& l) { lines.push_back(l); }, &cancel);
+  EXPECT_TRUE(r.value("finished", false));
+  EXPECT_FALSE(r.contains("interrupted"));
+  ASSERT_FALSE(lines.empty());
+  EXPECT_NE(lines.front().find("resuming"), std::string::npos) << lines.front();
+  // The model of the first run was not trained again.
+  EXPECT_EQ(fs::last_write_time(r["runs"][first_id]["model"].get<std::string>()), first_model);
+
+  // Every planned model was trained and measured on both splits.
+  for (const RunSpec& s : in.plan.runs()) {
+    ASSERT_TRUE(r["runs"].contains(s.id())) << s.id();
+    const json& e = r["runs"][s.id()]["eval"];
+    for (const char* split : {"seen", "unseen"}) {
+      EXPECT_GT(e[split]["frames"].get<long>(), 0) << s.id() << " " << split;
+      EXPECT_TRUE(std::isfinite(e[split]["mae"].get<double>())) << s.id();
+      EXPECT_GT(e[split]["mc_frames"].get<long>(), 0) << s.id();
+      EXPECT_GE(e[split]["mc_var"].get<double>(), 0) << s.id();
+      EXPECT_GT(e[split]["zero_mae"].get<double>(), 0) << s.id();
+    }
+    // The measured drop rate follows the variant: uniform's is its dp.
+    if (s.variant == nn::DropoutVariant::uniform) {
+      EXPECT_NEAR(e["unseen"]["drop_rate"].get<double>(), s.dp, 1e-4) << s.id();
+    }
+    EXPECT_EQ(e["unseen"]["mc_frames"].get<long>(),
+              (e["unseen"]["frames"].get<long>() + e["seen"]["frames"].get<long>() + in.plan.mc_stride - 1) /
+                      in.plan.mc_stride - e["seen"]["mc_frames"].get<long>());
+  }
+  // Table 1 on every track, the real-trained model with estimated gaze, the closed loop of every policy.
+  EXPECT_EQ(r["table1"]["tracks"].size(), 5u);
+  EXPECT_GT(r["table1"]["unseen"]["frames"].get<long>(), 0);
+  EXPECT_TRUE(r["cross"].contains("real_dp0.7_s1@estimated"));
+  for (const char* p : {"expert", "zero", "uniform", "real", "estimated"}) {
+    const std::string id = std::string(p) + "|none|s1";
+    ASSERT_TRUE(r["closed_loop"].contains(id)) << id;
+    EXPECT_EQ(r["closed_loop"][id]["tracks"].size(), 3u) << id;  // the unseen tracks
+  }
+  EXPECT_EQ(r["closed_loop"]["expert|none|s1"]["summary"]["infractions"], 0);
+
+  const fs::path md = write_report(in.out, r, in.plan, {"test build", "today"});
+  const std::string m = text(md);
+  for (const char* part : {"## The paper's claims, one by one", "## 1. The drop probability sweep", "## 4. Gaze maps",
+                           "## 5. Closed loop", "real gaze dropout lowers the unseen MAE", "-28.3%", "test build"})
+    EXPECT_NE(m.find(part), std::string::npos) << part;
+  EXPECT_EQ(m.find("unfinished"), std::string::npos);
+  for (const char* png : {"dp_sweep.png", "methods_mae.png", "mc_variance.png", "variance_vs_drop.png", "closed_loop.png"}) {
+    cv::Mat img = cv::imread((in.out / png).string());
+    EXPECT_FALSE(img.empty()) << png;
+  }
+}
+
+TEST(Report, OtherSettingsInTheSameFolderAreRefusedWithoutForce) {
+  test::TempDir dir;
+  ReportInputs in;
+  in.out = dir / "rep";
+  in.plan = tiny_plan();
+  fs::create_directories(in.out);
+  test::write_text(in.out / "results.json", R"({"version": 1, "settings": {"plan": "another"}})");
+  try {
+    run_report(in, [](const std::string&) {});
+    FAIL() << "expected a refusal";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("results.json"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("--force"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Report, VerdictFollowsThePairedSigns) {
+  EXPECT_EQ(verdict({-3, -1, -20}, true), "holds on every seed");
+  EXPECT_EQ(verdict({-30, 2, -1}, true), "holds on average, not on every seed");
+  EXPECT_EQ(verdict({5, -1}, true), "does not hold");
+  EXPECT_EQ(verdict({}, true), "not measured");
+  EXPECT_EQ(verdict({4, 1}, false), "holds on every seed");
+  EXPECT_EQ(verdict({0, 1}, false), "holds on average, not on every seed");
+}
