@@ -24,7 +24,22 @@ struct Run {
   nn::ThreadPool& pool;
   double start = now_s();
   long total_steps = 0, done_steps = 0;
+  // Validation (and saving) after each epoch costs time that the steps do not show: the ETA adds
+  // the mean of what the epoch ends have cost so far; before the first one, a forward pass per
+  // validation frame at a third of a training sample's time (forward + backward ~ 3 forwards).
+  int total_epoch_ends = 0, done_epoch_ends = 0, batch = 64;
+  long val_frames = 0;    // of the network in training
+  int networks_left = 0;  // not started yet: each will validate its initial weights too
+  double val_s = 0;
+  double step_s = 0;  // time spent in training steps
   bool cancelled() const { return cancel && *cancel; }
+  double eta() const {
+    const double per_step = step_s / static_cast<double>(std::max(1L, done_steps));
+    const double per_val = done_epoch_ends > 0 ? val_s / done_epoch_ends
+                                               : per_step / batch * static_cast<double>(val_frames) / 3;
+    return per_step * static_cast<double>(total_steps - done_steps) +
+           per_val * (total_epoch_ends - done_epoch_ends + networks_left);
+  }
 };
 
 long steps_per_epoch(long frames, int batch) { return (frames + batch - 1) / batch; }
@@ -59,6 +74,9 @@ static NetworkResult train_network(Run& run, nn::PilotNet& net, NetworkKind kind
   net.reserve(o.batch);
   std::vector<float> best(net.parameters().values().begin(), net.parameters().values().end());
   nn::FloatBuffer dy(static_cast<std::size_t>(o.batch));
+  run.val_frames = r.val_frames;
+  run.batch = o.batch;
+  run.networks_left = std::max(0, run.networks_left - 1);
   r.initial_val_mae = validation_mae(net, frames, val, o.dp);
   // Fine-tuning never makes a network worse on validation: its starting weights are a candidate.
   double best_mae = fine_tune && std::isfinite(r.initial_val_mae) ? r.initial_val_mae : INFINITY;
@@ -69,6 +87,7 @@ static NetworkResult train_network(Run& run, nn::PilotNet& net, NetworkKind kind
     double loss_sum = 0;
     long seen = 0;
     double last_report = 0;
+    double steps_start = now_s();
     for (long s = 0; s < steps && !run.cancelled(); ++s) {
       std::size_t a = static_cast<std::size_t>(s * o.batch), n = std::min<std::size_t>(o.batch, train.size() - a);
       std::span<const std::size_t> idx(train.data() + a, n);
@@ -85,15 +104,16 @@ static NetworkResult train_network(Run& run, nn::PilotNet& net, NetworkKind kind
       seen += static_cast<long>(n);
       ++run.done_steps;
       double t = now_s();
+      run.step_s += t - steps_start;
+      steps_start = t;
       if (run.progress && t - last_report > 0.5) {
         last_report = t;
-        double elapsed = t - run.start;
         run.progress({name, epoch, o.epochs, s + 1, steps, loss_sum / static_cast<double>(seen), NAN, best_mae,
-                      elapsed, elapsed / static_cast<double>(run.done_steps) * static_cast<double>(run.total_steps - run.done_steps),
-                      false, false});
+                      t - run.start, run.eta(), false, false});
       }
     }
     if (run.cancelled()) break;
+    const double epoch_end_start = now_s();
     r.epochs_run = epoch;
     // Without validation frames the train loss decides (and says so in the note).
     double mae = val.empty() ? std::sqrt(loss_sum / std::max(1L, seen)) : validation_mae(net, frames, val, o.dp);
@@ -104,13 +124,11 @@ static NetworkResult train_network(Run& run, nn::PilotNet& net, NetworkKind kind
       std::copy(net.parameters().values().begin(), net.parameters().values().end(), best.begin());
       save();
     }
-    if (run.progress) {
-      double elapsed = now_s() - run.start;
+    run.val_s += now_s() - epoch_end_start;
+    ++run.done_epoch_ends;
+    if (run.progress)
       run.progress({name, epoch, o.epochs, steps, steps, loss_sum / static_cast<double>(std::max(1L, seen)), mae,
-                    best_mae, elapsed,
-                    elapsed / static_cast<double>(std::max(1L, run.done_steps)) * static_cast<double>(run.total_steps - run.done_steps),
-                    true, improved});
-    }
+                    best_mae, now_s() - run.start, run.eta(), true, improved});
   }
   std::copy(best.begin(), best.end(), net.parameters().values().begin());
   r.best_val_mae = best_mae;
@@ -162,6 +180,8 @@ TrainResult train_driving_model(const TrainingSet& data, const TrainOptions& o, 
                                              std::to_string(overtake_frames) + " overtake frames < " +
                                                  std::to_string(o.min_overtake_frames) + ": the follow network serves overtake frames"};
   run.total_steps = o.epochs * (steps_per_epoch(follow_frames, o.batch) + (train_overtake ? steps_per_epoch(overtake_frames, o.batch) : 0));
+  run.total_epoch_ends = o.epochs * (train_overtake ? 2 : 1);
+  run.networks_left = train_overtake ? 2 : 1;
 
   // The checkpoint holds the best of each network so far (an untrained overtake network is left out).
   auto save = [&] {

@@ -133,3 +133,17 @@ TEST(Report, VerdictFollowsThePairedSigns) {
   EXPECT_EQ(verdict({4, 1}, false), "holds on every seed");
   EXPECT_EQ(verdict({0, 1}, false), "holds on average, not on every seed");
 }
+
+TEST(Report, CommandLineRefusesContradictions) {
+  test::TempDir dir;
+  const std::string out = test::shell_quote((dir / "r").string());
+  auto both = test::run(std::string(GAZEDROP_BIN) + " report --quick --full --out " + out);
+  EXPECT_EQ(both.exit_code, 1);
+  EXPECT_NE(both.err.find("--quick/--full"), std::string::npos) << both.err;
+  auto data = test::run(std::string(GAZEDROP_BIN) + " report --sim --dataset " + out + " --out " + out);
+  EXPECT_EQ(data.exit_code, 1);
+  EXPECT_NE(data.err.find("--dataset/--sim"), std::string::npos) << data.err;
+  auto missing = test::run(std::string(GAZEDROP_BIN) + " report --dataset /nonexistent/ds --out " + out);
+  EXPECT_EQ(missing.exit_code, 1);
+  EXPECT_NE(missing.err.find("/nonexistent/ds"), std::string::npos) << missing.err;
+}
