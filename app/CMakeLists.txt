@@ -29,6 +29,8 @@ add_library(gazedrop_app STATIC
   tui/controller.cpp
   tui/controller_commands.cpp
   tui/controller_jobs.cpp
+  tui/prediction_state.cpp
+  tui/retrain_flow.cpp
   tui/config.cpp
   tui/flags.cpp
   tui/retrain_job.cpp

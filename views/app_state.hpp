@@ -23,6 +23,13 @@ struct FrameResult {
   int mc_T = 0;
   float drop_rate = kUnknown;
   float kl_est = kUnknown, cc_est = kUnknown, kl_blob = kUnknown, cc_blob = kUnknown;
+
+  // Back to "not computed" for the driving model's fields; the gaze statistics stay.
+  void clear_prediction() {
+    predicted = mc_mean = mc_var = drop_rate = kUnknown;
+    network = -1;
+    mc_T = 0;
+  }
 };
 
 struct DriveState {

@@ -19,9 +19,7 @@ namespace gd::app {
 using ui::Action;
 
 Controller::Controller(ReviewSession& session, ui::AppState& state, ui::Keymap keymap)
-    : session_(session), state_(state), keymap_(std::move(keymap)) {
-  std::error_code ec;
-  if (auto exe = std::filesystem::read_symlink("/proc/self/exe", ec); !ec) executable_ = exe;
+    : session_(session), state_(state), keymap_(std::move(keymap)), predictions_(session, state), retrain_(state, predictions_) {
   state_.drives.clear();
   for (std::size_t i = 0; i < session_.drives().size(); ++i) state_.drives.push_back(session_.drive_state(i));
   state_.active = 0;
@@ -34,14 +32,14 @@ Controller::Controller(ReviewSession& session, ui::AppState& state, ui::Keymap k
 // Jobs first, each within a bounded time (docs/review-tui.md, "Background jobs"): the retraining
 // child is stopped and its partial model deleted, the export cancelled, the MC worker stopped.
 Controller::~Controller() {
-  retrain_.reset();
+  retrain_.stop();
   export_.reset();
-  worker_.reset();
+  predictions_.stop();
 }
 
 std::vector<std::string> Controller::running_jobs() const {
   std::vector<std::string> jobs;
-  if (retrain_ && !retrain_->finished()) jobs.push_back("retraining " + retrain_->request().out.filename().string());
+  if (retrain_.running()) jobs.push_back("retraining " + retrain_.output_name());
   if (export_ && !export_->done()) jobs.push_back("an export");
   return jobs;
 }
@@ -49,7 +47,7 @@ std::vector<std::string> Controller::running_jobs() const {
 void Controller::apply_config(const TuiConfig& config) {
   state_.flag_rule = config.flag_rule;
   state_.export_dir = config.export_dir;
-  mc_passes_ = config.mc_passes;
+  predictions_.set_mc_passes(config.mc_passes);
 }
 
 void Controller::jump_to_flagged(int direction) {
@@ -58,7 +56,7 @@ void Controller::jump_to_flagged(int direction) {
   if (!rules) { set_message("flag rule '" + state_.flag_rule + "' is not valid", true); return; }
   auto f = next_flagged(d, state_.cursor, direction, *rules);
   if (!f) {
-    set_message("no frame flagged by " + state_.flag_rule + " yet" + (worker_ ? " (the MC job is still filling in)" : " (no model: no predictions)"));
+    set_message("no frame flagged by " + state_.flag_rule + " yet" + (predictions_.active() ? " (the MC job is still filling in)" : " (no model: no predictions)"));
     return;
   }
   move_to(*f);
@@ -88,25 +86,7 @@ DriveSession& Controller::session_drive() { return session_.drives()[static_cast
 
 void Controller::sync_labels() {
   session_.sync_labels(static_cast<std::size_t>(state_.active), *state_.drive());
-  if (!worker_) return;
-  // A changed overtake label changes the network of its frames: those predictions are stale.
-  const std::size_t a = static_cast<std::size_t>(state_.active);
-  const DriveSession& s = session_.drives()[a];
-  if (s.labels.hash() == label_hashes_[a]) return;
-  const bool two_networks = !worker_->predictor().overtake_served_by_follow();
-  auto& preds = predictions_[a];
-  for (long f = 0; f < static_cast<long>(preds.size()); ++f) {
-    FramePrediction& p = preds[static_cast<std::size_t>(f)];
-    if (!p.known() || !two_networks) continue;
-    if (p.network != (in_segment(s.labels.segments(), f, SegmentKind::overtake) ? 1 : 0)) {
-      p = FramePrediction{};
-      ui::FrameResult& r = state_.drive()->results[static_cast<std::size_t>(f)];
-      r.predicted = r.mc_mean = r.mc_var = r.drop_rate = NAN;
-      r.network = -1;
-      r.mc_T = 0;
-    }
-  }
-  start_prediction_job();
+  predictions_.labels_changed();
 }
 
 void Controller::set_message(std::string m, bool error) {
@@ -188,7 +168,7 @@ void Controller::move_to(long frame) {
   if (clamped != state_.cursor) {
     state_.cursor = clamped;
     load_current_frame();
-    if (worker_) worker_->prioritise(clamped);
+    predictions_.prioritise(clamped);
   }
 }
 
@@ -237,7 +217,7 @@ void Controller::switch_drive(int delta) {
   state_.pending_mark.reset();
   state_.playing = false;
   load_current_frame();
-  start_prediction_job();  // the old drive's job stops; what it computed is in its cache
+  predictions_.start_job();  // the old drive's job stops; what it computed is in its cache
   const auto& d = *state_.drive();
   set_message(d.name + (d.editable ? "" : " (read-only: " + d.read_only_reason + ")"), !d.editable);
 }

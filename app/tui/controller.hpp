@@ -1,9 +1,10 @@
 // The review TUI's logic, without a terminal: keys and mouse events become actions, actions change
-// the session (label edits through the journaled LabelStore, saves, exports) and the views' state;
-// background work (the MC job, exports, retraining) is started here and polled by the event loop.
-// The event loop owns ncurses and calls this; the tests and the latency benchmark call it directly.
+// the open drives (label edits through the journaled LabelStore, saves, exports) and the views'
+// state; the predictions (PredictionState) and the retraining (RetrainFlow) are their own classes,
+// started from here and polled by the event loop. The event loop owns ncurses and calls this; the
+// tests and the latency benchmark call it directly.
 // controller.cpp: keys, actions, edits; controller_commands.cpp: the `:` line and modal keys;
-// controller_jobs.cpp: predictions, exports, retraining, model switches.
+// controller_jobs.cpp: polling the jobs, exports, read-only drives' locks.
 #pragma once
 #include <filesystem>
 #include <functional>
@@ -13,8 +14,8 @@
 
 #include "app/tui/config.hpp"
 #include "app/tui/export_task.hpp"
-#include "app/tui/prediction_worker.hpp"
-#include "app/tui/retrain_job.hpp"
+#include "app/tui/prediction_state.hpp"
+#include "app/tui/retrain_flow.hpp"
 #include "app/tui/review_session.hpp"
 #include "core/gaze/frame_gaze_stats.hpp"
 #include "views/actions.hpp"
@@ -59,7 +60,7 @@ class Controller {
   // constructor.
   void apply_config(const TuiConfig& config);
   // Called (from any thread) when background work has news for the screen.
-  void set_wake(std::function<void()> wake) { wake_ = std::move(wake); }
+  void set_wake(std::function<void()> wake) { predictions_.set_wake(std::move(wake)); }
   // Loads a driving model for predictions: a background worker on one core computes every drive's
   // MC results (cache first, nearest frames to the cursor next). nullopt: predictions are n/a.
   // Returns false (and says why on the status line) when the model cannot be loaded.
@@ -69,9 +70,9 @@ class Controller {
   // The jobs that quitting would cancel ("retraining retrained-2.gdm", "an export").
   std::vector<std::string> running_jobs() const;
   // The running retraining, if any (for tests and the benchmark).
-  const RetrainJob* retrain_job() const { return retrain_.get(); }
+  const RetrainJob* retrain_job() const { return retrain_.job(); }
   // The executable that :retrain runs (default: this one, /proc/self/exe).
-  void set_executable(std::filesystem::path exe) { executable_ = std::move(exe); }
+  void set_executable(std::filesystem::path exe) { retrain_.set_executable(std::move(exe)); }
 
  private:
   void move_to(long frame);
@@ -90,18 +91,10 @@ class Controller {
   void sync_labels();
   void jump_to_flagged(int direction);
   void show_worst(std::size_t n);
-  void start_prediction_job();
   void start_export(bool segment);
   void cancel_jobs();
   bool recheck_locks();
   void poll_export(std::vector<ui::JobStatus>& jobs, bool& changed);
-  void apply_prediction(int drive, long frame, const FramePrediction& p);
-  void start_retrain(int epochs);
-  void poll_retrain(bool& changed);
-  void finish_retrain();
-  void revert_model();
-  // Writes the dataset's current model (relative to it) and its history.
-  bool set_dataset_model(const std::filesystem::path& dataset, const std::filesystem::path& model, bool push_history);
 
   ReviewSession& session_;
   ui::AppState& state_;
@@ -114,17 +107,9 @@ class Controller {
   std::vector<long> stats_next_;  // per drive: the next frame fill_gaze_stats computes
   double last_input_ = -1e9;      // steady seconds of the last key or click
   double last_lock_check_ = -1e9; // steady seconds of the last retry of the read-only drives' locks
-  std::function<void()> wake_;
-  int mc_passes_ = 50;
-  std::optional<std::filesystem::path> model_path_;
-  std::unique_ptr<PredictionWorker> worker_;
-  std::string model_identity_;
-  long job_id_ = 0;
-  std::vector<std::vector<FramePrediction>> predictions_;  // per drive: every frame (unknown where not computed)
-  std::vector<std::string> label_hashes_;                   // per drive: the labels the predictions used
+  PredictionState predictions_;
+  RetrainFlow retrain_;
   std::unique_ptr<ExportTask> export_;
-  std::unique_ptr<RetrainJob> retrain_;
-  std::filesystem::path executable_ = "/proc/self/exe";
 };
 
 }  // namespace gd::app

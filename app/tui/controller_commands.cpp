@@ -28,7 +28,7 @@ void Controller::run_command(const std::string& raw) {
   }
   if (line == "help" || line == "h") { state_.mode = ui::Mode::help; return; }
   if (line == "cancel") { cancel_jobs(); return; }
-  if (line == "model revert") { revert_model(); return; }
+  if (line == "model revert") { retrain_.revert(session_drive()); return; }
   if (line == "retrain" || line.rfind("retrain ", 0) == 0) {
     int epochs = 2;
     std::string arg(trim(line.substr(7)));
@@ -37,7 +37,10 @@ void Controller::run_command(const std::string& raw) {
       if (!v || *v < 1 || *v > 1000) { set_message("expected :retrain [epochs=N] with N in 1..1000, found '" + arg + "'", true); return; }
       epochs = static_cast<int>(*v);
     }
-    start_retrain(epochs);
+    retrain_.start(session_drive(), epochs, [this] {
+      save_all();
+      return !state_.any_unsaved();
+    });
     return;
   }
   if (line == "worst" || line.rfind("worst ", 0) == 0) {
@@ -78,8 +81,8 @@ void Controller::run_command(const std::string& raw) {
     if (key == "mc") {
       auto t = parse_int(value);
       if (!t || *t < 1 || *t > 1000) { set_message("expected mc=T with T in 1..1000, found '" + value + "'", true); return; }
-      mc_passes_ = static_cast<int>(*t);
-      load_model(model_path_);
+      predictions_.set_mc_passes(static_cast<int>(*t));
+      predictions_.reload();
       set_message("MC passes T=" + value + ": the uncertainty is recomputed");
       return;
     }

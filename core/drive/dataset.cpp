@@ -142,4 +142,30 @@ void write_dataset_json(const fs::path& dir, const DatasetMeta& meta) {
   atomic_write_file(dir / "dataset.json", dataset_json(meta).dump(2) + "\n");
 }
 
+void set_dataset_model(const fs::path& dataset, const fs::path& model, bool push_history) {
+  Problems p;
+  DatasetMeta m = Dataset::open(dataset, p).meta();
+  if (push_history && !m.model.empty()) {
+    nlohmann::json& h = m.extra["model_history"];
+    if (!h.is_array()) h = nlohmann::json::array();
+    h.push_back(m.model);
+  }
+  m.model = fs::relative(model, dataset).string();
+  m.has_file = true;
+  write_dataset_json(dataset, m);
+}
+
+std::optional<std::string> revert_dataset_model(const fs::path& dataset) {
+  Problems p;
+  DatasetMeta m = Dataset::open(dataset, p).meta();
+  nlohmann::json& h = m.extra["model_history"];
+  if (!h.is_array() || h.empty()) return std::nullopt;
+  std::string previous = h.back().get<std::string>();
+  h.erase(h.size() - 1);
+  if (h.empty()) m.extra.erase("model_history");
+  m.model = previous;
+  write_dataset_json(dataset, m);
+  return previous;
+}
+
 }  // namespace gd

@@ -49,4 +49,13 @@ nlohmann::ordered_json dataset_json(const DatasetMeta& meta);
 // Replaces dataset.json atomically (e.g. when a retrained model becomes current).
 void write_dataset_json(const std::filesystem::path& dir, const DatasetMeta& meta);
 
+// Makes `model` the dataset's current driving model (stored relative to the dataset); with
+// push_history, the model current until now is appended to dataset.json's `model_history` (oldest
+// first). Throws InputError or IoError when dataset.json cannot be read or written.
+void set_dataset_model(const std::filesystem::path& dataset, const std::filesystem::path& model, bool push_history);
+// Makes the last model of `model_history` current again and removes it from the history (the
+// newer model's file is kept). Returns it (relative to the dataset), or nullopt when the history
+// is empty and nothing was changed. Throws as set_dataset_model does.
+std::optional<std::string> revert_dataset_model(const std::filesystem::path& dataset);
+
 }  // namespace gd

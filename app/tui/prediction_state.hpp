@@ -1,0 +1,67 @@
+// The review TUI's predictions: the driving model in use, the background MC worker that computes
+// every frame of the drive on screen (cache first, nearest frames to the cursor next), the results
+// per drive and the labels they were computed with. Results go into the views' FrameResults as they
+// come; a label change that moves a frame to the other network discards that frame's prediction.
+#pragma once
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "app/tui/prediction_worker.hpp"
+#include "app/tui/review_session.hpp"
+#include "views/app_state.hpp"
+
+namespace gd::app {
+
+class PredictionState {
+ public:
+  PredictionState(ReviewSession& session, ui::AppState& state) : session_(session), state_(state) {}
+
+  // Called (from the worker's thread) when results are ready.
+  void set_wake(std::function<void()> wake) { wake_ = std::move(wake); }
+  void set_mc_passes(int passes) { mc_passes_ = passes; }
+  // Loads a driving model (nullopt: predictions are n/a) and starts the worker on the drive on
+  // screen. The previous results are cleared first; a cached result shows at once. Returns false,
+  // with the reason in `why`, when the model cannot be loaded (predictions are n/a then).
+  bool load_model(const std::optional<std::filesystem::path>& model, std::string* why = nullptr);
+  // Reloads the current model (after a change of the MC passes).
+  void reload() { load_model(std::optional<std::filesystem::path>(model_path_)); }
+  // Stops the worker (what it computed is in the drives' caches).
+  void stop() { worker_.reset(); }
+
+  bool active() const { return worker_ != nullptr; }
+  const std::optional<std::filesystem::path>& model_path() const { return model_path_; }
+  // One per frame of drive `drive` (unknown where not computed); empty without a model.
+  std::vector<FramePrediction> of(int drive) const;
+
+  // (Re)starts the worker on the drive on screen, nearest frames to the cursor first.
+  void start_job();
+  void prioritise(long frame) {
+    if (worker_) worker_->prioritise(frame);
+  }
+  // After an edit of the active drive's labels: discards the predictions whose network the labels
+  // changed and restarts the job with the new labels.
+  void labels_changed();
+  // Takes the worker's results into the state; appends the MC job's status to `jobs` and sets
+  // `computing` when the frame under the cursor is being computed. True when results came.
+  bool poll(std::vector<ui::JobStatus>& jobs, bool& computing);
+
+ private:
+  void apply(int drive, long frame, const FramePrediction& p);
+
+  ReviewSession& session_;
+  ui::AppState& state_;
+  std::function<void()> wake_;
+  int mc_passes_ = 50;
+  std::optional<std::filesystem::path> model_path_;
+  std::unique_ptr<PredictionWorker> worker_;
+  std::string model_identity_;
+  long job_id_ = 0;
+  std::vector<std::vector<FramePrediction>> predictions_;  // per drive: every frame (unknown where not computed)
+  std::vector<std::string> label_hashes_;                   // per drive: the labels the predictions used
+};
+
+}  // namespace gd::app

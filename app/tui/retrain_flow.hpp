@@ -1,0 +1,55 @@
+// The review TUI's retraining, from `:retrain` to the new model in use: checks that there is a
+// dataset and a current model, starts the child (RetrainJob) on the saved labels, shows its progress
+// in the Jobs panel, and when it is done makes the new model the dataset's current one (the old one
+// goes to dataset.json's model history) and loads it; `:model revert` goes back one model.
+// Messages for the status line go into the state's message.
+#pragma once
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "app/tui/prediction_state.hpp"
+#include "app/tui/retrain_job.hpp"
+#include "app/tui/review_session.hpp"
+#include "views/app_state.hpp"
+
+namespace gd::app {
+
+class RetrainFlow {
+ public:
+  RetrainFlow(ui::AppState& state, PredictionState& predictions);
+  // A running child is stopped and its partial model deleted (~RetrainJob).
+  ~RetrainFlow();
+  void stop() { job_.reset(); }
+
+  // The executable that retrains (default: this one, /proc/self/exe).
+  void set_executable(std::filesystem::path exe) { executable_ = std::move(exe); }
+  const RetrainJob* job() const { return job_.get(); }
+  bool running() const { return job_ && !job_->finished(); }
+  // The output file of the running retraining ("retrained-2.gdm").
+  std::string output_name() const { return job_ ? job_->request().out.filename().string() : ""; }
+
+  // Retrains the model in use on the labels of `drive`'s dataset for `epochs` epochs. The child
+  // reads the labels from disk: `save` saves every drive's edits first and returns false when some
+  // could not be saved (nothing is started then).
+  void start(const DriveSession& drive, int epochs, const std::function<bool()>& save);
+  // Takes the child's progress into the state; a finished retraining is reported (and its model
+  // made current when it succeeded). True when something changed.
+  bool poll();
+  // Stops the running retraining; false when none runs.
+  bool cancel();
+  // Makes the dataset's previous model current again (dataset.json's model history).
+  void revert(const DriveSession& drive);
+
+ private:
+  void finish();
+  void say(std::string m, bool error = false);
+
+  ui::AppState& state_;
+  PredictionState& predictions_;
+  std::unique_ptr<RetrainJob> job_;
+  std::filesystem::path executable_ = "/proc/self/exe";
+};
+
+}  // namespace gd::app
