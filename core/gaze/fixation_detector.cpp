@@ -86,6 +86,30 @@ FixationSummary summarise_fixations(const std::vector<GazeSample>& g, const IvtS
   long invalid = 0;
   for (const GazeSample& x : g) invalid += x.valid ? 0 : 1;
   r.invalid_share = static_cast<double>(invalid) / static_cast<double>(g.size());
+  // Spread, with the angles the detector uses (no median filter).
+  const double focal = 0.5 * s.width / std::tan(0.5 * s.hfov_deg * M_PI / 180.0);
+  std::vector<double> ax, ay;
+  for (const GazeSample& x : g)
+    if (x.valid) {
+      ax.push_back(std::atan((x.x - 0.5) * s.width / focal) * 180.0 / M_PI);
+      ay.push_back(std::atan((x.y - 0.5) * s.height / focal) * 180.0 / M_PI);
+    }
+  const auto sd = [](const std::vector<double>& v) {
+    double m = 0, q = 0;
+    for (double a : v) m += a;
+    m /= static_cast<double>(v.size());
+    for (double a : v) q += (a - m) * (a - m);
+    return std::sqrt(q / static_cast<double>(v.size()));
+  };
+  if (!ay.empty()) {
+    r.x_sd_deg = sd(ax);
+    r.y_sd_deg = sd(ay);
+    std::sort(ay.begin(), ay.end());
+    const auto at = [&](double q) { return ay[static_cast<std::size_t>(std::lround(q * static_cast<double>(ay.size() - 1)))]; };
+    r.y_p05_deg = at(0.05);
+    r.y_p50_deg = at(0.5);
+    r.y_p95_deg = at(0.95);
+  }
   return r;
 }
 

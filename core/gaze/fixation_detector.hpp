@@ -26,6 +26,10 @@ struct FixationSummary {
   double median_s = 0;        // median fixation duration
   double per_second = 0;      // fixations per second of recording
   double invalid_share = 0;   // share of samples that are invalid
+  // The spread of the valid samples' angles (deg; y positive = down): sd, and the 5%, 50% and
+  // 95% points of the vertical.
+  double x_sd_deg = 0, y_sd_deg = 0;
+  double y_p05_deg = 0, y_p50_deg = 0, y_p95_deg = 0;
 };
 
 std::vector<Fixation> detect_fixations(const std::vector<GazeSample>& samples, const IvtSettings& s = {});

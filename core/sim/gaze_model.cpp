@@ -13,11 +13,16 @@ namespace {
 // Parameters matched to real driver gaze under an I-VT filter (docs/simulator.md, "The gaze model").
 // Planned fixations are shorter than the detected ones: consecutive fixations on the same target
 // (a re-aimed tangent point) are often joined by a step too small for a 30 deg/s filter.
-constexpr double kFixationMedian = 0.22, kFixationSigmaLog = 0.55, kFixationMin = 0.1, kFixationMax = 1.6;  // s
+constexpr double kFixationMedian = 0.23, kFixationSigmaLog = 0.55, kFixationMin = 0.1, kFixationMax = 1.6;  // s
 constexpr double kPursuitDegS = 12;    // fastest smooth pursuit, well below the 30 deg/s of I-VT filters
 constexpr double kCatchUpDeg = 1.0;    // lag behind the pursued target that ends the fixation
 constexpr double kRoadsideMaxDeg = 12;  // roadside glances go to objects within this of the view's centre
 constexpr double kDriftDeg = 0.1, kDriftTime = 0.3;  // fixational drift: sd, correlation time (s)
+// The spread (docs/simulator.md, "Spread"): real gaze in car coordinates reaches well below the
+// far point (the near road), and a head-worn tracker's accuracy wanders as the glasses slip.
+constexpr double kNearRoadShare = 0.24;                   // of lane-keeping fixations
+constexpr double kNearRoadMin = 0.25, kNearRoadMax = 0.9;  // look-ahead of near-road fixations, s
+constexpr double kSlipDegX = 0.3, kSlipDegY = 0.9, kSlipTime = 5;  // tracker slippage: sd per axis, correlation (s)
 constexpr double kNoiseDeg = 0.08;     // tracker noise per sample and axis
 constexpr double kBiasDeg = 0.3;       // calibration bias per drive and axis
 constexpr double kBlinkInterval = 3.5, kBlinkMin = 0.1, kBlinkMax = 0.25;  // s: ~16 blinks a minute
@@ -70,6 +75,7 @@ void GazeModel::reset() {
   gx_ = ex_ = 0.5;
   gy_ = ey_ = 0.4;
   drift_x_ = drift_y_ = 0;
+  slip_x_ = slip_y_ = 0;
   blink_end_ = loss_end_ = -1;
 }
 
@@ -124,7 +130,7 @@ bool GazeModel::locate(const Scenario& sc, const Target& t, double& x, double& y
     case GazeTarget::far_point:
     case GazeTarget::near_road:
     case GazeTarget::target_lane: {
-      const double ahead = std::max(t.kind == GazeTarget::near_road ? 8.0 : 18.0, sc.ego().speed * t.time_ahead);
+      const double ahead = std::max(t.kind == GazeTarget::near_road ? 6.0 : 18.0, sc.ego().speed * t.time_ahead);
       double wx, wy;
       sc.road().point(sc.ego_s() + ahead, Lanes::centre(t.lane), wx, wy);
       ok = project_normalised(cam, wx, wy, 0, x, y);
@@ -170,7 +176,7 @@ GazeModel::Target GazeModel::choose(const Scenario& sc, const DriverIntent& inte
   switch (intent.manoeuvre) {
     case Manoeuvre::keep_lane:
       w[idx(GazeTarget::tangent_point)] = 0.70;
-      w[idx(GazeTarget::near_road)] = 0.07;
+      w[idx(GazeTarget::near_road)] = kNearRoadShare;
       w[idx(GazeTarget::lead_car)] = lead_close ? 0.45 : lead_seen ? 0.08 : 0;
       w[idx(GazeTarget::other_car)] = candidates_.empty() ? 0 : 0.05;
       w[idx(GazeTarget::roadside)] = 0.06;
@@ -206,7 +212,7 @@ GazeModel::Target GazeModel::choose(const Scenario& sc, const DriverIntent& inte
   t.lane = lane;
   t.time_ahead = rng_.uniform(1.5, 2.6);
   switch (t.kind) {
-    case GazeTarget::near_road: t.time_ahead = rng_.uniform(0.6, 1.1); break;
+    case GazeTarget::near_road: t.time_ahead = rng_.uniform(kNearRoadMin, kNearRoadMax); break;
     case GazeTarget::target_lane:
       t.lane = intent.manoeuvre == Manoeuvre::pass ? intent.home_lane : intent.target_lane;
       t.time_ahead = rng_.uniform(1.2, 2.2);
@@ -242,7 +248,10 @@ GazeModel::Target GazeModel::choose(const Scenario& sc, const DriverIntent& inte
       while (i + 1 < weights.size() && r >= weights[i]) r -= weights[i++];
       t.wx = objects[i].x;
       t.wy = objects[i].y;
-      t.wz = scenery_focus_height(objects[i]);
+      // A glance lands somewhere on the object's upper part (a sign's panel, a crown, a facade),
+      // not always on one point.
+      t.wz = objects[i].kind == ObjectKind::sign ? scenery_focus_height(objects[i])
+                                                  : rng_.uniform(0.3, 0.95) * objects[i].height;
       break;
     }
     default: break;
@@ -265,6 +274,8 @@ void GazeModel::sample(const Scenario& sc, const DriverIntent& intent) {
     next_loss_ = rng_.exponential(kLossInterval);
     bias_x_ = rng_.normal(0, kBiasDeg) * deg_x;
     bias_y_ = rng_.normal(0, kBiasDeg) * deg_y;
+    slip_x_ = rng_.normal(0, kSlipDegX) * deg_x;  // already wandering when the drive starts
+    slip_y_ = rng_.normal(0, kSlipDegY) * deg_y;
   }
   if (t >= next_blink_) {
     blink_end_ = t + rng_.uniform(kBlinkMin, kBlinkMax);
@@ -325,8 +336,12 @@ void GazeModel::sample(const Scenario& sc, const DriverIntent& intent) {
     gy_ = ey_ + drift_y_;
   }
   ++target_counts_[static_cast<std::size_t>(looked_at)];
-  const double x = gx_ + bias_x_ + rng_.normal(0, kNoiseDeg) * deg_x;
-  const double y = gy_ + bias_y_ + rng_.normal(0, kNoiseDeg) * deg_y;
+  // Slippage of the tracker: a slow AR(1) error on top of the per-drive bias.
+  const double sa = std::exp(-1.0 / (60.0 * kSlipTime)), sq = std::sqrt(1 - sa * sa);
+  slip_x_ = sa * slip_x_ + rng_.normal(0, kSlipDegX * sq) * deg_x;
+  slip_y_ = sa * slip_y_ + rng_.normal(0, kSlipDegY * sq) * deg_y;
+  const double x = gx_ + bias_x_ + slip_x_ + rng_.normal(0, kNoiseDeg) * deg_x;
+  const double y = gy_ + bias_y_ + slip_y_ + rng_.normal(0, kNoiseDeg) * deg_y;
   const bool dropped = rng_.chance(kDropout);
   GazeSample g;
   g.t = t;

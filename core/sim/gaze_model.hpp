@@ -63,7 +63,7 @@ class GazeModel {
   double ex_ = 0.5, ey_ = 0.4;          // the pursued point during a fixation (before drift)
   double sx0_ = 0.5, sy0_ = 0.4;        // saccade start
   double saccade_start_ = 0, fixation_start_ = 0, fixation_end_ = 0;
-  double drift_x_ = 0, drift_y_ = 0, bias_x_ = 0, bias_y_ = 0;
+  double drift_x_ = 0, drift_y_ = 0, bias_x_ = 0, bias_y_ = 0, slip_x_ = 0, slip_y_ = 0;
   double next_blink_ = 0, blink_end_ = -1, next_loss_ = 0, loss_end_ = -1;
   long index_ = 0;
   std::vector<int> candidates_;

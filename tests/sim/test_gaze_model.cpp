@@ -118,6 +118,7 @@ TEST(GazeModel, LandsOnTheRoadOrACarMostOfTheTime) {
       on += hit ? 1 : 0;
       ++valid;
     }
+    std::printf("%s: %.1f%% of valid samples on the road, a marking or a car\n", track, 100.0 * static_cast<double>(on) / static_cast<double>(valid));
     EXPECT_GT(static_cast<double>(on) / static_cast<double>(valid), 0.75) << track;
     // And near the horizon, where the far and tangent points are: mostly within the crop band.
     long band = 0;
@@ -154,6 +155,7 @@ TEST(GazeModel, FollowsTheCurvesAheadOfTheSteering) {
     sxx += (gx[i] - mx) * (gx[i] - mx);
     syy += (st[i] - ms) * (st[i] - ms);
   }
+  std::printf("T5: r(gaze x, steering) = %.2f\n", sxy / std::sqrt(sxx * syy));
   EXPECT_GT(sxy / std::sqrt(sxx * syy), 0.6);
 }
 
@@ -222,6 +224,55 @@ TEST(GazeModel, FixatesLikeRealDriversUnderAnIvtFilter) {
     EXPECT_GT(f.invalid_share, 0.04) << track;
     EXPECT_LT(f.invalid_share, 0.11) << track;
   }
+}
+
+TEST(GazeModel, SpreadsLikeRealDriverGazeInCarCoordinates) {
+  // Real driver gaze in car coordinates (DR(eye)VE run 01's mean gaze map on the roof camera,
+  // docs/simulator.md, "Spread"): the vertical sd is 0.41-0.59 of the horizontal (the range spans
+  // the map's unknown smoothing kernel), and it reaches further below the far point (the near road)
+  // than above it. The sd ratio does not depend on the camera's field of view. Every track stays
+  // near the band (a curvy track widens the horizontal), all five pooled inside it; the vertical
+  // stays below the eye-in-head 3.2 deg of the same recording, the horizontal above its 3.4 deg
+  // minus a little (a gaze-in-car horizontal is at least the eye-in-head one, head turns add).
+  double ratio_sum = 0;
+  for (const char* track : {"T1", "T2", "T3", "T4", "T5"}) {
+    DriveSpec spec;
+    spec.track = track;
+    spec.seed = 11;
+    spec.seconds = 300;
+    spec.fps = 10;
+    const DriveLog log = simulate_drive(spec, nullptr, nullptr, {}, false);
+    gd::IvtSettings ivt;
+    ivt.width = spec.width;
+    ivt.height = spec.height;
+    const gd::FixationSummary f = gd::summarise_fixations(log.gaze, ivt);
+    const double ratio = f.y_sd_deg / f.x_sd_deg;
+    std::printf("%s: x sd %.2f, y sd %.2f deg (ratio %.2f), y 5/50/95%% %.2f %.2f %.2f\n", track, f.x_sd_deg,
+                f.y_sd_deg, ratio, f.y_p05_deg, f.y_p50_deg, f.y_p95_deg);
+    ratio_sum += ratio;
+    // The near road takes its share from the road point, which stays the most looked-at target.
+    long all = 0;
+    for (long c : log.gaze_target_counts) all += c;
+    const auto share = [&](GazeTarget t) {
+      return static_cast<double>(log.gaze_target_counts[static_cast<std::size_t>(t)]) / static_cast<double>(all);
+    };
+    const double road_point = share(GazeTarget::tangent_point) + share(GazeTarget::far_point);
+      std::printf("%s: tangent point %.0f%%, far point %.0f%%, near road %.0f%%\n", track,
+                100 * share(GazeTarget::tangent_point), 100 * share(GazeTarget::far_point), 100 * share(GazeTarget::near_road));
+    for (int t = 0; t < 8; ++t) {
+      if (t == static_cast<int>(GazeTarget::tangent_point) || t == static_cast<int>(GazeTarget::far_point)) continue;
+      EXPECT_GT(road_point, share(static_cast<GazeTarget>(t))) << track << " " << to_string(static_cast<GazeTarget>(t));
+    }
+    EXPECT_GT(ratio, 0.33) << track;
+    EXPECT_LT(ratio, 0.67) << track;
+    EXPECT_GT(f.x_sd_deg, 2.8) << track;
+    EXPECT_LT(f.x_sd_deg, 6.5) << track;
+    EXPECT_GT(f.y_sd_deg, 1.3) << track;
+    EXPECT_LT(f.y_sd_deg, 3.2) << track;
+    EXPECT_GT(f.y_p95_deg - f.y_p50_deg, 1.3 * (f.y_p50_deg - f.y_p05_deg)) << track;  // down more than up
+  }
+  EXPECT_GT(ratio_sum / 5, 0.41);
+  EXPECT_LT(ratio_sum / 5, 0.59);
 }
 
 TEST(GazeModel, IvtFilterSplitsAtSaccadesAndIgnoresSlowMotion) {
