@@ -56,3 +56,30 @@ TEST(Dataset, BadDatasetJsonIsRefusedWithField) {
     EXPECT_NE(std::string(e.what()).find("dataset.json:3: seen: expected an array of track names, found a string"), std::string::npos) << e.what();
   }
 }
+
+TEST(Dataset, CurrentModelAndItsHistory) {
+  test::TempDir tmp;
+  fixture::FixtureOptions o;
+  o.frames = 3;
+  o.track = "T1";
+  fixture::write_fixture_drive(tmp / "T1_01", o);
+  DatasetMeta m;
+  m.has_file = true;
+  m.seen = {"T1"};
+  m.model = "models/a.gdm";
+  m.extra["note"] = "kept";
+  write_dataset_json(tmp.path(), m);
+  EXPECT_FALSE(revert_dataset_model(tmp.path()));  // no history yet: nothing changes
+  set_dataset_model(tmp.path(), tmp.path() / "models" / "retrained-1.gdm", true);
+  set_dataset_model(tmp.path(), tmp.path() / "models" / "retrained-2.gdm", true);
+  Problems p;
+  DatasetMeta now = Dataset::open(tmp.path(), p).meta();
+  EXPECT_EQ(now.model, "models/retrained-2.gdm");
+  EXPECT_EQ(now.extra["model_history"], nlohmann::json::array({"models/a.gdm", "models/retrained-1.gdm"}));
+  EXPECT_EQ(now.extra["note"], "kept");
+  EXPECT_EQ(revert_dataset_model(tmp.path()), "models/retrained-1.gdm");
+  EXPECT_EQ(revert_dataset_model(tmp.path()), "models/a.gdm");
+  now = Dataset::open(tmp.path(), p).meta();
+  EXPECT_EQ(now.model, "models/a.gdm");
+  EXPECT_FALSE(now.extra.contains("model_history"));  // an empty history leaves no trace
+}
