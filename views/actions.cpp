@@ -4,6 +4,8 @@
 
 #include <algorithm>
 
+#include "views/app_state.hpp"
+
 namespace gd::ui {
 
 const std::vector<ActionInfo>& action_table() {
@@ -92,6 +94,20 @@ Keymap Keymap::defaults() {
   b(Action::help, {'?', KEY_F(1)});
   b(Action::quit, {'q'});
   b(Action::redraw, {ctrl('l')});
+  auto modal = [&](Mode mode, ModalAction a, std::initializer_list<int> keys) {
+    for (int k : keys) m.bind(mode, k, a);
+  };
+  modal(Mode::normal, ModalAction::close, {27});
+  modal(Mode::help, ModalAction::close, {27, '?', 'q', KEY_F(1)});
+  modal(Mode::help, ModalAction::down, {'j', KEY_DOWN});
+  modal(Mode::help, ModalAction::up, {'k', KEY_UP});
+  modal(Mode::list, ModalAction::close, {27, 'q'});
+  modal(Mode::list, ModalAction::down, {'j', KEY_DOWN});
+  modal(Mode::list, ModalAction::up, {'k', KEY_UP});
+  modal(Mode::list, ModalAction::choose, {'\n'});
+  modal(Mode::confirm_quit, ModalAction::yes, {'y', 'Y'});
+  modal(Mode::confirm_quit, ModalAction::no, {'n', 'N'});
+  modal(Mode::confirm_quit, ModalAction::close, {27, 'c'});
   return m;
 }
 
@@ -108,6 +124,20 @@ std::optional<Action> Keymap::bind(int key, Action a) {
 }
 
 void Keymap::unbind(int key) { keys_.erase(key); }
+
+std::optional<ModalAction> Keymap::lookup(Mode mode, int key) const {
+  auto it = modal_.find({mode, key});
+  if (it == modal_.end()) return std::nullopt;
+  return it->second;
+}
+
+void Keymap::bind(Mode mode, int key, ModalAction a) { modal_[{mode, key}] = a; }
+
+std::vector<std::pair<Mode, int>> Keymap::modal_keys() const {
+  std::vector<std::pair<Mode, int>> out;
+  for (const auto& [k, v] : modal_) out.push_back(k);
+  return out;
+}
 
 std::vector<int> Keymap::keys_for(Action a) const {
   std::vector<int> out;

@@ -4,6 +4,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace gd::ui {
@@ -58,6 +59,22 @@ const std::vector<ActionInfo>& action_table();
 std::optional<Action> action_from_name(const std::string& name);
 const char* action_name(Action a);
 
+// The keys of the help overlay, the frame list and the quit prompt, and Esc in normal mode: the same
+// few actions in each, looked up by mode (docs/review-tui.md lists them).
+// close: close the help or the list, leave the quit prompt, clear the count and the pending start;
+// down / up: scroll the help, select in the list; choose: go to the list's selected frame;
+// yes: save the edits and quit; no: quit without saving (the edits stay in the journal), and with
+// nothing unsaved go back.
+#define GAZEDROP_MODAL_ACTIONS(M) M(close) M(down) M(up) M(choose) M(yes) M(no)
+
+enum class ModalAction {
+#define GD_MODAL_ENUM(name) name,
+  GAZEDROP_MODAL_ACTIONS(GD_MODAL_ENUM)
+#undef GD_MODAL_ENUM
+};
+
+enum class Mode;  // views/app_state.hpp
+
 // Key codes are ncurses' (chars, KEY_* constants); names are for help and the config file.
 std::string key_name(int key);
 std::optional<int> key_from_name(const std::string& name);
@@ -70,9 +87,16 @@ class Keymap {
   std::optional<Action> bind(int key, Action a);
   void unbind(int key);
   std::vector<int> keys_for(Action a) const;
+  // The keys of a mode other than the normal one's actions (Enter is '\n': the caller maps '\r'
+  // and KEY_ENTER to it).
+  std::optional<ModalAction> lookup(Mode mode, int key) const;
+  void bind(Mode mode, int key, ModalAction a);
+  // Every (mode, key) bound to a modal action, in key order per mode.
+  std::vector<std::pair<Mode, int>> modal_keys() const;
 
  private:
   std::map<int, Action> keys_;
+  std::map<std::pair<Mode, int>, ModalAction> modal_;
 };
 
 }  // namespace gd::ui

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/util/format.hpp"
+#include "views/commands.hpp"
 #include "views/palette.hpp"
 
 namespace gd::ui {
@@ -280,10 +281,17 @@ std::vector<std::string> help_lines(const Keymap& keys) {
   lines.push_back("");
   lines.push_back("A count repeats a motion: 25l. Mouse: click the timeline to seek, wheel steps.");
   lines.push_back("Commands (Tab completes):");
-  lines.push_back("  :w save  :q quit  :wq  :q! quit without saving (edits stay in the journal)");
-  lines.push_back("  :123 go to frame 123  :t 12.5 go to 12.5 s  :worst N the N most uncertain frames");
-  lines.push_back("  :set export_dir=DIR  :set flag=var>p95 (err>0.5, kl>1.5)  :set mc=T");
-  lines.push_back("  :retrain [epochs=N]  :cancel  :model revert");
+  // The command table's items, as many to a line as fit the overlay's widest text (82 columns).
+  constexpr std::size_t kWidth = 82;
+  std::string line;
+  for (const auto& item : command_help_items()) {
+    if (!line.empty() && line.size() + 2 + item.size() > kWidth) {
+      lines.push_back(line);
+      line.clear();
+    }
+    line += "  " + item;
+  }
+  if (!line.empty()) lines.push_back(line);
   return lines;
 }
 

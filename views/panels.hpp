@@ -1,5 +1,5 @@
 // The small panels around the frame: stats, drive list, jobs, title, status bar, hint line, and
-// the help overlay (generated from the action table and the keymap).
+// the help overlay (generated from the action and command tables and the keymap).
 #pragma once
 #include "views/actions.hpp"
 #include "views/app_state.hpp"

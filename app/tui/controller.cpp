@@ -352,7 +352,7 @@ bool Controller::on_key(int key) {
     if (state_.count.size() < 7) state_.count += static_cast<char>(key);
     return true;
   }
-  if (key == 27) {
+  if (keymap_.lookup(ui::Mode::normal, key) == ui::ModalAction::close) {
     state_.count.clear();
     state_.pending_mark.reset();
     set_message("");

@@ -81,6 +81,7 @@ class Controller {
   bool apply_edit(const LabelEdit& e, const std::string& what);
   void save_all();
   void run_command(const std::string& line);
+  void run_setting(const std::string& name_value);
   bool handle_command_key(int key);
   bool handle_help_key(int key);
   bool handle_quit_key(int key);
