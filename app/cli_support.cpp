@@ -2,16 +2,11 @@
 
 #include <unistd.h>
 
-#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
 
-#include "core/drive/dataset.hpp"
-#include "core/gaze/estimated_gaze.hpp"
-#include "core/gaze/gaze_cache.hpp"
-#include "core/nn/gaze_model.hpp"
-#include "core/train/gaze_provider.hpp"
+#include "core/util/clock.hpp"
 #include "core/util/csv.hpp"
 #include "core/util/fs.hpp"
 
@@ -37,81 +32,6 @@ int CommandTable::run_parsed() const {
   return best->run();
 }
 
-void require_usable_gaze_model(const std::filesystem::path& path, const std::string& option) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec))
-    throw InputError(path.string(), 0, option, "not found (expected a gaze model file)");
-  try {
-    nn::ThreadPool pool(1);
-    nn::load_gaze_model(path, pool);
-  } catch (const InputError& e) {
-    const auto& items = e.problems().items();
-    std::string why = e.what();
-    if (!items.empty())  // the file is named once, by this message
-      why = items.front().file == path.string() ? (items.front().field.empty() ? "" : items.front().field + ": ") + items.front().message
-                                                : items.front().str();
-    throw InputError(path.string(), 0, option, "cannot be used as a gaze model: " + why);
-  }
-}
-
-std::string estimated_maps_for(const std::string& dataset, const std::string& gaze_model, bool seen_only,
-                                  std::function<cv::Mat(const Drive&, long)>& fn) {
-  namespace fs = std::filesystem;
-  std::vector<fs::path> dirs;
-  std::optional<fs::path> model;
-  if (!gaze_model.empty()) {
-    require_usable_gaze_model(gaze_model, "--gaze-model");
-    model = gaze_model;
-  }
-  if (is_drive_folder(dataset)) {
-    dirs.push_back(dataset);
-    if (auto parent = dataset_of_drive(dataset); parent && !model) {
-      try {
-        Problems ignored;
-        std::error_code ec;
-        if (auto m = Dataset::open(*parent, ignored).gaze_model_path(); m && fs::is_regular_file(*m, ec)) model = m;
-      } catch (const InputError&) {
-      }
-    }
-  } else {
-    Problems ignored;
-    Dataset ds = Dataset::open(dataset, ignored);
-    if (!model) {
-      std::error_code ec;
-      if (auto m = ds.gaze_model_path(); m && fs::is_regular_file(*m, ec)) model = m;
-    }
-    for (const auto& dir : ds.drive_dirs()) {
-      if (seen_only) {
-        Problems p;
-        Drive d = Drive::open(dir, p, 1u << 20);
-        if (ds.split_of(d.meta().track) != TrackSplit::seen) continue;
-      }
-      dirs.push_back(dir);
-    }
-  }
-  if (!model) {
-    // No gaze model: the maps cached for every drive (the newest common cache), refused naming the command.
-    const std::string identity = require_cached_estimates(dirs, model, dataset);
-    fn = estimated_map_fn(identity);
-    return identity;
-  }
-  // A gaze model: its cached maps where `gaze estimate` made them, else the model run on the frames.
-  const std::string identity = nn::gaze_model_identity(*model);
-  nn::ThreadPool check_pool(1);
-  (void)nn::load_gaze_model(*model, check_pool);  // refuse a damaged model here, naming the check
-  long uncached = 0;
-  for (const auto& dir : dirs) {
-    Problems p;
-    Drive d = Drive::open(dir, p, 1u << 20);
-    if (!read_estimated_gaze_cache(d, identity)) ++uncached;
-  }
-  if (uncached > 0)
-    std::cerr << "gazedrop: " << uncached << " of " << dirs.size() << " drives have no cached maps of gaze model "
-              << model->string() << ": computing them from the model (`gazedrop gaze estimate` caches them)\n";
-  fn = estimated_map_fn(std::nullopt, *model);
-  return identity;
-}
-
 void print_problems(const Problems& problems) {
   for (const auto& line : problems.lines()) std::cerr << line << "\n";
 }
@@ -129,11 +49,6 @@ int guarded(const std::function<int()>& body) {
     std::cerr << "gazedrop: error: " << e.what() << "\n";
     return exit_failed;
   }
-}
-
-static double now_s() {
-  using namespace std::chrono;
-  return duration<double>(steady_clock::now().time_since_epoch()).count();
 }
 
 namespace {

@@ -39,21 +39,6 @@ void add_drive_command(CLI::App& app, CommandTable& table);  // app/command_driv
 void add_report_command(CLI::App& app, CommandTable& table);  // app/command_report.cpp
 int run_info(const std::string& path, bool json, bool deep);
 
-// For `train --variant estimated`, `eval --test-gaze estimated`, the TUI and exports: the estimated maps of
-// the drives of DATASET (a dataset or one drive; `seen_only`: the seen tracks' drives) from the gaze model
-// `gaze_model` (empty: the dataset's gaze_model): its maps cached by `gazedrop gaze estimate` where they
-// exist, else the model run on the frames (a note on stderr says how many drives have no cache). Without
-// any gaze model: the newest cache common to every drive. Returns the gaze model's identity and sets `fn`;
-// throws InputError for a damaged gaze model, or, without one, naming the drives without maps and the
-// `gazedrop gaze estimate` command that makes them.
-std::string estimated_maps_for(const std::string& dataset, const std::string& gaze_model, bool seen_only,
-                                  std::function<cv::Mat(const Drive&, long)>& fn);
-
-// A gaze model the user named on the command line (`option`, e.g. "--gaze-model") must be usable: a
-// regular file that loads as a gaze model. Throws InputError naming the file and the reason otherwise
-// (exit 1), instead of the silent fallback that a dataset's own gaze_model gets.
-void require_usable_gaze_model(const std::filesystem::path& path, const std::string& option);
-
 // Runs a command body, turning library errors into messages on stderr and exit code 1.
 int guarded(const std::function<int()>& body);
 void print_problems(const Problems& problems);

@@ -10,6 +10,8 @@
 #include "core/infer/predictor.hpp"
 #include "core/train/training_set.hpp"
 #include "core/util/format.hpp"
+#include "core/gaze/estimated_gaze.hpp"
+#include "core/train/gaze_provider.hpp"
 
 namespace gd::app {
 
@@ -75,7 +77,10 @@ int run_eval(const EvalArgs& a) {
   EstimatedMapFn estimated;
   if (predictor->gaze_variant() == nn::DropoutVariant::estimated) {
     // The gaze model's maps (cached by `gazedrop gaze estimate`, else computed), or the newest common cache.
-    gaze_identity = estimated_maps_for(a.dataset, a.gaze_model, false, estimated);
+    EstimatedMaps maps = estimated_maps_for(a.dataset, a.gaze_model.empty() ? std::nullopt : std::optional<std::filesystem::path>(a.gaze_model), false);
+    if (!maps.note.empty()) std::cerr << "gazedrop: " << maps.note << "\n";
+    gaze_identity = maps.identity;
+    estimated = std::move(maps.fn);
     Problems again;
     predictor = load_predictor(a.model, ps, &again, estimated);
     const auto& trained_on = predictor->info().training;

@@ -90,7 +90,8 @@ int run_export_command(const ExportArgs& a) {
   std::optional<fs::path> model = !a.model.empty() ? std::optional<fs::path>(a.model) : ds ? ds->model_path() : std::nullopt;
   if (a.no_model) model.reset();
   if (!a.gaze_model.empty()) require_usable_gaze_model(a.gaze_model, "--gaze-model");
-  std::optional<fs::path> gaze_model = !a.gaze_model.empty() ? std::optional<fs::path>(a.gaze_model) : ds ? ds->gaze_model_path() : std::nullopt;
+  const std::optional<fs::path> gaze_model =
+      gaze_model_for(a.gaze_model.empty() ? std::nullopt : std::optional<fs::path>(a.gaze_model), ds ? &*ds : nullptr, MissingGazeModel::kept);
   std::unique_ptr<EstimatedGazeSource> estimated = open_estimated_gaze(drive, gaze_model);
   ctx.estimated = estimated.get();
   ctx.predictions.assign(static_cast<std::size_t>(drive.frame_count()), FramePrediction{});

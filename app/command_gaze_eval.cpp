@@ -12,6 +12,7 @@
 #include "core/drive/dataset.hpp"
 #include "core/gaze/gaze_eval.hpp"
 #include "core/util/format.hpp"
+#include "core/gaze/estimated_gaze.hpp"
 
 namespace gd::app {
 
@@ -130,12 +131,9 @@ int run_eval(const EvalOptions& o) {
   GazeEvalOptions options;
   options.stats.width = size->width;
   options.stats.height = size->height;
-  if (!o.gaze_model.empty()) {
-    require_usable_gaze_model(o.gaze_model, "--gaze-model");
-    options.gaze_model = o.gaze_model;
-  } else if (dataset && dataset->gaze_model_path() && fs::is_regular_file(*dataset->gaze_model_path(), ec)) {
-    options.gaze_model = dataset->gaze_model_path();
-  }
+  if (!o.gaze_model.empty()) require_usable_gaze_model(o.gaze_model, "--gaze-model");
+  options.gaze_model = gaze_model_for(o.gaze_model.empty() ? std::nullopt : std::optional<fs::path>(o.gaze_model),
+                                      dataset ? &*dataset : nullptr, MissingGazeModel::none);
 
   std::optional<Progress> progress;
   GazeEvalResult r = evaluate_gaze(drive_dirs, dataset ? &*dataset : nullptr, options,

@@ -31,17 +31,6 @@ struct GazeTrainArgs {
   bool no_augment = false, force = false, json = false;
 };
 
-std::string duration(double s) {
-  if (!std::isfinite(s)) return "?";
-  const int t = static_cast<int>(std::lround(s));
-  char buf[32];
-  if (t >= 3600)
-    std::snprintf(buf, sizeof buf, "%d:%02d:%02d", t / 3600, t / 60 % 60, t % 60);
-  else
-    std::snprintf(buf, sizeof buf, "%d:%02d", t / 60, t % 60);
-  return buf;
-}
-
 json number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
 std::array<int, 5> parse_widths(const std::string& text) {
@@ -116,10 +105,10 @@ int run_gaze_train(const GazeTrainArgs& a) {
         if (p.epoch_end)
           std::fprintf(stderr, "%sepoch %2d/%d  L1 %.4f%s  val KL %.4f  CC %.4f%s  %s elapsed, ETA %s\n",
                        tty ? "\r\033[K" : "", p.epoch, p.epochs, p.l1, gan.c_str(), p.val_kl, p.val_cc,
-                       p.improved ? " (best, saved)" : "", duration(p.elapsed_s).c_str(), duration(p.eta_s).c_str());
+                       p.improved ? " (best, saved)" : "", format_duration(p.elapsed_s).c_str(), format_duration(p.eta_s).c_str());
         else if (tty)
           std::fprintf(stderr, "\r\033[Kepoch %2d/%d  step %ld/%ld  L1 %.4f%s  ETA %s", p.epoch, p.epochs, p.step, p.steps,
-                       p.l1, gan.c_str(), duration(p.eta_s).c_str());
+                       p.l1, gan.c_str(), format_duration(p.eta_s).c_str());
       },
       &InterruptGuard::flag());
   json out = {{"model", r.out.string()},
@@ -140,7 +129,7 @@ int run_gaze_train(const GazeTrainArgs& a) {
   if (a.json) {
     std::cout << out.dump(2) << "\n";
   } else {
-    std::cout << (r.saved ? "wrote " : "did not write ") << r.out.string() << " in " << duration(r.seconds) << "\n";
+    std::cout << (r.saved ? "wrote " : "did not write ") << r.out.string() << " in " << format_duration(r.seconds) << "\n";
     if (r.saved)
       std::cout << "  best epoch " << r.best_epoch << " of " << r.epochs_run << ": validation KL "
                 << fixed(r.best_val_kl, 4) << ", CC " << fixed(r.best_val_cc, 4) << " (centre blob: KL "

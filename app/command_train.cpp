@@ -10,6 +10,8 @@
 #include "app/interrupt.hpp"
 #include "core/train/trainer.hpp"
 #include "core/util/format.hpp"
+#include "core/gaze/estimated_gaze.hpp"
+#include "core/train/gaze_provider.hpp"
 
 namespace gd::app {
 
@@ -29,15 +31,6 @@ struct TrainArgs {
   std::uint64_t seed = 1;
   bool no_augment = false, force = false, json = false;
 };
-
-std::string duration(double s) {
-  if (!std::isfinite(s)) return "?";
-  int t = static_cast<int>(std::lround(s));
-  char buf[32];
-  if (t >= 3600) std::snprintf(buf, sizeof buf, "%d:%02d:%02d", t / 3600, t / 60 % 60, t % 60);
-  else std::snprintf(buf, sizeof buf, "%d:%02d", t / 60, t % 60);
-  return buf;
-}
 
 json network_json(const NetworkResult& r) {
   return {{"trained", r.trained}, {"train_frames", r.train_frames}, {"val_frames", r.val_frames},
@@ -105,7 +98,10 @@ int run_train(const TrainArgs& a) {
   EstimatedMapFn estimated;
   if (!a.gaze_model.empty()) require_usable_gaze_model(a.gaze_model, "--gaze-model");  // named: must load, used or not
   if (o.variant == nn::DropoutVariant::estimated) {
-    o.gaze_model = estimated_maps_for(a.dataset, a.gaze_model, true, estimated);
+    EstimatedMaps maps = estimated_maps_for(a.dataset, a.gaze_model.empty() ? std::nullopt : std::optional<fs::path>(a.gaze_model), true);
+    if (!maps.note.empty()) std::cerr << "gazedrop: " << maps.note << "\n";
+    o.gaze_model = maps.identity;
+    estimated = std::move(maps.fn);
     std::cerr << "gazedrop train: estimated gaze maps of gaze model " << o.gaze_model << "\n";
   }
   if (!o.out.parent_path().empty()) fs::create_directories(o.out.parent_path(), ec);
@@ -164,10 +160,10 @@ int run_train(const TrainArgs& a) {
       epoch_started = p.elapsed_s;
       std::fprintf(stderr, "%s%-8s epoch %2d/%d  loss %.5f  val MAE %.4f deg%s  %.0f samples/s  %s elapsed, ETA %s\n",
                    tty ? "\r\033[K" : "", p.network.c_str(), p.epoch, p.epochs, p.loss, p.val_mae,
-                   p.improved ? " (best, saved)" : "", rate, duration(p.elapsed_s).c_str(), duration(p.eta_s).c_str());
+                   p.improved ? " (best, saved)" : "", rate, format_duration(p.elapsed_s).c_str(), format_duration(p.eta_s).c_str());
     } else if (tty) {
       std::fprintf(stderr, "\r\033[K%-8s epoch %2d/%d  step %ld/%ld  loss %.5f  ETA %s", p.network.c_str(), p.epoch, p.epochs,
-                   p.step, p.steps, p.loss, duration(p.eta_s).c_str());
+                   p.step, p.steps, p.loss, format_duration(p.eta_s).c_str());
     }
   }, &InterruptGuard::flag());
   warn_if_near_zero_baseline(data, r);
@@ -186,7 +182,7 @@ int run_train(const TrainArgs& a) {
                 << (std::isfinite(n.initial_val_mae) ? " (before: " + fixed(n.initial_val_mae, 4) + ")" : "")
                 << (n.note.empty() ? "" : "; " + n.note) << "\n";
     };
-    std::cout << (r.follow.trained ? "wrote " : "did not write ") << r.out.string() << " in " << duration(r.seconds) << "\n";
+    std::cout << (r.follow.trained ? "wrote " : "did not write ") << r.out.string() << " in " << format_duration(r.seconds) << "\n";
     line("follow", r.follow);
     line("overtake", r.overtake);
   }

@@ -187,12 +187,6 @@ void draw_hint_line(Canvas& c, Rect r, const AppState& s, const Keymap& keys) {
   if (x + 8 < r.x + r.w) c.text(x, r.y, ":w save", kLabel);
 }
 
-static std::string duration(double s) {
-  if (!std::isfinite(s)) return "?";
-  int t = static_cast<int>(std::lround(s));
-  return std::to_string(t / 60) + ":" + (t % 60 < 10 ? "0" : "") + std::to_string(t % 60);
-}
-
 void draw_retrain_panel(Canvas& c, Rect r, const AppState& s) {
   const RetrainView& v = s.retrain;
   if (r.empty() || !v.visible) return;
@@ -210,7 +204,7 @@ void draw_retrain_panel(Canvas& c, Rect r, const AppState& s) {
   if (v.phase == "training" && !v.network.empty())
     c.text(r.x + 1, y++, v.network + " epoch " + std::to_string(v.epoch) + "/" + std::to_string(v.epochs) + " step " +
                              std::to_string(v.step) + "/" + std::to_string(v.steps) + " loss " + num(static_cast<float>(v.loss), 4) +
-                             " ETA " + duration(v.eta_s), kValue, r.w - 1);
+                             " ETA " + format_duration(v.eta_s), kValue, r.w - 1);
   else if (!v.message.empty())
     c.text(r.x + 1, y++, v.message, bad ? Style{palette::vermillion, -1} : kValue, r.w - 1);
   else

@@ -2,14 +2,17 @@
 
 #include <chrono>
 #include <cmath>
+#include <iostream>
 #include <map>
 #include <memory>
 
 #include "app/cli_support.hpp"
 #include "app/report/report_closed_loop.hpp"
 #include "app/report/report_eval.hpp"
+#include "core/gaze/estimated_gaze.hpp"
 #include "core/gaze/gaze_eval.hpp"
 #include "core/sim/sim_drive.hpp"
+#include "core/train/gaze_provider.hpp"
 #include "core/train/gaze_trainer.hpp"
 #include "core/train/trainer.hpp"
 #include "core/util/format.hpp"
@@ -232,7 +235,12 @@ class Runner {
     so.variant = v;
     so.threads = in_.plan.threads;
     if (v == nn::DropoutVariant::estimated) {
-      if (estimated_ == nullptr) gaze_identity_ = estimated_maps_for(dataset_.string(), gaze_model()->string(), false, estimated_);
+      if (estimated_ == nullptr) {
+        EstimatedMaps maps = estimated_maps_for(dataset_, gaze_model(), false);
+        if (!maps.note.empty()) std::cerr << "gazedrop: " << maps.note << "\n";
+        gaze_identity_ = maps.identity;
+        estimated_ = std::move(maps.fn);
+      }
       so.estimated = estimated_;
     }
     log_("preparing the frames with " + std::string(nn::to_string(v)) + " gaze maps");

@@ -9,6 +9,7 @@
 #include <cmath>
 
 #include "core/gaze/gaze_map.hpp"
+#include "core/util/clock.hpp"
 #include "core/util/csv.hpp"
 #include "core/util/format.hpp"
 #include "core/util/fs.hpp"
@@ -331,14 +332,8 @@ bool Controller::on_action(Action a, long count) {
   return !quit_;
 }
 
-namespace {
-double steady_seconds() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-}  // namespace
-
 bool Controller::on_key(int key) {
-  last_input_ = steady_seconds();
+  last_input_ = now_s();
   if (key == KEY_RESIZE) return true;
   switch (state_.mode) {
     case ui::Mode::command: return handle_command_key(key);
@@ -370,7 +365,7 @@ bool Controller::on_key(int key) {
 }
 
 void Controller::on_mouse(const MouseEvent& e, int w, int h) {
-  last_input_ = steady_seconds();
+  last_input_ = now_s();
   if (state_.mode != ui::Mode::normal) return;
   if (e.kind == MouseEvent::Kind::wheel_up) { on_action(Action::step_back); return; }
   if (e.kind == MouseEvent::Kind::wheel_down) { on_action(Action::step_forward); return; }

@@ -2,9 +2,8 @@
 // and model switches, and the read-only drives' locks.
 #include <curses.h>
 
-#include <chrono>
-
 #include "app/tui/controller.hpp"
+#include "core/util/clock.hpp"
 
 namespace gd::app {
 
@@ -71,7 +70,7 @@ void Controller::poll_export(std::vector<ui::JobStatus>& jobs, bool& changed) {
 // Every 2 s: a read-only drive whose other editor has ended becomes editable, and a drive still
 // locked names its current holder (never the pid of one that is gone).
 bool Controller::recheck_locks() {
-  const double now = std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  const double now = now_s();
   if (now - last_lock_check_ < 2.0) return false;
   last_lock_check_ = now;
   bool changed = false;

@@ -1,4 +1,5 @@
 #include "app/tui/prediction_worker.hpp"
+#include "core/util/clock.hpp"
 
 #include <sys/resource.h>
 #include <sys/syscall.h>
@@ -10,7 +11,6 @@
 namespace gd::app {
 
 namespace {
-double now_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 constexpr std::size_t kChunk = 4;  // frames per predictor call: small enough to re-prioritise quickly
 }  // namespace
 

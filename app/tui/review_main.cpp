@@ -2,7 +2,6 @@
 
 #include <unistd.h>
 
-#include <chrono>
 #include <cstdio>
 #include <iostream>
 #include <optional>
@@ -12,16 +11,13 @@
 #include "app/cli_support.hpp"
 #include "app/tui/controller.hpp"
 #include "app/tui/terminal.hpp"
+#include "core/util/clock.hpp"
 #include "views/ncurses_canvas.hpp"
 #include "views/screen.hpp"
 
 namespace gd::app {
 
 namespace {
-
-double now_s() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
 
 int translate_key(int rc, wint_t wch) {
   if (rc == KEY_CODE_YES) return static_cast<int>(wch);

@@ -34,7 +34,7 @@ static void open_drive(const fs::path& dir, const Dataset* dataset, std::vector<
       s.dataset_dir = dataset->path();
     }
     std::shared_ptr<SharedGazeModel> gaze_model;
-    if (auto path = dataset ? dataset->gaze_model_path() : std::nullopt) {
+    if (auto path = gaze_model_for(std::nullopt, dataset, MissingGazeModel::kept)) {
       auto& shared = gaze_models[path->string()];
       if (!shared) shared = std::make_shared<SharedGazeModel>(*path);
       gaze_model = shared;
@@ -83,14 +83,7 @@ ReviewSession ReviewSession::open(const std::vector<fs::path>& paths, Problems& 
 }
 
 std::optional<fs::path> ReviewSession::gaze_model_path(std::size_t i) const {
-  const DriveSession& s = drives_[i];
-  if (!s.dataset_dir) return std::nullopt;
-  Problems ignored;
-  try {
-    return Dataset::open(*s.dataset_dir, ignored).gaze_model_path();
-  } catch (const InputError&) {
-    return std::nullopt;
-  }
+  return gaze_model_for(std::nullopt, drives_[i].dataset_dir, MissingGazeModel::kept);
 }
 
 bool ReviewSession::retry_edit(std::size_t i, Problems& problems) {

@@ -121,21 +121,50 @@ std::unique_ptr<EstimatedGazeSource> open_estimated_gaze(const Drive& drive, con
   return std::make_unique<ModelEstimatedGaze>(drive, std::move(estimator), gaze_model->path().string());
 }
 
-std::optional<fs::path> dataset_gaze_model(const fs::path& drive_dir) {
-  auto dataset = dataset_of_drive(drive_dir);
+void require_usable_gaze_model(const fs::path& path, const std::string& option) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec))
+    throw InputError(path.string(), 0, option, "not found (expected a gaze model file)");
+  try {
+    nn::ThreadPool pool(1);
+    nn::load_gaze_model(path, pool);
+  } catch (const InputError& e) {
+    const auto& items = e.problems().items();
+    std::string why = e.what();
+    if (!items.empty())  // the file is named once, by this message
+      why = items.front().file == path.string() ? (items.front().field.empty() ? "" : items.front().field + ": ") + items.front().message
+                                                : items.front().str();
+    throw InputError(path.string(), 0, option, "cannot be used as a gaze model: " + why);
+  }
+}
+
+std::optional<fs::path> gaze_model_for(const std::optional<fs::path>& named, const Dataset* dataset, MissingGazeModel missing) {
+  if (named) return named;
   if (!dataset) return std::nullopt;
+  auto m = dataset->gaze_model_path();
+  std::error_code ec;
+  if (m && missing == MissingGazeModel::none && !fs::is_regular_file(*m, ec)) return std::nullopt;
+  return m;
+}
+
+std::optional<fs::path> gaze_model_for(const std::optional<fs::path>& named, const std::optional<fs::path>& dataset_dir,
+                                       MissingGazeModel missing) {
+  if (named || !dataset_dir) return named;
   try {
     Problems ignored;
-    std::error_code ec;
-    auto m = Dataset::open(*dataset, ignored).gaze_model_path();
-    if (m && fs::is_regular_file(*m, ec)) return m;
+    const Dataset ds = Dataset::open(*dataset_dir, ignored);
+    return gaze_model_for(named, &ds, missing);
   } catch (const InputError&) {
+    return std::nullopt;
   }
-  return std::nullopt;
+}
+
+std::optional<fs::path> gaze_model_for_drive(const fs::path& drive_dir, const std::optional<fs::path>& named, MissingGazeModel missing) {
+  return gaze_model_for(named, named ? std::nullopt : dataset_of_drive(drive_dir), missing);
 }
 
 std::string estimated_gaze_identity(const Drive& drive, const std::optional<fs::path>& gaze_model) {
-  const std::optional<fs::path> model = gaze_model ? gaze_model : dataset_gaze_model(drive.path());
+  const std::optional<fs::path> model = gaze_model_for_drive(drive.path(), gaze_model, MissingGazeModel::none);
   if (model) {
     try {
       return nn::gaze_model_identity(*model);
@@ -177,7 +206,7 @@ cv::Mat SharedEstimatedGaze::map(const Drive& drive, long frame) {
     else if (impl_->identity)
       source = open_cached_estimated_gaze(drive, impl_->identity);
     else
-      source = open_estimated_gaze(drive, impl_->model_at(dataset_gaze_model(drive.path())));
+      source = open_estimated_gaze(drive, impl_->model_at(gaze_model_for_drive(drive.path(), std::nullopt, MissingGazeModel::none)));
   }
   auto m = source->map(frame);
   return m ? *m : cv::Mat();

@@ -78,11 +78,28 @@ std::unique_ptr<EstimatedGazeSource> open_estimated_gaze(const Drive& drive, con
 std::unique_ptr<EstimatedGazeSource> open_cached_estimated_gaze(const Drive& drive,
                                                                 const std::optional<std::string>& model_identity);
 
-// The gaze_model named by the dataset.json of the drive's parent folder, when it names one that exists.
-std::optional<std::filesystem::path> dataset_gaze_model(const std::filesystem::path& drive_dir);
+// A gaze model the user named (`option`, e.g. "--gaze-model") must be usable: a regular file that
+// loads as a gaze model. Throws InputError naming the file and the reason otherwise, instead of the
+// silent fallback that a dataset's own gaze_model gets.
+void require_usable_gaze_model(const std::filesystem::path& path, const std::string& option);
+
+// Which gaze model applies to a drive, decided here only: the one the user named (--gaze-model), else
+// the `gaze_model` of the drive's dataset.json. A dataset's model that is not a file counts as none
+// with MissingGazeModel::none (the caches serve instead), and is kept with ::kept, so that opening
+// it says what is wrong (the review screen and the export show that).
+enum class MissingGazeModel { none, kept };
+class Dataset;
+std::optional<std::filesystem::path> gaze_model_for(const std::optional<std::filesystem::path>& named, const Dataset* dataset,
+                                                    MissingGazeModel missing);
+// The same with the dataset's folder (nullopt: no dataset); a dataset.json that cannot be read names none.
+std::optional<std::filesystem::path> gaze_model_for(const std::optional<std::filesystem::path>& named,
+                                                    const std::optional<std::filesystem::path>& dataset_dir, MissingGazeModel missing);
+// The same for a drive folder, whose dataset is its parent folder when that looks like one.
+std::optional<std::filesystem::path> gaze_model_for_drive(const std::filesystem::path& drive_dir,
+                                                          const std::optional<std::filesystem::path>& named, MissingGazeModel missing);
 
 // What the estimated maps of a drive come from, for keys of caches of results computed from them: the
-// identity of `gaze_model` (else the drive's dataset_gaze_model()), else that of the newest cache, else
+// identity of `gaze_model` (else the drive's dataset's, gaze_model_for_drive()), else that of the newest cache, else
 // "none".
 std::string estimated_gaze_identity(const Drive& drive, const std::optional<std::filesystem::path>& gaze_model);
 
@@ -90,7 +107,7 @@ std::string estimated_gaze_identity(const Drive& drive, const std::optional<std:
 // source per drive, opened on first use, each used under a lock. `model_identity` names the cache to
 // read (frames without a cached map get none, which the estimated variant replaces by the centre blob);
 // else `gaze_model`, when given, is used as open_estimated_gaze() does (its cache, else run on the
-// frames); with neither, each drive's dataset_gaze_model() is (its cache, else run), else the newest cache.
+// frames); with neither, each drive's dataset's (gaze_model_for_drive()) is (its cache, else run), else the newest cache.
 class SharedEstimatedGaze {
  public:
   SharedEstimatedGaze(std::optional<std::string> model_identity, std::optional<std::filesystem::path> gaze_model);

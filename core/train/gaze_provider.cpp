@@ -3,7 +3,10 @@
 #include <cmath>
 #include <memory>
 
+#include "core/drive/dataset.hpp"
 #include "core/gaze/estimated_gaze.hpp"
+#include "core/gaze/gaze_cache.hpp"
+#include "core/nn/gaze_model.hpp"
 
 namespace gd {
 
@@ -63,6 +66,52 @@ FrameGaze GazeProvider::for_image(int frame_width, int frame_height, const Image
       return through_crop(sources.estimated(), wh);
   }
   return {};
+}
+
+EstimatedMaps estimated_maps_for(const std::filesystem::path& dataset, const std::optional<std::filesystem::path>& gaze_model,
+                                 bool seen_only) {
+  namespace fs = std::filesystem;
+  std::vector<fs::path> dirs;
+  if (gaze_model) require_usable_gaze_model(*gaze_model, "--gaze-model");
+  std::optional<fs::path> model;
+  if (is_drive_folder(dataset)) {
+    dirs.push_back(dataset);
+    model = gaze_model_for_drive(dataset, gaze_model, MissingGazeModel::none);
+  } else {
+    Problems ignored;
+    Dataset ds = Dataset::open(dataset, ignored);
+    model = gaze_model_for(gaze_model, &ds, MissingGazeModel::none);
+    for (const auto& dir : ds.drive_dirs()) {
+      if (seen_only) {
+        Problems p;
+        Drive d = Drive::open(dir, p, 1u << 20);
+        if (ds.split_of(d.meta().track) != TrackSplit::seen) continue;
+      }
+      dirs.push_back(dir);
+    }
+  }
+  EstimatedMaps out;
+  if (!model) {
+    // No gaze model: the maps cached for every drive (the newest common cache), refused naming the command.
+    out.identity = require_cached_estimates(dirs, model, dataset);
+    out.fn = estimated_map_fn(out.identity);
+    return out;
+  }
+  // A gaze model: its cached maps where `gaze estimate` made them, else the model run on the frames.
+  out.identity = nn::gaze_model_identity(*model);
+  nn::ThreadPool check_pool(1);
+  (void)nn::load_gaze_model(*model, check_pool);  // refuse a damaged model here, naming the check
+  long uncached = 0;
+  for (const auto& dir : dirs) {
+    Problems p;
+    Drive d = Drive::open(dir, p, 1u << 20);
+    if (!read_estimated_gaze_cache(d, out.identity)) ++uncached;
+  }
+  if (uncached > 0)
+    out.note = std::to_string(uncached) + " of " + std::to_string(dirs.size()) + " drives have no cached maps of gaze model " +
+               model->string() + ": computing them from the model (`gazedrop gaze estimate` caches them)";
+  out.fn = estimated_map_fn(std::nullopt, *model);
+  return out;
 }
 
 }  // namespace gd

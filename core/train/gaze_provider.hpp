@@ -32,6 +32,21 @@ using EstimatedMapFn = std::function<cv::Mat(const Drive&, long frame)>;
 EstimatedMapFn estimated_map_fn(std::optional<std::string> model_identity,
                                 std::optional<std::filesystem::path> gaze_model = std::nullopt);
 
+// For `train --variant estimated`, `eval --test-gaze estimated` and the report: the estimated maps of
+// the drives of `dataset` (a dataset or one drive; `seen_only`: the seen tracks' drives) from
+// `gaze_model` (which must load: require_usable_gaze_model), else the dataset's gaze model
+// (gaze_model_for): its maps cached by `gazedrop gaze estimate` where they exist, else the model run on
+// the frames. Without any gaze model: the newest cache common to every drive. Throws InputError for a
+// damaged gaze model, or, without one, naming the drives without maps and the `gazedrop gaze estimate`
+// command that makes them.
+struct EstimatedMaps {
+  std::string identity;  // the gaze model's, or the common cache's
+  EstimatedMapFn fn;
+  std::string note;  // how many drives have no cached maps of the model (so they are computed), or ""
+};
+EstimatedMaps estimated_maps_for(const std::filesystem::path& dataset, const std::optional<std::filesystem::path>& gaze_model,
+                                 bool seen_only);
+
 class GazeProvider {
  public:
   GazeProvider(nn::DropoutVariant variant, nn::InputSpec spec, GazeMapSettings settings = {},

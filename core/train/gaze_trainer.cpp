@@ -1,20 +1,19 @@
 #include "core/train/gaze_trainer.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cstring>
 #include <random>
 #include <thread>
 
 #include "core/gaze/frame_gaze_stats.hpp"
 #include "core/nn/adam.hpp"
+#include "core/util/clock.hpp"
 #include "core/nn/gaze_loss.hpp"
 
 namespace gd {
 
 namespace {
 
-double now_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
 }  // namespace
 

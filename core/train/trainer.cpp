@@ -1,20 +1,19 @@
 #include "core/train/trainer.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <numeric>
 #include <random>
 
 #include "core/nn/adam.hpp"
 #include "core/nn/loss.hpp"
+#include "core/util/clock.hpp"
 #include "core/train/batch_builder.hpp"
 
 namespace gd {
 
 namespace {
 
-double now_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
 struct Run {
   const TrainingSet& data;

@@ -9,5 +9,7 @@ std::string shortest(double v);
 std::string shortest(float v);
 // Fixed decimals for people ("12.35"); "n/a" for NaN.
 std::string fixed(double v, int decimals);
+// A duration for people: "m:ss", "h:mm:ss" from an hour on; "?" when not finite.
+std::string format_duration(double seconds);
 
 }  // namespace gd
