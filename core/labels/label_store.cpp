@@ -57,6 +57,15 @@ LabelStore LabelStore::open_read_only(const Drive& drive, Problems& problems) {
   return open(drive.path(), drive.frame_count(), button, false, problems);
 }
 
+// labels.journal.orphan, or the first free labels.journal.orphan-N when an earlier one is kept:
+// a journal set aside is never replaced (docs/drive-format.md).
+static fs::path orphan_copy_path(const fs::path& dir) {
+  std::error_code ec;
+  fs::path p = dir / "labels.journal.orphan";
+  for (int n = 2; fs::exists(p, ec) || fs::is_symlink(p, ec); ++n) p = dir / ("labels.journal.orphan-" + std::to_string(n));
+  return p;
+}
+
 LabelStore LabelStore::open(const fs::path& dir, long frame_count, const std::vector<bool>& button, bool edit,
                             Problems& problems, LabelStoreOptions options) {
   LabelStore s;
@@ -77,12 +86,14 @@ LabelStore LabelStore::open(const fs::path& dir, long frame_count, const std::ve
   if (!j.exists) return s;
   if (j.generation != s.generation_) {
     if (j.generation >= 0 && j.generation < s.generation_) return s;  // already saved: replaying it would apply edits twice
+    // An editor holds the drive's lock, so the free name found here stays free until the rename.
+    const fs::path orphan = edit ? orphan_copy_path(dir) : fs::path();
     problems.warning(jpath.string(), 1, "generation",
                      "expected generation " + std::to_string(s.generation_) + " (labels.json), found " +
                          std::to_string(j.generation) + "; its edits were not replayed" +
-                         (edit ? " and the file is kept as labels.journal.orphan" : ""));
+                         (edit ? " and the file is kept as " + orphan.filename().string() : ""));
     if (edit) {
-      fs::rename(jpath, dir / "labels.journal.orphan", ec);
+      fs::rename(jpath, orphan, ec);
       if (ec) throw IoError(jpath.string() + ": cannot set the orphan journal aside: " + ec.message());
     }
     return s;

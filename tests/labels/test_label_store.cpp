@@ -124,6 +124,27 @@ TEST(LabelStore, JournalOfAnUnknownGenerationIsKeptAsideNotReplayed) {
   EXPECT_TRUE(fs::exists(d / "labels.journal.orphan"));
 }
 
+TEST(LabelStore, AJournalSetAsideNeverReplacesAnEarlierOrphan) {
+  test::TempDir d;
+  test::write_text(d / "labels.journal.orphan", "kept from before\n");
+  test::write_text(d / "labels.journal", "not a header\n"
+                   "{\"seq\":1,\"op\":\"add\",\"target\":{\"kind\":\"exclude\",\"start\":1,\"end\":2}}\n");
+  {
+    Problems p;
+    LabelStore s = open_edit(d.path(), p);
+    EXPECT_NE(p.str().find("kept as labels.journal.orphan-2"), std::string::npos) << p.str();
+  }
+  EXPECT_EQ(test::read_text(d / "labels.journal.orphan"), "kept from before\n");
+  EXPECT_NE(test::read_text(d / "labels.journal.orphan-2").find("not a header"), std::string::npos);
+  test::write_text(d / "labels.journal", "{\"format\":\"gazedrop-journal/1\",\"generation\":9}\n");
+  {
+    Problems p;
+    LabelStore s = open_edit(d.path(), p);
+  }
+  EXPECT_TRUE(fs::exists(d / "labels.journal.orphan-3"));
+  EXPECT_NE(test::read_text(d / "labels.journal.orphan-2").find("not a header"), std::string::npos);
+}
+
 // Found with the labels_journal fuzz harness: a header whose "format" is not a string threw nlohmann's
 // type_error out of the reader, and a seq of 2^63 - 1 overflowed (seq + 1).
 TEST(LabelStore, JournalWithAForeignHeaderOrAHugeSeqIsReportedNotACrash) {
