@@ -1,7 +1,8 @@
 // `gazedrop gaze estimate DATASET --model GAZEMODEL [--force] [--json]`: runs a gaze model over every frame
 // of every drive (seen and unseen) and caches the estimated maps in each drive's `.gazedrop/`, keyed by
 // the model's identity (core/gaze/gaze_cache.hpp). A drive whose cache is already valid for the model is
-// skipped (unless --force); a cache folder that cannot be written is skipped with a note.
+// skipped (unless --force); a cache folder that cannot be written is skipped with a note, a cache that
+// fails while being written (a full disk) is an error.
 #include <iostream>
 
 #include <nlohmann/json.hpp>
@@ -11,6 +12,7 @@
 #include "core/drive/dataset.hpp"
 #include "core/gaze/estimate_drive.hpp"
 #include "core/gaze/gaze_cache.hpp"
+#include "core/util/fs.hpp"
 
 namespace gd::app {
 
@@ -88,14 +90,20 @@ int run_gaze_estimate(const EstimateArgs& a) {
     }
     done += d.frame_count();
     std::string note;
-    if (write_estimated_gaze_cache(d, maps, &note)) {
-      row["status"] = "estimated";
-      row["frames"] = maps.count();
-      estimated += maps.count();
-    } else {
-      row["status"] = "skipped";
-      row["note"] = note;
-      problems.warning(d.path().string(), 0, "", note);
+    try {
+      if (write_estimated_gaze_cache(d, maps, &note)) {
+        row["status"] = "estimated";
+        row["frames"] = maps.count();
+        estimated += maps.count();
+      } else {
+        row["status"] = "skipped";
+        row["note"] = note;
+        problems.warning(d.path().string(), 0, "", note);
+      }
+    } catch (const IoError& e) {  // e.g. a full disk: the user asked for this cache, it is an error
+      row["status"] = "failed";
+      row["note"] = e.what();
+      problems.error(cache.string(), 0, "", std::string("cannot write the cache: ") + e.what());
     }
     rows.push_back(row);
   }
@@ -133,7 +141,8 @@ void add_gaze_estimate_command(CLI::App& gaze, CommandTable& table) {
       "The cache is keyed by the gaze model's content and stamped with the drive's, so it is never stale; .gazedrop/ is "
       "safe to delete. A folder that cannot be written is skipped with a note. The TUI, exports, gaze eval, "
       "train --variant estimated and eval --test-gaze estimated read it.\n"
-      "Exit status: 0 = ok (warnings allowed), 1 = the model or a drive was refused, or interrupted, 2 = usage error.");
+      "Exit status: 0 = ok (warnings allowed), 1 = the model or a drive was refused, a cache could not be written (a full disk), or "
+      "interrupted, 2 = usage error.");
   table.add(sub, [a] { return guarded([&] { return run_gaze_estimate(*a); }); });
 }
 

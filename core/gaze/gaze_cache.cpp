@@ -283,12 +283,9 @@ bool write_estimated_gaze_cache(const Drive& drive, const EstimatedGazeMaps& m, 
   bytes.append(reinterpret_cast<const char*>(m.present.data()), m.present.size());
   bytes.append(reinterpret_cast<const char*>(m.values.data()), 2 * m.values.size());
   put_u32(bytes, crc32(bytes.data(), bytes.size()));
-  try {
-    atomic_write_file(estimated_gaze_cache_path(drive.path(), m.model_identity), bytes);
-  } catch (const IoError& e) {
-    if (note) *note = std::string(e.what()) + "; the estimated maps of this drive are not cached";
-    return false;
-  }
+  // A folder that takes files but fails while writing one (a full disk) is an error, not a skip:
+  // IoError, and the temporary file is gone (atomic_write_file).
+  atomic_write_file(estimated_gaze_cache_path(drive.path(), m.model_identity), bytes);
   const auto files = cache_files_newest_first(drive.path());
   for (std::size_t i = kKeep; i < files.size(); ++i) fs::remove(files[i], ec);
   return true;

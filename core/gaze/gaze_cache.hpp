@@ -57,7 +57,8 @@ std::optional<EstimatedGazeMaps> read_estimated_gaze_cache(const Drive& drive, c
 // The newest valid cache of any model (when the user names none).
 std::optional<EstimatedGazeMaps> read_newest_estimated_gaze_cache(const Drive& drive, std::string* why = nullptr);
 // Writes atomically and keeps the 3 newest gaze caches of the drive. False, with `note`, when the cache
-// folder cannot be written (a read-only drive): the caller skips the drive.
+// folder cannot be written (a read-only drive): the caller skips the drive. IoError when writing the
+// file fails (a full disk): nothing of it is left.
 bool write_estimated_gaze_cache(const Drive& drive, const EstimatedGazeMaps& maps, std::string* note = nullptr);
 
 }  // namespace gd

@@ -181,7 +181,10 @@ TEST(AppFaults, FullDiskDuringGazeEstimateLeavesNoHalfCache) {
   disk.fill();
   const fs::path gaze_model = fs::path(GAZEDROP_SOURCE_DIR) / "sample_data" / "models" / "gaze.gdm";
   auto r = gazedrop("gaze estimate " + q(disk.dir / "T1_01") + " --model " + q(gaze_model));
+  EXPECT_EQ(r.exit_code, 1) << "a cache that could not be written is an error\n" << r.err;
   EXPECT_NE(r.err.find("No space left on device"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find((disk.dir / "T1_01" / ".gazedrop").string() + "/estimated-gaze-"), std::string::npos)
+      << "the message names the cache file\n" << r.err;
   // Whatever is in the cache folder is a whole cache or nothing: no temporary file, no half cache.
   std::error_code ec;
   for (const auto& e : fs::directory_iterator(disk.dir / "T1_01" / ".gazedrop", ec))
