@@ -137,7 +137,10 @@ void DriveReader::read_frames_csv(bool check_count) {
   d_.has_recovery_column_ = ncol == 6;
   // A row's frame number is its position. A wrong number is reported once: the rows that continue
   // its numbering (a duplicated or skipped row shifts all later ones) are not reported again.
-  std::optional<long long> previous;
+  // The previous row's number; LLONG_MIN when it had none (a plain value: GCC 12 sees the payload of
+  // an optional<long long> as maybe uninitialised here).
+  constexpr long long kNone = std::numeric_limits<long long>::min();
+  long long previous = kNone;
   double last_t = -INFINITY;
   for (std::size_t r = 1; r < rows.size(); ++r) {
     const CsvRow& row = rows[r];
@@ -146,7 +149,7 @@ void DriveReader::read_frames_csv(bool check_count) {
       p_.error(file, row.line, "", "expected " + std::to_string(ncol) + " fields, found " +
                                        std::to_string(row.fields.size()) +
                                        (r + 1 == rows.size() ? " (truncated last row?)" : ""));
-      previous.reset();
+      previous = kNone;
       continue;
     }
     FrameRow fr;
@@ -154,13 +157,13 @@ void DriveReader::read_frames_csv(bool check_count) {
     if (!frame) {
       p_.error(file, row.line, "frame", "expected a frame number, found " + describe_field(row.fields[0]));
     } else if (*frame != position) {
-      const bool continues = previous && *previous < std::numeric_limits<long long>::max() && *frame == *previous + 1;
+      const bool continues = previous != kNone && previous < std::numeric_limits<long long>::max() && *frame == previous + 1;
       if (!continues)
         p_.error(file, row.line, "frame",
                  "expected " + std::to_string(position) + " (frames are numbered 0..N-1 in order), found " +
                      std::to_string(*frame));
     }
-    previous = frame;
+    previous = frame ? *frame : kNone;
     auto number = [&](std::size_t col, const char* name, double& out) {
       auto v = parse_double(row.fields[col]);
       if (!v || !std::isfinite(*v)) {

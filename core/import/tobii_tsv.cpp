@@ -160,7 +160,7 @@ RawGaze read_tobii_tsv_gaze(const std::string& path, const GazeReadOptions& o, I
       return col >= 0 && static_cast<std::size_t>(col) < row.fields.size() ? trim(row.fields[static_cast<std::size_t>(col)]) : "";
     };
     if (!media || !screen) {
-      std::optional<FrameSize> s, m;
+      std::optional<FrameSize> s;
       if (c.screen >= 0) s = parse_frame_size(any_field(c.screen));
       if (!s && c.screen_w >= 0 && c.screen_h >= 0) {
         auto w = parse_int(any_field(c.screen_w)), h = parse_int(any_field(c.screen_h));
