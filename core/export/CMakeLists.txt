@@ -1,1 +1,1 @@
-target_sources(gazedrop_core PRIVATE export_style.cpp overlay.cpp timeline_plot.cpp export_tables.cpp export_job.cpp)
+target_sources(gazedrop_core PRIVATE export_style.cpp overlay.cpp gaze_trail.cpp timeline_plot.cpp export_tables.cpp export_job.cpp)

@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/export/export_style.hpp"
+#include "core/export/gaze_trail.hpp"
 #include "core/export/timeline_plot.hpp"
 
 namespace gd {
@@ -49,28 +50,6 @@ void draw_contours(cv::Mat& img, const cv::Mat& map, int scale) {
     cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
     cv::drawContours(img, contours, -1, style::black, std::max(3, scale + 1), cv::LINE_AA);
     cv::drawContours(img, contours, -1, style::bluish_green, std::max(1, scale - 1), cv::LINE_AA);
-  }
-}
-
-void draw_trail(cv::Mat& img, const std::vector<GazePoint>& trail, double t, double window, int scale) {
-  for (std::size_t i = 0; i < trail.size(); ++i) {
-    const GazePoint& p = trail[i];
-    double age = window > 0 ? std::clamp((t - p.t) / window, 0.0, 1.0) : 0.0;
-    cv::Point c(static_cast<int>(p.x * img.cols), static_cast<int>(p.y * img.rows));
-    int r = std::max(2, static_cast<int>(std::lround((1.0 + 1.5 * (1 - age)) * scale)));
-    // Blend only the dot's neighbourhood: older samples are fainter and smaller.
-    cv::Rect box = cv::Rect(c.x - r - 2, c.y - r - 2, 2 * r + 5, 2 * r + 5) & cv::Rect(0, 0, img.cols, img.rows);
-    if (box.empty()) continue;
-    cv::Mat roi = img(box), layer = roi.clone();
-    cv::circle(layer, c - box.tl(), r, style::white, cv::FILLED, cv::LINE_AA);
-    double alpha = 0.25 + 0.6 * (1 - age);
-    cv::addWeighted(layer, alpha, roi, 1 - alpha, 0, roi);
-    if (i + 1 == trail.size()) {  // the newest sample: a ring and a cross that read on any background
-      cv::circle(img, c, 4 * scale, style::black, 3, cv::LINE_AA);
-      cv::circle(img, c, 4 * scale, style::white, 1, cv::LINE_AA);
-      cv::line(img, {c.x - 6 * scale, c.y}, {c.x - 2 * scale, c.y}, style::white, 1, cv::LINE_AA);
-      cv::line(img, {c.x + 2 * scale, c.y}, {c.x + 6 * scale, c.y}, style::white, 1, cv::LINE_AA);
-    }
   }
 }
 
@@ -182,7 +161,7 @@ cv::Mat render_overlay(const OverlayData& d, const OverlayOptions& o) {
   }
   if (!d.real_gaze.empty()) draw_heat(img, d.real_gaze);
   if (!d.estimated_gaze.empty()) draw_contours(img, d.estimated_gaze, scale);
-  draw_trail(img, d.trail, d.t, d.window_s, scale);
+  draw_gaze_trail(img, d.trail, d.t, d.window_s, scale);
   if (d.overtake || d.exclude) {
     std::string badge = d.overtake ? "OVERTAKE" + (d.network.empty() ? std::string() : " - " + d.network + " net") : "EXCLUDED";
     style::label(img, badge, {iw - style::text_width(badge, 0.7, 2) - 14, 30}, 0.7, style::black,
