@@ -5,13 +5,21 @@ add_library(gazedrop_testsupport STATIC support/temp_dir.cpp)
 target_include_directories(gazedrop_testsupport PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(gazedrop_testsupport PUBLIC gazedrop_core gazedrop_fixture GTest::gtest PRIVATE gazedrop_flags)
 
+# A test's time budgets are scaled in the sanitizer build (tests/support/time_scale.hpp), and so is
+# ctest's limit per test.
+set(gd_test_timeout 300)
+if(GAZEDROP_SANITIZE)
+  set(gd_test_timeout 1800)
+endif()
+
 # gd_test(NAME sources...): one gtest program, each TEST its own ctest entry.
 function(gd_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE gazedrop_app gazedrop_core gazedrop_views gazedrop_testsupport GTest::gtest_main gazedrop_flags)
   target_compile_definitions(${name} PRIVATE GAZEDROP_BIN="$<TARGET_FILE:gazedrop>"
-                                             GAZEDROP_TESTDATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+                                             GAZEDROP_TESTDATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
+                                             $<$<BOOL:${GAZEDROP_SANITIZE}>:GAZEDROP_SANITIZED>)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${gd_test_timeout})
 endfunction()
 
 gd_test(test_util util/test_csv.cpp util/test_json_parse.cpp util/test_problem.cpp util/test_fs.cpp util/test_hash.cpp util/test_fast_log.cpp)
@@ -28,7 +36,7 @@ gd_test(test_faults faults/test_app_faults.cpp)
 add_dependencies(test_faults gazedrop)
 gd_test(test_cli app/test_cli_info.cpp app/test_cli_gaze.cpp app/test_cli_train.cpp app/test_cli_export.cpp
         app/test_cli_drive.cpp)
-gd_test(test_export export/test_export.cpp)
+gd_test(test_export export/test_export.cpp export/test_gaze_trail.cpp)
 gd_test(test_train train/test_dataset.cpp train/test_trainer.cpp infer/test_predictor.cpp)
 add_dependencies(test_cli gazedrop)
 gd_test(test_gaze_net train/test_gaze_trainer.cpp app/test_cli_gaze_net.cpp)

@@ -14,6 +14,7 @@
 #include "core/drive/drive.hpp"
 #include "core/gaze/gaze_map.hpp"
 #include "tests/support/temp_dir.hpp"
+#include "tests/support/time_scale.hpp"
 #include "tools/fixture_drive.hpp"
 
 using namespace gd;
@@ -30,7 +31,7 @@ cv::Point argmax(const cv::Mat& m) {
 // child process): with OpenBLAS as the system BLAS, a fork tears its thread pool down under a call
 // in flight, so the maps must never enter the system BLAS. The alarm ends a hung run.
 TEST(GazeMap, SurvivesForksInAnotherThread) {
-  ::alarm(60);
+  ::alarm(static_cast<unsigned>(test::budget(60)));
   std::vector<GazePoint> points;
   for (int i = 0; i < 30; ++i) points.push_back({0.3f + 0.01f * static_cast<float>(i), 0.5f, i / 60.0});
   std::atomic<bool> stop{false};
@@ -160,7 +161,7 @@ TEST(GazeMap, ManySamplesInOneWindowAreFastAndMatchTheDirectSum) {
   ASSERT_EQ(points.size(), 200000u);
   cv::Mat many = gaze_map_from_points(points, 320, 160, 0.05);
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  EXPECT_LT(s, 0.5) << "a window of 200,000 samples took " << s << " s";
+  EXPECT_LT(s, test::budget(0.5)) << "a window of 200,000 samples took " << s << " s";
   cv::Mat two = gaze_map_from_points({{0.3f, 0.5f, 5.0}, {0.7f, 0.5f, 5.0}}, 320, 160, 0.05);
   ASSERT_FALSE(many.empty());
   EXPECT_NEAR(cv::sum(many)[0], 1.0, 1e-4);

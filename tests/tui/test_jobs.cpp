@@ -20,6 +20,7 @@
 #include "core/nn/driving_model.hpp"
 #include "core/nn/pilotnet.hpp"
 #include "tests/support/temp_dir.hpp"
+#include "tests/support/time_scale.hpp"
 #include "tools/fixture_drive.hpp"
 
 using namespace gd;
@@ -70,7 +71,7 @@ TEST(TuiJobs, ChildrenStartWithoutRunningForkHandlers) {
 TEST(TuiJobs, ChildrenStartWhileAnotherThreadRunsTheSystemBlas) {
   // With OpenBLAS as libblas, a fork() here tore its thread pool down under the running cv::gemm:
   // the BLAS thread spun forever (and the fork itself could block). The alarm ends a hung run.
-  ::alarm(60);
+  ::alarm(static_cast<unsigned>(test::budget(60)));
   test::TempDir tmp;
   const fs::path exe = script(tmp / "ok", "exit 0");
   std::atomic<bool> stop{false};
@@ -139,7 +140,7 @@ TEST_F(StuckWorkerTest, TeardownNeverWaitsForACallThatNeverReturns) {
   ASSERT_TRUE(entered);
   const auto t0 = Clock::now();
   worker.reset();
-  EXPECT_LT(seconds_since(t0), app::PredictionWorker::stop_timeout_s + 1.0);
+  EXPECT_LT(seconds_since(t0), app::PredictionWorker::stop_timeout_s + test::budget(1.0));
   EXPECT_EQ(app::PredictionWorker::abandoned_threads(), abandoned_before + 1);
 }
 
@@ -171,7 +172,8 @@ struct JobsTest : ::testing::Test {
     for (char c : s) ctl->on_key(c == '\n' ? '\r' : c);
   }
   template <class F>
-  bool poll_until(F done, double seconds) {
+  bool poll_until(F done, double seconds) {  // seconds in Release, scaled for this build
+    seconds = test::budget(seconds);
     const auto t0 = Clock::now();
     while (seconds_since(t0) < seconds) {
       ctl->poll_jobs();
@@ -185,7 +187,7 @@ struct JobsTest : ::testing::Test {
 TEST_F(JobsTest, RetrainWhileTheWorkerComputesFinishesAndSwitchesTheModel) {
   // The MC worker computes predictions (real gaze maps) while :retrain starts its children and,
   // when done, load_model stops the worker: this hung with fork() and OpenBLAS.
-  ::alarm(240);
+  ::alarm(static_cast<unsigned>(test::budget(240)));
   make_dataset(60);
   open();
   ASSERT_TRUE(ctl->load_model(session->model_path())) << state.message;
@@ -232,7 +234,7 @@ TEST_F(JobsTest, QuitWhileRetrainingAsksThenStopsTheChildAndDeletesTheModel) {
   EXPECT_TRUE(ctl->quit());
   const auto t0 = Clock::now();
   ctl.reset();
-  EXPECT_LT(seconds_since(t0), 3.0) << "quitting waited for the retraining";
+  EXPECT_LT(seconds_since(t0), test::budget(3.0)) << "quitting waited for the retraining";
   EXPECT_FALSE(fs::exists(ds / "models" / "retrained-1.gdm"));
 }
 
@@ -248,7 +250,7 @@ TEST_F(JobsTest, ExportIsCancellableAndQuittingDuringItAsksAndNeverFreezes) {
   // q asks and returns at once (the export goes on meanwhile).
   auto t0 = Clock::now();
   keys("q");
-  EXPECT_LT(seconds_since(t0), 0.5);
+  EXPECT_LT(seconds_since(t0), test::budget(0.5));
   EXPECT_EQ(state.mode, ui::Mode::confirm_quit);
   ASSERT_EQ(state.quit_jobs.size(), 1u);
   EXPECT_EQ(state.quit_jobs[0], "an export");
@@ -256,7 +258,7 @@ TEST_F(JobsTest, ExportIsCancellableAndQuittingDuringItAsksAndNeverFreezes) {
   EXPECT_NE(state.message.find("cancelling the export"), std::string::npos) << state.message;
   t0 = Clock::now();
   EXPECT_TRUE(poll_until([&] { return state.jobs.empty(); }, 5));
-  EXPECT_LT(seconds_since(t0), 2.0);
+  EXPECT_LT(seconds_since(t0), test::budget(2.0));
   EXPECT_NE(state.message.find("export cancelled"), std::string::npos) << state.message;
   keys(":cancel\n");
   EXPECT_NE(state.message.find("nothing to cancel"), std::string::npos) << state.message;
@@ -268,7 +270,7 @@ TEST_F(JobsTest, ExportIsCancellableAndQuittingDuringItAsksAndNeverFreezes) {
   ASSERT_TRUE(ctl->quit());
   t0 = Clock::now();
   ctl.reset();
-  EXPECT_LT(seconds_since(t0), 2.0) << "quitting waited for the export to end";
+  EXPECT_LT(seconds_since(t0), test::budget(2.0)) << "quitting waited for the export to end";
 }
 
 TEST_F(JobsTest, ReadOnlyDriveGetsNoCacheAndBecomesEditableWhenTheLockIsFree) {

@@ -13,6 +13,7 @@
 #include "core/labels/drive_lock.hpp"
 #include "core/util/problem.hpp"
 #include "tests/support/temp_dir.hpp"
+#include "tests/support/time_scale.hpp"
 
 using namespace gd;
 namespace fs = std::filesystem;
@@ -32,8 +33,8 @@ class Tmux {
   void keys(const std::string& k) { test::run(base() + " send-keys -t e2e " + k); }
   std::string screen() { return test::run(base() + " capture-pane -p -t e2e").out; }
   // Polls the screen until it shows `text` (or the timeout passes); returns the last screen.
-  std::string wait_for(const std::string& text, double seconds = 10) {
-    auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  std::string wait_for(const std::string& text, double seconds = 10) {  // seconds in Release, scaled
+    auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(test::budget(seconds));
     std::string s;
     while (std::chrono::steady_clock::now() < end) {
       s = screen();
