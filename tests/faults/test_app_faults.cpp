@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <optional>
 #include <cstdio>
 #include <random>
 #include <thread>
@@ -21,6 +22,7 @@
 #include "core/infer/result_cache.hpp"
 #include "core/labels/label_store.hpp"
 #include "tests/support/temp_dir.hpp"
+#include "tests/support/time_scale.hpp"
 #include "tools/fixture_drive.hpp"
 
 using namespace gd;
@@ -125,7 +127,19 @@ TEST(AppFaults, KillDuringSaveRetrainAndRevertLeavesWholeFiles) {
     }
     Problems lp;
     Drive drive = Drive::open(ds / "T1_01", lp);
-    LabelStore labels = LabelStore::open_for_edit(drive, lp, {false});
+    // A child the reviewer was starting when it was killed (posix_spawn, between its clone and its
+    // exec) still holds the lock's file until its exec closes it: a few milliseconds, more on a
+    // busy machine. The lock must be free once it has.
+    std::optional<LabelStore> labels;
+    for (const auto t0 = std::chrono::steady_clock::now(); !labels;) {
+      try {
+        labels.emplace(LabelStore::open_for_edit(drive, lp, {false}));
+      } catch (const InputError& e) {
+        const bool held = std::string(e.what()).find("being edited by another gazedrop") != std::string::npos;
+        if (!held || std::chrono::steady_clock::now() - t0 > std::chrono::duration<double>(test::budget(2.0))) throw;
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+    }
     EXPECT_FALSE(lp.has_errors()) << "round " << round << ": " << lp.str();
   }
   // The kills landed in the middle of things: some rounds had retrained, some had a history.
