@@ -47,7 +47,13 @@ case $target in
 esac
 
 mkdir -p $build/corpus/$target $build/findings/$target
-export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1}
+# The harnesses of the readers that take a path write each input as a file: on a tmpfs that costs no
+# disk writes (the same reader code runs; docs/testing.md, "Speed").
+if [ -z "${TMPDIR:-}" ] && [ -d /dev/shm ] && [ -w /dev/shm ]; then export TMPDIR=/dev/shm; fi
+# ASan's allocation stacks (malloc_context_size) and a 256 MB quarantine cost a third of the
+# executions of these small inputs; a finding is reproduced with its stacks by replay_TARGET.
+export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
+export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:malloc_context_size=0:quarantine_size_mb=16}
 keep_going=(-fork=1 -ignore_crashes=1 -ignore_timeouts=1 -ignore_ooms=1)
 [ $stop = 1 ] && keep_going=()
 exec $build/fuzz_$target "${keep_going[@]}" -max_len=$max_len -timeout=1 -rss_limit_mb=2048 \
