@@ -8,3 +8,12 @@ target_sources(gazedrop_core PRIVATE
   gaze_net.cpp gaze_model.cpp
   kernels/gemm_eigen.cpp kernels/conv2d_gemm.cpp
   kernels/conv_direct.cpp kernels/conv_direct_avx512.cpp)
+
+if(GAZEDROP_SANITIZE)
+  # The sanitizer build compiles at -O1 to halve its compile time (docs/testing.md). The compute
+  # kernels get -O2 all the same, instrumented like the rest: Eigen's GEMM relies on inlining that
+  # -O1 does not do, and without it the trainings of the suite run many times slower still.
+  set_source_files_properties(kernels/gemm_eigen.cpp kernels/conv2d_gemm.cpp kernels/conv_direct.cpp
+                              kernels/conv_direct_avx512.cpp conv2d.cpp dense.cpp conv_transpose2d.cpp
+                              DIRECTORY ${PROJECT_SOURCE_DIR}/core PROPERTIES COMPILE_OPTIONS -O2)
+endif()
