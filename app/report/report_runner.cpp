@@ -242,10 +242,14 @@ class Runner {
     return *s;
   }
 
-  bool variant_possible(nn::DropoutVariant v) const {
-    if (v == nn::DropoutVariant::uniform || v == nn::DropoutVariant::blob) return true;
-    if (v == nn::DropoutVariant::estimated) return gaze_model().has_value();
-    return !r_["gaze_network"].contains("skipped") || in_.gaze_model.has_value();  // real: recorded gaze exists
+  // Why a variant cannot be trained on this dataset, or empty.
+  std::string variant_missing(nn::DropoutVariant v) {
+    if (v == nn::DropoutVariant::estimated && !gaze_model()) return "no gaze network (no recorded gaze to train one)";
+    if (v == nn::DropoutVariant::real) {
+      const PreparedFrames& f = set(v).frames();
+      if (f.fallback_count() == static_cast<long>(f.size())) return "no frame has recorded gaze";
+    }
+    return "";
   }
 
   OpenLoopSettings open_loop() const {
@@ -266,9 +270,8 @@ class Runner {
       const std::string id = spec.id();
       if (r_.contains("runs") && r_["runs"].contains(id)) continue;
       check_cancel();
-      if (!variant_possible(spec.variant)) {
-        r_["runs"][id] = {{"variant", nn::to_string(spec.variant)}, {"dp", spec.dp}, {"seed", spec.seed},
-                          {"skipped", "no gaze of this kind in the dataset"}};
+      if (const std::string missing = variant_missing(spec.variant); !missing.empty()) {
+        r_["runs"][id] = {{"variant", nn::to_string(spec.variant)}, {"dp", spec.dp}, {"seed", spec.seed}, {"skipped", missing}};
         continue;
       }
       const TrainingSet& data = set(spec.variant);

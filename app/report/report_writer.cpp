@@ -1,6 +1,7 @@
 #include "app/report/report_writer.hpp"
 
 #include <cmath>
+#include <map>
 #include <sstream>
 
 #include <opencv2/imgcodecs.hpp>
@@ -63,8 +64,8 @@ std::string percent(const std::vector<double>& changes) {
   if (s.n == 0) return "n/a";
   auto sg = [](double v) { return (v >= 0 ? "+" : "") + fixed(v, 1); };
   std::string t = sg(s.mean) + "%";
-  if (s.n > 1) t += " ± " + fixed(s.sd, 1) + " (" + sg(s.min) + "..." + sg(s.max) + ")";
-  return t;
+  if (s.n > 1) return t + " ± " + fixed(s.sd, 1) + " (" + sg(s.min) + "..." + sg(s.max) + ", n=" + std::to_string(s.n) + ")";
+  return t + " (n=1)";
 }
 std::string signed_pct(double v) { return std::isfinite(v) ? (v >= 0 ? "+" : "") + fixed(v, 1) + "%" : "n/a"; }
 
@@ -395,10 +396,18 @@ struct Writer {
 
   void warnings() {
     std::vector<std::string> near;
+    std::map<std::string, std::vector<std::string>> skipped;  // reason -> runs
     const json runs = r.value("runs", json::object());
-    for (auto& [id, run] : runs.items())
+    for (auto& [id, run] : runs.items()) {
       if (run.value("near_zero", false)) near.push_back(id);
+      if (run.contains("skipped")) skipped[run["skipped"].get<std::string>()].push_back(id);
+    }
     md << "## 6. Warnings\n\n";
+    for (const auto& [reason, ids] : skipped) {
+      md << "Not trained (" << reason << "): ";
+      for (std::size_t i = 0; i < ids.size(); ++i) md << (i ? ", " : "") << "`" << ids[i] << "`";
+      md << ".\n\n";
+    }
     if (near.empty()) {
       md << "No network ended near the always-zero baseline (validation MAE within 10% of it).\n\n";
       return;

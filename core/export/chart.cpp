@@ -51,7 +51,7 @@ void y_range(const std::vector<std::pair<double, double>>& values, double& lo, d
 }
 
 void frame_and_y_axis(cv::Mat& img, const Axes& a, const std::string& title, const std::string& y_label) {
-  style::text(img, title, {a.r.x, 30}, 0.62, style::black, 1);
+  style::text(img, title, {a.r.x, 26}, 0.62, style::black, 1);
   const auto ticks = nice_ticks(a.y0, a.y1, 6);
   const double step = ticks.size() > 1 ? ticks[1] - ticks[0] : 1;
   for (double v : ticks) {
@@ -72,13 +72,13 @@ void frame_and_y_axis(cv::Mat& img, const Axes& a, const std::string& title, con
   if (y + rot.rows <= img.rows && rot.cols <= img.cols) rot.copyTo(img(cv::Rect(4, y, rot.cols, rot.rows)));
 }
 
+// The legend on its own row between the title and the plot, left-aligned with the plot.
 void legend(cv::Mat& img, const Axes& a, const std::vector<std::pair<std::string, cv::Scalar>>& entries) {
-  int x = a.r.x + a.r.width;
-  const int y = 30;
-  for (auto it = entries.rbegin(); it != entries.rend(); ++it) {
-    x -= style::text_width(it->first, 0.45) + 34;
-    cv::rectangle(img, cv::Rect(x, y - 10, 16, 10), it->second, cv::FILLED);
-    style::text(img, it->first, {x + 22, y}, 0.45, style::black);
+  int x = a.r.x;
+  const int y = 50;
+  for (const auto& [name, colour] : entries) {
+    cv::rectangle(img, cv::Rect(x, y - 10, 16, 10), colour, cv::FILLED);
+    x += 22 + style::text(img, name, {x + 22, y}, 0.45, style::black) + 18;
   }
 }
 
@@ -90,7 +90,7 @@ void error_bar(cv::Mat& img, int x, int y_lo, int y_hi, const cv::Scalar& colour
 
 }  // namespace
 
-cv::Rect chart_plot_area(cv::Size size) { return {90, 50, size.width - 90 - 30, size.height - 50 - 70}; }
+cv::Rect chart_plot_area(cv::Size size) { return {90, 66, size.width - 90 - 30, size.height - 66 - 64}; }
 
 cv::Mat render_line_chart(const LineChart& chart, cv::Size size) {
   cv::Mat img(size, CV_8UC3, style::white);
