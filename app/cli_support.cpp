@@ -11,7 +11,7 @@
 #include "core/gaze/estimated_gaze.hpp"
 #include "core/gaze/gaze_cache.hpp"
 #include "core/nn/gaze_model.hpp"
-#include "core/train/gaze_provider.hpp"
+#include "core/input/gaze_provider.hpp"
 #include "core/util/csv.hpp"
 #include "core/util/fs.hpp"
 

@@ -8,7 +8,7 @@
 #include "core/drive/dataset.hpp"
 #include "core/export/export_job.hpp"
 #include "core/gaze/estimated_gaze.hpp"
-#include "core/train/gaze_provider.hpp"
+#include "core/input/gaze_provider.hpp"
 #include "core/infer/drive_predictions.hpp"
 #include "core/labels/label_store.hpp"
 #include "core/util/csv.hpp"

@@ -9,7 +9,7 @@
 #include "app/command_gaze.hpp"
 #include "app/interrupt.hpp"
 #include "core/drive/dataset.hpp"
-#include "core/gaze/estimate_drive.hpp"
+#include "core/infer/estimate_drive.hpp"
 #include "core/gaze/gaze_cache.hpp"
 
 namespace gd::app {

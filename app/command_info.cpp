@@ -7,7 +7,7 @@
 #include "app/cli_support.hpp"
 #include "core/drive/dataset.hpp"
 #include "core/drive/drive.hpp"
-#include "core/drive/drive_summary.hpp"
+#include "core/labels/drive_summary.hpp"
 #include "core/gaze/gaze_map.hpp"
 #include "core/labels/label_store.hpp"
 #include "core/util/format.hpp"

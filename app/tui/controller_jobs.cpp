@@ -11,7 +11,7 @@
 #include "core/util/fs.hpp"
 #include "core/drive/dataset.hpp"
 #include "core/gaze/estimated_gaze.hpp"
-#include "core/train/gaze_provider.hpp"
+#include "core/input/gaze_provider.hpp"
 
 namespace gd::app {
 

@@ -1,1 +1,2 @@
-target_sources(gazedrop_core PRIVATE drive.cpp drive_reader.cpp drive_writer.cpp frame_cache.cpp dataset.cpp drive_summary.cpp)
+gd_part(drive SOURCES drive.cpp drive_reader.cpp drive_writer.cpp frame_cache.cpp dataset.cpp drive_lock.cpp image_header.cpp
+        USES util)

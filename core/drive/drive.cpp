@@ -7,7 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/drive/frame_cache.hpp"
-#include "core/import/image_header.hpp"
+#include "core/drive/image_header.hpp"
 
 namespace gd {
 

@@ -1,4 +1,4 @@
-#include "core/labels/drive_lock.hpp"
+#include "core/drive/drive_lock.hpp"
 
 #include <fcntl.h>
 #include <sys/file.h>

@@ -1,4 +1,4 @@
-#include "core/import/image_header.hpp"
+#include "core/drive/image_header.hpp"
 
 #include <array>
 #include <fstream>

@@ -1,1 +1,1 @@
-target_sources(gazedrop_core PRIVATE export_style.cpp overlay.cpp timeline_plot.cpp export_tables.cpp export_job.cpp chart.cpp)
+gd_part(export SOURCES export_style.cpp overlay.cpp timeline_plot.cpp export_tables.cpp export_job.cpp chart.cpp USES drive gaze labels infer)

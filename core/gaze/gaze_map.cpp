@@ -7,7 +7,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "core/import/image_header.hpp"
+#include "core/drive/image_header.hpp"
 
 namespace gd {
 

@@ -1,12 +1,12 @@
-target_sources(gazedrop_core PRIVATE
+gd_part(import SOURCES
   import_report.cpp
   text_table.cpp
   table_reader.cpp
-  image_header.cpp
   gaze_import.cpp
   udacity.cpp
   pupil.cpp
   tobii_csv.cpp
   tobii_tsv.cpp
   dreyeve.cpp
-  datad.cpp)
+  datad.cpp
+  USES drive)

@@ -5,7 +5,7 @@
 #include <algorithm>
 
 #include "core/drive/drive_writer.hpp"
-#include "core/labels/drive_lock.hpp"
+#include "core/drive/drive_lock.hpp"
 #include "core/util/format.hpp"
 
 namespace gd {

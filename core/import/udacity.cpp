@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "core/drive/drive_writer.hpp"
-#include "core/import/image_header.hpp"
+#include "core/drive/image_header.hpp"
 #include "core/import/table_reader.hpp"
 #include "core/import/text_table.hpp"
 #include "core/util/format.hpp"

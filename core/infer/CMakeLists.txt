@@ -1,1 +1,1 @@
-target_sources(gazedrop_core PRIVATE predictor.cpp result_cache.cpp drive_predictions.cpp)
+gd_part(infer SOURCES predictor.cpp result_cache.cpp drive_predictions.cpp estimate_drive.cpp USES input nn drive gaze)

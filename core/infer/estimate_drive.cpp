@@ -1,4 +1,4 @@
-#include "core/gaze/estimate_drive.hpp"
+#include "core/infer/estimate_drive.hpp"
 
 namespace gd {
 

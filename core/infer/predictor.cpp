@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "core/train/batch_builder.hpp"
+#include "core/input/batch_builder.hpp"
 
 namespace gd {
 

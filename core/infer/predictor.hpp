@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "core/nn/driving_model.hpp"
-#include "core/train/frame_set.hpp"
+#include "core/input/frame_set.hpp"
 
 namespace gd {
 

@@ -1,4 +1,4 @@
-#include "core/train/augment.hpp"
+#include "core/input/augment.hpp"
 
 #include <algorithm>
 #include <array>

@@ -1,4 +1,4 @@
-#include "core/train/batch_builder.hpp"
+#include "core/input/batch_builder.hpp"
 
 #include <numeric>
 

@@ -7,8 +7,8 @@
 #include <vector>
 
 #include "core/nn/pilotnet.hpp"
-#include "core/train/augment.hpp"
-#include "core/train/frame_set.hpp"
+#include "core/input/augment.hpp"
+#include "core/input/frame_set.hpp"
 
 namespace gd {
 

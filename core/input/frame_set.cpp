@@ -1,4 +1,4 @@
-#include "core/train/frame_set.hpp"
+#include "core/input/frame_set.hpp"
 
 #include <algorithm>
 #include <cmath>

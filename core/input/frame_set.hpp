@@ -14,7 +14,7 @@
 #include "core/drive/drive.hpp"
 #include "core/labels/segments.hpp"
 #include "core/nn/input_spec.hpp"
-#include "core/train/gaze_provider.hpp"
+#include "core/input/gaze_provider.hpp"
 
 namespace gd {
 

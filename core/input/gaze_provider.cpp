@@ -1,4 +1,4 @@
-#include "core/train/gaze_provider.hpp"
+#include "core/input/gaze_provider.hpp"
 
 #include <cmath>
 #include <memory>

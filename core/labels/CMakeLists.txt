@@ -1,1 +1,1 @@
-target_sources(gazedrop_core PRIVATE segments.cpp label_store.cpp journal.cpp drive_lock.cpp)
+gd_part(labels SOURCES segments.cpp label_store.cpp journal.cpp drive_summary.cpp USES drive)

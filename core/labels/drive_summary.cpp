@@ -1,4 +1,4 @@
-#include "core/drive/drive_summary.hpp"
+#include "core/labels/drive_summary.hpp"
 
 #include <algorithm>
 #include <cmath>

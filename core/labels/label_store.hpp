@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "core/drive/drive.hpp"
-#include "core/labels/drive_lock.hpp"
+#include "core/drive/drive_lock.hpp"
 #include "core/labels/journal.hpp"
 #include "core/labels/segments.hpp"
 

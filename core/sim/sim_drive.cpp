@@ -9,7 +9,7 @@
 
 #include "core/drive/dataset.hpp"
 #include "core/drive/drive_writer.hpp"
-#include "core/labels/drive_lock.hpp"
+#include "core/drive/drive_lock.hpp"
 #include "core/sim/gaze_model.hpp"
 #include "core/sim/rng.hpp"
 #include "core/util/format.hpp"

@@ -1,1 +1,1 @@
-target_sources(gazedrop_core PRIVATE gaze_provider.cpp frame_set.cpp augment.cpp batch_builder.cpp training_set.cpp trainer.cpp gaze_trainer.cpp)
+gd_part(train SOURCES training_set.cpp trainer.cpp gaze_trainer.cpp USES input)

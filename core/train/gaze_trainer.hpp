@@ -3,7 +3,7 @@
 // or with the PatchGAN discriminator on (frame, map) pairs and the Pix2Pix loss cGAN + lambda * L1
 // (lambda 100), Adam lr 2e-4, beta1 0.5 for both networks, the learning rate constant for the first half
 // of the epochs and decayed linearly to zero over the second (Pix2Pix's schedule). Data: the seen tracks
-// of a dataset with the driving model's split rule (core/train/frame_set.hpp: the held-out trial, else
+// of a dataset with the driving model's split rule (core/input/frame_set.hpp: the held-out trial, else
 // the last 15% of each drive, validates; frames in exclude segments are left out); frames without gaze
 // have no target and are skipped. Every frame is decoded once (PreparedFrames). After each epoch the
 // validation KL and CC (against the real maps, as `gaze eval` computes them) are measured and the model
@@ -18,7 +18,7 @@
 
 #include "core/gaze/gaze_map.hpp"
 #include "core/nn/gaze_model.hpp"
-#include "core/train/augment.hpp"
+#include "core/input/augment.hpp"
 #include "core/train/training_set.hpp"
 
 namespace gd {

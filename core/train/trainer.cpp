@@ -8,7 +8,7 @@
 
 #include "core/nn/adam.hpp"
 #include "core/nn/loss.hpp"
-#include "core/train/batch_builder.hpp"
+#include "core/input/batch_builder.hpp"
 
 namespace gd {
 

@@ -12,7 +12,7 @@
 #include <string>
 
 #include "core/nn/driving_model.hpp"
-#include "core/train/augment.hpp"
+#include "core/input/augment.hpp"
 #include "core/train/training_set.hpp"
 
 namespace gd {

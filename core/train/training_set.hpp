@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "core/drive/dataset.hpp"
-#include "core/train/frame_set.hpp"
+#include "core/input/frame_set.hpp"
 
 namespace gd {
 

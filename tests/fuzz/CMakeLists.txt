@@ -6,22 +6,11 @@ set(GAZEDROP_FUZZ_TARGETS
   driving_model gaze_model gaze_cache prediction_cache
   import_udacity import_pupil import_tobii_csv import_tobii_tsv import_dreyeve import_datad)
 
-set(reader_core gazedrop_core)
-if(GAZEDROP_FUZZ)
-  # The harnesses need the readers, not the simulator, training, export or inference: compiling only
-  # these sources with clang and the sanitizers halves the fuzz build.
-  get_target_property(core_sources gazedrop_core SOURCES)
-  list(FILTER core_sources EXCLUDE REGEX "/(sim|train|export)/|/infer/(predictor|drive_predictions)|/gaze/(estimate_drive|estimated_gaze|gaze_eval|frame_gaze_stats|saliency)")
-  add_library(gazedrop_fuzz_core STATIC ${core_sources})
-  target_include_directories(gazedrop_fuzz_core PUBLIC ${PROJECT_SOURCE_DIR})
-  target_include_directories(gazedrop_fuzz_core SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
-  target_link_libraries(gazedrop_fuzz_core
-    PUBLIC ${OpenCV_LIBS} Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads PRIVATE gazedrop_flags)
-  set(reader_core gazedrop_fuzz_core)
-endif()
+# The harnesses need the readers' parts, not the simulator, training or export (docs/architecture.md).
+set(reader_core gd_drive gd_labels gd_gaze gd_nn gd_import gd_infer)
 
 add_library(gazedrop_fuzz_support STATIC fuzz_support.cpp)
-target_include_directories(gazedrop_fuzz_support PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(gazedrop_fuzz_support PUBLIC ${PROJECT_SOURCE_DIR})  # tests/fuzz/ headers
 target_link_libraries(gazedrop_fuzz_support PUBLIC ${reader_core} PRIVATE gazedrop_flags)
 
 foreach(t IN LISTS GAZEDROP_FUZZ_TARGETS)

@@ -3,7 +3,7 @@
 #include <cmath>
 
 #include "core/drive/drive_writer.hpp"
-#include "core/labels/drive_lock.hpp"
+#include "core/drive/drive_lock.hpp"
 #include "tests/import/import_test_support.hpp"
 #include "tools/fixture_drive.hpp"
 

@@ -6,7 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/drive/drive.hpp"
-#include "core/labels/drive_lock.hpp"
+#include "core/drive/drive_lock.hpp"
 #include "tests/import/import_test_support.hpp"
 
 using namespace gd;

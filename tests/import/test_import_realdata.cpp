@@ -4,7 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 
-#include "core/drive/drive_summary.hpp"
+#include "core/labels/drive_summary.hpp"
 #include "core/gaze/gaze_map.hpp"
 #include "core/import/udacity.hpp"
 #include "tests/import/import_test_support.hpp"

@@ -6,7 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/drive/drive.hpp"
-#include "core/import/image_header.hpp"
+#include "core/drive/image_header.hpp"
 #include "core/import/udacity.hpp"
 #include "tests/import/import_test_support.hpp"
 

@@ -4,7 +4,7 @@
 
 #include "core/infer/predictor.hpp"
 #include "core/infer/result_cache.hpp"
-#include "core/train/batch_builder.hpp"
+#include "core/input/batch_builder.hpp"
 #include "tests/support/temp_dir.hpp"
 #include "tools/fixture_drive.hpp"
 

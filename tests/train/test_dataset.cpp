@@ -6,8 +6,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/nn/input_spec.hpp"
-#include "core/train/augment.hpp"
-#include "core/train/frame_set.hpp"
+#include "core/input/augment.hpp"
+#include "core/input/frame_set.hpp"
 #include "tests/support/temp_dir.hpp"
 #include "tools/fixture_drive.hpp"
 

@@ -7,7 +7,7 @@
 
 #include <cmath>
 
-#include "core/gaze/estimate_drive.hpp"
+#include "core/infer/estimate_drive.hpp"
 #include "core/gaze/estimated_gaze.hpp"
 #include "core/gaze/gaze_cache.hpp"
 #include "core/gaze/saliency_metrics.hpp"

@@ -16,7 +16,7 @@
 #include "app/tui/controller.hpp"
 #include "app/tui/retrain_job.hpp"
 #include "core/infer/predictor.hpp"
-#include "core/labels/drive_lock.hpp"
+#include "core/drive/drive_lock.hpp"
 #include "core/nn/driving_model.hpp"
 #include "core/nn/pilotnet.hpp"
 #include "tests/support/temp_dir.hpp"

@@ -10,7 +10,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <nlohmann/json.hpp>
 
-#include "core/labels/drive_lock.hpp"
+#include "core/drive/drive_lock.hpp"
 #include "core/util/problem.hpp"
 #include "tests/support/temp_dir.hpp"
 
