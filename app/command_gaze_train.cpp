@@ -28,6 +28,7 @@ struct GazeTrainArgs {
   int epochs = 20, batch = 16, threads = 2;
   double lr = 2e-4;
   std::uint64_t seed = 1;
+  std::string augment;  // C,B,G ranges; empty = the trainer's defaults
   bool no_augment = false, force = false, json = false;
 };
 
@@ -75,6 +76,19 @@ int run_gaze_train(const GazeTrainArgs& a) {
   o.learning_rate = static_cast<float>(a.lr);
   o.seed = a.seed;
   o.augment = !a.no_augment;
+  if (!a.augment.empty()) {
+    std::stringstream ss(a.augment);
+    std::string part;
+    std::vector<double> v;
+    while (std::getline(ss, part, ',')) {
+      auto x = parse_double(part);
+      if (!x || !std::isfinite(*x) || *x < 0 || *x > 0.95)
+        throw InputError("", 0, "--augment", "expected contrast,brightness,gamma ranges in 0..0.95, found '" + a.augment + "'");
+      v.push_back(*x);
+    }
+    if (v.size() != 3) throw InputError("", 0, "--augment", "expected 3 ranges contrast,brightness,gamma, found '" + a.augment + "'");
+    o.augment_ranges = {static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2])};
+  }
   o.threads = a.threads;
   o.out = a.out;
   std::error_code ec;
@@ -177,6 +191,9 @@ void add_gaze_train_command(CLI::App& gaze, CommandTable& table) {
   sub->add_option("--widths", a->widths, "Encoder channels enc1..enc5 (default 16,32,64,64,64)");
   sub->add_option("--threads", a->threads, "Threads (default 2)")->check(CLI::Range(1, 64));
   sub->add_flag("--no-augment", a->no_augment, "No contrast/brightness/gamma augmentation");
+  sub->add_option("--augment", a->augment,
+                  "Augmentation ranges C,B,G: contrast factor in [1-C,1+C], brightness offset in [-B,B], gamma in "
+                  "[1-G,1+G] (default: docs/gaze-network.md)");
   sub->add_flag("--force", a->force, "Replace GAZEMODEL when it exists");
   sub->add_flag("--json", a->json, "Print the result as JSON");
   sub->footer(

@@ -166,6 +166,8 @@ GazeTrainResult train_gaze_network(const GazeTrainingData& data, const GazeTrain
                    {"lr_decay", o.lr_decay ? "constant for the first half, then linear to 0" : "none"},
                    {"seed", o.seed},
                    {"augment", o.augment},
+                   {"augment_ranges", {{"contrast", o.augment_ranges.contrast}, {"brightness", o.augment_ranges.brightness},
+                                       {"gamma", o.augment_ranges.gamma}}},
                    {"target", "real gaze map / its max"},
                    {"real_map", {{"window_s", data.real_settings().window_s}, {"sigma_frac", data.real_settings().sigma_frac}}},
                    {"train_frames", result.train_frames},

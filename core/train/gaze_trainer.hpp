@@ -67,7 +67,10 @@ struct GazeTrainOptions {
   bool lr_decay = true;  // constant for the first half of the epochs, then linear to 0
   std::uint64_t seed = 1;
   bool augment = true;
-  AugmentRanges augment_ranges;
+  // Wider than the driving model's: the unseen tracks' light (a city at dusk has half the mean
+  // brightness of the seen tracks, fog a third less contrast) is out of reach of the driving
+  // model's ranges, and the gaze network then fails there (docs/gaze-network.md, "Defaults").
+  AugmentRanges augment_ranges{0.5f, 0.3f, 0.7f};
   int threads = 2;
   std::filesystem::path out;
 };
