@@ -1,5 +1,5 @@
 # nn: the CNN engine (tensors, layers, modulated dropout, PilotNet, the gaze network, Adam, the model file).
-target_sources(gazedrop_core PRIVATE
+gd_part(nn SOURCES
   tensor.cpp parameters.cpp thread_pool.cpp
   conv2d.cpp dense.cpp activations.cpp modulated_dropout.cpp loss.cpp adam.cpp init.cpp
   pilotnet.cpp model_file.cpp model_reader.cpp driving_model.cpp input_spec.cpp
@@ -7,7 +7,8 @@ target_sources(gazedrop_core PRIVATE
   pad2d.cpp conv_transpose2d.cpp instance_norm.cpp gaze_activations.cpp concat.cpp dropout.cpp gaze_loss.cpp
   gaze_net.cpp gaze_model.cpp
   kernels/gemm_eigen.cpp kernels/conv2d_gemm.cpp
-  kernels/conv_direct.cpp kernels/conv_direct_avx512.cpp)
+  kernels/conv_direct.cpp kernels/conv_direct_avx512.cpp
+  USES util)
 
 if(GAZEDROP_SANITIZE)
   # The sanitizer build compiles at -O1 to halve its compile time (docs/testing.md). The compute
@@ -15,5 +16,5 @@ if(GAZEDROP_SANITIZE)
   # -O1 does not do, and without it the trainings of the suite run many times slower still.
   set_source_files_properties(kernels/gemm_eigen.cpp kernels/conv2d_gemm.cpp kernels/conv_direct.cpp
                               kernels/conv_direct_avx512.cpp conv2d.cpp dense.cpp conv_transpose2d.cpp
-                              DIRECTORY ${PROJECT_SOURCE_DIR}/core PROPERTIES COMPILE_OPTIONS -O2)
+                              PROPERTIES COMPILE_OPTIONS -O2)
 endif()

@@ -3,7 +3,7 @@
 // or with the PatchGAN discriminator on (frame, map) pairs and the Pix2Pix loss cGAN + lambda * L1
 // (lambda 100), Adam lr 2e-4, beta1 0.5 for both networks, the learning rate constant for the first half
 // of the epochs and decayed linearly to zero over the second (Pix2Pix's schedule). Data: the seen tracks
-// of a dataset with the driving model's split rule (core/train/frame_set.hpp: the held-out trial, else
+// of a dataset with the driving model's split rule (core/input/frame_set.hpp: the held-out trial, else
 // the last 15% of each drive, validates; frames in exclude segments are left out); frames without gaze
 // have no target and are skipped. Every frame is decoded once (PreparedFrames). After each epoch the
 // validation KL and CC (against the real maps, as `gaze eval` computes them) are measured and the model
@@ -18,7 +18,7 @@
 
 #include "core/gaze/gaze_map.hpp"
 #include "core/nn/gaze_model.hpp"
-#include "core/train/augment.hpp"
+#include "core/input/augment.hpp"
 #include "core/train/training_set.hpp"
 
 namespace gd {
@@ -67,7 +67,10 @@ struct GazeTrainOptions {
   bool lr_decay = true;  // constant for the first half of the epochs, then linear to 0
   std::uint64_t seed = 1;
   bool augment = true;
-  AugmentRanges augment_ranges;
+  // Wider than the driving model's: the unseen tracks' light (a city at dusk has half the mean
+  // brightness of the seen tracks, fog a third less contrast) is out of reach of the driving
+  // model's ranges, and the gaze network then fails there (docs/gaze-network.md, "Defaults").
+  AugmentRanges augment_ranges{0.5f, 0.3f, 0.7f};
   int threads = 2;
   std::filesystem::path out;
 };
