@@ -37,7 +37,7 @@ struct ReportPlan {
   int mc_passes = 50;
   int mc_stride = 6;  // MC on every n-th evaluated frame (the deterministic MAE uses every frame)
   // The gaze network.
-  int gaze_epochs = 12;
+  int gaze_epochs = 8;
   bool gaze_gan = true;
   // Closed loop on the unseen tracks: one episode of `km` per track, traffic setting and seed.
   double closed_loop_km = 2;
