@@ -3,6 +3,7 @@
 // signs of the paired differences.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 
@@ -11,6 +12,7 @@
 #include "app/report/report_runner.hpp"
 #include "app/report/report_writer.hpp"
 #include "tests/support/temp_dir.hpp"
+#include "tools/fixture_drive.hpp"
 
 using namespace gd;
 using namespace gd::app;
@@ -146,4 +148,39 @@ TEST(Report, CommandLineRefusesContradictions) {
   auto missing = test::run(std::string(GAZEDROP_BIN) + " report --dataset /nonexistent/ds --out " + out);
   EXPECT_EQ(missing.exit_code, 1);
   EXPECT_NE(missing.err.find("/nonexistent/ds"), std::string::npos) << missing.err;
+}
+
+TEST(Report, AUsersDatasetWithoutGazeRunsWhatItAllowsAndSaysWhatItSkipped) {
+  test::TempDir dir;
+  fixture::FixtureOptions o;
+  o.frames = 60;
+  o.gaze = false;
+  fixture::write_fixture_dataset(dir / "ds", o, 2);
+  auto listing = [&] {
+    std::vector<std::string> files;
+    for (const auto& e : fs::recursive_directory_iterator(dir / "ds")) files.push_back(e.path().string());
+    std::sort(files.begin(), files.end());
+    return files;
+  };
+  const auto before = listing();
+  ReportInputs in;
+  in.out = dir / "rep";
+  in.dataset = dir / "ds";
+  in.plan = tiny_plan();
+  in.plan.dp_sweep = {0.1};
+  json r = run_report(in, [](const std::string&) {});
+  EXPECT_TRUE(r.value("finished", false));
+  EXPECT_TRUE(r["gaze_network"].contains("skipped"));
+  EXPECT_TRUE(r["table1"].contains("skipped"));
+  EXPECT_TRUE(r["runs"]["real_dp0.7_s1"].contains("skipped"));
+  EXPECT_TRUE(r["runs"]["estimated_dp0.7_s1"].contains("skipped"));
+  // Uniform dropout and the blob need no gaze; the closed loop needs the simulator.
+  EXPECT_TRUE(r["runs"]["uniform_dp0.1_s1"].contains("eval"));
+  EXPECT_TRUE(r["runs"]["blob_dp0.7_s1"].contains("eval"));
+  EXPECT_TRUE(r.contains("closed_loop_skipped"));
+  // Nothing was written into the user's dataset.
+  EXPECT_EQ(listing(), before);
+  const std::string m = text(write_report(in.out, r, in.plan, {"b", "d"}));
+  EXPECT_NE(m.find("Not trained (no frame has recorded gaze)"), std::string::npos) << m;
+  EXPECT_NE(m.find("Skipped: the dataset is not the simulator's"), std::string::npos);
 }
