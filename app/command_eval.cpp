@@ -11,7 +11,7 @@
 #include "core/train/training_set.hpp"
 #include "core/util/format.hpp"
 #include "core/gaze/estimated_gaze.hpp"
-#include "core/train/gaze_provider.hpp"
+#include "core/input/gaze_provider.hpp"
 
 namespace gd::app {
 

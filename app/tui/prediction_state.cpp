@@ -3,7 +3,7 @@
 #include <cmath>
 
 #include "core/gaze/estimated_gaze.hpp"
-#include "core/train/gaze_provider.hpp"
+#include "core/input/gaze_provider.hpp"
 
 namespace gd::app {
 
