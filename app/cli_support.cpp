@@ -1,5 +1,7 @@
 #include "app/cli_support.hpp"
 
+#include <algorithm>
+
 #include <unistd.h>
 
 #include <chrono>
@@ -20,6 +22,18 @@ namespace gd::app {
 void CommandTable::add(CLI::App* sub, std::function<int()> run) {
   sub->add_flag("--quiet")->description("No progress lines on stderr");
   entries_.push_back({sub, std::move(run)});
+}
+
+std::string command_line_of(const CLI::App& sub, const std::vector<std::string>& leave_out) {
+  std::string line = "gazedrop";
+  for (const CLI::App* p = &sub; p && p->get_parent(); p = p->get_parent()) line.insert(8, " " + p->get_name());
+  for (const auto* opt : sub.get_options()) {
+    const std::string& name = opt->get_name();
+    if (opt->count() == 0 || name == "--help" || std::find(leave_out.begin(), leave_out.end(), name) != leave_out.end())
+      continue;
+    for (const auto& v : opt->results()) line += " " + name + (opt->get_expected_min() > 0 ? " " + v : "");
+  }
+  return line;
 }
 
 int CommandTable::run_parsed() const {

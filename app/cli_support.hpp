@@ -54,6 +54,10 @@ std::string estimated_maps_for(const std::string& dataset, const std::string& ga
 // (exit 1), instead of the silent fallback that a dataset's own gaze_model gets.
 void require_usable_gaze_model(const std::filesystem::path& path, const std::string& option);
 
+// The parsed command line of `sub` as "gazedrop NAME --opt value ...", for the provenance a command
+// records (a recorded drive's source, a report's header); options named in `leave_out` are left out.
+std::string command_line_of(const CLI::App& sub, const std::vector<std::string>& leave_out = {});
+
 // Runs a command body, turning library errors into messages on stderr and exit code 1.
 int guarded(const std::function<int()>& body);
 void print_problems(const Problems& problems);

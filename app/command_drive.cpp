@@ -258,10 +258,7 @@ void add_drive_command(CLI::App& app, CommandTable& table) {
   sub->add_flag("--force", a->force, "With --record: write into a folder that has files");
   sub->add_flag("--json", a->json, "Print one JSON object");
   table.add(sub, [a, sub] {
-    a->command_line = "gazedrop drive";
-    for (const auto* opt : sub->get_options())
-      if (opt->count() > 0 && opt->get_name() != "--record" && opt->get_name() != "--force" && opt->get_name() != "--help")
-        for (const auto& v : opt->results()) a->command_line += " " + opt->get_name() + (opt->get_expected_min() > 0 ? " " + v : "");
+    a->command_line = command_line_of(*sub, {"--record", "--force"});
     return guarded([&] { return run_drive(*a); });
   });
 }

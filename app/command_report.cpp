@@ -114,10 +114,7 @@ void add_report_command(CLI::App& app, CommandTable& table) {
   sub->add_flag("--json", a->json, "Print where the report is as JSON");
   sub->footer("Progress goes to stderr; Ctrl-C stops after the current step, and the same command resumes.");
   table.add(sub, [a, sub] {
-    a->command_line = "gazedrop report";
-    for (const auto* opt : sub->get_options())
-      if (opt->count() > 0 && opt->get_name() != "--help")
-        for (const auto& v : opt->results()) a->command_line += " " + opt->get_name() + (opt->get_expected_min() > 0 ? " " + v : "");
+    a->command_line = command_line_of(*sub);
     return guarded([&] { return run_report_command(*a); });
   });
 }
