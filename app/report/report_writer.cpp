@@ -332,7 +332,9 @@ struct Writer {
         const double v = cl.contains(id) ? get(cl[id], {"summary", field}) : NAN;
         if (std::isfinite(v)) sum += v, ++n;
       }
-      out.push_back(n == static_cast<int>(plan.closed_loop_traffic.size()) ? sum / n : NAN);
+      // Rates pool over the settings that have them (no traffic: no overtakes); distances need all.
+      const bool rate = std::string(field) == "overtake_success";
+      out.push_back(n > 0 && (rate || n == static_cast<int>(plan.closed_loop_traffic.size())) ? sum / n : NAN);
     }
     return out;
   }
@@ -373,11 +375,15 @@ struct Writer {
     }
     save_png(out / "closed_loop.png", render_bar_chart(chart));
     md << "\nPaired changes against uniform dropout, pooled over the traffic settings (per seed, then mean ± sd):\n\n";
-    md << "| policy | distance w/o infraction | distance between | overtake success | paper (estimated) |\n|---|---|---|---|---|\n";
+    md << "| policy | distance w/o infraction | distance between | overtake success (percentage points) | paper (estimated) |\n|---|---|---|---|---|\n";
     for (const char* p : {"real", "estimated"}) {
       auto d1 = paired_percent_change(loop("uniform", "all", "distance_to_first_m"), loop(p, "all", "distance_to_first_m"));
       auto d2 = paired_percent_change(loop("uniform", "all", "distance_between_m"), loop(p, "all", "distance_between_m"));
-      auto d3 = paired_percent_change(loop("uniform", "all", "overtake_success"), loop(p, "all", "overtake_success"));
+      // Success rates can be 0 for uniform dropout: compared as a difference in percentage points.
+      std::vector<double> d3;
+      const auto su = loop("uniform", "all", "overtake_success"), sp = loop(p, "all", "overtake_success");
+      for (std::size_t i = 0; i < su.size() && i < sp.size(); ++i)
+        if (std::isfinite(su[i]) && std::isfinite(sp[i])) d3.push_back(100 * (sp[i] - su[i]));
       md << "| " << p << " | " << percent(d1) << " | " << percent(d2) << " | " << percent(d3) << " | "
          << (std::string(p) == "estimated" ? signed_pct(paper::distance_without_infraction) + " / " +
                                                  signed_pct(paper::distance_between_infractions) + " / " +
@@ -388,7 +394,8 @@ struct Writer {
         claim("Table 2: estimated gaze drives farther without infraction than uniform", signed_pct(paper::distance_without_infraction),
               percent(d1), verdict(d1, false));
         claim("Table 2: ... farther between infractions", signed_pct(paper::distance_between_infractions), percent(d2), verdict(d2, false));
-        claim("Table 2: ... overtakes more successfully", signed_pct(paper::overtake_success), percent(d3), verdict(d3, false));
+        claim("Table 2: ... overtakes more successfully", signed_pct(paper::overtake_success) + " (relative)",
+              percent(d3) + " points", verdict(d3, false));
       }
     }
     md << "\n";
