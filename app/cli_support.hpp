@@ -39,6 +39,10 @@ void add_drive_command(CLI::App& app, CommandTable& table);  // app/command_driv
 void add_report_command(CLI::App& app, CommandTable& table);  // app/command_report.cpp
 int run_info(const std::string& path, bool json, bool deep);
 
+// The parsed command line of `sub` as "gazedrop NAME --opt value ...", for the provenance a command
+// records (a recorded drive's source, a report's header); options named in `leave_out` are left out.
+std::string command_line_of(const CLI::App& sub, const std::vector<std::string>& leave_out = {});
+
 // Runs a command body, turning library errors into messages on stderr and exit code 1.
 int guarded(const std::function<int()>& body);
 void print_problems(const Problems& problems);
