@@ -168,8 +168,7 @@ void draw_status_bar(Canvas& c, Rect r, const AppState& s) {
   c.text(x + 1, r.y, s.message, s.message_is_error ? Style{palette::white, palette::vermillion, true} : bar, r.x + r.w - x - 1);
 }
 
-void draw_hint_line(Canvas& c, Rect r, const AppState& s, const Keymap& keys) {
-  (void)s;
+void draw_hint_line(Canvas& c, Rect r, const Keymap& keys) {
   struct Hint { Action a; const char* label; };
   static const Hint hints[] = {{Action::step_forward, "step"}, {Action::play_pause, "play"}, {Action::mark_start, "mark"},
                                {Action::commit_overtake, "overtake"}, {Action::delete_segment, "delete"},

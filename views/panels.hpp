@@ -12,7 +12,7 @@ void draw_stats_panel(Canvas& c, Rect r, const AppState& s);
 void draw_drive_list(Canvas& c, Rect r, const AppState& s);
 void draw_jobs_panel(Canvas& c, Rect r, const AppState& s);
 void draw_status_bar(Canvas& c, Rect r, const AppState& s);
-void draw_hint_line(Canvas& c, Rect r, const AppState& s, const Keymap& keys);
+void draw_hint_line(Canvas& c, Rect r, const Keymap& keys);
 void draw_help_overlay(Canvas& c, Rect r, const AppState& s, const Keymap& keys);
 void draw_quit_prompt(Canvas& c, Rect r, const AppState& s);
 void draw_retrain_panel(Canvas& c, Rect r, const AppState& s);

@@ -79,7 +79,7 @@ void draw_screen(Canvas& c, const AppState& s, const Keymap& keys) {
     draw_timeline(c, l.timeline, s);
   }
   draw_status_bar(c, l.status, s);
-  draw_hint_line(c, l.hint, s, keys);
+  draw_hint_line(c, l.hint, keys);
   Rect all{0, 0, c.width(), c.height()};
   if (s.mode == Mode::help) draw_help_overlay(c, all, s, keys);
   if (s.mode == Mode::confirm_quit) draw_quit_prompt(c, all, s);

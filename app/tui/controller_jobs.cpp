@@ -1,7 +1,5 @@
 // The controller's background work: polling the jobs (predictions, retraining, exports), exports
 // and model switches, and the read-only drives' locks.
-#include <curses.h>
-
 #include "app/tui/controller.hpp"
 #include "core/util/clock.hpp"
 

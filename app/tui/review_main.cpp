@@ -19,11 +19,6 @@ namespace gd::app {
 
 namespace {
 
-int translate_key(int rc, wint_t wch) {
-  if (rc == KEY_CODE_YES) return static_cast<int>(wch);
-  return static_cast<int>(wch);
-}
-
 void event_loop(Terminal& term, Controller& ctl, ui::AppState& state) {
   ui::NcursesCanvas canvas(term.caps().unicode, term.caps().colors);
   bool dirty = true;
@@ -37,9 +32,9 @@ void event_loop(Terminal& term, Controller& ctl, ui::AppState& state) {
     int timeout = static_cast<int>(ctl.next_tick_in(now_s()) * 1000.0);
     term.wait(std::clamp(timeout, 0, 250));
     wint_t wch;
-    int rc;
-    while ((rc = get_wch(&wch)) != ERR) {
-      int key = translate_key(rc, wch);
+    // get_wch returns function keys (KEY_CODE_YES) and characters alike in wch.
+    while (get_wch(&wch) != ERR) {
+      int key = static_cast<int>(wch);
       if (key == KEY_RESIZE) {
         dirty = true;
         continue;

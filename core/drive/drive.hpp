@@ -75,7 +75,6 @@ class Drive {
   double duration() const;
 
   const std::vector<GazeSample>& gaze() const { return gaze_; }
-  bool has_gaze() const { return !gaze_.empty() || !gaze_map_frames_.empty(); }
   bool has_recorded_gaze_map(long frame) const;
   std::size_t recorded_gaze_map_count() const;
 

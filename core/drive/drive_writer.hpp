@@ -22,7 +22,6 @@ class DriveWriter {
   // zlib strategy for PNG (cv::IMWRITE_PNG_STRATEGY_*); -1 = OpenCV's default. RLE suits flat
   // synthetic images: about as small as level 9's default and ten times faster.
   void set_png_strategy(int strategy) { png_strategy_ = strategy; }
-  void set_jpeg_quality(int quality) { jpeg_quality_ = quality; }
   // Adds the next frame; `image` must be width x height, 8-bit gray or BGR (ignored for frames "none").
   void add_frame(const FrameRow& row, const cv::Mat& image);
   // Adds the next frame from an existing encoded file of the drive's kind (hard-linked when possible).

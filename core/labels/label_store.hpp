@@ -46,7 +46,6 @@ class LabelStore {
   // Applies an edit: journaled and flushed first, then in effect. Throws std::invalid_argument
   // when it does not apply and IoError when it cannot be journaled (nothing changes then).
   void apply(const LabelEdit& edit);
-  bool can_undo() const { return !undo_.empty(); }
   bool can_redo() const { return !redo_.empty(); }
   std::string undo();  // returns what was undone ("" when nothing)
   std::string redo();

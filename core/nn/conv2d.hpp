@@ -40,7 +40,6 @@ class Conv2D : public Layer {
   // forward() writes max(0, conv) (the ReLU that follows fused into the store); backward() still takes
   // the gradient with respect to the convolution's output (the caller applies ReLU's backward).
   void set_fused_relu(bool on) { fused_relu_ = on; }
-  bool fused_relu() const { return fused_relu_; }
 
  private:
   kernels::ConvGeometry geometry(const Shape& in) const;

@@ -62,7 +62,7 @@ void Conv2D::forward_direct(ConstTensor in, Tensor out, ThreadPool& pool, kernel
     auto& ws = workspaces_[static_cast<std::size_t>(thread)];
     for (int i = begin; i < end; ++i) {
       kernels::split_phases(p, in.sample(i), ws.xph.data());
-      kernels::direct_forward(p, isa, ws.xph.data(), wf, bias_, fused_relu_, out.sample(i), ws.scratch.data());
+      kernels::direct_forward(p, isa, ws.xph.data(), wf, bias_, fused_relu_, out.sample(i));
     }
   });
 }

@@ -32,7 +32,6 @@ class GazeModel {
 
   const std::vector<GazeSample>& samples() const { return samples_; }
   std::vector<GazeSample> take_samples() { return std::move(samples_); }
-  GazeTarget current_target() const { return target_.kind; }
   // Per-target share of samples so far (for reports and tests), indexed by GazeTarget.
   const std::vector<long>& target_counts() const { return target_counts_; }
   // Planned durations (s) of the fixations and saccades made so far.

@@ -34,7 +34,6 @@ class TrainingSet {
   const PreparedFrames& frames() const { return frames_; }
   const std::vector<DriveInput>& inputs() const { return inputs_; }
   const Drive& drive(int i) const { return *drives_[static_cast<std::size_t>(i)]; }
-  std::size_t drive_count() const { return drives_.size(); }
   const FrameSetCounts& counts() const { return counts_; }
   const std::string& data_hash() const { return data_hash_; }
   const std::string& label_hash() const { return label_hash_; }

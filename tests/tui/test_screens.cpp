@@ -122,7 +122,7 @@ TEST(GoldenScreens, StatusAndHint) {
   Keymap k = Keymap::defaults();
   check_golden("status", draw(100, 2, [&](Canvas& c) {
     draw_status_bar(c, {0, 0, 100, 1}, s);
-    draw_hint_line(c, {0, 1, 100, 1}, s, k);
+    draw_hint_line(c, {0, 1, 100, 1}, k);
   }));
   s.mode = Mode::command;
   s.command_line = "t 12.5";

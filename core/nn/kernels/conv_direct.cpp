@@ -202,12 +202,12 @@ void block_output_gradient(const DirectPlan& p, const float* dy, float* dyb) {
 }
 
 void direct_forward(const DirectPlan& p, Isa isa, const float* xph, const float* wf, const float* b, bool relu,
-                    float* y, float* scratch) {
-  direct_forward_blocks(p, isa, xph, wf, b, relu, y, scratch, 0, p.cblocks);
+                    float* y) {
+  direct_forward_blocks(p, isa, xph, wf, b, relu, y, 0, p.cblocks);
 }
 
 void direct_forward_blocks(const DirectPlan& p, Isa isa, const float* xph, const float* wf, const float* b,
-                           bool relu, float* y, float* scratch, int cb0, int cb1) {
+                           bool relu, float* y, int cb0, int cb1) {
   const int s = p.g.stride, oh = p.g.out_h(), ow = p.g.out_w(), cout = p.g.out_channels, taps = p.g.patch();
   const long row_step = static_cast<long>(s) * s * p.pw;
   for (int cb = cb0; cb < cb1; ++cb) {
@@ -222,7 +222,6 @@ void direct_forward_blocks(const DirectPlan& p, Isa isa, const float* xph, const
         run_taps(isa, nvc, p.rc, xph + oy * row_step + x0, p.fwd_src.data(), p.fwd_w.data(), taps, wp, o);
       }
   }
-  (void)scratch;
 }
 
 void direct_backward_input(const DirectPlan& p, Isa isa, const float* dyp, const float* wx, float* dx,

@@ -76,13 +76,13 @@ void split_phases(const DirectPlan& p, const float* x, float* xph);
 void pad_output_gradient(const DirectPlan& p, const float* dy, float* dyp);
 void block_output_gradient(const DirectPlan& p, const float* dy, float* dyb);
 
-// y (Cout,OH,OW) = conv(x) + b, then max(0, .) when relu. scratch: scratch_floats.
+// y (Cout,OH,OW) = conv(x) + b, then max(0, .) when relu.
 void direct_forward(const DirectPlan& p, Isa isa, const float* xph, const float* wf, const float* b, bool relu,
-                    float* y, float* scratch);
+                    float* y);
 // The same for the output channel blocks [cb0, cb1) only (of p.cblocks; each block's outputs are
 // computed exactly as by direct_forward, so splitting a sample over threads changes no bit).
 void direct_forward_blocks(const DirectPlan& p, Isa isa, const float* xph, const float* wf, const float* b,
-                           bool relu, float* y, float* scratch, int cb0, int cb1);
+                           bool relu, float* y, int cb0, int cb1);
 // dx (Cin,H,W) = the input gradient of one sample (overwritten).
 void direct_backward_input(const DirectPlan& p, Isa isa, const float* dyp, const float* wx, float* dx,
                            float* scratch);
