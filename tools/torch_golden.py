@@ -5,7 +5,7 @@ usage: /usr/bin/python3 tools/torch_golden.py MODEL.gdm OUT_DIR
        (MODEL.gdm from `build/nn_golden_model MODEL.gdm`; OUT_DIR is normally tests/data/nn)
 
 Reads a gazedrop model file using only docs/model-format.md, builds PilotNet-gray and modulated dropout
-from docs/method.md in torch (float64; it does not use ../shared/bench/pilotnet.py), and writes
+from docs/method.md in torch (float64; independently of gazedrop's C++ code), and writes
 OUT_DIR/golden.bin (float32 little-endian arrays) and OUT_DIR/golden.json (their index, plus scalars):
 inputs, gaze maps, keep maps, the uniforms and frozen masks, outputs in train-with-mask and
 deterministic modes, the MSE loss against a target and the gradients of every parameter of `follow`.

@@ -1,6 +1,6 @@
 // After a warm-up call, the hot paths allocate nothing through operator new (activations, workspaces,
 // masks and row tables are grow-only buffers). Eigen's GEMM packing buffers use malloc directly and
-// are outside this count (see STYLE.md), and so is building keep maps (cv::resize allocates its small
+// are outside this count (docs/nn-speed.md), and so is building keep maps (cv::resize allocates its small
 // coefficient tables per call); this test guards our own code.
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
 // Direct (im2col-free) convolution kernels specialised at run time for a geometry (PilotNet's five
-// shapes in practice, any valid shape in general). Issue 12: Eigen's GEMM over im2col reaches about a
+// shapes in practice, any valid shape in general). Eigen's GEMM over im2col reaches about a
 // third of the machine's peak on conv2; these kernels keep 16 output pixels of one output row per
 // vector register and a block of output channels in registers, and read the input straight from a
 // "phase-split" copy of the sample, so that a stride-s convolution becomes unit-stride vector loads.

@@ -1,6 +1,6 @@
 // The one GEMM entry point of the NN engine (row-major, cblas-like): C = op(A) op(B) + beta*C with
 // beta 0 or 1. Today it is Eigen 3.4 (single-threaded here; the layers parallelise over the batch).
-// Issue 12 can replace it, or the conv/dense kernels that call it, with hand-written AVX-512 code.
+// Hand-written kernels can replace it, or the conv/dense kernels that call it (docs/nn-speed.md).
 #pragma once
 
 namespace gd::nn::kernels {
