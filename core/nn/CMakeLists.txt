@@ -3,7 +3,7 @@ gd_part(nn SOURCES
   tensor.cpp parameters.cpp thread_pool.cpp
   conv2d.cpp dense.cpp activations.cpp modulated_dropout.cpp loss.cpp adam.cpp init.cpp
   pilotnet.cpp model_file.cpp model_reader.cpp driving_model.cpp input_spec.cpp
-  conv2d_direct.cpp
+  conv2d_direct.cpp slot_reduction.cpp
   pad2d.cpp conv_transpose2d.cpp instance_norm.cpp gaze_activations.cpp concat.cpp dropout.cpp gaze_loss.cpp
   gaze_net.cpp gaze_model.cpp
   kernels/gemm_eigen.cpp kernels/conv2d_gemm.cpp

@@ -1,7 +1,6 @@
 #include "core/nn/conv2d.hpp"
 
 #include <algorithm>
-#include <cstring>
 
 #include "core/nn/check.hpp"
 
@@ -11,8 +10,6 @@ namespace gd::nn {
 // gives at least 4 groups (work for both cores). Groups depend on the batch size only.
 static constexpr int min_gemm_columns = 512;
 static constexpr int max_group = 32;
-// Weight gradients are summed per slot (a fixed run of groups) and the slots reduced in order.
-static constexpr int max_slots = 8;
 
 Conv2D::Conv2D(ParameterArena& arena, const std::string& name, int in_channels, int out_channels, int kernel,
                int stride)
@@ -46,18 +43,14 @@ int Conv2D::group_size(const kernels::ConvGeometry& g, int batch) const {
   return std::max(1, std::min({want, max_group, (batch + 3) / 4}));
 }
 
-void Conv2D::ensure_workspaces(const kernels::ConvGeometry& g, int threads, int group, int slots) {
+void Conv2D::ensure_workspaces(const kernels::ConvGeometry& g, int threads, int group, bool backward) {
   if (static_cast<int>(workspaces_.size()) < threads) workspaces_.resize(static_cast<std::size_t>(threads));
   for (int t = 0; t < threads; ++t) {
     auto& ws = workspaces_[static_cast<std::size_t>(t)];
     ws.col.ensure(static_cast<std::size_t>(kernels::conv_col_floats(g, group)));
     ws.tmp.ensure(static_cast<std::size_t>(std::max(1L, kernels::conv_tmp_floats(g, group))));
-    if (slots > 0) ws.dcol.ensure(static_cast<std::size_t>(kernels::conv_col_floats(g, group)));
+    if (backward) ws.dcol.ensure(static_cast<std::size_t>(kernels::conv_col_floats(g, group)));
   }
-  if (static_cast<int>(slot_grads_.size()) < slots) slot_grads_.resize(static_cast<std::size_t>(slots));
-  for (int s = 0; s < slots; ++s)
-    slot_grads_[static_cast<std::size_t>(s)].ensure(static_cast<std::size_t>(out_channels_) * g.patch() +
-                                                    out_channels_);
 }
 
 void Conv2D::forward(ConstTensor in, Tensor out, ThreadPool& pool) {
@@ -71,7 +64,7 @@ void Conv2D::forward(ConstTensor in, Tensor out, ThreadPool& pool) {
     return;
   }
   const int group = group_size(g, n);
-  ensure_workspaces(g, pool.size(), group, 0);
+  ensure_workspaces(g, pool.size(), group, false);
   pool.parallel_for(n, group, [&](int begin, int end, int thread) {
     auto& ws = workspaces_[static_cast<std::size_t>(thread)];
     kernels::conv2d_forward_group(g, in.sample(begin), end - begin, weight_, bias_, out.sample(begin), ws.col.data(),
@@ -95,15 +88,12 @@ void Conv2D::backward(ConstTensor in, ConstTensor out, ConstTensor dout, Tensor 
     backward_direct(in, dout, din, pool, kernels_ == ConvKernels::direct ? kernels::Isa::best : kernels::Isa::portable);
     return;
   }
-  const int group = group_size(g, n), groups = (n + group - 1) / group, slots = std::min(groups, max_slots);
-  ensure_workspaces(g, pool.size(), group, slots);
+  const int group = group_size(g, n), groups = (n + group - 1) / group;
+  ensure_workspaces(g, pool.size(), group, true);
   const std::size_t wcount = static_cast<std::size_t>(out_channels_) * g.patch();
-  pool.run(slots, [&](int slot, int thread) {
+  // Per slot: the weight gradient (wcount floats), then the bias gradient (Cout).
+  slot_grads_.run(pool, groups, wcount + out_channels_, [&](int g0, int g1, float* dw, int thread) {
     auto& ws = workspaces_[static_cast<std::size_t>(thread)];
-    float* dw = slot_grads_[static_cast<std::size_t>(slot)].data();
-    std::memset(dw, 0, sizeof(float) * (wcount + out_channels_));
-    const int g0 = static_cast<int>(static_cast<long>(groups) * slot / slots);
-    const int g1 = static_cast<int>(static_cast<long>(groups) * (slot + 1) / slots);
     for (int k = g0; k < g1; ++k) {
       const int s = k * group, count = std::min(group, n - s);
       kernels::conv2d_backward_group(g, in.sample(s), dout.sample(s), count, weight_, dw, dw + wcount,
@@ -111,12 +101,8 @@ void Conv2D::backward(ConstTensor in, ConstTensor out, ConstTensor dout, Tensor 
                                      ws.dcol.data());
     }
   });
-  // Reduce the per-slot sums into the arena, in slot order.
-  for (int slot = 0; slot < slots; ++slot) {
-    const float* dw = slot_grads_[static_cast<std::size_t>(slot)].data();
-    for (std::size_t i = 0; i < wcount; ++i) dweight_[i] += dw[i];
-    for (int c = 0; c < out_channels_; ++c) dbias_[c] += dw[wcount + static_cast<std::size_t>(c)];
-  }
+  slot_grads_.reduce_into(dweight_, 0, wcount);
+  slot_grads_.reduce_into(dbias_, wcount, static_cast<std::size_t>(out_channels_));
 }
 
 }  // namespace gd::nn

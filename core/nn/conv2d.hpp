@@ -1,8 +1,8 @@
 // Conv2D: valid (no padding) convolution, square kernel, stride s, weight (Cout,Cin,K,K) and bias (Cout)
 // as in torch. By default the direct kernels (kernels/conv_direct: AVX-512 when compiled in);
 // im2col + GEMM (kernels/conv2d_gemm) on request. Parallel over the batch: a task is a sample or a group
-// of consecutive samples, run with the thread's workspace; weight gradients are summed per slot (a fixed
-// run of groups) and the slots reduced in order, so results do not depend on the thread count.
+// of consecutive samples, run with the thread's workspace; weight gradients are summed per slot and the
+// slots reduced in order (SlotReduction, slot_reduction.hpp), so results do not depend on the thread count.
 #pragma once
 #include <string>
 #include <vector>
@@ -10,6 +10,7 @@
 #include "core/nn/kernels/conv2d_gemm.hpp"
 #include "core/nn/kernels/conv_direct.hpp"
 #include "core/nn/layer.hpp"
+#include "core/nn/slot_reduction.hpp"
 
 namespace gd::nn {
 
@@ -48,7 +49,7 @@ class Conv2D : public Layer {
     FloatBuffer col, tmp, dcol;
     FloatBuffer xph, dyp, dyb, scratch;  // direct kernels
   };
-  void ensure_workspaces(const kernels::ConvGeometry& g, int threads, int group, int slots);
+  void ensure_workspaces(const kernels::ConvGeometry& g, int threads, int group, bool backward);
   const kernels::DirectPlan& plan(const kernels::ConvGeometry& g);
   void forward_direct(ConstTensor in, Tensor out, ThreadPool& pool, kernels::Isa isa);
   void backward_direct(ConstTensor in, ConstTensor dout, Tensor din, ThreadPool& pool, kernels::Isa isa);
@@ -57,7 +58,7 @@ class Conv2D : public Layer {
   ParamId weight_id_, bias_id_;
   float *weight_ = nullptr, *bias_ = nullptr, *dweight_ = nullptr, *dbias_ = nullptr;
   std::vector<Workspace> workspaces_;    // per thread
-  std::vector<FloatBuffer> slot_grads_;  // per slot: Cout*K weight then Cout bias gradients
+  SlotReduction slot_grads_;             // weight and bias gradients per slot
   ConvKernels kernels_ = ConvKernels::direct;
   bool fused_relu_ = false;
   std::vector<kernels::DirectPlan> plans_;  // one per input geometry seen (PilotNet: one)

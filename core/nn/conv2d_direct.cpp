@@ -2,7 +2,6 @@
 // phase-split inputs, and the batch-parallel loops. Kept apart from conv2d.cpp (the layer and its
 // im2col + GEMM path) so that the layer file stays small.
 #include <algorithm>
-#include <cstring>
 
 #include "core/nn/check.hpp"
 #include "core/nn/conv2d.hpp"
@@ -10,8 +9,6 @@
 namespace gd::nn {
 
 namespace {
-// Weight gradients are summed per slot (a fixed run of sample groups) and the slots reduced in order.
-constexpr int direct_max_slots = 8;
 // Samples per weight-gradient call: as many as keep their phase-split inputs and padded output
 // gradients within about 768 KiB (the 1 MiB L2 of the reference machine, docs/nn-speed.md), at most 32 (small layers:
 // the weight-gradient kernel reduces its registers once per call, so it wants many pixels per call).
@@ -70,7 +67,6 @@ void Conv2D::forward_direct(ConstTensor in, Tensor out, ThreadPool& pool, kernel
 void Conv2D::backward_direct(ConstTensor in, ConstTensor dout, Tensor din, ThreadPool& pool, kernels::Isa isa) {
   const kernels::DirectPlan& p = plan(geometry(in.shape));
   const int n = in.shape.n, group = direct_group(p), groups = (n + group - 1) / group;
-  const int slots = std::min(groups, direct_max_slots);
   float* wx = nullptr;
   if (!din.empty()) {
     wx = packed_w_.ensure(std::max(p.wf_floats(), p.wx_floats()));
@@ -85,16 +81,11 @@ void Conv2D::backward_direct(ConstTensor in, ConstTensor dout, Tensor din, Threa
     ws.scratch.ensure(p.scratch_floats());
   }
   const std::size_t wcount = static_cast<std::size_t>(out_channels_) * p.g.patch();
-  if (static_cast<int>(slot_grads_.size()) < slots) slot_grads_.resize(static_cast<std::size_t>(slots));
-  for (int s = 0; s < slots; ++s) slot_grads_[static_cast<std::size_t>(s)].ensure(wcount + out_channels_);
   const int pixels = p.g.pixels();
-  pool.run(slots, [&](int slot, int thread) {
+  // Per slot: the weight gradient (wcount floats), then the bias gradient (Cout).
+  slot_grads_.run(pool, groups, wcount + out_channels_, [&](int g0, int g1, float* dw, int thread) {
     auto& ws = workspaces_[static_cast<std::size_t>(thread)];
-    float* dw = slot_grads_[static_cast<std::size_t>(slot)].data();
     float* db = dw + wcount;
-    std::memset(dw, 0, sizeof(float) * (wcount + out_channels_));
-    const int g0 = static_cast<int>(static_cast<long>(groups) * slot / slots);
-    const int g1 = static_cast<int>(static_cast<long>(groups) * (slot + 1) / slots);
     for (int k = g0; k < g1; ++k) {
       const int s0 = k * group, count = std::min(group, n - s0);
       for (int i = 0; i < count; ++i) {
@@ -112,11 +103,8 @@ void Conv2D::backward_direct(ConstTensor in, ConstTensor dout, Tensor din, Threa
         }
     }
   });
-  for (int slot = 0; slot < slots; ++slot) {
-    const float* dw = slot_grads_[static_cast<std::size_t>(slot)].data();
-    for (std::size_t i = 0; i < wcount; ++i) dweight_[i] += dw[i];
-    for (int c = 0; c < out_channels_; ++c) dbias_[c] += dw[wcount + static_cast<std::size_t>(c)];
-  }
+  slot_grads_.reduce_into(dweight_, 0, wcount);
+  slot_grads_.reduce_into(dbias_, wcount, static_cast<std::size_t>(out_channels_));
 }
 
 }  // namespace gd::nn

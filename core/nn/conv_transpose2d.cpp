@@ -11,7 +11,6 @@ namespace gd::nn {
 // As Conv2D: a group is wide enough for a GEMM of >= 512 columns, and a batch gives >= 4 groups.
 static constexpr int min_gemm_columns = 512;
 static constexpr int max_group = 32;
-static constexpr int max_slots = 8;
 
 namespace {
 
@@ -119,18 +118,15 @@ Shape ConvTranspose2D::output_shape(const Shape& in) const {
   return {in.n, out_channels_, g.out_h(), g.out_w()};
 }
 
-void ConvTranspose2D::ensure_workspaces(const ConvTransposeGeometry& g, int threads, int group, int slots) {
+void ConvTranspose2D::ensure_workspaces(const ConvTransposeGeometry& g, int threads, int group, bool backward) {
   if (static_cast<int>(workspaces_.size()) < threads) workspaces_.resize(static_cast<std::size_t>(threads));
   const std::size_t cols = static_cast<std::size_t>(g.pixels()) * group;
   for (int t = 0; t < threads; ++t) {
     auto& ws = workspaces_[static_cast<std::size_t>(t)];
     ws.x.ensure(static_cast<std::size_t>(g.in_channels) * cols);
     ws.col.ensure(static_cast<std::size_t>(g.rows()) * cols);
-    if (slots > 0) ws.dx.ensure(static_cast<std::size_t>(g.in_channels) * cols);
+    if (backward) ws.dx.ensure(static_cast<std::size_t>(g.in_channels) * cols);
   }
-  if (static_cast<int>(slot_grads_.size()) < slots) slot_grads_.resize(static_cast<std::size_t>(slots));
-  for (int s = 0; s < slots; ++s)
-    slot_grads_[static_cast<std::size_t>(s)].ensure(static_cast<std::size_t>(g.in_channels) * g.rows() + out_channels_);
 }
 
 void ConvTranspose2D::forward(ConstTensor in, Tensor out, ThreadPool& pool) {
@@ -140,7 +136,7 @@ void ConvTranspose2D::forward(ConstTensor in, Tensor out, ThreadPool& pool) {
   const int n = in.shape.n;
   if (n == 0) return;
   const int group = group_size(g, n);
-  ensure_workspaces(g, pool.size(), group, 0);
+  ensure_workspaces(g, pool.size(), group, false);
   const int plane = g.out_h() * g.out_w();
   pool.parallel_for(n, group, [&](int begin, int end, int thread) {
     auto& ws = workspaces_[static_cast<std::size_t>(thread)];
@@ -164,16 +160,13 @@ void ConvTranspose2D::backward(ConstTensor in, ConstTensor out, ConstTensor dout
   GD_CHECK(din.empty() || din.shape == in.shape, "conv_transpose2d input gradient shape");
   const int n = in.shape.n;
   if (n == 0) return;
-  const int group = group_size(g, n), groups = (n + group - 1) / group, slots = std::min(groups, max_slots);
-  ensure_workspaces(g, pool.size(), group, slots);
+  const int group = group_size(g, n), groups = (n + group - 1) / group;
+  ensure_workspaces(g, pool.size(), group, true);
   const std::size_t wcount = static_cast<std::size_t>(g.in_channels) * g.rows();
   const int plane = g.out_h() * g.out_w(), P = g.pixels();
-  pool.run(slots, [&](int slot, int thread) {
+  // Per slot: the weight gradient (wcount floats), then the bias gradient (Cout).
+  slot_grads_.run(pool, groups, wcount + out_channels_, [&](int g0, int g1, float* dw, int thread) {
     auto& ws = workspaces_[static_cast<std::size_t>(thread)];
-    float* dw = slot_grads_[static_cast<std::size_t>(slot)].data();
-    std::memset(dw, 0, sizeof(float) * (wcount + out_channels_));
-    const int g0 = static_cast<int>(static_cast<long>(groups) * slot / slots);
-    const int g1 = static_cast<int>(static_cast<long>(groups) * (slot + 1) / slots);
     for (int k = g0; k < g1; ++k) {
       const int first = k * group, count = std::min(group, n - first), ld = P * count;
       for (int s = 0; s < count; ++s) {
@@ -201,11 +194,8 @@ void ConvTranspose2D::backward(ConstTensor in, ConstTensor out, ConstTensor dout
                         sizeof(float) * static_cast<std::size_t>(P));
     }
   });
-  for (int slot = 0; slot < slots; ++slot) {
-    const float* dw = slot_grads_[static_cast<std::size_t>(slot)].data();
-    for (std::size_t i = 0; i < wcount; ++i) dweight_[i] += dw[i];
-    for (int c = 0; c < out_channels_; ++c) dbias_[c] += dw[wcount + static_cast<std::size_t>(c)];
-  }
+  slot_grads_.reduce_into(dweight_, 0, wcount);
+  slot_grads_.reduce_into(dbias_, wcount, static_cast<std::size_t>(out_channels_));
 }
 
 }  // namespace gd::nn

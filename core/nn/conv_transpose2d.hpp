@@ -4,13 +4,14 @@
 // convolution: a GEMM col (Cout*K*K x pixels) = W^T X, then col2im scatters each input pixel's K x K stamp
 // into the output (the backward of a convolution's input); the backward is im2col of dy and two GEMMs.
 // Parallel over groups of consecutive samples (one GEMM per group, its inputs copied side by side); weight
-// gradients are summed per slot (a fixed run of groups) and the slots reduced in order, so results do not
-// depend on the thread count (as Conv2D).
+// gradients are summed per slot and the slots reduced in order (SlotReduction, slot_reduction.hpp), so
+// results do not depend on the thread count (as Conv2D).
 #pragma once
 #include <string>
 #include <vector>
 
 #include "core/nn/layer.hpp"
+#include "core/nn/slot_reduction.hpp"
 
 namespace gd::nn {
 
@@ -49,13 +50,13 @@ class ConvTranspose2D : public Layer {
   struct Workspace {
     FloatBuffer x, col, dx;
   };
-  void ensure_workspaces(const ConvTransposeGeometry& g, int threads, int group, int slots);
+  void ensure_workspaces(const ConvTransposeGeometry& g, int threads, int group, bool backward);
 
   int in_channels_, out_channels_, kernel_, stride_, padding_;
   ParamId weight_id_, bias_id_;
   float *weight_ = nullptr, *bias_ = nullptr, *dweight_ = nullptr, *dbias_ = nullptr;
   std::vector<Workspace> workspaces_;    // per thread
-  std::vector<FloatBuffer> slot_grads_;  // per slot: Cin*Cout*K*K weight then Cout bias gradients
+  SlotReduction slot_grads_;             // weight and bias gradients per slot
 };
 
 }  // namespace gd::nn
