@@ -147,43 +147,7 @@ DrivingModel driving_model_from(const ModelFile& file, ThreadPool& pool, Problem
     }
   }
   // input spec: every field optional (defaults), but typed; the size must be the network's.
-  if (const json* in = r.get(h, "input", "input", json::value_t::object, "an object", false)) {
-    InputSpec& s = info.input;
-    if (const json* c = r.get(*in, "crop", "input.crop", json::value_t::object, "an object", false)) {
-      s.crop_top = r.number_or(*c, "top", "input.crop.top", s.crop_top);
-      s.crop_bottom = r.number_or(*c, "bottom", "input.crop.bottom", s.crop_bottom);
-      s.crop_left = r.number_or(*c, "left", "input.crop.left", s.crop_left);
-      s.crop_right = r.number_or(*c, "right", "input.crop.right", s.crop_right);
-      if (!(s.crop_top >= 0 && s.crop_top < s.crop_bottom && s.crop_bottom <= 1 && s.crop_left >= 0 &&
-            s.crop_left < s.crop_right && s.crop_right <= 1))
-        r.error("input.crop", "expected 0 <= top < bottom <= 1 and 0 <= left < right <= 1, found " + c->dump());
-    }
-    // The size is the architecture's; read as integers so that no value can overflow an int.
-    std::int64_t size[3] = {s.width, s.height, s.channels};
-    const char* keys[3] = {"width", "height", "channels"};
-    for (int k = 0; k < 3; ++k)
-      if (const json* v =
-              r.get(*in, keys[k], std::string("input.") + keys[k], json::value_t::number_integer, "an integer", false))
-        size[k] = v->get<std::int64_t>();
-    if (size[0] != 200 || size[1] != 66 || size[2] != 1)
-      r.error("input", "expected width 200, height 66, channels 1 (the architecture's input), found " +
-                           std::to_string(size[0]) + "x" + std::to_string(size[1]) + "x" + std::to_string(size[2]));
-    s.resize = r.string_or(*in, "resize", "input.resize", s.resize);
-    if (const json* nm =
-            r.get(*in, "normalisation", "input.normalisation", json::value_t::object, "an object", false)) {
-      s.normalisation = r.string_or(*nm, "rule", "input.normalisation.rule", s.normalisation);
-      s.scale = r.number_or(*nm, "scale", "input.normalisation.scale", s.scale);
-      s.shift = r.number_or(*nm, "shift", "input.normalisation.shift", s.shift);
-      if (s.normalisation != "per_image_mean" && s.normalisation != "scale_shift")
-        r.error("input.normalisation.rule", "expected \"per_image_mean\" or \"scale_shift\", found \"" + s.normalisation + "\"");
-    }
-    if (const json* gm = r.get(*in, "gaze_map", "input.gaze_map", json::value_t::object, "an object", false)) {
-      s.map_width = static_cast<int>(r.number_or(*gm, "width", "input.gaze_map.width", s.map_width));
-      s.map_height = static_cast<int>(r.number_or(*gm, "height", "input.gaze_map.height", s.map_height));
-      if (s.map_width < 1 || s.map_height < 1 || s.map_width > 1000 || s.map_height > 1000)
-        r.error("input.gaze_map", "expected a size between 1x1 and 1000x1000, found " + gm->dump());
-    }
-  }
+  info.input = r.read_input_spec(h, InputSpec{}, {.whole_frame = false, .check_size = true, .gaze_map = true});
   // networks
   if (const json* nets = r.get(h, "networks", "networks", json::value_t::object, "an object", true)) {
     info.follow = read_network(r, *nets, "follow");
@@ -193,15 +157,12 @@ DrivingModel driving_model_from(const ModelFile& file, ThreadPool& pool, Problem
               "expected \"trained\" or \"initialised\" (the follow network always has weights), found \"not_trained\"");
   }
   // training, metrics, extra
-  if (const json* t = r.get(h, "training", "training", json::value_t::object, "an object", false)) {
-    info.training = *t;
-    info.data_hash = r.string_or(*t, "data_hash", "training.data_hash", "");
-    info.label_hash = r.string_or(*t, "label_hash", "training.label_hash", "");
-    info.training.erase("data_hash");
-    info.training.erase("label_hash");
-  }
-  if (const json* m = r.get(h, "metrics", "metrics", json::value_t::object, "an object", false)) info.metrics = *m;
-  if (const json* e = r.get(h, "extra", "extra", json::value_t::object, "an object", false)) info.extra = *e;
+  TrainingRecord t = r.read_training(h);
+  info.data_hash = std::move(t.data_hash);
+  info.label_hash = std::move(t.label_hash);
+  info.training = std::move(t.training);
+  info.metrics = std::move(t.metrics);
+  info.extra = std::move(t.extra);
   r.throw_if_errors();
 
   // The blobs against the architecture: every tensor of every network with weights, nothing else.

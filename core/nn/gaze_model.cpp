@@ -124,36 +124,8 @@ GazeModel gaze_model_from(const ModelFile& file, ThreadPool& pool, std::string i
     }
   }
   // input: every field optional (defaults from the config), but typed and consistent with the network.
-  info.input = gaze_input_spec(info.config);
-  if (const json* in = r.get(h, "input", "input", json::value_t::object, "an object", false)) {
-    InputSpec& s = info.input;
-    if (const json* c = r.get(*in, "crop", "input.crop", json::value_t::object, "an object", false)) {
-      s.crop_top = r.number_or(*c, "top", "input.crop.top", s.crop_top, false);
-      s.crop_bottom = r.number_or(*c, "bottom", "input.crop.bottom", s.crop_bottom, false);
-      s.crop_left = r.number_or(*c, "left", "input.crop.left", s.crop_left, false);
-      s.crop_right = r.number_or(*c, "right", "input.crop.right", s.crop_right, false);
-      if (s.crop_top != 0 || s.crop_bottom != 1 || s.crop_left != 0 || s.crop_right != 1)
-        r.error("input.crop", "expected the whole frame (top 0, bottom 1, left 0, right 1: the output covers the "
-                              "whole frame), found " + c->dump());
-    }
-    s.width = static_cast<int>(r.number_or(*in, "width", "input.width", s.width, false));
-    s.height = static_cast<int>(r.number_or(*in, "height", "input.height", s.height, false));
-    s.channels = static_cast<int>(r.number_or(*in, "channels", "input.channels", s.channels, false));
-    if (config_ok && (s.width != info.config.width || s.height != info.config.height || s.channels != 1))
-      r.error("input", "expected width " + std::to_string(info.config.width) + ", height " +
-                           std::to_string(info.config.height) + ", channels 1 (the architecture's input), found " +
-                           std::to_string(s.width) + "x" + std::to_string(s.height) + "x" + std::to_string(s.channels));
-    s.resize = r.string_or(*in, "resize", "input.resize", s.resize, false);
-    if (s.resize != "INTER_AREA") r.error("input.resize", "expected \"INTER_AREA\", found \"" + s.resize + "\"");
-    if (const json* nm = r.get(*in, "normalisation", "input.normalisation", json::value_t::object, "an object", false)) {
-      s.normalisation = r.string_or(*nm, "rule", "input.normalisation.rule", s.normalisation, false);
-      s.scale = r.number_or(*nm, "scale", "input.normalisation.scale", s.scale, false);
-      s.shift = r.number_or(*nm, "shift", "input.normalisation.shift", s.shift, false);
-      if (s.normalisation != "per_image_mean" && s.normalisation != "scale_shift")
-        r.error("input.normalisation.rule",
-                "expected \"per_image_mean\" or \"scale_shift\", found \"" + s.normalisation + "\"");
-    }
-  }
+  info.input = r.read_input_spec(h, gaze_input_spec(info.config),
+                                 {.whole_frame = true, .check_size = config_ok, .gaze_map = false});
   info.input.map_width = info.config.width;
   info.input.map_height = info.config.height;
   // output: the activation must be the generator's.
@@ -162,15 +134,12 @@ GazeModel gaze_model_from(const ModelFile& file, ThreadPool& pool, std::string i
     if (out->contains("activation") && (*out)["activation"].is_string() && act != "sigmoid")
       r.error("output.activation", "expected \"sigmoid\", found \"" + act + "\"");
   }
-  if (const json* t = r.get(h, "training", "training", json::value_t::object, "an object", false)) {
-    info.training = *t;
-    info.data_hash = r.string_or(*t, "data_hash", "training.data_hash", "", false);
-    info.label_hash = r.string_or(*t, "label_hash", "training.label_hash", "", false);
-    info.training.erase("data_hash");
-    info.training.erase("label_hash");
-  }
-  if (const json* m = r.get(h, "metrics", "metrics", json::value_t::object, "an object", false)) info.metrics = *m;
-  if (const json* e = r.get(h, "extra", "extra", json::value_t::object, "an object", false)) info.extra = *e;
+  TrainingRecord t = r.read_training(h);
+  info.data_hash = std::move(t.data_hash);
+  info.label_hash = std::move(t.label_hash);
+  info.training = std::move(t.training);
+  info.metrics = std::move(t.metrics);
+  info.extra = std::move(t.extra);
   r.throw_if_errors();
 
   // The tensors against the architecture: exactly the generator's, by name and shape.

@@ -1,17 +1,35 @@
 // Reading a model file's JSON header and tensors with every problem recorded (file, field, what was
 // expected and what was found), so that a damaged file is reported whole and then refused at once.
-// Shared by the driving model and the gaze model readers.
+// Shared by the driving model and the gaze model readers: the checks of the parts they have in common
+// (the input spec, the training block, layer lists, tensors) are written here once.
 #pragma once
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "core/nn/input_spec.hpp"
 #include "core/nn/model_file.hpp"
 #include "core/nn/parameters.hpp"
 #include "core/util/problem.hpp"
 
 namespace gd::nn {
+
+// What a model kind requires of its header's "input" beyond the types of its fields
+// (docs/model-format.md).
+struct InputSpecRules {
+  bool whole_frame = false;  // the crop is the whole frame (else any band 0 <= top < bottom <= 1, ...)
+  bool check_size = true;    // width x height x channels are the defaults' (the architecture's input)
+  bool gaze_map = false;     // reads input.gaze_map (the stored gaze map's size: driving models)
+};
+
+// The header's free-form records: "training" without its two hashes, the hashes, "metrics", "extra".
+struct TrainingRecord {
+  std::string data_hash, label_hash;
+  nlohmann::json training = nlohmann::json::object();
+  nlohmann::json metrics = nlohmann::json::object();
+  nlohmann::json extra = nlohmann::json::object();
+};
 
 class ModelReader {
  public:
@@ -27,6 +45,12 @@ class ModelReader {
                         bool required = false);
   double number_or(const json& obj, const std::string& key, const std::string& field, double fallback,
                    bool required = false);
+  // header["input"] (optional, every field optional but typed) read over `defaults`. Refuses a resize
+  // other than INTER_AREA (the only one prepare_image implements), a normalisation rule other than
+  // per_image_mean or scale_shift, and what `rules` excludes.
+  InputSpec read_input_spec(const json& header, const InputSpec& defaults, const InputSpecRules& rules);
+  // header["training"] (optional: data_hash, label_hash and free-form details), "metrics", "extra".
+  TrainingRecord read_training(const json& header);
   // arch["layers"] against the expected list: the first difference, or a missing or extra layer.
   void check_layers(const json& arch, const json& expected);
   // Copies "<prefix>/<name>" of the file into each parameter of `arena`, checking shapes; marks the

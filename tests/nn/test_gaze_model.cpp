@@ -148,6 +148,9 @@ TEST_F(GazeModelFile, HeaderAndTensorMismatchesAreRefusedNamingTheField) {
             std::string::npos);
   EXPECT_NE(refusal([](json& h) { h["input"]["width"] = 200; }).find("input: expected width 64, height 32"),
             std::string::npos);
+  EXPECT_NE(refusal([](json& h) { h["input"]["resize"] = "INTER_LINEAR"; })
+                .find("input.resize: expected \"INTER_AREA\", found \"INTER_LINEAR\""),
+            std::string::npos);
   EXPECT_NE(refusal([](json& h) { h["output"]["activation"] = "tanh"; })
                 .find("output.activation: expected \"sigmoid\", found \"tanh\""),
             std::string::npos);

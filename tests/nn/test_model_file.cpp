@@ -312,6 +312,11 @@ TEST_F(ModelFileTest, HeaderThatDoesNotDescribeADrivingModelIsRefused) {
                  {"dropout.variant: expected \"uniform\", \"real\", \"estimated\" or \"blob\", found \"gazey\"",
                   "dropout.dp: expected a number in [0, 1], found 1.5"});
   expect_refused(edited("size.gdm", [](json& j) { j["input"]["width"] = 320; }), {"input: expected width 200"});
+  // Only INTER_AREA is implemented: another interpolation is refused, not silently replaced.
+  expect_refused(edited("linear.gdm", [](json& j) { j["input"]["resize"] = "INTER_LINEAR"; }),
+                 {"input.resize: expected \"INTER_AREA\", found \"INTER_LINEAR\""});
+  expect_refused(edited("banana.gdm", [](json& j) { j["input"]["resize"] = "banana"; }),
+                 {"input.resize: expected \"INTER_AREA\", found \"banana\""});
   expect_refused(edited("follow.gdm", [](json& j) { j["networks"]["follow"]["status"] = "not_trained"; }),
                  {"networks.follow.status"});
   expect_refused(
