@@ -2,6 +2,7 @@ gd_part(import SOURCES
   import_report.cpp
   text_table.cpp
   table_reader.cpp
+  data_rows.cpp
   gaze_import.cpp
   udacity.cpp
   pupil.cpp

@@ -7,8 +7,8 @@
 #include <cmath>
 #include <map>
 
+#include "core/import/data_rows.hpp"
 #include "core/import/gaze_import.hpp"
-#include "core/import/table_reader.hpp"
 #include "core/util/format.hpp"
 
 namespace gd {
@@ -30,16 +30,11 @@ RawGaze read_dreyeve_gaze(const std::string& path, const GazeReadOptions& o, Imp
     c_x = find_column(head, {"X"});
     c_y = find_column(head, {"Y"});
     c_event = find_column(head, {"event_type"});
-    if (c_etg < 0 || c_gar < 0 || c_x < 0 || c_y < 0 || c_event < 0) {
-      std::string missing;
-      auto need = [&](int c, const char* name) { if (c < 0) missing += std::string(missing.empty() ? "" : ", ") + name; };
-      need(c_etg, "frame_etg");
-      need(c_gar, "frame_gar");
-      need(c_x, "X");
-      need(c_y, "Y");
-      need(c_event, "event_type");
-      refuse_header(path, in.row().line, "a header 'frame_etg frame_gar X Y event_type code' (or none)", head, ' ', missing, "dreyeve");
-    }
+    const std::string missing = missing_columns(
+        {{c_etg, "frame_etg"}, {c_gar, "frame_gar"}, {c_x, "X"}, {c_y, "Y"}, {c_event, "event_type"}});
+    if (!missing.empty())
+      refuse_header(path, in.row().line, "a header 'frame_etg frame_gar X Y event_type code' (or none)", head, ' ',
+                    missing, "dreyeve");
   }
   const FrameSize size = o.frame_size.value_or(FrameSize{960, 720});
   const std::size_t needed = static_cast<std::size_t>(std::max({c_etg, c_gar, c_x, c_y, c_event})) + 1;
@@ -49,61 +44,55 @@ RawGaze read_dreyeve_gaze(const std::string& path, const GazeReadOptions& o, Imp
   raw.index_column = "frame_gar";
   std::vector<long> etg;  // per sample, for the time spreading below
   std::map<std::string, long> events;
-  Problems problems;
-  bool first_row_is_data = !has_header, first_data = true;
-  for (; first_row_is_data || in.next(); first_row_is_data = false, first_data = false) {
-    const CsvRow& row = in.row();
-    if (raw.samples.empty()) {
-      raw.samples.reserve(in.estimated_rows());
-      etg.reserve(in.estimated_rows());
-    }
-    ++report.rows_read;
-    if (row.fields.size() < needed) {
-      if (in.last() && !first_data) {
-        report.rejected.add("truncated last row", row.line);
-        continue;
-      }
-      std::string msg = "expected " + expected + ", found " + std::to_string(row.fields.size()) + " field" +
-                        (row.fields.size() == 1 ? "" : "s");
-      std::string sep = row.fields.empty() ? "" : other_separator(row.fields[0], ' ');
-      if (!sep.empty()) msg += " (the fields seem separated by " + sep + ")";
-      if (first_data) {  // not a damaged row but another kind of file: one message, not one per row
+  // A row without the fields: the format expected, and another separator that would explain it.
+  auto short_row = [&](const CsvRow& row) {
+    std::string msg = "expected " + expected + ", found " + std::to_string(row.fields.size()) + " field" +
+                      (row.fields.size() == 1 ? "" : "s");
+    std::string sep = row.fields.empty() ? "" : other_separator(row.fields[0], ' ');
+    if (!sep.empty()) msg += " (the fields seem separated by " + sep + ")";
+    return msg;
+  };
+  DataRows rows(in, {.count = needed, .first_never_truncated = true, .message = short_row}, report, !has_header);
+  while (rows.next()) {
+    if (rows.first()) {
+      rows.reserve(raw.samples);
+      rows.reserve(etg);
+      if (rows.row().fields.size() < needed) {  // not a damaged row but another kind of file: one message
+        std::string msg = short_row(rows.row());
         std::string guess = guess_format(in.head(), "dreyeve");
         if (!guess.empty()) msg += "; this looks like " + guess;
-        throw InputError(path, row.line, "", msg);
+        throw InputError(path, rows.line(), "", msg);
       }
-      problems.error(path, row.line, "", msg);
-      continue;
     }
-    auto field = [&](int c) { return row.fields[static_cast<std::size_t>(c)]; };
+    if (!rows.fits()) continue;
+    auto field = [&](int c) { return rows.field(c); };
     auto f_etg = parse_int(field(c_etg)), f_gar = parse_int(field(c_gar));
     if (!f_etg || *f_etg < 0 || !f_gar || *f_gar < 0) {
-      problems.error(path, row.line, !f_etg || *f_etg < 0 ? "frame_etg" : "frame_gar",
-                     "expected a frame number >= 0, found " + describe_field(!f_etg || *f_etg < 0 ? field(c_etg) : field(c_gar)));
+      rows.error(!f_etg || *f_etg < 0 ? "frame_etg" : "frame_gar",
+                 "expected a frame number >= 0, found " +
+                     describe_field(!f_etg || *f_etg < 0 ? field(c_etg) : field(c_gar)));
       continue;
     }
-    auto x = parse_double(field(c_x)), y = parse_double(field(c_y));
-    if (!x || !y) {
-      problems.error(path, row.line, !x ? "X" : "Y", "expected a number of pixels or NaN, found " + describe_field(!x ? field(c_x) : field(c_y)));
-      continue;
-    }
+    // Whitespace-separated fields are never empty: X and Y are numbers or NaN.
+    double x, y;
+    if (!rows.position(c_x, c_y, "X", "Y", "a number of pixels or NaN", x, y)) continue;
     std::string event(field(c_event));
     ++events[event];
     RawGazeSample s;
-    s.line = row.line;
+    s.line = rows.line();
     s.index = static_cast<long>(*f_gar);
-    if (event == "Blink") report.invalid.add("blink", row.line);
-    else if (!std::isfinite(*x) || !std::isfinite(*y)) report.invalid.add("position NaN (tracking lost)", row.line);
-    else if (*x < 0 || *x > size.width || *y < 0 || *y > size.height) report.invalid.add("outside the glasses' video frame", row.line);
+    if (event == "Blink") report.invalid.add("blink", s.line);
+    else if (!std::isfinite(x) || !std::isfinite(y)) report.invalid.add("position NaN (tracking lost)", s.line);
+    else if (x < 0 || x > size.width || y < 0 || y > size.height) report.invalid.add("outside the glasses' video frame", s.line);
     else {
       s.valid = true;
-      s.x = static_cast<float>(*x / size.width);
-      s.y = static_cast<float>(*y / size.height);
+      s.x = static_cast<float>(x / size.width);
+      s.y = static_cast<float>(y / size.height);
     }
     raw.samples.push_back(s);
     etg.push_back(static_cast<long>(*f_etg));
   }
-  if (problems.has_errors()) throw InputError(problems);
+  rows.throw_if_errors();
   for (std::size_t k = 0; k < raw.samples.size();) {
     std::size_t end = k;
     while (end < raw.samples.size() && etg[end] == etg[k]) ++end;

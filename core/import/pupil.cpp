@@ -3,8 +3,8 @@
 // bottom-left, so y flips; samples below --min-confidence are kept with valid = 0.
 #include <cmath>
 
+#include "core/import/data_rows.hpp"
 #include "core/import/gaze_import.hpp"
-#include "core/import/table_reader.hpp"
 #include "core/util/format.hpp"
 
 namespace gd {
@@ -20,16 +20,12 @@ RawGaze read_pupil_gaze(const std::string& path, const GazeReadOptions& o, Impor
   const int c_conf = find_column(header.views, {"confidence"});
   const int c_x = find_column(header.views, {"norm_pos_x"});
   const int c_y = find_column(header.views, {"norm_pos_y"});
-  if (c_time < 0 || c_index < 0 || c_conf < 0 || c_x < 0 || c_y < 0) {
-    std::string missing;
-    auto need = [&](int c, const char* name) { if (c < 0) missing += std::string(missing.empty() ? "" : ", ") + name; };
-    need(c_time, "gaze_timestamp/timestamp");
-    need(c_index, "world_index/index");
-    need(c_conf, "confidence");
-    need(c_x, "norm_pos_x");
-    need(c_y, "norm_pos_y");
-    refuse_header(path, header.line, expected_header, header.views, ',', missing, "pupil");
-  }
+  const std::string missing = missing_columns({{c_time, "gaze_timestamp/timestamp"},
+                                                {c_index, "world_index/index"},
+                                                {c_conf, "confidence"},
+                                                {c_x, "norm_pos_x"},
+                                                {c_y, "norm_pos_y"}});
+  if (!missing.empty()) refuse_header(path, header.line, expected_header, header.views, ',', missing, "pupil");
   const bool old_names = header.names[static_cast<std::size_t>(c_time)] == "timestamp";
   RawGaze raw;
   raw.device = "Pupil Labs (Pupil Player export)";
@@ -37,59 +33,40 @@ RawGaze read_pupil_gaze(const std::string& path, const GazeReadOptions& o, Impor
   raw.index_column = header.names[static_cast<std::size_t>(c_index)];
   const std::size_t needed = static_cast<std::size_t>(std::max({c_time, c_index, c_conf, c_x, c_y})) + 1;
   const std::string below = "confidence below " + shortest(o.min_confidence);
-  Problems problems;
-  while (in.next()) {
-    const CsvRow& row = in.row();
-    if (raw.samples.empty()) raw.samples.reserve(in.estimated_rows());
-    ++report.rows_read;
-    if (row.fields.size() < needed) {
-      if (in.last()) {
-        report.rejected.add("truncated last row", row.line);
-        continue;
-      }
-      problems.error(path, row.line, "", "expected at least " + std::to_string(needed) + " fields, found " +
-                                             std::to_string(row.fields.size()));
-      continue;
-    }
-    auto field = [&](int c) { return row.fields[static_cast<std::size_t>(c)]; };
+  DataRows rows(in, {.count = needed}, report);
+  while (rows.next()) {
+    if (rows.first()) rows.reserve(raw.samples);
+    if (!rows.fits()) continue;
     RawGazeSample s;
-    s.line = row.line;
-    auto t = parse_double(field(c_time));
-    if (!t || !std::isfinite(*t)) {
-      problems.error(path, row.line, raw.time_column, "expected a finite time in s, found " + describe_field(field(c_time)));
-      continue;
-    }
+    s.line = rows.line();
+    auto t = rows.finite_number(c_time, raw.time_column, "a finite time in s");
+    if (!t) continue;
     s.t = *t;
-    auto index = parse_int(field(c_index));
+    auto index = parse_int(rows.field(c_index));
     if (!index || *index < 0) {
-      problems.error(path, row.line, raw.index_column, "expected a frame index >= 0, found " + describe_field(field(c_index)));
+      rows.error(raw.index_column, "expected a frame index >= 0, found " + describe_field(rows.field(c_index)));
       continue;
     }
     s.index = static_cast<long>(*index);
-    auto conf = parse_double(field(c_conf));
+    auto conf = parse_double(rows.field(c_conf));
     if (!conf || !(*conf >= 0 && *conf <= 1)) {
-      problems.error(path, row.line, "confidence", "expected a confidence in [0,1], found " + describe_field(field(c_conf)));
+      rows.error("confidence", "expected a confidence in [0,1], found " + describe_field(rows.field(c_conf)));
       continue;
     }
-    auto x = field(c_x).empty() ? std::optional<double>(NAN) : parse_double(field(c_x));
-    auto y = field(c_y).empty() ? std::optional<double>(NAN) : parse_double(field(c_y));
-    if (!x || !y) {
-      problems.error(path, row.line, !x ? "norm_pos_x" : "norm_pos_y",
-                     "expected a number (or empty or NaN when lost), found " + describe_field(!x ? field(c_x) : field(c_y)));
-      continue;
-    }
-    const double yt = 1.0 - *y;  // norm_pos: origin bottom-left; gaze.csv: top-left
-    if (!std::isfinite(*x) || !std::isfinite(*y)) report.invalid.add("position NaN or empty", row.line);
-    else if (*x < 0 || *x > 1 || yt < 0 || yt > 1) report.invalid.add("outside the world frame", row.line);
-    else if (*conf < o.min_confidence) report.invalid.add(below, row.line);
+    double x, y;
+    if (!rows.position(c_x, c_y, "norm_pos_x", "norm_pos_y", "a number (or empty or NaN when lost)", x, y)) continue;
+    const double yt = 1.0 - y;  // norm_pos: origin bottom-left; gaze.csv: top-left
+    if (!std::isfinite(x) || !std::isfinite(y)) report.invalid.add("position NaN or empty", s.line);
+    else if (x < 0 || x > 1 || yt < 0 || yt > 1) report.invalid.add("outside the world frame", s.line);
+    else if (*conf < o.min_confidence) report.invalid.add(below, s.line);
     else {
       s.valid = true;
-      s.x = static_cast<float>(*x);
+      s.x = static_cast<float>(x);
       s.y = static_cast<float>(yt);
     }
     raw.samples.push_back(s);
   }
-  if (problems.has_errors()) throw InputError(problems);
+  rows.throw_if_errors();
   report.conversions.push_back(std::string(old_names ? "old" : "new") + " Pupil column names (" + raw.time_column + ", " +
                                raw.index_column + ", confidence, norm_pos_x, norm_pos_y)");
   report.conversions.push_back("y = 1 - norm_pos_y (Pupil's origin is bottom-left, gaze.csv's top-left); x = norm_pos_x");

@@ -5,8 +5,8 @@
 // one eye is used where only one is. "\r\r\n" line ends are accepted; a truncated last row is skipped.
 #include <cmath>
 
+#include "core/import/data_rows.hpp"
 #include "core/import/gaze_import.hpp"
-#include "core/import/table_reader.hpp"
 #include "core/util/format.hpp"
 
 namespace gd {
@@ -53,56 +53,42 @@ RawGaze read_tobii_csv_gaze(const std::string& path, const GazeReadOptions&, Imp
   const int c_rp = find_column(header.views, {"right_gaze_point_on_display_area"});
   const int c_lv = find_column(header.views, {"left_gaze_point_validity"});
   const int c_rv = find_column(header.views, {"right_gaze_point_validity"});
-  if (c_time < 0 || c_lp < 0 || c_rp < 0 || c_lv < 0 || c_rv < 0) {
-    std::string missing;
-    auto need = [&](int c, const char* name) { if (c < 0) missing += std::string(missing.empty() ? "" : ", ") + name; };
-    need(c_time, find_column(header.views, {"system_time_stamp"}) >= 0
-                     ? "device_time_stamp (system_time_stamp is too coarse to time the samples)"
-                     : "device_time_stamp");
-    need(c_lp, "left_gaze_point_on_display_area");
-    need(c_rp, "right_gaze_point_on_display_area");
-    need(c_lv, "left_gaze_point_validity");
-    need(c_rv, "right_gaze_point_validity");
-    refuse_header(path, header.line, expected_header, header.views, ';', missing, "tobii");
-  }
+  const std::string missing = missing_columns(
+      {{c_time, find_column(header.views, {"system_time_stamp"}) >= 0
+                    ? "device_time_stamp (system_time_stamp is too coarse to time the samples)"
+                    : "device_time_stamp"},
+       {c_lp, "left_gaze_point_on_display_area"},
+       {c_rp, "right_gaze_point_on_display_area"},
+       {c_lv, "left_gaze_point_validity"},
+       {c_rv, "right_gaze_point_validity"}});
+  if (!missing.empty()) refuse_header(path, header.line, expected_header, header.views, ';', missing, "tobii");
   RawGaze raw;
   raw.device = "Tobii (Pro SDK CSV)";
   raw.time_column = "device_time_stamp";
-  const std::size_t ncol = header.names.size();
   long both = 0, one = 0;
-  Problems problems;
-  while (in.next()) {
-    const CsvRow& row = in.row();
-    if (raw.samples.empty()) raw.samples.reserve(in.estimated_rows());
-    ++report.rows_read;
-    if (row.fields.size() != ncol) {
-      if (in.last() && row.fields.size() < ncol) {
-        report.rejected.add("truncated last row", row.line);
-        continue;
-      }
-      problems.error(path, row.line, "", "expected " + std::to_string(ncol) + " fields like the header, found " +
-                                             std::to_string(row.fields.size()));
-      continue;
-    }
-    auto field = [&](int c) { return row.fields[static_cast<std::size_t>(c)]; };
+  DataRows rows(in, {.count = header.names.size(), .exact = true}, report);
+  while (rows.next()) {
+    if (rows.first()) rows.reserve(raw.samples);
+    if (!rows.fits()) continue;
+    auto field = [&](int c) { return rows.field(c); };
     RawGazeSample s;
-    s.line = row.line;
+    s.line = rows.line();
     auto t = parse_int(field(c_time));
     if (!t) {
-      problems.error(path, row.line, "device_time_stamp", "expected an integer time in us, found " + describe_field(field(c_time)));
+      rows.error("device_time_stamp", "expected an integer time in us, found " + describe_field(field(c_time)));
       continue;
     }
     s.t = static_cast<double>(*t) / 1e6;  // a division rounds once: 16667 us -> 0.016667 s exactly as written
     auto lv = parse_validity(field(c_lv)), rv = parse_validity(field(c_rv));
     if (!lv || !rv) {
-      problems.error(path, row.line, !lv ? "left_gaze_point_validity" : "right_gaze_point_validity",
-                     "expected 1 or 0, found " + describe_field(!lv ? field(c_lv) : field(c_rv)));
+      rows.error(!lv ? "left_gaze_point_validity" : "right_gaze_point_validity",
+                 "expected 1 or 0, found " + describe_field(!lv ? field(c_lv) : field(c_rv)));
       continue;
     }
     auto lp = parse_tuple(field(c_lp)), rp = parse_tuple(field(c_rp));
     if (!lp || !rp) {
-      problems.error(path, row.line, !lp ? "left_gaze_point_on_display_area" : "right_gaze_point_on_display_area",
-                     "expected a point like '(0.5, 0.5)', found " + describe_field(!lp ? field(c_lp) : field(c_rp)));
+      rows.error(!lp ? "left_gaze_point_on_display_area" : "right_gaze_point_on_display_area",
+                 "expected a point like '(0.5, 0.5)', found " + describe_field(!lp ? field(c_lp) : field(c_rp)));
       continue;
     }
     const bool l_ok = *lv && std::isfinite(lp->x) && std::isfinite(lp->y);
@@ -111,8 +97,8 @@ RawGaze read_tobii_csv_gaze(const std::string& path, const GazeReadOptions&, Imp
     if (l_ok && r_ok) { p = {(lp->x + rp->x) / 2, (lp->y + rp->y) / 2}; ++both; }
     else if (l_ok) { p = *lp; ++one; }
     else if (r_ok) { p = *rp; ++one; }
-    if (!l_ok && !r_ok) report.invalid.add("neither eye valid", row.line);
-    else if (p.x < 0 || p.x > 1 || p.y < 0 || p.y > 1) report.invalid.add("outside the display area", row.line);
+    if (!l_ok && !r_ok) report.invalid.add("neither eye valid", s.line);
+    else if (p.x < 0 || p.x > 1 || p.y < 0 || p.y > 1) report.invalid.add("outside the display area", s.line);
     else {
       s.valid = true;
       s.x = static_cast<float>(p.x);
@@ -120,7 +106,7 @@ RawGaze read_tobii_csv_gaze(const std::string& path, const GazeReadOptions&, Imp
     }
     raw.samples.push_back(s);
   }
-  if (problems.has_errors()) throw InputError(problems);
+  rows.throw_if_errors();
   report.conversions.push_back("time: device_time_stamp us / 1e6 = s");
   report.conversions.push_back("x, y: display-area points (origin top-left, as gaze.csv), averaged over both eyes in " +
                                std::to_string(both) + " rows, one eye in " + std::to_string(one) + " rows");

@@ -12,8 +12,8 @@
 #include <cctype>
 #include <cmath>
 
+#include "core/import/data_rows.hpp"
 #include "core/import/gaze_import.hpp"
-#include "core/import/table_reader.hpp"
 #include "core/util/format.hpp"
 
 namespace gd {
@@ -61,20 +61,13 @@ std::optional<FrameSize> metadata_size(const CsvRow& row) {
   return parse_frame_size(value);
 }
 
-}  // namespace
-
-RawGaze read_tobii_tsv_gaze(const std::string& path, const GazeReadOptions& o, ImportReport& report) {
-  const std::string expected_header =
-      "a tab-separated header with RecordingTimestamp, Timestamp or Recording timestamp and gaze point columns";
-  TableOptions options;
-  options.delimiter = '\t';
-  TableReader in(path, options);
-  start_table(in, expected_header);
-  // The header: the first row with a timestamp column; the rows before it are metadata.
+// Leaves the reader on the header (the first row with a timestamp column) and returns how many
+// metadata rows came before it; `names` receives the header's split names, `meta_screen` the screen
+// size a metadata line gives.
+long skip_metadata(TableReader& in, const std::string& expected_header, std::vector<ColumnName>& names,
+                   std::optional<FrameSize>& meta_screen) {
   const Header first_row(in.row());
   long metadata_rows = 0;
-  std::vector<ColumnName> names;
-  std::optional<FrameSize> meta_screen;
   for (bool more = true; more; more = in.next()) {
     names.clear();
     bool found = false;
@@ -85,11 +78,14 @@ RawGaze read_tobii_tsv_gaze(const std::string& path, const GazeReadOptions& o, I
     if (found && in.row().fields.size() >= 2) break;
     if (!meta_screen) meta_screen = metadata_size(in.row());
     if (++metadata_rows == 500 || in.last())
-      refuse_header(path, first_row.line, expected_header, first_row.views, '\t', "", "tobii-tsv");
+      refuse_header(in.path(), first_row.line, expected_header, first_row.views, '\t', "", "tobii-tsv");
   }
-  const Header header(in.row());
-  auto name_of = [&](int col) { return header.names[static_cast<std::size_t>(col)]; };
+  return metadata_rows;
+}
 
+// The header's columns: the time and its unit, the gaze point and its space, validity, sensor, sizes.
+Columns find_columns(const std::vector<ColumnName>& names, const Header& header, const std::string& path,
+                     const std::string& expected_header) {
   Columns c;
   c.time = find_split(names, {"recordingtimestamp"});
   if (c.time < 0) c.time = find_split(names, {"recording timestamp"});
@@ -99,7 +95,8 @@ RawGaze read_tobii_tsv_gaze(const std::string& path, const GazeReadOptions& o, I
   else if (tn.unit == "us" || tn.unit == "\xce\xbcs" || tn.unit == "\xc2\xb5s") c.time_divisor = 1e6;  // Greek mu, micro sign
   else if (tn.unit == "s") c.time_divisor = 1;
   else if (!tn.unit.empty())
-    throw InputError(path, header.line, name_of(c.time), "expected a time unit ms, us or s, found '" + tn.unit + "'");
+    throw InputError(path, header.line, header.names[static_cast<std::size_t>(c.time)],
+                     "expected a time unit ms, us or s, found '" + tn.unit + "'");
   else c.time_divisor = tn.base == "recording timestamp" ? 1e6 : 1000;  // Pro Lab: us; Studio: ms
 
   struct Candidate { Names bx, by, units; Space space; bool fixations; };
@@ -133,70 +130,82 @@ RawGaze read_tobii_tsv_gaze(const std::string& path, const GazeReadOptions& o, I
   c.screen_h = find_split(names, {"recording resolution height"});
   c.media_w = find_split(names, {"mediawidth", "presented media width"});
   c.media_h = find_split(names, {"mediaheight", "presented media height"});
+  return c;
+}
 
-  // One pass: the positions stay in pixels until the sizes the export states are known (the metadata
-  // block, else the first data row that has them); the reasons for valid = 0 are tallied at the end.
-  enum class Why { none, eyes, no_point, minus_one };
-  struct Pending { double px, py; Why why; };
-  std::vector<Pending> pending;
-  std::optional<FrameSize> screen = meta_screen, media;
-  long size_line = 0;
-  bool sizes_vary = false;
-  RawGaze raw;
-  raw.device = c.pro_lab_validity || tn.base == "recording timestamp" ? "Tobii (Pro Lab TSV)" : "Tobii (Studio TSV)";
-  raw.time_column = name_of(c.time);
+// Why a sample is valid = 0, decided while reading; tallied once the pixels are normalised.
+enum class Why { none, eyes, no_point, minus_one };
+struct Pending {
+  double px, py;
+  Why why;
+};
+
+// What the rows give besides the samples: their positions in pixels, the sizes the export states
+// (the metadata block, else the first data row that has them), and whether a decimal comma was read.
+struct RowsRead {
+  std::vector<Pending> pending;  // one per sample
+  std::optional<FrameSize> screen, media;
+  long size_line = 0;            // the row the media size came from
+  bool sizes_vary = false;       // the media size changes within the export
+  bool comma = false;
+};
+
+// The sizes the export states in this row (read from every row, short ones too, until known).
+void read_sizes(const Columns& c, const CsvRow& row, RowsRead& got) {
+  auto any_field = [&](int col) -> std::string_view {
+    return col >= 0 && static_cast<std::size_t>(col) < row.fields.size() ? trim(row.fields[static_cast<std::size_t>(col)]) : "";
+  };
+  if (!got.media || !got.screen) {
+    std::optional<FrameSize> s;
+    if (c.screen >= 0) s = parse_frame_size(any_field(c.screen));
+    if (!s && c.screen_w >= 0 && c.screen_h >= 0) {
+      auto w = parse_int(any_field(c.screen_w)), h = parse_int(any_field(c.screen_h));
+      if (w && h && *w > 0 && *h > 0) s = FrameSize{static_cast<int>(*w), static_cast<int>(*h)};
+    }
+    if (s && !got.screen) got.screen = s;
+  }
+  if (c.media_w >= 0 && c.media_h >= 0 && !got.sizes_vary) {
+    auto w = parse_int(any_field(c.media_w)), h = parse_int(any_field(c.media_h));
+    if (w && h && *w > 0 && *h > 0) {
+      if (!got.media) { got.media = FrameSize{static_cast<int>(*w), static_cast<int>(*h)}; got.size_line = row.line; }
+      else if (*w != got.media->width || *h != got.media->height) got.sizes_vary = true;
+    }
+  }
+}
+
+// One pass over the data rows: the samples with their times, their positions still in pixels.
+RowsRead read_rows(TableReader& in, const Columns& c, const Header& header, RawGaze& raw, ImportReport& report,
+                   std::optional<FrameSize> meta_screen) {
+  auto name_of = [&](int col) { return header.names[static_cast<std::size_t>(col)]; };
   const std::string xname = name_of(c.x), yname = name_of(c.y);
   const std::size_t needed = static_cast<std::size_t>(std::max({c.time, c.x, c.y, c.valid_l, c.valid_r, c.sensor})) + 1;
-  bool comma = false;
-  Problems problems;
-  while (in.next()) {
-    const CsvRow& row = in.row();
-    if (raw.samples.empty()) {
-      raw.samples.reserve(in.estimated_rows());
-      pending.reserve(in.estimated_rows());
+  RowsRead got;
+  got.screen = meta_screen;
+  DataRows rows(in, {.count = needed}, report);
+  while (rows.next()) {
+    if (rows.first()) {
+      rows.reserve(raw.samples);
+      rows.reserve(got.pending);
     }
-    ++report.rows_read;
-    auto any_field = [&](int col) -> std::string_view {
-      return col >= 0 && static_cast<std::size_t>(col) < row.fields.size() ? trim(row.fields[static_cast<std::size_t>(col)]) : "";
-    };
-    if (!media || !screen) {
-      std::optional<FrameSize> s;
-      if (c.screen >= 0) s = parse_frame_size(any_field(c.screen));
-      if (!s && c.screen_w >= 0 && c.screen_h >= 0) {
-        auto w = parse_int(any_field(c.screen_w)), h = parse_int(any_field(c.screen_h));
-        if (w && h && *w > 0 && *h > 0) s = FrameSize{static_cast<int>(*w), static_cast<int>(*h)};
-      }
-      if (s && !screen) screen = s;
-    }
-    if (c.media_w >= 0 && c.media_h >= 0 && !sizes_vary) {
-      auto w = parse_int(any_field(c.media_w)), h = parse_int(any_field(c.media_h));
-      if (w && h && *w > 0 && *h > 0) {
-        if (!media) { media = FrameSize{static_cast<int>(*w), static_cast<int>(*h)}; size_line = row.line; }
-        else if (*w != media->width || *h != media->height) sizes_vary = true;
-      }
-    }
-    if (row.fields.size() < needed) {
-      if (in.last()) report.rejected.add("truncated last row", row.line);
-      else problems.error(path, row.line, "", "expected at least " + std::to_string(needed) + " fields, found " + std::to_string(row.fields.size()));
-      continue;
-    }
-    auto field = [&](int col) -> std::string_view { return col >= 0 ? trim(row.fields[static_cast<std::size_t>(col)]) : ""; };
+    read_sizes(c, rows.row(), got);
+    if (!rows.fits()) continue;
+    auto field = [&](int col) -> std::string_view { return col >= 0 ? trim(rows.field(col)) : ""; };
     if (c.sensor >= 0 && !field(c.sensor).empty() && field(c.sensor) != "Eye Tracker") {
-      report.rejected.add("not an eye-tracker row (Sensor " + describe_field(field(c.sensor)) + ")", row.line);
+      report.rejected.add("not an eye-tracker row (Sensor " + describe_field(field(c.sensor)) + ")", rows.line());
       continue;
     }
     RawGazeSample s;
-    s.line = row.line;
-    auto t = parse_number(field(c.time), &comma);
+    s.line = rows.line();
+    auto t = parse_number(field(c.time), &got.comma);
     if (!t || !std::isfinite(*t)) {
-      problems.error(path, row.line, raw.time_column, "expected a finite time, found " + describe_field(field(c.time)));
+      rows.error(raw.time_column, "expected a finite time, found " + describe_field(field(c.time)));
       continue;
     }
     s.t = *t / c.time_divisor;
     const bool no_point = field(c.x).empty() && field(c.y).empty();
     const bool no_validity = field(c.valid_l).empty() && field(c.valid_r).empty();
     if (no_point && no_validity) {
-      report.rejected.add("no gaze data in the row (an event or a gap)", row.line);
+      report.rejected.add("no gaze data in the row (an event or a gap)", s.line);
       continue;
     }
     // Validity of the eyes, when the export has it.
@@ -210,13 +219,13 @@ RawGaze read_tobii_tsv_gaze(const std::string& path, const GazeReadOptions& o, I
         if (c.pro_lab_validity) {
           if (v == "Valid") eye_ok = true;
           else if (v != "Invalid") {
-            problems.error(path, row.line, name_of(col), "expected Valid or Invalid, found " + describe_field(v));
+            rows.error(name_of(col), "expected Valid or Invalid, found " + describe_field(v));
             bad = true;
           }
         } else {
           auto code = parse_int(v);
           if (!code || *code < 0 || *code > 4) {
-            problems.error(path, row.line, name_of(col), "expected a validity code 0..4, found " + describe_field(v));
+            rows.error(name_of(col), "expected a validity code 0..4, found " + describe_field(v));
             bad = true;
           } else if (*code <= 1) {
             eye_ok = true;
@@ -225,11 +234,11 @@ RawGaze read_tobii_tsv_gaze(const std::string& path, const GazeReadOptions& o, I
       }
       if (bad) continue;
     }
-    std::optional<double> x = field(c.x).empty() ? std::optional<double>(NAN) : parse_number(field(c.x), &comma);
-    std::optional<double> y = field(c.y).empty() ? std::optional<double>(NAN) : parse_number(field(c.y), &comma);
+    std::optional<double> x = field(c.x).empty() ? std::optional<double>(NAN) : parse_number(field(c.x), &got.comma);
+    std::optional<double> y = field(c.y).empty() ? std::optional<double>(NAN) : parse_number(field(c.y), &got.comma);
     if (!x || !y) {
-      problems.error(path, row.line, !x ? xname : yname,
-                     "expected a number (or empty or -1 when not found), found " + describe_field(!x ? field(c.x) : field(c.y)));
+      rows.error(!x ? xname : yname,
+                 "expected a number (or empty or -1 when not found), found " + describe_field(!x ? field(c.x) : field(c.y)));
       continue;
     }
     Why why = Why::none;
@@ -237,24 +246,35 @@ RawGaze read_tobii_tsv_gaze(const std::string& path, const GazeReadOptions& o, I
     else if (!std::isfinite(*x) || !std::isfinite(*y)) why = Why::no_point;
     else if (c.space != Space::normalised && (*x == -1 || *y == -1)) why = Why::minus_one;
     raw.samples.push_back(s);
-    pending.push_back({*x, *y, why});
+    got.pending.push_back({*x, *y, why});
   }
-  if (problems.has_errors()) throw InputError(problems);
+  rows.throw_if_errors();
+  return got;
+}
 
+// The size that normalises the pixels (none for normalised points) and where it came from, for the
+// report: --frame-size, else the export's screen (for screen pixels) or media size.
+std::optional<FrameSize> normalising_size(const Columns& c, const RowsRead& got, const GazeReadOptions& o,
+                                          const std::string& path, const Header& header, std::string& size_from,
+                                          ImportReport& report) {
+  if (c.space == Space::normalised) return std::nullopt;
   std::optional<FrameSize> size;
-  std::string size_from;
-  if (c.space != Space::normalised) {
-    if (o.frame_size) { size = o.frame_size; size_from = "--frame-size"; }
-    else if (c.space == Space::screen_px && screen) { size = screen; size_from = "the export's screen size"; }
-    else if (media) { size = media; size_from = "the export's media size (line " + std::to_string(size_line) + ")"; }
-    else if (screen) { size = screen; size_from = "the export's screen size"; }
-    else
-      throw InputError(path, header.line, xname,
-                       "expected the size that normalises these pixels, found none in the export (no recording "
-                       "resolution or media size); give it with --frame-size WxH");
-    if (sizes_vary && size_from.rfind("the export's media", 0) == 0)
-      report.notes.push_back("the media size varies within the export; all pixels were normalised by the first, " + to_string(*size));
-  }
+  if (o.frame_size) { size = o.frame_size; size_from = "--frame-size"; }
+  else if (c.space == Space::screen_px && got.screen) { size = got.screen; size_from = "the export's screen size"; }
+  else if (got.media) { size = got.media; size_from = "the export's media size (line " + std::to_string(got.size_line) + ")"; }
+  else if (got.screen) { size = got.screen; size_from = "the export's screen size"; }
+  else
+    throw InputError(path, header.line, header.names[static_cast<std::size_t>(c.x)],
+                     "expected the size that normalises these pixels, found none in the export (no recording "
+                     "resolution or media size); give it with --frame-size WxH");
+  if (got.sizes_vary && size_from.rfind("the export's media", 0) == 0)
+    report.notes.push_back("the media size varies within the export; all pixels were normalised by the first, " + to_string(*size));
+  return size;
+}
+
+// Normalises the pending positions and marks the samples valid, or tallies why not.
+void classify_samples(const Columns& c, const std::vector<Pending>& pending, const std::optional<FrameSize>& size,
+                      RawGaze& raw, ImportReport& report) {
   const std::string eyes = c.pro_lab_validity ? "both eyes Invalid" : "validity 2..4 on both eyes";
   const std::string outside = c.space == Space::screen_px ? "outside the screen" : "outside the media";
   for (std::size_t i = 0; i < raw.samples.size(); ++i) {
@@ -270,6 +290,33 @@ RawGaze read_tobii_tsv_gaze(const std::string& path, const GazeReadOptions& o, I
     s.x = static_cast<float>(nx);
     s.y = static_cast<float>(ny);
   }
+}
+
+}  // namespace
+
+RawGaze read_tobii_tsv_gaze(const std::string& path, const GazeReadOptions& o, ImportReport& report) {
+  const std::string expected_header =
+      "a tab-separated header with RecordingTimestamp, Timestamp or Recording timestamp and gaze point columns";
+  TableOptions options;
+  options.delimiter = '\t';
+  TableReader in(path, options);
+  start_table(in, expected_header);
+  std::vector<ColumnName> names;
+  std::optional<FrameSize> meta_screen;
+  const long metadata_rows = skip_metadata(in, expected_header, names, meta_screen);
+  const Header header(in.row());
+  const Columns c = find_columns(names, header, path, expected_header);
+  const ColumnName& tn = names[static_cast<std::size_t>(c.time)];
+
+  RawGaze raw;
+  raw.device = c.pro_lab_validity || tn.base == "recording timestamp" ? "Tobii (Pro Lab TSV)" : "Tobii (Studio TSV)";
+  raw.time_column = header.names[static_cast<std::size_t>(c.time)];
+  const RowsRead got = read_rows(in, c, header, raw, report, meta_screen);
+  std::string size_from;
+  const std::optional<FrameSize> size = normalising_size(c, got, o, path, header, size_from, report);
+  classify_samples(c, got.pending, size, raw, report);
+
+  const std::string xname = header.names[static_cast<std::size_t>(c.x)], yname = header.names[static_cast<std::size_t>(c.y)];
   if (metadata_rows > 0)
     report.conversions.push_back("skipped a metadata block of " + std::to_string(metadata_rows) + " lines before the header (line " +
                                  std::to_string(header.line) + ")");
@@ -282,7 +329,7 @@ RawGaze read_tobii_tsv_gaze(const std::string& path, const GazeReadOptions& o, I
   if (c.valid_l >= 0 || c.valid_r >= 0)
     report.conversions.push_back(c.pro_lab_validity ? "valid = at least one eye Valid and the point inside"
                                                     : "valid = at least one eye with validity 0 or 1 and the point inside");
-  if (comma) report.conversions.push_back("decimal commas read as decimal points");
+  if (got.comma) report.conversions.push_back("decimal commas read as decimal points");
   return raw;
 }
 

@@ -6,7 +6,7 @@
 
 #include "core/drive/drive_writer.hpp"
 #include "core/drive/image_header.hpp"
-#include "core/import/table_reader.hpp"
+#include "core/import/data_rows.hpp"
 #include "core/import/text_table.hpp"
 #include "core/util/format.hpp"
 
@@ -101,39 +101,44 @@ fs::path resolve_udacity_path(const std::string& as_written, const fs::path& log
   return primary;
 }
 
-ImportReport import_udacity(const UdacityOptions& o) {
-  ImportReport report;
-  report.importer = "udacity";
-  report.input = o.log.string();
-  report.drive = o.out.string();
-  const std::string path = o.log.string();
+namespace {
+
+void check_options(const UdacityOptions& o) {
   if (o.camera != "center" && o.camera != "left" && o.camera != "right")
     throw InputError("", 0, "--camera", "expected center, left or right, found " + describe_field(o.camera));
   if (!std::isfinite(o.steering_scale_deg) || o.steering_scale_deg == 0)
     throw InputError("", 0, "--steering-scale", "expected a non-zero number of degrees, found " + shortest(o.steering_scale_deg));
   if (!(o.fallback_fps > 0) || !std::isfinite(o.fallback_fps))
     throw InputError("", 0, "--fps", "expected a frame rate > 0, found " + shortest(o.fallback_fps));
+}
 
-  static const char* kColumns[] = {"center", "left", "right", "steering", "throttle", "brake", "speed"};
-  const std::string expected = "rows 'center,left,right,steering,throttle,brake,speed' (fields separated by ',' or ', ')";
-  TableReader in(path);
-  start_table(in, expected);
+const char* const kColumns[] = {"center", "left", "right", "steering", "throttle", "brake", "speed"};
+
+// Where the log's columns are: by the header's names, or by position when there is none.
+struct LogLayout {
+  bool has_header = false;
+  std::size_t header_fields = 7;  // for messages
+  int c_cam = 0, c_steer = 3, c_speed = 6;
+  std::string cam_field;          // the camera column for messages
+};
+
+// Reads the first row (a header, or the first data row) and refuses a file that is neither.
+LogLayout read_layout(const TableReader& in, const UdacityOptions& o, const std::string& path) {
   const auto& row0 = in.row().fields;  // valid until the next row is read
   const long first_line = in.row().line;
-  const std::size_t header_fields = row0.size();
-  const bool has_header = find_column(row0, {"center"}) >= 0 || find_column(row0, {"steering"}) >= 0;
-  int c_cam = o.camera == "center" ? 0 : o.camera == "left" ? 1 : 2, c_steer = 3, c_speed = 6;
-  if (has_header) {
-    c_cam = find_column(row0, {o.camera});
-    c_steer = find_column(row0, {"steering"});
-    c_speed = find_column(row0, {"speed"});
-    if (c_cam < 0 || c_steer < 0 || c_speed < 0) {
-      std::string missing;
-      for (auto [c, name] : {std::pair{c_cam, o.camera.c_str()}, {c_steer, "steering"}, {c_speed, "speed"}})
-        if (c < 0) missing += std::string(missing.empty() ? "" : ", ") + name;
+  LogLayout l;
+  l.header_fields = row0.size();
+  l.has_header = find_column(row0, {"center"}) >= 0 || find_column(row0, {"steering"}) >= 0;
+  l.c_cam = o.camera == "center" ? 0 : o.camera == "left" ? 1 : 2;
+  if (l.has_header) {
+    l.c_cam = find_column(row0, {o.camera});
+    l.c_steer = find_column(row0, {"steering"});
+    l.c_speed = find_column(row0, {"speed"});
+    const std::string missing =
+        missing_columns({{l.c_cam, o.camera}, {l.c_steer, "steering"}, {l.c_speed, "speed"}});
+    if (!missing.empty())
       refuse_header(path, first_line, "a header 'center,left,right,steering,throttle,brake,speed' (or none)", row0, ',',
                     missing, "udacity");
-    }
   } else if (row0.size() < 7) {
     std::string msg = "expected 7 fields (center,left,right,steering,throttle,brake,speed) separated by ',' or ', ', found " +
                       std::to_string(row0.size());
@@ -148,64 +153,75 @@ ImportReport import_udacity(const UdacityOptions& o) {
     refuse_header(path, first_line, "a header 'center,left,right,steering,throttle,brake,speed' or rows of those 7 fields",
                   row0, ',', "center, steering, speed", "udacity");
   }
-  const std::size_t needed = static_cast<std::size_t>(std::max({c_cam, c_steer, c_speed})) + 1;
-  const std::string cam_field = has_header ? o.camera : o.camera + " (column " + std::to_string(c_cam + 1) + ")";
-  const fs::path log_dir = o.log.has_parent_path() ? o.log.parent_path() : fs::path(".");
+  l.cam_field = l.has_header ? o.camera : o.camera + " (column " + std::to_string(l.c_cam + 1) + ")";
+  return l;
+}
 
-  Problems problems;
+// The data rows: the image path as written, the steering and the speed, checked.
+std::vector<LogRow> read_log_rows(TableReader& in, const LogLayout& l, const UdacityOptions& o, ImportReport& report) {
+  const std::size_t needed = static_cast<std::size_t>(std::max({l.c_cam, l.c_steer, l.c_speed})) + 1;
+  const std::size_t expected_fields = l.has_header ? l.header_fields : 7;
+  auto message = [&](const CsvRow& row) {
+    return "expected " + std::to_string(expected_fields) + " fields, found " + std::to_string(row.fields.size());
+  };
+  DataRows rows(in, {.count = needed, .first_never_truncated = true, .message = message}, report, !l.has_header);
   std::vector<LogRow> log_rows;
-  bool first_row_is_data = !has_header;
-  for (bool first_data = true; first_row_is_data || in.next(); first_row_is_data = false, first_data = false) {
-    const CsvRow& row = in.row();
-    if (log_rows.empty()) log_rows.reserve(in.estimated_rows());
-    const long ordinal = report.rows_read++;
-    if (row.fields.size() < needed) {
-      if (in.last() && !first_data) report.rejected.add("truncated last row", row.line);
-      else problems.error(path, row.line, "", "expected " + std::to_string(has_header ? header_fields : 7) +
-                                                  " fields, found " + std::to_string(row.fields.size()));
-      continue;
-    }
-    auto field = [&](int c) { return row.fields[static_cast<std::size_t>(c)]; };
+  while (rows.next()) {
+    if (rows.first()) rows.reserve(log_rows);
+    const long ordinal = report.rows_read - 1;
+    if (!rows.fits()) continue;
     LogRow lr;
-    lr.line = row.line;
+    lr.line = rows.line();
     lr.ordinal = ordinal;
-    lr.path_as_written = std::string(field(c_cam));
+    lr.path_as_written = std::string(rows.field(l.c_cam));
     if (lr.path_as_written.empty()) {
-      problems.error(path, row.line, cam_field, "expected the path of the " + o.camera + " image, found empty");
+      rows.error(l.cam_field, "expected the path of the " + o.camera + " image, found empty");
       continue;
     }
-    auto steering = parse_double(field(c_steer));
+    auto steering = parse_double(rows.field(l.c_steer));
     if (!steering || !std::isfinite(*steering) || *steering < -1 || *steering > 1) {
-      problems.error(path, row.line, kColumns[3],
-                     std::string(steering && std::isfinite(*steering) ? "expected a value in [-1,1] (the simulator's normalised steering)"
-                                                                      : "expected a finite number in [-1,1]") +
-                         ", found " + describe_field(field(c_steer)));
+      rows.error(kColumns[3],
+                 std::string(steering && std::isfinite(*steering) ? "expected a value in [-1,1] (the simulator's normalised steering)"
+                                                                  : "expected a finite number in [-1,1]") +
+                     ", found " + describe_field(rows.field(l.c_steer)));
       continue;
     }
-    auto speed = parse_double(field(c_speed));
+    auto speed = parse_double(rows.field(l.c_speed));
     if (!speed || !std::isfinite(*speed) || *speed < 0) {
-      problems.error(path, row.line, kColumns[6], "expected a speed >= 0 in mph, found " + describe_field(field(c_speed)));
+      rows.error(kColumns[6], "expected a speed >= 0 in mph, found " + describe_field(rows.field(l.c_speed)));
       continue;
     }
     lr.steering = *steering;
     lr.speed_mph = *speed;
     log_rows.push_back(std::move(lr));
   }
-  if (problems.has_errors()) throw InputError(problems);
-  if (log_rows.empty()) throw InputError(path, 0, "", "expected at least one data row, found " + std::string(has_header ? "only the header" : "none"));
+  rows.throw_if_errors();
+  if (log_rows.empty())
+    throw InputError(in.path(), 0, "", "expected at least one data row, found " + std::string(l.has_header ? "only the header" : "none"));
+  return log_rows;
+}
 
-  // Images: resolve, then check each one's header (kind and size) without decoding it.
-  long fell_back = 0;
-  std::vector<std::string> missing, unreadable;
-  std::size_t missing_total = 0, unreadable_total = 0;
+// The rows whose image exists and has a readable header, with those headers.
+struct Images {
   std::vector<LogRow> kept;
   std::vector<ImageHeader> headers;
-  kept.reserve(log_rows.size());
-  headers.reserve(log_rows.size());
+  long fell_back = 0;  // paths found as <logdir>/IMG/<basename>
+};
+
+// Resolves every row's image and reads its header (kind and size) without decoding it; refuses
+// missing or unreadable images unless --skip-missing, and images that differ from the first.
+Images check_images(std::vector<LogRow>& log_rows, const LogLayout& l, const UdacityOptions& o,
+                    const fs::path& log_dir, ImportReport& report) {
+  const std::string path = o.log.string();
+  Images im;
+  std::vector<std::string> missing, unreadable;
+  std::size_t missing_total = 0, unreadable_total = 0;
+  im.kept.reserve(log_rows.size());
+  im.headers.reserve(log_rows.size());
   for (auto& lr : log_rows) {
     bool fb = false;
     lr.image = resolve_udacity_path(lr.path_as_written, log_dir, fb);
-    fell_back += fb;
+    im.fell_back += fb;
     std::error_code ec;
     if (!fs::exists(lr.image, ec)) {
       if (missing.size() < 5) missing.push_back(lr.path_as_written);
@@ -221,9 +237,10 @@ ImportReport import_udacity(const UdacityOptions& o) {
       if (o.skip_missing) report.rejected.add("image unreadable", lr.line);
       continue;
     }
-    kept.push_back(lr);
-    headers.push_back(*h);
+    im.kept.push_back(lr);
+    im.headers.push_back(*h);
   }
+  const std::string& cam_field = l.cam_field;
   if (!o.skip_missing && (missing_total || unreadable_total)) {
     Problems p;
     if (missing_total)
@@ -235,29 +252,34 @@ ImportReport import_udacity(const UdacityOptions& o) {
                                       " unreadable: " + names_list(unreadable, unreadable_total) + " (--skip-missing imports the rest)");
     throw InputError(p);
   }
-  if (kept.empty()) throw InputError(path, 0, cam_field, "expected at least one " + o.camera + " image, found none that can be read");
+  if (im.kept.empty()) throw InputError(path, 0, cam_field, "expected at least one " + o.camera + " image, found none that can be read");
   if (missing_total) report.notes.push_back("skipped " + std::to_string(missing_total) + " rows whose image is missing: " + names_list(missing, missing_total));
   if (unreadable_total) report.notes.push_back("skipped " + std::to_string(unreadable_total) + " rows whose image is unreadable: " + names_list(unreadable, unreadable_total));
 
-  const ImageHeader first = headers.front();
+  const ImageHeader first = im.headers.front();
   std::vector<std::string> differ;
   std::size_t differ_total = 0;
-  for (std::size_t i = 1; i < kept.size(); ++i) {
-    const ImageHeader& h = headers[i];
+  for (std::size_t i = 1; i < im.kept.size(); ++i) {
+    const ImageHeader& h = im.headers[i];
     if (h.kind == first.kind && h.width == first.width && h.height == first.height) continue;
     if (differ.size() < 5)
-      differ.push_back(kept[i].path_as_written + " (" + std::to_string(h.width) + "x" + std::to_string(h.height) + " " +
-                       to_string(h.kind) + ", line " + std::to_string(kept[i].line) + ")");
+      differ.push_back(im.kept[i].path_as_written + " (" + std::to_string(h.width) + "x" + std::to_string(h.height) + " " +
+                       to_string(h.kind) + ", line " + std::to_string(im.kept[i].line) + ")");
     ++differ_total;
   }
   if (differ_total)
     throw InputError(path, 0, cam_field, "expected every image " + std::to_string(first.width) + "x" + std::to_string(first.height) +
-                                             " " + to_string(first.kind) + " like the first (" + kept.front().path_as_written +
+                                             " " + to_string(first.kind) + " like the first (" + im.kept.front().path_as_written +
                                              "), found " + std::to_string(differ_total) + " that differ: " + names_list(differ, differ_total));
+  return im;
+}
 
-  // Frame times from the names, else the fallback rate.
+// The frame times: from the image names, else row / --fps (reported); fills the report's rates.
+// `time_problem` receives why the names did not serve (empty when they did).
+std::vector<double> frame_times(const std::vector<LogRow>& kept, const UdacityOptions& o, ImportReport& report,
+                                std::string& time_problem) {
   std::vector<long long> name_ms(kept.size());
-  std::string time_problem;
+  time_problem.clear();
   for (std::size_t i = 0; i < kept.size() && time_problem.empty(); ++i) {
     auto t = udacity_name_time_ms(kept[i].path_as_written);
     if (!t) time_problem = "'" + basename_of(kept[i].path_as_written) + "' (line " + std::to_string(kept[i].line) + ") has no timestamp in its name";
@@ -285,15 +307,20 @@ ImportReport import_udacity(const UdacityOptions& o) {
     std::nth_element(steps.begin(), mid, steps.end());
     report.median_interval_s = *mid;
   }
-  const double fps = report.median_interval_s > 0 ? 1.0 / report.median_interval_s : o.fallback_fps;
-  report.drive_rate_hz = fps;
+  report.drive_rate_hz = report.median_interval_s > 0 ? 1.0 / report.median_interval_s : o.fallback_fps;
+  return times;
+}
 
+// Writes the drive (drive.json, frames.csv, the frames hard-linked or copied); returns how many were linked.
+long write_drive(const Images& im, const std::vector<double>& times, const std::string& time_problem,
+                 const UdacityOptions& o, const ImportReport& report) {
+  const ImageHeader& first = im.headers.front();
   DriveMeta meta;
   fs::path out_norm = o.out.lexically_normal();
   meta.name = out_norm.filename().empty() ? out_norm.parent_path().filename().string() : out_norm.filename().string();
   meta.track = o.track;
   meta.source = "udacity " + o.log.string();
-  meta.fps = fps;
+  meta.fps = report.drive_rate_hz;
   meta.width = first.width;
   meta.height = first.height;
   meta.frames = first.kind;
@@ -313,28 +340,50 @@ ImportReport import_udacity(const UdacityOptions& o) {
   DriveWriter writer(o.out, meta, o.force);
   writer.set_recovery_column(false);
   long linked = 0;
-  for (std::size_t i = 0; i < kept.size(); ++i) {
+  for (std::size_t i = 0; i < im.kept.size(); ++i) {
     FrameRow row;
     row.t = times[i];
-    row.steering = kept[i].steering * o.steering_scale_deg;
-    row.speed = kept[i].speed_mph * kMphToMps;
-    writer.add_frame_file(row, kept[i].image);
+    row.steering = im.kept[i].steering * o.steering_scale_deg;
+    row.speed = im.kept[i].speed_mph * kMphToMps;
+    writer.add_frame_file(row, im.kept[i].image);
     fs::path dest = o.out / "frames" / (frame_file_stem(static_cast<long>(i)) + "." + to_string(first.kind));
-    linked += fs::equivalent(dest, kept[i].image, ec);
+    linked += fs::equivalent(dest, im.kept[i].image, ec);
   }
   writer.finish();
-  report.written = static_cast<long>(kept.size());
+  return linked;
+}
 
+}  // namespace
+
+ImportReport import_udacity(const UdacityOptions& o) {
+  ImportReport report;
+  report.importer = "udacity";
+  report.input = o.log.string();
+  report.drive = o.out.string();
+  check_options(o);
+  const std::string expected = "rows 'center,left,right,steering,throttle,brake,speed' (fields separated by ',' or ', ')";
+  TableReader in(o.log.string());
+  start_table(in, expected);
+  const LogLayout layout = read_layout(in, o, o.log.string());
+  const fs::path log_dir = o.log.has_parent_path() ? o.log.parent_path() : fs::path(".");
+  std::vector<LogRow> log_rows = read_log_rows(in, layout, o, report);
+  const Images im = check_images(log_rows, layout, o, log_dir, report);
+  std::string time_problem;
+  const std::vector<double> times = frame_times(im.kept, o, report, time_problem);
+  const long linked = write_drive(im, times, time_problem, o, report);
+  report.written = static_cast<long>(im.kept.size());
+
+  const ImageHeader& first = im.headers.front();
   report.conversions.insert(report.conversions.begin(),
-                            {std::string(has_header ? "header found" : "no header: columns by position") + "; the " + o.camera + " camera",
+                            {std::string(layout.has_header ? "header found" : "no header: columns by position") + "; the " + o.camera + " camera",
                              "steering: s * " + shortest(o.steering_scale_deg) + " = road-wheel degrees; the simulator's positive steering is to the right, as in gazedrop" +
                                  (o.steering_scale_deg < 0 ? " (a negative --steering-scale flips it)" : " (sign kept)"),
                              "speed: mph * 0.44704 = m/s"});
-  report.conversions.push_back("frames: " + std::to_string(kept.size()) + " " + to_string(first.kind) + " " +
+  report.conversions.push_back("frames: " + std::to_string(im.kept.size()) + " " + to_string(first.kind) + " " +
                                std::to_string(first.width) + "x" + std::to_string(first.height) + ", " + std::to_string(linked) +
-                               " hard-linked, " + std::to_string(static_cast<long>(kept.size()) - linked) + " copied");
-  if (fell_back)
-    report.conversions.push_back("paths: " + std::to_string(fell_back) + " found as <logdir>/IMG/<basename> (foreign or moved absolute paths)");
+                               " hard-linked, " + std::to_string(static_cast<long>(im.kept.size()) - linked) + " copied");
+  if (im.fell_back)
+    report.conversions.push_back("paths: " + std::to_string(im.fell_back) + " found as <logdir>/IMG/<basename> (foreign or moved absolute paths)");
   return report;
 }
 
