@@ -107,8 +107,15 @@ static NetworkResult train_network(Run& run, nn::PilotNet& net, NetworkKind kind
       steps_start = t;
       if (run.progress && t - last_report > 0.5) {
         last_report = t;
-        run.progress({name, epoch, o.epochs, s + 1, steps, loss_sum / static_cast<double>(seen), NAN, best_mae,
-                      t - run.start, run.eta(), false, false});
+        run.progress({.network = name,
+                      .epoch = epoch,
+                      .epochs = o.epochs,
+                      .step = s + 1,
+                      .steps = steps,
+                      .loss = loss_sum / static_cast<double>(seen),
+                      .best_val_mae = best_mae,
+                      .elapsed_s = t - run.start,
+                      .eta_s = run.eta()});
       }
     }
     if (run.cancelled()) break;
@@ -126,8 +133,18 @@ static NetworkResult train_network(Run& run, nn::PilotNet& net, NetworkKind kind
     run.val_s += now_s() - epoch_end_start;
     ++run.done_epoch_ends;
     if (run.progress)
-      run.progress({name, epoch, o.epochs, steps, steps, loss_sum / static_cast<double>(std::max(1L, seen)), mae,
-                    best_mae, now_s() - run.start, run.eta(), true, improved});
+      run.progress({.network = name,
+                    .epoch = epoch,
+                    .epochs = o.epochs,
+                    .step = steps,
+                    .steps = steps,
+                    .loss = loss_sum / static_cast<double>(std::max(1L, seen)),
+                    .val_mae = mae,
+                    .best_val_mae = best_mae,
+                    .elapsed_s = now_s() - run.start,
+                    .eta_s = run.eta(),
+                    .epoch_end = true,
+                    .improved = improved});
   }
   std::copy(best.begin(), best.end(), net.parameters().values().begin());
   r.best_val_mae = best_mae;

@@ -65,11 +65,11 @@ namespace {
 struct ConvSpec {
   int cin, h, w, cout, k, s;
 };
-constexpr ConvSpec conv_specs[5] = {{1, 66, 200, 24, 5, 2},
-                                    {24, 31, 98, 36, 5, 2},
-                                    {36, 14, 47, 48, 5, 2},
-                                    {48, 5, 22, 64, 3, 1},
-                                    {64, 3, 20, 64, 3, 1}};
+constexpr ConvSpec conv_specs[5] = {{.cin = 1, .h = 66, .w = 200, .cout = 24, .k = 5, .s = 2},
+                                    {.cin = 24, .h = 31, .w = 98, .cout = 36, .k = 5, .s = 2},
+                                    {.cin = 36, .h = 14, .w = 47, .cout = 48, .k = 5, .s = 2},
+                                    {.cin = 48, .h = 5, .w = 22, .cout = 64, .k = 3, .s = 1},
+                                    {.cin = 64, .h = 3, .w = 20, .cout = 64, .k = 3, .s = 1}};
 constexpr int dense_specs[4][2] = {{1152, 100}, {100, 50}, {50, 10}, {10, 1}};
 
 std::uint64_t mix_pattern(std::uint64_t h, const std::vector<double>& pre) {

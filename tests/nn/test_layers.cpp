@@ -51,10 +51,10 @@ struct LayerCase {
   std::string name;
   Op op;
   Shape in;
-  int out = 0, kernel = 0, stride = 1;  // conv: out channels, kernel, stride; dense: out features; concat: Ca
-  int coordinates = 12;                 // per-coordinate finite differences per tensor (0: directions only)
+  int out = 0, k = 0, stride = 1;  // conv: out channels, kernel size, stride; dense: out features; concat: Ca
+  int coords = 12;                 // per-coordinate finite differences per tensor (0: directions only)
   double max_nmse = 1e-10;
-  int padding = 0;  // conv_transpose and pad
+  int pad = 0;  // conv_transpose and pad: the padding
   ConvKernels kernels = ConvKernels::direct;
 };
 
@@ -96,7 +96,7 @@ std::unique_ptr<Instance> make(const LayerCase& c, std::uint64_t seed) {
   auto inst = std::make_unique<Instance>();
   switch (c.op) {
     case Op::conv:
-      inst->layer = std::make_unique<Conv2D>(inst->arena, "conv", c.in.c, c.out, c.kernel, c.stride);
+      inst->layer = std::make_unique<Conv2D>(inst->arena, "conv", c.in.c, c.out, c.k, c.stride);
       static_cast<Conv2D&>(*inst->layer).set_kernels(c.kernels);
       break;
     case Op::dense:
@@ -113,10 +113,10 @@ std::unique_ptr<Instance> make(const LayerCase& c, std::uint64_t seed) {
       inst->layer = std::make_unique<ModulatedDropout>(7);
       break;
     case Op::conv_transpose:
-      inst->layer = std::make_unique<ConvTranspose2D>(inst->arena, "up", c.in.c, c.out, c.kernel, c.stride, c.padding);
+      inst->layer = std::make_unique<ConvTranspose2D>(inst->arena, "up", c.in.c, c.out, c.k, c.stride, c.pad);
       break;
     case Op::pad:
-      inst->layer = std::make_unique<ZeroPad2D>(c.padding);
+      inst->layer = std::make_unique<ZeroPad2D>(c.pad);
       break;
     case Op::instance_norm:
       inst->layer = std::make_unique<InstanceNorm2D>(inst->arena, "norm", c.in.c);
@@ -185,7 +185,7 @@ std::vector<double> reference_forward(const LayerCase& c, const Instance& inst, 
     case Op::conv: {
       const double* w = p.data() + inst.arena.entries()[0].offset;
       const double* b = p.data() + inst.arena.entries()[1].offset;
-      conv2d_forward(x.data(), s.n, s.c, s.h, s.w, w, b, c.out, c.kernel, c.stride, y.data());
+      conv2d_forward(x.data(), s.n, s.c, s.h, s.w, w, b, c.out, c.k, c.stride, y.data());
       break;
     }
     case Op::dense: {
@@ -209,11 +209,11 @@ std::vector<double> reference_forward(const LayerCase& c, const Instance& inst, 
     case Op::conv_transpose: {
       const double* w = p.data() + inst.arena.entries()[0].offset;
       const double* b = p.data() + inst.arena.entries()[1].offset;
-      conv_transpose2d_forward(x.data(), s.n, s.c, s.h, s.w, w, b, c.out, c.kernel, c.stride, c.padding, y.data());
+      conv_transpose2d_forward(x.data(), s.n, s.c, s.h, s.w, w, b, c.out, c.k, c.stride, c.pad, y.data());
       break;
     }
     case Op::pad:
-      pad2d_forward(x.data(), s.n, s.c, s.h, s.w, c.padding, y.data());
+      pad2d_forward(x.data(), s.n, s.c, s.h, s.w, c.pad, y.data());
       break;
     case Op::instance_norm: {
       const double* g = p.data() + inst.arena.entries()[0].offset;
@@ -255,7 +255,7 @@ void reference_backward(const LayerCase& c, const Instance& inst, const std::vec
   switch (c.op) {
     case Op::conv: {
       const auto& e = inst.arena.entries();
-      conv2d_backward(x.data(), s.n, s.c, s.h, s.w, p.data() + e[0].offset, c.out, c.kernel, c.stride, dy.data(),
+      conv2d_backward(x.data(), s.n, s.c, s.h, s.w, p.data() + e[0].offset, c.out, c.k, c.stride, dy.data(),
                       dp.data() + e[0].offset, dp.data() + e[1].offset, dx.data());
       break;
     }
@@ -279,12 +279,12 @@ void reference_backward(const LayerCase& c, const Instance& inst, const std::vec
     }
     case Op::conv_transpose: {
       const auto& e = inst.arena.entries();
-      conv_transpose2d_backward(x.data(), s.n, s.c, s.h, s.w, p.data() + e[0].offset, c.out, c.kernel, c.stride,
-                                c.padding, dy.data(), dp.data() + e[0].offset, dp.data() + e[1].offset, dx.data());
+      conv_transpose2d_backward(x.data(), s.n, s.c, s.h, s.w, p.data() + e[0].offset, c.out, c.k, c.stride,
+                                c.pad, dy.data(), dp.data() + e[0].offset, dp.data() + e[1].offset, dx.data());
       break;
     }
     case Op::pad:
-      pad2d_backward(dy.data(), s.n, s.c, s.h, s.w, c.padding, dx.data());
+      pad2d_backward(dy.data(), s.n, s.c, s.h, s.w, c.pad, dx.data());
       break;
     case Op::instance_norm: {
       const auto& e = inst.arena.entries();
@@ -320,64 +320,73 @@ double dot(const std::vector<double>& a, const std::vector<double>& b) {
   return s;
 }
 
+// clang-format off
 const LayerCase base_cases[] = {
     // PilotNet's shapes (batch 2), then odd shapes that exercise sample groups and remainders.
-    {"conv1_pilotnet", Op::conv, {2, 1, 66, 200}, 24, 5, 2, 0},
-    {"conv2_pilotnet", Op::conv, {2, 24, 31, 98}, 36, 5, 2, 0},
-    {"conv3_pilotnet", Op::conv, {3, 36, 14, 47}, 48, 5, 2, 0},
-    {"conv4_pilotnet", Op::conv, {5, 48, 5, 22}, 64, 3, 1, 0},
-    {"conv5_pilotnet", Op::conv, {7, 64, 3, 20}, 64, 3, 1, 0},
-    {"conv_small_k3s1", Op::conv, {3, 2, 9, 11}, 4, 3, 1},
-    {"conv_small_k5s2", Op::conv, {5, 3, 12, 13}, 6, 5, 2},
-    {"conv_batch1_k2s3", Op::conv, {1, 2, 8, 10}, 3, 2, 3},
-    {"conv_grouped_many", Op::conv, {37, 2, 5, 6}, 3, 3, 1},
+    {.name = "conv1_pilotnet", .op = Op::conv, .in = {2, 1, 66, 200}, .out = 24, .k = 5, .stride = 2, .coords = 0},
+    {.name = "conv2_pilotnet", .op = Op::conv, .in = {2, 24, 31, 98}, .out = 36, .k = 5, .stride = 2, .coords = 0},
+    {.name = "conv3_pilotnet", .op = Op::conv, .in = {3, 36, 14, 47}, .out = 48, .k = 5, .stride = 2, .coords = 0},
+    {.name = "conv4_pilotnet", .op = Op::conv, .in = {5, 48, 5, 22}, .out = 64, .k = 3, .stride = 1, .coords = 0},
+    {.name = "conv5_pilotnet", .op = Op::conv, .in = {7, 64, 3, 20}, .out = 64, .k = 3, .stride = 1, .coords = 0},
+    {.name = "conv_small_k3s1", .op = Op::conv, .in = {3, 2, 9, 11}, .out = 4, .k = 3, .stride = 1},
+    {.name = "conv_small_k5s2", .op = Op::conv, .in = {5, 3, 12, 13}, .out = 6, .k = 5, .stride = 2},
+    {.name = "conv_batch1_k2s3", .op = Op::conv, .in = {1, 2, 8, 10}, .out = 3, .k = 2, .stride = 3},
+    {.name = "conv_grouped_many", .op = Op::conv, .in = {37, 2, 5, 6}, .out = 3, .k = 3, .stride = 1},
     // Shapes for the direct kernels' blocking: a row of 5 vectors (chunks 4 + 1) and an input-gradient
     // row of 5; a 7x7 kernel (weight-gradient column blocks 4 + 3) with stride 3 and 29 output channels
     // (a partial channel block); a 1x1 kernel; unused input columns (W - K not a multiple of s).
-    {"conv_wide_k3s2", Op::conv, {2, 3, 9, 150}, 5, 3, 2, 4},
-    {"conv_k7s3_cout29", Op::conv, {2, 2, 16, 23}, 29, 7, 3, 4},
-    {"conv_k1s1", Op::conv, {2, 5, 4, 4}, 3, 1, 1},
-    {"conv_k2s3_unused_columns", Op::conv, {2, 3, 9, 12}, 17, 2, 3},
+    {.name = "conv_wide_k3s2", .op = Op::conv, .in = {2, 3, 9, 150}, .out = 5, .k = 3, .stride = 2, .coords = 4},
+    {.name = "conv_k7s3_cout29", .op = Op::conv, .in = {2, 2, 16, 23}, .out = 29, .k = 7, .stride = 3, .coords = 4},
+    {.name = "conv_k1s1", .op = Op::conv, .in = {2, 5, 4, 4}, .out = 3, .k = 1, .stride = 1},
+    {.name = "conv_k2s3_unused_columns", .op = Op::conv, .in = {2, 3, 9, 12}, .out = 17, .k = 2, .stride = 3},
     // The gaze network's encoder convolutions (4x4 stride 2 on a zero-padded input).
-    {"conv_gaze_enc1", Op::conv, {2, 1, 66, 130}, 16, 4, 2, 4},
-    {"conv_gaze_enc3", Op::conv, {3, 32, 18, 34}, 64, 4, 2, 4},
-    {"conv_gaze_disc_s1", Op::conv, {2, 64, 10, 18}, 1, 4, 1, 4},
-    {"fc1_pilotnet", Op::dense, {4, 64, 1, 18}, 100, 0, 1, 0},
-    {"fc2_pilotnet", Op::dense, {4, 100, 1, 1}, 50},
-    {"fc3_pilotnet", Op::dense, {4, 50, 1, 1}, 10},
-    {"fc4_pilotnet", Op::dense, {64, 10, 1, 1}, 1},
-    {"dense_small", Op::dense, {3, 7, 1, 1}, 5},
-    {"relu", Op::relu, {3, 4, 5, 6}},
-    {"relu_pilotnet_a1", Op::relu, {2, 24, 31, 98}, 0, 0, 1, 8},
-    {"flatten_pilotnet", Op::flatten, {2, 64, 1, 18}},
-    {"dropout_frozen_md1", Op::dropout_frozen, {2, 24, 31, 98}, 0, 0, 1, 8},
-    {"dropout_frozen_small", Op::dropout_frozen, {3, 5, 4, 7}},
-    {"dropout_deterministic_md2", Op::dropout_deterministic, {3, 36, 14, 47}, 0, 0, 1, 8},
-    {"dropout_deterministic_small", Op::dropout_deterministic, {2, 3, 5, 5}},
+    {.name = "conv_gaze_enc1", .op = Op::conv, .in = {2, 1, 66, 130}, .out = 16, .k = 4, .stride = 2, .coords = 4},
+    {.name = "conv_gaze_enc3", .op = Op::conv, .in = {3, 32, 18, 34}, .out = 64, .k = 4, .stride = 2, .coords = 4},
+    {.name = "conv_gaze_disc_s1", .op = Op::conv, .in = {2, 64, 10, 18}, .out = 1, .k = 4, .stride = 1, .coords = 4},
+    {.name = "fc1_pilotnet", .op = Op::dense, .in = {4, 64, 1, 18}, .out = 100, .coords = 0},
+    {.name = "fc2_pilotnet", .op = Op::dense, .in = {4, 100, 1, 1}, .out = 50},
+    {.name = "fc3_pilotnet", .op = Op::dense, .in = {4, 50, 1, 1}, .out = 10},
+    {.name = "fc4_pilotnet", .op = Op::dense, .in = {64, 10, 1, 1}, .out = 1},
+    {.name = "dense_small", .op = Op::dense, .in = {3, 7, 1, 1}, .out = 5},
+    {.name = "relu", .op = Op::relu, .in = {3, 4, 5, 6}},
+    {.name = "relu_pilotnet_a1", .op = Op::relu, .in = {2, 24, 31, 98}, .coords = 8},
+    {.name = "flatten_pilotnet", .op = Op::flatten, .in = {2, 64, 1, 18}},
+    {.name = "dropout_frozen_md1", .op = Op::dropout_frozen, .in = {2, 24, 31, 98}, .coords = 8},
+    {.name = "dropout_frozen_small", .op = Op::dropout_frozen, .in = {3, 5, 4, 7}},
+    {.name = "dropout_deterministic_md2", .op = Op::dropout_deterministic, .in = {3, 36, 14, 47}, .coords = 8},
+    {.name = "dropout_deterministic_small", .op = Op::dropout_deterministic, .in = {2, 3, 5, 5}},
     // The gaze network's layers: its shapes (docs/gaze-network.md), then odd ones.
-    {"conv_transpose_dec4", Op::conv_transpose, {3, 128, 4, 8}, 64, 4, 2, 0, 1e-10, 1},
-    {"conv_transpose_dec1", Op::conv_transpose, {2, 32, 32, 64}, 1, 4, 2, 0, 1e-10, 1},
-    {"conv_transpose_dec5_batch9", Op::conv_transpose, {9, 64, 2, 4}, 64, 4, 2, 0, 1e-10, 1},
-    {"conv_transpose_small_k4s2p1", Op::conv_transpose, {3, 3, 5, 6}, 4, 4, 2, 12, 1e-10, 1},
-    {"conv_transpose_k3s1p0", Op::conv_transpose, {2, 2, 4, 5}, 3, 3, 1, 12, 1e-10, 0},
-    {"conv_transpose_k3s3p1_gaps", Op::conv_transpose, {5, 2, 3, 4}, 2, 3, 3, 12, 1e-10, 1},
-    {"conv_transpose_k5s2p2", Op::conv_transpose, {2, 3, 4, 3}, 2, 5, 2, 12, 1e-10, 2},
-    {"conv_transpose_grouped_many", Op::conv_transpose, {37, 2, 2, 3}, 3, 4, 2, 8, 1e-10, 1},
-    {"pad_p1", Op::pad, {2, 3, 5, 7}, 0, 0, 1, 12, 1e-10, 1},
-    {"pad_p2_enc3", Op::pad, {3, 16, 8, 16}, 0, 0, 1, 8, 1e-10, 2},
-    {"instance_norm_small", Op::instance_norm, {3, 4, 5, 6}},
-    {"instance_norm_enc2", Op::instance_norm, {4, 32, 16, 32}, 0, 0, 1, 8},
-    {"instance_norm_dec5_2x4", Op::instance_norm, {5, 8, 2, 4}},
-    {"leaky_relu", Op::leaky_relu, {3, 4, 5, 6}},
-    {"leaky_relu_enc1", Op::leaky_relu, {2, 16, 32, 64}, 0, 0, 1, 8},
-    {"tanh", Op::tanh, {3, 4, 5, 6}},
-    {"sigmoid", Op::sigmoid, {3, 4, 5, 6}},
-    {"sigmoid_output", Op::sigmoid, {2, 1, 64, 128}, 0, 0, 1, 8},
-    {"dropout_train_small", Op::dropout_train, {3, 4, 5, 6}},
-    {"dropout_train_dec5", Op::dropout_train, {4, 64, 4, 8}, 0, 0, 1, 8},
-    {"concat_small", Op::concat, {3, 5, 4, 6}, 2},
-    {"concat_dec4_skip", Op::concat, {2, 128, 4, 8}, 64, 0, 1, 8},
+    {.name = "conv_transpose_dec4", .op = Op::conv_transpose, .in = {3, 128, 4, 8},
+     .out = 64, .k = 4, .stride = 2, .coords = 0, .pad = 1},
+    {.name = "conv_transpose_dec1", .op = Op::conv_transpose, .in = {2, 32, 32, 64},
+     .out = 1, .k = 4, .stride = 2, .coords = 0, .pad = 1},
+    {.name = "conv_transpose_dec5_batch9", .op = Op::conv_transpose, .in = {9, 64, 2, 4},
+     .out = 64, .k = 4, .stride = 2, .coords = 0, .pad = 1},
+    {.name = "conv_transpose_small_k4s2p1", .op = Op::conv_transpose, .in = {3, 3, 5, 6},
+     .out = 4, .k = 4, .stride = 2, .pad = 1},
+    {.name = "conv_transpose_k3s1p0", .op = Op::conv_transpose, .in = {2, 2, 4, 5}, .out = 3, .k = 3, .stride = 1},
+    {.name = "conv_transpose_k3s3p1_gaps", .op = Op::conv_transpose, .in = {5, 2, 3, 4},
+     .out = 2, .k = 3, .stride = 3, .pad = 1},
+    {.name = "conv_transpose_k5s2p2", .op = Op::conv_transpose, .in = {2, 3, 4, 3},
+     .out = 2, .k = 5, .stride = 2, .pad = 2},
+    {.name = "conv_transpose_grouped_many", .op = Op::conv_transpose, .in = {37, 2, 2, 3},
+     .out = 3, .k = 4, .stride = 2, .coords = 8, .pad = 1},
+    {.name = "pad_p1", .op = Op::pad, .in = {2, 3, 5, 7}, .pad = 1},
+    {.name = "pad_p2_enc3", .op = Op::pad, .in = {3, 16, 8, 16}, .coords = 8, .pad = 2},
+    {.name = "instance_norm_small", .op = Op::instance_norm, .in = {3, 4, 5, 6}},
+    {.name = "instance_norm_enc2", .op = Op::instance_norm, .in = {4, 32, 16, 32}, .coords = 8},
+    {.name = "instance_norm_dec5_2x4", .op = Op::instance_norm, .in = {5, 8, 2, 4}},
+    {.name = "leaky_relu", .op = Op::leaky_relu, .in = {3, 4, 5, 6}},
+    {.name = "leaky_relu_enc1", .op = Op::leaky_relu, .in = {2, 16, 32, 64}, .coords = 8},
+    {.name = "tanh", .op = Op::tanh, .in = {3, 4, 5, 6}},
+    {.name = "sigmoid", .op = Op::sigmoid, .in = {3, 4, 5, 6}},
+    {.name = "sigmoid_output", .op = Op::sigmoid, .in = {2, 1, 64, 128}, .coords = 8},
+    {.name = "dropout_train_small", .op = Op::dropout_train, .in = {3, 4, 5, 6}},
+    {.name = "dropout_train_dec5", .op = Op::dropout_train, .in = {4, 64, 4, 8}, .coords = 8},
+    {.name = "concat_small", .op = Op::concat, .in = {3, 5, 4, 6}, .out = 2},
+    {.name = "concat_dec4_skip", .op = Op::concat, .in = {2, 128, 4, 8}, .out = 64, .coords = 8},
 };
+// clang-format on
 
 // base_cases, plus each conv case again with the portable direct kernels and with im2col + GEMM.
 std::vector<LayerCase> all_cases() {
@@ -466,7 +475,7 @@ TEST_P(LayerCaseTest, FastPathMatchesReferenceAndFiniteDifferences) {
     expect_close(analytic, (loss(pp, x) - loss(pm, x)) / (2 * eps), scale, info.name + " along a direction");
   }
   // (b) single coordinates
-  for (int k = 0; k < c.coordinates; ++k) {
+  for (int k = 0; k < c.coords; ++k) {
     std::size_t i = rng() % x.size();
     std::vector<double> xp = x, xm = x;
     xp[i] += eps;
