@@ -15,7 +15,8 @@
 namespace gd::nn {
 
 // Which kernels a Conv2D runs: direct (AVX-512 when compiled in, else portable), the portable direct
-// kernels (tests check both), or im2col + Eigen GEMM (the engine before the direct kernels, kept for comparison).
+// kernels, or im2col + Eigen GEMM (the engine before the direct kernels, kept for comparison). The tests
+// check all three against the plain-loop reference (core/nn/reference).
 enum class ConvKernels { direct, portable, gemm };
 
 class Conv2D : public Layer {

@@ -2,8 +2,9 @@
 // the model file's header, docs/model-format.md):
 // 1. colour -> gray (cv::COLOR_BGR2GRAY);
 // 2. crop the band of rows [crop_top, crop_bottom) x columns [crop_left, crop_right) (fractions of
-//    the frame, rounded to the nearest pixel): it holds the road and the horizon, where the driver's
-//    far and tangent-point gaze sits (the simulator's horizon is at 0.37 of the height);
+//    the frame, rounded to the nearest pixel and clamped to at least one pixel: crop_rect, the rule in
+//    docs/training.md): it holds the road and the horizon, where the driver's far and tangent-point
+//    gaze sits (the simulator's horizon is at 0.37 of the height);
 // 3. resize to 200 x 66 with cv::resize(INTER_AREA), kept as 8-bit;
 // 4. after augmentation, normalise: rule "per_image_mean": x' = (x - mean(x)) * scale (scale 1/255:
 //    zero mean, unit range); rule "scale_shift": x' = x * scale + shift.

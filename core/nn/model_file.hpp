@@ -1,6 +1,7 @@
 // The gazedrop model file container (docs/model-format.md): magic, format version, a JSON header, named
 // float32 tensors as one blob, CRC32 trailer. It holds a driving model set (two PilotNets) or a gaze
-// network; what the tensors mean is the header's business (driving_model.hpp checks a driving model).
+// network; what the tensors mean is the header's business (driving_model.hpp checks a driving model,
+// gaze_model.hpp a gaze network, both through model_reader.hpp).
 // Writing is atomic (temporary file, fsync, rename, fsync of the folder). Reading checks the magic, the
 // version, the sizes, the CRC32, the JSON and the tensor table, in that order, and refuses a file that
 // fails any of them with an InputError naming the file and the check.

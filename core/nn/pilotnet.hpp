@@ -82,7 +82,7 @@ class PilotNet {
   // Row r of the last forward: the mean of MD1's and MD2's drop rates (DropRate).
   DropRate drop_rate(int row) const;
 
-  // The layers, in order (for tests and for the direct kernels).
+  // The layers, in order (for the benchmarks, which choose each conv layer's kernels and time layers alone).
   // conv(0..4) = conv1..conv5, dense(0..3) = fc1..fc4.
   Conv2D& conv(int i);
   Dense& dense(int i);

@@ -3,11 +3,12 @@
 // or with the PatchGAN discriminator on (frame, map) pairs and the Pix2Pix loss cGAN + lambda * L1
 // (lambda 100), Adam lr 2e-4, beta1 0.5 for both networks, the learning rate constant for the first half
 // of the epochs and decayed linearly to zero over the second (Pix2Pix's schedule). Data: the seen tracks
-// of a dataset with the driving model's split rule (core/input/frame_set.hpp: the held-out trial, else
-// the last 15% of each drive, validates; frames in exclude segments are left out); frames without gaze
-// have no target and are skipped. Every frame is decoded once (PreparedFrames). After each epoch the
-// validation KL and CC (against the real maps, as `gaze eval` computes them) are measured and the model
-// file is rewritten atomically when KL improved, so a cancel leaves the best checkpoint on disk.
+// of a dataset with the driving model's split rule (core/input/frame_set.hpp: a seen track with several
+// drives validates on its last drive by folder name, a track with one drive on its last 15%; frames in
+// exclude segments are left out); frames without gaze have no target and are skipped. Every frame is
+// decoded once (PreparedFrames). After each epoch the validation KL and CC (against the real maps, as
+// `gaze eval` computes them) are measured and the model file is rewritten atomically when KL improved,
+// so a cancel leaves the best checkpoint on disk.
 #pragma once
 #include <atomic>
 #include <cmath>
