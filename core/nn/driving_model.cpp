@@ -166,8 +166,10 @@ DrivingModel driving_model_from(const ModelFile& file, ThreadPool& pool, Problem
   r.throw_if_errors();
 
   // The blobs against the architecture: every tensor of every network with weights, nothing else.
-  model.follow = std::make_unique<PilotNet>(pool);
-  if (info.overtake.status != NetworkStatus::not_trained) model.overtake = std::make_unique<PilotNet>(pool);
+  // zero_weights: load_tensors sets every weight (a missing one is an error), no initialisation needed.
+  model.follow = std::make_unique<PilotNet>(pool, zero_weights);
+  if (info.overtake.status != NetworkStatus::not_trained)
+    model.overtake = std::make_unique<PilotNet>(pool, zero_weights);
   std::vector<bool> used(file.tensors().size(), false);
   r.load_tensors("follow", model.follow->parameters(), used);
   if (model.overtake) r.load_tensors("overtake", model.overtake->parameters(), used);

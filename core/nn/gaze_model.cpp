@@ -143,7 +143,7 @@ GazeModel gaze_model_from(const ModelFile& file, ThreadPool& pool, std::string i
   r.throw_if_errors();
 
   // The tensors against the architecture: exactly the generator's, by name and shape.
-  model.generator = std::make_unique<GazeGenerator>(pool, info.config);
+  model.generator = std::make_unique<GazeGenerator>(pool, info.config, zero_weights);  // load_tensors sets every one
   ParameterArena& a = model.generator->parameters();
   std::vector<bool> used(file.tensors().size(), false);
   r.load_tensors("generator", a, used);

@@ -29,6 +29,14 @@ int dec_out_channels(const GazeNetConfig& c, int i) { return i == 0 ? 1 : c.widt
 }  // namespace
 
 GazeGenerator::GazeGenerator(ThreadPool& pool, GazeNetConfig config, std::uint64_t init_seed)
+    : GazeGenerator(pool, config, zero_weights) {
+  init_uniform_fan_in(params_, init_seed);
+  for (auto* v : {&enc_norm_, &dec_norm_})
+    for (auto& l : *v)
+      if (l) l->reset_parameters();
+}
+
+GazeGenerator::GazeGenerator(ThreadPool& pool, GazeNetConfig config, ZeroWeights)
     : pool_(&pool),
       config_(config),
       drop5_(dropout_p, dropout_stream + 5),
@@ -60,10 +68,6 @@ GazeGenerator::GazeGenerator(ThreadPool& pool, GazeNetConfig config, std::uint64
   for (auto* v : {&enc_norm_, &dec_norm_})
     for (auto& l : *v)
       if (l) l->bind(params_);
-  init_uniform_fan_in(params_, init_seed);
-  for (auto* v : {&enc_norm_, &dec_norm_})
-    for (auto& l : *v)
-      if (l) l->reset_parameters();
 }
 
 json GazeGenerator::architecture(const GazeNetConfig& c) {

@@ -37,6 +37,7 @@
 #include "core/nn/conv_transpose2d.hpp"
 #include "core/nn/dropout.hpp"
 #include "core/nn/gaze_activations.hpp"
+#include "core/nn/init.hpp"
 #include "core/nn/instance_norm.hpp"
 #include "core/nn/pad2d.hpp"
 
@@ -60,6 +61,8 @@ class GazeGenerator {
 
   // Weights as torch's default initialisation (init.hpp) from init_seed; norms gamma 1, beta 0.
   GazeGenerator(ThreadPool& pool, GazeNetConfig config = {}, std::uint64_t init_seed = 0);
+  // Every weight zero (norms too), for a reader that sets them all (gaze_model_from).
+  GazeGenerator(ThreadPool& pool, GazeNetConfig config, ZeroWeights);
   GazeGenerator(const GazeGenerator&) = delete;
   GazeGenerator& operator=(const GazeGenerator&) = delete;
 

@@ -9,6 +9,14 @@
 
 namespace gd::nn {
 
+// Selects a network constructor that leaves every weight zero instead of initialising it: for a
+// model reader, which sets every weight from the file (seeded values would be computed only to be
+// overwritten).
+struct ZeroWeights {
+  explicit ZeroWeights() = default;
+};
+inline constexpr ZeroWeights zero_weights{};
+
 void init_uniform_fan_in(ParameterArena& arena, std::uint64_t seed);
 
 }  // namespace gd::nn

@@ -15,7 +15,11 @@ constexpr Shape a1_shape{1, 24, 31, 98}, a2_shape{1, 36, 14, 47}, a3_shape{1, 48
     f3_shape{1, 10, 1, 1}, y_shape{1, 1, 1, 1};
 }  // namespace
 
-PilotNet::PilotNet(ThreadPool& pool, std::uint64_t init_seed)
+PilotNet::PilotNet(ThreadPool& pool, std::uint64_t init_seed) : PilotNet(pool, zero_weights) {
+  init_uniform_fan_in(params_, init_seed);
+}
+
+PilotNet::PilotNet(ThreadPool& pool, ZeroWeights)
     : pool_(&pool),
       conv1_(params_, "conv1", 1, 24, 5, 2),
       conv2_(params_, "conv2", 24, 36, 5, 2),
@@ -31,7 +35,6 @@ PilotNet::PilotNet(ThreadPool& pool, std::uint64_t init_seed)
   // Each conv is followed by a ReLU: the conv layers store max(0, .) themselves (one pass less per layer).
   for (Conv2D* c : {&conv1_, &conv2_, &conv3_, &conv4_, &conv5_}) c->set_fused_relu(true);
   GD_CHECK(params_.parameter_count() == parameter_count, "PilotNet parameter count");
-  init_uniform_fan_in(params_, init_seed);
 }
 
 void PilotNet::bind_all() {

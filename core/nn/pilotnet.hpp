@@ -19,6 +19,7 @@
 #include "core/nn/activations.hpp"
 #include "core/nn/conv2d.hpp"
 #include "core/nn/dense.hpp"
+#include "core/nn/init.hpp"
 #include "core/nn/modulated_dropout.hpp"
 
 namespace gd::nn {
@@ -47,6 +48,8 @@ class PilotNet {
 
   // Weights initialised as torch's default (init.hpp) from init_seed. The pool must outlive the network.
   explicit PilotNet(ThreadPool& pool, std::uint64_t init_seed = 0);
+  // Every weight zero, for a reader that sets them all (driving_model_from).
+  PilotNet(ThreadPool& pool, ZeroWeights);
   PilotNet(PilotNet&&) = default;
 
   ParameterArena& parameters() { return params_; }

@@ -4,6 +4,7 @@
 // dropout in training only, and a tiny overfit: the L1 loss falls on 4 frames, with and without the GAN.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <map>
@@ -51,6 +52,25 @@ TEST(GazeNet, DefaultShapesAndParameterCount) {
   GazeNetConfig bad;
   bad.height = 50;
   EXPECT_NE(check_gaze_net_config(bad).find("height: expected a multiple of 32"), std::string::npos);
+}
+
+// The readers' constructor: the same layout with every weight zero (norms too); filled with the seeded
+// generator's weights it computes the same maps.
+TEST(GazeNet, ZeroWeightsGeneratorHasTheSameLayoutAndComputesTheSameOnceFilled) {
+  ThreadPool pool(1);
+  GazeGenerator seeded(pool, tiny(), 3), zero(pool, tiny(), zero_weights);
+  ASSERT_EQ(zero.parameters().entries().size(), seeded.parameters().entries().size());
+  for (std::size_t e = 0; e < seeded.parameters().entries().size(); ++e)
+    EXPECT_EQ(zero.parameters().entries()[e].offset, seeded.parameters().entries()[e].offset);
+  auto z = zero.parameters().values();
+  EXPECT_TRUE(std::all_of(z.begin(), z.end(), [](float v) { return v == 0.0f; }));
+  auto x = random_vector(static_cast<std::size_t>(tiny().height) * tiny().width, 4);
+  ConstTensor y = seeded.predict({x.data(), seeded.input_shape(1)});
+  const std::vector<float> want(y.data, y.data + y.size());
+  auto src = seeded.parameters().values();
+  std::copy(src.begin(), src.end(), z.begin());
+  y = zero.predict({x.data(), zero.input_shape(1)});
+  EXPECT_EQ(std::vector<float>(y.data, y.data + y.size()), want);
 }
 
 TEST(GazeNet, LossesMatchReferencesAndFiniteDifferences) {

@@ -4,6 +4,7 @@
 // MC-dropout API against plain forwards with the same masks.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -284,6 +285,27 @@ TEST(PilotNet, MovedAndCopiedNetworksComputeTheSame) {
   auto src = moved.parameters().values();
   std::copy(src.begin(), src.end(), other.parameters().values().begin());
   y = other.predict(b.view());
+  EXPECT_EQ(std::vector<float>(y.data, y.data + 2), want);
+}
+
+// The readers' constructor: the same layout with every weight zero; once the weights are copied in it
+// computes what the seeded network does.
+TEST(PilotNet, ZeroWeightsConstructorHasTheSameLayoutAndComputesTheSameOnceFilled) {
+  ThreadPool pool(1);
+  PilotNet seeded(pool, 5), zero(pool, zero_weights);
+  ASSERT_EQ(zero.parameters().entries().size(), seeded.parameters().entries().size());
+  for (std::size_t e = 0; e < seeded.parameters().entries().size(); ++e) {
+    EXPECT_EQ(zero.parameters().entries()[e].name, seeded.parameters().entries()[e].name);
+    EXPECT_EQ(zero.parameters().entries()[e].offset, seeded.parameters().entries()[e].offset);
+  }
+  auto z = zero.parameters().values();
+  EXPECT_TRUE(std::all_of(z.begin(), z.end(), [](float v) { return v == 0.0f; }));
+  Batch b(2, 1);
+  ConstTensor y = seeded.predict(b.view());
+  const std::vector<float> want(y.data, y.data + 2);
+  auto src = seeded.parameters().values();
+  std::copy(src.begin(), src.end(), z.begin());
+  y = zero.predict(b.view());
   EXPECT_EQ(std::vector<float>(y.data, y.data + 2), want);
 }
 
