@@ -1,5 +1,6 @@
 #include "core/util/json_parse.hpp"
 
+#include <algorithm>
 #include <iterator>
 #include <map>
 #include <vector>
@@ -80,11 +81,19 @@ std::string plain_message(const std::string& what) {
 nlohmann::json parse_json(std::string_view text, const std::string& display_path, long first_line) {
   const char* begin = text.data();
   const char* mark = begin;
+  // The line of a byte, counted on from the last byte asked for: every key asks for its line (for
+  // "first at line N"), and counting from the start each time made a text of many keys quadratic
+  // (a 64 KB model header took over 100 ms; docs/testing.md, "Fuzzing runs").
+  std::size_t counted = 0;  // newlines before text[counted] are in line_count
+  long line_count = first_line;
   auto line_at = [&](std::size_t offset) -> long {
     if (first_line <= 0) return 0;
-    long line = first_line;
-    for (std::size_t i = 0; i < offset && i < text.size(); ++i) line += text[i] == '\n';
-    return line;
+    offset = std::min(offset, text.size());
+    if (offset < counted) counted = 0, line_count = first_line;  // an earlier byte: count again
+    line_count += static_cast<long>(std::count(text.begin() + static_cast<std::ptrdiff_t>(counted),
+                                               text.begin() + static_cast<std::ptrdiff_t>(offset), '\n'));
+    counted = offset;
+    return line_count;
   };
   auto here = [&] { return line_at(static_cast<std::size_t>(mark - begin)); };
 

@@ -67,6 +67,20 @@ TEST(JsonParse, SyntaxErrorsAndBadUtf8KeepTheMessageValidUtf8) {
   EXPECT_NO_THROW(nlohmann::json(msg).dump());
 }
 
+// Lines are counted on from the previous key, not from the start for every key (that was quadratic:
+// a 64 KB model header of many keys took over 100 ms). The lines stay right.
+TEST(JsonParse, ManyKeysKeepTheirLines) {
+  std::string text = "{\n";
+  for (int i = 0; i < 20000; ++i) text += "\"k" + std::to_string(i) + "\": " + std::to_string(i) + ",\n";
+  EXPECT_EQ(parse_json(text + "\"end\": 0\n}", "x.json").size(), 20001u);
+  const std::string msg = refusal(text + "\"k17\": 1\n}");
+  EXPECT_NE(msg.find("x.json:20002: k17: expected each key once in an object, found 'k17' again (first at line 19)"),
+            std::string::npos)
+      << msg;
+  // A syntax error after them (its line is counted from the error's byte).
+  EXPECT_NE(refusal(text + "\"z\": tru }").find("x.json:20002: expected valid JSON"), std::string::npos);
+}
+
 TEST(JsonParse, OffsetLinesAndNonThrowingForm) {
   Problems p;
   EXPECT_FALSE(parse_json("{\"a\": 1, \"a\": 2}", "labels.journal", p, 7).has_value());
