@@ -18,9 +18,14 @@ option(GAZEDROP_BUILD_TESTS "Build the test suite" ON)
 option(GAZEDROP_BUILD_BENCH "Build the benchmarks" ON)
 option(GAZEDROP_FUZZ "Build the libFuzzer harnesses (clang; docs/testing.md) instead of their replay drivers" OFF)
 
+option(GAZEDROP_PCH "Precompile the third-party headers that most files include (docs/building.md)" ON)
+
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
-  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+  # ccache caches compiles that use a precompiled header only with this sloppiness (its manual,
+  # "Precompiled headers"); CMake's -include of the header is the form it supports.
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CMAKE_COMMAND} -E env
+      CCACHE_SLOPPINESS=pch_defines,time_macros,include_file_mtime,include_file_ctime ${CCACHE_PROGRAM})
 endif()
 
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio)
@@ -36,8 +41,13 @@ find_package(Curses REQUIRED)
 add_library(gazedrop_flags INTERFACE)
 target_compile_options(gazedrop_flags INTERFACE -Wall -Wextra -Wpedantic)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
-  # GCC 12 warns falsely inside libstdc++ on std::string concatenation (GCC bug 105329).
-  target_compile_options(gazedrop_flags INTERFACE -Wno-restrict)
+  # GCC 12 warns falsely inside libstdc++ on std::string concatenation (GCC bugs 105329, 105651).
+  # When the headers come from a precompiled header (docs/building.md), GCC 12 no longer silences
+  # its middle-end warnings inside system headers: the same false positives then show as
+  # -Wstringop-overflow, -Wstringop-overread and -Warray-bounds in every `"literal" + std::string`,
+  # and -Wmaybe-uninitialized inside nlohmann/json. The sanitizer run checks those accesses.
+  target_compile_options(gazedrop_flags INTERFACE -Wno-restrict
+    $<$<BOOL:${GAZEDROP_PCH}>:-Wno-stringop-overflow -Wno-stringop-overread -Wno-array-bounds -Wno-maybe-uninitialized>)
 endif()
 if(GAZEDROP_NATIVE)
   target_compile_options(gazedrop_flags INTERFACE -march=native)
@@ -60,6 +70,8 @@ endif()
 target_compile_definitions(gazedrop_flags INTERFACE GAZEDROP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+include(cmake/precompiled_headers.cmake)
 
 add_subdirectory(core)
 add_subdirectory(views)

@@ -3,6 +3,7 @@
 # One source per line keeps merges of new commands trivial.
 add_library(gazedrop_app STATIC
   cli_support.cpp
+  command_table.cpp
   sample_data.cpp
   command_info.cpp
   command_import.cpp
@@ -43,6 +44,17 @@ target_include_directories(gazedrop_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(gazedrop_app PRIVATE ${CURSES_INCLUDE_DIRS})
 target_compile_definitions(gazedrop_app PRIVATE NCURSES_WIDECHAR=1)
 target_link_libraries(gazedrop_app PUBLIC gazedrop_core gazedrop_views CLI11::CLI11 ${CURSES_LIBRARIES} PRIVATE gazedrop_flags)
+gd_use_pch(gazedrop_app)
 
 add_executable(gazedrop main.cpp)
 target_link_libraries(gazedrop PRIVATE gazedrop_app gazedrop_flags)
+gd_use_pch(gazedrop)
+
+# The files that define options include CLI11, whose header alone costs seconds of compile time:
+# they are compiled as two unity sources (two, so that a 2-core build runs them side by side).
+set_target_properties(gazedrop_app PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+set_source_files_properties(command_table.cpp command_info.cpp command_import.cpp command_gaze.cpp
+                            command_gaze_compare.cpp command_gaze_eval.cpp command_gaze_train.cpp
+                            command_gaze_estimate.cpp PROPERTIES UNITY_GROUP commands_a)
+set_source_files_properties(command_review.cpp command_train.cpp command_eval.cpp command_export.cpp
+                            command_sim.cpp command_drive.cpp command_report.cpp PROPERTIES UNITY_GROUP commands_b)

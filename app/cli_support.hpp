@@ -1,11 +1,10 @@
-// Shared pieces of the headless commands: the command table, exit codes, problem printing,
-// and progress on stderr (only when stderr is a terminal).
+// Shared pieces of the headless commands: exit codes, problem printing and progress on stderr
+// (only when stderr is a terminal). The command table, which needs CLI11, is app/command_table.hpp:
+// CLI11 costs seconds of compile time in every file that includes it.
 #pragma once
 #include <functional>
 #include <string>
 #include <vector>
-
-#include <CLI/CLI.hpp>
 
 #include "core/drive/drive.hpp"
 #include "core/util/problem.hpp"
@@ -14,34 +13,7 @@ namespace gd::app {
 
 enum ExitCode { exit_ok = 0, exit_failed = 1, exit_usage = 2 };
 
-// Subcommands register here; main runs the one that was parsed.
-class CommandTable {
- public:
-  // Registers a subcommand; every one takes --quiet (no progress lines on stderr).
-  void add(CLI::App* sub, std::function<int()> run);
-  // Runs the parsed subcommand (nested ones first); returns -1 when none was given.
-  int run_parsed() const;
-
- private:
-  struct Entry { CLI::App* sub; std::function<int()> run; };
-  std::vector<Entry> entries_;
-};
-
-void add_info_command(CLI::App& app, CommandTable& table);
-void add_gaze_command(CLI::App& app, CommandTable& table);  // app/command_gaze.cpp
-void add_review_command(CLI::App& app, CommandTable& table);
-void add_import_command(CLI::App& app, CommandTable& table);
-void add_sim_command(CLI::App& app, CommandTable& table);
-void add_train_command(CLI::App& app, CommandTable& table);
-void add_eval_command(CLI::App& app, CommandTable& table);
-void add_export_command(CLI::App& app, CommandTable& table);
-void add_drive_command(CLI::App& app, CommandTable& table);  // app/command_drive.cpp
-void add_report_command(CLI::App& app, CommandTable& table);  // app/command_report.cpp
 int run_info(const std::string& path, bool json, bool deep);
-
-// The parsed command line of `sub` as "gazedrop NAME --opt value ...", for the provenance a command
-// records (a recorded drive's source, a report's header); options named in `leave_out` are left out.
-std::string command_line_of(const CLI::App& sub, const std::vector<std::string>& leave_out = {});
 
 // Runs a command body, turning library errors into messages on stderr and exit code 1.
 int guarded(const std::function<int()>& body);

@@ -6,7 +6,9 @@
 #include <filesystem>
 #include <iostream>
 
-#include "app/cli_support.hpp"
+#include <nlohmann/json.hpp>
+
+#include "app/command_table.hpp"
 #include "app/interrupt.hpp"
 #include "app/model_policy.hpp"
 #include "core/drive/drive_writer.hpp"

@@ -5,7 +5,7 @@
 #include <iostream>
 #include <map>
 
-#include "app/cli_support.hpp"
+#include "app/command_table.hpp"
 #include "app/interrupt.hpp"
 #include "core/infer/predictor.hpp"
 #include "core/train/training_set.hpp"

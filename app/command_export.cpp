@@ -4,7 +4,7 @@
 #include <iostream>
 #include <sstream>
 
-#include "app/cli_support.hpp"
+#include "app/command_table.hpp"
 #include "core/drive/dataset.hpp"
 #include "core/export/export_job.hpp"
 #include "core/gaze/estimated_gaze.hpp"

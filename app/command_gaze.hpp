@@ -5,9 +5,7 @@
 #include <optional>
 #include <string>
 
-#include <CLI/CLI.hpp>
-
-#include "app/cli_support.hpp"
+#include "app/command_table.hpp"
 
 namespace gd::app {
 

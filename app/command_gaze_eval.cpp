@@ -7,7 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "app/cli_support.hpp"
+#include "app/command_table.hpp"
 #include "app/command_gaze.hpp"
 #include "core/drive/dataset.hpp"
 #include "core/gaze/gaze_eval.hpp"

@@ -2,7 +2,7 @@
 // convert public recordings into drive folders (core/import/) and print what was done (--json: as JSON).
 #include <iostream>
 
-#include "app/cli_support.hpp"
+#include "app/command_table.hpp"
 #include "core/import/gaze_import.hpp"
 #include "core/import/udacity.hpp"
 #include "core/util/format.hpp"

@@ -4,7 +4,9 @@
 #include <iostream>
 #include <optional>
 
-#include "app/cli_support.hpp"
+#include <nlohmann/json.hpp>
+
+#include "app/command_table.hpp"
 #include "core/drive/dataset.hpp"
 #include "core/drive/drive.hpp"
 #include "core/labels/drive_summary.hpp"

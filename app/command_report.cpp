@@ -5,7 +5,9 @@
 #include <ctime>
 #include <iostream>
 
-#include "app/cli_support.hpp"
+#include <nlohmann/json.hpp>
+
+#include "app/command_table.hpp"
 #include "app/interrupt.hpp"
 #include "app/report/report_runner.hpp"
 #include "app/report/report_writer.hpp"

@@ -1,5 +1,5 @@
 // `gazedrop review PATH...`: open drives and datasets in the review TUI.
-#include "app/cli_support.hpp"
+#include "app/command_table.hpp"
 #include "app/tui/review_main.hpp"
 
 namespace gd::app {

@@ -3,7 +3,7 @@
 #include <chrono>
 #include <iostream>
 
-#include "app/cli_support.hpp"
+#include "app/command_table.hpp"
 #include "core/sim/sim_drive.hpp"
 #include "core/util/format.hpp"
 

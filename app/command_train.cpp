@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <iostream>
 
-#include "app/cli_support.hpp"
+#include "app/command_table.hpp"
 #include "app/interrupt.hpp"
 #include "core/train/trainer.hpp"
 #include "core/util/format.hpp"

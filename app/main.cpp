@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <iostream>
 
-#include "app/cli_support.hpp"
+#include "app/command_table.hpp"
 #include "app/sample_data.hpp"
 #include "app/tui/review_main.hpp"
 

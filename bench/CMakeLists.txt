@@ -15,3 +15,7 @@ add_executable(bench_tui_latency bench_tui_latency.cpp)
 target_link_libraries(bench_tui_latency PRIVATE gazedrop_app benchmark::benchmark gazedrop_flags)
 target_compile_definitions(bench_tui_latency PRIVATE GAZEDROP_BIN="$<TARGET_FILE:gazedrop>")
 add_dependencies(bench_tui_latency gazedrop)
+
+foreach(b bench_gaze bench_saliency bench_import bench_sim bench_nn bench_tui_latency)
+  gd_use_pch(${b})
+endforeach()

@@ -19,6 +19,7 @@ function(gd_part name)
   list(TRANSFORM P_USES PREPEND gd_)
   list(TRANSFORM P_USES_PRIVATE PREPEND gd_)
   target_link_libraries(gd_${name} PUBLIC gazedrop_third_party ${P_USES} PRIVATE ${P_USES_PRIVATE} gazedrop_flags)
+  gd_use_pch(gd_${name})
 endfunction()
 
 add_subdirectory(util)

@@ -4,6 +4,7 @@ include(GoogleTest)
 add_library(gazedrop_testsupport STATIC support/temp_dir.cpp)
 target_include_directories(gazedrop_testsupport PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(gazedrop_testsupport PUBLIC gazedrop_core gazedrop_fixture GTest::gtest PRIVATE gazedrop_flags)
+gd_use_test_pch(gazedrop_testsupport)
 
 # A test's time budgets are scaled in the sanitizer build (tests/support/time_scale.hpp), and so is
 # ctest's limit per test.
@@ -19,6 +20,7 @@ function(gd_test name)
   target_compile_definitions(${name} PRIVATE GAZEDROP_BIN="$<TARGET_FILE:gazedrop>"
                                              GAZEDROP_TESTDATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
                                              $<$<BOOL:${GAZEDROP_SANITIZE}>:GAZEDROP_SANITIZED>)
+  gd_use_test_pch(${name})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${gd_test_timeout})
 endfunction()
 

@@ -10,3 +10,4 @@ target_include_directories(gazedrop_views PUBLIC ${PROJECT_BINARY_DIR}/parts/vie
 target_include_directories(gazedrop_views PRIVATE ${CURSES_INCLUDE_DIRS})
 target_compile_definitions(gazedrop_views PRIVATE NCURSES_WIDECHAR=1)
 target_link_libraries(gazedrop_views PUBLIC gd_labels gd_gaze ${CURSES_LIBRARIES} PRIVATE gazedrop_flags)
+gd_use_pch(gazedrop_views)

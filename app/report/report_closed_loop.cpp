@@ -3,6 +3,8 @@
 #include <chrono>
 #include <cmath>
 
+#include <nlohmann/json.hpp>
+
 #include "app/model_policy.hpp"
 #include "core/sim/closed_loop.hpp"
 #include "core/util/problem.hpp"

@@ -6,6 +6,8 @@
 #include <map>
 #include <memory>
 
+#include <nlohmann/json.hpp>
+
 #include "app/cli_support.hpp"
 #include "app/report/report_closed_loop.hpp"
 #include "app/report/report_eval.hpp"

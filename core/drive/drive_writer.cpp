@@ -6,6 +6,7 @@
 #include <cerrno>
 #include <cmath>
 
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/util/format.hpp"

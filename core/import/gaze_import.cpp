@@ -4,6 +4,8 @@
 
 #include <algorithm>
 
+#include <nlohmann/json.hpp>
+
 #include "core/drive/drive_writer.hpp"
 #include "core/drive/drive_lock.hpp"
 #include "core/util/format.hpp"

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <nlohmann/json.hpp>
+
 namespace gd {
 
 DriveSummary summarize(const Drive& d, const Segments& segments, double window) {

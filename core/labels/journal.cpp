@@ -5,6 +5,8 @@
 
 #include <optional>
 
+#include <nlohmann/json.hpp>
+
 #include "core/util/csv.hpp"
 #include "core/util/fs.hpp"
 #include "core/util/json_parse.hpp"

@@ -4,6 +4,8 @@
 #include <cstdint>
 #include <stdexcept>
 
+#include <nlohmann/json.hpp>
+
 #include "core/drive/drive.hpp"
 
 namespace gd {

@@ -13,8 +13,10 @@ gd_part(nn SOURCES
 if(GAZEDROP_SANITIZE)
   # The sanitizer build compiles at -O1 to halve its compile time (docs/testing.md). The compute
   # kernels get -O2 all the same, instrumented like the rest: Eigen's GEMM relies on inlining that
-  # -O1 does not do, and without it the trainings of the suite run many times slower still.
+  # -O1 does not do, and without it the trainings of the suite run many times slower still. They
+  # skip the precompiled header, which is built at -O1: GCC 12 crashes (an internal compiler error
+  # in conv2d.cpp) when a file's -O level differs from its precompiled header's.
   set_source_files_properties(kernels/gemm_eigen.cpp kernels/conv2d_gemm.cpp kernels/conv_direct.cpp
                               kernels/conv_direct_avx512.cpp conv2d.cpp dense.cpp conv_transpose2d.cpp
-                              PROPERTIES COMPILE_OPTIONS -O2)
+                              PROPERTIES COMPILE_OPTIONS -O2 SKIP_PRECOMPILE_HEADERS ON)
 endif()

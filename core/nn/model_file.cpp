@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstring>
 
+#include <nlohmann/json.hpp>
+
 #include "core/nn/check.hpp"
 #include "core/util/format.hpp"
 #include "core/util/fs.hpp"

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include <nlohmann/json.hpp>
+
 #include "core/util/format.hpp"
 #include "core/util/fs.hpp"
 #include "core/util/json_parse.hpp"

@@ -7,6 +7,7 @@
 #include <atomic>
 #include <cmath>
 
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "app/report/report_runner.hpp"

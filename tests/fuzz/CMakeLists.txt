@@ -12,15 +12,21 @@ set(reader_core gd_drive gd_labels gd_gaze gd_nn gd_import gd_infer)
 add_library(gazedrop_fuzz_support STATIC fuzz_support.cpp)
 target_include_directories(gazedrop_fuzz_support PUBLIC ${PROJECT_SOURCE_DIR})  # tests/fuzz/ headers
 target_link_libraries(gazedrop_fuzz_support PUBLIC ${reader_core} PRIVATE gazedrop_flags)
+gd_use_pch(gazedrop_fuzz_support)
+# The replay driver's main(), compiled once for all the replay programs.
+add_library(gazedrop_replay_main STATIC replay_main.cpp)
+target_link_libraries(gazedrop_replay_main PRIVATE gazedrop_flags)
 
 foreach(t IN LISTS GAZEDROP_FUZZ_TARGETS)
   if(GAZEDROP_FUZZ)
     add_executable(fuzz_${t} fuzz_${t}.cpp)
     target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
     target_link_libraries(fuzz_${t} PRIVATE gazedrop_fuzz_support gazedrop_flags)
+    gd_use_pch(fuzz_${t})
   endif()
-  add_executable(replay_${t} fuzz_${t}.cpp replay_main.cpp)
-  target_link_libraries(replay_${t} PRIVATE gazedrop_fuzz_support gazedrop_flags)
+  add_executable(replay_${t} fuzz_${t}.cpp)
+  target_link_libraries(replay_${t} PRIVATE gazedrop_fuzz_support gazedrop_replay_main gazedrop_flags)
+  gd_use_pch(replay_${t})
   add_test(NAME fuzz_replay.${t} COMMAND replay_${t} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${t})
   set_tests_properties(fuzz_replay.${t} PROPERTIES TIMEOUT 120 LABELS fuzz_replay
                        ENVIRONMENT "UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1")
@@ -29,3 +35,4 @@ endforeach()
 # Writes the binary seeds of corpus/ (models and caches cannot be cut from sample_data).
 add_executable(make_fuzz_seeds make_fuzz_seeds.cpp)
 target_link_libraries(make_fuzz_seeds PRIVATE gazedrop_fuzz_support gazedrop_flags)
+gd_use_pch(make_fuzz_seeds)

@@ -1,5 +1,6 @@
 // Each edit as a pure function of (segments, edit), against hand-worked results.
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "core/labels/segments.hpp"
 

@@ -1,6 +1,7 @@
 // parse_json, the one JSON parser of every reader: depth and duplicate keys refused, nlohmann's
 // errors mapped to `file:line: field: expected ..., found ...`.
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "core/util/json_file.hpp"
 #include "core/util/json_parse.hpp"
