@@ -157,12 +157,7 @@ DrivingModel driving_model_from(const ModelFile& file, ThreadPool& pool, Problem
               "expected \"trained\" or \"initialised\" (the follow network always has weights), found \"not_trained\"");
   }
   // training, metrics, extra
-  TrainingRecord t = r.read_training(h);
-  info.data_hash = std::move(t.data_hash);
-  info.label_hash = std::move(t.label_hash);
-  info.training = std::move(t.training);
-  info.metrics = std::move(t.metrics);
-  info.extra = std::move(t.extra);
+  r.read_training(h).move_into(info);
   r.throw_if_errors();
 
   // The blobs against the architecture: every tensor of every network with weights, nothing else.

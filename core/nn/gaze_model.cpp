@@ -134,12 +134,7 @@ GazeModel gaze_model_from(const ModelFile& file, ThreadPool& pool, std::string i
     if (out->contains("activation") && (*out)["activation"].is_string() && act != "sigmoid")
       r.error("output.activation", "expected \"sigmoid\", found \"" + act + "\"");
   }
-  TrainingRecord t = r.read_training(h);
-  info.data_hash = std::move(t.data_hash);
-  info.label_hash = std::move(t.label_hash);
-  info.training = std::move(t.training);
-  info.metrics = std::move(t.metrics);
-  info.extra = std::move(t.extra);
+  r.read_training(h).move_into(info);
   r.throw_if_errors();
 
   // The tensors against the architecture: exactly the generator's, by name and shape.

@@ -4,6 +4,7 @@
 // (the input spec, the training block, layer lists, tensors) are written here once.
 #pragma once
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -29,6 +30,16 @@ struct TrainingRecord {
   nlohmann::json training = nlohmann::json::object();
   nlohmann::json metrics = nlohmann::json::object();
   nlohmann::json extra = nlohmann::json::object();
+
+  // Moves the record into a model's info (DrivingModelInfo, GazeModelInfo: the same five fields).
+  template <class Info>
+  void move_into(Info& info) && {
+    info.data_hash = std::move(data_hash);
+    info.label_hash = std::move(label_hash);
+    info.training = std::move(training);
+    info.metrics = std::move(metrics);
+    info.extra = std::move(extra);
+  }
 };
 
 class ModelReader {
