@@ -45,7 +45,8 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_L
   # When the headers come from a precompiled header (docs/building.md), GCC 12 no longer silences
   # its middle-end warnings inside system headers: the same false positives then show as
   # -Wstringop-overflow, -Wstringop-overread and -Warray-bounds in every `"literal" + std::string`,
-  # and -Wmaybe-uninitialized inside nlohmann/json. The sanitizer run checks those accesses.
+  # and -Wmaybe-uninitialized inside nlohmann/json (a std::optional<json>, which GCC 12 flags in
+  # core/labels/journal.cpp even without it). The sanitizer run checks those accesses.
   target_compile_options(gazedrop_flags INTERFACE -Wno-restrict
     $<$<BOOL:${GAZEDROP_PCH}>:-Wno-stringop-overflow -Wno-stringop-overread -Wno-array-bounds -Wno-maybe-uninitialized>)
 endif()
