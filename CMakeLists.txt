@@ -47,8 +47,11 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_L
   # -Wstringop-overflow, -Wstringop-overread and -Warray-bounds in every `"literal" + std::string`,
   # and -Wmaybe-uninitialized inside nlohmann/json (a std::optional<json>, which GCC 12 flags in
   # core/labels/journal.cpp even without it). The sanitizer run checks those accesses.
-  target_compile_options(gazedrop_flags INTERFACE -Wno-restrict
-    $<$<BOOL:${GAZEDROP_PCH}>:-Wno-stringop-overflow -Wno-stringop-overread -Wno-array-bounds -Wno-maybe-uninitialized>)
+  target_compile_options(gazedrop_flags INTERFACE -Wno-restrict)
+  if(GAZEDROP_PCH)
+    target_compile_options(gazedrop_flags INTERFACE -Wno-stringop-overflow -Wno-stringop-overread -Wno-array-bounds
+                                                    -Wno-maybe-uninitialized)
+  endif()
 endif()
 if(GAZEDROP_NATIVE)
   target_compile_options(gazedrop_flags INTERFACE -march=native)

@@ -26,8 +26,7 @@ endfunction()
 
 function(gd_use_test_pch target)
   if(GAZEDROP_PCH)
-    if(NOT TARGET gd_test_pch)
-      find_package(GTest REQUIRED)
+    if(NOT TARGET gd_test_pch)  # made on first use, in tests/, where GTest is found
       add_library(gd_test_pch OBJECT ${PROJECT_BINARY_DIR}/pch/empty.cpp)
       target_link_libraries(gd_test_pch PRIVATE gazedrop_third_party GTest::gtest gazedrop_flags)
       target_precompile_headers(gd_test_pch PRIVATE ${gd_pch_headers} <gtest/gtest.h>)
