@@ -1,8 +1,9 @@
 // Which frames train which network, and which frames validate and test (docs/training.md):
 // the follow network learns frames outside overtake segments, the overtake network frames inside;
 // frames in exclude segments are left out, recovery frames kept. Seen tracks train and validate
-// (the held-out trial of a track with several drives, else the last 15% of each drive); unseen
-// tracks test. Then the prepared inputs: every used frame decoded, cropped and resized once.
+// (a track with several drives validates on its last drive by folder name, a track with one drive
+// on its last 15%); unseen tracks test. Then the prepared inputs: every used frame decoded,
+// cropped and resized once.
 #pragma once
 #include <atomic>
 #include <cstdint>
