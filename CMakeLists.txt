@@ -19,6 +19,7 @@ option(GAZEDROP_BUILD_BENCH "Build the benchmarks" ON)
 option(GAZEDROP_FUZZ "Build the libFuzzer harnesses (clang; docs/testing.md) instead of their replay drivers" OFF)
 
 option(GAZEDROP_PCH "Precompile the third-party headers that most files include (docs/building.md)" ON)
+option(GAZEDROP_UNITY "Compile the part libraries and the test programs four sources at a time (docs/building.md)" ON)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)

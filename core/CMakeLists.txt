@@ -20,6 +20,8 @@ function(gd_part name)
   list(TRANSFORM P_USES_PRIVATE PREPEND gd_)
   target_link_libraries(gd_${name} PUBLIC gazedrop_third_party ${P_USES} PRIVATE ${P_USES_PRIVATE} gazedrop_flags)
   gd_use_pch(gd_${name})
+  # Four sources per compile (docs/building.md); a source with flags of its own compiles alone.
+  set_target_properties(gd_${name} PROPERTIES UNITY_BUILD ${GAZEDROP_UNITY} UNITY_BUILD_BATCH_SIZE 4)
 endfunction()
 
 add_subdirectory(util)

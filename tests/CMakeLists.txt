@@ -21,6 +21,9 @@ function(gd_test name)
                                              GAZEDROP_TESTDATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
                                              $<$<BOOL:${GAZEDROP_SANITIZE}>:GAZEDROP_SANITIZED>)
   gd_use_test_pch(${name})
+  # Four test files per compile: each compile of a test file spends about a second loading the
+  # precompiled header and parsing the project's headers before its own code (docs/building.md).
+  set_target_properties(${name} PROPERTIES UNITY_BUILD ${GAZEDROP_UNITY} UNITY_BUILD_BATCH_SIZE 4)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${gd_test_timeout})
 endfunction()
 

@@ -13,18 +13,8 @@ namespace gd {
 
 namespace {
 
-struct Axes {
-  cv::Rect r;
-  double x0, x1, y0, y1;
-  int px(double x) const { return r.x + static_cast<int>(std::lround((x - x0) / (x1 - x0) * r.width)); }
-  int py(double y) const { return r.y + r.height - static_cast<int>(std::lround((y - y0) / (y1 - y0) * r.height)); }
-};
-
-std::string tick_label(double v, double step) {
-  const double a = std::fabs(step);
-  const int decimals = a >= 1 ? 0 : a >= 0.1 ? 1 : a >= 0.01 ? 2 : a >= 0.001 ? 3 : a >= 1e-4 ? 4 : 5;
-  return fixed(v, decimals);
-}
+using Axes = style::PlotArea;
+using style::tick_label;
 
 // The y range over every finite value and its error bar, padded, with 0 included when the data
 // stay within 30% of it (so that bars and small differences are not exaggerated).

@@ -39,4 +39,10 @@ std::string value(double v, int decimals, bool sign) {
   return (sign && v >= 0 ? "+" : "") + fixed(v, decimals);
 }
 
+std::string tick_label(double v, double step) {
+  const double a = std::fabs(step);
+  const int decimals = a >= 1 ? 0 : a >= 0.1 ? 1 : a >= 0.01 ? 2 : a >= 0.001 ? 3 : a >= 1e-4 ? 4 : 5;
+  return fixed(v, decimals);
+}
+
 }  // namespace gd::style

@@ -1,6 +1,7 @@
 // The look shared by every exported image: one colour-blind-safe palette (Okabe & Ito, as BGR),
 // Hershey text in ASCII with a backing box for legibility, and small drawing helpers.
 #pragma once
+#include <cmath>
 #include <string>
 
 #include <opencv2/core.hpp>
@@ -30,5 +31,15 @@ void label(cv::Mat& img, const std::string& s, cv::Point org, double scale, cons
 void blend_rect(cv::Mat& img, cv::Rect r, const cv::Scalar& colour, double alpha);
 // "n/a" for NaN, else fixed decimals with an optional sign.
 std::string value(double v, int decimals, bool sign = false);
+
+// A plot's data area: data (x, y) in [x0, x1] x [y0, y1] to pixels of `r` (y up).
+struct PlotArea {
+  cv::Rect r;
+  double x0, x1, y0, y1;
+  int px(double x) const { return r.x + static_cast<int>(std::lround((x - x0) / (x1 - x0) * r.width)); }
+  int py(double y) const { return r.y + r.height - static_cast<int>(std::lround((y - y0) / (y1 - y0) * r.height)); }
+};
+// An axis tick's label at a tick spacing of `step`: as many decimals as the spacing needs (0 to 5).
+std::string tick_label(double v, double step);
 
 }  // namespace gd::style

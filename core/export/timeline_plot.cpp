@@ -26,17 +26,8 @@ std::vector<double> nice_ticks(double lo, double hi, int count) {
 
 namespace {
 
-struct Panel {
-  cv::Rect r;  // plot area (inside the axes)
-  double x0, x1, y0, y1;
-  int px(double x) const { return r.x + static_cast<int>(std::lround((x - x0) / (x1 - x0) * r.width)); }
-  int py(double y) const { return r.y + r.height - static_cast<int>(std::lround((y - y0) / (y1 - y0) * r.height)); }
-};
-
-std::string tick_label(double v, double step) {
-  int decimals = step >= 1 ? 0 : step >= 0.1 ? 1 : step >= 0.01 ? 2 : 3;
-  return fixed(v, decimals);
-}
+using Panel = style::PlotArea;  // the plot area, inside the axes
+using style::tick_label;
 
 // A rotated axis label, centred on the panel's height, with its left edge at x.
 void vertical_label(cv::Mat& img, const Panel& p, const std::string& label, int x, const cv::Scalar& colour) {

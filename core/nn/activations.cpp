@@ -7,11 +7,6 @@
 
 namespace gd::nn {
 
-// Rows per task for element-wise work: about 32k floats per task.
-static int rows_grain(std::size_t per_row) {
-  return static_cast<int>(std::max<std::size_t>(1, 32768 / std::max<std::size_t>(per_row, 1)));
-}
-
 void ReLU::forward(ConstTensor in, Tensor out, ThreadPool& pool) {
   GD_CHECK(out.shape == in.shape, "relu output shape");
   const std::size_t per = in.shape.sample_size();

@@ -3,13 +3,9 @@
 #include <algorithm>
 
 #include "core/nn/check.hpp"
+#include "core/nn/kernels/gemm.hpp"
 
 namespace gd::nn {
-
-// A group of samples is made wide enough that one GEMM has at least this many columns, but a batch
-// gives at least 4 groups (work for both cores). Groups depend on the batch size only.
-static constexpr int min_gemm_columns = 512;
-static constexpr int max_group = 32;
 
 Conv2D::Conv2D(ParameterArena& arena, const std::string& name, int in_channels, int out_channels, int kernel,
                int stride)
@@ -39,8 +35,7 @@ Shape Conv2D::output_shape(const Shape& in) const {
 }
 
 int Conv2D::group_size(const kernels::ConvGeometry& g, int batch) const {
-  int want = (min_gemm_columns + g.pixels() - 1) / g.pixels();
-  return std::max(1, std::min({want, max_group, (batch + 3) / 4}));
+  return kernels::gemm_group_size(g.pixels(), batch);
 }
 
 void Conv2D::ensure_workspaces(const kernels::ConvGeometry& g, int threads, int group, bool backward) {

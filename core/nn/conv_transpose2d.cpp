@@ -8,10 +8,6 @@
 
 namespace gd::nn {
 
-// As Conv2D: a group is wide enough for a GEMM of >= 512 columns, and a batch gives >= 4 groups.
-static constexpr int min_gemm_columns = 512;
-static constexpr int max_group = 32;
-
 namespace {
 
 // The input columns [lo, hi] whose stamp column kw lands inside the output: 0 <= iw*s - p + kw < OW.
@@ -70,8 +66,7 @@ void gather(const ConvTransposeGeometry& g, const float* dy, float* col, int ld,
 }
 
 int group_size(const ConvTransposeGeometry& g, int batch) {
-  const int want = (min_gemm_columns + g.pixels() - 1) / g.pixels();
-  return std::max(1, std::min({want, max_group, (batch + 3) / 4}));
+  return kernels::gemm_group_size(g.pixels(), batch);
 }
 
 // The group's inputs side by side: xg (Cin x count*P); one sample is used in place.

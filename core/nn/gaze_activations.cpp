@@ -9,11 +9,6 @@ namespace gd::nn {
 
 namespace {
 
-// Samples per task: about 32k floats per task (as activations.cpp).
-int rows_grain(std::size_t per_row) {
-  return static_cast<int>(std::max<std::size_t>(1, 32768 / std::max<std::size_t>(per_row, 1)));
-}
-
 // fn(x, count, y) over the batch in fixed blocks of samples.
 template <class F>
 void elementwise(ConstTensor in, Tensor out, ThreadPool& pool, F&& fn) {

@@ -55,13 +55,13 @@ std::string hex32(std::uint32_t v) {
   return buf;
 }
 
+}  // namespace
+
 std::string shape_str(const std::vector<std::int64_t>& shape) {
   std::string s = "[";
   for (std::size_t i = 0; i < shape.size(); ++i) s += (i ? "," : "") + std::to_string(shape[i]);
   return s + "]";
 }
-
-}  // namespace
 
 std::string encode_model_file(const nlohmann::json& header, std::span<const TensorRef> tensors) {
   GD_CHECK(header.is_object() && !header.contains("tensors"), "the model header is an object without \"tensors\"");

@@ -31,6 +31,9 @@ struct TensorRef {
   const float* values = nullptr;
 };
 
+// A shape as messages print it: "[24,1,5,5]".
+std::string shape_str(const std::vector<std::int64_t>& shape);
+
 // A tensor of a file that was read: where its values are in the blob.
 struct StoredTensor {
   std::string name;

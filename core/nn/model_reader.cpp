@@ -4,14 +4,6 @@
 
 namespace gd::nn {
 
-namespace {
-std::string shape_str(const std::vector<std::int64_t>& shape) {
-  std::string s = "[";
-  for (std::size_t i = 0; i < shape.size(); ++i) s += (i ? "," : "") + std::to_string(shape[i]);
-  return s + "]";
-}
-}  // namespace
-
 const ModelReader::json* ModelReader::get(const json& obj, const std::string& key, const std::string& field,
                                           json::value_t type, const char* expected, bool required) {
   if (!obj.is_object() || !obj.contains(key)) {

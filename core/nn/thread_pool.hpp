@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <atomic>
 #include <condition_variable>
+#include <cstddef>
 #include <cstdint>
 #include <mutex>
 #include <thread>
@@ -16,6 +17,11 @@
 #include <vector>
 
 namespace gd::nn {
+
+// Rows per task of element-wise work over rows of `per_row` floats: about 32k floats per task.
+inline int rows_grain(std::size_t per_row) {
+  return static_cast<int>(std::max<std::size_t>(1, 32768 / std::max<std::size_t>(per_row, 1)));
+}
 
 class ThreadPool {
  public:

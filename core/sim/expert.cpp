@@ -3,15 +3,10 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/sim/sim_math.hpp"
+
 namespace gd::sim {
 
-namespace {
-constexpr double deg = M_PI / 180.0;
-double smooth(double u) {
-  u = std::clamp(u, 0.0, 1.0);
-  return u * u * u * (10 - 15 * u + 6 * u * u);  // minimum-jerk profile
-}
-}  // namespace
 
 const char* to_string(Manoeuvre m) {
   switch (m) {
@@ -63,7 +58,7 @@ double ExpertDriver::planned_lateral(double s) const {
   switch (intent_.manoeuvre) {
     case Manoeuvre::change_out:
     case Manoeuvre::change_back:
-      return change_from_ + (change_to_ - change_from_) * smooth((s - change_s0_) / change_length_);
+      return change_from_ + (change_to_ - change_from_) * minimum_jerk((s - change_s0_) / change_length_);
     case Manoeuvre::pass:
     case Manoeuvre::keep_lane:
       return Lanes::centre(intent_.target_lane);

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "core/sim/scenery.hpp"
+#include "core/sim/sim_math.hpp"
 
 namespace gd::sim {
 
@@ -29,10 +30,6 @@ constexpr double kBlinkInterval = 3.5, kBlinkMin = 0.1, kBlinkMax = 0.25;  // s:
 constexpr double kLossInterval = 60, kLossMin = 0.15, kLossMax = 0.6;      // s
 constexpr double kDropout = 0.004;     // single lost samples
 
-double smooth(double u) {
-  u = std::clamp(u, 0.0, 1.0);
-  return u * u * u * (10 - 15 * u + 6 * u * u);
-}
 
 bool in_view(double x, double y) { return x > 0.01 && x < 0.99 && y > 0.01 && y < 0.99; }
 
@@ -316,7 +313,7 @@ void GazeModel::sample(const Scenario& sc, const DriverIntent& intent) {
     fixation_durations_.push_back(fixation_end_ - fixation_start_);
   }
   if (t < fixation_start_) {
-    const double u = smooth((t - saccade_start_) / std::max(1e-6, fixation_start_ - saccade_start_));
+    const double u = minimum_jerk((t - saccade_start_) / std::max(1e-6, fixation_start_ - saccade_start_));
     gx_ = sx0_ + (px - sx0_) * u;
     gy_ = sy0_ + (py - sy0_) * u;
     ex_ = px;  // the saccade lands on the target where it is then

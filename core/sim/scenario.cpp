@@ -4,14 +4,13 @@
 #include <cmath>
 
 #include "core/sim/renderer.hpp"
+#include "core/sim/sim_math.hpp"
 #include "core/util/format.hpp"
 #include "core/util/problem.hpp"
 
 namespace gd::sim {
 
 namespace {
-
-constexpr double deg = M_PI / 180.0;
 
 double wrap_angle(double a) {
   while (a > M_PI) a -= 2 * M_PI;

@@ -4,12 +4,11 @@
 #include <cmath>
 
 #include "core/sim/rng.hpp"
+#include "core/sim/sim_math.hpp"
 
 namespace gd::sim {
 
 namespace {
-
-constexpr double deg = M_PI / 180.0;
 
 std::vector<SkylineProfile> make_skyline(const TrackStyle& style) {
   std::vector<SkylineProfile> out;

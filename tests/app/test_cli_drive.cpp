@@ -8,6 +8,7 @@
 #include "core/infer/predictor.hpp"
 #include "core/labels/label_store.hpp"
 #include "core/util/csv.hpp"
+#include "tests/support/cli.hpp"
 #include "tests/support/temp_dir.hpp"
 #include "tools/fixture_drive.hpp"
 
@@ -16,10 +17,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-test::RunResult gazedrop(const std::string& args, const std::string& env = "") {
-  return test::run(env + std::string(GAZEDROP_BIN) + " " + args);
-}
-std::string q(const fs::path& p) { return test::shell_quote(p.string()); }
+using test::gazedrop;
+using test::q;
 
 }  // namespace
 

@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "tests/support/cli.hpp"
 #include "tests/support/temp_dir.hpp"
 #include "tools/fixture_drive.hpp"
 
@@ -14,7 +15,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-test::RunResult gazedrop(const std::string& args) { return test::run(std::string(GAZEDROP_BIN) + " " + args); }
+using test::gazedrop;
 
 std::vector<std::string> listing(const fs::path& dir) {
   std::vector<std::string> out;

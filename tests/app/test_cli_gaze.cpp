@@ -11,6 +11,7 @@
 #include "core/gaze/gaze_eval.hpp"
 #include "core/gaze/saliency_metrics.hpp"
 #include "core/util/format.hpp"
+#include "tests/support/cli.hpp"
 #include "tests/support/temp_dir.hpp"
 #include "tools/fixture_drive.hpp"
 
@@ -19,8 +20,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-test::RunResult gazedrop(const std::string& args) { return test::run(std::string(GAZEDROP_BIN) + " " + args); }
-std::string q(const fs::path& p) { return test::shell_quote(p.string()); }
+using test::gazedrop;
+using test::q;
 
 struct CompareFiles : ::testing::Test {
   test::TempDir tmp;

@@ -8,6 +8,7 @@
 
 #include "core/util/fs.hpp"
 #include "core/util/hash.hpp"
+#include "tests/support/cli.hpp"
 #include "tests/support/temp_dir.hpp"
 #include "tools/fixture_drive.hpp"
 
@@ -17,8 +18,8 @@ using nlohmann::json;
 
 namespace {
 
-test::RunResult gazedrop(const std::string& args) { return test::run(std::string(GAZEDROP_BIN) + " " + args); }
-std::string q(const fs::path& p) { return test::shell_quote(p.string()); }
+using test::gazedrop;
+using test::q;
 
 const std::string kTiny = " --size 64x32 --widths 4,6,8,8,8 --batch 8 --threads 1 ";
 

@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "tests/support/cli.hpp"
 #include "tests/support/temp_dir.hpp"
 #include "tools/fixture_drive.hpp"
 
@@ -15,8 +16,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-test::RunResult gazedrop(const std::string& args) { return test::run(std::string(GAZEDROP_BIN) + " " + args); }
-std::string q(const fs::path& p) { return test::shell_quote(p.string()); }
+using test::gazedrop;
+using test::q;
 
 struct CliTrainTest : ::testing::Test {
   test::TempDir tmp;
@@ -111,8 +112,6 @@ TEST_F(CliTrainTest, InitKeepsTheVariantAndEvalWritesNothing) {
   EXPECT_EQ(before, after);
 }
 
-}  // namespace
-
 TEST_F(CliTrainTest, WarnsWhenTheNetworkEndsNearTheZeroBaseline) {
   // A learning rate too small to move the weights: the network stays near its initial, almost
   // constant output, whose error is about that of always steering 0.
@@ -126,8 +125,6 @@ TEST_F(CliTrainTest, WarnsWhenTheNetworkEndsNearTheZeroBaseline) {
   ASSERT_EQ(good.exit_code, 0) << good.err;
   EXPECT_EQ(good.err.find("always steering 0"), std::string::npos) << good.err;
 }
-
-namespace {
 
 // A --gaze-model the user names must load, whether the variant uses it or not.
 TEST(CliGazeModelOption, TrainAndEvalRefuseAGazeModelThatDoesNotLoad) {

@@ -42,8 +42,6 @@ struct HostileDrive : ::testing::Test {
 
 bool has(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
-}  // namespace
-
 // 10^12 frames claimed ended in std::bad_alloc (no file, no line); 10^7 with 40 rows listed ten
 // million missing frames (and 10^9 took 30 s at 1.7 GB): nothing is sized by a claim that the
 // folder does not back.
@@ -157,3 +155,5 @@ TEST(HostileDataset, ModelPathsMustStayInsideTheDataset) {
   Problems p;
   EXPECT_EQ(*Dataset::open(tmp.path(), p).model_path(), tmp.path() / "models/../models/a.gdm");
 }
+
+}  // namespace

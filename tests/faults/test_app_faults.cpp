@@ -21,6 +21,7 @@
 #include "core/gaze/gaze_cache.hpp"
 #include "core/infer/result_cache.hpp"
 #include "core/labels/label_store.hpp"
+#include "tests/support/cli.hpp"
 #include "tests/support/temp_dir.hpp"
 #include "tests/support/time_scale.hpp"
 #include "tools/fixture_drive.hpp"
@@ -30,8 +31,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string q(const fs::path& p) { return test::shell_quote(p.string()); }
-test::RunResult gazedrop(const std::string& args) { return test::run(std::string(GAZEDROP_BIN) + " " + args); }
+using test::q;
+using test::gazedrop;
 
 // A dataset of one fixture drive and a trained model, made once and copied for each round.
 const fs::path& template_dataset() {

@@ -8,6 +8,7 @@
 
 #include "core/import/gaze_import.hpp"
 #include "core/util/problem.hpp"
+#include "tests/support/cli.hpp"
 #include "tests/support/temp_dir.hpp"
 
 namespace gd::test {

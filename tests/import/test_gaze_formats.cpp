@@ -21,7 +21,6 @@ void expect_sample(const RawGazeSample& s, double t, bool valid, float x = NAN, 
   }
 }
 
-bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 
 // ---------------------------------------------------------------- Pupil
 

@@ -13,8 +13,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
-
 RawGaze raw_of(std::vector<std::pair<double, long>> t_index, std::string index_column = "world_index") {
   RawGaze g;
   g.index_column = std::move(index_column);

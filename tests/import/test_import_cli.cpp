@@ -15,10 +15,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-RunResult gazedrop(const std::string& args) { return run(std::string(GAZEDROP_BIN) + " " + args); }
-std::string q(const fs::path& p) { return shell_quote(p.string()); }
-bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
-
 // A four-frame Udacity recording: rec/driving_log.csv and rec/IMG/center_*.jpg.
 fs::path write_recording(const TempDir& tmp) {
   fs::path rec = tmp / "rec";

@@ -16,8 +16,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
-
 const char* kStamps[] = {"2016_12_01_13_30_48_287", "2016_12_01_13_30_48_387", "2016_12_01_13_30_48_490",
                          "2016_12_01_13_30_48_590"};
 

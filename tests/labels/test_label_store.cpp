@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include "core/labels/label_store.hpp"
+#include "tests/labels/segment_kinds.hpp"
 #include "tests/support/temp_dir.hpp"
 
 using namespace gd;
@@ -12,7 +13,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const SegmentKind OT = SegmentKind::overtake, EX = SegmentKind::exclude;
+using test::EX;
+using test::OT;
 const std::vector<bool> kButton = [] {
   std::vector<bool> b(100, false);
   for (int i = 20; i < 30; ++i) b[i] = true;

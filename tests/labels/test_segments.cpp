@@ -3,12 +3,14 @@
 #include <nlohmann/json.hpp>
 
 #include "core/labels/segments.hpp"
+#include "tests/labels/segment_kinds.hpp"
 
 using namespace gd;
 
 namespace {
 
-const SegmentKind OT = SegmentKind::overtake, EX = SegmentKind::exclude;
+using test::EX;
+using test::OT;
 
 TEST(Segments, FromButtonRuns) {
   std::vector<bool> b = {0, 1, 1, 0, 0, 1, 1, 1, 0, 1};

@@ -27,6 +27,12 @@ double check_tensor(const std::string& name, const float* got, const float* want
 cv::Mat random_gaze_map(int h, int w, std::uint64_t seed);
 
 // A gaze network small enough for fast tests (the smallest legal size, 32 x 64).
+inline double dot(const std::vector<double>& a, const std::vector<double>& b) {
+  double s = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) s += a[i] * b[i];
+  return s;
+}
+
 inline GazeNetConfig tiny_gaze_config() {
   GazeNetConfig c;
   c.height = 32;

@@ -18,15 +18,16 @@ using nlohmann::json;
 
 namespace {
 
-GazeNetConfig tiny() {
+// The tiny test network as a gaze model file keeps it.
+GazeNetConfig tiny_stored() {
   GazeNetConfig c = test::tiny_gaze_config();
   c.disc_widths = GazeNetConfig{}.disc_widths;  // the file keeps the generator only
   return c;
 }
 
-GazeModelInfo sample_info() {
+GazeModelInfo sample_gaze_info() {
   GazeModelInfo info;
-  info.config = tiny();
+  info.config = tiny_stored();
   info.input = gaze_input_spec(info.config);
   info.data_hash = "0123456789abcdef";
   info.label_hash = "fedcba9876543210";
@@ -49,8 +50,8 @@ struct GazeModelFile : ::testing::Test {
   gd::test::TempDir tmp;
   ThreadPool pool{2};
   std::filesystem::path path = tmp / "gaze.gdm";
-  GazeModelInfo info = sample_info();
-  GazeGenerator generator{pool, tiny(), 42};
+  GazeModelInfo info = sample_gaze_info();
+  GazeGenerator generator{pool, tiny_stored(), 42};
   void SetUp() override { save_gaze_model(path, info, generator); }
 
   // The file with its header edited (and the generator's tensors, optionally edited too).
@@ -73,8 +74,8 @@ struct GazeModelFile : ::testing::Test {
 
 TEST_F(GazeModelFile, RoundTripKeepsEverythingAndComputesTheSameMaps) {
   GazeModel m = load_gaze_model(path, pool);
-  EXPECT_EQ(m.info.config, tiny());
-  EXPECT_EQ(m.info.input, gaze_input_spec(tiny()));
+  EXPECT_EQ(m.info.config, tiny_stored());
+  EXPECT_EQ(m.info.input, gaze_input_spec(tiny_stored()));
   EXPECT_EQ(m.info.data_hash, info.data_hash);
   EXPECT_EQ(m.info.label_hash, info.label_hash);
   EXPECT_EQ(m.info.training, info.training);
@@ -97,7 +98,7 @@ TEST_F(GazeModelFile, RoundTripKeepsEverythingAndComputesTheSameMaps) {
   ConstTensor got = m.generator->predict({x.data(), m.generator->input_shape(3)});
   EXPECT_TRUE(std::equal(w.begin(), w.end(), got.data));
   // Another model (other weights) has another identity.
-  GazeGenerator other(pool, tiny(), 43);
+  GazeGenerator other(pool, tiny_stored(), 43);
   save_gaze_model(tmp / "other.gdm", info, other);
   EXPECT_NE(gaze_model_identity(tmp / "other.gdm"), m.identity);
 }

@@ -19,6 +19,7 @@
 #include "tests/nn/nn_test_support.hpp"
 
 using namespace gd::nn;
+using gd::nn::test::dot;
 using gd::nn::test::random_vector;
 
 namespace {
@@ -204,12 +205,6 @@ std::vector<double> reference_discriminator(const GazeNetConfig& c, const Params
     lrelu(cur);
   }
   return cur.v;
-}
-
-double dot(const std::vector<double>& a, const std::vector<double>& b) {
-  double s = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) s += a[i] * b[i];
-  return s;
 }
 
 // The float network's gradient of L = sum(r * y) against central differences of the double reference,

@@ -36,6 +36,7 @@
 #include "tests/nn/nn_test_support.hpp"
 
 using namespace gd::nn;
+using gd::nn::test::dot;
 using gd::nn::test::nmse;
 using gd::nn::test::random_vector;
 
@@ -312,12 +313,6 @@ void reference_backward(const LayerCase& c, const Instance& inst, const std::vec
       break;
     }
   }
-}
-
-double dot(const std::vector<double>& a, const std::vector<double>& b) {
-  double s = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) s += a[i] * b[i];
-  return s;
 }
 
 // clang-format off

@@ -51,7 +51,7 @@ std::string raw_model_file(const std::string& header_json, const std::string& bl
 
 void fix_crc(std::string& bytes) { put_u32_at(bytes, bytes.size() - 4, gd::crc32(bytes.data(), bytes.size() - 4)); }
 
-DrivingModelInfo sample_info() {
+DrivingModelInfo sample_driving_info() {
   DrivingModelInfo info;
   info.variant = DropoutVariant::estimated;
   info.dp = 0.7f;
@@ -85,7 +85,7 @@ class ModelFileTest : public ::testing::Test {
   ModelFileTest() : follow(pool, 1), overtake(pool, 2) {}
   std::filesystem::path saved() {
     auto p = dir / "model.gdm";
-    save_driving_model(p, sample_info(), follow, &overtake);
+    save_driving_model(p, sample_driving_info(), follow, &overtake);
     return p;
   }
   std::vector<TensorRef> refs(const PilotNet& net, const std::string& prefix) {
@@ -132,7 +132,7 @@ TEST_F(ModelFileTest, RoundTripKeepsEveryTensorAndHeaderField) {
   EXPECT_FALSE(same(*m.follow, overtake));
   EXPECT_EQ(&m.network_for(true), m.overtake.get());
   EXPECT_EQ(&m.network_for(false), m.follow.get());
-  const DrivingModelInfo want = sample_info();
+  const DrivingModelInfo want = sample_driving_info();
   EXPECT_EQ(m.info.variant, want.variant);
   EXPECT_FLOAT_EQ(m.info.dp, want.dp);
   EXPECT_DOUBLE_EQ(m.info.input.crop_top, 0.4);
@@ -155,7 +155,7 @@ TEST_F(ModelFileTest, RoundTripKeepsEveryTensorAndHeaderField) {
 }
 
 TEST_F(ModelFileTest, NotTrainedOvertakeIsStoredWithoutTensorsAndFollowServes) {
-  DrivingModelInfo info = sample_info();
+  DrivingModelInfo info = sample_driving_info();
   info.overtake = {NetworkStatus::not_trained, 12, "12 frames < 200"};
   auto p = dir / "m.gdm";
   save_driving_model(p, info, follow, nullptr);
@@ -289,7 +289,7 @@ TEST_F(ModelFileTest, NonFiniteValuesAreRefused) {
 }
 
 TEST_F(ModelFileTest, HeaderThatDoesNotDescribeADrivingModelIsRefused) {
-  const json h = driving_model_header(sample_info());
+  const json h = driving_model_header(sample_driving_info());
   auto edited = [&](const std::string& name, const std::function<void(json&)>& edit) {
     json j = h;
     edit(j);
@@ -325,7 +325,7 @@ TEST_F(ModelFileTest, HeaderThatDoesNotDescribeADrivingModelIsRefused) {
 }
 
 TEST_F(ModelFileTest, BlobsThatDoNotMatchTheArchitectureAreRefused) {
-  const json h = driving_model_header(sample_info());
+  const json h = driving_model_header(sample_driving_info());
   {
     auto t = both();
     t.erase(t.begin() + 5);  // follow/conv3.bias
@@ -359,7 +359,7 @@ TEST_F(ModelFileTest, BlobsThatDoNotMatchTheArchitectureAreRefused) {
 TEST_F(ModelFileTest, WritesAreAtomicReplacements) {
   auto p = saved();
   const std::string first = slurp(p);
-  DrivingModelInfo info = sample_info();
+  DrivingModelInfo info = sample_driving_info();
   info.metrics = {{"val_mse", 0.5}};
   save_driving_model(p, info, follow, &overtake);
   EXPECT_NE(slurp(p), first);
@@ -371,8 +371,6 @@ TEST_F(ModelFileTest, WritesAreAtomicReplacements) {
   EXPECT_EQ(files, 1);  // no temporary left behind
   EXPECT_THROW(save_driving_model(dir / "no" / "such" / "dir.gdm", info, follow, &overtake), gd::IoError);
 }
-
-}  // namespace
 
 // A tensor offset near 2^64 passed `offset + bytes > blob_len` by wrap-around: 2^64 - 8064 read far
 // outside the buffer (ASan: heap-buffer-overflow in ModelFile::parse) and 2^64 - 4 loaded silently
@@ -431,3 +429,5 @@ TEST_F(ModelFileTest, NeverEndingAndHugeFilesAreRefusedBeforeTheyAreRead) {
   EXPECT_THROW(read_model_file_bytes(dir / "claims.gdm"), InputError);
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 0.5);
 }
+
+}  // namespace

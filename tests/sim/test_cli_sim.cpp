@@ -9,6 +9,7 @@
 
 #include "core/drive/dataset.hpp"
 #include "core/drive/drive.hpp"
+#include "tests/support/cli.hpp"
 #include "tests/support/temp_dir.hpp"
 
 using namespace gd;
@@ -16,7 +17,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-test::RunResult gazedrop(const std::string& args) { return test::run(std::string(GAZEDROP_BIN) + " " + args); }
+using test::gazedrop;
 
 std::map<std::string, std::string> tree(const fs::path& dir) {
   std::map<std::string, std::string> files;

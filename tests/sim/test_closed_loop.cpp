@@ -13,7 +13,7 @@ using namespace gd::sim;
 
 namespace {
 
-ClosedLoopConfig config(const std::string& track, double km, TrafficDensity traffic, int episodes = 1) {
+ClosedLoopConfig closed_loop_config(const std::string& track, double km, TrafficDensity traffic, int episodes = 1) {
   ClosedLoopConfig c;
   c.track = track;
   c.km = km;
@@ -46,7 +46,7 @@ double predicted_lane_exit(const Road& road, const VehicleSpec& spec, double sta
 
 TEST(ClosedLoop, TheExpertMakesNoInfractionOnAnyTrack) {
   for (const auto& name : track_names()) {
-    const auto episodes = run_closed_loop(config(name, 2, TrafficDensity::light, 2), expert_policy());
+    const auto episodes = run_closed_loop(closed_loop_config(name, 2, TrafficDensity::light, 2), expert_policy());
     ASSERT_EQ(episodes.size(), 2u);
     for (const EpisodeResult& e : episodes) {
       EXPECT_TRUE(e.infractions.empty()) << name << " episode " << e.episode << ": " << e.infractions.size()
@@ -64,7 +64,7 @@ TEST(ClosedLoop, TheExpertMakesNoInfractionOnAnyTrack) {
 }
 
 TEST(ClosedLoop, TheExpertOvertakesSuccessfullyInTraffic) {
-  const auto episodes = run_closed_loop(config("T1", 3, TrafficDensity::light, 2), expert_policy());
+  const auto episodes = run_closed_loop(closed_loop_config("T1", 3, TrafficDensity::light, 2), expert_policy());
   const ClosedLoopSummary s = summarise(episodes);
   EXPECT_GE(s.overtakes_started, 2);
   // An attempt still under way when the episode ends is neither a success nor an infraction.
@@ -74,7 +74,7 @@ TEST(ClosedLoop, TheExpertOvertakesSuccessfullyInTraffic) {
 
 TEST(ClosedLoop, StraightAheadLeavesTheLaneWhereTheGeometryPredicts) {
   for (const std::string name : {"T5", "T3"}) {
-    ClosedLoopConfig c = config(name, 1.5, TrafficDensity::none);
+    ClosedLoopConfig c = closed_loop_config(name, 1.5, TrafficDensity::none);
     c.seed = 9;
     const EpisodeResult r = run_episode(c, 0, zero_policy());
     ASSERT_GE(r.infractions.size(), 3u) << name << ": a straight car on a winding road leaves its lane";
@@ -95,7 +95,7 @@ TEST(ClosedLoop, StraightAheadLeavesTheLaneWhereTheGeometryPredicts) {
 }
 
 TEST(ClosedLoop, TheSameConfigGivesTheSameEpisodes) {
-  ClosedLoopConfig c = config("T2", 0.5, TrafficDensity::dense, 2);
+  ClosedLoopConfig c = closed_loop_config("T2", 0.5, TrafficDensity::dense, 2);
   // A policy that weaves, so that infractions and overtakes both happen.
   auto weave = [](const PolicyFrame& f) { return f.expert_steering() + 1.5 * std::sin(0.7 * f.t()); };
   const auto a = run_closed_loop(c, weave), b = run_closed_loop(c, weave);
@@ -134,7 +134,7 @@ TEST(ClosedLoop, SummaryFollowsTheDefinitions) {
 }
 
 TEST(ClosedLoop, TheViewIsRenderedOnlyWhenAPolicyLooks) {
-  ClosedLoopConfig c = config("T4", 0.2, TrafficDensity::light);
+  ClosedLoopConfig c = closed_loop_config("T4", 0.2, TrafficDensity::light);
   long rendered = 0;
   run_episode(c, 0, zero_policy(), [&](const EpisodeResult&, const ClosedLoopFrame& f) { rendered += f.input.rendered(); });
   EXPECT_EQ(rendered, 0);
@@ -148,8 +148,8 @@ TEST(ClosedLoop, TheViewIsRenderedOnlyWhenAPolicyLooks) {
 }
 
 TEST(ClosedLoop, RefusesABadConfiguration) {
-  ClosedLoopConfig c = config("T9", 2, TrafficDensity::none);
+  ClosedLoopConfig c = closed_loop_config("T9", 2, TrafficDensity::none);
   EXPECT_THROW(run_closed_loop(c, zero_policy()), gd::InputError);
-  c = config("T1", 0, TrafficDensity::none);
+  c = closed_loop_config("T1", 0, TrafficDensity::none);
   EXPECT_THROW(run_closed_loop(c, zero_policy()), gd::InputError);
 }

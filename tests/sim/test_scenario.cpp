@@ -10,7 +10,7 @@
 using namespace gd::sim;
 
 namespace {
-ScenarioConfig config(const char* track, TrafficDensity traffic = TrafficDensity::none) {
+ScenarioConfig scenario_config(const char* track, TrafficDensity traffic = TrafficDensity::none) {
   ScenarioConfig c;
   c.track = track;
   c.seed = 5;
@@ -22,7 +22,7 @@ ScenarioConfig config(const char* track, TrafficDensity traffic = TrafficDensity
 }  // namespace
 
 TEST(Scenario, SameConfigAndCommandsGiveTheSameStatesAndPixels) {
-  Scenario a(config("T2", TrafficDensity::dense)), b(config("T2", TrafficDensity::dense));
+  Scenario a(scenario_config("T2", TrafficDensity::dense)), b(scenario_config("T2", TrafficDensity::dense));
   cv::Mat ia, ib;
   for (int i = 0; i < 60; ++i) {
     const double cmd = 0.4 * std::sin(i * 0.1);
@@ -39,7 +39,7 @@ TEST(Scenario, SameConfigAndCommandsGiveTheSameStatesAndPixels) {
   EXPECT_EQ(cv::norm(ia, ib, cv::NORM_INF), 0);
   // reset() replays the same start.
   a.reset();
-  Scenario c(config("T2", TrafficDensity::dense));
+  Scenario c(scenario_config("T2", TrafficDensity::dense));
   a.step(0.2);
   c.step(0.2);
   EXPECT_EQ(a.status().s, c.status().s);
@@ -47,7 +47,7 @@ TEST(Scenario, SameConfigAndCommandsGiveTheSameStatesAndPixels) {
 }
 
 TEST(Scenario, SteeringOffTheRoadIsAnInfractionAndRespawnRecovers) {
-  Scenario sc(config("T1"));
+  Scenario sc(scenario_config("T1"));
   EXPECT_TRUE(sc.status().on_road);
   int events = 0;
   double when = -1;
@@ -75,7 +75,7 @@ TEST(Scenario, SteeringOffTheRoadIsAnInfractionAndRespawnRecovers) {
 }
 
 TEST(Scenario, SteeringIntoACarAlongsideIsACollision) {
-  Scenario sc(config("T4"));
+  Scenario sc(scenario_config("T4"));
   // A car in the right lane, level with the ego, at the same speed.
   sc.traffic().add_car(2, sc.ego_s(), sc.ego().speed);
   int collisions = 0;
@@ -90,7 +90,7 @@ TEST(Scenario, SteeringIntoACarAlongsideIsACollision) {
 }
 
 TEST(Scenario, CruiseControlFollowsASlowCarWithoutHittingIt) {
-  Scenario sc(config("T4"));
+  Scenario sc(scenario_config("T4"));
   const int id = sc.traffic().add_car(1, sc.ego_s() + 60, 18.0);
   for (int i = 0; i < 20 * 40; ++i) {
     const EgoStatus& st = sc.step(ExpertDriver::pure_pursuit(sc, sc.ego_s() + 28, 0));
@@ -105,7 +105,7 @@ TEST(Scenario, CruiseControlFollowsASlowCarWithoutHittingIt) {
 }
 
 TEST(Scenario, StatusReportsOffsetsAndTime) {
-  ScenarioConfig c = config("T1");
+  ScenarioConfig c = scenario_config("T1");
   c.lane = 2;
   c.fps = 10;
   Scenario sc(c);
@@ -117,18 +117,18 @@ TEST(Scenario, StatusReportsOffsetsAndTime) {
 }
 
 TEST(Scenario, RefusesBadConfigs) {
-  ScenarioConfig c = config("T1");
+  ScenarioConfig c = scenario_config("T1");
   c.fps = 7;
   EXPECT_THROW(Scenario{c}, gd::InputError);
-  c = config("T9");
+  c = scenario_config("T9");
   EXPECT_THROW(Scenario{c}, gd::InputError);
-  c = config("T1");
+  c = scenario_config("T1");
   c.lane = 3;
   EXPECT_THROW(Scenario{c}, gd::InputError);
 }
 
 TEST(Scenario, TickObserverRunsAtItsRate) {
-  Scenario sc(config("T3"));
+  Scenario sc(scenario_config("T3"));
   std::vector<double> times;
   sc.set_tick_observer(60, [&](const Scenario& s) { times.push_back(s.time()); });
   for (int i = 0; i < 20; ++i) sc.step(0);  // 1 s

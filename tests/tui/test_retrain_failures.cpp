@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/tui/controller.hpp"
+#include "tests/support/cli.hpp"
 #include "tests/support/temp_dir.hpp"
 #include "tools/fixture_drive.hpp"
 
@@ -18,7 +19,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string q(const fs::path& p) { return test::shell_quote(p.string()); }
+using test::q;
 
 struct RetrainFailureTest : ::testing::Test {
   test::TempDir tmp;
