@@ -1,9 +1,8 @@
 #include "app/cli_support.hpp"
 
-#include <algorithm>
-
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
@@ -78,7 +77,8 @@ void Progress::update(long done, const std::string& note) {
   int width = 30, filled = static_cast<int>(frac * width);
   std::string bar(static_cast<std::size_t>(filled), '#');
   bar.resize(static_cast<std::size_t>(width), '.');
-  std::fprintf(stderr, "\r%s [%s] %ld/%ld%s %s\033[K", label_.c_str(), bar.c_str(), done, total_, eta(frac, elapsed).c_str(), note.c_str());
+  std::fprintf(stderr, "\r%s [%s] %ld/%ld%s %s\033[K", label_.c_str(), bar.c_str(), done, total_,
+               eta(frac, elapsed).c_str(), note.c_str());
   std::fflush(stderr);
 }
 

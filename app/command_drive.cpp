@@ -5,7 +5,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
-
 #include <nlohmann/json.hpp>
 
 #include "app/command_table.hpp"
@@ -54,8 +53,11 @@ class EpisodeRecorder {
     meta.width = c.width;
     meta.height = c.height;
     meta.gaze = GazeInfo{60, "simulated eye tracker", "recorded"};
-    meta.extra["closed_loop"] = {{"policy", a.model.empty() ? a.policy : a.model}, {"episode", episode + 1},
-                                 {"seed", c.seed}, {"km", c.km}, {"traffic", a.traffic}};
+    meta.extra["closed_loop"] = {{"policy", a.model.empty() ? a.policy : a.model},
+                                 {"episode", episode + 1},
+                                 {"seed", c.seed},
+                                 {"km", c.km},
+                                 {"traffic", a.traffic}};
     writer_ = std::make_unique<DriveWriter>(dir, meta, a.force);
     writer_->set_png_strategy(3);  // RLE: see DriveWriter::set_png_strategy
     table_ = "frame,t,command,prediction,mc_var,lateral,infraction\n";
@@ -73,8 +75,8 @@ class EpisodeRecorder {
     const FramePrediction* p = model_ ? &model_->last() : nullptr;
     table_ += std::to_string(f.input.frame()) + "," + shortest(row.t) + "," + shortest(f.command) + "," +
               (p ? shortest(p->deterministic) : "") + "," + (p && p->mc_passes > 0 ? shortest(p->mc_var) : "") + "," +
-              shortest(std::round(st.lateral * 1e3) / 1e3 + 0.0) + "," + (f.infraction ? to_string(f.infraction->kind) : "") +
-              "\n";
+              shortest(std::round(st.lateral * 1e3) / 1e3 + 0.0) + "," +
+              (f.infraction ? to_string(f.infraction->kind) : "") + "\n";
     if (f.infraction) infractions_.push_back(f.input.frame());
   }
 
@@ -106,18 +108,24 @@ class EpisodeRecorder {
 
 ordered_json summary_json(const sim::ClosedLoopSummary& s) {
   auto num = [](double v) { return std::isfinite(v) ? ordered_json(v) : ordered_json(nullptr); };
-  return {{"episodes", s.episodes}, {"km", s.km}, {"infractions", s.infractions},
+  return {{"episodes", s.episodes},
+          {"km", s.km},
+          {"infractions", s.infractions},
           {"by_kind", {{"lane", s.lane}, {"off_road", s.off_road}, {"collision", s.collision}}},
-          {"overtakes_started", s.overtakes_started}, {"overtakes_succeeded", s.overtakes_succeeded},
-          {"overtake_success", num(s.overtake_success)}, {"mean_distance_to_first_infraction_m", s.mean_distance_to_first},
+          {"overtakes_started", s.overtakes_started},
+          {"overtakes_succeeded", s.overtakes_succeeded},
+          {"overtake_success", num(s.overtake_success)},
+          {"mean_distance_to_first_infraction_m", s.mean_distance_to_first},
           {"mean_distance_between_infractions_m", s.mean_distance_between},
-          {"between_is_lower_bound", s.between_is_lower_bound}, {"infractions_per_km", s.infractions_per_km}};
+          {"between_is_lower_bound", s.between_is_lower_bound},
+          {"infractions_per_km", s.infractions_per_km}};
 }
 
 void print_table(const DriveArgs& a, const std::string& who, const std::vector<sim::EpisodeResult>& eps,
                  const sim::ClosedLoopSummary& s) {
-  std::cout << "drive " << a.track << " with " << who << ": " << eps.size() << " episode" << (eps.size() == 1 ? "" : "s")
-            << " of " << shortest(a.km) << " km, " << a.traffic << " traffic, seed " << a.seed << "\n\n";
+  std::cout << "drive " << a.track << " with " << who << ": " << eps.size() << " episode"
+            << (eps.size() == 1 ? "" : "s") << " of " << shortest(a.km) << " km, " << a.traffic << " traffic, seed "
+            << a.seed << "\n\n";
   std::printf("%-8s %9s %8s %12s %6s %9s %10s %10s\n", "episode", "start m", "km", "infractions", "lane", "off-road",
               "collision", "overtakes");
   for (const auto& e : eps) {
@@ -164,7 +172,9 @@ int run_drive(const DriveArgs& a) {
     ps.batch = 1;
     if (!a.test_gaze.empty()) {
       ps.test_gaze = nn::parse_dropout_variant(a.test_gaze);
-      if (!ps.test_gaze) throw InputError("", 0, "--test-gaze", "expected uniform, real, estimated or blob, found '" + a.test_gaze + "'");
+      if (!ps.test_gaze)
+        throw InputError("", 0, "--test-gaze",
+                         "expected uniform, real, estimated or blob, found '" + a.test_gaze + "'");
     }
     Problems warnings;
     auto predictor = load_predictor(a.model, ps, &warnings);
@@ -172,7 +182,8 @@ int run_drive(const DriveArgs& a) {
     std::unique_ptr<nn::GazeEstimator> estimator;
     if (predictor->gaze_variant() == nn::DropoutVariant::estimated) {
       if (a.gaze_model.empty())
-        throw InputError("", 0, "--gaze-model", "expected the gaze network that estimates the gaze maps of the estimated variant");
+        throw InputError("", 0, "--gaze-model",
+                         "expected the gaze network that estimates the gaze maps of the estimated variant");
       estimator = std::make_unique<nn::GazeEstimator>(a.gaze_model, 1, 1);
     }
     who = a.model + " (" + std::string(nn::to_string(predictor->info().variant)) + " dropout, dp " +
@@ -209,7 +220,8 @@ int run_drive(const DriveArgs& a) {
     auto observe = [&](const sim::EpisodeResult& r, const sim::ClosedLoopFrame& f) {
       if (InterruptGuard::flag()) throw InputError("", 0, "", "interrupted");
       if (recorder) recorder->frame(f);
-      if (r.frames % 20 == 0) progress.update(std::lround(a.km * 1000) * e + std::lround(r.distance), "episode " + std::to_string(e + 1));
+      if (r.frames % 20 == 0)
+        progress.update(std::lround(a.km * 1000) * e + std::lround(r.distance), "episode " + std::to_string(e + 1));
     };
     episodes.push_back(sim::run_episode(c, e, policy, observe, recorder ? &gaze : nullptr));
     if (recorder) recorder->finish(std::move(gaze));
@@ -221,15 +233,24 @@ int run_drive(const DriveArgs& a) {
     for (const auto& e : episodes) {
       ordered_json inf = ordered_json::array();
       for (const auto& i : e.infractions)
-        inf.push_back({{"kind", to_string(i.kind)}, {"frame", i.frame}, {"distance_m", i.distance},
+        inf.push_back({{"kind", to_string(i.kind)},
+                       {"frame", i.frame},
+                       {"distance_m", i.distance},
                        {"during_overtake", i.during_overtake}});
-      eps.push_back({{"episode", e.episode + 1}, {"start_s_m", e.start_s}, {"distance_m", e.distance}, {"frames", e.frames},
-                     {"overtakes_started", e.overtakes_started}, {"overtakes_succeeded", e.overtakes_succeeded},
-                     {"distance_without_infraction_m", e.distance_without_infraction()}, {"infractions", inf}});
+      eps.push_back({{"episode", e.episode + 1},
+                     {"start_s_m", e.start_s},
+                     {"distance_m", e.distance},
+                     {"frames", e.frames},
+                     {"overtakes_started", e.overtakes_started},
+                     {"overtakes_succeeded", e.overtakes_succeeded},
+                     {"distance_without_infraction_m", e.distance_without_infraction()},
+                     {"infractions", inf}});
     }
-    ordered_json j = {{"track", a.track}, {"policy", a.model.empty() ? a.policy : "model"}, {"model", a.model},
-                      {"km", a.km}, {"traffic", a.traffic}, {"seed", a.seed}, {"mc_T", a.mc},
-                      {"lane_threshold_m", c.lane_threshold}, {"episodes", eps}, {"summary", summary_json(s)}};
+    ordered_json j = {{"track", a.track},     {"policy", a.model.empty() ? a.policy : "model"},
+                      {"model", a.model},     {"km", a.km},
+                      {"traffic", a.traffic}, {"seed", a.seed},
+                      {"mc_T", a.mc},         {"lane_threshold_m", c.lane_threshold},
+                      {"episodes", eps},      {"summary", summary_json(s)}};
     if (!a.record.empty()) j["record"] = a.record;
     std::cout << j.dump(2) << "\n";
   } else {
@@ -243,7 +264,8 @@ int run_drive(const DriveArgs& a) {
 
 void add_drive_command(CLI::App& app, CommandTable& table) {
   auto a = std::make_shared<DriveArgs>();
-  CLI::App* sub = app.add_subcommand("drive", "Closed-loop evaluation: a model steers the simulated car; prints the paper's Table 2");
+  CLI::App* sub = app.add_subcommand(
+      "drive", "Closed-loop evaluation: a model steers the simulated car; prints the paper's Table 2");
   sub->add_option("--model", a->model, "The driving model (.gdm) that steers");
   sub->add_option("--policy", a->policy, "A reference policy instead of a model: expert or zero (always straight)");
   sub->add_option("--track", a->track, "Track: T1..T5 (default T3, unseen)");
@@ -251,7 +273,8 @@ void add_drive_command(CLI::App& app, CommandTable& table) {
   sub->add_option("--episodes", a->episodes, "Episodes, each from its own start (default 1)");
   sub->add_option("--traffic", a->traffic, "none, light (default) or dense");
   sub->add_option("--seed", a->seed, "Seed of the start locations, traffic, expert and gaze (default 1)");
-  sub->add_option("--mc", a->mc, "Steer by the mean of T MC dropout passes (default 0: deterministic)")->check(CLI::Range(0, 1000));
+  sub->add_option("--mc", a->mc, "Steer by the mean of T MC dropout passes (default 0: deterministic)")
+      ->check(CLI::Range(0, 1000));
   sub->add_option("--test-gaze", a->test_gaze, "Gaze source at test time (default: the model's variant)");
   sub->add_option("--gaze-model", a->gaze_model, "The gaze network for the estimated variant");
   sub->add_option("--fps", a->fps, "Frames per second (default 20; must divide 600)");

@@ -7,11 +7,11 @@
 
 #include "app/command_table.hpp"
 #include "app/interrupt.hpp"
+#include "core/gaze/estimated_gaze.hpp"
 #include "core/infer/predictor.hpp"
+#include "core/input/gaze_provider.hpp"
 #include "core/train/training_set.hpp"
 #include "core/util/format.hpp"
-#include "core/gaze/estimated_gaze.hpp"
-#include "core/input/gaze_provider.hpp"
 
 namespace gd::app {
 
@@ -42,8 +42,13 @@ struct Tally {
     }
   }
   void add(const Tally& t) {
-    frames += t.frames; mc_frames += t.mc_frames; no_gaze += t.no_gaze;
-    abs_err += t.abs_err; mc_abs_err += t.mc_abs_err; mc_var += t.mc_var; drop += t.drop;
+    frames += t.frames;
+    mc_frames += t.mc_frames;
+    no_gaze += t.no_gaze;
+    abs_err += t.abs_err;
+    mc_abs_err += t.mc_abs_err;
+    mc_var += t.mc_var;
+    drop += t.drop;
     zero_abs_err += t.zero_abs_err;
   }
   static json num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
@@ -56,8 +61,13 @@ struct Tally {
   json to_json() const {
     nlohmann::ordered_json j;
     if (!split.empty()) j["split"] = split;
-    j.update(nlohmann::ordered_json{{"frames", frames}, {"mae_deg", num(mae())}, {"mc_mae_deg", num(mc_mae())}, {"mc_var_deg2", num(var())},
-              {"drop_rate", num(drop_rate())}, {"no_gaze_frames", no_gaze}, {"zero_mae_deg", num(zero_mae())}});
+    j.update(nlohmann::ordered_json{{"frames", frames},
+                                    {"mae_deg", num(mae())},
+                                    {"mc_mae_deg", num(mc_mae())},
+                                    {"mc_var_deg2", num(var())},
+                                    {"drop_rate", num(drop_rate())},
+                                    {"no_gaze_frames", no_gaze},
+                                    {"zero_mae_deg", num(zero_mae())}});
     return json(j);
   }
 };
@@ -68,7 +78,8 @@ int run_eval(const EvalArgs& a) {
   ps.threads = a.threads;
   if (!a.test_gaze.empty()) {
     ps.test_gaze = nn::parse_dropout_variant(a.test_gaze);
-    if (!ps.test_gaze) throw InputError("", 0, "--test-gaze", "expected uniform, real, estimated or blob, found '" + a.test_gaze + "'");
+    if (!ps.test_gaze)
+      throw InputError("", 0, "--test-gaze", "expected uniform, real, estimated or blob, found '" + a.test_gaze + "'");
   }
   Problems warnings;
   if (!a.gaze_model.empty()) require_usable_gaze_model(a.gaze_model, "--gaze-model");  // named: must load, used or not
@@ -77,7 +88,8 @@ int run_eval(const EvalArgs& a) {
   EstimatedMapFn estimated;
   if (predictor->gaze_variant() == nn::DropoutVariant::estimated) {
     // The gaze model's maps (cached by `gazedrop gaze estimate`, else computed), or the newest common cache.
-    EstimatedMaps maps = estimated_maps_for(a.dataset, a.gaze_model.empty() ? std::nullopt : std::optional<std::filesystem::path>(a.gaze_model), false);
+    EstimatedMaps maps = estimated_maps_for(
+        a.dataset, a.gaze_model.empty() ? std::nullopt : std::optional<std::filesystem::path>(a.gaze_model), false);
     if (!maps.note.empty()) std::cerr << "gazedrop: " << maps.note << "\n";
     gaze_identity = maps.identity;
     estimated = std::move(maps.fn);
@@ -96,8 +108,13 @@ int run_eval(const EvalArgs& a) {
   so.train_frames = false;
   so.estimated = estimated;  // the frames' dropout maps of the estimated variant
   Progress prep("preparing", 1);
-  TrainingSet data = TrainingSet::open(a.dataset, so, warnings, [&](long d, long t) { prep.set_total(t); prep.update(d); },
-                                       &InterruptGuard::flag());
+  TrainingSet data = TrainingSet::open(
+      a.dataset, so, warnings,
+      [&](long d, long t) {
+        prep.set_total(t);
+        prep.update(d);
+      },
+      &InterruptGuard::flag());
   prep.finish();
   if (data.cancelled()) return exit_failed;
   if (!warnings.empty()) print_problems(warnings);
@@ -110,7 +127,8 @@ int run_eval(const EvalArgs& a) {
   const std::size_t chunk = 256;
   for (std::size_t at = 0; at < idx.size(); at += chunk) {
     std::size_t n = std::min(chunk, idx.size() - at);
-    predictor->predict_prepared(frames, std::span(idx).subspan(at, n), std::span(out).subspan(at, n), &InterruptGuard::flag());
+    predictor->predict_prepared(frames, std::span(idx).subspan(at, n), std::span(out).subspan(at, n),
+                                &InterruptGuard::flag());
     if (InterruptGuard::flag()) return exit_failed;
     progress.update(static_cast<long>(at + n));
   }
@@ -129,8 +147,14 @@ int run_eval(const EvalArgs& a) {
   if (a.json) {
     json tj = json::object();
     for (auto& [name, t] : tracks) tj[name] = t.to_json();
-    json j = {{"model", a.model}, {"variant", nn::to_string(info.variant)}, {"dp", info.dp}, {"mc_T", a.mc},
-              {"test_gaze", nn::to_string(predictor->gaze_variant())}, {"gaze_model", gaze_identity}, {"tracks", tj}, {"seen", seen.to_json()},
+    json j = {{"model", a.model},
+              {"variant", nn::to_string(info.variant)},
+              {"dp", info.dp},
+              {"mc_T", a.mc},
+              {"test_gaze", nn::to_string(predictor->gaze_variant())},
+              {"gaze_model", gaze_identity},
+              {"tracks", tj},
+              {"seen", seen.to_json()},
               {"unseen", unseen.to_json()}};
     std::cout << j.dump(2) << "\n";
     return exit_ok;
@@ -138,13 +162,13 @@ int run_eval(const EvalArgs& a) {
   std::cout << "eval " << a.dataset << " with " << a.model << " (" << nn::to_string(info.variant) << " dropout, dp "
             << shortest(info.dp) << "), test gaze " << nn::to_string(predictor->gaze_variant())
             << (a.mc > 0 ? ", MC T=" + std::to_string(a.mc) : ", no MC (--mc T)") << "\n\n";
-  std::printf("%-8s %-7s %7s %9s %9s %12s %9s %8s %9s\n", "track", "split", "frames", "MAE deg", "MC MAE", "MC var deg2",
-              "drop", "no gaze", "zero MAE");
+  std::printf("%-8s %-7s %7s %9s %9s %12s %9s %8s %9s\n", "track", "split", "frames", "MAE deg", "MC MAE",
+              "MC var deg2", "drop", "no gaze", "zero MAE");
   auto row = [](const std::string& name, const Tally& t) {
     auto f = [](double v, int d) { return std::isfinite(v) ? fixed(v, d) : std::string("n/a"); };
-    std::printf("%-8s %-7s %7ld %9s %9s %12s %9s %8ld %9s\n", name.c_str(), t.split.c_str(), t.frames, f(t.mae(), 4).c_str(),
-                f(t.mc_mae(), 4).c_str(), f(t.var(), 5).c_str(), f(t.drop_rate(), 3).c_str(), t.no_gaze,
-                f(t.zero_mae(), 4).c_str());
+    std::printf("%-8s %-7s %7ld %9s %9s %12s %9s %8ld %9s\n", name.c_str(), t.split.c_str(), t.frames,
+                f(t.mae(), 4).c_str(), f(t.mc_mae(), 4).c_str(), f(t.var(), 5).c_str(), f(t.drop_rate(), 3).c_str(),
+                t.no_gaze, f(t.zero_mae(), 4).c_str());
   };
   std::fflush(stdout);
   for (auto& [name, t] : tracks) row(name, t);
@@ -152,10 +176,11 @@ int run_eval(const EvalArgs& a) {
   unseen.split = "";
   row("seen", seen);
   row("unseen", unseen);
-  std::cout << "\nSeen tracks are evaluated on their validation frames (the held-out trial, or the last 15% of each drive),\n"
-               "unseen tracks on all their frames; frames in exclude segments are left out. MAE of the deterministic\n"
-               "prediction (F*K), MC MAE of the mean of T passes, MC var the mean population variance; zero MAE is the\n"
-               "trivial baseline of always steering 0 deg (the mean |steering|).\n";
+  std::cout
+      << "\nSeen tracks are evaluated on their validation frames (the held-out trial, or the last 15% of each drive),\n"
+         "unseen tracks on all their frames; frames in exclude segments are left out. MAE of the deterministic\n"
+         "prediction (F*K), MC MAE of the mean of T passes, MC var the mean population variance; zero MAE is the\n"
+         "trivial baseline of always steering 0 deg (the mean |steering|).\n";
   return exit_ok;
 }
 
@@ -163,12 +188,15 @@ int run_eval(const EvalArgs& a) {
 
 void add_eval_command(CLI::App& app, CommandTable& table) {
   auto a = std::make_shared<EvalArgs>();
-  CLI::App* sub = app.add_subcommand("eval", "Evaluate a driving model per track and for seen/unseen tracks (read-only)");
+  CLI::App* sub =
+      app.add_subcommand("eval", "Evaluate a driving model per track and for seen/unseen tracks (read-only)");
   sub->add_option("DATASET", a->dataset, "A dataset folder (or one drive)")->required();
   sub->add_option("--model", a->model, "The model file (.gdm)")->required();
-  sub->add_option("--mc", a->mc, "MC dropout passes T per frame (0 = none, the default; the paper uses 50)")->check(CLI::Range(0, 1000));
-  sub->add_option("--test-gaze", a->test_gaze, "Gaze source at test time (default: the model's variant): uniform, real, "
-                                               "estimated (the gaze network's maps: cached by `gazedrop gaze estimate`, else computed), blob");
+  sub->add_option("--mc", a->mc, "MC dropout passes T per frame (0 = none, the default; the paper uses 50)")
+      ->check(CLI::Range(0, 1000));
+  sub->add_option("--test-gaze", a->test_gaze,
+                  "Gaze source at test time (default: the model's variant): uniform, real, "
+                  "estimated (the gaze network's maps: cached by `gazedrop gaze estimate`, else computed), blob");
   sub->add_option("--gaze-model", a->gaze_model,
                   "With estimated test gaze: the gaze model whose maps to use, cached or computed (default: the "
                   "dataset's gaze_model, else the newest cache)");

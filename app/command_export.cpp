@@ -8,8 +8,8 @@
 #include "core/drive/dataset.hpp"
 #include "core/export/export_job.hpp"
 #include "core/gaze/estimated_gaze.hpp"
-#include "core/input/gaze_provider.hpp"
 #include "core/infer/drive_predictions.hpp"
+#include "core/input/gaze_provider.hpp"
 #include "core/labels/label_store.hpp"
 #include "core/util/csv.hpp"
 
@@ -55,13 +55,17 @@ int run_export_command(const ExportArgs& a) {
   std::optional<Dataset> ds;
   if (auto dir = dataset_of_drive(a.drive)) {
     Problems ignored;
-    try { ds.emplace(Dataset::open(*dir, ignored)); } catch (const InputError&) {}
+    try {
+      ds.emplace(Dataset::open(*dir, ignored));
+    } catch (const InputError&) {
+    }
   }
   ExportPlan plan;
   plan.out = a.out;
   plan.scale = a.scale;
   plan.force = a.force;
-  if (!a.frames.empty() && !a.segments.empty()) throw InputError("", 0, "--frames", "give --frames or --segments, not both");
+  if (!a.frames.empty() && !a.segments.empty())
+    throw InputError("", 0, "--frames", "give --frames or --segments, not both");
   if (!a.frames.empty()) {
     plan.ranges.push_back(parse_range(a.frames, drive.frame_count()));
   } else if (!a.segments.empty()) {
@@ -74,7 +78,9 @@ int run_export_command(const ExportArgs& a) {
     plan.ranges.push_back({0, drive.frame_count() - 1});
   }
   // Default: overlays and a timeline for a range; a timeline and the tables for a whole drive.
-  std::string what = !a.what.empty() ? a.what : (a.frames.empty() && a.segments.empty()) ? "timeline,csv" : "overlay,timeline";
+  std::string what = !a.what.empty()                            ? a.what
+                     : (a.frames.empty() && a.segments.empty()) ? "timeline,csv"
+                                                                : "overlay,timeline";
   std::stringstream ws(what);
   for (std::string w; std::getline(ws, w, ',');) {
     auto x = export_what_from_string(std::string(trim(w)));
@@ -87,11 +93,14 @@ int run_export_command(const ExportArgs& a) {
   DriveExportContext ctx;
   ctx.drive = &drive;
   ctx.segments = labels.segments();
-  std::optional<fs::path> model = !a.model.empty() ? std::optional<fs::path>(a.model) : ds ? ds->model_path() : std::nullopt;
+  std::optional<fs::path> model = !a.model.empty() ? std::optional<fs::path>(a.model)
+                                  : ds             ? ds->model_path()
+                                                   : std::nullopt;
   if (a.no_model) model.reset();
   if (!a.gaze_model.empty()) require_usable_gaze_model(a.gaze_model, "--gaze-model");
   const std::optional<fs::path> gaze_model =
-      gaze_model_for(a.gaze_model.empty() ? std::nullopt : std::optional<fs::path>(a.gaze_model), ds ? &*ds : nullptr, MissingGazeModel::kept);
+      gaze_model_for(a.gaze_model.empty() ? std::nullopt : std::optional<fs::path>(a.gaze_model), ds ? &*ds : nullptr,
+                     MissingGazeModel::kept);
   std::unique_ptr<EstimatedGazeSource> estimated = open_estimated_gaze(drive, gaze_model);
   ctx.estimated = estimated.get();
   ctx.predictions.assign(static_cast<std::size_t>(drive.frame_count()), FramePrediction{});
@@ -99,7 +108,8 @@ int run_export_command(const ExportArgs& a) {
     PredictionSettings ps;
     ps.mc_passes = a.mc;
     // The estimated variant drives with the same estimated maps the overlay shows.
-    std::unique_ptr<Predictor> predictor = load_predictor(*model, ps, &problems, estimated_map_fn(std::nullopt, gaze_model));
+    std::unique_ptr<Predictor> predictor =
+        load_predictor(*model, ps, &problems, estimated_map_fn(std::nullopt, gaze_model));
     std::string identity = model_identity(*model);
     if (predictor->gaze_variant() == nn::DropoutVariant::estimated)
       identity += "+gaze-" + estimated_gaze_identity(drive, gaze_model);
@@ -107,16 +117,21 @@ int run_export_command(const ExportArgs& a) {
     std::vector<long> frames;
     for (const auto& r : plan.ranges)
       for (long f = r.first; f <= r.last; ++f) frames.push_back(f);
-    std::cerr << "gazedrop export: predicting " << frames.size() << " frames with " << ctx.model_name << " (MC T=" << a.mc << ")\n";
-    ctx.predictions = drive_predictions(drive, ctx.segments, *predictor, {identity, labels.hash()}, frames,
-                                        false, problems);
+    std::cerr << "gazedrop export: predicting " << frames.size() << " frames with " << ctx.model_name
+              << " (MC T=" << a.mc << ")\n";
+    ctx.predictions =
+        drive_predictions(drive, ctx.segments, *predictor, {identity, labels.hash()}, frames, false, problems);
   } else {
     std::cerr << "gazedrop export: no model ("
-              << (a.no_model ? "--no-model" : "the dataset names none and --model is not given") << "): predictions are n/a\n";
+              << (a.no_model ? "--no-model" : "the dataset names none and --model is not given")
+              << "): predictions are n/a\n";
   }
   if (!problems.empty()) print_problems(problems);
   Progress progress("exporting", 1);
-  auto files = run_export(ctx, plan, [&](long done, long total) { progress.set_total(total); progress.update(done); });
+  auto files = run_export(ctx, plan, [&](long done, long total) {
+    progress.set_total(total);
+    progress.update(done);
+  });
   progress.finish();
   if (a.json) {
     nlohmann::json j = nlohmann::json::array();
@@ -132,23 +147,27 @@ int run_export_command(const ExportArgs& a) {
 
 void add_export_command(CLI::App& app, CommandTable& table) {
   auto a = std::make_shared<ExportArgs>();
-  CLI::App* sub = app.add_subcommand("export", "Export frame overlays, timeline plots, videos and CSV tables of a drive (read-only)");
+  CLI::App* sub = app.add_subcommand(
+      "export", "Export frame overlays, timeline plots, videos and CSV tables of a drive (read-only)");
   sub->add_option("DRIVE", a->drive, "A drive folder")->required();
   sub->add_option("--out", a->out, "The folder to write into")->required();
   sub->add_option("--frames", a->frames, "A frame range A-B, inclusive and 0-based (default: the whole drive)")
       ->check(frame_range_syntax);
   sub->add_option("--segments", a->segments, "Every segment of this kind (overtake or exclude) instead of --frames");
-  sub->add_option("--what", a->what, "Comma list of overlay, timeline, video, csv (default: overlay,timeline for a range; "
-                                     "timeline,csv for the whole drive)");
+  sub->add_option("--what", a->what,
+                  "Comma list of overlay, timeline, video, csv (default: overlay,timeline for a range; "
+                  "timeline,csv for the whole drive)");
   sub->add_option("--model", a->model, "Driving model for the predictions (default: the dataset's model)");
   sub->add_flag("--no-model", a->no_model, "Export without predictions even when the dataset names a model");
   sub->add_option("--gaze-model", a->gaze_model, "Gaze model for estimated gaze (default: the dataset's)");
   sub->add_option("--scale", a->scale, "Overlay upscaling of the frame (default 3)")->check(CLI::Range(1, 8));
-  sub->add_option("--mc", a->mc, "MC dropout passes for the uncertainty band (default 50; 0 = none)")->check(CLI::Range(0, 1000));
+  sub->add_option("--mc", a->mc, "MC dropout passes for the uncertainty band (default 50; 0 = none)")
+      ->check(CLI::Range(0, 1000));
   sub->add_flag("--force", a->force, "Replace files that exist");
   sub->add_flag("--json", a->json, "Print the written files as JSON");
-  sub->footer("Files: <drive>_f000010_overlay.png, <drive>_f000010-000012_timeline.png, <drive>_f000010-000012_overlay.avi,\n"
-              "<drive>_frames.csv, <drive>_annotations.csv. Progress on stderr; the written files on stdout.");
+  sub->footer(
+      "Files: <drive>_f000010_overlay.png, <drive>_f000010-000012_timeline.png, <drive>_f000010-000012_overlay.avi,\n"
+      "<drive>_frames.csv, <drive>_annotations.csv. Progress on stderr; the written files on stdout.");
   table.add(sub, [a] { return guarded([&] { return run_export_command(*a); }); });
 }
 

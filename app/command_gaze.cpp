@@ -17,8 +17,9 @@ std::optional<MapSize> parse_map_size(const std::string& text, int limit) {
 
 void add_gaze_command(CLI::App& app, CommandTable& table) {
   CLI::App* gaze =
-      app.add_subcommand("gaze", "Gaze maps: compare an estimated map with a real one; evaluate the gaze maps of a dataset; "
-                                 "train the gaze network and cache its estimated maps");
+      app.add_subcommand("gaze",
+                         "Gaze maps: compare an estimated map with a real one; evaluate the gaze maps of a dataset; "
+                         "train the gaze network and cache its estimated maps");
   gaze->require_subcommand(1);
   add_gaze_compare_command(*gaze, table);
   add_gaze_eval_command(*gaze, table);

@@ -1,7 +1,6 @@
 // `gazedrop gaze compare REAL.png EST.png [--points CSV] [--json]`: the five saliency metrics of an
 // estimated gaze map against a real one (core/gaze/saliency_metrics.hpp). Read-only.
 #include <iostream>
-
 #include <nlohmann/json.hpp>
 
 #include "app/command_gaze.hpp"
@@ -25,8 +24,8 @@ int run_compare(const CompareOptions& o) {
   std::optional<FixationMap> fixations;
   if (!o.points.empty()) fixations = fixation_map(read_fixation_points_csv(o.points), real.cols, real.rows);
 
-  SaliencyScores s = saliency_scores(real, estimated, fixations ? &*fixations : nullptr,
-                                     "real map (" + o.real + ")", "estimated map (" + o.estimated + ")");
+  SaliencyScores s = saliency_scores(real, estimated, fixations ? &*fixations : nullptr, "real map (" + o.real + ")",
+                                     "estimated map (" + o.estimated + ")");
   const std::pair<const char*, const MetricResult*> metrics[] = {
       {"kl", &s.kl}, {"cc", &s.cc}, {"nss", &s.nss}, {"sim", &s.sim}, {"auc_judd", &s.auc_judd}};
 

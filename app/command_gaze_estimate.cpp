@@ -4,14 +4,13 @@
 // skipped (unless --force); a cache folder that cannot be written is skipped with a note, a cache that
 // fails while being written (a full disk) is an error.
 #include <iostream>
-
 #include <nlohmann/json.hpp>
 
 #include "app/command_gaze.hpp"
 #include "app/interrupt.hpp"
 #include "core/drive/dataset.hpp"
-#include "core/infer/estimate_drive.hpp"
 #include "core/gaze/gaze_cache.hpp"
+#include "core/infer/estimate_drive.hpp"
 #include "core/util/fs.hpp"
 
 namespace gd::app {
@@ -110,14 +109,17 @@ int run_gaze_estimate(const EstimateArgs& a) {
   progress.finish();
   print_problems(problems);
   if (a.json) {
-    std::cout << json{{"model", a.model}, {"identity", estimator.identity()}, {"frames_estimated", estimated},
+    std::cout << json{{"model", a.model},
+                      {"identity", estimator.identity()},
+                      {"frames_estimated", estimated},
                       {"drives", rows}}
                      .dump(2)
               << "\n";
   } else {
     for (const auto& r : rows) {
       std::cout << r["drive"].get<std::string>() << ": " << r["status"].get<std::string>();
-      if (r.contains("frames")) std::cout << ", " << r["frames"].get<long>() << " frames -> " << r["cache"].get<std::string>();
+      if (r.contains("frames"))
+        std::cout << ", " << r["frames"].get<long>() << " frames -> " << r["cache"].get<std::string>();
       if (r.contains("note")) std::cout << " (" << r["note"].get<std::string>() << ")";
       std::cout << "\n";
     }
@@ -138,10 +140,12 @@ void add_gaze_estimate_command(CLI::App& gaze, CommandTable& table) {
   sub->add_flag("--force", a->force, "Estimate again even where the cache is valid for this model");
   sub->add_flag("--json", a->json, "Print the result as JSON");
   sub->footer(
-      "The cache is keyed by the gaze model's content and stamped with the drive's, so it is never stale; .gazedrop/ is "
+      "The cache is keyed by the gaze model's content and stamped with the drive's, so it is never stale; .gazedrop/ "
+      "is "
       "safe to delete. A folder that cannot be written is skipped with a note. The TUI, exports, gaze eval, "
       "train --variant estimated and eval --test-gaze estimated read it.\n"
-      "Exit status: 0 = ok (warnings allowed), 1 = the model or a drive was refused, a cache could not be written (a full disk), or "
+      "Exit status: 0 = ok (warnings allowed), 1 = the model or a drive was refused, a cache could not be written (a "
+      "full disk), or "
       "interrupted, 2 = usage error.");
   table.add(sub, [a] { return guarded([&] { return run_gaze_estimate(*a); }); });
 }

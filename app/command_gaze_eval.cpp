@@ -3,16 +3,15 @@
 // estimated maps (core/gaze/gaze_eval.hpp). Read-only: it never writes into the dataset.
 #include <iomanip>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
-#include <nlohmann/json.hpp>
-
-#include "app/command_table.hpp"
 #include "app/command_gaze.hpp"
+#include "app/command_table.hpp"
 #include "core/drive/dataset.hpp"
+#include "core/gaze/estimated_gaze.hpp"
 #include "core/gaze/gaze_eval.hpp"
 #include "core/util/format.hpp"
-#include "core/gaze/estimated_gaze.hpp"
 
 namespace gd::app {
 

@@ -6,9 +6,8 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
-#include <sstream>
-
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "app/command_gaze.hpp"
 #include "app/interrupt.hpp"
@@ -42,10 +41,12 @@ std::array<int, 5> parse_widths(const std::string& text) {
   while (std::getline(ss, part, ',')) {
     auto v = parse_int(part);
     if (i >= 5 || !v || *v < 1 || *v > 512)
-      throw InputError("", 0, "--widths", "expected 5 channel counts in 1..512 separated by commas, found '" + text + "'");
+      throw InputError("", 0, "--widths",
+                       "expected 5 channel counts in 1..512 separated by commas, found '" + text + "'");
     w[static_cast<std::size_t>(i++)] = static_cast<int>(*v);
   }
-  if (i != 5) throw InputError("", 0, "--widths", "expected 5 channel counts separated by commas, found '" + text + "'");
+  if (i != 5)
+    throw InputError("", 0, "--widths", "expected 5 channel counts separated by commas, found '" + text + "'");
   return w;
 }
 
@@ -72,17 +73,21 @@ int run_gaze_train(const GazeTrainArgs& a) {
     while (std::getline(ss, part, ',')) {
       auto x = parse_double(part);
       if (!x || !std::isfinite(*x) || *x < 0 || *x > 0.95)
-        throw InputError("", 0, "--augment", "expected contrast,brightness,gamma ranges in 0..0.95, found '" + a.augment + "'");
+        throw InputError("", 0, "--augment",
+                         "expected contrast,brightness,gamma ranges in 0..0.95, found '" + a.augment + "'");
       v.push_back(*x);
     }
-    if (v.size() != 3) throw InputError("", 0, "--augment", "expected 3 ranges contrast,brightness,gamma, found '" + a.augment + "'");
+    if (v.size() != 3)
+      throw InputError("", 0, "--augment", "expected 3 ranges contrast,brightness,gamma, found '" + a.augment + "'");
     o.augment_ranges = {static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2])};
   }
   o.threads = a.threads;
   o.out = a.out;
   std::error_code ec;
-  if (fs::exists(o.out, ec) && !a.force) throw InputError(o.out.string(), 0, "", "exists already (use --force to replace it)");
-  if (!fs::exists(a.dataset, ec)) throw InputError(a.dataset, 0, "", "not found (expected a dataset or a drive folder)");
+  if (fs::exists(o.out, ec) && !a.force)
+    throw InputError(o.out.string(), 0, "", "exists already (use --force to replace it)");
+  if (!fs::exists(a.dataset, ec))
+    throw InputError(a.dataset, 0, "", "not found (expected a dataset or a drive folder)");
   if (!o.out.parent_path().empty()) fs::create_directories(o.out.parent_path(), ec);
 
   InterruptGuard interrupt;
@@ -104,7 +109,8 @@ int run_gaze_train(const GazeTrainArgs& a) {
     return exit_failed;
   }
   std::cerr << "  frames: train " << data.train().size() << ", validation " << data.val().size() << " (seen tracks); "
-            << data.frames_without_gaze() << " without gaze (skipped), " << data.set().counts().excluded << " excluded\n";
+            << data.frames_without_gaze() << " without gaze (skipped), " << data.set().counts().excluded
+            << " excluded\n";
   std::cerr << "  " << (o.gan ? "Pix2Pix (cGAN + " + shortest(o.lambda_l1) + " x L1)" : std::string("L1 only")) << ", "
             << o.epochs << " epochs, batch " << o.batch << ", Adam lr " << shortest(o.learning_rate) << " beta1 "
             << shortest(o.beta1) << ", seed " << o.seed << (o.augment ? "" : ", no augmentation") << "\n";
@@ -113,16 +119,16 @@ int run_gaze_train(const GazeTrainArgs& a) {
   GazeTrainResult r = train_gaze_network(
       data, o,
       [&](const GazeTrainProgress& p) {
-        std::string gan = o.gan && std::isfinite(p.d_loss)
-                              ? "  D " + fixed(p.d_loss, 3) + "  G " + fixed(p.g_gan, 3)
-                              : std::string();
+        std::string gan =
+            o.gan && std::isfinite(p.d_loss) ? "  D " + fixed(p.d_loss, 3) + "  G " + fixed(p.g_gan, 3) : std::string();
         if (p.epoch_end)
           std::fprintf(stderr, "%sepoch %2d/%d  L1 %.4f%s  val KL %.4f  CC %.4f%s  %s elapsed, ETA %s\n",
                        tty ? "\r\033[K" : "", p.epoch, p.epochs, p.l1, gan.c_str(), p.val_kl, p.val_cc,
-                       p.improved ? " (best, saved)" : "", format_duration(p.elapsed_s).c_str(), format_duration(p.eta_s).c_str());
+                       p.improved ? " (best, saved)" : "", format_duration(p.elapsed_s).c_str(),
+                       format_duration(p.eta_s).c_str());
         else if (tty)
-          std::fprintf(stderr, "\r\033[Kepoch %2d/%d  step %ld/%ld  L1 %.4f%s  ETA %s", p.epoch, p.epochs, p.step, p.steps,
-                       p.l1, gan.c_str(), format_duration(p.eta_s).c_str());
+          std::fprintf(stderr, "\r\033[Kepoch %2d/%d  step %ld/%ld  L1 %.4f%s  ETA %s", p.epoch, p.epochs, p.step,
+                       p.steps, p.l1, gan.c_str(), format_duration(p.eta_s).c_str());
       },
       &InterruptGuard::flag());
   json out = {{"model", r.out.string()},
@@ -143,7 +149,8 @@ int run_gaze_train(const GazeTrainArgs& a) {
   if (a.json) {
     std::cout << out.dump(2) << "\n";
   } else {
-    std::cout << (r.saved ? "wrote " : "did not write ") << r.out.string() << " in " << format_duration(r.seconds) << "\n";
+    std::cout << (r.saved ? "wrote " : "did not write ") << r.out.string() << " in " << format_duration(r.seconds)
+              << "\n";
     if (r.saved)
       std::cout << "  best epoch " << r.best_epoch << " of " << r.epochs_run << ": validation KL "
                 << fixed(r.best_val_kl, 4) << ", CC " << fixed(r.best_val_cc, 4) << " (centre blob: KL "
@@ -169,11 +176,13 @@ void add_gaze_train_command(CLI::App& gaze, CommandTable& table) {
   sub->add_option("DATASET", a->dataset, "A dataset folder (or one drive)")->required();
   sub->add_option("--out", a->out, "The gaze model file to write (.gdm)")->required();
   sub->add_option("--epochs", a->epochs, "Epochs (default 20)")->check(CLI::Range(1, 100000));
-  sub->add_option("--gan", a->gan, "on: the Pix2Pix loss cGAN + 100 x L1 with the PatchGAN discriminator (default); "
-                                   "off: L1 alone");
+  sub->add_option("--gan", a->gan,
+                  "on: the Pix2Pix loss cGAN + 100 x L1 with the PatchGAN discriminator (default); "
+                  "off: L1 alone");
   sub->add_option("--batch", a->batch, "Batch size (default 16)")->check(CLI::Range(1, 1024));
-  sub->add_option("--lr", a->lr, "Adam learning rate (default 0.0002; beta1 0.5), constant for the first half of the "
-                                 "epochs, then decayed linearly to 0")
+  sub->add_option("--lr", a->lr,
+                  "Adam learning rate (default 0.0002; beta1 0.5), constant for the first half of the "
+                  "epochs, then decayed linearly to 0")
       ->check(CLI::PositiveNumber);
   sub->add_option("--seed", a->seed, "Seed of initialisation, shuffling, augmentation and dropout (default 1)");
   sub->add_option("--size", a->size, "Network input and output W x H, multiples of 32 (default 128x64)");

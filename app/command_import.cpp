@@ -21,7 +21,8 @@ std::string lines_of(const ReasonCount& r) {
 void print_tally(const char* label, const ReasonTally& t) {
   bool first = true;
   for (const auto& r : t.items()) {
-    std::cout << "  " << (first ? label : "          ") << " " << r.count << " " << r.reason << " (" << lines_of(r) << ")\n";
+    std::cout << "  " << (first ? label : "          ") << " " << r.count << " " << r.reason << " (" << lines_of(r)
+              << ")\n";
     first = false;
   }
 }
@@ -34,7 +35,9 @@ void print_list(const char* label, const std::vector<std::string>& items) {
   }
 }
 
-std::string percent(long part, long whole) { return whole > 0 ? fixed(100.0 * static_cast<double>(part) / static_cast<double>(whole), 1) + "%" : "n/a"; }
+std::string percent(long part, long whole) {
+  return whole > 0 ? fixed(100.0 * static_cast<double>(part) / static_cast<double>(whole), 1) + "%" : "n/a";
+}
 
 void print_report(const ImportReport& r) {
   const bool gaze = r.importer != "udacity";
@@ -42,33 +45,38 @@ void print_report(const ImportReport& r) {
   std::cout << "  rows       " << r.rows_read << " read, " << r.rejected.total() << " rejected\n";
   print_tally("rejected  ", r.rejected);
   if (gaze) {
-    std::cout << "  samples    " << r.written << " written, " << r.valid << " valid (" << percent(r.valid, r.written) << ")\n";
+    std::cout << "  samples    " << r.written << " written, " << r.valid << " valid (" << percent(r.valid, r.written)
+              << ")\n";
     print_tally("invalid   ", r.invalid);
-    std::cout << "  rate       " << fixed(r.rate_hz, 2) << " Hz in the file (median step " << fixed(1000 * r.median_interval_s, 2)
-              << " ms); " << fixed(r.drive_rate_hz, 2) << " Hz in drive time\n";
+    std::cout << "  rate       " << fixed(r.rate_hz, 2) << " Hz in the file (median step "
+              << fixed(1000 * r.median_interval_s, 2) << " ms); " << fixed(r.drive_rate_hz, 2) << " Hz in drive time\n";
     std::cout << "  aligned    " << r.alignment << "\n";
     if (r.overlap) {
       const TimeOverlap& o = *r.overlap;
       std::cout << "  overlap    gaze " << fixed(o.gaze_start, 3) << " .. " << fixed(o.gaze_end, 3) << " s, frames "
-                << fixed(o.drive_start, 3) << " .. " << fixed(o.drive_end, 3) << " s: " << fixed(o.overlap_s, 3) << " s ("
-                << fixed(100 * o.drive_fraction, 1) << "% of the drive); " << o.frames_covered << " of " << o.frame_count
-                << " frames have a valid sample in the " << shortest(o.window_s) << " s before them\n";
+                << fixed(o.drive_start, 3) << " .. " << fixed(o.drive_end, 3) << " s: " << fixed(o.overlap_s, 3)
+                << " s (" << fixed(100 * o.drive_fraction, 1) << "% of the drive); " << o.frames_covered << " of "
+                << o.frame_count << " frames have a valid sample in the " << shortest(o.window_s) << " s before them\n";
     }
     std::cout << "  pairing    " << r.pairing
-              << (r.pairing == "synthetic" ? " (--synthetic: gaze and frames from different recordings)" : " (gaze recorded with these frames)")
+              << (r.pairing == "synthetic" ? " (--synthetic: gaze and frames from different recordings)"
+                                           : " (gaze recorded with these frames)")
               << "\n";
   } else {
     std::cout << "  frames     " << r.written << " written\n";
-    std::cout << "  rate       " << fixed(r.rate_hz, 2) << " fps over the drive (median step " << fixed(1000 * r.median_interval_s, 1)
-              << " ms); drive.json fps " << fixed(r.drive_rate_hz, 3) << " (the median)\n";
+    std::cout << "  rate       " << fixed(r.rate_hz, 2) << " fps over the drive (median step "
+              << fixed(1000 * r.median_interval_s, 1) << " ms); drive.json fps " << fixed(r.drive_rate_hz, 3)
+              << " (the median)\n";
   }
   print_list("converted ", r.conversions);
   print_list("note      ", r.notes);
 }
 
 int finish(const ImportReport& r, bool json) {
-  if (json) std::cout << to_json(r).dump(2) << "\n";
-  else print_report(r);
+  if (json)
+    std::cout << to_json(r).dump(2) << "\n";
+  else
+    print_report(r);
   return exit_ok;
 }
 
@@ -92,20 +100,24 @@ void add_import_command(CLI::App& app, CommandTable& table) {
 
   auto u = std::make_shared<UdacityCli>();
   CLI::App* us = imp->add_subcommand("udacity", "A Udacity simulator driving_log.csv (and its IMG/) into a new drive");
-  us->add_option("LOG", u->log, "driving_log.csv; with or without its header, fields separated by ',' or ', '")->required();
+  us->add_option("LOG", u->log, "driving_log.csv; with or without its header, fields separated by ',' or ', '")
+      ->required();
   us->add_option("--out", u->out, "The new drive folder (refused when not empty, unless --force)")->required();
   us->add_option("--camera", u->o.camera, "Which camera's images become the frames")
       ->check(CLI::IsMember({"center", "left", "right"}))
       ->capture_default_str();
-  us->add_option("--steering-scale", u->o.steering_scale_deg,
-                 "Degrees of road-wheel angle per unit of the log's steering in [-1,1]; positive = right, as in the simulator")
+  us->add_option(
+        "--steering-scale", u->o.steering_scale_deg,
+        "Degrees of road-wheel angle per unit of the log's steering in [-1,1]; positive = right, as in the simulator")
       ->capture_default_str();
-  us->add_flag("--skip-missing", u->o.skip_missing, "Import without the rows whose image is missing or unreadable (else refused)");
+  us->add_flag("--skip-missing", u->o.skip_missing,
+               "Import without the rows whose image is missing or unreadable (else refused)");
   us->add_flag("--force", u->o.force, "Replace the drive in a non-empty --out folder (refused when it holds labels)");
   us->add_option("--fps", u->o.fallback_fps, "Frame rate used only when the image names carry no increasing timestamps")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  us->add_option("--track", u->o.track, "The drive's track name (decides seen/unseen in a dataset)")->capture_default_str();
+  us->add_option("--track", u->o.track, "The drive's track name (decides seen/unseen in a dataset)")
+      ->capture_default_str();
   us->add_flag("--json", u->json, "Print the import report as JSON");
   us->footer(
       "Image paths are relative to the log's folder, or absolute; an absolute path that does not exist here\n"
@@ -121,24 +133,31 @@ void add_import_command(CLI::App& app, CommandTable& table) {
   });
 
   auto g = std::make_shared<GazeCli>();
-  CLI::App* gs = imp->add_subcommand("gaze", "Attach an eye tracker's gaze samples to an existing drive (writes gaze.csv)");
-  gs->add_option("--format", g->format, "pupil (gaze_positions.csv), tobii (Pro SDK CSV), tobii-tsv (Studio / Pro Lab), "
-                                        "dreyeve (etg_samples.txt), datad (feature_N.csv)")
+  CLI::App* gs =
+      imp->add_subcommand("gaze", "Attach an eye tracker's gaze samples to an existing drive (writes gaze.csv)");
+  gs->add_option("--format", g->format,
+                 "pupil (gaze_positions.csv), tobii (Pro SDK CSV), tobii-tsv (Studio / Pro Lab), "
+                 "dreyeve (etg_samples.txt), datad (feature_N.csv)")
       ->check(CLI::IsMember({"pupil", "tobii", "tobii-tsv", "dreyeve", "datad"}))
       ->required();
   gs->add_option("FILE", g->file, "The tracker's export")->required();
   gs->add_option("--drive", g->drive, "The drive folder to attach the gaze to")->required();
-  gs->add_option("--align", g->align, "time: t_drive = (t_gaze - t_gaze_first) * R + S; index: the file's frame index "
-                                      "(Pupil world_index, DR(eye)VE frame_gar) -> drive frame, + S")
+  gs->add_option("--align", g->align,
+                 "time: t_drive = (t_gaze - t_gaze_first) * R + S; index: the file's frame index "
+                 "(Pupil world_index, DR(eye)VE frame_gar) -> drive frame, + S")
       ->check(CLI::IsMember({"time", "index"}))
       ->capture_default_str();
   gs->add_option("--offset", g->o.alignment.offset_s, "S: seconds added to the aligned times")->capture_default_str();
-  gs->add_option("--rate", g->o.alignment.rate, "R: the drive seconds per second of the gaze file's clock (--align time)")
+  gs->add_option("--rate", g->o.alignment.rate,
+                 "R: the drive seconds per second of the gaze file's clock (--align time)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  gs->add_option("--frame-size", g->frame_size, "WxH pixels that map the file's pixel coordinates to [0,1] "
-                                                "(dreyeve: default 960x720; tobii-tsv: default the export's screen or media size; datad: required)")
-      ->check([](const std::string& s) { return parse_frame_size(s) ? std::string() : "expected WxH, e.g. 960x720, found '" + s + "'"; });
+  gs->add_option("--frame-size", g->frame_size,
+                 "WxH pixels that map the file's pixel coordinates to [0,1] "
+                 "(dreyeve: default 960x720; tobii-tsv: default the export's screen or media size; datad: required)")
+      ->check([](const std::string& s) {
+        return parse_frame_size(s) ? std::string() : "expected WxH, e.g. 960x720, found '" + s + "'";
+      });
   gs->add_option("--min-confidence", g->o.read.min_confidence, "Pupil: samples below are kept with valid = 0")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();

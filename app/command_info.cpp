@@ -2,15 +2,14 @@
 // Read-only: it never writes into the folder.
 #include <cmath>
 #include <iostream>
-#include <optional>
-
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "app/command_table.hpp"
 #include "core/drive/dataset.hpp"
 #include "core/drive/drive.hpp"
-#include "core/labels/drive_summary.hpp"
 #include "core/gaze/gaze_map.hpp"
+#include "core/labels/drive_summary.hpp"
 #include "core/labels/label_store.hpp"
 #include "core/util/format.hpp"
 
@@ -30,7 +29,10 @@ json problems_json(const Problems& p) {
   json a = json::array();
   for (const auto& x : p.items())
     a.push_back({{"severity", x.severity == Severity::error ? "error" : "warning"},
-                 {"file", x.file}, {"line", x.line}, {"field", x.field}, {"message", x.message}});
+                 {"file", x.file},
+                 {"line", x.line},
+                 {"field", x.field},
+                 {"message", x.message}});
   return a;
 }
 
@@ -89,7 +91,8 @@ DriveReport inspect_drive(const fs::path& dir, bool deep, const Dataset* dataset
     r.segments = labels.segments();
     r.generation = labels.generation();
     r.unsaved = labels.unsaved_edits();
-    r.label_source = labels.from_button() ? "derived from overtake_button" : "labels.json generation " + std::to_string(labels.generation());
+    r.label_source = labels.from_button() ? "derived from overtake_button"
+                                          : "labels.json generation " + std::to_string(labels.generation());
   } catch (const InputError&) {
     r.label_source = "unreadable labels.json";
   }
@@ -112,10 +115,15 @@ json report_json(const DriveReport& r) {
   j["width"] = m.width;
   j["height"] = m.height;
   j["summary"] = to_json(*r.summary);
-  j["labels"] = {{"source", r.label_source}, {"generation", r.generation}, {"unsaved_edits", r.unsaved},
+  j["labels"] = {{"source", r.label_source},
+                 {"generation", r.generation},
+                 {"unsaved_edits", r.unsaved},
                  {"segments", segments_to_json(r.segments)}};
-  if (r.drive->meta().gaze) j["gaze_device"] = {{"device", m.gaze->device}, {"pairing", m.gaze->pairing}, {"rate_hz", m.gaze->rate_hz}};
-  if (r.deep) j["deep"] = {{"decoded", r.deep->decoded}, {"failed", r.deep->failed}, {"gaze_maps_failed", r.deep->gaze_maps_failed}};
+  if (r.drive->meta().gaze)
+    j["gaze_device"] = {{"device", m.gaze->device}, {"pairing", m.gaze->pairing}, {"rate_hz", m.gaze->rate_hz}};
+  if (r.deep)
+    j["deep"] = {
+        {"decoded", r.deep->decoded}, {"failed", r.deep->failed}, {"gaze_maps_failed", r.deep->gaze_maps_failed}};
   return j;
 }
 
@@ -126,9 +134,11 @@ void print_report(const DriveReport& r) {
   if (r.drive) {
     const DriveMeta& m = r.drive->meta();
     const DriveSummary& s = *r.summary;
-    std::cout << "  track      " << m.track << " (" << r.split << ")" << (m.source.empty() ? "" : ", source: " + m.source) << "\n";
+    std::cout << "  track      " << m.track << " (" << r.split << ")"
+              << (m.source.empty() ? "" : ", source: " + m.source) << "\n";
     std::cout << "  frames     " << s.frames << " " << to_string(m.frames) << " " << m.width << "x" << m.height << ", "
-              << fixed(s.duration_s, 1) << " s at " << (m.fps == std::round(m.fps) ? shortest(m.fps) : fixed(m.fps, 2)) << " fps\n";
+              << fixed(s.duration_s, 1) << " s at " << (m.fps == std::round(m.fps) ? shortest(m.fps) : fixed(m.fps, 2))
+              << " fps\n";
     std::cout << "  steering   " << fixed(s.steering_min, 2) << " .. " << fixed(s.steering_max, 2)
               << " deg, mean |steering| " << fixed(s.steering_mean_abs, 2) << " deg\n";
     std::cout << "  speed      " << fixed(s.speed_min, 1) << " .. " << fixed(s.speed_max, 1) << " m/s\n";
@@ -140,7 +150,9 @@ void print_report(const DriveReport& r) {
                   << percent(static_cast<double>(s.gaze_valid) / static_cast<double>(s.gaze_samples)) << " valid, ";
       if (s.recorded_gaze_maps > 0) std::cout << s.recorded_gaze_maps << " recorded maps, ";
       std::cout << percent(s.gaze_coverage) << " of frames covered";
-      if (m.gaze) std::cout << " (" << (m.gaze->device.empty() ? "device unknown" : m.gaze->device) << ", " << m.gaze->pairing << ")";
+      if (m.gaze)
+        std::cout << " (" << (m.gaze->device.empty() ? "device unknown" : m.gaze->device) << ", " << m.gaze->pairing
+                  << ")";
       std::cout << "\n";
     } else {
       std::cout << "  gaze       none\n";
@@ -151,17 +163,22 @@ void print_report(const DriveReport& r) {
     std::cout << "\n";
     if (r.deep)
       std::cout << "  checked    " << r.deep->decoded << " frames decoded, " << r.deep->failed << " failed"
-                << (r.deep->gaze_maps_failed ? ", " + std::to_string(r.deep->gaze_maps_failed) + " gaze maps failed" : "") << "\n";
+                << (r.deep->gaze_maps_failed ? ", " + std::to_string(r.deep->gaze_maps_failed) + " gaze maps failed"
+                                             : "")
+                << "\n";
   }
   if (r.problems.empty()) {
     std::cout << "  problems   none\n";
   } else {
-    std::cout << "  problems   " << r.problems.error_count() << " errors, " << r.problems.warning_count() << " warnings\n";
+    std::cout << "  problems   " << r.problems.error_count() << " errors, " << r.problems.warning_count()
+              << " warnings\n";
     for (const auto& line : r.problems.lines()) std::cout << "    " << line << "\n";
   }
 }
 
-bool failed(const DriveReport& r) { return r.problems.has_errors() || (r.deep && (r.deep->failed || r.deep->gaze_maps_failed)); }
+bool failed(const DriveReport& r) {
+  return r.problems.has_errors() || (r.deep && (r.deep->failed || r.deep->gaze_maps_failed));
+}
 
 int run_info(const InfoOptions& o) {
   fs::path path = o.path;
@@ -171,15 +188,23 @@ int run_info(const InfoOptions& o) {
     std::optional<Dataset> ds;
     if (auto parent = dataset_of_drive(path)) {
       Problems ignored;
-      try { ds.emplace(Dataset::open(*parent, ignored)); } catch (const InputError&) {}
+      try {
+        ds.emplace(Dataset::open(*parent, ignored));
+      } catch (const InputError&) {
+      }
     }
     DriveReport r = inspect_drive(path, o.deep, ds ? &*ds : nullptr);
-    if (o.json) std::cout << json({{"kind", "drive"}, {"drive", report_json(r)}}).dump(2, ' ', false, json::error_handler_t::replace) << "\n";  // never throws on odd bytes
-    else print_report(r);
+    if (o.json)
+      std::cout
+          << json({{"kind", "drive"}, {"drive", report_json(r)}}).dump(2, ' ', false, json::error_handler_t::replace)
+          << "\n";  // never throws on odd bytes
+    else
+      print_report(r);
     return failed(r) ? exit_failed : exit_ok;
   }
   if (!is_dataset_folder(path))
-    throw InputError(path.string(), 0, "", "expected a drive folder (with drive.json) or a dataset (folders of drives), found neither");
+    throw InputError(path.string(), 0, "",
+                     "expected a drive folder (with drive.json) or a dataset (folders of drives), found neither");
   Problems dproblems;
   Dataset ds = Dataset::open(path, dproblems);
   std::vector<DriveReport> reports;
@@ -189,15 +214,25 @@ int run_info(const InfoOptions& o) {
   double duration = 0;
   for (const auto& r : reports) {
     any_failed = any_failed || failed(r);
-    if (r.summary) { frames += r.summary->frames; duration += r.summary->duration_s; }
+    if (r.summary) {
+      frames += r.summary->frames;
+      duration += r.summary->duration_s;
+    }
   }
   if (o.json) {
     json drives = json::array();
     for (const auto& r : reports) drives.push_back(report_json(r));
-    json j = {{"kind", "dataset"}, {"path", path.string()}, {"has_dataset_json", ds.meta().has_file},
-              {"seen", ds.meta().seen}, {"unseen", ds.meta().unseen}, {"model", ds.meta().model},
-              {"gaze_model", ds.meta().gaze_model}, {"frames", frames}, {"duration_s", duration},
-              {"drives", drives}, {"problems", problems_json(dproblems)}};
+    json j = {{"kind", "dataset"},
+              {"path", path.string()},
+              {"has_dataset_json", ds.meta().has_file},
+              {"seen", ds.meta().seen},
+              {"unseen", ds.meta().unseen},
+              {"model", ds.meta().model},
+              {"gaze_model", ds.meta().gaze_model},
+              {"frames", frames},
+              {"duration_s", duration},
+              {"drives", drives},
+              {"problems", problems_json(dproblems)}};
     std::cout << j.dump(2, ' ', false, json::error_handler_t::replace) << "\n";  // never throws on odd bytes
     return any_failed ? exit_failed : exit_ok;
   }

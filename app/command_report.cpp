@@ -4,7 +4,6 @@
 #include <cstdio>
 #include <ctime>
 #include <iostream>
-
 #include <nlohmann/json.hpp>
 
 #include "app/command_table.hpp"
@@ -68,7 +67,8 @@ int run_report_command(const ReportArgs& a) {
   in.force = a.force;
   const std::string build = build_description();
   std::error_code ec;
-  if (in.dataset && !fs::exists(*in.dataset, ec)) throw InputError(a.dataset, 0, "", "not found (expected a dataset folder)");
+  if (in.dataset && !fs::exists(*in.dataset, ec))
+    throw InputError(a.dataset, 0, "", "not found (expected a dataset folder)");
   fs::create_directories(in.out, ec);
   if (ec) throw IoError(in.out.string() + ": cannot create the folder: " + ec.message());
 
@@ -84,8 +84,10 @@ int run_report_command(const ReportArgs& a) {
   nlohmann::json results = run_report(in, log, &InterruptGuard::flag());
   const fs::path md = write_report(in.out, results, in.plan, {build, utc_now()});
   if (a.json) {
-    std::cout << nlohmann::json{{"report", md.string()}, {"results", (in.out / "results.json").string()},
-                                {"finished", results.value("finished", false)}, {"seconds", results.value("seconds", 0.0)}}
+    std::cout << nlohmann::json{{"report", md.string()},
+                                {"results", (in.out / "results.json").string()},
+                                {"finished", results.value("finished", false)},
+                                {"seconds", results.value("seconds", 0.0)}}
                      .dump(2)
               << "\n";
   } else {
@@ -103,13 +105,16 @@ int run_report_command(const ReportArgs& a) {
 
 void add_report_command(CLI::App& app, CommandTable& table) {
   auto a = std::make_shared<ReportArgs>();
-  CLI::App* sub = app.add_subcommand("report", "Run the paper's experiments and write OUT/report.md with charts (resumable)");
-  sub->add_option("--out", a->out, "The report's folder (report.md, charts, results.json, models, the simulated data)")->required();
+  CLI::App* sub =
+      app.add_subcommand("report", "Run the paper's experiments and write OUT/report.md with charts (resumable)");
+  sub->add_option("--out", a->out, "The report's folder (report.md, charts, results.json, models, the simulated data)")
+      ->required();
   sub->add_option("--dataset", a->dataset, "Your dataset instead of the simulator's (no closed loop then)");
   sub->add_flag("--sim", a->sim, "Simulate the dataset (the default)");
   sub->add_flag("--quick", a->quick, "About 30 minutes on two cores: 6000 frames, 3 seeds, dp 0.1..0.7 (the default)");
   sub->add_flag("--full", a->full, "Hours: 40,000 frames, 5 seeds, dp 0.1..0.8 in steps of 0.1");
-  sub->add_option("--seeds", a->seeds, "Seeds 1..N of the driving models (default 3 with --quick, 5 with --full)")->check(CLI::Range(1, 50));
+  sub->add_option("--seeds", a->seeds, "Seeds 1..N of the driving models (default 3 with --quick, 5 with --full)")
+      ->check(CLI::Range(1, 50));
   sub->add_option("--gaze-model", a->gaze_model, "Use this gaze network instead of training one");
   sub->add_option("--threads", a->threads, "Threads (default 2)")->check(CLI::Range(1, 64));
   sub->add_flag("--force", a->force, "Start again when OUT holds a report made with other settings");

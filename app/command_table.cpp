@@ -29,7 +29,10 @@ int CommandTable::run_parsed() const {
     if (!e.sub->parsed()) continue;
     int depth = 0;
     for (const CLI::App* p = e.sub->get_parent(); p; p = p->get_parent()) ++depth;
-    if (depth > best_depth) { best = &e; best_depth = depth; }
+    if (depth > best_depth) {
+      best = &e;
+      best_depth = depth;
+    }
   }
   if (!best) return -1;
   Progress::set_quiet(best->sub->count("--quiet") > 0);

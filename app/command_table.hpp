@@ -1,11 +1,10 @@
 // The subcommand table: each command registers its CLI11 options and its body here, and main runs
 // the one that was parsed. Only the files that define options include this header (and CLI11).
 #pragma once
+#include <CLI/CLI.hpp>
 #include <functional>
 #include <string>
 #include <vector>
-
-#include <CLI/CLI.hpp>
 
 #include "app/cli_support.hpp"
 
@@ -20,7 +19,10 @@ class CommandTable {
   int run_parsed() const;
 
  private:
-  struct Entry { CLI::App* sub; std::function<int()> run; };
+  struct Entry {
+    CLI::App* sub;
+    std::function<int()> run;
+  };
   std::vector<Entry> entries_;
 };
 
@@ -32,7 +34,7 @@ void add_sim_command(CLI::App& app, CommandTable& table);
 void add_train_command(CLI::App& app, CommandTable& table);
 void add_eval_command(CLI::App& app, CommandTable& table);
 void add_export_command(CLI::App& app, CommandTable& table);
-void add_drive_command(CLI::App& app, CommandTable& table);  // app/command_drive.cpp
+void add_drive_command(CLI::App& app, CommandTable& table);   // app/command_drive.cpp
 void add_report_command(CLI::App& app, CommandTable& table);  // app/command_report.cpp
 
 // The parsed command line of `sub` as "gazedrop NAME --opt value ...", for the provenance a command

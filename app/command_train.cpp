@@ -8,10 +8,10 @@
 
 #include "app/command_table.hpp"
 #include "app/interrupt.hpp"
-#include "core/train/trainer.hpp"
-#include "core/util/format.hpp"
 #include "core/gaze/estimated_gaze.hpp"
 #include "core/input/gaze_provider.hpp"
+#include "core/train/trainer.hpp"
+#include "core/util/format.hpp"
 
 namespace gd::app {
 
@@ -33,8 +33,11 @@ struct TrainArgs {
 };
 
 json network_json(const NetworkResult& r) {
-  return {{"trained", r.trained}, {"train_frames", r.train_frames}, {"val_frames", r.val_frames},
-          {"epochs_run", r.epochs_run}, {"best_epoch", r.best_epoch},
+  return {{"trained", r.trained},
+          {"train_frames", r.train_frames},
+          {"val_frames", r.val_frames},
+          {"epochs_run", r.epochs_run},
+          {"best_epoch", r.best_epoch},
           {"val_mae_deg", std::isfinite(r.best_val_mae) ? json(r.best_val_mae) : json(nullptr)},
           {"initial_val_mae_deg", std::isfinite(r.initial_val_mae) ? json(r.initial_val_mae) : json(nullptr)},
           {"note", r.note}};
@@ -56,10 +59,11 @@ void warn_if_near_zero_baseline(const TrainingSet& data, const TrainResult& r) {
     if (count == 0) return;
     zero /= static_cast<double>(count);
     if (n.best_val_mae < kNearZeroBaseline * zero) return;
-    std::cerr << "gazedrop train: warning: the " << name << " network's validation MAE " << fixed(n.best_val_mae, 4)
-              << " deg is within " << static_cast<int>(std::lround(100 * (1 - kNearZeroBaseline)))
-              << "% of always steering 0 (" << fixed(zero, 4)
-              << " deg): it has probably learnt a near-constant output; try another --seed, a lower --dp or more epochs\n";
+    std::cerr
+        << "gazedrop train: warning: the " << name << " network's validation MAE " << fixed(n.best_val_mae, 4)
+        << " deg is within " << static_cast<int>(std::lround(100 * (1 - kNearZeroBaseline)))
+        << "% of always steering 0 (" << fixed(zero, 4)
+        << " deg): it has probably learnt a near-constant output; try another --seed, a lower --dp or more epochs\n";
   };
   check("follow", r.follow, NetworkKind::follow);
   check("overtake", r.overtake, NetworkKind::overtake);
@@ -67,7 +71,8 @@ void warn_if_near_zero_baseline(const TrainingSet& data, const TrainResult& r) {
 
 int run_train(const TrainArgs& a) {
   auto variant = nn::parse_dropout_variant(a.variant.empty() ? "real" : a.variant);
-  if (!variant) throw InputError("", 0, "--variant", "expected uniform, real, estimated or blob, found '" + a.variant + "'");
+  if (!variant)
+    throw InputError("", 0, "--variant", "expected uniform, real, estimated or blob, found '" + a.variant + "'");
   TrainOptions o;
   o.variant = *variant;
   o.dp = std::isnan(a.dp) ? nn::default_dp(o.variant) : static_cast<float>(a.dp);
@@ -80,7 +85,8 @@ int run_train(const TrainArgs& a) {
     if (a.variant.empty()) o.variant = m.info.variant;
     if (std::isnan(a.dp)) o.dp = m.info.dp;
   }
-  if (!(o.dp >= 0 && o.dp <= 1)) throw InputError("", 0, "--dp", "expected a drop probability in [0,1], found " + shortest(o.dp));
+  if (!(o.dp >= 0 && o.dp <= 1))
+    throw InputError("", 0, "--dp", "expected a drop probability in [0,1], found " + shortest(o.dp));
   o.epochs = a.epochs;
   o.batch = a.batch;
   // Fine-tuning takes smaller steps, so that a few epochs on edited labels refine rather than relearn.
@@ -98,7 +104,8 @@ int run_train(const TrainArgs& a) {
   EstimatedMapFn estimated;
   if (!a.gaze_model.empty()) require_usable_gaze_model(a.gaze_model, "--gaze-model");  // named: must load, used or not
   if (o.variant == nn::DropoutVariant::estimated) {
-    EstimatedMaps maps = estimated_maps_for(a.dataset, a.gaze_model.empty() ? std::nullopt : std::optional<fs::path>(a.gaze_model), true);
+    EstimatedMaps maps = estimated_maps_for(
+        a.dataset, a.gaze_model.empty() ? std::nullopt : std::optional<fs::path>(a.gaze_model), true);
     if (!maps.note.empty()) std::cerr << "gazedrop: " << maps.note << "\n";
     o.gaze_model = maps.identity;
     estimated = std::move(maps.fn);
@@ -123,13 +130,17 @@ int run_train(const TrainArgs& a) {
     nn::ThreadPool pool(1);
     so.spec = nn::load_driving_model(*o.init, pool).info.input;
   }
-  std::cerr << "gazedrop train: preparing the frames of " << a.dataset << " (" << to_string(o.variant) << " gaze maps)\n";
+  std::cerr << "gazedrop train: preparing the frames of " << a.dataset << " (" << to_string(o.variant)
+            << " gaze maps)\n";
   emit({{"event", "prepare"}});
   Progress prep("preparing", 1);
-  TrainingSet data = TrainingSet::open(a.dataset, so, problems, [&](long done, long total) {
-    prep.set_total(total);
-    prep.update(done);
-  }, &InterruptGuard::flag());
+  TrainingSet data = TrainingSet::open(
+      a.dataset, so, problems,
+      [&](long done, long total) {
+        prep.set_total(total);
+        prep.update(done);
+      },
+      &InterruptGuard::flag());
   prep.finish();
   if (!problems.empty()) print_problems(problems);
   if (data.cancelled()) {
@@ -140,35 +151,55 @@ int run_train(const TrainArgs& a) {
   std::cerr << "  frames: train " << c.frames[0][0] << " follow + " << c.frames[0][1] << " overtake, validation "
             << c.frames[1][0] << " + " << c.frames[1][1] << "; " << c.excluded << " excluded, " << c.recovery
             << " recovery; " << data.frames().fallback_count() << " without gaze (centre blob used)\n";
-  std::cerr << "  " << to_string(o.variant) << " dropout, dp " << shortest(o.dp) << ", " << o.epochs << " epochs, batch "
-            << o.batch << ", lr " << shortest(o.learning_rate) << ", seed " << o.seed << (o.init ? ", from " + o.init->string() : "") << "\n";
-  emit({{"event", "frames"}, {"train_follow", c.frames[0][0]}, {"train_overtake", c.frames[0][1]},
-        {"val_follow", c.frames[1][0]}, {"val_overtake", c.frames[1][1]}});
+  std::cerr << "  " << to_string(o.variant) << " dropout, dp " << shortest(o.dp) << ", " << o.epochs
+            << " epochs, batch " << o.batch << ", lr " << shortest(o.learning_rate) << ", seed " << o.seed
+            << (o.init ? ", from " + o.init->string() : "") << "\n";
+  emit({{"event", "frames"},
+        {"train_follow", c.frames[0][0]},
+        {"train_overtake", c.frames[0][1]},
+        {"val_follow", c.frames[1][0]},
+        {"val_overtake", c.frames[1][1]}});
 
   const bool tty = ::isatty(2);
   double epoch_started = 0;  // elapsed_s at the end of the last epoch
-  TrainResult r = train_driving_model(data, o, [&](const TrainProgress& p) {
-    json j = {{"event", p.epoch_end ? "epoch" : "step"}, {"network", p.network}, {"epoch", p.epoch}, {"epochs", p.epochs},
-              {"step", p.step}, {"steps", p.steps}, {"loss", p.loss}, {"elapsed_s", p.elapsed_s}};
-    if (std::isfinite(p.val_mae)) j["val_mae"] = p.val_mae;
-    if (std::isfinite(p.eta_s)) j["eta_s"] = p.eta_s;
-    emit(j);
-    if (p.epoch_end) {
-      // Samples/s over the whole epoch: training steps, validation and saving included.
-      const long samples = c.frames[0][p.network == "overtake" ? 1 : 0];
-      const double rate = samples / std::max(1e-9, p.elapsed_s - epoch_started);
-      epoch_started = p.elapsed_s;
-      std::fprintf(stderr, "%s%-8s epoch %2d/%d  loss %.5f  val MAE %.4f deg%s  %.0f samples/s  %s elapsed, ETA %s\n",
-                   tty ? "\r\033[K" : "", p.network.c_str(), p.epoch, p.epochs, p.loss, p.val_mae,
-                   p.improved ? " (best, saved)" : "", rate, format_duration(p.elapsed_s).c_str(), format_duration(p.eta_s).c_str());
-    } else if (tty) {
-      std::fprintf(stderr, "\r\033[K%-8s epoch %2d/%d  step %ld/%ld  loss %.5f  ETA %s", p.network.c_str(), p.epoch, p.epochs,
-                   p.step, p.steps, p.loss, format_duration(p.eta_s).c_str());
-    }
-  }, &InterruptGuard::flag());
+  TrainResult r = train_driving_model(
+      data, o,
+      [&](const TrainProgress& p) {
+        json j = {{"event", p.epoch_end ? "epoch" : "step"},
+                  {"network", p.network},
+                  {"epoch", p.epoch},
+                  {"epochs", p.epochs},
+                  {"step", p.step},
+                  {"steps", p.steps},
+                  {"loss", p.loss},
+                  {"elapsed_s", p.elapsed_s}};
+        if (std::isfinite(p.val_mae)) j["val_mae"] = p.val_mae;
+        if (std::isfinite(p.eta_s)) j["eta_s"] = p.eta_s;
+        emit(j);
+        if (p.epoch_end) {
+          // Samples/s over the whole epoch: training steps, validation and saving included.
+          const long samples = c.frames[0][p.network == "overtake" ? 1 : 0];
+          const double rate = samples / std::max(1e-9, p.elapsed_s - epoch_started);
+          epoch_started = p.elapsed_s;
+          std::fprintf(stderr,
+                       "%s%-8s epoch %2d/%d  loss %.5f  val MAE %.4f deg%s  %.0f samples/s  %s elapsed, ETA %s\n",
+                       tty ? "\r\033[K" : "", p.network.c_str(), p.epoch, p.epochs, p.loss, p.val_mae,
+                       p.improved ? " (best, saved)" : "", rate, format_duration(p.elapsed_s).c_str(),
+                       format_duration(p.eta_s).c_str());
+        } else if (tty) {
+          std::fprintf(stderr, "\r\033[K%-8s epoch %2d/%d  step %ld/%ld  loss %.5f  ETA %s", p.network.c_str(), p.epoch,
+                       p.epochs, p.step, p.steps, p.loss, format_duration(p.eta_s).c_str());
+        }
+      },
+      &InterruptGuard::flag());
   warn_if_near_zero_baseline(data, r);
-  json out = {{"model", r.out.string()}, {"variant", to_string(o.variant)}, {"dp", o.dp}, {"interrupted", r.interrupted},
-              {"seconds", r.seconds}, {"follow", network_json(r.follow)}, {"overtake", network_json(r.overtake)}};
+  json out = {{"model", r.out.string()},
+              {"variant", to_string(o.variant)},
+              {"dp", o.dp},
+              {"interrupted", r.interrupted},
+              {"seconds", r.seconds},
+              {"follow", network_json(r.follow)},
+              {"overtake", network_json(r.overtake)}};
   emit({{"event", "done"}, {"result", out}});
   if (progress_pipe) std::fclose(progress_pipe);
   if (a.json) {
@@ -176,18 +207,23 @@ int run_train(const TrainArgs& a) {
   } else {
     auto line = [](const char* name, const NetworkResult& n) {
       std::cout << "  " << name << ": ";
-      if (!n.trained) { std::cout << "not trained" << (n.note.empty() ? "" : " (" + n.note + ")") << "\n"; return; }
+      if (!n.trained) {
+        std::cout << "not trained" << (n.note.empty() ? "" : " (" + n.note + ")") << "\n";
+        return;
+      }
       std::cout << n.train_frames << " train / " << n.val_frames << " validation frames, best epoch " << n.best_epoch
                 << " of " << n.epochs_run << ", validation MAE " << fixed(n.best_val_mae, 4) << " deg"
                 << (std::isfinite(n.initial_val_mae) ? " (before: " + fixed(n.initial_val_mae, 4) + ")" : "")
                 << (n.note.empty() ? "" : "; " + n.note) << "\n";
     };
-    std::cout << (r.follow.trained ? "wrote " : "did not write ") << r.out.string() << " in " << format_duration(r.seconds) << "\n";
+    std::cout << (r.follow.trained ? "wrote " : "did not write ") << r.out.string() << " in "
+              << format_duration(r.seconds) << "\n";
     line("follow", r.follow);
     line("overtake", r.overtake);
   }
   if (r.interrupted) {
-    std::cerr << "gazedrop train: interrupted; " << (r.follow.trained ? r.out.string() + " holds the best epoch so far" : "nothing was written") << "\n";
+    std::cerr << "gazedrop train: interrupted; "
+              << (r.follow.trained ? r.out.string() + " holds the best epoch so far" : "nothing was written") << "\n";
     return exit_failed;
   }
   return exit_ok;
@@ -197,28 +233,34 @@ int run_train(const TrainArgs& a) {
 
 void add_train_command(CLI::App& app, CommandTable& table) {
   auto a = std::make_shared<TrainArgs>();
-  CLI::App* sub = app.add_subcommand("train", "Train a driving model set (follow + overtake PilotNets) on a dataset's seen tracks");
+  CLI::App* sub =
+      app.add_subcommand("train", "Train a driving model set (follow + overtake PilotNets) on a dataset's seen tracks");
   sub->add_option("DATASET", a->dataset, "A dataset folder (or one drive)")->required();
   sub->add_option("--out", a->out, "The model file to write (.gdm)")->required();
-  sub->add_option("--variant", a->variant, "Dropout map: uniform, real (the recorded gaze; default), estimated (the "
-                                           "gaze network's maps: cached by `gazedrop gaze estimate`, else computed), blob");
+  sub->add_option("--variant", a->variant,
+                  "Dropout map: uniform, real (the recorded gaze; default), estimated (the "
+                  "gaze network's maps: cached by `gazedrop gaze estimate`, else computed), blob");
   sub->add_option("--gaze-model", a->gaze_model,
                   "With --variant estimated: the gaze model whose maps to use, cached or computed (default: the "
                   "dataset's gaze_model, else the newest cache)");
-  sub->add_option("--dp", a->dp, "Drop probability range: keep probability in [1-dp, 1]; default 0.7 for real, estimated "
-                                 "and blob, 0.1 for uniform (the paper's); with --init, the model's");
+  sub->add_option("--dp", a->dp,
+                  "Drop probability range: keep probability in [1-dp, 1]; default 0.7 for real, estimated "
+                  "and blob, 0.1 for uniform (the paper's); with --init, the model's");
   sub->add_option("--epochs", a->epochs, "Epochs per network (default 10)")->check(CLI::PositiveNumber);
   sub->add_option("--batch", a->batch, "Batch size (default 64)")->check(CLI::Range(1, 4096));
   sub->add_option("--lr", a->lr, "Adam learning rate (default 0.001; 0.0001 with --init)")->check(CLI::PositiveNumber);
   sub->add_option("--seed", a->seed, "Seed of initialisation, shuffling, augmentation and masks (default 1)");
-  sub->add_option("--init", a->init, "Fine-tune this model instead of starting from scratch (keeps its variant and dp; "
-                                     "an epoch is kept only when it beats the starting weights on validation)");
+  sub->add_option("--init", a->init,
+                  "Fine-tune this model instead of starting from scratch (keeps its variant and dp; "
+                  "an epoch is kept only when it beats the starting weights on validation)");
   sub->add_option("--threads", a->threads, "Threads (default 2)")->check(CLI::Range(1, 64));
-  sub->add_option("--min-overtake-frames", a->min_overtake, "Train the overtake network only with this many frames (default 200)");
+  sub->add_option("--min-overtake-frames", a->min_overtake,
+                  "Train the overtake network only with this many frames (default 200)");
   sub->add_flag("--no-augment", a->no_augment, "No contrast/brightness/gamma augmentation");
   sub->add_flag("--force", a->force, "Replace MODEL when it exists");
   sub->add_flag("--json", a->json, "Print the result as JSON");
-  sub->add_option("--progress-fd", a->progress_fd, "Also write progress as JSON lines to this file descriptor")->group("");
+  sub->add_option("--progress-fd", a->progress_fd, "Also write progress as JSON lines to this file descriptor")
+      ->group("");
   sub->footer("Progress and logs go to stderr; Ctrl-C stops after the current step and keeps the best epoch so far.");
   table.add(sub, [a] { return guarded([&] { return run_train(*a); }); });
 }

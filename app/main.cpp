@@ -11,8 +11,9 @@
 
 int main(int argc, char** argv) {
   using namespace gd::app;
-  CLI::App app{"gazedrop: review and annotate drives with the driver's gaze; train and run the\n"
-               "gaze-modulated-dropout imitation model (Chen et al., IROS 2019)."};
+  CLI::App app{
+      "gazedrop: review and annotate drives with the driver's gaze; train and run the\n"
+      "gaze-modulated-dropout imitation model (Chen et al., IROS 2019)."};
   app.require_subcommand(0, 1);
   app.fallthrough(false);
   CommandTable table;

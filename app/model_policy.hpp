@@ -18,7 +18,9 @@ class ModelPolicy {
   ModelPolicy(std::unique_ptr<Predictor> predictor, std::unique_ptr<nn::GazeEstimator> estimator);
 
   double steer(const sim::PolicyFrame& frame);
-  sim::SteeringPolicy policy() { return [this](const sim::PolicyFrame& f) { return steer(f); }; }
+  sim::SteeringPolicy policy() {
+    return [this](const sim::PolicyFrame& f) { return steer(f); };
+  }
   const FramePrediction& last() const { return last_; }
   const Predictor& predictor() const { return *predictor_; }
   bool needs_eye_tracker() const { return predictor_->gaze_variant() == nn::DropoutVariant::real; }

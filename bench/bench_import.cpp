@@ -22,7 +22,8 @@ const std::string& pupil_file(long rows) {
   path = (std::filesystem::temp_directory_path() / ("gazedrop-bench-pupil-" + std::to_string(rows) + ".csv")).string();
   std::ofstream f(path, std::ios::binary);
   f << "gaze_timestamp,world_index,confidence,norm_pos_x,norm_pos_y,base_data,gaze_point_3d_x,gaze_point_3d_y,"
-       "gaze_point_3d_z,eye_center0_3d_x,eye_center0_3d_y,eye_center0_3d_z,gaze_normal0_x,gaze_normal0_y,gaze_normal0_z,"
+       "gaze_point_3d_z,eye_center0_3d_x,eye_center0_3d_y,eye_center0_3d_z,gaze_normal0_x,gaze_normal0_y,gaze_normal0_"
+       "z,"
        "eye_center1_3d_x,eye_center1_3d_y,eye_center1_3d_z,gaze_normal1_x,gaze_normal1_y,gaze_normal1_z\n";
   char line[512];
   for (long i = 0; i < rows; ++i) {

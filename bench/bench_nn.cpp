@@ -23,7 +23,7 @@ using namespace gd::nn;
 namespace {
 
 constexpr double forward_flop = 46.46e6, train_flop = 135.7e6;  // per image / sample (docs/nn-speed.md)
-constexpr double peak_gflops_per_core = 216;                     // measured 512-bit FMA peak (docs/nn-speed.md)
+constexpr double peak_gflops_per_core = 216;                    // measured 512-bit FMA peak (docs/nn-speed.md)
 
 std::vector<float> uniform(std::size_t n, std::uint64_t seed, float lo, float hi) {
   std::mt19937_64 rng(seed);
@@ -104,9 +104,9 @@ void counters(benchmark::State& state, double items, double flop, const Interfer
   state.counters["GFLOP/s"] =
       benchmark::Counter(flop * static_cast<double>(state.iterations()) / 1e9, benchmark::Counter::kIsRate);
   // Fraction of the peak of the threads used (the first benchmark argument is the thread count).
-  state.counters["peak"] = benchmark::Counter(
-      flop * static_cast<double>(state.iterations()) / 1e9 / (peak_gflops_per_core * static_cast<double>(state.range(0))),
-      benchmark::Counter::kIsRate);
+  state.counters["peak"] = benchmark::Counter(flop * static_cast<double>(state.iterations()) / 1e9 /
+                                                  (peak_gflops_per_core * static_cast<double>(state.range(0))),
+                                              benchmark::Counter::kIsRate);
 }
 
 void use_kernels(PilotNet& net, ConvKernels k) {
@@ -124,9 +124,8 @@ void infer(benchmark::State& state, ConvKernels kernels) {
   Interference interference;
   for (auto _ : state) benchmark::DoNotOptimize(net.predict(b.view()).data[0]);
   counters(state, batch, batch * forward_flop, interference);
-  state.counters["ms/batch"] =
-      benchmark::Counter(static_cast<double>(state.iterations()) / 1e3,
-                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["ms/batch"] = benchmark::Counter(static_cast<double>(state.iterations()) / 1e3,
+                                                  benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 void BM_infer(benchmark::State& state) { infer(state, ConvKernels::direct); }
 void BM_infer_gemm(benchmark::State& state) { infer(state, ConvKernels::gemm); }

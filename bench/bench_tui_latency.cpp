@@ -67,7 +67,9 @@ static void BM_key_to_screen(benchmark::State& state) {
     for (char c : std::string(":cancel\r")) ctl.on_key(c);
   }
   std::sort(lat.begin(), lat.end());
-  auto pct = [&](double q) { return lat[std::min(lat.size() - 1, static_cast<std::size_t>(q * static_cast<double>(lat.size())))]; };
+  auto pct = [&](double q) {
+    return lat[std::min(lat.size() - 1, static_cast<std::size_t>(q * static_cast<double>(lat.size())))];
+  };
   state.counters["p50_ms"] = pct(0.50);
   state.counters["p90_ms"] = pct(0.90);
   state.counters["p99_ms"] = pct(0.99);

@@ -2,9 +2,8 @@
 
 #include <cmath>
 #include <fstream>
-#include <random>
-
 #include <opencv2/imgproc.hpp>
+#include <random>
 
 #include "core/drive/drive_writer.hpp"
 
@@ -17,7 +16,8 @@ cv::Mat fixture_frame(long index, int width, int height) {
   double shift = 0.15 * width * std::sin(index * 0.2);
   std::vector<cv::Point> road = {{static_cast<int>(width / 2 + shift - 2), horizon},
                                  {static_cast<int>(width / 2 + shift + 2), horizon},
-                                 {width - 1, height - 1}, {0, height - 1}};
+                                 {width - 1, height - 1},
+                                 {0, height - 1}};
   cv::fillConvexPoly(m, road, cv::Scalar(60));
   cv::line(m, {static_cast<int>(width / 2 + shift), horizon}, {width / 2, height - 1}, cv::Scalar(230), 1);
   return m;
@@ -41,8 +41,10 @@ std::filesystem::path write_fixture_drive(const std::filesystem::path& dir, cons
     r.speed = 25.0;
     for (auto [a, b] : o.overtake) r.overtake_button = r.overtake_button || (i >= a && i < b);
     r.recovery = false;
-    if (o.kind == FrameKind::none) w.add_frame_row(r);
-    else w.add_frame(r, fixture_frame(i, o.width, o.height));
+    if (o.kind == FrameKind::none)
+      w.add_frame_row(r);
+    else
+      w.add_frame(r, fixture_frame(i, o.width, o.height));
   }
   if (o.gaze) {
     std::mt19937 rng(o.seed);

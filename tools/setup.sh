@@ -5,9 +5,10 @@
 # in): the TUI's job tests must pass beside its thread pool and fork handler (docs/review-tui.md).
 set -eu
 # g++ brings ASan and UBSan (libasan8, libubsan1) for the sanitizer run of .ci/run, whose fuzz
-# corpus replays need no clang. `--fuzz` adds clang and libFuzzer for tools/fuzz.sh (docs/testing.md).
+# corpus replays need no clang; clang-format (14) checks the formatting there. `--fuzz` adds clang
+# and libFuzzer for tools/fuzz.sh (docs/testing.md).
 pkgs="g++ cmake make pkg-config libopencv-dev libeigen3-dev libncurses-dev nlohmann-json3-dev libcli11-dev
-      libgtest-dev libgmock-dev libbenchmark-dev tmux libopenblas0-pthread"
+      libgtest-dev libgmock-dev libbenchmark-dev tmux libopenblas0-pthread clang-format"
 [ "${1:-}" = --fuzz ] && pkgs="$pkgs clang-14 libclang-rt-14-dev"
 missing=""
 for p in $pkgs; do

@@ -33,17 +33,18 @@ struct NamedKey {
   const char* name;
 };
 const NamedKey kNamed[] = {
-    {KEY_LEFT, "Left"},   {KEY_RIGHT, "Right"}, {KEY_UP, "Up"},          {KEY_DOWN, "Down"},
-    {KEY_PPAGE, "PgUp"},  {KEY_NPAGE, "PgDn"},  {KEY_HOME, "Home"},      {KEY_END, "End"},
-    {'\t', "Tab"},        {KEY_BTAB, "S-Tab"},  {' ', "Space"},          {'\n', "Enter"},
-    {27, "Esc"},          {KEY_BACKSPACE, "Backspace"}, {KEY_DC, "Delete"}, {KEY_F(1), "F1"},
+    {KEY_LEFT, "Left"},  {KEY_RIGHT, "Right"},         {KEY_UP, "Up"},     {KEY_DOWN, "Down"},
+    {KEY_PPAGE, "PgUp"}, {KEY_NPAGE, "PgDn"},          {KEY_HOME, "Home"}, {KEY_END, "End"},
+    {'\t', "Tab"},       {KEY_BTAB, "S-Tab"},          {' ', "Space"},     {'\n', "Enter"},
+    {27, "Esc"},         {KEY_BACKSPACE, "Backspace"}, {KEY_DC, "Delete"}, {KEY_F(1), "F1"},
 };
 }  // namespace
 
 std::string key_name(int key) {
   for (const auto& k : kNamed)
     if (k.key == key) return k.name;
-  if (key >= 1 && key <= 26 && key != '\t' && key != '\n') return std::string("Ctrl-") + static_cast<char>('a' + key - 1);
+  if (key >= 1 && key <= 26 && key != '\t' && key != '\n')
+    return std::string("Ctrl-") + static_cast<char>('a' + key - 1);
   if (key > 32 && key < 127) return std::string(1, static_cast<char>(key));
   return "key" + std::to_string(key);
 }

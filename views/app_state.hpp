@@ -2,11 +2,10 @@
 // it and never change it; the app's controller changes it in response to actions and jobs.
 #pragma once
 #include <cmath>
+#include <opencv2/core.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <opencv2/core.hpp>
 
 #include "core/gaze/gaze_map.hpp"
 #include "core/labels/segments.hpp"
@@ -17,8 +16,8 @@ constexpr float kUnknown = NAN;
 
 // Per-frame results from the predictor and the gaze statistics; NaN where not (yet) known.
 struct FrameResult {
-  float predicted = kUnknown;  // deterministic prediction, deg
-  int network = -1;            // 0 follow, 1 overtake, -1 unknown
+  float predicted = kUnknown;                   // deterministic prediction, deg
+  int network = -1;                             // 0 follow, 1 overtake, -1 unknown
   float mc_mean = kUnknown, mc_var = kUnknown;  // deg, deg^2
   int mc_T = 0;
   float drop_rate = kUnknown;
@@ -33,7 +32,7 @@ struct FrameResult {
 };
 
 struct DriveState {
-  std::string name;     // folder name
+  std::string name;  // folder name
   std::string track, split;
   long frames = 0;
   double fps = 10;
@@ -57,21 +56,21 @@ struct FrameContent {
   cv::Mat real_gaze, estimated_gaze;  // CV_32F maps summing to 1, any size; empty = none
   std::vector<GazePoint> trail;       // the window's samples, oldest first
   double t = 0;
-  bool mc_computing = false;          // the current frame's MC passes are running
+  bool mc_computing = false;  // the current frame's MC passes are running
 };
 
 struct JobStatus {
-  std::string name;       // "MC T=50", "retrain"
-  double fraction = 0;    // 0..1
-  std::string detail;     // "frame 120/250", "epoch 2/5 loss 1.23"
+  std::string name;     // "MC T=50", "retrain"
+  double fraction = 0;  // 0..1
+  std::string detail;   // "frame 120/250", "epoch 2/5 loss 1.23"
   bool running = false, failed = false;
 };
 
 // The retraining panel: progress of the child process, its loss/MAE per epoch, before/after.
 struct RetrainView {
   bool visible = false;
-  std::string phase;   // "training", "evaluating", "done", "failed", "cancelled"
-  std::string out;     // the new model's file name
+  std::string phase;  // "training", "evaluating", "done", "failed", "cancelled"
+  std::string out;    // the new model's file name
   std::string network;
   int epoch = 0, epochs = 0;
   long step = 0, steps = 0;

@@ -55,8 +55,10 @@ std::vector<std::string> command_completions() {
     const std::string name = c.name;
     if (name.empty()) continue;
     const std::string args = c.args;
-    if (c.kind == CommandArgs::none) out.push_back(name);
-    else if (c.kind == CommandArgs::required) out.push_back(name + " ");
+    if (c.kind == CommandArgs::none)
+      out.push_back(name);
+    else if (c.kind == CommandArgs::required)
+      out.push_back(name + " ");
     else if (args.size() > 2 && args.front() == '[' && args.find('=') != std::string::npos) {
       out.push_back(name);
       out.push_back(name + " " + args.substr(1, args.find('=')));

@@ -13,18 +13,18 @@ namespace gd::ui {
 enum class CommandArgs { none, optional, required };
 
 // A(id, typed name ("" for a bare frame number), alias, args kind, args as the help shows them, help)
-#define GAZEDROP_COMMANDS(C)                                                                         \
-  C(save, "w", "", none, "", "save")                                                                \
-  C(quit, "q", "", none, "", "quit")                                                                \
-  C(save_quit, "wq", "x", none, "", "")                                                             \
-  C(force_quit, "q!", "", none, "", "quit without saving (edits stay in the journal)")              \
-  C(go_to_frame, "", "", required, "123", "go to frame 123")                                        \
-  C(go_to_time, "t", "", required, "12.5", "go to 12.5 s")                                          \
-  C(worst, "worst", "", optional, "N", "the N most uncertain frames")                               \
-  C(set, "set", "", required, "NAME=VALUE", "")                                                     \
-  C(retrain, "retrain", "", optional, "[epochs=N]", "")                                             \
-  C(cancel, "cancel", "", none, "", "")                                                             \
-  C(model_revert, "model revert", "", none, "", "")                                                 \
+#define GAZEDROP_COMMANDS(C)                                                           \
+  C(save, "w", "", none, "", "save")                                                   \
+  C(quit, "q", "", none, "", "quit")                                                   \
+  C(save_quit, "wq", "x", none, "", "")                                                \
+  C(force_quit, "q!", "", none, "", "quit without saving (edits stay in the journal)") \
+  C(go_to_frame, "", "", required, "123", "go to frame 123")                           \
+  C(go_to_time, "t", "", required, "12.5", "go to 12.5 s")                             \
+  C(worst, "worst", "", optional, "N", "the N most uncertain frames")                  \
+  C(set, "set", "", required, "NAME=VALUE", "")                                        \
+  C(retrain, "retrain", "", optional, "[epochs=N]", "")                                \
+  C(cancel, "cancel", "", none, "", "")                                                \
+  C(model_revert, "model revert", "", none, "", "")                                    \
   C(help, "help", "h", none, "", "this help")
 
 enum class Command {
@@ -45,9 +45,9 @@ const std::vector<CommandInfo>& command_table();
 
 // The settings of `:set NAME=VALUE`: S(id, name, value as the messages show it, example for the help
 // screen ("" shows the value)).
-#define GAZEDROP_SETTINGS(S)                                 \
-  S(export_dir, "export_dir", "DIR", "")                     \
-  S(flag, "flag", "RULE", "var>p95 (err>0.5, kl>1.5)")       \
+#define GAZEDROP_SETTINGS(S)                           \
+  S(export_dir, "export_dir", "DIR", "")               \
+  S(flag, "flag", "RULE", "var>p95 (err>0.5, kl>1.5)") \
   S(mc, "mc", "T", "")
 
 enum class Setting {

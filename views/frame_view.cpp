@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-
 #include <opencv2/imgproc.hpp>
 
 #include "views/palette.hpp"
@@ -44,7 +43,8 @@ void draw_frame_view(Canvas& c, Rect r, const AppState& s) {
   const FrameContent& f = s.frame;
   Style dim{palette::mid_gray, -1};
   if (f.image.empty()) {
-    draw_centered(c, r, f.image_error.empty() ? "no image" : f.image_error, f.image_error.empty() ? dim : Style{palette::vermillion, -1});
+    draw_centered(c, r, f.image_error.empty() ? "no image" : f.image_error,
+                  f.image_error.empty() ? dim : Style{palette::vermillion, -1});
     return;
   }
   const bool half = c.unicode() && c.colors() >= 256;
@@ -99,14 +99,17 @@ void draw_frame_view(Canvas& c, Rect r, const AppState& s) {
     int x = static_cast<int>(f.trail[i].x * pw), y = static_cast<int>(f.trail[i].y * ph);
     if (x < 0 || y < 0 || x >= pw || y >= ph) continue;
     double age = n > 1 ? static_cast<double>(n - 1 - i) / static_cast<double>(n - 1) : 0.0;
-    colour[static_cast<std::size_t>(y * pw + x)] = age < 0.2 ? palette::white : age < 0.6 ? palette::light_gray : palette::mid_gray;
+    colour[static_cast<std::size_t>(y * pw + x)] = age < 0.2   ? palette::white
+                                                   : age < 0.6 ? palette::light_gray
+                                                               : palette::mid_gray;
     mark[static_cast<std::size_t>(y * pw + x)] = i + 1 == n ? 'O' : 'o';
   }
 
   if (half) {
     for (int cy = 0; cy < img.h; ++cy)
       for (int cx = 0; cx < img.w; ++cx) {
-        Style st{colour[static_cast<std::size_t>(2 * cy * pw + cx)], colour[static_cast<std::size_t>((2 * cy + 1) * pw + cx)]};
+        Style st{colour[static_cast<std::size_t>(2 * cy * pw + cx)],
+                 colour[static_cast<std::size_t>((2 * cy + 1) * pw + cx)]};
         c.put(img.x + cx, img.y + cy, U'▀', st);
       }
   } else {

@@ -84,7 +84,10 @@ void draw_stats_panel(Canvas& c, Rect r, const AppState& s) {
     rows.row("variance", "computing...", kLabel);
   } else {
     rows.row("mean", signed_num(res.mc_mean, 2));
-    rows.row("variance", num(res.mc_var, 3), {palette::blue, -1}, std::isnan(res.mc_var) ? "" : c.unicode() ? "deg²" : "deg^2");
+    rows.row("variance", num(res.mc_var, 3), {palette::blue, -1},
+             std::isnan(res.mc_var) ? ""
+             : c.unicode()          ? "deg²"
+                                    : "deg^2");
   }
   rows.row("drop rate", num(res.drop_rate, 2));
   rows.blank();
@@ -105,8 +108,10 @@ void draw_stats_panel(Canvas& c, Rect r, const AppState& s) {
   gaze_row("centre blob", res.kl_blob, res.cc_blob, kValue);
   rows.blank();
   auto seg = segment_at(d->segments, f);
-  rows.row("segment", seg ? to_string(*seg) : "none", seg ? Style{seg->kind == SegmentKind::overtake ? palette::orange : palette::reddish_purple, -1} : kLabel);
-  if (s.pending_mark) rows.row("pending", "start " + std::to_string(*s.pending_mark), {palette::orange, -1}, "(o commits)");
+  rows.row("segment", seg ? to_string(*seg) : "none",
+           seg ? Style{seg->kind == SegmentKind::overtake ? palette::orange : palette::reddish_purple, -1} : kLabel);
+  if (s.pending_mark)
+    rows.row("pending", "start " + std::to_string(*s.pending_mark), {palette::orange, -1}, "(o commits)");
 }
 
 void draw_drive_list(Canvas& c, Rect r, const AppState& s) {
@@ -118,8 +123,12 @@ void draw_drive_list(Canvas& c, Rect r, const AppState& s) {
     const DriveState& d = s.drives[static_cast<std::size_t>(first + i)];
     bool active = first + i == s.active;
     Style st = active ? Style{palette::black, palette::light_gray} : kValue;
-    long overtakes = std::count_if(d.segments.begin(), d.segments.end(), [](const Segment& x) { return x.kind == SegmentKind::overtake; });
-    auto pad = [](std::string x, std::size_t n) { x.resize(std::max(x.size() + 1, n), ' '); return x; };
+    long overtakes = std::count_if(d.segments.begin(), d.segments.end(),
+                                   [](const Segment& x) { return x.kind == SegmentKind::overtake; });
+    auto pad = [](std::string x, std::size_t n) {
+      x.resize(std::max(x.size() + 1, n), ' ');
+      return x;
+    };
     std::string line = pad(std::string(active ? ">" : " ") + d.name, 10) + pad(d.split, 8) +
                        pad(std::to_string(d.frames) + " fr", 8) + std::to_string(overtakes) + " ot";
     int y = r.y + 1 + i;
@@ -162,17 +171,27 @@ void draw_status_bar(Canvas& c, Rect r, const AppState& s) {
   int x = r.x + c.text(r.x, r.y, mode, {palette::black, s.playing ? palette::orange : palette::sky_blue, true});
   long unsaved = 0;
   for (const auto& d : s.drives) unsaved += d.unsaved_edits;
-  if (unsaved > 0) x += c.text(x, r.y, " [+] " + std::to_string(unsaved) + " unsaved ", {palette::orange, palette::dark_gray, true});
+  if (unsaved > 0)
+    x += c.text(x, r.y, " [+] " + std::to_string(unsaved) + " unsaved ", {palette::orange, palette::dark_gray, true});
   if (s.playing) x += c.text(x, r.y, " x" + fixed(s.play_speed, s.play_speed < 1 ? 2 : 1) + " ", bar);
   if (!s.count.empty()) x += c.text(x, r.y, " " + s.count + " ", bar);
-  c.text(x + 1, r.y, s.message, s.message_is_error ? Style{palette::white, palette::vermillion, true} : bar, r.x + r.w - x - 1);
+  c.text(x + 1, r.y, s.message, s.message_is_error ? Style{palette::white, palette::vermillion, true} : bar,
+         r.x + r.w - x - 1);
 }
 
 void draw_hint_line(Canvas& c, Rect r, const Keymap& keys) {
-  struct Hint { Action a; const char* label; };
-  static const Hint hints[] = {{Action::step_forward, "step"}, {Action::play_pause, "play"}, {Action::mark_start, "mark"},
-                               {Action::commit_overtake, "overtake"}, {Action::delete_segment, "delete"},
-                               {Action::undo, "undo"}, {Action::export_frame, "export"}, {Action::help, "help"},
+  struct Hint {
+    Action a;
+    const char* label;
+  };
+  static const Hint hints[] = {{Action::step_forward, "step"},
+                               {Action::play_pause, "play"},
+                               {Action::mark_start, "mark"},
+                               {Action::commit_overtake, "overtake"},
+                               {Action::delete_segment, "delete"},
+                               {Action::undo, "undo"},
+                               {Action::export_frame, "export"},
+                               {Action::help, "help"},
                                {Action::quit, "quit"}};
   int x = r.x;
   for (const auto& h : hints) {
@@ -197,13 +216,16 @@ void draw_retrain_panel(Canvas& c, Rect r, const AppState& s) {
   int bar_w = std::max(4, r.w - 8);
   int filled = static_cast<int>(std::lround(std::clamp(v.fraction, 0.0, 1.0) * bar_w));
   for (int i = 0; i < bar_w; ++i)
-    c.put(r.x + 1 + i, y, c.unicode() ? (i < filled ? U'█' : U'░') : (i < filled ? '#' : '.'), {bad ? palette::vermillion : palette::orange, -1});
+    c.put(r.x + 1 + i, y, c.unicode() ? (i < filled ? U'█' : U'░') : (i < filled ? '#' : '.'),
+          {bad ? palette::vermillion : palette::orange, -1});
   c.text(r.x + 2 + bar_w, y++, fixed(100 * v.fraction, 0) + "%", kLabel);
   if (y >= r.y + r.h) return;
   if (v.phase == "training" && !v.network.empty())
-    c.text(r.x + 1, y++, v.network + " epoch " + std::to_string(v.epoch) + "/" + std::to_string(v.epochs) + " step " +
-                             std::to_string(v.step) + "/" + std::to_string(v.steps) + " loss " + num(static_cast<float>(v.loss), 4) +
-                             " ETA " + format_duration(v.eta_s), kValue, r.w - 1);
+    c.text(r.x + 1, y++,
+           v.network + " epoch " + std::to_string(v.epoch) + "/" + std::to_string(v.epochs) + " step " +
+               std::to_string(v.step) + "/" + std::to_string(v.steps) + " loss " + num(static_cast<float>(v.loss), 4) +
+               " ETA " + format_duration(v.eta_s),
+           kValue, r.w - 1);
   else if (!v.message.empty())
     c.text(r.x + 1, y++, v.message, bad ? Style{palette::vermillion, -1} : kValue, r.w - 1);
   else
@@ -299,7 +321,8 @@ void draw_help_overlay(Canvas& c, Rect r, const AppState& s, const Keymap& keys)
   int first = std::clamp(s.help_scroll, 0, std::max(0, static_cast<int>(lines.size()) - rows));
   for (int i = 0; i < rows && first + i < static_cast<int>(lines.size()); ++i) {
     const std::string& l = lines[static_cast<std::size_t>(first + i)];
-    c.text(box.x + 2, box.y + 1 + i, l.substr(0, std::min<std::size_t>(l.size(), 14)), {palette::yellow, palette::panel_bg, true}, box.w - 4);
+    c.text(box.x + 2, box.y + 1 + i, l.substr(0, std::min<std::size_t>(l.size(), 14)),
+           {palette::yellow, palette::panel_bg, true}, box.w - 4);
     if (l.size() > 14) c.text(box.x + 16, box.y + 1 + i, l.substr(14), bg, box.w - 18);
   }
 }
@@ -308,14 +331,19 @@ void draw_quit_prompt(Canvas& c, Rect r, const AppState& s) {
   long unsaved = 0;
   int drives = 0;
   for (const auto& d : s.drives)
-    if (d.unsaved_edits > 0) { unsaved += d.unsaved_edits; ++drives; }
+    if (d.unsaved_edits > 0) {
+      unsaved += d.unsaved_edits;
+      ++drives;
+    }
   std::vector<std::string> lines;
   if (unsaved > 0) {
-    lines.push_back(std::to_string(unsaved) + " unsaved edits in " + std::to_string(drives) + (drives == 1 ? " drive." : " drives."));
+    lines.push_back(std::to_string(unsaved) + " unsaved edits in " + std::to_string(drives) +
+                    (drives == 1 ? " drive." : " drives."));
     lines.push_back("They are safe in the journal either way.");
   }
   for (const auto& j : s.quit_jobs) lines.push_back("Running: " + j + ".");
-  if (!s.quit_jobs.empty()) lines.push_back(s.quit_jobs.size() == 1 ? "Quitting cancels it." : "Quitting cancels them.");
+  if (!s.quit_jobs.empty())
+    lines.push_back(s.quit_jobs.size() == 1 ? "Quitting cancels it." : "Quitting cancels them.");
   lines.push_back("");
   if (unsaved > 0) {
     lines.push_back("y  save and quit");
@@ -329,7 +357,8 @@ void draw_quit_prompt(Canvas& c, Rect r, const AppState& s) {
   Style bg{palette::white, palette::panel_bg};
   c.fill(box, U' ', bg);
   c.box(box, {palette::orange, palette::panel_bg}, "Quit?");
-  for (std::size_t i = 0; i < lines.size(); ++i) c.text(box.x + 2, box.y + 1 + static_cast<int>(i), lines[i], bg, box.w - 4);
+  for (std::size_t i = 0; i < lines.size(); ++i)
+    c.text(box.x + 2, box.y + 1 + static_cast<int>(i), lines[i], bg, box.w - 4);
 }
 
 }  // namespace gd::ui

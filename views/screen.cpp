@@ -25,7 +25,8 @@ ScreenLayout layout_screen(int w, int h, const AppState& s) {
   // The right column needs the stats (18 rows), the drive list and the jobs.
   const int drives_need = s.drives.size() > 1 ? std::min<int>(static_cast<int>(s.drives.size()) + 1, 8) : 0;
   const int retrain_need = s.retrain.visible ? kRetrainRows : 0;
-  const int side_need = kStatsRows + drives_need + retrain_need + (s.jobs.empty() ? 0 : 1 + 2 * static_cast<int>(s.jobs.size()));
+  const int side_need =
+      kStatsRows + drives_need + retrain_need + (s.jobs.empty() ? 0 : 1 + 2 * static_cast<int>(s.jobs.size()));
   int timeline_h = kTimelineHeight;
   if (images && d->width > 0 && d->height > 0) {
     int avail = h - 3 - kTimelineHeight;
@@ -59,7 +60,8 @@ void draw_screen(Canvas& c, const AppState& s, const Keymap& keys) {
   ScreenLayout l = layout_screen(c.width(), c.height(), s);
   if (l.too_small) {
     std::string a = "terminal too small", b = std::to_string(c.width()) + "x" + std::to_string(c.height()) +
-                                                 ", need at least " + std::to_string(kMinWidth) + "x" + std::to_string(kMinHeight);
+                                              ", need at least " + std::to_string(kMinWidth) + "x" +
+                                              std::to_string(kMinHeight);
     c.text(std::max(0, (c.width() - display_width(a)) / 2), c.height() / 2 - 1, a, {palette::vermillion, -1, true});
     c.text(std::max(0, (c.width() - display_width(b)) / 2), c.height() / 2, b, {});
     c.text(std::max(0, (c.width() - 11) / 2), c.height() / 2 + 1, "q quits", {palette::mid_gray, -1});
@@ -69,7 +71,8 @@ void draw_screen(Canvas& c, const AppState& s, const Keymap& keys) {
   if (s.drives.empty()) {
     c.text(2, 3, "no drives open", {});
   } else {
-    if (!l.frame.empty()) draw_frame_view(c, l.frame, s);
+    if (!l.frame.empty())
+      draw_frame_view(c, l.frame, s);
     else if (s.drive() && !s.drive()->has_images)
       c.text(l.stats.x, l.timeline.y - 1, "this drive has no images: timeline and stats only", {palette::mid_gray, -1});
     draw_stats_panel(c, l.stats, s);

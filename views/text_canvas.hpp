@@ -18,8 +18,8 @@ class TextCanvas : public Canvas {
 
   char32_t at(int x, int y) const { return cells_[static_cast<std::size_t>(y * w_ + x)]; }
   Style style_at(int x, int y) const { return styles_[static_cast<std::size_t>(y * w_ + x)]; }
-  std::string row(int y) const;    // UTF-8, trailing spaces trimmed
-  std::string str() const;         // all rows joined by '\n'
+  std::string row(int y) const;  // UTF-8, trailing spaces trimmed
+  std::string str() const;       // all rows joined by '\n'
   void clear();
 
  private:

@@ -96,8 +96,9 @@ void draw_timeline(Canvas& c, Rect r, const AppState& s) {
   };
 
   // Header.
-  std::string head = "timeline  frames " + std::to_string(w.first) + "-" + std::to_string(w.last) +
-                     (w.first == 0 && w.last == d->frames - 1 ? " (whole drive)" : " (zoom " + std::to_string(1 << s.zoom) + "x)");
+  std::string head =
+      "timeline  frames " + std::to_string(w.first) + "-" + std::to_string(w.last) +
+      (w.first == 0 && w.last == d->frames - 1 ? " (whole drive)" : " (zoom " + std::to_string(1 << s.zoom) + "x)");
   c.text(r.x, r.y, head, {palette::light_gray, -1, true});
 
   // Steering: 4 rows of braille (2 x 4 dots per cell), human in blue, prediction in vermillion.
@@ -123,14 +124,19 @@ void draw_timeline(Canvas& c, Rect r, const AppState& s) {
       int k = 0;
       for (long f = a; f < b && f <= w.last; ++f) {
         float v = get(f);
-        if (!std::isnan(v)) { sum += v; ++k; }
+        if (!std::isnan(v)) {
+          sum += v;
+          ++k;
+        }
       }
-      if (k == 0) { prev = -1; continue; }
+      if (k == 0) {
+        prev = -1;
+        continue;
+      }
       double v = sum / k;
       int row = std::clamp(static_cast<int>(std::lround((range - v) / (2 * range) * (dot_rows - 1))), 0, dot_rows - 1);
       int lo = prev < 0 ? row : std::min(prev, row), hi = prev < 0 ? row : std::max(prev, row);
-      for (int y = lo; y <= hi; ++y)
-        grid[static_cast<std::size_t>((y / 4) * cols + dc / 2)] |= dot_bit(dc % 2, y % 4);
+      for (int y = lo; y <= hi; ++y) grid[static_cast<std::size_t>((y / 4) * cols + dc / 2)] |= dot_bit(dc % 2, y % 4);
       prev = row;
     }
   };
@@ -139,10 +145,13 @@ void draw_timeline(Canvas& c, Rect r, const AppState& s) {
   for (int row = 0; row < plot_rows; ++row) {
     int y = r.y + 1 + row;
     for (int col = 0; col < cols; ++col) {
-      std::uint8_t h = human[static_cast<std::size_t>(row * cols + col)], p = pred[static_cast<std::size_t>(row * cols + col)];
+      std::uint8_t h = human[static_cast<std::size_t>(row * cols + col)],
+                   p = pred[static_cast<std::size_t>(row * cols + col)];
       if (!(h | p)) {
-        if (row == plot_rows / 2 && plot_rows > 1) put(col, y, c.unicode() ? U'┄' : '-', {palette::dark_gray, -1});
-        else if (col == cursor_col) put(col, y, U' ', {});
+        if (row == plot_rows / 2 && plot_rows > 1)
+          put(col, y, c.unicode() ? U'┄' : '-', {palette::dark_gray, -1});
+        else if (col == cursor_col)
+          put(col, y, U' ', {});
         continue;
       }
       std::int16_t colour = h && p ? palette::white : h ? palette::sky_blue : palette::vermillion;
@@ -158,17 +167,24 @@ void draw_timeline(Canvas& c, Rect r, const AppState& s) {
   float var_max = known_max(d->results, &FrameResult::mc_var), kl_max = known_max(d->results, &FrameResult::kl_est);
   if (y < r.y + r.h - 2) {
     c.text(r.x, y, "var", {palette::blue, -1}, kTimelineMargin - 1);
-    sparkline(c, x0, y, cols, w, [&](long f) { return d->results.empty() ? NAN : d->results[static_cast<std::size_t>(f)].mc_var; }, var_max, palette::blue, cursor_col);
+    sparkline(
+        c, x0, y, cols, w,
+        [&](long f) { return d->results.empty() ? NAN : d->results[static_cast<std::size_t>(f)].mc_var; }, var_max,
+        palette::blue, cursor_col);
     ++y;
   }
   if (y < r.y + r.h - 2) {
     c.text(r.x, y, "KL", {palette::bluish_green, -1}, kTimelineMargin - 1);
-    sparkline(c, x0, y, cols, w, [&](long f) { return d->results.empty() ? NAN : d->results[static_cast<std::size_t>(f)].kl_est; }, kl_max, palette::bluish_green, cursor_col);
+    sparkline(
+        c, x0, y, cols, w,
+        [&](long f) { return d->results.empty() ? NAN : d->results[static_cast<std::size_t>(f)].kl_est; }, kl_max,
+        palette::bluish_green, cursor_col);
     ++y;
   }
   // Segments: overtake on the upper half of the cell, exclude on the lower.
   c.text(r.x, y, "segs", {palette::orange, -1}, kTimelineMargin - 1);
-  long pa = s.pending_mark ? std::min(*s.pending_mark, s.cursor) : -1, pb = s.pending_mark ? std::max(*s.pending_mark, s.cursor) : -2;
+  long pa = s.pending_mark ? std::min(*s.pending_mark, s.cursor) : -1,
+       pb = s.pending_mark ? std::max(*s.pending_mark, s.cursor) : -2;
   for (int col = 0; col < cols; ++col) {
     auto [a, b] = bucket(w, col, cols);
     bool ot = false, ex = false, pend = false;
@@ -177,9 +193,12 @@ void draw_timeline(Canvas& c, Rect r, const AppState& s) {
     pend = a <= pb && pa < b;
     std::int16_t top = ot ? palette::orange : -1, bottom = ex ? palette::reddish_purple : -1;
     if (c.unicode() && c.colors() >= 256) {
-      if (pend) put(col, y, U'░', {palette::orange, bottom});
-      else if (ot || ex) put(col, y, U'▀', {top == -1 ? palette::panel_bg : top, bottom == -1 ? palette::panel_bg : bottom});
-      else put(col, y, U' ', {-1, palette::panel_bg});
+      if (pend)
+        put(col, y, U'░', {palette::orange, bottom});
+      else if (ot || ex)
+        put(col, y, U'▀', {top == -1 ? palette::panel_bg : top, bottom == -1 ? palette::panel_bg : bottom});
+      else
+        put(col, y, U' ', {-1, palette::panel_bg});
     } else {
       put(col, y, pend ? '~' : ot && ex ? '#' : ot ? 'O' : ex ? 'X' : '.', {});
     }

@@ -12,6 +12,7 @@ inline constexpr double mc_var_real = 2.23, mc_var_estimated = 2.60, mc_var_blob
 // Table 1: the estimated gaze maps against the centre blob, in percent.
 inline constexpr double kl_seen = -75.6, kl_unseen = -61.5, cc_seen = 23.6, cc_unseen = 9.4;
 // Table 2, closed loop on unseen tracks, the estimated-gaze network against uniform dropout, in percent.
-inline constexpr double distance_without_infraction = 55.2, distance_between_infractions = 58.5, overtake_success = 31.5;
+inline constexpr double distance_without_infraction = 55.2, distance_between_infractions = 58.5,
+                        overtake_success = 31.5;
 
 }  // namespace gd::app::paper

@@ -2,7 +2,6 @@
 
 #include <chrono>
 #include <cmath>
-
 #include <nlohmann/json.hpp>
 
 #include "app/model_policy.hpp"
@@ -18,11 +17,19 @@ namespace {
 json summary_json(const std::vector<sim::EpisodeResult>& episodes) {
   const sim::ClosedLoopSummary s = sim::summarise(episodes);
   auto num = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
-  return {{"episodes", s.episodes}, {"km", s.km}, {"infractions", s.infractions}, {"lane", s.lane},
-          {"off_road", s.off_road}, {"collision", s.collision}, {"overtakes_started", s.overtakes_started},
-          {"overtakes_succeeded", s.overtakes_succeeded}, {"overtake_success", num(s.overtake_success)},
-          {"distance_to_first_m", s.mean_distance_to_first}, {"distance_between_m", s.mean_distance_between},
-          {"between_is_lower_bound", s.between_is_lower_bound}, {"infractions_per_km", s.infractions_per_km}};
+  return {{"episodes", s.episodes},
+          {"km", s.km},
+          {"infractions", s.infractions},
+          {"lane", s.lane},
+          {"off_road", s.off_road},
+          {"collision", s.collision},
+          {"overtakes_started", s.overtakes_started},
+          {"overtakes_succeeded", s.overtakes_succeeded},
+          {"overtake_success", num(s.overtake_success)},
+          {"distance_to_first_m", s.mean_distance_to_first},
+          {"distance_between_m", s.mean_distance_between},
+          {"between_is_lower_bound", s.between_is_lower_bound},
+          {"infractions_per_km", s.infractions_per_km}};
 }
 
 }  // namespace

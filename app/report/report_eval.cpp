@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <map>
-
 #include <nlohmann/json.hpp>
 
 #include "core/infer/predictor.hpp"
@@ -18,9 +17,14 @@ struct Sums {
   double err = 0, zero = 0, drop = 0, mc_err = 0, mc_det_err = 0, mc_var = 0;
   static json mean(double sum, long n) { return n > 0 ? json(sum / static_cast<double>(n)) : json(nullptr); }
   json to_json() const {
-    return {{"frames", frames}, {"mae", mean(err, frames)}, {"zero_mae", mean(zero, frames)},
-            {"drop_rate", mean(drop, frames)}, {"no_gaze", no_gaze}, {"mc_frames", mc_frames},
-            {"mc_mae", mean(mc_err, mc_frames)}, {"mc_det_mae", mean(mc_det_err, mc_frames)},
+    return {{"frames", frames},
+            {"mae", mean(err, frames)},
+            {"zero_mae", mean(zero, frames)},
+            {"drop_rate", mean(drop, frames)},
+            {"no_gaze", no_gaze},
+            {"mc_frames", mc_frames},
+            {"mc_mae", mean(mc_err, mc_frames)},
+            {"mc_det_mae", mean(mc_det_err, mc_frames)},
             {"mc_var", mean(mc_var, mc_frames)}};
   }
 };

@@ -5,9 +5,8 @@
 #pragma once
 #include <atomic>
 #include <filesystem>
-#include <optional>
-
 #include <nlohmann/json_fwd.hpp>
+#include <optional>
 
 #include "core/train/training_set.hpp"
 
@@ -22,7 +21,7 @@ struct OpenLoopSettings {
 
 // {"seen": {...}, "unseen": {...}, "tracks": {"T3": {...}}} with frames, mae, zero_mae, drop_rate,
 // no_gaze, mc_frames, mc_mae, mc_det_mae, mc_var (null where there were no frames).
-nlohmann::json evaluate_open_loop(const std::filesystem::path& model, const TrainingSet& data, const OpenLoopSettings& s,
-                                  const std::atomic<bool>* cancel = nullptr);
+nlohmann::json evaluate_open_loop(const std::filesystem::path& model, const TrainingSet& data,
+                                  const OpenLoopSettings& s, const std::atomic<bool>* cancel = nullptr);
 
 }  // namespace gd::app

@@ -31,8 +31,8 @@ struct ReportPlan {
   SimPlan sim;
   std::vector<std::uint64_t> seeds = {1, 2, 3};
   std::vector<double> dp_sweep = {0.1, 0.3, 0.5, 0.7};  // for uniform and real (the paper's Fig. 4)
-  double gaze_dp = 0.7, uniform_dp = 0.1;                // the methods at their chosen dp
-  double matched_uniform_dp = 0.66;                      // uniform at the gaze variants' average drop rate
+  double gaze_dp = 0.7, uniform_dp = 0.1;               // the methods at their chosen dp
+  double matched_uniform_dp = 0.66;                     // uniform at the gaze variants' average drop rate
   int epochs = 10;
   int mc_passes = 50;
   int mc_stride = 6;  // MC on every n-th evaluated frame (the deterministic MAE uses every frame)

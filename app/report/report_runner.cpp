@@ -5,7 +5,6 @@
 #include <iostream>
 #include <map>
 #include <memory>
-
 #include <nlohmann/json.hpp>
 
 #include "app/cli_support.hpp"
@@ -13,8 +12,8 @@
 #include "app/report/report_eval.hpp"
 #include "core/gaze/estimated_gaze.hpp"
 #include "core/gaze/gaze_eval.hpp"
-#include "core/sim/sim_drive.hpp"
 #include "core/input/gaze_provider.hpp"
+#include "core/sim/sim_drive.hpp"
 #include "core/train/gaze_trainer.hpp"
 #include "core/train/trainer.hpp"
 #include "core/util/format.hpp"
@@ -37,12 +36,26 @@ double seconds_since(std::chrono::steady_clock::time_point t) {
 
 json plan_json(const ReportPlan& p) {
   json dps = p.dp_sweep, seeds = p.seeds;
-  return {{"name", p.name}, {"sim", {{"tracks", p.sim.tracks}, {"trials", p.sim.trials}, {"seconds", p.sim.seconds},
-                                     {"fps", p.sim.fps}, {"recovery", p.sim.recovery}, {"seed", p.sim.seed}}},
-          {"seeds", seeds}, {"dp_sweep", dps}, {"gaze_dp", p.gaze_dp}, {"uniform_dp", p.uniform_dp},
-          {"matched_uniform_dp", p.matched_uniform_dp}, {"epochs", p.epochs}, {"mc_passes", p.mc_passes},
-          {"mc_stride", p.mc_stride}, {"gaze_epochs", p.gaze_epochs}, {"gaze_gan", p.gaze_gan},
-          {"closed_loop_km", p.closed_loop_km}, {"closed_loop_episodes", p.closed_loop_episodes},
+  return {{"name", p.name},
+          {"sim",
+           {{"tracks", p.sim.tracks},
+            {"trials", p.sim.trials},
+            {"seconds", p.sim.seconds},
+            {"fps", p.sim.fps},
+            {"recovery", p.sim.recovery},
+            {"seed", p.sim.seed}}},
+          {"seeds", seeds},
+          {"dp_sweep", dps},
+          {"gaze_dp", p.gaze_dp},
+          {"uniform_dp", p.uniform_dp},
+          {"matched_uniform_dp", p.matched_uniform_dp},
+          {"epochs", p.epochs},
+          {"mc_passes", p.mc_passes},
+          {"mc_stride", p.mc_stride},
+          {"gaze_epochs", p.gaze_epochs},
+          {"gaze_gan", p.gaze_gan},
+          {"closed_loop_km", p.closed_loop_km},
+          {"closed_loop_episodes", p.closed_loop_episodes},
           {"closed_loop_traffic", p.closed_loop_traffic}};
 }
 
@@ -101,8 +114,8 @@ class Runner {
       if (old.value("settings", json()) == settings) {
         r_ = std::move(old);
         r_.erase("interrupted");
-        log_("resuming the report in " + in_.out.string() + " (" + std::to_string(r_.value("runs", json::object()).size()) +
-             " models done)");
+        log_("resuming the report in " + in_.out.string() + " (" +
+             std::to_string(r_.value("runs", json::object()).size()) + " models done)");
       } else if (!in_.force) {
         throw InputError(file_.string(), 0, "settings",
                          "expected the settings of this command, found a report made with other ones (use --force to "
@@ -129,7 +142,8 @@ class Runner {
   void data() {
     if (in_.dataset) {
       dataset_ = *in_.dataset;
-      if (!is_dataset_folder(dataset_)) throw InputError(dataset_.string(), 0, "", "expected a dataset folder (dataset.json and drives)");
+      if (!is_dataset_folder(dataset_))
+        throw InputError(dataset_.string(), 0, "", "expected a dataset folder (dataset.json and drives)");
       r_["data"] = {{"path", fs::absolute(dataset_).string()}, {"simulated", false}};
       return;
     }
@@ -151,12 +165,16 @@ class Runner {
     spec.source = "gazedrop sim --tracks " + tracks + " --trials " + std::to_string(p.trials) + " --seconds " +
                   shortest(p.seconds) + " --fps " + shortest(p.fps) + " --seed " + std::to_string(p.seed) +
                   " --recovery " + shortest(p.recovery) + " (gazedrop report)";
-    log_("simulating " + std::to_string(p.tracks.size() * static_cast<std::size_t>(p.trials)) + " drives into " + dataset_.string());
+    log_("simulating " + std::to_string(p.tracks.size() * static_cast<std::size_t>(p.trials)) + " drives into " +
+         dataset_.string());
     auto drives = sim::generate_dataset(spec, [&](const std::string&, long, long) { check_cancel(); });
     long frames = 0;
     for (const auto& d : drives) frames += d.frames;
-    r_["data"] = {{"path", fs::absolute(dataset_).string()}, {"simulated", true}, {"frames", frames},
-                  {"drives", drives.size()}, {"command", spec.source}};
+    r_["data"] = {{"path", fs::absolute(dataset_).string()},
+                  {"simulated", true},
+                  {"frames", frames},
+                  {"drives", drives.size()},
+                  {"command", spec.source}};
   }
 
   // After a resume the dataset is known from the results.
@@ -186,16 +204,28 @@ class Runner {
       r_["gaze_network"] = {{"skipped", "no seen frame has recorded gaze: no real or estimated gaze experiments"}};
       return;
     }
-    GazeTrainResult g = train_gaze_network(data, o, [&](const GazeTrainProgress& p) {
-      if (p.epoch_end) log_("  gaze network epoch " + std::to_string(p.epoch) + "/" + std::to_string(p.epochs) + ": val KL " +
-                            fixed(p.val_kl, 3) + ", CC " + fixed(p.val_cc, 3));
-    }, cancel_);
+    GazeTrainResult g = train_gaze_network(
+        data, o,
+        [&](const GazeTrainProgress& p) {
+          if (p.epoch_end)
+            log_("  gaze network epoch " + std::to_string(p.epoch) + "/" + std::to_string(p.epochs) + ": val KL " +
+                 fixed(p.val_kl, 3) + ", CC " + fixed(p.val_cc, 3));
+        },
+        cancel_);
     check_cancel();
     auto num = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
-    r_["gaze_network"] = {{"model", fs::absolute(o.out).string()}, {"trained", true}, {"epochs", o.epochs},
-                          {"gan", o.gan}, {"train_frames", g.train_frames}, {"val_frames", g.val_frames},
-                          {"best_epoch", g.best_epoch}, {"val_kl", num(g.best_val_kl)}, {"val_cc", num(g.best_val_cc)},
-                          {"blob_val_kl", num(g.blob_val_kl)}, {"blob_val_cc", num(g.blob_val_cc)}, {"seconds", g.seconds}};
+    r_["gaze_network"] = {{"model", fs::absolute(o.out).string()},
+                          {"trained", true},
+                          {"epochs", o.epochs},
+                          {"gan", o.gan},
+                          {"train_frames", g.train_frames},
+                          {"val_frames", g.val_frames},
+                          {"best_epoch", g.best_epoch},
+                          {"val_kl", num(g.best_val_kl)},
+                          {"val_cc", num(g.best_val_cc)},
+                          {"blob_val_kl", num(g.blob_val_kl)},
+                          {"blob_val_cc", num(g.blob_val_cc)},
+                          {"seconds", g.seconds}};
   }
 
   std::optional<fs::path> gaze_model() const {
@@ -219,8 +249,11 @@ class Runner {
     GazeEvalResult g = evaluate_gaze(ds.drive_dirs(), &ds, o, [&](long, long, const std::string&) { check_cancel(); });
     auto group = [](const GazeEvalGroup& e) {
       auto opt = [](std::optional<double> v) { return v ? json(*v) : json(nullptr); };
-      return json{{"frames", e.frames_with_gaze}, {"blob_kl", opt(e.blob.kl())}, {"blob_cc", opt(e.blob.cc())},
-                  {"est_kl", opt(e.estimated.kl())}, {"est_cc", opt(e.estimated.cc())}};
+      return json{{"frames", e.frames_with_gaze},
+                  {"blob_kl", opt(e.blob.kl())},
+                  {"blob_cc", opt(e.blob.cc())},
+                  {"est_kl", opt(e.estimated.kl())},
+                  {"est_cc", opt(e.estimated.cc())}};
     };
     json tracks = json::object();
     for (const auto& t : g.tracks) {
@@ -281,7 +314,8 @@ class Runner {
       if (r_.contains("runs") && r_["runs"].contains(id)) continue;
       check_cancel();
       if (const std::string missing = variant_missing(spec.variant); !missing.empty()) {
-        r_["runs"][id] = {{"variant", nn::to_string(spec.variant)}, {"dp", spec.dp}, {"seed", spec.seed}, {"skipped", missing}};
+        r_["runs"][id] = {
+            {"variant", nn::to_string(spec.variant)}, {"dp", spec.dp}, {"seed", spec.seed}, {"skipped", missing}};
         continue;
       }
       const TrainingSet& data = set(spec.variant);
@@ -299,10 +333,16 @@ class Runner {
       const double train_s = seconds_since(t);
       json e = evaluate_open_loop(o.out, data, open_loop(), cancel_);
       check_cancel();
-      json run = {{"variant", nn::to_string(spec.variant)}, {"dp", spec.dp}, {"seed", spec.seed},
-                  {"model", o.out.string()}, {"train_seconds", train_s}, {"eval_seconds", seconds_since(t) - train_s},
-                  {"follow_val_mae", std::isfinite(tr.follow.best_val_mae) ? json(tr.follow.best_val_mae) : json(nullptr)},
-                  {"overtake_trained", tr.overtake.trained}, {"eval", e}};
+      json run = {
+          {"variant", nn::to_string(spec.variant)},
+          {"dp", spec.dp},
+          {"seed", spec.seed},
+          {"model", o.out.string()},
+          {"train_seconds", train_s},
+          {"eval_seconds", seconds_since(t) - train_s},
+          {"follow_val_mae", std::isfinite(tr.follow.best_val_mae) ? json(tr.follow.best_val_mae) : json(nullptr)},
+          {"overtake_trained", tr.overtake.trained},
+          {"eval", e}};
       const json& seen = e["seen"];
       run["near_zero"] = seen["mae"].is_number() && seen["zero_mae"].is_number() &&
                          seen["mae"].get<double>() >= kNearZeroBaseline * seen["zero_mae"].get<double>();
@@ -310,7 +350,9 @@ class Runner {
       save();
       ++done_now;
       const double per = seconds_since(started) / done_now;
-      auto mae = [](const json& j) { return j["mae"].is_number() ? fixed(j["mae"].get<double>(), 4) : std::string("n/a"); };
+      auto mae = [](const json& j) {
+        return j["mae"].is_number() ? fixed(j["mae"].get<double>(), 4) : std::string("n/a");
+      };
       log_("[" + std::to_string(k) + "/" + std::to_string(specs.size()) + "] " + id + ": seen MAE " + mae(seen) +
            ", unseen MAE " + mae(e["unseen"]) + " deg (" + fixed(seconds_since(t), 0) + " s; models left ~" +
            fixed(per * static_cast<double>(specs.size() - static_cast<std::size_t>(k)) / 60, 0) + " min)" +
@@ -340,7 +382,8 @@ class Runner {
 
   void closed_loop() {
     if (!simulated_) {
-      r_["closed_loop_skipped"] = "the dataset is not the simulator's: closed-loop driving needs the simulator's tracks";
+      r_["closed_loop_skipped"] =
+          "the dataset is not the simulator's: closed-loop driving needs the simulator's tracks";
       return;
     }
     Problems problems;
@@ -348,7 +391,9 @@ class Runner {
     std::vector<std::string> unseen;
     for (const auto& t : in_.plan.sim.tracks)
       if (ds.split_of(t) == TrackSplit::unseen) unseen.push_back(t);
-    struct Policy { std::string name, run; };
+    struct Policy {
+      std::string name, run;
+    };
     std::vector<Policy> policies = {{"expert", ""}, {"zero", ""}};
     for (auto v : {nn::DropoutVariant::uniform, nn::DropoutVariant::real, nn::DropoutVariant::estimated})
       policies.push_back({std::string(nn::to_string(v)), ""});
@@ -388,8 +433,9 @@ class Runner {
           save();
           const json& s = j["summary"];
           log_("closed loop " + id + ": " + fixed(s["infractions_per_km"].get<double>(), 2) + " infractions/km, " +
-               std::to_string(s["overtakes_succeeded"].get<int>()) + "/" + std::to_string(s["overtakes_started"].get<int>()) +
-               " overtakes (" + fixed(j["seconds"].get<double>(), 0) + " s)");
+               std::to_string(s["overtakes_succeeded"].get<int>()) + "/" +
+               std::to_string(s["overtakes_started"].get<int>()) + " overtakes (" +
+               fixed(j["seconds"].get<double>(), 0) + " s)");
         }
   }
 };

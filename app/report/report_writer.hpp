@@ -3,9 +3,8 @@
 // differences, the paper's numbers beside them, and claim by claim whether each holds here.
 #pragma once
 #include <filesystem>
-#include <string>
-
 #include <nlohmann/json_fwd.hpp>
+#include <string>
 
 #include "app/report/report_plan.hpp"
 
@@ -17,8 +16,8 @@ struct ReportContext {
 };
 
 // Returns the path of report.md.
-std::filesystem::path write_report(const std::filesystem::path& out, const nlohmann::json& results, const ReportPlan& plan,
-                                   const ReportContext& context);
+std::filesystem::path write_report(const std::filesystem::path& out, const nlohmann::json& results,
+                                   const ReportPlan& plan, const ReportContext& context);
 
 // The verdict on a claim that the paired changes (percent, per seed) are negative (`expect_negative`)
 // or positive: "holds on every seed", "holds on average, not on every seed", "does not hold", or

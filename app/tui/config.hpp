@@ -19,8 +19,8 @@ struct TuiConfig {
   int mc_passes = 50;
   std::string export_dir = "gazedrop-export";
   bool colors = true;
-  std::filesystem::path path;          // where it was read from ("" = none)
-  std::vector<std::string> problems;   // to show at start
+  std::filesystem::path path;         // where it was read from ("" = none)
+  std::vector<std::string> problems;  // to show at start
 };
 
 std::filesystem::path tui_config_path();

@@ -1,13 +1,12 @@
 #include "app/tui/controller.hpp"
 
-#include "app/tui/flags.hpp"
-
 #include <curses.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 
+#include "app/tui/flags.hpp"
 #include "core/gaze/gaze_map.hpp"
 #include "core/util/clock.hpp"
 #include "core/util/csv.hpp"
@@ -20,7 +19,11 @@ namespace gd::app {
 using ui::Action;
 
 Controller::Controller(ReviewSession& session, ui::AppState& state, ui::Keymap keymap)
-    : session_(session), state_(state), keymap_(std::move(keymap)), predictions_(session, state), retrain_(state, predictions_) {
+    : session_(session),
+      state_(state),
+      keymap_(std::move(keymap)),
+      predictions_(session, state),
+      retrain_(state, predictions_) {
   state_.drives.clear();
   for (std::size_t i = 0; i < session_.drives().size(); ++i) state_.drives.push_back(session_.drive_state(i));
   state_.active = 0;
@@ -54,10 +57,14 @@ void Controller::apply_config(const TuiConfig& config) {
 void Controller::jump_to_flagged(int direction) {
   const ui::DriveState& d = *state_.drive();
   auto rules = parse_flag_rules(state_.flag_rule);
-  if (!rules) { set_message("flag rule '" + state_.flag_rule + "' is not valid", true); return; }
+  if (!rules) {
+    set_message("flag rule '" + state_.flag_rule + "' is not valid", true);
+    return;
+  }
   auto f = next_flagged(d, state_.cursor, direction, *rules);
   if (!f) {
-    set_message("no frame flagged by " + state_.flag_rule + " yet" + (predictions_.active() ? " (the MC job is still filling in)" : " (no model: no predictions)"));
+    set_message("no frame flagged by " + state_.flag_rule + " yet" +
+                (predictions_.active() ? " (the MC job is still filling in)" : " (no model: no predictions)"));
     return;
   }
   move_to(*f);
@@ -127,14 +134,21 @@ void Controller::compute_gaze_stats(int drive, long frame) {
   const DriveSession& s = session_.drives()[static_cast<std::size_t>(drive)];
   ui::FrameResult& r = state_.drives[static_cast<std::size_t>(drive)].results[static_cast<std::size_t>(frame)];
   FrameGazeStats g = gaze_stats_.frame(s.drive, frame, s.estimated.get());
-  if (g.vs_blob) { r.kl_blob = static_cast<float>(g.vs_blob->kl); r.cc_blob = static_cast<float>(g.vs_blob->cc); }
-  if (g.vs_estimated) { r.kl_est = static_cast<float>(g.vs_estimated->kl); r.cc_est = static_cast<float>(g.vs_estimated->cc); }
+  if (g.vs_blob) {
+    r.kl_blob = static_cast<float>(g.vs_blob->kl);
+    r.cc_blob = static_cast<float>(g.vs_blob->cc);
+  }
+  if (g.vs_estimated) {
+    r.kl_est = static_cast<float>(g.vs_estimated->kl);
+    r.cc_est = static_cast<float>(g.vs_estimated->cc);
+  }
 }
 
 bool Controller::fill_gaze_stats(double now, double budget_s) {
   if (now < last_input_ + kIdleBeforeFill) return false;  // the user is typing: keys first
   using clock = std::chrono::steady_clock;
-  const auto deadline = clock::now() + std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(budget_s));
+  const auto deadline =
+      clock::now() + std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(budget_s));
   const int n = static_cast<int>(state_.drives.size());
   if (static_cast<int>(stats_next_.size()) != n) stats_next_.assign(static_cast<std::size_t>(n), 0);
   // The drive on screen only: a dataset of many long drives without a cache would otherwise keep
@@ -176,7 +190,8 @@ void Controller::move_to(long frame) {
 bool Controller::apply_edit(const LabelEdit& e, const std::string& what) {
   DriveSession& s = session_drive();
   if (!s.labels.editable()) {
-    set_message("read-only drive: " + (s.read_only_reason.empty() ? std::string("cannot edit") : s.read_only_reason), true);
+    set_message("read-only drive: " + (s.read_only_reason.empty() ? std::string("cannot edit") : s.read_only_reason),
+                true);
     return false;
   }
   try {
@@ -232,29 +247,54 @@ bool Controller::on_action(Action a, long count) {
   const long cur = state_.cursor;
   auto seg_here = [&]() { return segment_at(d->segments, cur); };
   switch (a) {
-    case Action::step_back: move_to(cur - step); break;
-    case Action::step_forward: move_to(cur + step); break;
-    case Action::back_10: move_to(cur - 10 * step); break;
-    case Action::forward_10: move_to(cur + 10 * step); break;
-    case Action::back_second: move_to(cur - second * step); break;
-    case Action::forward_second: move_to(cur + second * step); break;
-    case Action::first_frame: move_to(0); break;
-    case Action::last_frame: move_to(n - 1); break;
+    case Action::step_back:
+      move_to(cur - step);
+      break;
+    case Action::step_forward:
+      move_to(cur + step);
+      break;
+    case Action::back_10:
+      move_to(cur - 10 * step);
+      break;
+    case Action::forward_10:
+      move_to(cur + 10 * step);
+      break;
+    case Action::back_second:
+      move_to(cur - second * step);
+      break;
+    case Action::forward_second:
+      move_to(cur + second * step);
+      break;
+    case Action::first_frame:
+      move_to(0);
+      break;
+    case Action::last_frame:
+      move_to(n - 1);
+      break;
     case Action::play_pause:
       state_.playing = !state_.playing;
       play_clock_ = -1;
       if (state_.playing && state_.cursor >= n - 1) move_to(0);
       break;
-    case Action::speed_up: state_.play_speed = std::min(16.0, state_.play_speed * 2); set_message("speed x" + fixed(state_.play_speed, 2)); break;
-    case Action::slow_down: state_.play_speed = std::max(0.125, state_.play_speed / 2); set_message("speed x" + fixed(state_.play_speed, 2)); break;
-    case Action::prev_segment: case Action::next_segment: {
+    case Action::speed_up:
+      state_.play_speed = std::min(16.0, state_.play_speed * 2);
+      set_message("speed x" + fixed(state_.play_speed, 2));
+      break;
+    case Action::slow_down:
+      state_.play_speed = std::max(0.125, state_.play_speed / 2);
+      set_message("speed x" + fixed(state_.play_speed, 2));
+      break;
+    case Action::prev_segment:
+    case Action::next_segment: {
       std::optional<long> target;
       for (const auto& sg : d->segments) {
         if (a == Action::next_segment && sg.start > cur && (!target || sg.start < *target)) target = sg.start;
         if (a == Action::prev_segment && sg.start < cur && (!target || sg.start > *target)) target = sg.start;
       }
-      if (target) move_to(*target);
-      else set_message(a == Action::next_segment ? "no segment after this frame" : "no segment before this frame");
+      if (target)
+        move_to(*target);
+      else
+        set_message(a == Action::next_segment ? "no segment after this frame" : "no segment before this frame");
       break;
     }
     case Action::mark_start:
@@ -262,13 +302,18 @@ bool Controller::on_action(Action a, long count) {
       set_message("pending start at frame " + std::to_string(cur) + ": move, then o commits an overtake segment");
       break;
     case Action::commit_overtake: {
-      if (!state_.pending_mark) { set_message("no pending start: press i at the first frame of the overtake", true); break; }
+      if (!state_.pending_mark) {
+        set_message("no pending start: press i at the first frame of the overtake", true);
+        break;
+      }
       long a0 = std::min(*state_.pending_mark, cur), b0 = std::max(*state_.pending_mark, cur) + 1;
-      if (apply_edit(LabelEdit::add({SegmentKind::overtake, a0, b0}), "overtake " + std::to_string(a0) + "-" + std::to_string(b0 - 1) + " added"))
+      if (apply_edit(LabelEdit::add({SegmentKind::overtake, a0, b0}),
+                     "overtake " + std::to_string(a0) + "-" + std::to_string(b0 - 1) + " added"))
         state_.pending_mark.reset();
       break;
     }
-    case Action::move_start: case Action::move_end: {
+    case Action::move_start:
+    case Action::move_end: {
       // The segment under the cursor, or the nearest one on the side being moved towards.
       std::optional<Segment> target = seg_here();
       if (!target) {
@@ -277,27 +322,44 @@ bool Controller::on_action(Action a, long count) {
           if (a == Action::move_end && sg.end <= cur && (!target || sg.end > target->end)) target = sg;
         }
       }
-      if (!target) { set_message("no segment to move", true); break; }
-      if (a == Action::move_start) apply_edit(LabelEdit::set_start(*target, cur), "start of " + to_string(*target) + " moved to " + std::to_string(cur));
-      else apply_edit(LabelEdit::set_end(*target, cur + 1), "end of " + to_string(*target) + " moved to " + std::to_string(cur));
+      if (!target) {
+        set_message("no segment to move", true);
+        break;
+      }
+      if (a == Action::move_start)
+        apply_edit(LabelEdit::set_start(*target, cur),
+                   "start of " + to_string(*target) + " moved to " + std::to_string(cur));
+      else
+        apply_edit(LabelEdit::set_end(*target, cur + 1),
+                   "end of " + to_string(*target) + " moved to " + std::to_string(cur));
       break;
     }
     case Action::delete_segment: {
       auto sg = seg_here();
-      if (!sg) { set_message("no segment under the cursor", true); break; }
+      if (!sg) {
+        set_message("no segment under the cursor", true);
+        break;
+      }
       apply_edit(LabelEdit::remove(*sg), to_string(*sg) + " deleted (u undoes)");
       break;
     }
     case Action::toggle_kind: {
       auto sg = seg_here();
-      if (!sg) { set_message("no segment under the cursor", true); break; }
+      if (!sg) {
+        set_message("no segment under the cursor", true);
+        break;
+      }
       SegmentKind k = sg->kind == SegmentKind::overtake ? SegmentKind::exclude : SegmentKind::overtake;
       apply_edit(LabelEdit::set_kind(*sg, k), to_string(*sg) + " is now " + to_string(k));
       break;
     }
-    case Action::undo: case Action::redo: {
+    case Action::undo:
+    case Action::redo: {
       DriveSession& s = session_drive();
-      if (!s.labels.editable()) { set_message("read-only drive", true); break; }
+      if (!s.labels.editable()) {
+        set_message("read-only drive", true);
+        break;
+      }
       try {
         std::string what = a == Action::undo ? s.labels.undo() : s.labels.redo();
         sync_labels();
@@ -308,26 +370,48 @@ bool Controller::on_action(Action a, long count) {
       }
       break;
     }
-    case Action::export_frame: start_export(false); break;
-    case Action::export_segment: start_export(true); break;
-    case Action::flag_next: jump_to_flagged(+1); break;
-    case Action::flag_prev: jump_to_flagged(-1); break;
-    case Action::next_drive: switch_drive(+1); break;
-    case Action::prev_drive: switch_drive(-1); break;
-    case Action::zoom_in: state_.zoom = std::min(state_.zoom + 1, 16); break;
-    case Action::zoom_out: state_.zoom = std::max(state_.zoom - 1, 0); break;
+    case Action::export_frame:
+      start_export(false);
+      break;
+    case Action::export_segment:
+      start_export(true);
+      break;
+    case Action::flag_next:
+      jump_to_flagged(+1);
+      break;
+    case Action::flag_prev:
+      jump_to_flagged(-1);
+      break;
+    case Action::next_drive:
+      switch_drive(+1);
+      break;
+    case Action::prev_drive:
+      switch_drive(-1);
+      break;
+    case Action::zoom_in:
+      state_.zoom = std::min(state_.zoom + 1, 16);
+      break;
+    case Action::zoom_out:
+      state_.zoom = std::max(state_.zoom - 1, 0);
+      break;
     case Action::command:
       state_.mode = ui::Mode::command;
       state_.command_line.clear();
       history_pos_ = history_.size();
       break;
-    case Action::help: state_.mode = ui::Mode::help; state_.help_scroll = 0; break;
+    case Action::help:
+      state_.mode = ui::Mode::help;
+      state_.help_scroll = 0;
+      break;
     case Action::quit:
       state_.quit_jobs = running_jobs();
-      if (state_.any_unsaved() || !state_.quit_jobs.empty()) state_.mode = ui::Mode::confirm_quit;
-      else quit_ = true;
+      if (state_.any_unsaved() || !state_.quit_jobs.empty())
+        state_.mode = ui::Mode::confirm_quit;
+      else
+        quit_ = true;
       break;
-    case Action::redraw: break;
+    case Action::redraw:
+      break;
   }
   return !quit_;
 }
@@ -336,11 +420,16 @@ bool Controller::on_key(int key) {
   last_input_ = now_s();
   if (key == KEY_RESIZE) return true;
   switch (state_.mode) {
-    case ui::Mode::command: return handle_command_key(key);
-    case ui::Mode::help: return handle_help_key(key);
-    case ui::Mode::confirm_quit: return handle_quit_key(key);
-    case ui::Mode::list: return handle_list_key(key);
-    case ui::Mode::normal: break;
+    case ui::Mode::command:
+      return handle_command_key(key);
+    case ui::Mode::help:
+      return handle_help_key(key);
+    case ui::Mode::confirm_quit:
+      return handle_quit_key(key);
+    case ui::Mode::list:
+      return handle_list_key(key);
+    case ui::Mode::normal:
+      break;
   }
   if (key == 3) return on_action(Action::quit);  // Ctrl-C in raw mode
   if ((key >= '1' && key <= '9') || (key == '0' && !state_.count.empty())) {
@@ -367,8 +456,14 @@ bool Controller::on_key(int key) {
 void Controller::on_mouse(const MouseEvent& e, int w, int h) {
   last_input_ = now_s();
   if (state_.mode != ui::Mode::normal) return;
-  if (e.kind == MouseEvent::Kind::wheel_up) { on_action(Action::step_back); return; }
-  if (e.kind == MouseEvent::Kind::wheel_down) { on_action(Action::step_forward); return; }
+  if (e.kind == MouseEvent::Kind::wheel_up) {
+    on_action(Action::step_back);
+    return;
+  }
+  if (e.kind == MouseEvent::Kind::wheel_down) {
+    on_action(Action::step_forward);
+    return;
+  }
   ui::ScreenLayout l = ui::layout_screen(w, h, state_);
   if (l.too_small || !l.timeline.contains(e.x, e.y)) return;
   if (auto f = ui::timeline_frame_at(l.timeline, state_, e.x)) move_to(*f);
@@ -378,7 +473,10 @@ bool Controller::on_tick(double now) {
   if (!state_.playing) return false;
   const ui::DriveState* d = state_.drive();
   double interval = 1.0 / std::max(0.1, d->fps * state_.play_speed);
-  if (play_clock_ < 0) { play_clock_ = now; return false; }
+  if (play_clock_ < 0) {
+    play_clock_ = now;
+    return false;
+  }
   long steps = static_cast<long>((now - play_clock_) / interval);
   if (steps <= 0) return false;
   play_clock_ += steps * interval;

@@ -105,9 +105,9 @@ class Controller {
   std::size_t history_pos_ = 0;
   double play_clock_ = -1;  // steady time of the last playback step
   FrameGazeStatsCalculator gaze_stats_;
-  std::vector<long> stats_next_;  // per drive: the next frame fill_gaze_stats computes
-  double last_input_ = -1e9;      // steady seconds of the last key or click
-  double last_lock_check_ = -1e9; // steady seconds of the last retry of the read-only drives' locks
+  std::vector<long> stats_next_;   // per drive: the next frame fill_gaze_stats computes
+  double last_input_ = -1e9;       // steady seconds of the last key or click
+  double last_lock_check_ = -1e9;  // steady seconds of the last retry of the read-only drives' locks
   PredictionState predictions_;
   RetrainFlow retrain_;
   std::unique_ptr<ExportTask> export_;

@@ -6,10 +6,10 @@
 
 #include "app/tui/controller.hpp"
 #include "app/tui/flags.hpp"
-#include "views/commands.hpp"
 #include "core/util/csv.hpp"
 #include "core/util/format.hpp"
 #include "core/util/fs.hpp"
+#include "views/commands.hpp"
 
 namespace gd::app {
 
@@ -20,25 +20,43 @@ void Controller::run_command(const std::string& raw) {
   if (line.empty()) return;
   history_.push_back(line);
   auto parsed = ui::parse_command(line);
-  if (!parsed) { set_message("unknown command ':" + line + "' (? lists the commands)", true); return; }
+  if (!parsed) {
+    set_message("unknown command ':" + line + "' (? lists the commands)", true);
+    return;
+  }
   const std::string& args = parsed->args;
   switch (parsed->command) {
-    case ui::Command::save: save_all(); break;
-    case ui::Command::quit: on_action(Action::quit); break;
-    case ui::Command::force_quit: quit_ = true; break;
+    case ui::Command::save:
+      save_all();
+      break;
+    case ui::Command::quit:
+      on_action(Action::quit);
+      break;
+    case ui::Command::force_quit:
+      quit_ = true;
+      break;
     case ui::Command::save_quit:
       save_all();
       if (!state_.any_unsaved()) on_action(Action::quit);  // still asks when jobs are running
       break;
-    case ui::Command::help: state_.mode = ui::Mode::help; break;
-    case ui::Command::cancel: cancel_jobs(); break;
-    case ui::Command::model_revert: retrain_.revert(session_drive()); break;
+    case ui::Command::help:
+      state_.mode = ui::Mode::help;
+      break;
+    case ui::Command::cancel:
+      cancel_jobs();
+      break;
+    case ui::Command::model_revert:
+      retrain_.revert(session_drive());
+      break;
     case ui::Command::retrain: {
       int epochs = 2;
       std::string arg(trim(args));
       if (!arg.empty()) {
         auto v = arg.rfind("epochs=", 0) == 0 ? parse_int(arg.substr(7)) : std::nullopt;
-        if (!v || *v < 1 || *v > 1000) { set_message("expected :retrain [epochs=N] with N in 1..1000, found '" + arg + "'", true); return; }
+        if (!v || *v < 1 || *v > 1000) {
+          set_message("expected :retrain [epochs=N] with N in 1..1000, found '" + arg + "'", true);
+          return;
+        }
         epochs = static_cast<int>(*v);
       }
       retrain_.start(session_drive(), epochs, [this] {
@@ -50,7 +68,10 @@ void Controller::run_command(const std::string& raw) {
     case ui::Command::worst: {
       std::string arg(trim(args));
       auto n = arg.empty() ? std::optional<long long>(20) : parse_int(arg);
-      if (!n || *n < 1) { set_message("expected :worst N with N >= 1, found '" + arg + "'", true); return; }
+      if (!n || *n < 1) {
+        set_message("expected :worst N with N >= 1, found '" + arg + "'", true);
+        return;
+      }
       show_worst(static_cast<std::size_t>(*n));
       break;
     }
@@ -58,16 +79,23 @@ void Controller::run_command(const std::string& raw) {
       const long long frame = *parse_int(args);
       move_to(frame);
       if (frame < 0 || frame >= state_.drive()->frames)
-        set_message("frame " + line + " is outside 0.." + std::to_string(state_.drive()->frames - 1) + "; went to the nearest", true);
+        set_message(
+            "frame " + line + " is outside 0.." + std::to_string(state_.drive()->frames - 1) + "; went to the nearest",
+            true);
       break;
     }
     case ui::Command::go_to_time: {
       auto t = parse_double(args);
-      if (!t || !std::isfinite(*t)) { set_message("expected a time in seconds, found '" + args + "'", true); return; }
+      if (!t || !std::isfinite(*t)) {
+        set_message("expected a time in seconds, found '" + args + "'", true);
+        return;
+      }
       move_to(session_drive().drive.frame_at_time(*t));
       break;
     }
-    case ui::Command::set: run_setting(std::string(trim(args))); break;
+    case ui::Command::set:
+      run_setting(std::string(trim(args)));
+      break;
   }
 }
 
@@ -82,14 +110,20 @@ void Controller::run_setting(const std::string& kv) {
   }
   if (setting == ui::Setting::flag) {
     std::string why;
-    if (!parse_flag_rules(value, &why)) { set_message("flag: " + why, true); return; }
+    if (!parse_flag_rules(value, &why)) {
+      set_message("flag: " + why, true);
+      return;
+    }
     state_.flag_rule = value;
     set_message("f/F now jump to frames with " + value);
     return;
   }
   if (setting == ui::Setting::mc) {
     auto t = parse_int(value);
-    if (!t || *t < 1 || *t > 1000) { set_message("expected mc=T with T in 1..1000, found '" + value + "'", true); return; }
+    if (!t || *t < 1 || *t > 1000) {
+      set_message("expected mc=T with T in 1..1000, found '" + value + "'", true);
+      return;
+    }
     predictions_.set_mc_passes(static_cast<int>(*t));
     predictions_.reload();
     set_message("MC passes T=" + value + ": the uncertainty is recomputed");
@@ -102,7 +136,10 @@ void Controller::run_setting(const std::string& kv) {
 
 bool Controller::handle_command_key(int key) {
   std::string& buf = state_.command_line;
-  if (key == 27) { state_.mode = ui::Mode::normal; return true; }
+  if (key == 27) {
+    state_.mode = ui::Mode::normal;
+    return true;
+  }
   if (key == '\n' || key == '\r' || key == KEY_ENTER) {
     state_.mode = ui::Mode::normal;
     std::string line = buf;
@@ -111,9 +148,13 @@ bool Controller::handle_command_key(int key) {
     return !quit_;
   }
   if (key == KEY_BACKSPACE || key == 127 || key == 8) {
-    if (buf.empty()) { state_.mode = ui::Mode::normal; return true; }
+    if (buf.empty()) {
+      state_.mode = ui::Mode::normal;
+      return true;
+    }
     // Remove one UTF-8 character.
-    do buf.pop_back(); while (!buf.empty() && (static_cast<unsigned char>(buf.back()) & 0xC0) == 0x80);
+    do buf.pop_back();
+    while (!buf.empty() && (static_cast<unsigned char>(buf.back()) & 0xC0) == 0x80);
     return true;
   }
   if (key == KEY_UP || key == KEY_DOWN) {
@@ -123,8 +164,14 @@ bool Controller::handle_command_key(int key) {
     buf = history_pos_ < history_.size() ? history_[history_pos_] : "";
     return true;
   }
-  if (key == 21) { buf.clear(); return true; }  // Ctrl-U
-  if (key == '\t') { complete_command(); return true; }
+  if (key == 21) {
+    buf.clear();
+    return true;
+  }  // Ctrl-U
+  if (key == '\t') {
+    complete_command();
+    return true;
+  }
   if (key >= 32 && key != 127 && key < KEY_MIN) buf += ui::utf8_encode(static_cast<char32_t>(key));
   return true;
 }
@@ -159,7 +206,9 @@ bool Controller::handle_list_key(int key) {
   auto a = keymap_.lookup(ui::Mode::list, modal_key(key));
   if (!a) return true;
   switch (*a) {
-    case ui::ModalAction::close: state_.mode = ui::Mode::normal; break;
+    case ui::ModalAction::close:
+      state_.mode = ui::Mode::normal;
+      break;
     case ui::ModalAction::down:
       if (l.selected + 1 < static_cast<int>(l.frames.size())) ++l.selected;
       break;
@@ -171,7 +220,9 @@ bool Controller::handle_list_key(int key) {
       state_.mode = ui::Mode::normal;
       move_to(l.frames[static_cast<std::size_t>(l.selected)]);
       break;
-    case ui::ModalAction::yes: case ui::ModalAction::no: break;
+    case ui::ModalAction::yes:
+    case ui::ModalAction::no:
+      break;
   }
   return true;
 }
@@ -180,12 +231,19 @@ bool Controller::handle_help_key(int key) {
   auto a = keymap_.lookup(ui::Mode::help, modal_key(key));
   if (!a) return true;
   switch (*a) {
-    case ui::ModalAction::close: state_.mode = ui::Mode::normal; break;
-    case ui::ModalAction::down: ++state_.help_scroll; break;
+    case ui::ModalAction::close:
+      state_.mode = ui::Mode::normal;
+      break;
+    case ui::ModalAction::down:
+      ++state_.help_scroll;
+      break;
     case ui::ModalAction::up:
       if (state_.help_scroll > 0) --state_.help_scroll;
       break;
-    case ui::ModalAction::choose: case ui::ModalAction::yes: case ui::ModalAction::no: break;
+    case ui::ModalAction::choose:
+    case ui::ModalAction::yes:
+    case ui::ModalAction::no:
+      break;
   }
   return true;
 }
@@ -198,8 +256,10 @@ bool Controller::handle_quit_key(int key) {
   if (!a) return true;
   if (*a == ui::ModalAction::yes) {
     if (unsaved) save_all();
-    if (!state_.any_unsaved()) quit_ = true;
-    else state_.mode = ui::Mode::normal;
+    if (!state_.any_unsaved())
+      quit_ = true;
+    else
+      state_.mode = ui::Mode::normal;
   } else if (*a == ui::ModalAction::no && unsaved) {
     quit_ = true;  // the edits stay in the journal and come back on the next open
   } else if (*a == ui::ModalAction::close || *a == ui::ModalAction::no) {

@@ -13,25 +13,35 @@ bool Controller::load_model(const std::optional<std::filesystem::path>& model) {
 }
 
 void Controller::start_export(bool segment) {
-  if (export_ && !export_->done()) { set_message("an export is still running", true); return; }
+  if (export_ && !export_->done()) {
+    set_message("an export is still running", true);
+    return;
+  }
   const DriveSession& s = session_drive();
   ExportPlan plan;
   plan.out = state_.export_dir;
   plan.force = true;  // the TUI's own export folder: a second e on a frame replaces its file
   if (segment) {
     auto seg = segment_at(state_.drive()->segments, state_.cursor);
-    if (!seg) { set_message("no segment under the cursor: E exports a segment, e the frame", true); return; }
+    if (!seg) {
+      set_message("no segment under the cursor: E exports a segment, e the frame", true);
+      return;
+    }
     plan.ranges = {{seg->start, seg->end - 1}};
     plan.what = {ExportWhat::timeline};
     if (s.drive.has_images()) plan.what.insert(ExportWhat::overlay);
   } else {
-    if (!s.drive.has_images()) { set_message("this drive has no images: E exports a segment's timeline", true); return; }
+    if (!s.drive.has_images()) {
+      set_message("this drive has no images: E exports a segment's timeline", true);
+      return;
+    }
     plan.ranges = {{state_.cursor, state_.cursor}};
     plan.what = {ExportWhat::overlay};
   }
   export_.reset();
   export_ = std::make_unique<ExportTask>(s.drive, s.labels.segments(), predictions_.of(state_.active),
-                                         state_.drive()->model_name, session_.gaze_model_path(static_cast<std::size_t>(state_.active)), plan);
+                                         state_.drive()->model_name,
+                                         session_.gaze_model_path(static_cast<std::size_t>(state_.active)), plan);
   set_message("exporting into " + state_.export_dir + "/ ...");
 }
 
@@ -42,7 +52,10 @@ void Controller::cancel_jobs() {
     export_->cancel();
     what.push_back("the export");
   }
-  if (what.empty()) { set_message("nothing to cancel (no retraining or export is running)", true); return; }
+  if (what.empty()) {
+    set_message("nothing to cancel (no retraining or export is running)", true);
+    return;
+  }
   set_message("cancelling " + (what.size() == 2 ? what[0] + " and " + what[1] : what[0]) + "...");
 }
 
@@ -60,9 +73,15 @@ void Controller::poll_export(std::vector<ui::JobStatus>& jobs, bool& changed) {
     set_message("export cancelled (the files it wrote before stay in " + state_.export_dir + "/)");
     return;
   }
-  if (!error.empty()) { set_message("export failed: " + error, true); return; }
-  if (files.size() == 1) set_message("wrote " + files[0].string());
-  else if (!files.empty()) set_message("wrote " + std::to_string(files.size()) + " files: " + files.front().filename().string() + " ... " + files.back().filename().string() + " in " + state_.export_dir);
+  if (!error.empty()) {
+    set_message("export failed: " + error, true);
+    return;
+  }
+  if (files.size() == 1)
+    set_message("wrote " + files[0].string());
+  else if (!files.empty())
+    set_message("wrote " + std::to_string(files.size()) + " files: " + files.front().filename().string() + " ... " +
+                files.back().filename().string() + " in " + state_.export_dir);
 }
 
 // Every 2 s: a read-only drive whose other editor has ended becomes editable, and a drive still
@@ -79,7 +98,7 @@ bool Controller::recheck_locks() {
     Problems warnings;
     const bool now_editable = session_.retry_edit(i, warnings);
     if (now_editable && static_cast<int>(i) == state_.active) {
-      sync_labels();                       // the other editor may have saved other labels
+      sync_labels();             // the other editor may have saved other labels
       predictions_.start_job();  // its results are cached from now on
     } else {
       session_.sync_labels(i, d);
@@ -110,7 +129,10 @@ bool Controller::poll_jobs() {
   std::vector<ui::JobStatus> jobs;
   bool computing = false;
   if (predictions_.poll(jobs, computing)) changed = true;
-  for (auto& e : export_jobs) { jobs.push_back(e); changed = true; }
+  for (auto& e : export_jobs) {
+    jobs.push_back(e);
+    changed = true;
+  }
   if (jobs.size() != state_.jobs.size() || computing != state_.frame.mc_computing ||
       (!jobs.empty() && jobs[0].detail != state_.jobs[0].detail))
     changed = true;

@@ -17,9 +17,12 @@ std::optional<std::vector<FlagRule>> parse_flag_rules(const std::string& spec, s
     auto gt = p.find('>');
     std::string name = p.substr(0, gt), value = gt == std::string::npos ? "" : p.substr(gt + 1);
     FlagRule r;
-    if (name == "var") r.metric = FlagMetric::var;
-    else if (name == "err") r.metric = FlagMetric::err;
-    else if (name == "kl") r.metric = FlagMetric::kl;
+    if (name == "var")
+      r.metric = FlagMetric::var;
+    else if (name == "err")
+      r.metric = FlagMetric::err;
+    else if (name == "kl")
+      r.metric = FlagMetric::kl;
     else {
       if (error) *error = "expected var, err or kl before '>', found '" + name + "'";
       return std::nullopt;
@@ -30,7 +33,8 @@ std::optional<std::vector<FlagRule>> parse_flag_rules(const std::string& spec, s
     }
     auto v = parse_double(value);
     if (!v || !std::isfinite(*v) || *v < 0 || (r.percentile && *v > 100)) {
-      if (error) *error = "expected a threshold >= 0 (or a percentile p0..p100) after '" + name + ">', found '" + value + "'";
+      if (error)
+        *error = "expected a threshold >= 0 (or a percentile p0..p100) after '" + name + ">', found '" + value + "'";
       return std::nullopt;
     }
     r.threshold = *v;
@@ -46,17 +50,23 @@ std::optional<std::vector<FlagRule>> parse_flag_rules(const std::string& spec, s
 std::string describe(const std::vector<FlagRule>& rules) {
   std::string s;
   for (const auto& r : rules)
-    s += (s.empty() ? "" : ",") + std::string(r.metric == FlagMetric::var ? "var" : r.metric == FlagMetric::err ? "err" : "kl") + ">" +
-         (r.percentile ? "p" : "") + shortest(r.threshold);
+    s += (s.empty() ? "" : ",") +
+         std::string(r.metric == FlagMetric::var   ? "var"
+                     : r.metric == FlagMetric::err ? "err"
+                                                   : "kl") +
+         ">" + (r.percentile ? "p" : "") + shortest(r.threshold);
   return s;
 }
 
 float flag_value(const ui::DriveState& d, long f, FlagMetric m) {
   const ui::FrameResult& r = d.results[static_cast<std::size_t>(f)];
   switch (m) {
-    case FlagMetric::var: return r.mc_var;
-    case FlagMetric::kl: return r.kl_est;
-    case FlagMetric::err: return std::isnan(r.predicted) ? NAN : std::abs(r.predicted - d.steering[static_cast<std::size_t>(f)]);
+    case FlagMetric::var:
+      return r.mc_var;
+    case FlagMetric::kl:
+      return r.kl_est;
+    case FlagMetric::err:
+      return std::isnan(r.predicted) ? NAN : std::abs(r.predicted - d.steering[static_cast<std::size_t>(f)]);
   }
   return NAN;
 }
@@ -69,8 +79,12 @@ std::vector<FlagRule> resolve(const std::vector<FlagRule>& rules, const ui::Driv
     for (long f = 0; f < d.frames; ++f)
       if (float x = flag_value(d, f, r.metric); !std::isnan(x)) v.push_back(x);
     r.percentile = false;
-    if (v.empty()) { r.threshold = INFINITY; continue; }
-    std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(std::floor(r.threshold / 100.0 * static_cast<double>(v.size()))));
+    if (v.empty()) {
+      r.threshold = INFINITY;
+      continue;
+    }
+    std::size_t k = std::min(v.size() - 1,
+                             static_cast<std::size_t>(std::floor(r.threshold / 100.0 * static_cast<double>(v.size()))));
     std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
     r.threshold = v[k];
   }
@@ -83,7 +97,8 @@ bool flagged(const ui::DriveState& d, long f, const std::vector<FlagRule>& resol
   return false;
 }
 
-std::optional<long> next_flagged(const ui::DriveState& d, long from, int direction, const std::vector<FlagRule>& rules) {
+std::optional<long> next_flagged(const ui::DriveState& d, long from, int direction,
+                                 const std::vector<FlagRule>& rules) {
   if (d.frames <= 0) return std::nullopt;
   std::vector<FlagRule> r = resolve(rules, d);
   for (long k = 1; k <= d.frames; ++k) {

@@ -59,7 +59,8 @@ bool PredictionState::load_model(const std::optional<std::filesystem::path>& mod
     DrivePredictionKey key{model_identity_, s.labels.hash()};
     auto cached = load_prediction_cache(s.drive.path(), key.cache_key(worker_->predictor()), s.drive.frame_count());
     for (long f = 0; f < s.drive.frame_count(); ++f)
-      if (cached[static_cast<std::size_t>(f)].known()) apply(static_cast<int>(i), f, cached[static_cast<std::size_t>(f)]);
+      if (cached[static_cast<std::size_t>(f)].known())
+        apply(static_cast<int>(i), f, cached[static_cast<std::size_t>(f)]);
     label_hashes_[i] = s.labels.hash();
   }
   start_job();

@@ -61,7 +61,7 @@ class PredictionState {
   std::string model_identity_;
   long job_id_ = 0;
   std::vector<std::vector<FramePrediction>> predictions_;  // per drive: every frame (unknown where not computed)
-  std::vector<std::string> label_hashes_;                   // per drive: the labels the predictions used
+  std::vector<std::string> label_hashes_;                  // per drive: the labels the predictions used
 };
 
 }  // namespace gd::app

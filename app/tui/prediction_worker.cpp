@@ -1,5 +1,4 @@
 #include "app/tui/prediction_worker.hpp"
-#include "core/util/clock.hpp"
 
 #include <sys/resource.h>
 #include <sys/syscall.h>
@@ -7,6 +6,8 @@
 
 #include <algorithm>
 #include <chrono>
+
+#include "core/util/clock.hpp"
 
 namespace gd::app {
 
@@ -50,7 +51,8 @@ PredictionWorker::~PredictionWorker() {
   state_->stop = true;
   state_->cancel_job = true;
   state_->cv.notify_all();
-  const bool exited = state_->cv.wait_for(lock, std::chrono::duration<double>(stop_timeout_s), [&] { return state_->exited; });
+  const bool exited =
+      state_->cv.wait_for(lock, std::chrono::duration<double>(stop_timeout_s), [&] { return state_->exited; });
   if (!exited) state_->wake = nullptr;  // the UI it would wake may be gone
   lock.unlock();
   if (exited) {
@@ -71,7 +73,8 @@ void PredictionWorker::submit(PredictionJob job) {
     s.cancel_job = true;  // the running chunk stops; run() picks the new job up
     s.queue.clear();
     for (long f : job.order)
-      if (f >= 0 && f < static_cast<long>(job.known.size()) && !job.known[static_cast<std::size_t>(f)].known()) s.queue.push_back(f);
+      if (f >= 0 && f < static_cast<long>(job.known.size()) && !job.known[static_cast<std::size_t>(f)].known())
+        s.queue.push_back(f);
     s.status = {true, job.drive, 0, static_cast<long>(s.queue.size()), ""};
     s.job = std::move(job);
   }

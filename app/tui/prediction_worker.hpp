@@ -22,12 +22,12 @@
 namespace gd::app {
 
 struct PredictionJob {
-  long id = 0;                 // the UI's number for this job: results carry it
-  int drive = 0;               // index in the session (for the UI)
+  long id = 0;    // the UI's number for this job: results carry it
+  int drive = 0;  // index in the session (for the UI)
   const Drive* source = nullptr;
-  Segments segments;           // the labels the predictions use (they pick the network)
-  std::string cache_key;       // where to save (prediction_cache_key)
-  bool save_cache = true;      // false for a read-only drive: nothing is written into it
+  Segments segments;                   // the labels the predictions use (they pick the network)
+  std::string cache_key;               // where to save (prediction_cache_key)
+  bool save_cache = true;              // false for a read-only drive: nothing is written into it
   std::vector<FramePrediction> known;  // one per frame; known entries are kept, the rest computed
   std::vector<long> order;             // frames to compute, in this order
 };

@@ -37,11 +37,23 @@ std::filesystem::path next_retrained_path(const std::filesystem::path& models) {
 }  // namespace
 
 void RetrainFlow::start(const DriveSession& s, int epochs, const std::function<bool()>& save) {
-  if (running()) { say("a retraining is running (:cancel stops it)", true); return; }
-  if (!s.dataset_dir) { say("retraining needs a dataset (a folder with dataset.json) around the drive", true); return; }
+  if (running()) {
+    say("a retraining is running (:cancel stops it)", true);
+    return;
+  }
+  if (!s.dataset_dir) {
+    say("retraining needs a dataset (a folder with dataset.json) around the drive", true);
+    return;
+  }
   const std::optional<std::filesystem::path> current = predictions_.model_path();
-  if (!current) { say("retraining needs a current model: the dataset names none (gazedrop train makes one)", true); return; }
-  if (!save()) { say("labels not saved: not retraining", true); return; }
+  if (!current) {
+    say("retraining needs a current model: the dataset names none (gazedrop train makes one)", true);
+    return;
+  }
+  if (!save()) {
+    say("labels not saved: not retraining", true);
+    return;
+  }
   std::filesystem::path models = *s.dataset_dir / "models";
   std::error_code ec;
   std::filesystem::create_directories(models, ec);
@@ -63,8 +75,8 @@ void RetrainFlow::start(const DriveSession& s, int epochs, const std::function<b
   state_.retrain.visible = true;
   state_.retrain.out = out.filename().string();
   state_.retrain.phase = "training";
-  say("retraining " + out.filename().string() + " from " + current->filename().string() + " (" + std::to_string(epochs) +
-      " epochs, low priority, one core); log in " + r.log.string());
+  say("retraining " + out.filename().string() + " from " + current->filename().string() + " (" +
+      std::to_string(epochs) + " epochs, low priority, one core); log in " + r.log.string());
 }
 
 bool RetrainFlow::poll() {
@@ -129,10 +141,16 @@ void RetrainFlow::finish() {
 }
 
 void RetrainFlow::revert(const DriveSession& s) {
-  if (!s.dataset_dir) { say("no dataset around this drive", true); return; }
+  if (!s.dataset_dir) {
+    say("no dataset around this drive", true);
+    return;
+  }
   try {
     std::optional<std::string> previous = revert_dataset_model(*s.dataset_dir);
-    if (!previous) { say("no previous model to go back to", true); return; }
+    if (!previous) {
+      say("no previous model to go back to", true);
+      return;
+    }
     predictions_.load_model(*s.dataset_dir / *previous);
     say("back to " + *previous + " (dataset.json updated; the retrained file is kept)");
   } catch (const std::exception& e) {

@@ -11,9 +11,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
-#include <thread>
-
 #include <nlohmann/json.hpp>
+#include <thread>
 
 #include "core/util/fs.hpp"
 #include "core/util/json_parse.hpp"
@@ -22,11 +21,13 @@ namespace gd::app {
 
 RetrainJob::RetrainJob(RetrainRequest r) : req_(std::move(r)) {
   int fds[2];
-  if (::pipe2(fds, O_CLOEXEC) != 0) throw IoError(errno_message("cannot create a pipe for the training progress", req_.log));
+  if (::pipe2(fds, O_CLOEXEC) != 0)
+    throw IoError(errno_message("cannot create a pipe for the training progress", req_.log));
   try {
-    child_ = spawn({req_.executable.string(), "train", req_.dataset.string(), "--init", req_.current_model.string(), "--out",
-                    req_.out.string(), "--epochs", std::to_string(req_.epochs), "--threads", "1", "--progress-fd", "3"},
-                   fds[1], -1);
+    child_ =
+        spawn({req_.executable.string(), "train", req_.dataset.string(), "--init", req_.current_model.string(), "--out",
+               req_.out.string(), "--epochs", std::to_string(req_.epochs), "--threads", "1", "--progress-fd", "3"},
+              fds[1], -1);
   } catch (...) {
     ::close(fds[0]);
     ::close(fds[1]);
@@ -75,7 +76,8 @@ void RetrainJob::remove_partial_model() const {
   std::filesystem::remove(req_.out, ec);
   // What atomic_write_file of the train child leaves when it is killed inside a write.
   if (train_pid_ > 0)
-    std::filesystem::remove(req_.out.parent_path() / ("." + req_.out.filename().string() + ".tmp." + std::to_string(train_pid_)), ec);
+    std::filesystem::remove(
+        req_.out.parent_path() / ("." + req_.out.filename().string() + ".tmp." + std::to_string(train_pid_)), ec);
 }
 
 // posix_spawn, not fork: a fork in this threaded process runs the libraries' fork handlers (OpenBLAS
@@ -126,7 +128,8 @@ double RetrainJob::fraction() const {
   if (phase_ == Phase::done) return 1.0;
   if (epochs_total_ <= 0 || steps_ <= 0) return 0.0;
   // Both networks train for epochs_total epochs; the follow one first.
-  double within = (static_cast<double>(epoch_ - 1) + static_cast<double>(step_) / static_cast<double>(steps_)) / epochs_total_;
+  double within =
+      (static_cast<double>(epoch_ - 1) + static_cast<double>(step_) / static_cast<double>(steps_)) / epochs_total_;
   return network_ == "overtake" ? 0.5 + 0.5 * within : 0.5 * within;
 }
 
@@ -176,7 +179,8 @@ void RetrainJob::start_eval(bool after) {
   eval_out_.clear();
   const auto& model = after ? req_.out : req_.current_model;
   try {
-    child_ = spawn({req_.executable.string(), "eval", req_.dataset.string(), "--model", model.string(), "--threads", "1", "--json"},
+    child_ = spawn({req_.executable.string(), "eval", req_.dataset.string(), "--model", model.string(), "--threads",
+                    "1", "--json"},
                    -1, fds[1]);
   } catch (const IoError& e) {
     ::close(fds[0]);
@@ -193,7 +197,8 @@ bool RetrainJob::poll() {
   if (finished() && child_ < 0) return false;
   bool changed = false;
   // A cancelled child that is still busy after a few seconds (loading the data) is killed.
-  if (phase_ == Phase::cancelled && child_ > 0 && std::chrono::steady_clock::now() - cancelled_at_ > std::chrono::seconds(3))
+  if (phase_ == Phase::cancelled && child_ > 0 &&
+      std::chrono::steady_clock::now() - cancelled_at_ > std::chrono::seconds(3))
     ::kill(child_, SIGKILL);
   if (pipe_ >= 0) {
     char buf[4096];
@@ -224,21 +229,26 @@ bool RetrainJob::poll() {
         pipe_ = -1;
       }
       const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
-      std::string how = WIFSIGNALED(status) ? std::string("killed by signal ") + std::to_string(WTERMSIG(status))
-                                            : "exit status " + std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1);
+      std::string how = WIFSIGNALED(status)
+                            ? std::string("killed by signal ") + std::to_string(WTERMSIG(status))
+                            : "exit status " + std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1);
       if (phase_ == Phase::cancelled) {
         remove_partial_model();  // a cancelled run never becomes a model
       } else if (phase_ == Phase::training) {
         trained_ = ok;
-        if (ok) start_eval(false);
-        else fail("training failed (" + how + "): " + log_tail());
+        if (ok)
+          start_eval(false);
+        else
+          fail("training failed (" + how + "): " + log_tail());
       } else if (phase_ == Phase::evaluating) {
         Problems ignored;
         const nlohmann::json j = parse_json(eval_out_, "eval output", ignored, 0).value_or(nlohmann::json());
         MaePair m;
         if (ok && j.is_object()) {
           auto get = [&](const char* k) {
-            return j.contains(k) && j[k].contains("mae_deg") && j[k]["mae_deg"].is_number() ? j[k]["mae_deg"].get<double>() : NAN;
+            return j.contains(k) && j[k].contains("mae_deg") && j[k]["mae_deg"].is_number()
+                       ? j[k]["mae_deg"].get<double>()
+                       : NAN;
           };
           m = {get("seen"), get("unseen")};
         }

@@ -78,7 +78,7 @@ class RetrainJob {
   pid_t child_ = -1;
   pid_t train_pid_ = -1;
   std::chrono::steady_clock::time_point cancelled_at_;  // the train child (its temporary file is named after it)
-  int pipe_ = -1;    // the child's progress (train) or stdout (eval)
+  int pipe_ = -1;                                       // the child's progress (train) or stdout (eval)
   std::string buffer_, eval_out_;
   bool eval_after_ = false;
   bool trained_ = false;  // the train child exited 0: its model file is whole

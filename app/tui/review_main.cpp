@@ -1,12 +1,11 @@
 #include "app/tui/review_main.hpp"
 
+#include <curses.h>
 #include <unistd.h>
 
 #include <cstdio>
 #include <iostream>
 #include <optional>
-
-#include <curses.h>
 
 #include "app/cli_support.hpp"
 #include "app/tui/controller.hpp"
@@ -45,8 +44,10 @@ void event_loop(Terminal& term, Controller& ctl, ui::AppState& state) {
           MouseEvent e;
           e.x = m.x;
           e.y = m.y;
-          if (m.bstate & BUTTON4_PRESSED) e.kind = MouseEvent::Kind::wheel_up;
-          else if (m.bstate & BUTTON5_PRESSED) e.kind = MouseEvent::Kind::wheel_down;
+          if (m.bstate & BUTTON4_PRESSED)
+            e.kind = MouseEvent::Kind::wheel_up;
+          else if (m.bstate & BUTTON5_PRESSED)
+            e.kind = MouseEvent::Kind::wheel_down;
           ctl.on_mouse(e, COLS, LINES);
         }
         dirty = true;
@@ -102,8 +103,10 @@ int run_review(const std::vector<std::filesystem::path>& paths) {
   ctl.apply_config(config);
   ctl.set_wake([] { Terminal::wake(); });
   // The model's predictions and MC uncertainty come from a background worker on one core.
-  if (session->model_path()) ctl.load_model(session->model_path());
-  else state.message = "no model in dataset.json: predictions and uncertainty are n/a (gazedrop train makes one)";
+  if (session->model_path())
+    ctl.load_model(session->model_path());
+  else
+    state.message = "no model in dataset.json: predictions and uncertainty are n/a (gazedrop train makes one)";
   // A damaged journal is the loudest news: edits may be missing from what the screen shows.
   for (const DriveSession& d : session->drives())
     if (!d.labels.journal_warning().empty()) {
@@ -112,7 +115,9 @@ int run_review(const std::vector<std::filesystem::path>& paths) {
       break;
     }
   if (!config.problems.empty()) {
-    state.message = config.problems.front() + (config.problems.size() > 1 ? " (and " + std::to_string(config.problems.size() - 1) + " more)" : "");
+    state.message =
+        config.problems.front() +
+        (config.problems.size() > 1 ? " (and " + std::to_string(config.problems.size() - 1) + " more)" : "");
     state.message_is_error = true;
   }
   std::string log;
@@ -124,7 +129,8 @@ int run_review(const std::vector<std::filesystem::path>& paths) {
   } catch (const std::exception& e) {
     // The terminal is restored by Terminal's destructor before we print; the journal holds every edit.
     std::cerr << "gazedrop: " << e.what() << "\n";
-    if (!log.empty()) std::cerr << "(library messages are in " << log << "; your edits are in each drive's labels.journal)\n";
+    if (!log.empty())
+      std::cerr << "(library messages are in " << log << "; your edits are in each drive's labels.journal)\n";
     return finish(controller, exit_failed);
   }
   long unsaved = 0;

@@ -64,7 +64,10 @@ ReviewSession ReviewSession::open(const std::vector<fs::path>& paths, Problems& 
       std::optional<Dataset> ds;
       if (auto parent = dataset_of_drive(path)) {
         Problems ignored;
-        try { ds.emplace(Dataset::open(*parent, ignored)); } catch (const InputError&) {}
+        try {
+          ds.emplace(Dataset::open(*parent, ignored));
+        } catch (const InputError&) {
+        }
       }
       open_drive(path, ds ? &*ds : nullptr, s.drives_, s.model_, gaze_models, problems, options);
     } else if (is_dataset_folder(path)) {

@@ -9,8 +9,8 @@
 
 #include "core/drive/dataset.hpp"
 #include "core/drive/drive.hpp"
-#include "core/gaze/estimated_gaze.hpp"
 #include "core/drive/drive_lock.hpp"
+#include "core/gaze/estimated_gaze.hpp"
 #include "core/labels/label_store.hpp"
 #include "views/app_state.hpp"
 

@@ -1,5 +1,6 @@
 #include "app/tui/terminal.hpp"
 
+#include <curses.h>
 #include <fcntl.h>
 #include <langinfo.h>
 #include <poll.h>
@@ -12,8 +13,6 @@
 #include <cstring>
 #include <filesystem>
 #include <stdexcept>
-
-#include <curses.h>
 
 namespace gd::app {
 
@@ -52,8 +51,9 @@ Terminal::Terminal(bool colors) {
   std::error_code ec;
   const char* state_home = std::getenv("XDG_STATE_HOME");
   std::filesystem::path dir = state_home && *state_home ? std::filesystem::path(state_home) / "gazedrop"
-                              : std::getenv("HOME") ? std::filesystem::path(std::getenv("HOME")) / ".local/state/gazedrop"
-                                                    : std::filesystem::temp_directory_path();
+                              : std::getenv("HOME")
+                                  ? std::filesystem::path(std::getenv("HOME")) / ".local/state/gazedrop"
+                                  : std::filesystem::temp_directory_path();
   std::filesystem::create_directories(dir, ec);
   log_path_ = (dir / "tui.log").string();
   int log = ::open(log_path_.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
@@ -67,7 +67,8 @@ Terminal::Terminal(bool colors) {
   SCREEN* screen = newterm(nullptr, stdout, stdin);
   if (!screen) {
     restore();
-    throw std::runtime_error(std::string("cannot start the terminal interface for TERM=") + (std::getenv("TERM") ? std::getenv("TERM") : ""));
+    throw std::runtime_error(std::string("cannot start the terminal interface for TERM=") +
+                             (std::getenv("TERM") ? std::getenv("TERM") : ""));
   }
   active_ = true;
   raw();
@@ -109,7 +110,8 @@ bool Terminal::wait(int timeout_ms) {
   int n = ::poll(fds, g_wake_pipe[0] >= 0 ? 2 : 1, timeout_ms);
   if (n > 0 && (fds[1].revents & POLLIN)) {
     char buf[64];
-    while (::read(g_wake_pipe[0], buf, sizeof buf) > 0) {}
+    while (::read(g_wake_pipe[0], buf, sizeof buf) > 0) {
+    }
   }
   return n > 0 && (fds[0].revents & POLLIN);
 }

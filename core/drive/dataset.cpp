@@ -49,8 +49,10 @@ static std::vector<std::string> string_list(JsonFile& f, const char* key, Proble
     return out;
   }
   for (const auto& e : v) {
-    if (e.is_string()) out.push_back(e.get<std::string>());
-    else problems.error(f.path(), f.line_of(key), key, "expected track names (strings), found " + e.dump());
+    if (e.is_string())
+      out.push_back(e.get<std::string>());
+    else
+      problems.error(f.path(), f.line_of(key), key, "expected track names (strings), found " + e.dump());
   }
   return out;
 }
@@ -64,9 +66,12 @@ static std::string inside_path(JsonFile& f, const char* key, Problems& problems)
   const fs::path p(s);
   const fs::path normal = p.lexically_normal();
   std::string why;
-  if (p.is_absolute() || p.has_root_name() || p.has_root_directory()) why = "an absolute path";
-  else if (!normal.empty() && *normal.begin() == "..") why = "a path that leaves the dataset";
-  else if (normal.empty() || normal == "." || !normal.has_filename()) why = "a path that names no file";
+  if (p.is_absolute() || p.has_root_name() || p.has_root_directory())
+    why = "an absolute path";
+  else if (!normal.empty() && *normal.begin() == "..")
+    why = "a path that leaves the dataset";
+  else if (normal.empty() || normal == "." || !normal.has_filename())
+    why = "a path that names no file";
   if (why.empty()) return s;
   problems.error(f.path(), f.line_of(key), key,
                  "expected a file path relative to the dataset and inside it, found " + why + " ('" + s + "')");
@@ -79,7 +84,8 @@ Dataset Dataset::open(const fs::path& dir, Problems& problems) {
   Problems local;
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) {
-    local.error(dir.string(), 0, "", fs::exists(dir, ec) ? "expected a dataset folder, found a file" : "folder not found");
+    local.error(dir.string(), 0, "",
+                fs::exists(dir, ec) ? "expected a dataset folder, found a file" : "folder not found");
     problems.append(local);
     throw InputError(local);
   }
@@ -97,14 +103,17 @@ Dataset Dataset::open(const fs::path& dir, Problems& problems) {
       d.meta_.gaze_model = inside_path(f, "gaze_model", local);
       for (const auto& t : d.meta_.seen)
         if (std::find(d.meta_.unseen.begin(), d.meta_.unseen.end(), t) != d.meta_.unseen.end())
-          local.error(f.path(), f.line_of("unseen"), "unseen", "expected tracks not also in 'seen', found '" + t + "' in both");
+          local.error(f.path(), f.line_of("unseen"), "unseen",
+                      "expected tracks not also in 'seen', found '" + t + "' in both");
       for (auto it = f.json().begin(); it != f.json().end(); ++it)
-        if (it.key() != "format" && it.key() != "seen" && it.key() != "unseen" && it.key() != "model" && it.key() != "gaze_model")
+        if (it.key() != "format" && it.key() != "seen" && it.key() != "unseen" && it.key() != "model" &&
+            it.key() != "gaze_model")
           d.meta_.extra[it.key()] = it.value();
     }
   }
   d.drive_dirs_ = list_drive_dirs(dir);
-  if (d.drive_dirs_.empty()) local.error(dir.string(), 0, "", "expected drive folders (with drive.json) inside, found none");
+  if (d.drive_dirs_.empty())
+    local.error(dir.string(), 0, "", "expected drive folders (with drive.json) inside, found none");
   problems.append(local);
   if (local.has_errors()) throw InputError(local);
   return d;

@@ -2,11 +2,10 @@
 // the current driving and gaze models (paths relative to the dataset).
 #pragma once
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "core/util/problem.hpp"
 

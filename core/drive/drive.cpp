@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cstdio>
-
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -13,9 +12,12 @@ namespace gd {
 
 const char* to_string(FrameKind k) {
   switch (k) {
-    case FrameKind::png: return "png";
-    case FrameKind::jpg: return "jpg";
-    case FrameKind::none: return "none";
+    case FrameKind::png:
+      return "png";
+    case FrameKind::jpg:
+      return "jpg";
+    case FrameKind::none:
+      return "none";
   }
   return "?";
 }

@@ -37,8 +37,8 @@ DriveLock DriveLock::acquire(const std::filesystem::path& drive_dir) {
   auto path = drive_dir / ".lock";
   int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
   if (fd < 0)
-    throw InputError(path.string(), 0, "", std::string("cannot take the edit lock: ") + std::strerror(errno) +
-                                               " (is the folder read-only?)");
+    throw InputError(path.string(), 0, "",
+                     std::string("cannot take the edit lock: ") + std::strerror(errno) + " (is the folder read-only?)");
   if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
     char buf[32] = {0};
     ssize_t r = ::pread(fd, buf, sizeof buf - 1, 0);
@@ -49,7 +49,8 @@ DriveLock DriveLock::acquire(const std::filesystem::path& drive_dir) {
                      "the drive is being edited by another gazedrop (pid " + pid + "); close it there first");
   }
   std::string pid = std::to_string(::getpid()) + "\n";
-  if (::ftruncate(fd, 0) == 0 && ::pwrite(fd, pid.data(), pid.size(), 0) < 0) {}
+  if (::ftruncate(fd, 0) == 0 && ::pwrite(fd, pid.data(), pid.size(), 0) < 0) {
+  }
   DriveLock l;
   l.fd_ = fd;
   return l;

@@ -57,9 +57,12 @@ void DriveReader::read_drive_json() {
   m.width = static_cast<int>(f.integer_field("width", true, 1, max_image_side));
   m.height = static_cast<int>(f.integer_field("height", true, 1, max_image_side));
   std::string frames = f.string_field("frames", true);
-  if (frames == "png") m.frames = FrameKind::png;
-  else if (frames == "jpg") m.frames = FrameKind::jpg;
-  else if (frames == "none") m.frames = FrameKind::none;
+  if (frames == "png")
+    m.frames = FrameKind::png;
+  else if (frames == "jpg")
+    m.frames = FrameKind::jpg;
+  else if (frames == "none")
+    m.frames = FrameKind::none;
   else if (!frames.empty())
     p_.error(f.path(), f.line_of("frames"), "frames", "expected 'png', 'jpg' or 'none', found '" + frames + "'");
   m.steering_unit = f.string_field("steering_unit", true);
@@ -74,23 +77,30 @@ void DriveReader::read_drive_json() {
       GazeInfo gi;
       if (g.contains("rate_hz")) {
         const auto& r = g["rate_hz"];
-        if (r.is_number() && r.get<double>() >= 0 && r.get<double>() <= max_gaze_rate_hz) gi.rate_hz = r.get<double>();
-        else p_.error(f.path(), f.line_of("rate_hz"), "gaze.rate_hz",
-                      "expected a number from 0 to " + shortest(max_gaze_rate_hz) + ", found " + r.dump());
+        if (r.is_number() && r.get<double>() >= 0 && r.get<double>() <= max_gaze_rate_hz)
+          gi.rate_hz = r.get<double>();
+        else
+          p_.error(f.path(), f.line_of("rate_hz"), "gaze.rate_hz",
+                   "expected a number from 0 to " + shortest(max_gaze_rate_hz) + ", found " + r.dump());
       }
       if (g.contains("device")) {
-        if (g["device"].is_string()) gi.device = g["device"].get<std::string>();
-        else p_.error(f.path(), f.line_of("device"), "gaze.device", "expected a string, found " + g["device"].dump());
+        if (g["device"].is_string())
+          gi.device = g["device"].get<std::string>();
+        else
+          p_.error(f.path(), f.line_of("device"), "gaze.device", "expected a string, found " + g["device"].dump());
       }
       if (g.contains("pairing")) {
         std::string pairing = g["pairing"].is_string() ? g["pairing"].get<std::string>() : g["pairing"].dump();
-        if (pairing == "recorded" || pairing == "synthetic") gi.pairing = pairing;
-        else p_.error(f.path(), f.line_of("pairing"), "gaze.pairing", "expected 'recorded' or 'synthetic', found " + g["pairing"].dump());
+        if (pairing == "recorded" || pairing == "synthetic")
+          gi.pairing = pairing;
+        else
+          p_.error(f.path(), f.line_of("pairing"), "gaze.pairing",
+                   "expected 'recorded' or 'synthetic', found " + g["pairing"].dump());
       }
       m.gaze = gi;
     }
   }
-  static const std::set<std::string> known = {"format", "name", "track", "fps", "frame_count", "width",
+  static const std::set<std::string> known = {"format", "name",   "track",         "fps",    "frame_count", "width",
                                               "height", "frames", "steering_unit", "source", "gaze"};
   for (auto it = f.json().begin(); it != f.json().end(); ++it)
     if (!known.count(it.key())) m.extra[it.key()] = it.value();
@@ -146,9 +156,9 @@ void DriveReader::read_frames_csv(bool check_count) {
     const CsvRow& row = rows[r];
     const long long position = static_cast<long long>(r) - 1;
     if (row.fields.size() != ncol) {
-      p_.error(file, row.line, "", "expected " + std::to_string(ncol) + " fields, found " +
-                                       std::to_string(row.fields.size()) +
-                                       (r + 1 == rows.size() ? " (truncated last row?)" : ""));
+      p_.error(file, row.line, "",
+               "expected " + std::to_string(ncol) + " fields, found " + std::to_string(row.fields.size()) +
+                   (r + 1 == rows.size() ? " (truncated last row?)" : ""));
       previous = kNone;
       continue;
     }
@@ -157,7 +167,8 @@ void DriveReader::read_frames_csv(bool check_count) {
     if (!frame) {
       p_.error(file, row.line, "frame", "expected a frame number, found " + describe_field(row.fields[0]));
     } else if (*frame != position) {
-      const bool continues = previous != kNone && previous < std::numeric_limits<long long>::max() && *frame == previous + 1;
+      const bool continues =
+          previous != kNone && previous < std::numeric_limits<long long>::max() && *frame == previous + 1;
       if (!continues)
         p_.error(file, row.line, "frame",
                  "expected " + std::to_string(position) + " (frames are numbered 0..N-1 in order), found " +
@@ -183,8 +194,9 @@ void DriveReader::read_frames_csv(bool check_count) {
     };
     if (number(1, "t", fr.t)) {
       if (!(fr.t > last_t))
-        p_.error(file, row.line, "t", "expected a time after " + shortest(last_t) +
-                                          " s (times increase), found " + describe_field(row.fields[1]));
+        p_.error(file, row.line, "t",
+                 "expected a time after " + shortest(last_t) + " s (times increase), found " +
+                     describe_field(row.fields[1]));
       last_t = fr.t;
     }
     number(2, "steering", fr.steering);
@@ -198,8 +210,9 @@ void DriveReader::read_frames_csv(bool check_count) {
   rows_read_ = n;
   if (check_count) {
     if (n != d_.meta_.frame_count)
-      p_.error(file, 0, "", "expected " + std::to_string(d_.meta_.frame_count) +
-                                " rows (drive.json frame_count), found " + std::to_string(n));
+      p_.error(file, 0, "",
+               "expected " + std::to_string(d_.meta_.frame_count) + " rows (drive.json frame_count), found " +
+                   std::to_string(n));
   }
   if (csv->last_line_unterminated() && !p_.has_errors())
     p_.warning(file, rows.back().line, "", "the last line has no newline (was the file cut short?)");
@@ -232,8 +245,8 @@ void DriveReader::scan_frames_folder() {
   if (m.frames == FrameKind::none) return;
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) {
-    p_.error(dir.string(), 0, "", std::string("expected a folder of .") + to_string(m.frames) +
-                                      " frames (drive.json frames), found none");
+    p_.error(dir.string(), 0, "",
+             std::string("expected a folder of .") + to_string(m.frames) + " frames (drive.json frames), found none");
     return;
   }
   const std::string want = to_string(m.frames);
@@ -261,8 +274,10 @@ void DriveReader::scan_frames_folder() {
       if (index < n) present[static_cast<std::size_t>(index)] = true;  // reported once, not also as missing
       continue;
     }
-    if (index >= n) extra.push_back(index);
-    else present[static_cast<std::size_t>(index)] = true;
+    if (index >= n)
+      extra.push_back(index);
+    else
+      present[static_cast<std::size_t>(index)] = true;
   }
   if (ec) p_.error(dir.string(), 0, "", "cannot list the folder: " + ec.message());
   std::vector<long> missing;
@@ -271,19 +286,22 @@ void DriveReader::scan_frames_folder() {
   std::sort(extra.begin(), extra.end());
   std::sort(wrong_kind.begin(), wrong_kind.end());
   if (!missing.empty())
-    p_.error(dir.string(), 0, "", "expected " + std::to_string(n) + " frames (drive.json frame_count), found " +
-                                      std::to_string(missing.size()) + " missing: " + first_names(missing, want));
+    p_.error(dir.string(), 0, "",
+             "expected " + std::to_string(n) + " frames (drive.json frame_count), found " +
+                 std::to_string(missing.size()) + " missing: " + first_names(missing, want));
   if (!extra.empty())
-    p_.error(dir.string(), 0, "", "expected frames 0.." + std::to_string(n - 1) + ", found " +
-                                      std::to_string(extra.size()) + " extra: " + first_names(extra, want));
+    p_.error(dir.string(), 0, "",
+             "expected frames 0.." + std::to_string(n - 1) + ", found " + std::to_string(extra.size()) +
+                 " extra: " + first_names(extra, want));
   if (!wrong_kind.empty())
-    p_.error(dir.string(), 0, "", "expected only ." + want + " frames (one kind per drive), found " +
-                                      std::to_string(wrong_kind.size()) + " ." + wrong_ext + ": " +
-                                      first_names(wrong_kind, wrong_ext));
+    p_.error(dir.string(), 0, "",
+             "expected only ." + want + " frames (one kind per drive), found " + std::to_string(wrong_kind.size()) +
+                 " ." + wrong_ext + ": " + first_names(wrong_kind, wrong_ext));
   std::sort(not_regular.begin(), not_regular.end());
   if (!not_regular.empty())
-    p_.error(dir.string(), 0, "", "expected regular files, found " + std::to_string(not_regular.size()) +
-                                      " that are not (a FIFO, device or folder): " + first_names(not_regular, want));
+    p_.error(dir.string(), 0, "",
+             "expected regular files, found " + std::to_string(not_regular.size()) +
+                 " that are not (a FIFO, device or folder): " + first_names(not_regular, want));
   if (ignored > 0) p_.warning(dir.string(), 0, "", std::to_string(ignored) + " files that are not frames were ignored");
 }
 
@@ -305,8 +323,11 @@ void DriveReader::read_gaze_csv() {
   for (std::size_t r = 1; r < rows.size(); ++r) {
     const CsvRow& row = rows[r];
     if (row.fields.size() != 4) {
-      if (r + 1 == rows.size()) p_.warning(file, row.line, "", "expected 4 fields, found " + std::to_string(row.fields.size()) + " (truncated last row, skipped)");
-      else p_.error(file, row.line, "", "expected 4 fields, found " + std::to_string(row.fields.size()));
+      if (r + 1 == rows.size())
+        p_.warning(file, row.line, "",
+                   "expected 4 fields, found " + std::to_string(row.fields.size()) + " (truncated last row, skipped)");
+      else
+        p_.error(file, row.line, "", "expected 4 fields, found " + std::to_string(row.fields.size()));
       continue;
     }
     GazeSample s;
@@ -316,7 +337,9 @@ void DriveReader::read_gaze_csv() {
       continue;
     }
     if (*t < last_t) {
-      p_.error(file, row.line, "t", "expected a time >= " + shortest(last_t) + " s (times do not decrease), found " + describe_field(row.fields[0]));
+      p_.error(file, row.line, "t",
+               "expected a time >= " + shortest(last_t) + " s (times do not decrease), found " +
+                   describe_field(row.fields[0]));
     }
     last_t = *t;
     s.t = *t;
@@ -330,17 +353,21 @@ void DriveReader::read_gaze_csv() {
     if (s.valid) {
       if (!x || !y || !std::isfinite(*x) || !std::isfinite(*y)) {
         p_.warning(file, row.line, !x || !std::isfinite(*x) ? "x" : "y",
-                   "expected a number for a valid sample, found " + describe_field(!x || !std::isfinite(*x) ? row.fields[1] : row.fields[2]) + " (treated as invalid)");
+                   "expected a number for a valid sample, found " +
+                       describe_field(!x || !std::isfinite(*x) ? row.fields[1] : row.fields[2]) +
+                       " (treated as invalid)");
         s.valid = false;
       } else if (*x < 0 || *x > 1 || *y < 0 || *y > 1) {
         p_.warning(file, row.line, (*x < 0 || *x > 1) ? "x" : "y",
-                   "expected a value in [0,1], found " + describe_field((*x < 0 || *x > 1) ? row.fields[1] : row.fields[2]) + " (treated as invalid)");
+                   "expected a value in [0,1], found " +
+                       describe_field((*x < 0 || *x > 1) ? row.fields[1] : row.fields[2]) + " (treated as invalid)");
         s.valid = false;
       }
     } else {
       bool x_ok = row.fields[1].empty() || x, y_ok = row.fields[2].empty() || y;
       if (!x_ok || !y_ok)
-        p_.warning(file, row.line, !x_ok ? "x" : "y", "expected a number, NaN or empty, found " + describe_field(!x_ok ? row.fields[1] : row.fields[2]));
+        p_.warning(file, row.line, !x_ok ? "x" : "y",
+                   "expected a number, NaN or empty, found " + describe_field(!x_ok ? row.fields[1] : row.fields[2]));
     }
     s.x = s.valid ? static_cast<float>(*x) : NAN;
     s.y = s.valid ? static_cast<float>(*y) : NAN;
@@ -359,16 +386,21 @@ void DriveReader::scan_gaze_maps() {
     long index = 0;
     std::string ext;
     std::error_code kind_ec;
-    if (!parse_frame_name(entry.path().filename().string(), index, ext) || ext != "png" || !entry.is_regular_file(kind_ec))
+    if (!parse_frame_name(entry.path().filename().string(), index, ext) || ext != "png" ||
+        !entry.is_regular_file(kind_ec))
       continue;
-    if (index < n) d_.gaze_map_frames_[static_cast<std::size_t>(index)] = true;
-    else ++outside;
+    if (index < n)
+      d_.gaze_map_frames_[static_cast<std::size_t>(index)] = true;
+    else
+      ++outside;
   }
-  if (outside) p_.warning(dir.string(), 0, "", std::to_string(outside) + " gaze maps beyond the last frame were ignored");
+  if (outside)
+    p_.warning(dir.string(), 0, "", std::to_string(outside) + " gaze maps beyond the last frame were ignored");
   std::size_t have = d_.recorded_gaze_map_count();
   if (have > 0 && have < static_cast<std::size_t>(n))
-    p_.warning(dir.string(), 0, "", "gaze maps for " + std::to_string(have) + " of " + std::to_string(n) +
-                                        " frames; the others use gaze.csv when present");
+    p_.warning(dir.string(), 0, "",
+               "gaze maps for " + std::to_string(have) + " of " + std::to_string(n) +
+                   " frames; the others use gaze.csv when present");
 }
 
 Drive Drive::open(const fs::path& dir, Problems& problems, std::size_t cache_bytes) {
@@ -378,7 +410,8 @@ Drive Drive::open(const fs::path& dir, Problems& problems, std::size_t cache_byt
   Problems local;
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) {
-    local.error(dir.string(), 0, "", fs::exists(dir, ec) ? "expected a drive folder, found a file" : "folder not found");
+    local.error(dir.string(), 0, "",
+                fs::exists(dir, ec) ? "expected a drive folder, found a file" : "folder not found");
     problems.append(local);
     throw InputError(local);
   }

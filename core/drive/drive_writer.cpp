@@ -5,7 +5,6 @@
 
 #include <cerrno>
 #include <cmath>
-
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -41,9 +40,11 @@ void write_whole_file(const fs::path& path, std::string_view content) {
 DriveWriter::DriveWriter(fs::path dir, DriveMeta meta, bool force) : dir_(std::move(dir)), meta_(std::move(meta)) {
   std::error_code ec;
   if (fs::exists(dir_, ec)) {
-    if (!fs::is_directory(dir_, ec)) throw InputError(dir_.string(), 0, "", "expected a folder for the new drive, found a file");
+    if (!fs::is_directory(dir_, ec))
+      throw InputError(dir_.string(), 0, "", "expected a folder for the new drive, found a file");
     if (!fs::is_empty(dir_, ec)) {
-      if (!force) throw InputError(dir_.string(), 0, "", "the folder is not empty (use --force to replace the drive in it)");
+      if (!force)
+        throw InputError(dir_.string(), 0, "", "the folder is not empty (use --force to replace the drive in it)");
       for (const char* name : {"drive.json", "frames.csv", "gaze.csv", "labels.json", "labels.journal"})
         fs::remove(dir_ / name, ec);
       fs::remove_all(dir_ / "frames", ec);
@@ -68,12 +69,13 @@ void DriveWriter::add_frame(const FrameRow& row, const cv::Mat& image) {
   if (meta_.frames == FrameKind::png) {
     params = {cv::IMWRITE_PNG_COMPRESSION, png_compression_};
     if (png_strategy_ >= 0) params.insert(params.end(), {cv::IMWRITE_PNG_STRATEGY, png_strategy_});
-  }
-  else params = {cv::IMWRITE_JPEG_QUALITY, jpeg_quality_};
+  } else
+    params = {cv::IMWRITE_JPEG_QUALITY, jpeg_quality_};
   // Encoded in memory, written by us: a failed write (a full disk) is an IoError naming the file and
   // errno, never libpng's own "Write Error" on stderr.
   std::vector<uchar> bytes;
-  if (!cv::imencode(std::string(".") + to_string(meta_.frames), image, bytes, params)) throw IoError(path.string() + ": cannot encode the image");
+  if (!cv::imencode(std::string(".") + to_string(meta_.frames), image, bytes, params))
+    throw IoError(path.string() + ": cannot encode the image");
   write_whole_file(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
   rows_.push_back(row);
 }
@@ -117,8 +119,10 @@ std::string gaze_csv_text(const std::vector<GazeSample>& samples) {
   s.reserve(s.size() + samples.size() * 32);
   for (const GazeSample& g : samples) {
     s += shortest(g.t) + ",";
-    if (g.valid && std::isfinite(g.x) && std::isfinite(g.y)) s += shortest(g.x) + "," + shortest(g.y) + ",1\n";
-    else s += ",,0\n";
+    if (g.valid && std::isfinite(g.x) && std::isfinite(g.y))
+      s += shortest(g.x) + "," + shortest(g.y) + ",1\n";
+    else
+      s += ",,0\n";
   }
   return s;
 }

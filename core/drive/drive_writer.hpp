@@ -2,11 +2,10 @@
 // all write through it, so every drive on disk has the same shape.
 #pragma once
 #include <filesystem>
-#include <string>
-#include <vector>
-
 #include <nlohmann/json_fwd.hpp>
 #include <opencv2/core.hpp>
+#include <string>
+#include <vector>
 
 #include "core/drive/drive.hpp"
 

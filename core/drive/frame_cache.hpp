@@ -6,9 +6,8 @@
 #include <list>
 #include <memory>
 #include <mutex>
-#include <unordered_map>
-
 #include <opencv2/core.hpp>
+#include <unordered_map>
 
 namespace gd {
 

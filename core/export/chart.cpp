@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-
 #include <opencv2/imgproc.hpp>
 
 #include "core/export/export_style.hpp"
@@ -156,7 +155,8 @@ cv::Mat render_bar_chart(const BarChart& chart, cv::Size size) {
       const int xl = a.px(left), xr = a.px(right), xm = (xl + xr) / 2;
       if (ci < grp.mean.size() && std::isfinite(grp.mean[ci])) {
         const int y0 = a.py(0), y = a.py(grp.mean[ci]);
-        cv::rectangle(img, cv::Rect(cv::Point(xl, std::min(y, y0)), cv::Point(xr, std::max(y, y0))), grp.colour, cv::FILLED);
+        cv::rectangle(img, cv::Rect(cv::Point(xl, std::min(y, y0)), cv::Point(xr, std::max(y, y0))), grp.colour,
+                      cv::FILLED);
         if (ci < grp.err.size() && std::isfinite(grp.err[ci]))
           error_bar(img, xm, a.py(grp.mean[ci] - grp.err[ci]), a.py(grp.mean[ci] + grp.err[ci]), style::black);
       }

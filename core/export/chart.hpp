@@ -3,10 +3,9 @@
 // a bar, +-1 sd, and every seed's value as a dot, so a reader sees the spread and not only the
 // mean). White background, the export palette, ASCII text.
 #pragma once
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
-
-#include <opencv2/core.hpp>
 
 namespace gd {
 

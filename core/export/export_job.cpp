@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
@@ -45,7 +44,8 @@ OverlayData overlay_data(const DriveExportContext& c, long frame, FrameGazeStats
   o.window_s = c.gaze.window_s;
   // One scale for the whole drive, so that overlays of one drive compare at a glance.
   double max_abs = 0;
-  if (c.steering_range > 0) o.steering_range = c.steering_range;
+  if (c.steering_range > 0)
+    o.steering_range = c.steering_range;
   else {
     for (const auto& r : d.frames()) max_abs = std::max(max_abs, std::abs(r.steering));
     o.steering_range = steering_strip_range(max_abs);
@@ -65,8 +65,14 @@ OverlayData overlay_data(const DriveExportContext& c, long frame, FrameGazeStats
     }
   }
   FrameGazeStats g = stats.frame(d, frame, c.estimated);
-  if (g.vs_estimated) { o.kl = g.vs_estimated->kl; o.cc = g.vs_estimated->cc; }
-  if (g.vs_blob) { o.kl_blob = g.vs_blob->kl; o.cc_blob = g.vs_blob->cc; }
+  if (g.vs_estimated) {
+    o.kl = g.vs_estimated->kl;
+    o.cc = g.vs_estimated->cc;
+  }
+  if (g.vs_blob) {
+    o.kl_blob = g.vs_blob->kl;
+    o.cc_blob = g.vs_blob->cc;
+  }
   o.overtake = in_segment(c.segments, frame, SegmentKind::overtake);
   o.exclude = in_segment(c.segments, frame, SegmentKind::exclude);
   return o;
@@ -117,7 +123,8 @@ static void write_png(const fs::path& path, const cv::Mat& img) {
   atomic_write_file(path, std::string_view(reinterpret_cast<const char*>(buf.data()), buf.size()));
 }
 
-std::vector<fs::path> run_export(const DriveExportContext& c, const ExportPlan& p, const std::function<void(long, long)>& progress) {
+std::vector<fs::path> run_export(const DriveExportContext& c, const ExportPlan& p,
+                                 const std::function<void(long, long)>& progress) {
   std::vector<fs::path> files = planned_files(c, p);
   if (!p.force) {
     Problems exists;
@@ -164,8 +171,8 @@ std::vector<fs::path> run_export(const DriveExportContext& c, const ExportPlan& 
           throw ExportCancelled();
         }
         cv::Mat frame = render_overlay(overlay_data(c, f, stats), oo);
-        if (!video.isOpened() &&
-            !video.open(tmp.string(), cv::CAP_OPENCV_MJPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps, frame.size()))
+        if (!video.isOpened() && !video.open(tmp.string(), cv::CAP_OPENCV_MJPEG,
+                                             cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps, frame.size()))
           throw IoError(tmp.string() + ": cannot open an MJPG video writer");
         video.write(frame);
       }
@@ -178,7 +185,8 @@ std::vector<fs::path> run_export(const DriveExportContext& c, const ExportPlan& 
   if (p.what.count(ExportWhat::csv)) {
     const Drive& d = *c.drive;
     std::vector<FrameTableRow> rows;
-    FrameRange all = p.ranges.empty() ? FrameRange{0, d.frame_count() - 1} : FrameRange{p.ranges.front().first, p.ranges.back().last};
+    FrameRange all = p.ranges.empty() ? FrameRange{0, d.frame_count() - 1}
+                                      : FrameRange{p.ranges.front().first, p.ranges.back().last};
     for (long f = all.first; f <= all.last; ++f) {
       FrameTableRow r;
       r.frame = f;
@@ -186,13 +194,20 @@ std::vector<fs::path> run_export(const DriveExportContext& c, const ExportPlan& 
       r.steering = d.frames()[static_cast<std::size_t>(f)].steering;
       if (const FramePrediction* pr = prediction(c, f)) {
         r.predicted = pr->deterministic;
-        if (pr->mc_passes > 0) { r.mc_mean = pr->mc_mean; r.mc_var = pr->mc_var; }
+        if (pr->mc_passes > 0) {
+          r.mc_mean = pr->mc_mean;
+          r.mc_var = pr->mc_var;
+        }
       }
       FrameGazeStats g = stats.frame(d, f, c.estimated);
-      if (g.vs_estimated) { r.kl = g.vs_estimated->kl; r.cc = g.vs_estimated->cc; }
+      if (g.vs_estimated) {
+        r.kl = g.vs_estimated->kl;
+        r.cc = g.vs_estimated->cc;
+      }
       rows.push_back(r);
     }
-    fs::path frames_csv = p.out / (d.folder_name() + "_frames.csv"), ann = p.out / (d.folder_name() + "_annotations.csv");
+    fs::path frames_csv = p.out / (d.folder_name() + "_frames.csv"),
+             ann = p.out / (d.folder_name() + "_annotations.csv");
     atomic_write_file(frames_csv, frames_table_csv(rows, c.segments));
     step(frames_csv);
     std::vector<double> t;

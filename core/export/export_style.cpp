@@ -1,7 +1,6 @@
 #include "core/export/export_style.hpp"
 
 #include <cmath>
-
 #include <opencv2/imgproc.hpp>
 
 #include "core/util/format.hpp"
@@ -22,7 +21,8 @@ void label(cv::Mat& img, const std::string& s, cv::Point org, double scale, cons
            int thickness, int pad) {
   int base = 0;
   cv::Size sz = cv::getTextSize(s, font, scale, thickness, &base);
-  cv::rectangle(img, {org.x - pad, org.y - sz.height - pad}, {org.x + sz.width + pad, org.y + base + pad / 2}, bg, cv::FILLED);
+  cv::rectangle(img, {org.x - pad, org.y - sz.height - pad}, {org.x + sz.width + pad, org.y + base + pad / 2}, bg,
+                cv::FILLED);
   cv::putText(img, s, org, font, scale, fg, thickness, cv::LINE_AA);
 }
 

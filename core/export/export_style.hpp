@@ -2,20 +2,19 @@
 // Hershey text in ASCII with a backing box for legibility, and small drawing helpers.
 #pragma once
 #include <cmath>
-#include <string>
-
 #include <opencv2/core.hpp>
+#include <string>
 
 namespace gd::style {
 
 // Okabe-Ito, BGR.
-inline const cv::Scalar orange{0, 159, 230};          // overtake
-inline const cv::Scalar sky_blue{233, 180, 86};       // human steering
-inline const cv::Scalar bluish_green{115, 158, 0};    // estimated gaze, KL
+inline const cv::Scalar orange{0, 159, 230};        // overtake
+inline const cv::Scalar sky_blue{233, 180, 86};     // human steering
+inline const cv::Scalar bluish_green{115, 158, 0};  // estimated gaze, KL
 inline const cv::Scalar yellow{66, 228, 240};
-inline const cv::Scalar blue{178, 114, 0};            // MC variance
-inline const cv::Scalar vermillion{0, 94, 213};       // predicted steering
-inline const cv::Scalar reddish_purple{167, 121, 204}; // exclude
+inline const cv::Scalar blue{178, 114, 0};              // MC variance
+inline const cv::Scalar vermillion{0, 94, 213};         // predicted steering
+inline const cv::Scalar reddish_purple{167, 121, 204};  // exclude
 inline const cv::Scalar black{0, 0, 0}, white{255, 255, 255}, gray{128, 128, 128}, light_gray{215, 215, 215};
 inline const cv::Scalar panel{32, 32, 32};
 

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-
 #include <opencv2/imgproc.hpp>
 
 #include "core/export/export_style.hpp"
@@ -39,15 +38,19 @@ std::vector<Dot> dots_of(const std::vector<GazePoint>& trail, cv::Size size, dou
     const cv::Point c(static_cast<int>(p.x * size.width), static_cast<int>(p.y * size.height));
     const int r = std::max(2, static_cast<int>(std::lround((1.0 + 1.5 * (1 - age)) * scale)));
     const int a = static_cast<int>(std::lround((0.25 + 0.6 * (1 - age)) * kAlphaSteps));
-    const long long key = ((static_cast<long long>(c.x) & 0xFFFFF) << 36) | ((static_cast<long long>(c.y) & 0xFFFFF) << 16) |
-                          ((static_cast<long long>(r) & 0x3FF) << 7) | (a & 0x7F);
+    const long long key = ((static_cast<long long>(c.x) & 0xFFFFF) << 36) |
+                          ((static_cast<long long>(c.y) & 0xFFFFF) << 16) | ((static_cast<long long>(r) & 0x3FF) << 7) |
+                          (a & 0x7F);
     all.push_back({key, all.size(), {c, r, a, 1}});
   }
-  std::sort(all.begin(), all.end(), [](const Keyed& x, const Keyed& y) { return x.key != y.key ? x.key < y.key : x.first < y.first; });
+  std::sort(all.begin(), all.end(),
+            [](const Keyed& x, const Keyed& y) { return x.key != y.key ? x.key < y.key : x.first < y.first; });
   std::vector<Keyed> merged;
   for (const Keyed& k : all) {
-    if (!merged.empty() && merged.back().key == k.key) ++merged.back().dot.samples;
-    else merged.push_back(k);
+    if (!merged.empty() && merged.back().key == k.key)
+      ++merged.back().dot.samples;
+    else
+      merged.push_back(k);
   }
   std::sort(merged.begin(), merged.end(), [](const Keyed& x, const Keyed& y) { return x.first < y.first; });
   std::vector<Dot> dots;
@@ -68,8 +71,9 @@ std::vector<GazePoint> thinned(const std::vector<GazePoint>& trail) {
 }
 
 void blend_dot(cv::Mat& img, const Dot& d) {
-  const cv::Rect box = cv::Rect(d.centre.x - d.radius - 2, d.centre.y - d.radius - 2, 2 * d.radius + 5, 2 * d.radius + 5) &
-                       cv::Rect(0, 0, img.cols, img.rows);
+  const cv::Rect box =
+      cv::Rect(d.centre.x - d.radius - 2, d.centre.y - d.radius - 2, 2 * d.radius + 5, 2 * d.radius + 5) &
+      cv::Rect(0, 0, img.cols, img.rows);
   if (box.empty()) return;
   cv::Mat coverage(box.size(), CV_8U, cv::Scalar(0));
   cv::circle(coverage, d.centre - box.tl(), d.radius, cv::Scalar(255), cv::FILLED, cv::LINE_AA);
@@ -77,7 +81,8 @@ void blend_dot(cv::Mat& img, const Dot& d) {
   std::array<float, 256> keep{};  // the share of the distance to white that stays, per coverage
   for (int c = 0; c < 256; ++c) {
     const double one = 1 - a * c / 255.0;
-    keep[static_cast<std::size_t>(c)] = static_cast<float>(d.samples == 1 ? one : std::pow(one, static_cast<double>(d.samples)));
+    keep[static_cast<std::size_t>(c)] =
+        static_cast<float>(d.samples == 1 ? one : std::pow(one, static_cast<double>(d.samples)));
   }
   for (int y = 0; y < box.height; ++y) {
     const uchar* cov = coverage.ptr<uchar>(y);

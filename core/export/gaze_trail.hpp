@@ -5,9 +5,8 @@
 // is thinned evenly.
 #pragma once
 #include <cstddef>
-#include <vector>
-
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "core/gaze/gaze_map.hpp"
 

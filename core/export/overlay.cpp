@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-
 #include <opencv2/imgproc.hpp>
 
 #include "core/export/export_style.hpp"
@@ -61,12 +60,15 @@ void triangle(cv::Mat& img, cv::Point tip, int size, bool pointing_down, const c
 }
 
 void draw_strip(cv::Mat& out, cv::Rect r, const OverlayData& d) {
-  double range = d.steering_range > 0 ? d.steering_range
-                                      : steering_strip_range(std::max({std::isnan(d.human) ? 0.0 : std::abs(d.human),
-                                                                       std::isnan(d.predicted) ? 0.0 : std::abs(d.predicted)}));
+  double range = d.steering_range > 0
+                     ? d.steering_range
+                     : steering_strip_range(std::max({std::isnan(d.human) ? 0.0 : std::abs(d.human),
+                                                      std::isnan(d.predicted) ? 0.0 : std::abs(d.predicted)}));
   cv::rectangle(out, r, style::panel, cv::FILLED);
   const int x0 = r.x + 70, x1 = r.x + r.width - 70, y = r.y + r.height / 2;
-  auto xs = [&](double deg) { return x0 + static_cast<int>(std::lround((std::clamp(deg, -range, range) + range) / (2 * range) * (x1 - x0))); };
+  auto xs = [&](double deg) {
+    return x0 + static_cast<int>(std::lround((std::clamp(deg, -range, range) + range) / (2 * range) * (x1 - x0)));
+  };
   cv::line(out, {x0, y}, {x1, y}, style::light_gray, 1, cv::LINE_AA);
   auto ticks = nice_ticks(-range, range, 10);
   double step = ticks.size() > 1 ? ticks[1] - ticks[0] : range;
@@ -87,8 +89,9 @@ void draw_strip(cv::Mat& out, cv::Rect r, const OverlayData& d) {
   }
   if (!std::isnan(d.human)) triangle(out, {xs(d.human), y - 2}, 12, true, style::sky_blue);
   if (!std::isnan(d.predicted)) triangle(out, {xs(d.predicted), y + 2}, 12, false, style::vermillion);
-  std::string right = "human " + style::value(d.human, 2, true) + "   predicted " + style::value(d.predicted, 2, true) +
-                      (std::isnan(d.mc_var) ? "" : "   MC +-1 sigma " + style::value(std::sqrt(std::max(0.0, d.mc_var)), 2));
+  std::string right =
+      "human " + style::value(d.human, 2, true) + "   predicted " + style::value(d.predicted, 2, true) +
+      (std::isnan(d.mc_var) ? "" : "   MC +-1 sigma " + style::value(std::sqrt(std::max(0.0, d.mc_var)), 2));
   style::text(out, right, {r.x + r.width - style::text_width(right, 0.42) - 8, r.y + 16}, 0.42, style::light_gray);
 }
 
@@ -102,10 +105,10 @@ void draw_header(cv::Mat& out, int width, const OverlayData& d) {
   style::text(out, gaze, {10, 69}, 0.48, style::light_gray, 1);
   std::string net = d.network.empty() ? "" : " (" + d.network + " net)";
   std::string mc = std::isnan(d.mc_var) ? "MC var n/a"
-                                        : "MC mean " + style::value(d.mc_mean, 2, true) + " var " + style::value(d.mc_var, 4) +
-                                              " deg^2 (T=" + std::to_string(d.mc_T) + ")";
-  std::string l2 = "human " + style::value(d.human, 2, true) + " deg   predicted " + style::value(d.predicted, 2, true) +
-                   " deg" + net + "   " + mc;
+                                        : "MC mean " + style::value(d.mc_mean, 2, true) + " var " +
+                                              style::value(d.mc_var, 4) + " deg^2 (T=" + std::to_string(d.mc_T) + ")";
+  std::string l2 = "human " + style::value(d.human, 2, true) + " deg   predicted " +
+                   style::value(d.predicted, 2, true) + " deg" + net + "   " + mc;
   style::text(out, l2, {10, 47}, 0.48, style::light_gray, 1);
 }
 
@@ -122,7 +125,9 @@ void draw_legend(cv::Mat& out, cv::Rect r, const OverlayData& d) {
   x += style::text(out, d.real_gaze.empty() ? "real gaze: n/a" : "real gaze", {x, y}, 0.45, style::light_gray) + 22;
   cv::circle(out, {x + 8, y - 4}, 7, style::bluish_green, 2, cv::LINE_AA);
   x += 22;
-  x += style::text(out, d.estimated_gaze.empty() ? "estimated gaze: n/a" : "estimated gaze", {x, y}, 0.45, style::light_gray) + 22;
+  x += style::text(out, d.estimated_gaze.empty() ? "estimated gaze: n/a" : "estimated gaze", {x, y}, 0.45,
+                   style::light_gray) +
+       22;
   cv::circle(out, {x + 5, y - 4}, 5, style::white, cv::FILLED, cv::LINE_AA);
   x += 16;
   x += style::text(out, "gaze trail " + style::value(d.window_s, 1) + " s", {x, y}, 0.45, style::light_gray) + 22;
@@ -145,7 +150,8 @@ double steering_strip_range(double max_abs) {
 
 cv::Mat render_overlay(const OverlayData& d, const OverlayOptions& o) {
   const int scale = std::max(1, o.scale);
-  const int iw = d.image.empty() ? 320 * scale : d.image.cols * scale, ih = d.image.empty() ? 160 * scale : d.image.rows * scale;
+  const int iw = d.image.empty() ? 320 * scale : d.image.cols * scale,
+            ih = d.image.empty() ? 160 * scale : d.image.rows * scale;
   const int width = std::max(iw, 900);
   cv::Mat out(kHeader + ih + kStrip + kLegend, width, CV_8UC3, style::panel);
   draw_header(out, width, d);
@@ -163,7 +169,8 @@ cv::Mat render_overlay(const OverlayData& d, const OverlayOptions& o) {
   if (!d.estimated_gaze.empty()) draw_contours(img, d.estimated_gaze, scale);
   draw_gaze_trail(img, d.trail, d.t, d.window_s, scale);
   if (d.overtake || d.exclude) {
-    std::string badge = d.overtake ? "OVERTAKE" + (d.network.empty() ? std::string() : " - " + d.network + " net") : "EXCLUDED";
+    std::string badge =
+        d.overtake ? "OVERTAKE" + (d.network.empty() ? std::string() : " - " + d.network + " net") : "EXCLUDED";
     style::label(img, badge, {iw - style::text_width(badge, 0.7, 2) - 14, 30}, 0.7, style::black,
                  d.overtake ? style::orange : style::reddish_purple, 2, 6);
   }

@@ -3,11 +3,10 @@
 // strip with the human and predicted angles and the MC +-1 sigma band, an OVERTAKE badge, a header
 // with the numbers, and a legend. Anything not available reads "n/a".
 #pragma once
+#include <opencv2/core.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <opencv2/core.hpp>
 
 #include "core/gaze/gaze_map.hpp"
 
@@ -21,15 +20,15 @@ struct OverlayData {
   cv::Mat real_gaze, estimated_gaze;  // maps over the whole frame, any size; empty = n/a
   std::vector<GazePoint> trail;       // oldest first
   double window_s = 0.5;
-  double human = NAN;                 // deg
+  double human = NAN;                                   // deg
   double predicted = NAN, mc_mean = NAN, mc_var = NAN;  // deg, deg, deg^2
   int mc_T = 0;
-  std::string network;                // "follow" / "overtake" / "" when unknown
-  double kl = NAN, cc = NAN;          // real vs estimated
+  std::string network;        // "follow" / "overtake" / "" when unknown
+  double kl = NAN, cc = NAN;  // real vs estimated
   double kl_blob = NAN, cc_blob = NAN;
   bool overtake = false, exclude = false;
-  std::string model;                  // model file name, "" = none
-  double steering_range = 0;          // half width of the steering strip, deg; 0 = from the values
+  std::string model;          // model file name, "" = none
+  double steering_range = 0;  // half width of the steering strip, deg; 0 = from the values
 };
 
 struct OverlayOptions {

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-
 #include <opencv2/imgproc.hpp>
 
 #include "core/export/export_style.hpp"
@@ -16,7 +15,10 @@ std::vector<double> nice_ticks(double lo, double hi, int count) {
   double mag = std::pow(10.0, std::floor(std::log10(raw)));
   double step = mag;
   for (double m : {1.0, 2.0, 5.0, 10.0})
-    if (raw <= m * mag) { step = m * mag; break; }
+    if (raw <= m * mag) {
+      step = m * mag;
+      break;
+    }
   std::vector<double> out;
   // Integer multiples of the step, rounded at 1e-12: no drift from repeated addition.
   for (long k = static_cast<long>(std::ceil(lo / step - 1e-9)); k * step <= hi + step * 1e-9; ++k)
@@ -92,15 +94,21 @@ void shade_segments(cv::Mat& img, const Panel& p, const TimelineData& d) {
 }
 
 // A polyline through the finite values; NaN breaks it.
-void series(cv::Mat& img, const Panel& p, const std::vector<double>& t, const std::vector<double>& v, const cv::Scalar& c, int thick = 2) {
+void series(cv::Mat& img, const Panel& p, const std::vector<double>& t, const std::vector<double>& v,
+            const cv::Scalar& c, int thick = 2) {
   std::vector<cv::Point> run;
   auto flush = [&] {
-    if (run.size() == 1) cv::circle(img, run[0], thick, c, cv::FILLED, cv::LINE_AA);
-    else if (run.size() > 1) cv::polylines(img, std::vector<std::vector<cv::Point>>{run}, false, c, thick, cv::LINE_AA);
+    if (run.size() == 1)
+      cv::circle(img, run[0], thick, c, cv::FILLED, cv::LINE_AA);
+    else if (run.size() > 1)
+      cv::polylines(img, std::vector<std::vector<cv::Point>>{run}, false, c, thick, cv::LINE_AA);
     run.clear();
   };
   for (std::size_t i = 0; i < v.size(); ++i) {
-    if (std::isnan(v[i])) { flush(); continue; }
+    if (std::isnan(v[i])) {
+      flush();
+      continue;
+    }
     run.push_back({p.px(t[i]), p.py(std::clamp(v[i], p.y0, p.y1))});
   }
   flush();
@@ -125,9 +133,16 @@ std::pair<double, double> range_of(std::initializer_list<const std::vector<doubl
   bool any = false;
   for (const auto* v : vs)
     for (double x : *v)
-      if (std::isfinite(x)) { lo = any ? std::min(lo, x) : x; hi = any ? std::max(hi, x) : x; any = true; }
+      if (std::isfinite(x)) {
+        lo = any ? std::min(lo, x) : x;
+        hi = any ? std::max(hi, x) : x;
+        any = true;
+      }
   if (!any) return {0, 1};
-  if (hi - lo < 1e-9) { lo -= 1; hi += 1; }
+  if (hi - lo < 1e-9) {
+    lo -= 1;
+    hi += 1;
+  }
   double pad = 0.06 * (hi - lo);
   return {lo - pad, hi + pad};
 }
@@ -144,7 +159,10 @@ int legend_item_width(const LegendItem& it) { return 32 + style::text_width(it.t
 int legend_rows(const std::vector<LegendItem>& items, int x0, int width) {
   int rows = 1, x = x0;
   for (const auto& it : items) {
-    if (x > x0 && x + legend_item_width(it) - 22 > x0 + width) { ++rows; x = x0; }
+    if (x > x0 && x + legend_item_width(it) - 22 > x0 + width) {
+      ++rows;
+      x = x0;
+    }
     x += legend_item_width(it);
   }
   return rows;
@@ -153,9 +171,14 @@ int legend_rows(const std::vector<LegendItem>& items, int x0, int width) {
 void draw_legend(cv::Mat& img, const std::vector<LegendItem>& items, int x0, int y, int width) {
   int x = x0;
   for (const auto& it : items) {
-    if (x > x0 && x + legend_item_width(it) - 22 > x0 + width) { x = x0; y += 20; }
-    if (it.area) style::blend_rect(img, {x, y - 10, 26, 12}, it.colour, 0.35);
-    else cv::line(img, {x, y - 4}, {x + 26, y - 4}, it.colour, 3, cv::LINE_AA);
+    if (x > x0 && x + legend_item_width(it) - 22 > x0 + width) {
+      x = x0;
+      y += 20;
+    }
+    if (it.area)
+      style::blend_rect(img, {x, y - 10, 26, 12}, it.colour, 0.35);
+    else
+      cv::line(img, {x, y - 4}, {x + 26, y - 4}, it.colour, 3, cv::LINE_AA);
     style::text(img, it.text, {x + 32, y}, 0.46, style::black);
     x += legend_item_width(it);
   }
@@ -170,15 +193,14 @@ bool all_nan(const std::vector<double>& v) {
 cv::Mat render_timeline(const TimelineData& d, cv::Size size) {
   cv::Mat img(size, CV_8UC3, style::white);
   // The legend wraps on narrow images; the plots start below it.
-  const std::vector<LegendItem> legend = {
-      {style::sky_blue, "human steering"},
-      {style::vermillion, all_nan(d.predicted) ? "predicted: n/a" : "predicted"},
-      {style::vermillion, "MC mean +-1 sigma", true},
-      {style::blue, all_nan(d.mc_var) ? "MC variance: n/a" : "MC variance"},
-      {style::bluish_green, all_nan(d.kl) ? "KL: n/a" : "KL (est. vs real)"},
-      {style::black, all_nan(d.cc) ? "CC: n/a" : "CC (right axis)"},
-      {style::orange, "overtake", true},
-      {style::reddish_purple, "exclude", true}};
+  const std::vector<LegendItem> legend = {{style::sky_blue, "human steering"},
+                                          {style::vermillion, all_nan(d.predicted) ? "predicted: n/a" : "predicted"},
+                                          {style::vermillion, "MC mean +-1 sigma", true},
+                                          {style::blue, all_nan(d.mc_var) ? "MC variance: n/a" : "MC variance"},
+                                          {style::bluish_green, all_nan(d.kl) ? "KL: n/a" : "KL (est. vs real)"},
+                                          {style::black, all_nan(d.cc) ? "CC: n/a" : "CC (right axis)"},
+                                          {style::orange, "overtake", true},
+                                          {style::reddish_purple, "exclude", true}};
   const int left = 100, right = 70, bottom = 50, gap = 42;  // right: the CC axis
   const int w = size.width - left - right;
   const int legend_w = size.width - left - 10;
@@ -218,7 +240,8 @@ cv::Mat render_timeline(const TimelineData& d, cv::Size size) {
   right_axis(img, cc, "CC", style::black);
   series(img, kl, d.t, d.kl, style::bluish_green);
   series(img, cc, d.t, d.cc, style::black, 1);
-  if (all_nan(d.kl) && all_nan(d.cc)) style::text(img, "n/a", {kl.r.x + w / 2 - 15, kl.r.y + h3 / 2 + 6}, 0.7, style::gray, 2);
+  if (all_nan(d.kl) && all_nan(d.cc))
+    style::text(img, "n/a", {kl.r.x + w / 2 - 15, kl.r.y + h3 / 2 + 6}, 0.7, style::gray, 2);
   std::string xl = "time [s]";
   style::text(img, xl, {left + w / 2 - style::text_width(xl, 0.5) / 2, size.height - 12}, 0.5, style::black);
   return img;

@@ -2,10 +2,9 @@
 // sigma band, MC variance, and KL / CC per frame, in three panels over time, with overtake and
 // exclude segments shaded, axes with ticks and units, and a legend. NaN values are gaps.
 #pragma once
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
-
-#include <opencv2/core.hpp>
 
 #include "core/labels/segments.hpp"
 
@@ -14,9 +13,9 @@ namespace gd {
 struct TimelineData {
   std::string title;  // "T1_01 frames 10-250"
   long first_frame = 0;
-  std::vector<double> t;  // s, one per frame of the range
+  std::vector<double> t;                                          // s, one per frame of the range
   std::vector<double> human, predicted, mc_mean, mc_var, kl, cc;  // same length; NaN = not available
-  Segments segments;      // in drive frame numbers
+  Segments segments;                                              // in drive frame numbers
 };
 
 cv::Mat render_timeline(const TimelineData& d, cv::Size size = {1400, 900});

@@ -57,7 +57,7 @@ class ModelEstimatedGaze final : public EstimatedGazeSource {
   }
 
  private:
-  Drive drive_;  // a copy: the caller's may move (it shares the decoded-frame cache)
+  Drive drive_;                                   // a copy: the caller's may move (it shares the decoded-frame cache)
   std::shared_ptr<nn::GazeEstimator> estimator_;  // shared with the other drives of the dataset
   std::string path_;
   std::deque<std::pair<long, cv::Mat>> recent_;
@@ -98,16 +98,19 @@ std::shared_ptr<nn::GazeEstimator> SharedGazeModel::estimator() {
   return estimator_;
 }
 
-std::unique_ptr<EstimatedGazeSource> open_estimated_gaze(const Drive& drive, const std::optional<fs::path>& gaze_model) {
+std::unique_ptr<EstimatedGazeSource> open_estimated_gaze(const Drive& drive,
+                                                         const std::optional<fs::path>& gaze_model) {
   return open_estimated_gaze(drive, gaze_model ? std::make_shared<SharedGazeModel>(*gaze_model) : nullptr);
 }
 
-std::unique_ptr<EstimatedGazeSource> open_estimated_gaze(const Drive& drive, const std::shared_ptr<SharedGazeModel>& gaze_model) {
+std::unique_ptr<EstimatedGazeSource> open_estimated_gaze(const Drive& drive,
+                                                         const std::shared_ptr<SharedGazeModel>& gaze_model) {
   if (!gaze_model) {
     std::string why;
-    if (auto maps = read_newest_estimated_gaze_cache(drive, &why)) return std::make_unique<CachedEstimatedGaze>(std::move(*maps));
-    return std::make_unique<NoEstimatedGaze>("no estimated gaze maps (" + why + ") and no gaze model named: " +
-                                             estimate_command({}) + " makes them");
+    if (auto maps = read_newest_estimated_gaze_cache(drive, &why))
+      return std::make_unique<CachedEstimatedGaze>(std::move(*maps));
+    return std::make_unique<NoEstimatedGaze>("no estimated gaze maps (" + why +
+                                             ") and no gaze model named: " + estimate_command({}) + " makes them");
   }
   if (!gaze_model->identity()) return std::make_unique<NoEstimatedGaze>(gaze_model->error());
   if (auto maps = read_estimated_gaze_cache(drive, *gaze_model->identity()))
@@ -116,8 +119,8 @@ std::unique_ptr<EstimatedGazeSource> open_estimated_gaze(const Drive& drive, con
   std::shared_ptr<nn::GazeEstimator> estimator = gaze_model->estimator();
   if (!estimator) return std::make_unique<NoEstimatedGaze>(gaze_model->error());
   if (!drive.has_images())
-    return std::make_unique<NoEstimatedGaze>("the drive has no images, so the gaze model " + gaze_model->path().string() +
-                                             " cannot estimate its gaze");
+    return std::make_unique<NoEstimatedGaze>("the drive has no images, so the gaze model " +
+                                             gaze_model->path().string() + " cannot estimate its gaze");
   return std::make_unique<ModelEstimatedGaze>(drive, std::move(estimator), gaze_model->path().string());
 }
 
@@ -132,13 +135,15 @@ void require_usable_gaze_model(const fs::path& path, const std::string& option) 
     const auto& items = e.problems().items();
     std::string why = e.what();
     if (!items.empty())  // the file is named once, by this message
-      why = items.front().file == path.string() ? (items.front().field.empty() ? "" : items.front().field + ": ") + items.front().message
-                                                : items.front().str();
+      why = items.front().file == path.string()
+                ? (items.front().field.empty() ? "" : items.front().field + ": ") + items.front().message
+                : items.front().str();
     throw InputError(path.string(), 0, option, "cannot be used as a gaze model: " + why);
   }
 }
 
-std::optional<fs::path> gaze_model_for(const std::optional<fs::path>& named, const Dataset* dataset, MissingGazeModel missing) {
+std::optional<fs::path> gaze_model_for(const std::optional<fs::path>& named, const Dataset* dataset,
+                                       MissingGazeModel missing) {
   if (named) return named;
   if (!dataset) return std::nullopt;
   auto m = dataset->gaze_model_path();
@@ -159,7 +164,8 @@ std::optional<fs::path> gaze_model_for(const std::optional<fs::path>& named, con
   }
 }
 
-std::optional<fs::path> gaze_model_for_drive(const fs::path& drive_dir, const std::optional<fs::path>& named, MissingGazeModel missing) {
+std::optional<fs::path> gaze_model_for_drive(const fs::path& drive_dir, const std::optional<fs::path>& named,
+                                             MissingGazeModel missing) {
   return gaze_model_for(named, named ? std::nullopt : dataset_of_drive(drive_dir), missing);
 }
 
@@ -206,7 +212,8 @@ cv::Mat SharedEstimatedGaze::map(const Drive& drive, long frame) {
     else if (impl_->identity)
       source = open_cached_estimated_gaze(drive, impl_->identity);
     else
-      source = open_estimated_gaze(drive, impl_->model_at(gaze_model_for_drive(drive.path(), std::nullopt, MissingGazeModel::none)));
+      source = open_estimated_gaze(
+          drive, impl_->model_at(gaze_model_for_drive(drive.path(), std::nullopt, MissingGazeModel::none)));
   }
   auto m = source->map(frame);
   return m ? *m : cv::Mat();
@@ -237,12 +244,13 @@ std::string require_cached_estimates(const std::vector<fs::path>& drive_dirs, co
     std::string why;
     if (!read_estimated_gaze_cache(d, identity, &why))
       missing.error(d.path().string(), 0, "",
-                    "expected the estimated gaze maps of gaze model " +
-                        (gaze_model ? gaze_model->string() : identity) + ", found " + why);
+                    "expected the estimated gaze maps of gaze model " + (gaze_model ? gaze_model->string() : identity) +
+                        ", found " + why);
   }
   if (missing.has_errors()) {
-    missing.error(dataset.string(), 0, "", "run " + estimate_command(dataset) + (gaze_model ? "" : " (with the gaze model you mean)") +
-                                               " to cache the estimated maps of every drive");
+    missing.error(dataset.string(), 0, "",
+                  "run " + estimate_command(dataset) + (gaze_model ? "" : " (with the gaze model you mean)") +
+                      " to cache the estimated maps of every drive");
     throw InputError(missing);
   }
   return identity;

@@ -5,11 +5,10 @@
 #pragma once
 #include <filesystem>
 #include <memory>
+#include <opencv2/core.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <opencv2/core.hpp>
 
 #include "core/drive/drive.hpp"
 
@@ -73,7 +72,8 @@ class SharedGazeModel {
 std::unique_ptr<EstimatedGazeSource> open_estimated_gaze(const Drive& drive,
                                                          const std::optional<std::filesystem::path>& gaze_model);
 // The same with a model shared by several drives' sources (nullptr: no model named).
-std::unique_ptr<EstimatedGazeSource> open_estimated_gaze(const Drive& drive, const std::shared_ptr<SharedGazeModel>& gaze_model);
+std::unique_ptr<EstimatedGazeSource> open_estimated_gaze(const Drive& drive,
+                                                         const std::shared_ptr<SharedGazeModel>& gaze_model);
 // Cached maps only: those of the model with this identity (or the newest of any model), else none.
 std::unique_ptr<EstimatedGazeSource> open_cached_estimated_gaze(const Drive& drive,
                                                                 const std::optional<std::string>& model_identity);
@@ -89,14 +89,16 @@ void require_usable_gaze_model(const std::filesystem::path& path, const std::str
 // it says what is wrong (the review screen and the export show that).
 enum class MissingGazeModel { none, kept };
 class Dataset;
-std::optional<std::filesystem::path> gaze_model_for(const std::optional<std::filesystem::path>& named, const Dataset* dataset,
-                                                    MissingGazeModel missing);
+std::optional<std::filesystem::path> gaze_model_for(const std::optional<std::filesystem::path>& named,
+                                                    const Dataset* dataset, MissingGazeModel missing);
 // The same with the dataset's folder (nullopt: no dataset); a dataset.json that cannot be read names none.
 std::optional<std::filesystem::path> gaze_model_for(const std::optional<std::filesystem::path>& named,
-                                                    const std::optional<std::filesystem::path>& dataset_dir, MissingGazeModel missing);
+                                                    const std::optional<std::filesystem::path>& dataset_dir,
+                                                    MissingGazeModel missing);
 // The same for a drive folder, whose dataset is its parent folder when that looks like one.
 std::optional<std::filesystem::path> gaze_model_for_drive(const std::filesystem::path& drive_dir,
-                                                          const std::optional<std::filesystem::path>& named, MissingGazeModel missing);
+                                                          const std::optional<std::filesystem::path>& named,
+                                                          MissingGazeModel missing);
 
 // What the estimated maps of a drive come from, for keys of caches of results computed from them: the
 // identity of `gaze_model` (else the drive's dataset's, gaze_model_for_drive()), else that of the newest cache, else
@@ -107,7 +109,8 @@ std::string estimated_gaze_identity(const Drive& drive, const std::optional<std:
 // source per drive, opened on first use, each used under a lock. `model_identity` names the cache to
 // read (frames without a cached map get none, which the estimated variant replaces by the centre blob);
 // else `gaze_model`, when given, is used as open_estimated_gaze() does (its cache, else run on the
-// frames); with neither, each drive's dataset's (gaze_model_for_drive()) is (its cache, else run), else the newest cache.
+// frames); with neither, each drive's dataset's (gaze_model_for_drive()) is (its cache, else run), else the newest
+// cache.
 class SharedEstimatedGaze {
  public:
   SharedEstimatedGaze(std::optional<std::string> model_identity, std::optional<std::filesystem::path> gaze_model);

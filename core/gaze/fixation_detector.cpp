@@ -105,7 +105,9 @@ FixationSummary summarise_fixations(const std::vector<GazeSample>& g, const IvtS
     r.x_sd_deg = sd(ax);
     r.y_sd_deg = sd(ay);
     std::sort(ay.begin(), ay.end());
-    const auto at = [&](double q) { return ay[static_cast<std::size_t>(std::lround(q * static_cast<double>(ay.size() - 1)))]; };
+    const auto at = [&](double q) {
+      return ay[static_cast<std::size_t>(std::lround(q * static_cast<double>(ay.size() - 1)))];
+    };
     r.y_p05_deg = at(0.05);
     r.y_p50_deg = at(0.5);
     r.y_p95_deg = at(0.95);

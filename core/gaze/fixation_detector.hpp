@@ -11,8 +11,8 @@
 namespace gd {
 
 struct IvtSettings {
-  double hfov_deg = 60;             // the pinhole camera the normalised x, y belong to
-  int width = 320, height = 160;    // its image size (only the aspect and focal matter)
+  double hfov_deg = 60;           // the pinhole camera the normalised x, y belong to
+  int width = 320, height = 160;  // its image size (only the aspect and focal matter)
   double velocity_deg_s = 30;
   double min_fixation_s = 0.060;
 };
@@ -23,9 +23,9 @@ struct Fixation {
 
 struct FixationSummary {
   long fixations = 0;
-  double median_s = 0;        // median fixation duration
-  double per_second = 0;      // fixations per second of recording
-  double invalid_share = 0;   // share of samples that are invalid
+  double median_s = 0;       // median fixation duration
+  double per_second = 0;     // fixations per second of recording
+  double invalid_share = 0;  // share of samples that are invalid
   // The spread of the valid samples' angles (deg; y positive = down): sd, and the 5%, 50% and
   // 95% points of the vertical.
   double x_sd_deg = 0, y_sd_deg = 0;

@@ -3,9 +3,8 @@
 // to run on every cursor move (bench/bench_saliency.cpp measures it). Metrics as saliency_metrics.hpp.
 #pragma once
 #include <list>
-#include <optional>
-
 #include <opencv2/core.hpp>
+#include <optional>
 
 #include "core/drive/drive.hpp"
 #include "core/gaze/estimated_gaze.hpp"

@@ -3,13 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-
 #include <nlohmann/json.hpp>
 
 #include "core/util/checked.hpp"
 #include "core/util/fs.hpp"
-#include "core/util/json_parse.hpp"
 #include "core/util/hash.hpp"
+#include "core/util/json_parse.hpp"
 
 namespace gd {
 
@@ -84,7 +83,8 @@ std::optional<std::uint64_t> claimed_size(std::uint64_t header_len, const CacheH
 }
 
 // Parses one cache file; none with the reason when it is not a valid cache of this drive.
-std::optional<EstimatedGazeMaps> parse(const std::string& bytes, const std::string& stamp, long frames, std::string& why) {
+std::optional<EstimatedGazeMaps> parse(const std::string& bytes, const std::string& stamp, long frames,
+                                       std::string& why) {
   if (bytes.size() < sizeof kMagic + 8 || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0) {
     why = "not an estimated-gaze cache (magic)";
     return std::nullopt;
@@ -118,7 +118,8 @@ std::optional<EstimatedGazeMaps> parse(const std::string& bytes, const std::stri
   }
   const std::size_t n = static_cast<std::size_t>(m.frames), per = static_cast<std::size_t>(m.width) * m.height;
   const std::size_t at = sizeof kMagic + 4 + h;
-  m.present.assign(bytes.begin() + static_cast<std::ptrdiff_t>(at), bytes.begin() + static_cast<std::ptrdiff_t>(at + n));
+  m.present.assign(bytes.begin() + static_cast<std::ptrdiff_t>(at),
+                   bytes.begin() + static_cast<std::ptrdiff_t>(at + n));
   m.values.resize(n * per);
   std::memcpy(m.values.data(), bytes.data() + at + n, 2 * n * per);  // little-endian bfloat16
   return m;
@@ -160,11 +161,11 @@ std::vector<fs::path> cache_files_newest_first(const fs::path& drive_dir) {
   std::error_code ec;
   for (const auto& e : fs::directory_iterator(drive_dir / ".gazedrop", ec)) {
     const std::string name = e.path().filename().string();
-    if (name.rfind(kPrefix, 0) == 0 && e.path().extension() == ".bin") files.push_back({e.last_write_time(ec), e.path()});
+    if (name.rfind(kPrefix, 0) == 0 && e.path().extension() == ".bin")
+      files.push_back({e.last_write_time(ec), e.path()});
   }
-  std::sort(files.begin(), files.end(), [](const auto& a, const auto& b) {
-    return a.first != b.first ? a.first > b.first : a.second > b.second;
-  });
+  std::sort(files.begin(), files.end(),
+            [](const auto& a, const auto& b) { return a.first != b.first ? a.first > b.first : a.second > b.second; });
   std::vector<fs::path> out;
   for (auto& f : files) out.push_back(f.second);
   return out;
@@ -242,7 +243,8 @@ std::optional<EstimatedGazeMaps> read_estimated_gaze_cache(const Drive& drive, c
   }
   std::string reason;
   std::optional<EstimatedGazeMaps> m;
-  if (auto bytes = read_cache_bytes(path, reason)) m = parse(*bytes, drive_content_stamp(drive), drive.frame_count(), reason);
+  if (auto bytes = read_cache_bytes(path, reason))
+    m = parse(*bytes, drive_content_stamp(drive), drive.frame_count(), reason);
   if (m && m->model_identity != model_identity) {
     m.reset();
     reason = "written for another gaze model";
@@ -272,9 +274,9 @@ bool write_estimated_gaze_cache(const Drive& drive, const EstimatedGazeMaps& m, 
     if (note) *note = folder.string() + ": cannot be written; the estimated maps of this drive are not cached";
     return false;
   }
-  const nlohmann::json header = {{"format", kFormat},        {"model", m.model_identity}, {"model_file", m.model_file},
-                                 {"drive_stamp", m.drive_stamp}, {"frames", m.frames},        {"width", m.width},
-                                 {"height", m.height}};
+  const nlohmann::json header = {
+      {"format", kFormat},  {"model", m.model_identity}, {"model_file", m.model_file}, {"drive_stamp", m.drive_stamp},
+      {"frames", m.frames}, {"width", m.width},          {"height", m.height}};
   const std::string h = header.dump();
   std::string bytes(kMagic, sizeof kMagic);
   bytes.reserve(sizeof kMagic + 4 + h.size() + m.present.size() + 2 * m.values.size() + 4);

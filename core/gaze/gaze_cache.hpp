@@ -4,10 +4,10 @@
 // (the top 16 bits of the float32, rounded: 8 significant bits, float32's range). 8-bit values were
 // tried first: they turn the sigmoid's small tails into zeros, and the KL divergence, which takes
 // log(Q / P), came out 2-3x worse from the cache than from the model; IEEE half floats still flush
-// values below 6e-8 to zero. A cache is keyed by the gaze model's identity (content_identity of its file) and stamped with
-// the drive's content (frame count, size, times, steering, image file sizes), so a stale cache (another
-// model, a re-recorded drive) is never used; a damaged one fails its CRC32 and is ignored. `.gazedrop/`
-// is a cache: deleting it loses nothing that `gaze estimate` cannot remake.
+// values below 6e-8 to zero. A cache is keyed by the gaze model's identity (content_identity of its file) and stamped
+// with the drive's content (frame count, size, times, steering, image file sizes), so a stale cache (another model, a
+// re-recorded drive) is never used; a damaged one fails its CRC32 and is ignored. `.gazedrop/` is a cache: deleting it
+// loses nothing that `gaze estimate` cannot remake.
 //
 // Layout (little-endian): magic "GDGAZE2\n" (8 bytes); u32 H; H bytes of JSON {"format":
 // "gazedrop-estimated-gaze/2", "model": identity, "model_file": name, "drive_stamp", "frames": N,
@@ -17,11 +17,10 @@
 #pragma once
 #include <cstdint>
 #include <filesystem>
+#include <opencv2/core.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <opencv2/core.hpp>
 
 #include "core/drive/drive.hpp"
 
@@ -49,7 +48,8 @@ struct EstimatedGazeMaps {
 // A hash of what the estimates depend on: frame count, image size, each frame's time and steering and
 // the size of its image file. Copying a drive keeps it; re-recording or re-importing changes it.
 std::string drive_content_stamp(const Drive& drive);
-std::filesystem::path estimated_gaze_cache_path(const std::filesystem::path& drive_dir, const std::string& model_identity);
+std::filesystem::path estimated_gaze_cache_path(const std::filesystem::path& drive_dir,
+                                                const std::string& model_identity);
 
 // The drive's cached maps of that model, or none with the reason in `why` (missing, stale, damaged).
 std::optional<EstimatedGazeMaps> read_estimated_gaze_cache(const Drive& drive, const std::string& model_identity,

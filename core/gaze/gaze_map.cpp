@@ -1,13 +1,12 @@
 #include "core/gaze/gaze_map.hpp"
-#include "core/gaze/gaze_map_dense.hpp"
 
 #include <algorithm>
 #include <cmath>
-
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "core/drive/image_header.hpp"
+#include "core/gaze/gaze_map_dense.hpp"
 
 namespace gd {
 
@@ -31,7 +30,8 @@ cv::Mat gaze_map_from_points(const std::vector<GazePoint>& points, int width, in
   const double inv2s2 = 1.0 / (2 * sigma * sigma);
   std::vector<float> gy(static_cast<std::size_t>(height) * n), gx(static_cast<std::size_t>(n) * width);
   for (int i = 0; i < n; ++i) {
-    const double cx = points[static_cast<std::size_t>(i)].x * width, cy = points[static_cast<std::size_t>(i)].y * height;
+    const double cx = points[static_cast<std::size_t>(i)].x * width,
+                 cy = points[static_cast<std::size_t>(i)].y * height;
     for (int r = 0; r < height; ++r) {
       double d = r + 0.5 - cy;
       gy[static_cast<std::size_t>(r) * n + i] = static_cast<float>(std::exp(-d * d * inv2s2));
@@ -68,13 +68,16 @@ cv::Mat load_gaze_map_png(const std::filesystem::path& path, int width, int heig
   std::string why;
   const auto header = read_image_header(path, &why);
   if (!header || header->kind != FrameKind::png)
-    throw InputError(path.string(), 0, "", "expected a PNG gaze map, found a file that " + (header ? "is a JPEG" : why));
+    throw InputError(path.string(), 0, "",
+                     "expected a PNG gaze map, found a file that " + (header ? "is a JPEG" : why));
   if (header->width > kMaxGazeMapSide || header->height > kMaxGazeMapSide)
-    throw InputError(path.string(), 0, "size", "expected a gaze map of at most " + std::to_string(kMaxGazeMapSide) + "x" +
-                                                   std::to_string(kMaxGazeMapSide) + ", found " + std::to_string(header->width) +
-                                                   "x" + std::to_string(header->height));
+    throw InputError(path.string(), 0, "size",
+                     "expected a gaze map of at most " + std::to_string(kMaxGazeMapSide) + "x" +
+                         std::to_string(kMaxGazeMapSide) + ", found " + std::to_string(header->width) + "x" +
+                         std::to_string(header->height));
   cv::Mat m = cv::imread(path.string(), cv::IMREAD_ANYDEPTH | cv::IMREAD_GRAYSCALE);
-  if (m.empty()) throw InputError(path.string(), 0, "", "cannot decode the gaze map (missing, truncated or not an image)");
+  if (m.empty())
+    throw InputError(path.string(), 0, "", "cannot decode the gaze map (missing, truncated or not an image)");
   cv::Mat f;
   m.convertTo(f, CV_32F);
   if (f.cols != width || f.rows != height) cv::resize(f, f, cv::Size(width, height), 0, 0, cv::INTER_LINEAR);

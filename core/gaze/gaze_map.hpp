@@ -1,9 +1,8 @@
 // Real gaze maps from raw tracker samples, recorded gaze-map PNGs, and the centre Gaussian blob.
 // Maps are CV_32F and sum to 1 (a distribution over pixels); an empty Mat means "no gaze".
 #pragma once
-#include <vector>
-
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "core/drive/drive.hpp"
 
@@ -36,9 +35,9 @@ inline constexpr int kMaxGazeMapSide = 4096;
 cv::Mat load_gaze_map_png(const std::filesystem::path& path, int width, int height);
 
 struct RealGaze {
-  cv::Mat map;          // empty when the frame has no gaze
+  cv::Mat map;            // empty when the frame has no gaze
   bool recorded = false;  // from gaze_maps/ rather than gaze.csv
-  int points = 0;       // samples in the window (0 for recorded maps)
+  int points = 0;         // samples in the window (0 for recorded maps)
 };
 
 // The frame's real gaze map at width x height: the recorded map when present, else the samples.

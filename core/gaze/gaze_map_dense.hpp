@@ -2,9 +2,8 @@
 // very high rate): the direct sum of one Gaussian per sample costs samples x width x height, so
 // above gaze_map_direct_limit samples the map is built in O(samples + width x height x kernel).
 #pragma once
-#include <vector>
-
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "core/gaze/gaze_map.hpp"
 

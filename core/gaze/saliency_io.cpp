@@ -2,10 +2,9 @@
 
 #include <cmath>
 #include <cstdint>
+#include <opencv2/imgcodecs.hpp>
 #include <optional>
 #include <string>
-
-#include <opencv2/imgcodecs.hpp>
 
 #include "core/util/csv.hpp"
 #include "core/util/fs.hpp"

@@ -2,9 +2,8 @@
 // CSV files of fixation points. Both refuse bad input with InputError naming file, line and field.
 #pragma once
 #include <filesystem>
-#include <vector>
-
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "core/gaze/saliency_metrics.hpp"
 

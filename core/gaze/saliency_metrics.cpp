@@ -110,7 +110,7 @@ void resize_bilinear(const cv::Mat& src, cv::Mat& dst, int width, int height) {
     programmer_error("resize_bilinear", "expected a single-channel map and a positive size");
   cv::Mat s = src;
   if (s.depth() != CV_64F) src.convertTo(s, CV_64F);  // rows are read through ptr(), so any step works
-  if (s.data == dst.data) s = s.clone();  // in-place call
+  if (s.data == dst.data) s = s.clone();              // in-place call
   dst.create(height, width, CV_64F);
   if (s.cols == width && s.rows == height) {
     s.copyTo(dst);

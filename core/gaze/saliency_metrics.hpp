@@ -1,6 +1,7 @@
 // Saliency metrics of the MIT saliency benchmark (Bylinskii et al., "What do different evaluation
 // metrics tell us about saliency models?", TPAMI 2018; github.com/cvzoya/saliency, code_forMetrics):
-// KL, CC, NSS, SIM and AUC-Judd between an estimated gaze map P and the real one Q (docs/method.md, docs/saliency-metrics.md).
+// KL, CC, NSS, SIM and AUC-Judd between an estimated gaze map P and the real one Q (docs/method.md,
+// docs/saliency-metrics.md).
 //
 // Conventions, shared by every function here:
 // - Maps are single-channel cv::Mat of any depth (8U, 16U, 32F, 64F), any size, non-negative and finite.
@@ -43,11 +44,10 @@
 //   NaN, inf or < 0 value, a map with no pixels or more than one channel: refused with InputError naming
 //                          the map ("real map", "estimated map", ...) and the first bad pixel.
 #pragma once
+#include <opencv2/core.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <opencv2/core.hpp>
 
 #include "core/gaze/gaze_map.hpp"
 

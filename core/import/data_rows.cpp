@@ -37,8 +37,9 @@ bool DataRows::fits() {
     return false;
   }
   error("", fields_.message ? fields_.message(in_.row())
-            : fields_.exact ? "expected " + std::to_string(fields_.count) + " fields like the header, found " + std::to_string(n)
-                            : "expected at least " + std::to_string(fields_.count) + " fields, found " + std::to_string(n));
+            : fields_.exact
+                ? "expected " + std::to_string(fields_.count) + " fields like the header, found " + std::to_string(n)
+                : "expected at least " + std::to_string(fields_.count) + " fields, found " + std::to_string(n));
   return false;
 }
 

@@ -39,11 +39,13 @@ RawGaze read_datad_gaze(const std::string& path, const GazeReadOptions& o, Impor
     if (!t) continue;
     s.t = *t;
     double x, y;
-    if (!rows.position(c_x, c_y, "ScreenPoint2D_x", "ScreenPoint2D_y",
-                       "a number of pixels (or empty or NaN when lost)", x, y))
+    if (!rows.position(c_x, c_y, "ScreenPoint2D_x", "ScreenPoint2D_y", "a number of pixels (or empty or NaN when lost)",
+                       x, y))
       continue;
-    if (!std::isfinite(x) || !std::isfinite(y)) report.invalid.add("position NaN or empty", s.line);
-    else if (x < 0 || x > size.width || y < 0 || y > size.height) report.invalid.add("outside the screen", s.line);
+    if (!std::isfinite(x) || !std::isfinite(y))
+      report.invalid.add("position NaN or empty", s.line);
+    else if (x < 0 || x > size.width || y < 0 || y > size.height)
+      report.invalid.add("outside the screen", s.line);
     else {
       s.valid = true;
       s.x = static_cast<float>(x / size.width);

@@ -22,16 +22,16 @@ RawGaze read_dreyeve_gaze(const std::string& path, const GazeReadOptions& o, Imp
   int c_etg = 0, c_gar = 1, c_x = 2, c_y = 3, c_event = 4;
   const auto& head = in.row().fields;
   // A header names frame_etg; a first row of 5+ fields that does not start with a number is one too.
-  const bool has_header = !head.empty() && (head[0].find("frame") != std::string_view::npos ||
-                                            (head.size() >= 5 && !parse_int(head[0])));
+  const bool has_header =
+      !head.empty() && (head[0].find("frame") != std::string_view::npos || (head.size() >= 5 && !parse_int(head[0])));
   if (has_header) {
     c_etg = find_column(head, {"frame_etg"});
     c_gar = find_column(head, {"frame_gar"});
     c_x = find_column(head, {"X"});
     c_y = find_column(head, {"Y"});
     c_event = find_column(head, {"event_type"});
-    const std::string missing = missing_columns(
-        {{c_etg, "frame_etg"}, {c_gar, "frame_gar"}, {c_x, "X"}, {c_y, "Y"}, {c_event, "event_type"}});
+    const std::string missing =
+        missing_columns({{c_etg, "frame_etg"}, {c_gar, "frame_gar"}, {c_x, "X"}, {c_y, "Y"}, {c_event, "event_type"}});
     if (!missing.empty())
       refuse_header(path, in.row().line, "a header 'frame_etg frame_gar X Y event_type code' (or none)", head, ' ',
                     missing, "dreyeve");
@@ -68,9 +68,9 @@ RawGaze read_dreyeve_gaze(const std::string& path, const GazeReadOptions& o, Imp
     auto field = [&](int c) { return rows.field(c); };
     auto f_etg = parse_int(field(c_etg)), f_gar = parse_int(field(c_gar));
     if (!f_etg || *f_etg < 0 || !f_gar || *f_gar < 0) {
-      rows.error(!f_etg || *f_etg < 0 ? "frame_etg" : "frame_gar",
-                 "expected a frame number >= 0, found " +
-                     describe_field(!f_etg || *f_etg < 0 ? field(c_etg) : field(c_gar)));
+      rows.error(
+          !f_etg || *f_etg < 0 ? "frame_etg" : "frame_gar",
+          "expected a frame number >= 0, found " + describe_field(!f_etg || *f_etg < 0 ? field(c_etg) : field(c_gar)));
       continue;
     }
     // Whitespace-separated fields are never empty: X and Y are numbers or NaN.
@@ -81,9 +81,12 @@ RawGaze read_dreyeve_gaze(const std::string& path, const GazeReadOptions& o, Imp
     RawGazeSample s;
     s.line = rows.line();
     s.index = static_cast<long>(*f_gar);
-    if (event == "Blink") report.invalid.add("blink", s.line);
-    else if (!std::isfinite(x) || !std::isfinite(y)) report.invalid.add("position NaN (tracking lost)", s.line);
-    else if (x < 0 || x > size.width || y < 0 || y > size.height) report.invalid.add("outside the glasses' video frame", s.line);
+    if (event == "Blink")
+      report.invalid.add("blink", s.line);
+    else if (!std::isfinite(x) || !std::isfinite(y))
+      report.invalid.add("position NaN (tracking lost)", s.line);
+    else if (x < 0 || x > size.width || y < 0 || y > size.height)
+      report.invalid.add("outside the glasses' video frame", s.line);
     else {
       s.valid = true;
       s.x = static_cast<float>(x / size.width);
@@ -105,8 +108,8 @@ RawGaze read_dreyeve_gaze(const std::string& path, const GazeReadOptions& o, Imp
   for (const auto& [name, n] : events) counts += (counts.empty() ? "" : ", ") + name + " " + std::to_string(n);
   report.conversions.push_back("time: frame_etg / 30 s, the k-th of a frame's n samples + k / (30 max(n, 2)) s");
   report.conversions.push_back("x, y: X / " + std::to_string(size.width) + ", Y / " + std::to_string(size.height) +
-                               " (pixels of the glasses' video" + (o.frame_size ? ", --frame-size" : ", the default 960x720") +
-                               "), origin top-left");
+                               " (pixels of the glasses' video" +
+                               (o.frame_size ? ", --frame-size" : ", the default 960x720") + "), origin top-left");
   report.conversions.push_back("events: " + counts + "; Blink, NaN and out-of-frame points are valid = 0");
   return raw;
 }

@@ -3,11 +3,10 @@
 #include "core/import/gaze_import.hpp"
 
 #include <algorithm>
-
 #include <nlohmann/json.hpp>
 
-#include "core/drive/drive_writer.hpp"
 #include "core/drive/drive_lock.hpp"
+#include "core/drive/drive_writer.hpp"
 #include "core/util/format.hpp"
 
 namespace gd {
@@ -16,35 +15,47 @@ namespace fs = std::filesystem;
 
 const char* to_string(GazeFormat f) {
   switch (f) {
-    case GazeFormat::pupil: return "pupil";
-    case GazeFormat::tobii: return "tobii";
-    case GazeFormat::tobii_tsv: return "tobii-tsv";
-    case GazeFormat::dreyeve: return "dreyeve";
-    case GazeFormat::datad: return "datad";
+    case GazeFormat::pupil:
+      return "pupil";
+    case GazeFormat::tobii:
+      return "tobii";
+    case GazeFormat::tobii_tsv:
+      return "tobii-tsv";
+    case GazeFormat::dreyeve:
+      return "dreyeve";
+    case GazeFormat::datad:
+      return "datad";
   }
   return "?";
 }
 
 std::optional<GazeFormat> parse_gaze_format(std::string_view s) {
-  for (GazeFormat f : {GazeFormat::pupil, GazeFormat::tobii, GazeFormat::tobii_tsv, GazeFormat::dreyeve, GazeFormat::datad})
+  for (GazeFormat f :
+       {GazeFormat::pupil, GazeFormat::tobii, GazeFormat::tobii_tsv, GazeFormat::dreyeve, GazeFormat::datad})
     if (s == to_string(f)) return f;
   return std::nullopt;
 }
 
 RawGaze read_gaze_file(GazeFormat format, const std::string& path, const GazeReadOptions& o, ImportReport& report) {
   switch (format) {
-    case GazeFormat::pupil: return read_pupil_gaze(path, o, report);
-    case GazeFormat::tobii: return read_tobii_csv_gaze(path, o, report);
-    case GazeFormat::tobii_tsv: return read_tobii_tsv_gaze(path, o, report);
-    case GazeFormat::dreyeve: return read_dreyeve_gaze(path, o, report);
-    case GazeFormat::datad: return read_datad_gaze(path, o, report);
+    case GazeFormat::pupil:
+      return read_pupil_gaze(path, o, report);
+    case GazeFormat::tobii:
+      return read_tobii_csv_gaze(path, o, report);
+    case GazeFormat::tobii_tsv:
+      return read_tobii_tsv_gaze(path, o, report);
+    case GazeFormat::dreyeve:
+      return read_dreyeve_gaze(path, o, report);
+    case GazeFormat::datad:
+      return read_datad_gaze(path, o, report);
   }
   throw std::invalid_argument("read_gaze_file: unknown format");
 }
 
 void check_gaze_times(const RawGaze& raw, const std::string& path) {
   if (raw.samples.empty())
-    throw InputError(path, 0, "", "expected gaze samples, found none (every data row was rejected or the file has only a header)");
+    throw InputError(path, 0, "",
+                     "expected gaze samples, found none (every data row was rejected or the file has only a header)");
   Problems problems;
   double last = -INFINITY;
   long last_line = 0;
@@ -98,20 +109,24 @@ std::vector<GazeSample> align_gaze(const RawGaze& raw, const std::vector<FrameRo
   if (a.align == GazeAlign::time) {
     const double t0 = raw.samples.front().t;
     for (const auto& s : raw.samples) out.push_back({(s.t - t0) * a.rate + a.offset_s, s.x, s.y, s.valid});
-    description = "time: t_drive = (t_gaze - " + shortest(t0) + " s) * " + shortest(a.rate) + " + " +
-                  shortest(a.offset_s) + " s";
-    if (a.rate == 1 && a.offset_s == 0) description += " (the first sample at the drive's t = 0; --offset and --rate shift and scale it)";
+    description =
+        "time: t_drive = (t_gaze - " + shortest(t0) + " s) * " + shortest(a.rate) + " + " + shortest(a.offset_s) + " s";
+    if (a.rate == 1 && a.offset_s == 0)
+      description += " (the first sample at the drive's t = 0; --offset and --rate shift and scale it)";
     return out;
   }
   if (raw.index_column.empty())
-    throw InputError(path, 0, "", "expected a frame index for --align index, found none: this format has no frame index column (use --align time)");
+    throw InputError(path, 0, "",
+                     "expected a frame index for --align index, found none: this format has no frame index column (use "
+                     "--align time)");
   Problems problems;
   const long i0 = raw.samples.front().index;
   for (std::size_t k = 1; k < raw.samples.size(); ++k)
     if (raw.samples[k].index < raw.samples[k - 1].index)
       problems.error(path, raw.samples[k].line, raw.index_column,
                      "expected an index >= " + std::to_string(raw.samples[k - 1].index) +
-                         " (--align index needs a non-decreasing index), found " + std::to_string(raw.samples[k].index));
+                         " (--align index needs a non-decreasing index), found " +
+                         std::to_string(raw.samples[k].index));
   if (problems.has_errors()) throw InputError(problems);
   // Samples sharing an index are spread evenly over that frame's interval, in file order.
   for (std::size_t k = 0; k < raw.samples.size();) {
@@ -127,8 +142,9 @@ std::vector<GazeSample> align_gaze(const RawGaze& raw, const std::vector<FrameRo
     }
     k = end;
   }
-  description = "index: " + raw.index_column + " " + std::to_string(i0) + " + f -> drive frame f (t_drive = frames.csv t of f + " +
-                shortest(a.offset_s) + " s); the samples of one index are spread evenly up to the next frame's time";
+  description = "index: " + raw.index_column + " " + std::to_string(i0) +
+                " + f -> drive frame f (t_drive = frames.csv t of f + " + shortest(a.offset_s) +
+                " s); the samples of one index are spread evenly up to the next frame's time";
   return out;
 }
 
@@ -136,8 +152,14 @@ TimeOverlap time_overlap(const std::vector<GazeSample>& g, const std::vector<Fra
   TimeOverlap o;
   o.window_s = window_s;
   o.frame_count = static_cast<long>(frames.size());
-  if (!g.empty()) { o.gaze_start = g.front().t; o.gaze_end = g.back().t; }
-  if (!frames.empty()) { o.drive_start = frames.front().t; o.drive_end = frames.back().t; }
+  if (!g.empty()) {
+    o.gaze_start = g.front().t;
+    o.gaze_end = g.back().t;
+  }
+  if (!frames.empty()) {
+    o.drive_start = frames.front().t;
+    o.drive_end = frames.back().t;
+  }
   if (g.empty() || frames.empty()) return o;
   const double lo = std::max(o.gaze_start, o.drive_start), hi = std::min(o.gaze_end, o.drive_end);
   o.overlap_s = std::max(0.0, hi - lo);
@@ -170,16 +192,19 @@ ImportReport import_gaze(const GazeImportOptions& o) {
   const std::string path = o.file.string();
   std::error_code ec;
   if (!fs::is_directory(o.drive, ec) || !fs::exists(o.drive / "drive.json", ec))
-    throw InputError(o.drive.string(), 0, "", fs::is_directory(o.drive, ec)
-                                                  ? "expected a drive folder (with drive.json), found a folder without one"
-                                                  : "expected an existing drive folder (import its frames first, e.g. gazedrop import udacity), found none");
+    throw InputError(
+        o.drive.string(), 0, "",
+        fs::is_directory(o.drive, ec)
+            ? "expected a drive folder (with drive.json), found a folder without one"
+            : "expected an existing drive folder (import its frames first, e.g. gazedrop import udacity), found none");
   if (!(o.alignment.rate > 0) || !std::isfinite(o.alignment.rate))
     throw InputError("", 0, "--rate", "expected a factor > 0, found " + shortest(o.alignment.rate));
   if (!std::isfinite(o.alignment.offset_s))
     throw InputError("", 0, "--offset", "expected a finite number of seconds, found " + shortest(o.alignment.offset_s));
   if (o.alignment.align == GazeAlign::index && o.alignment.rate != 1)
-    throw InputError("", 0, "--rate", "expected no --rate with --align index (the drive's frame times give the clock), found " +
-                                          shortest(o.alignment.rate));
+    throw InputError("", 0, "--rate",
+                     "expected no --rate with --align index (the drive's frame times give the clock), found " +
+                         shortest(o.alignment.rate));
 
   // Parse before locking: a refused file never touches the drive.
   RawGaze raw = read_gaze_file(o.format, path, o.read, report);
@@ -200,7 +225,8 @@ ImportReport import_gaze(const GazeImportOptions& o) {
     report.notes.push_back("the drive has " + std::to_string(drive.recorded_gaze_map_count()) +
                            " recorded gaze maps in gaze_maps/; they win over gaze.csv on their frames");
 
-  std::vector<GazeSample> samples = align_gaze(raw, drive.frames(), drive.meta().fps, o.alignment, path, report.alignment);
+  std::vector<GazeSample> samples =
+      align_gaze(raw, drive.frames(), drive.meta().fps, o.alignment, path, report.alignment);
   report.drive_rate_hz = o.alignment.align == GazeAlign::time ? report.rate_hz / o.alignment.rate : 0;
   if (o.alignment.align == GazeAlign::index) {
     std::vector<RawGazeSample> in_drive_time(raw.samples.size());
@@ -211,7 +237,8 @@ ImportReport import_gaze(const GazeImportOptions& o) {
   report.overlap = time_overlap(samples, drive.frames());
   const TimeOverlap& ov = *report.overlap;
   report.written = static_cast<long>(samples.size());
-  report.valid = static_cast<long>(std::count_if(samples.begin(), samples.end(), [](const GazeSample& s) { return s.valid; }));
+  report.valid =
+      static_cast<long>(std::count_if(samples.begin(), samples.end(), [](const GazeSample& s) { return s.valid; }));
   if (ov.frames_covered == 0)
     throw InputError(path, 0, "",
                      "expected gaze during the drive, found none: the samples span " + seconds(ov.gaze_start) + " .. " +
@@ -225,8 +252,9 @@ ImportReport import_gaze(const GazeImportOptions& o) {
     after += s.t > ov.drive_end;
   }
   if (before + after > 0)
-    report.notes.push_back(std::to_string(before + after) + " samples lie outside the frames' time (" + std::to_string(before) +
-                           " before the first frame, " + std::to_string(after) + " after the last); kept in gaze.csv");
+    report.notes.push_back(std::to_string(before + after) + " samples lie outside the frames' time (" +
+                           std::to_string(before) + " before the first frame, " + std::to_string(after) +
+                           " after the last); kept in gaze.csv");
   if (ov.drive_fraction < 0.999)
     report.notes.push_back("the gaze covers only " + fixed(100 * ov.drive_fraction, 1) + "% of the drive's time");
 

@@ -31,11 +31,11 @@ struct GazeReadOptions {
 
 // One data row of a tracker file after its format's rules.
 struct RawGazeSample {
-  double t = 0;     // seconds in the file's own clock
-  long index = -1;  // the file's frame index (Pupil world_index, DR(eye)VE frame_gar); -1 when none
+  double t = 0;            // seconds in the file's own clock
+  long index = -1;         // the file's frame index (Pupil world_index, DR(eye)VE frame_gar); -1 when none
   float x = NAN, y = NAN;  // [0,1] of the frame, origin top-left; NaN when invalid
   bool valid = false;
-  long line = 0;    // 1-based line in the file
+  long line = 0;  // 1-based line in the file
 };
 
 struct RawGaze {

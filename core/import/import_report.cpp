@@ -52,11 +52,10 @@ nlohmann::json to_json(const ImportReport& r) {
   }
   if (r.overlap) {
     const TimeOverlap& o = *r.overlap;
-    j["overlap"] = {{"gaze_start_s", o.gaze_start}, {"gaze_end_s", o.gaze_end},
-                    {"drive_start_s", o.drive_start}, {"drive_end_s", o.drive_end},
-                    {"overlap_s", o.overlap_s}, {"drive_fraction", o.drive_fraction},
-                    {"frames_covered", o.frames_covered}, {"frame_count", o.frame_count},
-                    {"window_s", o.window_s}};
+    j["overlap"] = {
+        {"gaze_start_s", o.gaze_start},       {"gaze_end_s", o.gaze_end},     {"drive_start_s", o.drive_start},
+        {"drive_end_s", o.drive_end},         {"overlap_s", o.overlap_s},     {"drive_fraction", o.drive_fraction},
+        {"frames_covered", o.frames_covered}, {"frame_count", o.frame_count}, {"window_s", o.window_s}};
   }
   return j;
 }

@@ -2,16 +2,15 @@
 // counts and the first line numbers), the rate found, the time overlap with the drive and the
 // conversions applied. The app prints it as text or, with --json, as JSON.
 #pragma once
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 namespace gd {
 
 struct ReasonCount {
-  std::string reason;             // "confidence below 0.6"
+  std::string reason;  // "confidence below 0.6"
   long count = 0;
   std::vector<long> first_lines;  // the first few 1-based line numbers of the input
 };
@@ -41,20 +40,20 @@ struct TimeOverlap {
 };
 
 struct ImportReport {
-  std::string importer;   // "udacity", "pupil", "tobii", "tobii-tsv", "dreyeve", "datad"
-  std::string input;      // the file as the user named it
-  std::string drive;      // the drive folder written or edited
-  long rows_read = 0;     // data rows of the input (header and metadata lines not counted)
-  ReasonTally rejected;   // rows not imported at all, by reason
-  ReasonTally invalid;    // gaze rows imported with valid = 0, by reason
-  long written = 0;       // frames (udacity) or gaze samples written
-  long valid = 0;         // gaze samples written with valid = 1
-  double rate_hz = 0;             // samples (frames) per second over the input's span, in its own clock
-  double median_interval_s = 0;   // median of the positive time steps, in the input's clock
-  double drive_rate_hz = 0;       // the rate in the drive's time (rate_hz / R); what drive.json records
-  std::optional<TimeOverlap> overlap;  // gaze imports only
-  std::string alignment;               // gaze imports: the formula used, with its numbers
-  std::string pairing;                 // gaze imports: "recorded" | "synthetic"
+  std::string importer;                  // "udacity", "pupil", "tobii", "tobii-tsv", "dreyeve", "datad"
+  std::string input;                     // the file as the user named it
+  std::string drive;                     // the drive folder written or edited
+  long rows_read = 0;                    // data rows of the input (header and metadata lines not counted)
+  ReasonTally rejected;                  // rows not imported at all, by reason
+  ReasonTally invalid;                   // gaze rows imported with valid = 0, by reason
+  long written = 0;                      // frames (udacity) or gaze samples written
+  long valid = 0;                        // gaze samples written with valid = 1
+  double rate_hz = 0;                    // samples (frames) per second over the input's span, in its own clock
+  double median_interval_s = 0;          // median of the positive time steps, in the input's clock
+  double drive_rate_hz = 0;              // the rate in the drive's time (rate_hz / R); what drive.json records
+  std::optional<TimeOverlap> overlap;    // gaze imports only
+  std::string alignment;                 // gaze imports: the formula used, with its numbers
+  std::string pairing;                   // gaze imports: "recorded" | "synthetic"
   std::vector<std::string> conversions;  // units, axes, times: one sentence each
   std::vector<std::string> notes;        // things the user should read: fallbacks, skipped files, warnings
 };

@@ -21,10 +21,10 @@ RawGaze read_pupil_gaze(const std::string& path, const GazeReadOptions& o, Impor
   const int c_x = find_column(header.views, {"norm_pos_x"});
   const int c_y = find_column(header.views, {"norm_pos_y"});
   const std::string missing = missing_columns({{c_time, "gaze_timestamp/timestamp"},
-                                                {c_index, "world_index/index"},
-                                                {c_conf, "confidence"},
-                                                {c_x, "norm_pos_x"},
-                                                {c_y, "norm_pos_y"}});
+                                               {c_index, "world_index/index"},
+                                               {c_conf, "confidence"},
+                                               {c_x, "norm_pos_x"},
+                                               {c_y, "norm_pos_y"}});
   if (!missing.empty()) refuse_header(path, header.line, expected_header, header.views, ',', missing, "pupil");
   const bool old_names = header.names[static_cast<std::size_t>(c_time)] == "timestamp";
   RawGaze raw;
@@ -56,9 +56,12 @@ RawGaze read_pupil_gaze(const std::string& path, const GazeReadOptions& o, Impor
     double x, y;
     if (!rows.position(c_x, c_y, "norm_pos_x", "norm_pos_y", "a number (or empty or NaN when lost)", x, y)) continue;
     const double yt = 1.0 - y;  // norm_pos: origin bottom-left; gaze.csv: top-left
-    if (!std::isfinite(x) || !std::isfinite(y)) report.invalid.add("position NaN or empty", s.line);
-    else if (x < 0 || x > 1 || yt < 0 || yt > 1) report.invalid.add("outside the world frame", s.line);
-    else if (*conf < o.min_confidence) report.invalid.add(below, s.line);
+    if (!std::isfinite(x) || !std::isfinite(y))
+      report.invalid.add("position NaN or empty", s.line);
+    else if (x < 0 || x > 1 || yt < 0 || yt > 1)
+      report.invalid.add("outside the world frame", s.line);
+    else if (*conf < o.min_confidence)
+      report.invalid.add(below, s.line);
     else {
       s.valid = true;
       s.x = static_cast<float>(x);
@@ -67,11 +70,13 @@ RawGaze read_pupil_gaze(const std::string& path, const GazeReadOptions& o, Impor
     raw.samples.push_back(s);
   }
   rows.throw_if_errors();
-  report.conversions.push_back(std::string(old_names ? "old" : "new") + " Pupil column names (" + raw.time_column + ", " +
-                               raw.index_column + ", confidence, norm_pos_x, norm_pos_y)");
-  report.conversions.push_back("y = 1 - norm_pos_y (Pupil's origin is bottom-left, gaze.csv's top-left); x = norm_pos_x");
-  report.conversions.push_back("valid = confidence >= " + shortest(o.min_confidence) +
-                               " (--min-confidence) and the point inside the world frame; the others kept with valid = 0");
+  report.conversions.push_back(std::string(old_names ? "old" : "new") + " Pupil column names (" + raw.time_column +
+                               ", " + raw.index_column + ", confidence, norm_pos_x, norm_pos_y)");
+  report.conversions.push_back(
+      "y = 1 - norm_pos_y (Pupil's origin is bottom-left, gaze.csv's top-left); x = norm_pos_x");
+  report.conversions.push_back(
+      "valid = confidence >= " + shortest(o.min_confidence) +
+      " (--min-confidence) and the point inside the world frame; the others kept with valid = 0");
   report.conversions.push_back("time: " + raw.time_column + " in s (Pupil time)");
   return raw;
 }

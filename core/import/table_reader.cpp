@@ -16,13 +16,17 @@ TableReader::TableReader(std::string path, TableOptions options) : path_(std::mo
   // O_NONBLOCK until fstat shows a regular file: a FIFO would block the open, a device never end.
   fd_ = ::open(path_.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK | O_NOCTTY);
   if (fd_ < 0)
-    throw InputError(path_, 0, "", errno == ENOENT ? std::string("file not found") : std::string("cannot open: ") + std::strerror(errno));
+    throw InputError(
+        path_, 0, "",
+        errno == ENOENT ? std::string("file not found") : std::string("cannot open: ") + std::strerror(errno));
   struct stat st {};
   if (::fstat(fd_, &st) != 0 || !S_ISREG(st.st_mode)) {
     const bool dir = S_ISDIR(st.st_mode);
     ::close(fd_);
     fd_ = -1;
-    throw InputError(path_, 0, "", dir ? "expected a file, found a folder" : "expected a regular file, found a FIFO, device or socket");
+    throw InputError(
+        path_, 0, "",
+        dir ? "expected a file, found a folder" : "expected a regular file, found a FIFO, device or socket");
   }
   file_size_ = static_cast<std::size_t>(st.st_size);
   if (int flags = ::fcntl(fd_, F_GETFL); flags >= 0) ::fcntl(fd_, F_SETFL, flags & ~O_NONBLOCK);
@@ -76,8 +80,8 @@ bool TableReader::read_line(std::string& into, long& line_number) {
     while (!text.empty() && text.back() == '\r') text.remove_suffix(1);  // "\r\n" and "\r\r\n"
     if (first_line_) {
       first_line_ = false;
-      if (text.size() >= 3 && static_cast<unsigned char>(text[0]) == 0xEF && static_cast<unsigned char>(text[1]) == 0xBB &&
-          static_cast<unsigned char>(text[2]) == 0xBF)
+      if (text.size() >= 3 && static_cast<unsigned char>(text[0]) == 0xEF &&
+          static_cast<unsigned char>(text[1]) == 0xBB && static_cast<unsigned char>(text[2]) == 0xBF)
         text.remove_prefix(3);
     }
     if (trim(text).empty()) continue;

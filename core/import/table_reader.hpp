@@ -49,10 +49,10 @@ class TableReader {
   std::vector<char> buf_;
   std::size_t begin_ = 0, end_ = 0;  // unread bytes are buf_[begin_, end_)
   bool eof_ = false, first_line_ = true;
-  long line_ = 0;                    // lines consumed so far
+  long line_ = 0;  // lines consumed so far
   std::size_t file_size_ = 0, consumed_ = 0;
   std::size_t rows_ = 0;
-  std::string current_, ahead_;      // the current row's text and the one after it
+  std::string current_, ahead_;  // the current row's text and the one after it
   long ahead_line_ = 0;
   bool has_ahead_ = false;
   CsvRow row_;

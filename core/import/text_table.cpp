@@ -88,19 +88,27 @@ std::string guess_format(std::string_view head, std::string_view exclude) {
     return "a PNG image, not a text file";
   if (head.size() >= 3 && static_cast<unsigned char>(head[0]) == 0xFF && static_cast<unsigned char>(head[1]) == 0xD8)
     return "a JPEG image, not a text file";
-  if (head.size() >= 2 && ((static_cast<unsigned char>(head[0]) == 0xFF && static_cast<unsigned char>(head[1]) == 0xFE) ||
-                           (static_cast<unsigned char>(head[0]) == 0xFE && static_cast<unsigned char>(head[1]) == 0xFF)))
+  if (head.size() >= 2 &&
+      ((static_cast<unsigned char>(head[0]) == 0xFF && static_cast<unsigned char>(head[1]) == 0xFE) ||
+       (static_cast<unsigned char>(head[0]) == 0xFE && static_cast<unsigned char>(head[1]) == 0xFF)))
     return "UTF-16 text, not a text file in UTF-8 (export or save it as UTF-8)";
   const std::string h = lower(head);
-  struct Sign { const char* format; const char* text; std::vector<const char*> marks; };
+  struct Sign {
+    const char* format;
+    const char* text;
+    std::vector<const char*> marks;
+  };
   static const std::vector<Sign> signs = {
       {"tobii", "a Tobii Pro SDK CSV (--format tobii)", {"device_time_stamp", "gaze_point_on_display_area"}},
       {"pupil", "a Pupil Player gaze_positions.csv (--format pupil)", {"norm_pos_x"}},
       {"dreyeve", "a DR(eye)VE etg_samples.txt (--format dreyeve)", {"frame_etg"}},
       {"datad", "a DATAD feature CSV (--format datad)", {"screenpoint2d_x"}},
-      {"tobii-tsv", "a Tobii Studio / Pro Lab TSV export (--format tobii-tsv)",
+      {"tobii-tsv",
+       "a Tobii Studio / Pro Lab TSV export (--format tobii-tsv)",
        {"recordingtimestamp", "recording timestamp", "gazepointx", "gaze point x", "mappedfixationpointx"}},
-      {"udacity", "a Udacity driving_log.csv (gazedrop import udacity)", {"center,left,right", "img/center_", "img\\center_"}},
+      {"udacity",
+       "a Udacity driving_log.csv (gazedrop import udacity)",
+       {"center,left,right", "img/center_", "img\\center_"}},
       {"drive", "a gazedrop drive.json", {"gazedrop-drive/1"}},
       {"gaze.csv", "a gazedrop gaze.csv (already imported)", {"t,x,y,valid"}},
   };
@@ -113,7 +121,10 @@ std::string guess_format(std::string_view head, std::string_view exclude) {
 }
 
 std::string other_separator(std::string_view line, char expected) {
-  struct Candidate { char c; const char* name; };
+  struct Candidate {
+    char c;
+    const char* name;
+  };
   static const Candidate candidates[] = {{';', "';'"}, {'\t', "tab"}, {',', "','"}, {' ', "space"}};
   const long have = std::count(line.begin(), line.end(), expected);
   for (const auto& c : candidates) {
@@ -145,7 +156,9 @@ void refuse_header(const std::string& path, long line, const std::string& expect
     std::string sep = other_separator(first, separator);
     if (!sep.empty())
       msg += "; the fields seem separated by " + sep + ", not " +
-             (separator == '\t' ? std::string("tab") : separator == ' ' ? std::string("space") : "'" + std::string(1, separator) + "'");
+             (separator == '\t'  ? std::string("tab")
+              : separator == ' ' ? std::string("space")
+                                 : "'" + std::string(1, separator) + "'");
   }
   if (!guess.empty()) msg += "; this looks like " + guess;
   throw InputError(path, line, "header", msg);

@@ -48,8 +48,8 @@ std::string file_head(const std::string& path, std::size_t bytes = 4096);
 // Throws the InputError for a header that lacks the columns a format needs ("missing: a, b"), with
 // hints: another separator that would split it, and the format the file looks like instead.
 [[noreturn]] void refuse_header(const std::string& path, long line, const std::string& expected,
-                                const std::vector<std::string_view>& header, char separator,
-                                const std::string& missing, std::string_view format);
+                                const std::vector<std::string_view>& header, char separator, const std::string& missing,
+                                std::string_view format);
 
 // Refuses a file whose first bytes (`head`) are an image or hold NUL bytes: not a text table at all.
 void refuse_binary(const std::string& path, const std::string& head, const std::string& expected);

@@ -53,14 +53,14 @@ RawGaze read_tobii_csv_gaze(const std::string& path, const GazeReadOptions&, Imp
   const int c_rp = find_column(header.views, {"right_gaze_point_on_display_area"});
   const int c_lv = find_column(header.views, {"left_gaze_point_validity"});
   const int c_rv = find_column(header.views, {"right_gaze_point_validity"});
-  const std::string missing = missing_columns(
-      {{c_time, find_column(header.views, {"system_time_stamp"}) >= 0
-                    ? "device_time_stamp (system_time_stamp is too coarse to time the samples)"
-                    : "device_time_stamp"},
-       {c_lp, "left_gaze_point_on_display_area"},
-       {c_rp, "right_gaze_point_on_display_area"},
-       {c_lv, "left_gaze_point_validity"},
-       {c_rv, "right_gaze_point_validity"}});
+  const std::string missing =
+      missing_columns({{c_time, find_column(header.views, {"system_time_stamp"}) >= 0
+                                    ? "device_time_stamp (system_time_stamp is too coarse to time the samples)"
+                                    : "device_time_stamp"},
+                       {c_lp, "left_gaze_point_on_display_area"},
+                       {c_rp, "right_gaze_point_on_display_area"},
+                       {c_lv, "left_gaze_point_validity"},
+                       {c_rv, "right_gaze_point_validity"}});
   if (!missing.empty()) refuse_header(path, header.line, expected_header, header.views, ';', missing, "tobii");
   RawGaze raw;
   raw.device = "Tobii (Pro SDK CSV)";
@@ -94,11 +94,20 @@ RawGaze read_tobii_csv_gaze(const std::string& path, const GazeReadOptions&, Imp
     const bool l_ok = *lv && std::isfinite(lp->x) && std::isfinite(lp->y);
     const bool r_ok = *rv && std::isfinite(rp->x) && std::isfinite(rp->y);
     Point p;
-    if (l_ok && r_ok) { p = {(lp->x + rp->x) / 2, (lp->y + rp->y) / 2}; ++both; }
-    else if (l_ok) { p = *lp; ++one; }
-    else if (r_ok) { p = *rp; ++one; }
-    if (!l_ok && !r_ok) report.invalid.add("neither eye valid", s.line);
-    else if (p.x < 0 || p.x > 1 || p.y < 0 || p.y > 1) report.invalid.add("outside the display area", s.line);
+    if (l_ok && r_ok) {
+      p = {(lp->x + rp->x) / 2, (lp->y + rp->y) / 2};
+      ++both;
+    } else if (l_ok) {
+      p = *lp;
+      ++one;
+    } else if (r_ok) {
+      p = *rp;
+      ++one;
+    }
+    if (!l_ok && !r_ok)
+      report.invalid.add("neither eye valid", s.line);
+    else if (p.x < 0 || p.x > 1 || p.y < 0 || p.y > 1)
+      report.invalid.add("outside the display area", s.line);
     else {
       s.valid = true;
       s.x = static_cast<float>(p.x);
@@ -110,7 +119,8 @@ RawGaze read_tobii_csv_gaze(const std::string& path, const GazeReadOptions&, Imp
   report.conversions.push_back("time: device_time_stamp us / 1e6 = s");
   report.conversions.push_back("x, y: display-area points (origin top-left, as gaze.csv), averaged over both eyes in " +
                                std::to_string(both) + " rows, one eye in " + std::to_string(one) + " rows");
-  report.conversions.push_back("valid = an eye's gaze_point_validity 1 with a finite point inside the display area [0,1]");
+  report.conversions.push_back(
+      "valid = an eye's gaze_point_validity 1 with a finite point inside the display area [0,1]");
   return raw;
 }
 

@@ -91,15 +91,23 @@ Columns find_columns(const std::vector<ColumnName>& names, const Header& header,
   if (c.time < 0) c.time = find_split(names, {"recording timestamp"});
   if (c.time < 0) c.time = find_split(names, {"timestamp"});
   const ColumnName& tn = names[static_cast<std::size_t>(c.time)];
-  if (tn.unit == "ms") c.time_divisor = 1000;
-  else if (tn.unit == "us" || tn.unit == "\xce\xbcs" || tn.unit == "\xc2\xb5s") c.time_divisor = 1e6;  // Greek mu, micro sign
-  else if (tn.unit == "s") c.time_divisor = 1;
+  if (tn.unit == "ms")
+    c.time_divisor = 1000;
+  else if (tn.unit == "us" || tn.unit == "\xce\xbcs" || tn.unit == "\xc2\xb5s")
+    c.time_divisor = 1e6;  // Greek mu, micro sign
+  else if (tn.unit == "s")
+    c.time_divisor = 1;
   else if (!tn.unit.empty())
     throw InputError(path, header.line, header.names[static_cast<std::size_t>(c.time)],
                      "expected a time unit ms, us or s, found '" + tn.unit + "'");
-  else c.time_divisor = tn.base == "recording timestamp" ? 1e6 : 1000;  // Pro Lab: us; Studio: ms
+  else
+    c.time_divisor = tn.base == "recording timestamp" ? 1e6 : 1000;  // Pro Lab: us; Studio: ms
 
-  struct Candidate { Names bx, by, units; Space space; bool fixations; };
+  struct Candidate {
+    Names bx, by, units;
+    Space space;
+    bool fixations;
+  };
   const Candidate candidates[] = {
       {{"gazepointx"}, {"gazepointy"}, {"", "adcspx"}, Space::screen_px, false},
       {{"gaze point x"}, {"gaze point y"}, {"", "dacs px", "dacspx"}, Space::screen_px, false},
@@ -110,7 +118,10 @@ Columns find_columns(const std::vector<ColumnName>& names, const Header& header,
   for (const auto& cand : candidates) {
     int x = find_split(names, cand.bx, cand.units), y = find_split(names, cand.by, cand.units);
     if (x >= 0 && y >= 0) {
-      c.x = x; c.y = y; c.space = cand.space; c.fixations = cand.fixations;
+      c.x = x;
+      c.y = y;
+      c.space = cand.space;
+      c.fixations = cand.fixations;
       break;
     }
   }
@@ -145,15 +156,17 @@ struct Pending {
 struct RowsRead {
   std::vector<Pending> pending;  // one per sample
   std::optional<FrameSize> screen, media;
-  long size_line = 0;            // the row the media size came from
-  bool sizes_vary = false;       // the media size changes within the export
+  long size_line = 0;       // the row the media size came from
+  bool sizes_vary = false;  // the media size changes within the export
   bool comma = false;
 };
 
 // The sizes the export states in this row (read from every row, short ones too, until known).
 void read_sizes(const Columns& c, const CsvRow& row, RowsRead& got) {
   auto any_field = [&](int col) -> std::string_view {
-    return col >= 0 && static_cast<std::size_t>(col) < row.fields.size() ? trim(row.fields[static_cast<std::size_t>(col)]) : "";
+    return col >= 0 && static_cast<std::size_t>(col) < row.fields.size()
+               ? trim(row.fields[static_cast<std::size_t>(col)])
+               : "";
   };
   if (!got.media || !got.screen) {
     std::optional<FrameSize> s;
@@ -167,8 +180,11 @@ void read_sizes(const Columns& c, const CsvRow& row, RowsRead& got) {
   if (c.media_w >= 0 && c.media_h >= 0 && !got.sizes_vary) {
     auto w = parse_int(any_field(c.media_w)), h = parse_int(any_field(c.media_h));
     if (w && h && *w > 0 && *h > 0) {
-      if (!got.media) { got.media = FrameSize{static_cast<int>(*w), static_cast<int>(*h)}; got.size_line = row.line; }
-      else if (*w != got.media->width || *h != got.media->height) got.sizes_vary = true;
+      if (!got.media) {
+        got.media = FrameSize{static_cast<int>(*w), static_cast<int>(*h)};
+        got.size_line = row.line;
+      } else if (*w != got.media->width || *h != got.media->height)
+        got.sizes_vary = true;
     }
   }
 }
@@ -217,7 +233,8 @@ RowsRead read_rows(TableReader& in, const Columns& c, const Header& header, RawG
         if (col < 0 || field(col).empty()) continue;
         std::string_view v = field(col);
         if (c.pro_lab_validity) {
-          if (v == "Valid") eye_ok = true;
+          if (v == "Valid")
+            eye_ok = true;
           else if (v != "Invalid") {
             rows.error(name_of(col), "expected Valid or Invalid, found " + describe_field(v));
             bad = true;
@@ -237,14 +254,17 @@ RowsRead read_rows(TableReader& in, const Columns& c, const Header& header, RawG
     std::optional<double> x = field(c.x).empty() ? std::optional<double>(NAN) : parse_number(field(c.x), &got.comma);
     std::optional<double> y = field(c.y).empty() ? std::optional<double>(NAN) : parse_number(field(c.y), &got.comma);
     if (!x || !y) {
-      rows.error(!x ? xname : yname,
-                 "expected a number (or empty or -1 when not found), found " + describe_field(!x ? field(c.x) : field(c.y)));
+      rows.error(!x ? xname : yname, "expected a number (or empty or -1 when not found), found " +
+                                         describe_field(!x ? field(c.x) : field(c.y)));
       continue;
     }
     Why why = Why::none;
-    if (!eye_ok) why = Why::eyes;
-    else if (!std::isfinite(*x) || !std::isfinite(*y)) why = Why::no_point;
-    else if (c.space != Space::normalised && (*x == -1 || *y == -1)) why = Why::minus_one;
+    if (!eye_ok)
+      why = Why::eyes;
+    else if (!std::isfinite(*x) || !std::isfinite(*y))
+      why = Why::no_point;
+    else if (c.space != Space::normalised && (*x == -1 || *y == -1))
+      why = Why::minus_one;
     raw.samples.push_back(s);
     got.pending.push_back({*x, *y, why});
   }
@@ -259,16 +279,25 @@ std::optional<FrameSize> normalising_size(const Columns& c, const RowsRead& got,
                                           ImportReport& report) {
   if (c.space == Space::normalised) return std::nullopt;
   std::optional<FrameSize> size;
-  if (o.frame_size) { size = o.frame_size; size_from = "--frame-size"; }
-  else if (c.space == Space::screen_px && got.screen) { size = got.screen; size_from = "the export's screen size"; }
-  else if (got.media) { size = got.media; size_from = "the export's media size (line " + std::to_string(got.size_line) + ")"; }
-  else if (got.screen) { size = got.screen; size_from = "the export's screen size"; }
-  else
+  if (o.frame_size) {
+    size = o.frame_size;
+    size_from = "--frame-size";
+  } else if (c.space == Space::screen_px && got.screen) {
+    size = got.screen;
+    size_from = "the export's screen size";
+  } else if (got.media) {
+    size = got.media;
+    size_from = "the export's media size (line " + std::to_string(got.size_line) + ")";
+  } else if (got.screen) {
+    size = got.screen;
+    size_from = "the export's screen size";
+  } else
     throw InputError(path, header.line, header.names[static_cast<std::size_t>(c.x)],
                      "expected the size that normalises these pixels, found none in the export (no recording "
                      "resolution or media size); give it with --frame-size WxH");
   if (got.sizes_vary && size_from.rfind("the export's media", 0) == 0)
-    report.notes.push_back("the media size varies within the export; all pixels were normalised by the first, " + to_string(*size));
+    report.notes.push_back("the media size varies within the export; all pixels were normalised by the first, " +
+                           to_string(*size));
   return size;
 }
 
@@ -280,12 +309,27 @@ void classify_samples(const Columns& c, const std::vector<Pending>& pending, con
   for (std::size_t i = 0; i < raw.samples.size(); ++i) {
     RawGazeSample& s = raw.samples[i];
     const Pending& p = pending[i];
-    if (p.why == Why::eyes) { report.invalid.add(eyes, s.line); continue; }
-    if (p.why == Why::no_point) { report.invalid.add("no gaze point", s.line); continue; }
-    if (p.why == Why::minus_one) { report.invalid.add("no gaze point (-1)", s.line); continue; }
+    if (p.why == Why::eyes) {
+      report.invalid.add(eyes, s.line);
+      continue;
+    }
+    if (p.why == Why::no_point) {
+      report.invalid.add("no gaze point", s.line);
+      continue;
+    }
+    if (p.why == Why::minus_one) {
+      report.invalid.add("no gaze point (-1)", s.line);
+      continue;
+    }
     double nx = p.px, ny = p.py;
-    if (size) { nx /= size->width; ny /= size->height; }
-    if (nx < 0 || nx > 1 || ny < 0 || ny > 1) { report.invalid.add(outside, s.line); continue; }
+    if (size) {
+      nx /= size->width;
+      ny /= size->height;
+    }
+    if (nx < 0 || nx > 1 || ny < 0 || ny > 1) {
+      report.invalid.add(outside, s.line);
+      continue;
+    }
     s.valid = true;
     s.x = static_cast<float>(nx);
     s.y = static_cast<float>(ny);
@@ -316,19 +360,22 @@ RawGaze read_tobii_tsv_gaze(const std::string& path, const GazeReadOptions& o, I
   const std::optional<FrameSize> size = normalising_size(c, got, o, path, header, size_from, report);
   classify_samples(c, got.pending, size, raw, report);
 
-  const std::string xname = header.names[static_cast<std::size_t>(c.x)], yname = header.names[static_cast<std::size_t>(c.y)];
+  const std::string xname = header.names[static_cast<std::size_t>(c.x)],
+                    yname = header.names[static_cast<std::size_t>(c.y)];
   if (metadata_rows > 0)
-    report.conversions.push_back("skipped a metadata block of " + std::to_string(metadata_rows) + " lines before the header (line " +
-                                 std::to_string(header.line) + ")");
+    report.conversions.push_back("skipped a metadata block of " + std::to_string(metadata_rows) +
+                                 " lines before the header (line " + std::to_string(header.line) + ")");
   report.conversions.push_back("time: " + raw.time_column + " / " + shortest(c.time_divisor) + " = s");
-  if (c.space == Space::normalised) report.conversions.push_back("x, y: " + xname + ", " + yname + " (already normalised, origin top-left)");
+  if (c.space == Space::normalised)
+    report.conversions.push_back("x, y: " + xname + ", " + yname + " (already normalised, origin top-left)");
   else
     report.conversions.push_back("x, y: " + xname + ", " + yname + " pixels / " + to_string(*size) + " (" + size_from +
                                  "), origin top-left");
   if (c.fixations) report.conversions.push_back("a fixation export: one sample per row at its mapped fixation point");
   if (c.valid_l >= 0 || c.valid_r >= 0)
-    report.conversions.push_back(c.pro_lab_validity ? "valid = at least one eye Valid and the point inside"
-                                                    : "valid = at least one eye with validity 0 or 1 and the point inside");
+    report.conversions.push_back(c.pro_lab_validity
+                                     ? "valid = at least one eye Valid and the point inside"
+                                     : "valid = at least one eye with validity 0 or 1 and the point inside");
   if (got.comma) report.conversions.push_back("decimal commas read as decimal points");
   return raw;
 }

@@ -34,7 +34,8 @@ std::string basename_of(const std::string& p) {
 }
 
 bool windows_absolute(const std::string& p) {
-  return (p.size() >= 3 && std::isalpha(static_cast<unsigned char>(p[0])) && p[1] == ':' && (p[2] == '\\' || p[2] == '/')) ||
+  return (p.size() >= 3 && std::isalpha(static_cast<unsigned char>(p[0])) && p[1] == ':' &&
+          (p[2] == '\\' || p[2] == '/')) ||
          p.rfind("\\\\", 0) == 0;
 }
 
@@ -107,7 +108,8 @@ void check_options(const UdacityOptions& o) {
   if (o.camera != "center" && o.camera != "left" && o.camera != "right")
     throw InputError("", 0, "--camera", "expected center, left or right, found " + describe_field(o.camera));
   if (!std::isfinite(o.steering_scale_deg) || o.steering_scale_deg == 0)
-    throw InputError("", 0, "--steering-scale", "expected a non-zero number of degrees, found " + shortest(o.steering_scale_deg));
+    throw InputError("", 0, "--steering-scale",
+                     "expected a non-zero number of degrees, found " + shortest(o.steering_scale_deg));
   if (!(o.fallback_fps > 0) || !std::isfinite(o.fallback_fps))
     throw InputError("", 0, "--fps", "expected a frame rate > 0, found " + shortest(o.fallback_fps));
 }
@@ -119,7 +121,7 @@ struct LogLayout {
   bool has_header = false;
   std::size_t header_fields = 7;  // for messages
   int c_cam = 0, c_steer = 3, c_speed = 6;
-  std::string cam_field;          // the camera column for messages
+  std::string cam_field;  // the camera column for messages
 };
 
 // Reads the first row (a header, or the first data row) and refuses a file that is neither.
@@ -134,14 +136,14 @@ LogLayout read_layout(const TableReader& in, const UdacityOptions& o, const std:
     l.c_cam = find_column(row0, {o.camera});
     l.c_steer = find_column(row0, {"steering"});
     l.c_speed = find_column(row0, {"speed"});
-    const std::string missing =
-        missing_columns({{l.c_cam, o.camera}, {l.c_steer, "steering"}, {l.c_speed, "speed"}});
+    const std::string missing = missing_columns({{l.c_cam, o.camera}, {l.c_steer, "steering"}, {l.c_speed, "speed"}});
     if (!missing.empty())
       refuse_header(path, first_line, "a header 'center,left,right,steering,throttle,brake,speed' (or none)", row0, ',',
                     missing, "udacity");
   } else if (row0.size() < 7) {
-    std::string msg = "expected 7 fields (center,left,right,steering,throttle,brake,speed) separated by ',' or ', ', found " +
-                      std::to_string(row0.size());
+    std::string msg =
+        "expected 7 fields (center,left,right,steering,throttle,brake,speed) separated by ',' or ', ', found " +
+        std::to_string(row0.size());
     const std::string& head = in.head();
     std::string sep = other_separator(head.substr(0, head.find('\n')), ',');
     if (!sep.empty()) msg += "; the fields seem separated by " + sep;
@@ -150,8 +152,9 @@ LogLayout read_layout(const TableReader& in, const UdacityOptions& o, const std:
     throw InputError(path, first_line, "", msg);
   } else if (!parse_double(row0[3])) {
     // Neither our header nor a data row (its 4th field is no steering value): another kind of table.
-    refuse_header(path, first_line, "a header 'center,left,right,steering,throttle,brake,speed' or rows of those 7 fields",
-                  row0, ',', "center, steering, speed", "udacity");
+    refuse_header(path, first_line,
+                  "a header 'center,left,right,steering,throttle,brake,speed' or rows of those 7 fields", row0, ',',
+                  "center, steering, speed", "udacity");
   }
   l.cam_field = l.has_header ? o.camera : o.camera + " (column " + std::to_string(l.c_cam + 1) + ")";
   return l;
@@ -180,10 +183,10 @@ std::vector<LogRow> read_log_rows(TableReader& in, const LogLayout& l, const Uda
     }
     auto steering = parse_double(rows.field(l.c_steer));
     if (!steering || !std::isfinite(*steering) || *steering < -1 || *steering > 1) {
-      rows.error(kColumns[3],
-                 std::string(steering && std::isfinite(*steering) ? "expected a value in [-1,1] (the simulator's normalised steering)"
-                                                                  : "expected a finite number in [-1,1]") +
-                     ", found " + describe_field(rows.field(l.c_steer)));
+      rows.error(kColumns[3], std::string(steering && std::isfinite(*steering)
+                                              ? "expected a value in [-1,1] (the simulator's normalised steering)"
+                                              : "expected a finite number in [-1,1]") +
+                                  ", found " + describe_field(rows.field(l.c_steer)));
       continue;
     }
     auto speed = parse_double(rows.field(l.c_speed));
@@ -197,7 +200,8 @@ std::vector<LogRow> read_log_rows(TableReader& in, const LogLayout& l, const Uda
   }
   rows.throw_if_errors();
   if (log_rows.empty())
-    throw InputError(in.path(), 0, "", "expected at least one data row, found " + std::string(l.has_header ? "only the header" : "none"));
+    throw InputError(in.path(), 0, "",
+                     "expected at least one data row, found " + std::string(l.has_header ? "only the header" : "none"));
   return log_rows;
 }
 
@@ -210,8 +214,8 @@ struct Images {
 
 // Resolves every row's image and reads its header (kind and size) without decoding it; refuses
 // missing or unreadable images unless --skip-missing, and images that differ from the first.
-Images check_images(std::vector<LogRow>& log_rows, const LogLayout& l, const UdacityOptions& o,
-                    const fs::path& log_dir, ImportReport& report) {
+Images check_images(std::vector<LogRow>& log_rows, const LogLayout& l, const UdacityOptions& o, const fs::path& log_dir,
+                    ImportReport& report) {
   const std::string path = o.log.string();
   Images im;
   std::vector<std::string> missing, unreadable;
@@ -244,17 +248,24 @@ Images check_images(std::vector<LogRow>& log_rows, const LogLayout& l, const Uda
   if (!o.skip_missing && (missing_total || unreadable_total)) {
     Problems p;
     if (missing_total)
-      p.error(path, 0, cam_field, "expected every " + o.camera + " image, found " + std::to_string(missing_total) + " of " +
-                                      std::to_string(log_rows.size()) + " missing: " + names_list(missing, missing_total) +
-                                      " (looked relative to " + log_dir.string() + " and in its IMG/; --skip-missing imports the rest)");
+      p.error(path, 0, cam_field,
+              "expected every " + o.camera + " image, found " + std::to_string(missing_total) + " of " +
+                  std::to_string(log_rows.size()) + " missing: " + names_list(missing, missing_total) +
+                  " (looked relative to " + log_dir.string() + " and in its IMG/; --skip-missing imports the rest)");
     if (unreadable_total)
-      p.error(path, 0, cam_field, "expected JPEG or PNG images, found " + std::to_string(unreadable_total) +
-                                      " unreadable: " + names_list(unreadable, unreadable_total) + " (--skip-missing imports the rest)");
+      p.error(path, 0, cam_field,
+              "expected JPEG or PNG images, found " + std::to_string(unreadable_total) +
+                  " unreadable: " + names_list(unreadable, unreadable_total) + " (--skip-missing imports the rest)");
     throw InputError(p);
   }
-  if (im.kept.empty()) throw InputError(path, 0, cam_field, "expected at least one " + o.camera + " image, found none that can be read");
-  if (missing_total) report.notes.push_back("skipped " + std::to_string(missing_total) + " rows whose image is missing: " + names_list(missing, missing_total));
-  if (unreadable_total) report.notes.push_back("skipped " + std::to_string(unreadable_total) + " rows whose image is unreadable: " + names_list(unreadable, unreadable_total));
+  if (im.kept.empty())
+    throw InputError(path, 0, cam_field, "expected at least one " + o.camera + " image, found none that can be read");
+  if (missing_total)
+    report.notes.push_back("skipped " + std::to_string(missing_total) +
+                           " rows whose image is missing: " + names_list(missing, missing_total));
+  if (unreadable_total)
+    report.notes.push_back("skipped " + std::to_string(unreadable_total) +
+                           " rows whose image is unreadable: " + names_list(unreadable, unreadable_total));
 
   const ImageHeader first = im.headers.front();
   std::vector<std::string> differ;
@@ -263,14 +274,15 @@ Images check_images(std::vector<LogRow>& log_rows, const LogLayout& l, const Uda
     const ImageHeader& h = im.headers[i];
     if (h.kind == first.kind && h.width == first.width && h.height == first.height) continue;
     if (differ.size() < 5)
-      differ.push_back(im.kept[i].path_as_written + " (" + std::to_string(h.width) + "x" + std::to_string(h.height) + " " +
-                       to_string(h.kind) + ", line " + std::to_string(im.kept[i].line) + ")");
+      differ.push_back(im.kept[i].path_as_written + " (" + std::to_string(h.width) + "x" + std::to_string(h.height) +
+                       " " + to_string(h.kind) + ", line " + std::to_string(im.kept[i].line) + ")");
     ++differ_total;
   }
   if (differ_total)
-    throw InputError(path, 0, cam_field, "expected every image " + std::to_string(first.width) + "x" + std::to_string(first.height) +
-                                             " " + to_string(first.kind) + " like the first (" + im.kept.front().path_as_written +
-                                             "), found " + std::to_string(differ_total) + " that differ: " + names_list(differ, differ_total));
+    throw InputError(path, 0, cam_field,
+                     "expected every image " + std::to_string(first.width) + "x" + std::to_string(first.height) + " " +
+                         to_string(first.kind) + " like the first (" + im.kept.front().path_as_written + "), found " +
+                         std::to_string(differ_total) + " that differ: " + names_list(differ, differ_total));
   return im;
 }
 
@@ -282,11 +294,15 @@ std::vector<double> frame_times(const std::vector<LogRow>& kept, const UdacityOp
   time_problem.clear();
   for (std::size_t i = 0; i < kept.size() && time_problem.empty(); ++i) {
     auto t = udacity_name_time_ms(kept[i].path_as_written);
-    if (!t) time_problem = "'" + basename_of(kept[i].path_as_written) + "' (line " + std::to_string(kept[i].line) + ") has no timestamp in its name";
+    if (!t)
+      time_problem = "'" + basename_of(kept[i].path_as_written) + "' (line " + std::to_string(kept[i].line) +
+                     ") has no timestamp in its name";
     else if (i > 0 && !(*t > name_ms[i - 1]))
       time_problem = "the names' times do not increase at line " + std::to_string(kept[i].line) + " ('" +
-                     basename_of(kept[i].path_as_written) + "' after '" + basename_of(kept[i - 1].path_as_written) + "')";
-    else name_ms[i] = *t;
+                     basename_of(kept[i].path_as_written) + "' after '" + basename_of(kept[i - 1].path_as_written) +
+                     "')";
+    else
+      name_ms[i] = *t;
   }
   std::vector<double> times(kept.size());
   if (time_problem.empty()) {
@@ -295,13 +311,16 @@ std::vector<double> frame_times(const std::vector<LogRow>& kept, const UdacityOp
                                  " = t 0); t = name time - first name time");
   } else {
     for (std::size_t i = 0; i < kept.size(); ++i) times[i] = static_cast<double>(kept[i].ordinal) / o.fallback_fps;
-    report.notes.push_back("frame times: " + time_problem + ", so t = row / " + shortest(o.fallback_fps) + " fps (--fps)");
+    report.notes.push_back("frame times: " + time_problem + ", so t = row / " + shortest(o.fallback_fps) +
+                           " fps (--fps)");
     report.conversions.push_back("time: t = data row / " + shortest(o.fallback_fps) + " fps (fallback)");
   }
   std::vector<double> steps;
   for (std::size_t i = 1; i < times.size(); ++i)  // from the integer ms when the names gave them: exact steps
-    steps.push_back(time_problem.empty() ? static_cast<double>(name_ms[i] - name_ms[i - 1]) / 1000.0 : times[i] - times[i - 1]);
-  report.rate_hz = times.size() > 1 ? static_cast<double>(times.size() - 1) / (times.back() - times.front()) : o.fallback_fps;
+    steps.push_back(time_problem.empty() ? static_cast<double>(name_ms[i] - name_ms[i - 1]) / 1000.0
+                                         : times[i] - times[i - 1]);
+  report.rate_hz =
+      times.size() > 1 ? static_cast<double>(times.size() - 1) / (times.back() - times.front()) : o.fallback_fps;
   if (!steps.empty()) {
     auto mid = steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2);
     std::nth_element(steps.begin(), mid, steps.end());
@@ -325,18 +344,20 @@ long write_drive(const Images& im, const std::vector<double>& times, const std::
   meta.height = first.height;
   meta.frames = first.kind;
   std::error_code ec;
-  meta.extra["import"] = {{"from", "udacity"},
-                          {"log", fs::absolute(o.log, ec).lexically_normal().string()},
-                          {"camera", o.camera},
-                          {"steering_scale_deg", o.steering_scale_deg},
-                          {"frame_times", time_problem.empty() ? "image names" : "row / " + shortest(o.fallback_fps) + " fps"},
-                          {"rows_read", report.rows_read},
-                          {"rows_rejected", report.rejected.total()}};
+  meta.extra["import"] = {
+      {"from", "udacity"},
+      {"log", fs::absolute(o.log, ec).lexically_normal().string()},
+      {"camera", o.camera},
+      {"steering_scale_deg", o.steering_scale_deg},
+      {"frame_times", time_problem.empty() ? "image names" : "row / " + shortest(o.fallback_fps) + " fps"},
+      {"rows_read", report.rows_read},
+      {"rows_rejected", report.rejected.total()}};
   // --force replaces a drive's files, but never the user's labels: those are moved away by hand.
   for (const char* labels : {"labels.json", "labels.journal"})
     if (fs::exists(o.out / labels, ec) && fs::file_size(o.out / labels, ec) > 0)
-      throw InputError((o.out / labels).string(), 0, "",
-                       "the folder holds a drive with labels, which --force would delete; move them away or choose another --out");
+      throw InputError(
+          (o.out / labels).string(), 0, "",
+          "the folder holds a drive with labels, which --force would delete; move them away or choose another --out");
   DriveWriter writer(o.out, meta, o.force);
   writer.set_recovery_column(false);
   long linked = 0;
@@ -361,7 +382,8 @@ ImportReport import_udacity(const UdacityOptions& o) {
   report.input = o.log.string();
   report.drive = o.out.string();
   check_options(o);
-  const std::string expected = "rows 'center,left,right,steering,throttle,brake,speed' (fields separated by ',' or ', ')";
+  const std::string expected =
+      "rows 'center,left,right,steering,throttle,brake,speed' (fields separated by ',' or ', ')";
   TableReader in(o.log.string());
   start_table(in, expected);
   const LogLayout layout = read_layout(in, o, o.log.string());
@@ -374,16 +396,21 @@ ImportReport import_udacity(const UdacityOptions& o) {
   report.written = static_cast<long>(im.kept.size());
 
   const ImageHeader& first = im.headers.front();
-  report.conversions.insert(report.conversions.begin(),
-                            {std::string(layout.has_header ? "header found" : "no header: columns by position") + "; the " + o.camera + " camera",
-                             "steering: s * " + shortest(o.steering_scale_deg) + " = road-wheel degrees; the simulator's positive steering is to the right, as in gazedrop" +
-                                 (o.steering_scale_deg < 0 ? " (a negative --steering-scale flips it)" : " (sign kept)"),
-                             "speed: mph * 0.44704 = m/s"});
+  report.conversions.insert(
+      report.conversions.begin(),
+      {std::string(layout.has_header ? "header found" : "no header: columns by position") + "; the " + o.camera +
+           " camera",
+       "steering: s * " + shortest(o.steering_scale_deg) +
+           " = road-wheel degrees; the simulator's positive steering is to the right, as in gazedrop" +
+           (o.steering_scale_deg < 0 ? " (a negative --steering-scale flips it)" : " (sign kept)"),
+       "speed: mph * 0.44704 = m/s"});
   report.conversions.push_back("frames: " + std::to_string(im.kept.size()) + " " + to_string(first.kind) + " " +
-                               std::to_string(first.width) + "x" + std::to_string(first.height) + ", " + std::to_string(linked) +
-                               " hard-linked, " + std::to_string(static_cast<long>(im.kept.size()) - linked) + " copied");
+                               std::to_string(first.width) + "x" + std::to_string(first.height) + ", " +
+                               std::to_string(linked) + " hard-linked, " +
+                               std::to_string(static_cast<long>(im.kept.size()) - linked) + " copied");
   if (im.fell_back)
-    report.conversions.push_back("paths: " + std::to_string(im.fell_back) + " found as <logdir>/IMG/<basename> (foreign or moved absolute paths)");
+    report.conversions.push_back("paths: " + std::to_string(im.fell_back) +
+                                 " found as <logdir>/IMG/<basename> (foreign or moved absolute paths)");
   return report;
 }
 

@@ -22,9 +22,9 @@ struct UdacityOptions {
   std::filesystem::path log, out;
   std::string camera = "center";  // center | left | right
   double steering_scale_deg = 25;
-  bool skip_missing = false;      // drop rows whose image is missing or unreadable instead of refusing
-  bool force = false;             // replace the drive in a non-empty --out folder
-  double fallback_fps = 10;       // frame rate when the names carry no usable timestamps
+  bool skip_missing = false;  // drop rows whose image is missing or unreadable instead of refusing
+  bool force = false;         // replace the drive in a non-empty --out folder
+  double fallback_fps = 10;   // frame rate when the names carry no usable timestamps
   std::string track = "udacity";
 };
 

@@ -15,7 +15,8 @@ std::vector<FramePrediction> drive_predictions(const Drive& drive, const Segment
   for (std::size_t i = 0; i < missing.size(); ++i) all[static_cast<std::size_t>(missing[i])] = got[i];
   if (write_cache && !(cancel && *cancel)) {
     std::string note;
-    if (!save_prediction_cache(drive.path(), cache_key, all, &note)) problems.warning(drive.path().string(), 0, "", note);
+    if (!save_prediction_cache(drive.path(), cache_key, all, &note))
+      problems.warning(drive.path().string(), 0, "", note);
   }
   return all;
 }

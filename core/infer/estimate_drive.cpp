@@ -6,8 +6,8 @@ EstimatedGazeMaps estimate_drive_gaze(const Drive& drive, nn::GazeEstimator& est
                                       const std::function<void(long)>& progress, const std::atomic<bool>* cancel,
                                       int batch) {
   const nn::GazeNetConfig& c = estimator.info().config;
-  EstimatedGazeMaps out(estimator.identity(), std::filesystem::path(estimator.path()).filename().string(), drive, c.width,
-                        c.height);
+  EstimatedGazeMaps out(estimator.identity(), std::filesystem::path(estimator.path()).filename().string(), drive,
+                        c.width, c.height);
   if (!drive.has_images()) return out;
   std::vector<cv::Mat> frames, maps;
   std::vector<long> index;

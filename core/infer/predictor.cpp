@@ -12,7 +12,9 @@ Predictor::Predictor(nn::DrivingModel model, PredictionSettings settings, Estima
   if (model_.overtake) model_.overtake->set_pool(pool_);
 }
 
-GazeProvider Predictor::gaze_provider() const { return GazeProvider(gaze_variant(), model_.info.input, {}, estimated_); }
+GazeProvider Predictor::gaze_provider() const {
+  return GazeProvider(gaze_variant(), model_.info.input, {}, estimated_);
+}
 
 void Predictor::predict_prepared(const PreparedFrames& frames, std::span<const std::size_t> indices,
                                  std::span<FramePrediction> out, const std::atomic<bool>* cancel) {

@@ -10,18 +10,18 @@
 #include <span>
 #include <vector>
 
-#include "core/nn/driving_model.hpp"
 #include "core/input/frame_set.hpp"
+#include "core/nn/driving_model.hpp"
 
 namespace gd {
 
 struct FramePrediction {
-  float deterministic = NAN;  // deg
-  int network = -1;           // 0 follow, 1 overtake (the network that predicted, after fallback)
+  float deterministic = NAN;          // deg
+  int network = -1;                   // 0 follow, 1 overtake (the network that predicted, after fallback)
   float mc_mean = NAN, mc_var = NAN;  // deg, deg^2
   int mc_passes = 0;
-  float drop_rate = NAN;      // expected 1 - mean(K), averaged over the two dropout layers
-  bool gaze_fallback = false; // the frame had no gaze of the variant's kind: the centre blob stood in
+  float drop_rate = NAN;       // expected 1 - mean(K), averaged over the two dropout layers
+  bool gaze_fallback = false;  // the frame had no gaze of the variant's kind: the centre blob stood in
   bool known() const { return !std::isnan(deterministic); }
 };
 
@@ -46,12 +46,13 @@ class Predictor {
   GazeProvider gaze_provider() const;
 
   // Predicts prepared frames (their refs say the network). out[i] belongs to indices[i].
-  void predict_prepared(const PreparedFrames& frames, std::span<const std::size_t> indices, std::span<FramePrediction> out,
-                        const std::atomic<bool>* cancel = nullptr);
+  void predict_prepared(const PreparedFrames& frames, std::span<const std::size_t> indices,
+                        std::span<FramePrediction> out, const std::atomic<bool>* cancel = nullptr);
   // Prepares and predicts frames of one drive; frames that cannot be decoded stay unknown and are
   // reported in `problems`.
-  std::vector<FramePrediction> predict_frames(const Drive& drive, const Segments& segments, std::span<const long> frames,
-                                              Problems& problems, const std::atomic<bool>* cancel = nullptr);
+  std::vector<FramePrediction> predict_frames(const Drive& drive, const Segments& segments,
+                                              std::span<const long> frames, Problems& problems,
+                                              const std::atomic<bool>* cancel = nullptr);
 
  private:
   nn::ThreadPool pool_;

@@ -22,7 +22,9 @@ struct Record {  // one frame, as stored (little-endian floats and ints)
 };
 static_assert(sizeof(Record) == 32);
 
-fs::path cache_path(const fs::path& dir, const std::string& key) { return dir / ".gazedrop" / ("predictions-" + key + ".bin"); }
+fs::path cache_path(const fs::path& dir, const std::string& key) {
+  return dir / ".gazedrop" / ("predictions-" + key + ".bin");
+}
 
 }  // namespace
 
@@ -32,8 +34,17 @@ std::string model_identity(const fs::path& model) {
   return content_identity(nn::read_model_file_bytes(model));
 }
 
-std::string prediction_cache_key(const std::string& model_id, const std::string& label_hash, int passes, nn::DropoutVariant gaze) {
-  return Fnv64().add(model_id).add("|").add(label_hash).add("|").add(std::to_string(passes)).add("|").add(std::string(nn::to_string(gaze))).hex();
+std::string prediction_cache_key(const std::string& model_id, const std::string& label_hash, int passes,
+                                 nn::DropoutVariant gaze) {
+  return Fnv64()
+      .add(model_id)
+      .add("|")
+      .add(label_hash)
+      .add("|")
+      .add(std::to_string(passes))
+      .add("|")
+      .add(std::string(nn::to_string(gaze)))
+      .hex();
 }
 
 std::vector<FramePrediction> load_prediction_cache(const fs::path& dir, const std::string& key, long frames) {
@@ -73,7 +84,8 @@ std::vector<FramePrediction> load_prediction_cache(const fs::path& dir, const st
   return out;
 }
 
-bool save_prediction_cache(const fs::path& dir, const std::string& key, std::span<const FramePrediction> results, std::string* note) {
+bool save_prediction_cache(const fs::path& dir, const std::string& key, std::span<const FramePrediction> results,
+                           std::string* note) {
   fs::path folder = dir / ".gazedrop";
   std::error_code ec;
   fs::create_directories(folder, ec);

@@ -9,9 +9,9 @@
 namespace gd {
 
 struct AugmentRanges {
-  float contrast = 0.3f;    // factor in [1 - c, 1 + c] around mid-gray
-  float brightness = 0.15f; // offset in [-b, b] of the unit range
-  float gamma = 0.3f;       // exponent in [1 - g, 1 + g]
+  float contrast = 0.3f;     // factor in [1 - c, 1 + c] around mid-gray
+  float brightness = 0.15f;  // offset in [-b, b] of the unit range
+  float gamma = 0.3f;        // exponent in [1 - g, 1 + g]
 };
 
 struct AugmentParams {

@@ -26,12 +26,15 @@ nn::PilotNetBatch BatchBuilder::build(std::span<const std::size_t> indices, cons
   for (int b = 0; b < n; ++b) {
     const std::size_t i = indices[static_cast<std::size_t>(b)];
     float* img = images_.data() + static_cast<std::size_t>(b) * in;
-    if (augment) augment_into(frames_.image(i), in, draw_augment(*augment, seed, epoch, i), frames_.spec(), scratch_.data(), img);
-    else nn::normalise_pixels(frames_.image(i), in, frames_.spec(), img);
+    if (augment)
+      augment_into(frames_.image(i), in, draw_augment(*augment, seed, epoch, i), frames_.spec(), scratch_.data(), img);
+    else
+      nn::normalise_pixels(frames_.image(i), in, frames_.spec(), img);
     float* keep1 = keep1_.data() + static_cast<std::size_t>(b) * k1;
     float* keep2 = keep2_.data() + static_cast<std::size_t>(b) * k2;
     if (const std::uint8_t* g = frames_.gaze(i)) {
-      cv::Mat(frames_.spec().map_height, frames_.spec().map_width, CV_8U, const_cast<std::uint8_t*>(g)).convertTo(gaze_, CV_32F);
+      cv::Mat(frames_.spec().map_height, frames_.spec().map_width, CV_8U, const_cast<std::uint8_t*>(g))
+          .convertTo(gaze_, CV_32F);
       nn::pilotnet_keep_maps(gaze_, dp_, keep1, keep2);
     } else {
       nn::pilotnet_constant_keep_maps(dp_, keep1, keep2);
@@ -48,7 +51,8 @@ float BatchBuilder::expected_drop_rate(int i) const {
   const std::size_t k1 = nn::PilotNet::keep1_shape.sample_size(), k2 = nn::PilotNet::keep2_shape.sample_size();
   const float* a = keep1_.data() + static_cast<std::size_t>(i) * k1;
   const float* b = keep2_.data() + static_cast<std::size_t>(i) * k2;
-  double m1 = std::accumulate(a, a + k1, 0.0) / static_cast<double>(k1), m2 = std::accumulate(b, b + k2, 0.0) / static_cast<double>(k2);
+  double m1 = std::accumulate(a, a + k1, 0.0) / static_cast<double>(k1),
+         m2 = std::accumulate(b, b + k2, 0.0) / static_cast<double>(k2);
   return static_cast<float>(1.0 - 0.5 * (m1 + m2));
 }
 

@@ -6,9 +6,9 @@
 #include <span>
 #include <vector>
 
-#include "core/nn/pilotnet.hpp"
 #include "core/input/augment.hpp"
 #include "core/input/frame_set.hpp"
+#include "core/nn/pilotnet.hpp"
 
 namespace gd {
 

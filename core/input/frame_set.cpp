@@ -8,7 +8,9 @@
 
 namespace gd {
 
-const char* to_string(SampleSplit s) { return s == SampleSplit::train ? "train" : s == SampleSplit::val ? "val" : "test"; }
+const char* to_string(SampleSplit s) {
+  return s == SampleSplit::train ? "train" : s == SampleSplit::val ? "val" : "test";
+}
 const char* to_string(NetworkKind n) { return n == NetworkKind::follow ? "follow" : "overtake"; }
 
 long excluded_frame_count(const std::vector<DriveInput>& drives) {
@@ -28,16 +30,20 @@ std::vector<FrameRef> enumerate_frames(const std::vector<DriveInput>& drives, co
   std::vector<bool> single(drives.size(), false);
   for (auto& [track, idx] : seen_tracks) {
     std::sort(idx.begin(), idx.end(), [&](int a, int b) {
-      return drives[static_cast<std::size_t>(a)].drive->folder_name() < drives[static_cast<std::size_t>(b)].drive->folder_name();
+      return drives[static_cast<std::size_t>(a)].drive->folder_name() <
+             drives[static_cast<std::size_t>(b)].drive->folder_name();
     });
-    if (idx.size() >= 2) held_out[static_cast<std::size_t>(idx.back())] = true;
-    else single[static_cast<std::size_t>(idx.front())] = true;
+    if (idx.size() >= 2)
+      held_out[static_cast<std::size_t>(idx.back())] = true;
+    else
+      single[static_cast<std::size_t>(idx.front())] = true;
   }
   std::vector<FrameRef> out;
   for (int i = 0; i < static_cast<int>(drives.size()); ++i) {
     const DriveInput& d = drives[static_cast<std::size_t>(i)];
     const long n = d.drive->frame_count();
-    const long val_start = single[static_cast<std::size_t>(i)] ? n - static_cast<long>(std::ceil(o.val_fraction * n)) : n;
+    const long val_start =
+        single[static_cast<std::size_t>(i)] ? n - static_cast<long>(std::ceil(o.val_fraction * n)) : n;
     for (long f = 0; f < n; ++f) {
       if (in_segment(d.segments, f, SegmentKind::exclude)) continue;
       const FrameRow& row = d.drive->frames()[static_cast<std::size_t>(f)];
@@ -47,9 +53,12 @@ std::vector<FrameRef> enumerate_frames(const std::vector<DriveInput>& drives, co
       r.steering = static_cast<float>(row.steering);
       r.recovery = row.recovery;
       r.network = in_segment(d.segments, f, SegmentKind::overtake) ? NetworkKind::overtake : NetworkKind::follow;
-      if (d.track_split == TrackSplit::unseen) r.split = SampleSplit::test;
-      else if (held_out[static_cast<std::size_t>(i)] || f >= val_start) r.split = SampleSplit::val;
-      else r.split = SampleSplit::train;
+      if (d.track_split == TrackSplit::unseen)
+        r.split = SampleSplit::test;
+      else if (held_out[static_cast<std::size_t>(i)] || f >= val_start)
+        r.split = SampleSplit::val;
+      else
+        r.split = SampleSplit::train;
       out.push_back(r);
     }
   }
@@ -73,7 +82,8 @@ void PreparedFrames::store_map(const cv::Mat& map, std::uint8_t* out) {
   map.convertTo(m8, CV_8U, mx > 0 ? 255.0 / mx : 0.0);
 }
 
-PreparedFrames PreparedFrames::single(const nn::InputSpec& spec, const cv::Mat& frame, const FrameGaze& gaze, FrameRef ref) {
+PreparedFrames PreparedFrames::single(const nn::InputSpec& spec, const cv::Mat& frame, const FrameGaze& gaze,
+                                      FrameRef ref) {
   PreparedFrames p;
   p.spec_ = spec;
   const cv::Mat img = nn::prepare_image(frame, spec);
@@ -88,7 +98,9 @@ PreparedFrames PreparedFrames::single(const nn::InputSpec& spec, const cv::Mat& 
   return p;
 }
 
-long PreparedFrames::fallback_count() const { return static_cast<long>(std::count(fallback_.begin(), fallback_.end(), true)); }
+long PreparedFrames::fallback_count() const {
+  return static_cast<long>(std::count(fallback_.begin(), fallback_.end(), true));
+}
 
 std::vector<std::size_t> PreparedFrames::select(SampleSplit split, NetworkKind network) const {
   std::vector<std::size_t> out;
@@ -97,9 +109,9 @@ std::vector<std::size_t> PreparedFrames::select(SampleSplit split, NetworkKind n
   return out;
 }
 
-PreparedFrames PreparedFrames::build(const std::vector<DriveInput>& drives, std::vector<FrameRef> refs, const nn::InputSpec& spec,
-                                     const GazeProvider& gaze, Problems& problems, const ProgressFn& progress,
-                                     const std::atomic<bool>* cancel, int threads) {
+PreparedFrames PreparedFrames::build(const std::vector<DriveInput>& drives, std::vector<FrameRef> refs,
+                                     const nn::InputSpec& spec, const GazeProvider& gaze, Problems& problems,
+                                     const ProgressFn& progress, const std::atomic<bool>* cancel, int threads) {
   PreparedFrames p;
   p.spec_ = spec;
   p.has_maps_ = gaze.variant() != nn::DropoutVariant::uniform;
@@ -151,9 +163,11 @@ PreparedFrames PreparedFrames::build(const std::vector<DriveInput>& drives, std:
     if (!ok[i]) continue;
     if (w != i) {
       refs[w] = refs[i];
-      std::copy_n(p.images_.begin() + static_cast<std::ptrdiff_t>(i * p.image_bytes()), p.image_bytes(), p.images_.begin() + static_cast<std::ptrdiff_t>(w * p.image_bytes()));
+      std::copy_n(p.images_.begin() + static_cast<std::ptrdiff_t>(i * p.image_bytes()), p.image_bytes(),
+                  p.images_.begin() + static_cast<std::ptrdiff_t>(w * p.image_bytes()));
       if (p.has_maps_)
-        std::copy_n(p.maps_.begin() + static_cast<std::ptrdiff_t>(i * p.map_bytes()), p.map_bytes(), p.maps_.begin() + static_cast<std::ptrdiff_t>(w * p.map_bytes()));
+        std::copy_n(p.maps_.begin() + static_cast<std::ptrdiff_t>(i * p.map_bytes()), p.map_bytes(),
+                    p.maps_.begin() + static_cast<std::ptrdiff_t>(w * p.map_bytes()));
     }
     p.fallback_.push_back(fallback[i]);
     ++w;

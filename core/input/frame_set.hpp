@@ -13,9 +13,9 @@
 
 #include "core/drive/dataset.hpp"
 #include "core/drive/drive.hpp"
+#include "core/input/gaze_provider.hpp"
 #include "core/labels/segments.hpp"
 #include "core/nn/input_spec.hpp"
-#include "core/input/gaze_provider.hpp"
 
 namespace gd {
 
@@ -60,9 +60,10 @@ class PreparedFrames {
   // A gaze map stored as the network reads it: 8-bit, scaled so that its maximum is 255.
   static void store_map(const cv::Mat& map, std::uint8_t* out);
   using ProgressFn = std::function<void(long done, long total)>;
-  static PreparedFrames build(const std::vector<DriveInput>& drives, std::vector<FrameRef> refs, const nn::InputSpec& spec,
-                              const GazeProvider& gaze, Problems& problems, const ProgressFn& progress = nullptr,
-                              const std::atomic<bool>* cancel = nullptr, int threads = 2);
+  static PreparedFrames build(const std::vector<DriveInput>& drives, std::vector<FrameRef> refs,
+                              const nn::InputSpec& spec, const GazeProvider& gaze, Problems& problems,
+                              const ProgressFn& progress = nullptr, const std::atomic<bool>* cancel = nullptr,
+                              int threads = 2);
   // One frame outside any drive (closed-loop driving): `frame` is 8-bit gray or BGR at full size,
   // `gaze` its map for the variant (empty map: constant G).
   static PreparedFrames single(const nn::InputSpec& spec, const cv::Mat& frame, const FrameGaze& gaze, FrameRef ref);

@@ -10,7 +10,8 @@
 
 namespace gd {
 
-EstimatedMapFn estimated_map_fn(std::optional<std::string> model_identity, std::optional<std::filesystem::path> gaze_model) {
+EstimatedMapFn estimated_map_fn(std::optional<std::string> model_identity,
+                                std::optional<std::filesystem::path> gaze_model) {
   auto shared = std::make_shared<SharedEstimatedGaze>(std::move(model_identity), std::move(gaze_model));
   return [shared](const Drive& drive, long frame) { return shared->map(drive, frame); };
 }
@@ -21,7 +22,8 @@ static int work_height(int w, int h) {
   return std::max(1, static_cast<int>(std::lround(kGazeWorkWidth * static_cast<double>(h) / w)));
 }
 
-GazeProvider::GazeProvider(DropoutVariant variant, nn::InputSpec spec, GazeMapSettings settings, EstimatedMapFn estimated)
+GazeProvider::GazeProvider(DropoutVariant variant, nn::InputSpec spec, GazeMapSettings settings,
+                           EstimatedMapFn estimated)
     : variant_(variant), spec_(spec), settings_(settings), estimated_(std::move(estimated)) {}
 
 FrameGaze GazeProvider::through_crop(const cv::Mat& full_frame_map, int wh) const {
@@ -38,13 +40,17 @@ FrameGaze GazeProvider::through_crop(const cv::Mat& full_frame_map, int wh) cons
 FrameGaze GazeProvider::for_frame(const Drive& drive, long frame) const {
   const int wh = work_height(drive.meta().width, drive.meta().height);
   switch (variant_) {
-    case DropoutVariant::uniform: return {};
-    case DropoutVariant::blob: return {nn::crop_map(center_blob(kGazeWorkWidth, wh), spec_), false};
-    case DropoutVariant::real: return through_crop(real_gaze_map(drive, frame, kGazeWorkWidth, wh, settings_).map, wh);
+    case DropoutVariant::uniform:
+      return {};
+    case DropoutVariant::blob:
+      return {nn::crop_map(center_blob(kGazeWorkWidth, wh), spec_), false};
+    case DropoutVariant::real:
+      return through_crop(real_gaze_map(drive, frame, kGazeWorkWidth, wh, settings_).map, wh);
     case DropoutVariant::estimated:
       if (!estimated_)
-        throw InputError(drive.path().string(), 0, "",
-                         "the estimated variant needs estimated gaze maps: run `gazedrop gaze estimate` with a gaze model first");
+        throw InputError(
+            drive.path().string(), 0, "",
+            "the estimated variant needs estimated gaze maps: run `gazedrop gaze estimate` with a gaze model first");
       return through_crop(estimated_(drive, frame), wh);
   }
   return {};
@@ -53,8 +59,10 @@ FrameGaze GazeProvider::for_frame(const Drive& drive, long frame) const {
 FrameGaze GazeProvider::for_image(int frame_width, int frame_height, const ImageSources& sources) const {
   const int wh = work_height(frame_width, frame_height);
   switch (variant_) {
-    case DropoutVariant::uniform: return {};
-    case DropoutVariant::blob: return {nn::crop_map(center_blob(kGazeWorkWidth, wh), spec_), false};
+    case DropoutVariant::uniform:
+      return {};
+    case DropoutVariant::blob:
+      return {nn::crop_map(center_blob(kGazeWorkWidth, wh), spec_), false};
     case DropoutVariant::real: {
       if (!sources.samples) return through_crop({}, wh);
       const auto points = gaze_points_in_window(*sources.samples, sources.t, settings_.window_s);
@@ -68,8 +76,8 @@ FrameGaze GazeProvider::for_image(int frame_width, int frame_height, const Image
   return {};
 }
 
-EstimatedMaps estimated_maps_for(const std::filesystem::path& dataset, const std::optional<std::filesystem::path>& gaze_model,
-                                 bool seen_only) {
+EstimatedMaps estimated_maps_for(const std::filesystem::path& dataset,
+                                 const std::optional<std::filesystem::path>& gaze_model, bool seen_only) {
   namespace fs = std::filesystem;
   std::vector<fs::path> dirs;
   if (gaze_model) require_usable_gaze_model(*gaze_model, "--gaze-model");
@@ -108,8 +116,9 @@ EstimatedMaps estimated_maps_for(const std::filesystem::path& dataset, const std
     if (!read_estimated_gaze_cache(d, out.identity)) ++uncached;
   }
   if (uncached > 0)
-    out.note = std::to_string(uncached) + " of " + std::to_string(dirs.size()) + " drives have no cached maps of gaze model " +
-               model->string() + ": computing them from the model (`gazedrop gaze estimate` caches them)";
+    out.note = std::to_string(uncached) + " of " + std::to_string(dirs.size()) +
+               " drives have no cached maps of gaze model " + model->string() +
+               ": computing them from the model (`gazedrop gaze estimate` caches them)";
   out.fn = estimated_map_fn(std::nullopt, *model);
   return out;
 }

@@ -2,11 +2,9 @@
 // (a constant: no map), real (the recorded gaze), estimated (the gaze network's output), blob (a
 // centre Gaussian). Every map comes out through the same crop as the image (core/nn/input_spec.hpp).
 #pragma once
-#include <functional>
-
-#include <opencv2/core.hpp>
-
 #include <filesystem>
+#include <functional>
+#include <opencv2/core.hpp>
 #include <optional>
 #include <string>
 
@@ -44,8 +42,8 @@ struct EstimatedMaps {
   EstimatedMapFn fn;
   std::string note;  // how many drives have no cached maps of the model (so they are computed), or ""
 };
-EstimatedMaps estimated_maps_for(const std::filesystem::path& dataset, const std::optional<std::filesystem::path>& gaze_model,
-                                 bool seen_only);
+EstimatedMaps estimated_maps_for(const std::filesystem::path& dataset,
+                                 const std::optional<std::filesystem::path>& gaze_model, bool seen_only);
 
 class GazeProvider {
  public:

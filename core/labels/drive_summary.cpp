@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-
 #include <nlohmann/json.hpp>
 
 namespace gd {
@@ -38,7 +37,10 @@ DriveSummary summarize(const Drive& d, const Segments& segments, double window) 
   bool have_valid = false;
   for (const auto& r : rows) {
     while (lo < g.size() && g[lo].t <= r.t) {
-      if (g[lo].valid) { last_valid = lo; have_valid = true; }
+      if (g[lo].valid) {
+        last_valid = lo;
+        have_valid = true;
+      }
       ++lo;
     }
     if (have_valid && g[last_valid].t >= r.t - window) ++covered;
@@ -48,8 +50,13 @@ DriveSummary summarize(const Drive& d, const Segments& segments, double window) 
     s.gaze_coverage = static_cast<double>(std::max(covered, s.recorded_gaze_maps)) / static_cast<double>(s.frames);
 
   for (const auto& seg : segments) {
-    if (seg.kind == SegmentKind::overtake) { ++s.overtake_segments; s.overtake_frames += seg.length(); }
-    else { ++s.exclude_segments; s.exclude_frames += seg.length(); }
+    if (seg.kind == SegmentKind::overtake) {
+      ++s.overtake_segments;
+      s.overtake_frames += seg.length();
+    } else {
+      ++s.exclude_segments;
+      s.exclude_frames += seg.length();
+    }
   }
   return s;
 }
@@ -61,10 +68,15 @@ nlohmann::json to_json(const DriveSummary& s) {
           {"steering_deg", {{"min", s.steering_min}, {"max", s.steering_max}, {"mean_abs", s.steering_mean_abs}}},
           {"speed_mps", {{"min", s.speed_min}, {"max", s.speed_max}}},
           {"recovery_frames", s.recovery_frames},
-          {"gaze", {{"samples", s.gaze_samples}, {"valid", s.gaze_valid}, {"rate_hz", s.gaze_rate_hz},
-                    {"coverage", s.gaze_coverage}, {"recorded_maps", s.recorded_gaze_maps}}},
-          {"segments", {{"overtake", {{"count", s.overtake_segments}, {"frames", s.overtake_frames}}},
-                        {"exclude", {{"count", s.exclude_segments}, {"frames", s.exclude_frames}}}}}};
+          {"gaze",
+           {{"samples", s.gaze_samples},
+            {"valid", s.gaze_valid},
+            {"rate_hz", s.gaze_rate_hz},
+            {"coverage", s.gaze_coverage},
+            {"recorded_maps", s.recorded_gaze_maps}}},
+          {"segments",
+           {{"overtake", {{"count", s.overtake_segments}, {"frames", s.overtake_frames}}},
+            {"exclude", {{"count", s.exclude_segments}, {"frames", s.exclude_frames}}}}}};
 }
 
 }  // namespace gd

@@ -1,8 +1,7 @@
 // The numbers `gazedrop info` shows for a drive: size, steering range, gaze coverage, segments.
 #pragma once
-#include <string>
-
 #include <nlohmann/json_fwd.hpp>
+#include <string>
 
 #include "core/drive/drive.hpp"
 #include "core/labels/segments.hpp"
@@ -16,8 +15,8 @@ struct DriveSummary {
   double speed_min = 0, speed_max = 0;
   long recovery_frames = 0;
   long gaze_samples = 0, gaze_valid = 0;
-  double gaze_rate_hz = 0;        // measured from the samples' times
-  double gaze_coverage = 0;       // fraction of frames with a valid sample in the window before them
+  double gaze_rate_hz = 0;   // measured from the samples' times
+  double gaze_coverage = 0;  // fraction of frames with a valid sample in the window before them
   long recorded_gaze_maps = 0;
   long overtake_segments = 0, overtake_frames = 0, exclude_segments = 0, exclude_frames = 0;
 };

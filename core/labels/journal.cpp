@@ -3,9 +3,8 @@
 #include <fcntl.h>
 #include <unistd.h>
 
-#include <optional>
-
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "core/util/csv.hpp"
 #include "core/util/fs.hpp"
@@ -60,8 +59,9 @@ JournalContents read_journal(const fs::path& path, Problems& problems) {
         continue;
       }
       if (j)
-        problems.warning(file, line, "header", "expected {\"format\": \"gazedrop-journal/1\", \"generation\": G}, found " +
-                                                   describe_field(l.substr(0, 60)));
+        problems.warning(file, line, "header",
+                         "expected {\"format\": \"gazedrop-journal/1\", \"generation\": G}, found " +
+                             describe_field(l.substr(0, 60)));
       // Without its header the journal extends no known generation: nothing in it can be replayed.
       c.generation = -1;
       c.corrupt = true;
@@ -71,16 +71,22 @@ JournalContents read_journal(const fs::path& path, Problems& problems) {
     bool ok = j.has_value();
     if (ok) {
       try {
-        if (!j->contains("seq") || !(*j)["seq"].is_number_integer()) throw std::invalid_argument("seq: expected an integer");
+        if (!j->contains("seq") || !(*j)["seq"].is_number_integer())
+          throw std::invalid_argument("seq: expected an integer");
         long seq = (*j)["seq"].get<long>();
         // Far above any session's edits, and far enough below LONG_MAX that seq + 1 cannot overflow.
-        if (seq > kMaxSeq) throw std::invalid_argument("seq: expected at most " + std::to_string(kMaxSeq) + ", found " + std::to_string(seq));
+        if (seq > kMaxSeq)
+          throw std::invalid_argument("seq: expected at most " + std::to_string(kMaxSeq) + ", found " +
+                                      std::to_string(seq));
         LabelEdit e = LabelEdit::from_json(*j);
         if (seq < expected_seq) {
-          problems.warning(file, line, "seq", "expected " + std::to_string(expected_seq) + ", found " + std::to_string(seq) + " (a repeated entry, skipped)");
+          problems.warning(file, line, "seq",
+                           "expected " + std::to_string(expected_seq) + ", found " + std::to_string(seq) +
+                               " (a repeated entry, skipped)");
         } else {
           if (seq != expected_seq && c.bad_lines.empty())
-            problems.warning(file, line, "seq", "expected " + std::to_string(expected_seq) + ", found " + std::to_string(seq));
+            problems.warning(file, line, "seq",
+                             "expected " + std::to_string(expected_seq) + ", found " + std::to_string(seq));
           c.entries.push_back({seq, line, std::move(e)});
           expected_seq = seq + 1;
         }
@@ -165,7 +171,8 @@ void JournalWriter::append(long seq, const LabelEdit& edit) {
     // Cut a partial line off so that the journal stays whole.
     if (w > 0) {
       off_t end = ::lseek(fd_, 0, SEEK_END);
-      if (end >= w && ::ftruncate(fd_, end - w) != 0) {}
+      if (end >= w && ::ftruncate(fd_, end - w) != 0) {
+      }
     }
     throw IoError(msg);
   }

@@ -62,7 +62,8 @@ LabelStore LabelStore::open_read_only(const Drive& drive, Problems& problems) {
 static fs::path orphan_copy_path(const fs::path& dir) {
   std::error_code ec;
   fs::path p = dir / "labels.journal.orphan";
-  for (int n = 2; fs::exists(p, ec) || fs::is_symlink(p, ec); ++n) p = dir / ("labels.journal.orphan-" + std::to_string(n));
+  for (int n = 2; fs::exists(p, ec) || fs::is_symlink(p, ec); ++n)
+    p = dir / ("labels.journal.orphan-" + std::to_string(n));
   return p;
 }
 
@@ -85,7 +86,8 @@ LabelStore LabelStore::open(const fs::path& dir, long frame_count, const std::ve
   JournalContents j = read_journal(jpath, problems);
   if (!j.exists) return s;
   if (j.generation != s.generation_) {
-    if (j.generation >= 0 && j.generation < s.generation_) return s;  // already saved: replaying it would apply edits twice
+    if (j.generation >= 0 && j.generation < s.generation_)
+      return s;  // already saved: replaying it would apply edits twice
     // An editor holds the drive's lock, so the free name found here stays free until the rename.
     const fs::path orphan = edit ? orphan_copy_path(dir) : fs::path();
     problems.warning(jpath.string(), 1, "generation",
@@ -107,7 +109,8 @@ LabelStore LabelStore::open(const fs::path& dir, long frame_count, const std::ve
       replayed.push_back(&entry);
     } catch (const std::invalid_argument& e) {
       ++not_replayed;
-      problems.warning(jpath.string(), entry.line, "seq " + std::to_string(entry.seq), std::string("edit not replayed: ") + e.what());
+      problems.warning(jpath.string(), entry.line, "seq " + std::to_string(entry.seq),
+                       std::string("edit not replayed: ") + e.what());
     }
     s.journal_seq_ = entry.seq;
   }
@@ -129,16 +132,18 @@ void LabelStore::recover_corrupt_journal(JournalContents& j, const std::vector<c
                                          long not_replayed, bool edit, Problems& problems) {
   const fs::path jpath = dir_ / "labels.journal";
   std::string lines;
-  for (std::size_t i = 0; i < j.bad_lines.size() && i < 5; ++i) lines += (i ? ", " : "") + std::to_string(j.bad_lines[i]);
+  for (std::size_t i = 0; i < j.bad_lines.size() && i < 5; ++i)
+    lines += (i ? ", " : "") + std::to_string(j.bad_lines[i]);
   if (j.bad_lines.size() > 5) lines += ", ...";
   // Most important first: a status line shows only its start.
-  const std::string lost = std::to_string(j.bad_lines.size()) + " unreadable line" + (j.bad_lines.size() == 1 ? "" : "s") +
-                           " (" + lines + "): those edits are lost";
+  const std::string lost = std::to_string(j.bad_lines.size()) + " unreadable line" +
+                           (j.bad_lines.size() == 1 ? "" : "s") + " (" + lines + "): those edits are lost";
   const std::string rest = std::to_string(replayed.size()) + " other edits replayed" +
                            (not_replayed ? ", " + std::to_string(not_replayed) + " that no longer apply skipped" : "");
   if (!edit) {
     journal_warning_ = lost + "; " + rest;
-    problems.warning(jpath.string(), j.bad_lines.front(), "", journal_warning_ + " (read-only: the journal is left as it is)");
+    problems.warning(jpath.string(), j.bad_lines.front(), "",
+                     journal_warning_ + " (read-only: the journal is left as it is)");
     return;
   }
   // Keep the original byte for byte, then replace the journal by the edits that were replayed, so
@@ -188,7 +193,6 @@ void LabelStore::commit(const LabelEdit& edit, const Segments& next) {
   ++edit_count_;
 }
 
-
 void LabelStore::apply(const LabelEdit& edit) {
   if (!editable()) throw std::logic_error("labels opened read-only");
   Segments next = apply_edit(segments_, edit, frame_count_);
@@ -223,9 +227,9 @@ std::string LabelStore::redo() {
 void LabelStore::save() {
   if (!editable()) throw std::logic_error("labels opened read-only");
   nlohmann::ordered_json j = {{"format", "gazedrop-labels/1"},
-                      {"generation", generation_ + 1},
-                      {"edit_count", edit_count_},
-                      {"segments", segments_to_json(segments_)}};
+                              {"generation", generation_ + 1},
+                              {"edit_count", edit_count_},
+                              {"segments", segments_to_json(segments_)}};
   atomic_write_file(dir_ / "labels.json", j.dump(2) + "\n");
   ++generation_;
   journal_seq_ = 0;

@@ -30,8 +30,8 @@ class LabelStore {
                          bool edit, Problems& problems, LabelStoreOptions options = {});
 
   const Segments& segments() const { return segments_; }
-  long generation() const { return generation_; }       // of labels.json; 0 before the first save
-  long edit_count() const { return edit_count_; }       // edits ever applied (saved + journaled)
+  long generation() const { return generation_; }  // of labels.json; 0 before the first save
+  long edit_count() const { return edit_count_; }  // edits ever applied (saved + journaled)
   // Edits in the journal, not yet in labels.json; 0 when they net out (undone back to the saved
   // segments): nothing to save then, and replaying them gives the same segments.
   long unsaved_edits() const { return dirty() ? journal_seq_ : 0; }
@@ -56,7 +56,10 @@ class LabelStore {
   void commit(const LabelEdit& edit, const Segments& next);
   void recover_corrupt_journal(JournalContents& j, const std::vector<const JournalEntry*>& replayed, long not_replayed,
                                bool edit, Problems& problems);
-  struct Step { Segments before, after; std::string what; };
+  struct Step {
+    Segments before, after;
+    std::string what;
+  };
 
   std::filesystem::path dir_;
   long frame_count_ = 0;

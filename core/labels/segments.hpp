@@ -1,11 +1,10 @@
 // Label segments over frame ranges [start, end) and the edits a reviewer makes to them. Edits are
 // pure functions of (segments, edit) so that the journal replays exactly what the user did.
 #pragma once
+#include <nlohmann/json_fwd.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json_fwd.hpp>
 
 namespace gd {
 
@@ -34,12 +33,12 @@ Segments segments_from_button(const std::vector<bool>& overtake_button);
 struct LabelEdit {
   enum class Op { add, remove, set_start, set_end, split, merge, set_kind, restore };
   Op op = Op::add;
-  Segment target;        // the segment acted on; for add, the new one
-  Segment other;         // merge: the second segment
-  long value = 0;        // set_start / set_end: the new bound; split: the first frame of the second part
+  Segment target;  // the segment acted on; for add, the new one
+  Segment other;   // merge: the second segment
+  long value = 0;  // set_start / set_end: the new bound; split: the first frame of the second part
   SegmentKind kind = SegmentKind::overtake;  // set_kind: the new kind
-  Segments segments;     // restore (undo/redo): the whole resulting list
-  std::string label;     // for messages and the journal: "undo", "redo" (restore only)
+  Segments segments;                         // restore (undo/redo): the whole resulting list
+  std::string label;                         // for messages and the journal: "undo", "redo" (restore only)
 
   static LabelEdit add(Segment s);
   static LabelEdit remove(Segment s);

@@ -58,8 +58,8 @@ class Conv2D : public Layer {
   int in_channels_, out_channels_, kernel_, stride_;
   ParamId weight_id_, bias_id_;
   float *weight_ = nullptr, *bias_ = nullptr, *dweight_ = nullptr, *dbias_ = nullptr;
-  std::vector<Workspace> workspaces_;    // per thread
-  SlotReduction slot_grads_;             // weight and bias gradients per slot
+  std::vector<Workspace> workspaces_;  // per thread
+  SlotReduction slot_grads_;           // weight and bias gradients per slot
   ConvKernels kernels_ = ConvKernels::direct;
   bool fused_relu_ = false;
   std::vector<kernels::DirectPlan> plans_;  // one per input geometry seen (PilotNet: one)

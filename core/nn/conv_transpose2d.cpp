@@ -65,9 +65,7 @@ void gather(const ConvTransposeGeometry& g, const float* dy, float* col, int ld,
   }
 }
 
-int group_size(const ConvTransposeGeometry& g, int batch) {
-  return kernels::gemm_group_size(g.pixels(), batch);
-}
+int group_size(const ConvTransposeGeometry& g, int batch) { return kernels::gemm_group_size(g.pixels(), batch); }
 
 // The group's inputs side by side: xg (Cin x count*P); one sample is used in place.
 const float* group_input(const ConvTransposeGeometry& g, const float* x, int count, float* xg) {

@@ -19,8 +19,8 @@ struct ConvTransposeGeometry {
   int in_channels = 1, in_h = 1, in_w = 1, out_channels = 1, kernel = 1, stride = 1, padding = 0;
   int out_h() const { return (in_h - 1) * stride - 2 * padding + kernel; }
   int out_w() const { return (in_w - 1) * stride - 2 * padding + kernel; }
-  int pixels() const { return in_h * in_w; }                    // columns per sample
-  int rows() const { return out_channels * kernel * kernel; }   // rows of col
+  int pixels() const { return in_h * in_w; }                   // columns per sample
+  int rows() const { return out_channels * kernel * kernel; }  // rows of col
   int in_size() const { return in_channels * pixels(); }
   int out_size() const { return out_channels * out_h() * out_w(); }
 };
@@ -55,8 +55,8 @@ class ConvTranspose2D : public Layer {
   int in_channels_, out_channels_, kernel_, stride_, padding_;
   ParamId weight_id_, bias_id_;
   float *weight_ = nullptr, *bias_ = nullptr, *dweight_ = nullptr, *dbias_ = nullptr;
-  std::vector<Workspace> workspaces_;    // per thread
-  SlotReduction slot_grads_;             // weight and bias gradients per slot
+  std::vector<Workspace> workspaces_;  // per thread
+  SlotReduction slot_grads_;           // weight and bias gradients per slot
 };
 
 }  // namespace gd::nn

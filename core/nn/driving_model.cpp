@@ -57,16 +57,15 @@ json driving_model_header(const DrivingModelInfo& info) {
   json training = info.training.is_object() ? info.training : json::object();
   training["data_hash"] = info.data_hash;
   training["label_hash"] = info.label_hash;
-  return {
-      {"format", "gazedrop-model"},
-      {"kind", "driving"},
-      {"architecture", PilotNet::architecture()},
-      {"dropout", {{"variant", to_string(info.variant)}, {"dp", std::stod(shortest(info.dp))}}},
-      {"input", input_spec_json(info.input, true)},
-      {"networks", {{"follow", network_json(info.follow)}, {"overtake", network_json(info.overtake)}}},
-      {"training", training},
-      {"metrics", info.metrics.is_object() ? info.metrics : json::object()},
-      {"extra", info.extra.is_object() ? info.extra : json::object()}};
+  return {{"format", "gazedrop-model"},
+          {"kind", "driving"},
+          {"architecture", PilotNet::architecture()},
+          {"dropout", {{"variant", to_string(info.variant)}, {"dp", std::stod(shortest(info.dp))}}},
+          {"input", input_spec_json(info.input, true)},
+          {"networks", {{"follow", network_json(info.follow)}, {"overtake", network_json(info.overtake)}}},
+          {"training", training},
+          {"metrics", info.metrics.is_object() ? info.metrics : json::object()},
+          {"extra", info.extra.is_object() ? info.extra : json::object()}};
 }
 
 static void add_tensors(std::vector<TensorRef>& out, const std::string& prefix, const PilotNet& net) {

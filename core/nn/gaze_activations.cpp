@@ -31,7 +31,9 @@ void elementwise_backward(ConstTensor out, ConstTensor dout, Tensor din, ThreadP
 
 }  // namespace
 
-LeakyReLU::LeakyReLU(float slope) : slope_(slope) { GD_CHECK(slope > 0.0f && slope < 1.0f, "leaky_relu slope in (0,1)"); }
+LeakyReLU::LeakyReLU(float slope) : slope_(slope) {
+  GD_CHECK(slope > 0.0f && slope < 1.0f, "leaky_relu slope in (0,1)");
+}
 
 void LeakyReLU::forward(ConstTensor in, Tensor out, ThreadPool& pool) {
   const float a = slope_;

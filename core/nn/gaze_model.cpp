@@ -67,7 +67,9 @@ void save_gaze_model(const std::filesystem::path& path, const GazeModelInfo& inf
 
 std::string file_identity(std::string_view bytes) { return content_identity(bytes); }
 
-std::string gaze_model_identity(const std::filesystem::path& path) { return file_identity(read_model_file_bytes(path)); }
+std::string gaze_model_identity(const std::filesystem::path& path) {
+  return file_identity(read_model_file_bytes(path));
+}
 
 GazeModel gaze_model_from(const ModelFile& file, ThreadPool& pool, std::string identity) {
   const json& h = file.header();
@@ -86,10 +88,9 @@ GazeModel gaze_model_from(const ModelFile& file, ThreadPool& pool, std::string i
   bool config_ok = false;
   if (const json* arch = r.get(h, "architecture", "architecture", json::value_t::object, "an object", true)) {
     const std::string name = r.string_or(*arch, "name", "architecture.name", "", true);
-    const json* in = r.get(*arch, "input", "architecture.input", json::value_t::array,
-                           "[1, H, W]", true);
-    const json* widths = r.get(*arch, "widths", "architecture.widths", json::value_t::array,
-                               "an array of 5 channel counts", true);
+    const json* in = r.get(*arch, "input", "architecture.input", json::value_t::array, "[1, H, W]", true);
+    const json* widths =
+        r.get(*arch, "widths", "architecture.widths", json::value_t::array, "an array of 5 channel counts", true);
     if (arch->contains("name") && (*arch)["name"].is_string() && name != "unet-gaze") {
       r.error("architecture.name", "expected \"unet-gaze\", found \"" + name + "\"");
     } else if (in && widths) {

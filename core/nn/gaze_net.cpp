@@ -24,7 +24,9 @@ std::string check_gaze_net_config(const GazeNetConfig& c) {
 // Generator
 
 namespace {
-int dec_in_channels(const GazeNetConfig& c, int i) { return i == 4 ? c.widths[4] : 2 * c.widths[static_cast<std::size_t>(i)]; }
+int dec_in_channels(const GazeNetConfig& c, int i) {
+  return i == 4 ? c.widths[4] : 2 * c.widths[static_cast<std::size_t>(i)];
+}
 int dec_out_channels(const GazeNetConfig& c, int i) { return i == 0 ? 1 : c.widths[static_cast<std::size_t>(i - 1)]; }
 }  // namespace
 
@@ -37,10 +39,7 @@ GazeGenerator::GazeGenerator(ThreadPool& pool, GazeNetConfig config, std::uint64
 }
 
 GazeGenerator::GazeGenerator(ThreadPool& pool, GazeNetConfig config, ZeroWeights)
-    : pool_(&pool),
-      config_(config),
-      drop5_(dropout_p, dropout_stream + 5),
-      drop4_(dropout_p, dropout_stream + 4) {
+    : pool_(&pool), config_(config), drop5_(dropout_p, dropout_stream + 5), drop4_(dropout_p, dropout_stream + 4) {
   const std::string problem = check_gaze_net_config(config);
   GD_CHECK(problem.empty(), "gaze network config (check_gaze_net_config first)");
   const auto& w = config_.widths;
@@ -50,17 +49,19 @@ GazeGenerator::GazeGenerator(ThreadPool& pool, GazeNetConfig config, ZeroWeights
   dec_norm_.resize(levels);
   for (int i = 0; i < levels; ++i) {
     const std::string name = "enc" + std::to_string(i + 1);
-    enc_[static_cast<std::size_t>(i)] =
-        std::make_unique<Conv2D>(params_, name, i == 0 ? 1 : w[static_cast<std::size_t>(i - 1)], w[static_cast<std::size_t>(i)], 4, 2);
+    enc_[static_cast<std::size_t>(i)] = std::make_unique<Conv2D>(
+        params_, name, i == 0 ? 1 : w[static_cast<std::size_t>(i - 1)], w[static_cast<std::size_t>(i)], 4, 2);
     if (i >= 1 && i <= 3)
-      enc_norm_[static_cast<std::size_t>(i)] = std::make_unique<InstanceNorm2D>(params_, name + "_norm", w[static_cast<std::size_t>(i)]);
+      enc_norm_[static_cast<std::size_t>(i)] =
+          std::make_unique<InstanceNorm2D>(params_, name + "_norm", w[static_cast<std::size_t>(i)]);
   }
   for (int i = levels - 1; i >= 0; --i) {
     const std::string name = "dec" + std::to_string(i + 1);
-    dec_[static_cast<std::size_t>(i)] =
-        std::make_unique<ConvTranspose2D>(params_, name, dec_in_channels(config_, i), dec_out_channels(config_, i), 4, 2, 1);
+    dec_[static_cast<std::size_t>(i)] = std::make_unique<ConvTranspose2D>(params_, name, dec_in_channels(config_, i),
+                                                                          dec_out_channels(config_, i), 4, 2, 1);
     if (i >= 1)
-      dec_norm_[static_cast<std::size_t>(i)] = std::make_unique<InstanceNorm2D>(params_, name + "_norm", dec_out_channels(config_, i));
+      dec_norm_[static_cast<std::size_t>(i)] =
+          std::make_unique<InstanceNorm2D>(params_, name + "_norm", dec_out_channels(config_, i));
   }
   params_.allocate();
   for (auto& l : enc_) l->bind(params_);
@@ -76,8 +77,10 @@ json GazeGenerator::architecture(const GazeNetConfig& c) {
                 {"kernel", 4},  {"stride", 2},      {"padding", 1}};
   };
   auto up = [](const std::string& name, int in, int out) {
-    return json{{"name", name}, {"type", "conv_transpose2d"}, {"in_channels", in}, {"out_channels", out},
-                {"kernel", 4},  {"stride", 2},                {"padding", 1}};
+    return json{{"name", name},      {"type", "conv_transpose2d"},
+                {"in_channels", in}, {"out_channels", out},
+                {"kernel", 4},       {"stride", 2},
+                {"padding", 1}};
   };
   auto norm = [](const std::string& name, int channels) {
     return json{{"name", name}, {"type", "instance_norm"}, {"channels", channels}, {"eps", 1e-5}, {"affine", true}};
@@ -88,7 +91,8 @@ json GazeGenerator::architecture(const GazeNetConfig& c) {
   json layers = json::array();
   for (int i = 0; i < levels; ++i) {
     const std::string name = "enc" + std::to_string(i + 1);
-    layers.push_back(conv(name, i == 0 ? 1 : c.widths[static_cast<std::size_t>(i - 1)], c.widths[static_cast<std::size_t>(i)]));
+    layers.push_back(
+        conv(name, i == 0 ? 1 : c.widths[static_cast<std::size_t>(i - 1)], c.widths[static_cast<std::size_t>(i)]));
     if (i >= 1 && i <= 3) layers.push_back(norm(name + "_norm", c.widths[static_cast<std::size_t>(i)]));
     layers.push_back(i == 4 ? relu : lrelu);
   }
@@ -230,8 +234,8 @@ void GazeGenerator::backward(ConstTensor dmaps) {
     }
     const Shape padded = pad_.output_shape(in_shape_[k]);
     const ConstTensor x = i == 0 ? images_ : ConstTensor(activation(i - 1));
-    enc_[k]->backward(t(xpad_[k], padded), t(econv_[k], enc_shape_[k]), g_conv, i == 0 ? Tensor{} : t(g_xpad_[k], padded),
-                      pool);
+    enc_[k]->backward(t(xpad_[k], padded), t(econv_[k], enc_shape_[k]), g_conv,
+                      i == 0 ? Tensor{} : t(g_xpad_[k], padded), pool);
     if (i == 0) break;
     Tensor g_prev = t(g_act_[k - 1], enc_shape_[k - 1]);
     pad_.backward(x, {}, t(g_xpad_[k], padded), g_prev, pool);

@@ -44,7 +44,7 @@
 namespace gd::nn {
 
 struct GazeNetConfig {
-  int height = 64, width = 128;                     // input and output, H x W
+  int height = 64, width = 128;                      // input and output, H x W
   std::array<int, 5> widths = {16, 32, 64, 64, 64};  // generator encoder channels enc1..enc5
   std::array<int, 3> disc_widths = {16, 32, 64};     // discriminator channels
   bool operator==(const GazeNetConfig&) const = default;
@@ -138,8 +138,8 @@ class PatchDiscriminator {
   ThreadPool* pool_;
   GazeNetConfig config_;
   ParameterArena params_;
-  std::vector<std::unique_ptr<Conv2D>> conv_;               // 4 convolutions
-  std::vector<std::unique_ptr<InstanceNorm2D>> norm_;       // after conv 2 and 3 (index 1, 2)
+  std::vector<std::unique_ptr<Conv2D>> conv_;          // 4 convolutions
+  std::vector<std::unique_ptr<InstanceNorm2D>> norm_;  // after conv 2 and 3 (index 1, 2)
   ZeroPad2D pad_{1};
   LeakyReLU lrelu_{leaky_slope};
   ChannelConcat concat_;

@@ -13,10 +13,9 @@
 #pragma once
 #include <cstddef>
 #include <cstdint>
-#include <string>
-
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
+#include <string>
 
 namespace gd::nn {
 

@@ -3,7 +3,6 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
-
 #include <nlohmann/json.hpp>
 
 #include "core/nn/check.hpp"
@@ -169,12 +168,15 @@ std::string read_model_file_bytes(const std::filesystem::path& path) {
   check_fixed_header(bytes, f.size(), path.string());
   bytes += f.read(static_cast<std::size_t>(f.size() - bytes.size()));
   if (bytes.size() != f.size())
-    throw InputError(path.string(), 0, "size", "expected " + std::to_string(f.size()) + " bytes, found " +
-                                                   std::to_string(bytes.size()) + ": the file shrank while read");
+    throw InputError(path.string(), 0, "size",
+                     "expected " + std::to_string(f.size()) + " bytes, found " + std::to_string(bytes.size()) +
+                         ": the file shrank while read");
   return bytes;
 }
 
-ModelFile ModelFile::read(const std::filesystem::path& path) { return parse(read_model_file_bytes(path), path.string()); }
+ModelFile ModelFile::read(const std::filesystem::path& path) {
+  return parse(read_model_file_bytes(path), path.string());
+}
 
 ModelFile ModelFile::parse(std::string bytes, std::string display_path) {
   const std::string& p = display_path;

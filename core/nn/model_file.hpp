@@ -21,7 +21,7 @@ inline constexpr unsigned char model_magic[8] = {0x89, 'G', 'D', 'M', 0x0D, 0x0A
 inline constexpr std::size_t model_fixed_header_bytes = 24;  // magic, version, header length, blob length
 inline constexpr std::size_t model_blob_alignment = 64;
 // Limits of a file gazedrop reads (docs/model-format.md): far above any network it trains.
-inline constexpr std::uint64_t model_max_header_bytes = 16u << 20;   // 16 MiB of JSON
+inline constexpr std::uint64_t model_max_header_bytes = 16u << 20;             // 16 MiB of JSON
 inline constexpr std::uint64_t model_max_file_bytes = std::uint64_t(2) << 30;  // 2 GiB of tensor data
 
 // A tensor to write: values are float32, C order, shape as stored (e.g. torch's (Cout,Cin,KH,KW)).

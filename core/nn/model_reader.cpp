@@ -44,8 +44,10 @@ InputSpec ModelReader::read_input_spec(const json& header, const InputSpec& defa
     s.crop_right = number_or(*c, "right", "input.crop.right", s.crop_right);
     if (rules.whole_frame) {
       if (s.crop_top != 0 || s.crop_bottom != 1 || s.crop_left != 0 || s.crop_right != 1)
-        error("input.crop", "expected the whole frame (top 0, bottom 1, left 0, right 1: the output covers the "
-                            "whole frame), found " + c->dump());
+        error("input.crop",
+              "expected the whole frame (top 0, bottom 1, left 0, right 1: the output covers the "
+              "whole frame), found " +
+                  c->dump());
     } else if (!(s.crop_top >= 0 && s.crop_top < s.crop_bottom && s.crop_bottom <= 1 && s.crop_left >= 0 &&
                  s.crop_left < s.crop_right && s.crop_right <= 1)) {
       error("input.crop", "expected 0 <= top < bottom <= 1 and 0 <= left < right <= 1, found " + c->dump());

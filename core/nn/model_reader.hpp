@@ -3,11 +3,10 @@
 // Shared by the driving model and the gaze model readers: the checks of the parts they have in common
 // (the input spec, the training block, layer lists, tensors) are written here once.
 #pragma once
+#include <nlohmann/json.hpp>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "core/nn/input_spec.hpp"
 #include "core/nn/model_file.hpp"

@@ -196,9 +196,9 @@ void PilotNet::backward(ConstTensor dloss_dy) {
   relu_.backward(a4, a4, g4, g4, pool);
   conv4_.backward(a3, a4, g4, g3, pool);
   relu_.backward(a3, a3, g3, g3, pool);
-  conv3_.backward(d2, a3, g3, g2, pool);  // g2 = dL/d(d2)
+  conv3_.backward(d2, a3, g3, g2, pool);         // g2 = dL/d(d2)
   md2_.backward_through_relu(g2, a2, g2, pool);  // g2 = dL/d(conv2 output), through MD2 and ReLU
-  conv2_.backward(d1, a2, g2, g1, pool);  // g1 = dL/d(d1)
+  conv2_.backward(d1, a2, g2, g1, pool);         // g1 = dL/d(d1)
   md1_.backward_through_relu(g1, a1, g1, pool);
   conv1_.backward(images_, a1, g1, Tensor{}, pool);
 }

@@ -30,7 +30,7 @@ class Camera {
   int width() const { return width_; }
   int height() const { return height_; }
   double focal() const { return focal_; }
-  double pitch() const { return pitch_; }           // radians, positive = down
+  double pitch() const { return pitch_; }  // radians, positive = down
   double horizon_row() const { return cy_ - focal_ * tan_pitch_; }
   const CameraSpec& spec() const { return spec_; }
   double eye_x() const { return ex_; }

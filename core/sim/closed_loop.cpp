@@ -30,7 +30,8 @@ void validate(const ClosedLoopConfig& c) {
   } catch (const InputError&) {
     p.error("", 0, "--track", "expected one of T1, T2, T3, T4, T5, found '" + c.track + "'");
   }
-  if (!(c.km > 0) || c.km > 100) p.error("", 0, "--km", "expected an episode length in (0, 100] km, found " + shortest(c.km));
+  if (!(c.km > 0) || c.km > 100)
+    p.error("", 0, "--km", "expected an episode length in (0, 100] km, found " + shortest(c.km));
   if (c.episodes < 1 || c.episodes > 1000)
     p.error("", 0, "--episodes", "expected 1..1000 episodes, found " + std::to_string(c.episodes));
   if (!(c.lane_threshold > 0) || c.lane_threshold > Lanes::width)
@@ -44,9 +45,12 @@ double road_length(const ClosedLoopConfig& c) { return kStartMin + kStartRange +
 
 const char* to_string(InfractionKind k) {
   switch (k) {
-    case InfractionKind::lane: return "lane";
-    case InfractionKind::off_road: return "off_road";
-    case InfractionKind::collision: return "collision";
+    case InfractionKind::lane:
+      return "lane";
+    case InfractionKind::off_road:
+      return "off_road";
+    case InfractionKind::collision:
+      return "collision";
   }
   return "?";
 }
@@ -85,9 +89,8 @@ ClosedLoopSummary summarise(const std::vector<EpisodeResult>& episodes) {
   s.between_is_lower_bound = s.infractions == 0;
   s.mean_distance_between = s.infractions == 0 ? metres : metres / static_cast<double>(s.infractions);
   s.infractions_per_km = s.km > 0 ? static_cast<double>(s.infractions) / s.km : 0;
-  s.overtake_success = s.overtakes_started > 0
-                           ? static_cast<double>(s.overtakes_succeeded) / s.overtakes_started
-                           : std::numeric_limits<double>::quiet_NaN();
+  s.overtake_success = s.overtakes_started > 0 ? static_cast<double>(s.overtakes_succeeded) / s.overtakes_started
+                                               : std::numeric_limits<double>::quiet_NaN();
   return s;
 }
 
@@ -145,7 +148,8 @@ EpisodeResult run_episode(const ClosedLoopConfig& config, int episode, const Ste
       attempt_t0 = t;
       completed_before = expert.intent().overtakes_completed;
     } else if (!d.overtake_button && in_overtake) {
-      const bool home = std::fabs(sc.status().lateral - Lanes::centre(expert.intent().home_lane)) < config.lane_threshold;
+      const bool home =
+          std::fabs(sc.status().lateral - Lanes::centre(expert.intent().home_lane)) < config.lane_threshold;
       if (attempt_clean && expert.intent().overtakes_completed > completed_before && home) ++r.overtakes_succeeded;
       settle_until = t + kSettleSeconds;
     }
@@ -160,8 +164,10 @@ EpisodeResult run_episode(const ClosedLoopConfig& config, int episode, const Ste
     const EgoStatus& st = sc.step(command);
 
     std::optional<InfractionKind> kind;
-    if (st.infraction == Infraction::collision) kind = InfractionKind::collision;
-    else if (st.infraction == Infraction::off_road) kind = InfractionKind::off_road;
+    if (st.infraction == Infraction::collision)
+      kind = InfractionKind::collision;
+    else if (st.infraction == Infraction::off_road)
+      kind = InfractionKind::off_road;
     else if (!in_overtake && st.t >= settle_until &&
              std::fabs(st.lateral - Lanes::centre(expert.intent().home_lane)) > config.lane_threshold)
       kind = InfractionKind::lane;

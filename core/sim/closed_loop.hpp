@@ -7,10 +7,9 @@
 #pragma once
 #include <cstdint>
 #include <functional>
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
-
-#include <opencv2/core.hpp>
 
 #include "core/drive/drive.hpp"
 #include "core/sim/scenario.hpp"
@@ -22,15 +21,15 @@ const char* to_string(InfractionKind k);
 
 struct ClosedLoopConfig {
   std::string track = "T3";
-  double km = 2;                   // episode length, along the road
+  double km = 2;  // episode length, along the road
   int episodes = 1;
   TrafficDensity traffic = TrafficDensity::light;
-  std::uint64_t seed = 1;          // start locations, traffic, the expert's timing, the gaze
+  std::uint64_t seed = 1;  // start locations, traffic, the expert's timing, the gaze
   double fps = 20;
   int width = 320, height = 160;
-  double lane_threshold = 1.2;     // m of the body centre from the home lane's centre, outside overtakes
-  double overtake_timeout = 45;    // s of overtake command after which the attempt has failed
-  bool eye_tracker = false;        // simulate the driver's gaze (for policies that read it)
+  double lane_threshold = 1.2;   // m of the body centre from the home lane's centre, outside overtakes
+  double overtake_timeout = 45;  // s of overtake command after which the attempt has failed
+  bool eye_tracker = false;      // simulate the driver's gaze (for policies that read it)
 };
 
 // What a policy sees of one frame. `view()` renders on first use, so policies that do not look
@@ -81,13 +80,13 @@ struct EpisodeResult {
 // The paper's Table 2 over episodes.
 struct ClosedLoopSummary {
   int episodes = 0;
-  double km = 0;                          // driven in all
+  double km = 0;  // driven in all
   long infractions = 0, lane = 0, off_road = 0, collision = 0;
   int overtakes_started = 0, overtakes_succeeded = 0;
-  double overtake_success = 0;            // succeeded / started (NaN without attempts)
-  double mean_distance_to_first = 0;      // m, mean over episodes
-  double mean_distance_between = 0;       // m: total distance / infractions (the total when none)
-  bool between_is_lower_bound = false;    // no infraction: the true figure is at least this
+  double overtake_success = 0;          // succeeded / started (NaN without attempts)
+  double mean_distance_to_first = 0;    // m, mean over episodes
+  double mean_distance_between = 0;     // m: total distance / infractions (the total when none)
+  bool between_is_lower_bound = false;  // no infraction: the true figure is at least this
   double infractions_per_km = 0;
 };
 ClosedLoopSummary summarise(const std::vector<EpisodeResult>& episodes);
@@ -95,7 +94,7 @@ ClosedLoopSummary summarise(const std::vector<EpisodeResult>& episodes);
 // Per frame of an episode, for recording it as a drive.
 struct ClosedLoopFrame {
   const PolicyFrame& input;
-  double command = 0;                      // what the policy steered
+  double command = 0;                           // what the policy steered
   const InfractionEvent* infraction = nullptr;  // one that began during this frame's step
 };
 using FrameObserver = std::function<void(const EpisodeResult& so_far, const ClosedLoopFrame& frame)>;

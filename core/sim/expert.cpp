@@ -7,19 +7,25 @@
 
 namespace gd::sim {
 
-
 const char* to_string(Manoeuvre m) {
   switch (m) {
-    case Manoeuvre::keep_lane: return "keep_lane";
-    case Manoeuvre::change_out: return "change_out";
-    case Manoeuvre::pass: return "pass";
-    case Manoeuvre::change_back: return "change_back";
+    case Manoeuvre::keep_lane:
+      return "keep_lane";
+    case Manoeuvre::change_out:
+      return "change_out";
+    case Manoeuvre::pass:
+      return "pass";
+    case Manoeuvre::change_back:
+      return "change_back";
   }
   return "keep_lane";
 }
 
 ExpertDriver::ExpertDriver(ExpertOptions options)
-    : options_(options), rng_(options.seed), wander_(options.wander_sd, 5.0), steer_noise_(options.steer_noise_sd, 0.4) {}
+    : options_(options),
+      rng_(options.seed),
+      wander_(options.wander_sd, 5.0),
+      steer_noise_(options.steer_noise_sd, 0.4) {}
 
 void ExpertDriver::reset(const Scenario& sc) {
   rng_ = Rng(options_.seed);
@@ -152,7 +158,8 @@ void ExpertDriver::update_recovery(const Scenario& sc) {
       if (std::fabs(st.lane_offset) > 0.4) break;
       // Start an episode when the flagged share has fallen behind the target by half an episode.
       const double expected = 4.0 * fps;
-      const double deficit = options_.recovery_fraction * static_cast<double>(frame_ + 1) - static_cast<double>(recovery_frames_);
+      const double deficit =
+          options_.recovery_fraction * static_cast<double>(frame_ + 1) - static_cast<double>(recovery_frames_);
       if (deficit < 0.5 * expected || !rng_.chance(0.2)) break;
       // Drift to the side whose neighbouring lane is clear (and stays on the road).
       int side = rng_.chance(0.5) ? 1 : -1;
@@ -209,8 +216,8 @@ ExpertDecision ExpertDriver::decide(const Scenario& sc) {
     // The distracted driver drifts: steer towards an offset point, briskly; the label stays what the
     // attentive expert would do in this state.
     const double ld_drift = std::clamp(0.7 * v, 10.0, 30.0);
-    d.steering_deg = pure_pursuit(sc, rear_s + ld_drift, Lanes::centre(intent_.home_lane) + drift_offset_) +
-                     steer_noise_.value();
+    d.steering_deg =
+        pure_pursuit(sc, rear_s + ld_drift, Lanes::centre(intent_.home_lane) + drift_offset_) + steer_noise_.value();
   }
   d.overtake_button = intent_.overtake_button;
   const bool passing = intent_.manoeuvre == Manoeuvre::change_out || intent_.manoeuvre == Manoeuvre::pass;

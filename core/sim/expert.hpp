@@ -21,8 +21,8 @@ const char* to_string(Manoeuvre m);
 struct DriverIntent {
   Manoeuvre manoeuvre = Manoeuvre::keep_lane;
   int home_lane = 1;
-  int target_lane = 1;        // the lane being driven in or changed to
-  int overtaken_id = -1;      // the car being overtaken (-1 none)
+  int target_lane = 1;    // the lane being driven in or changed to
+  int overtaken_id = -1;  // the car being overtaken (-1 none)
   bool overtake_button = false;
   RecoveryPhase recovery = RecoveryPhase::none;
   int overtakes_started = 0, overtakes_completed = 0;
@@ -38,11 +38,11 @@ struct ExpertOptions {
 };
 
 struct ExpertDecision {
-  double steering_deg = 0;       // the command to execute (Scenario::step)
-  double label_deg = 0;          // what to record as the expert's steering (differs while drifting)
+  double steering_deg = 0;  // the command to execute (Scenario::step)
+  double label_deg = 0;     // what to record as the expert's steering (differs while drifting)
   bool overtake_button = false;
   bool recovery = false;
-  double cruise_speed = 0;       // m/s for the car's cruise control: drivers speed up to pass
+  double cruise_speed = 0;  // m/s for the car's cruise control: drivers speed up to pass
 };
 
 class ExpertDriver {

@@ -15,21 +15,20 @@ namespace {
 // Planned fixations are shorter than the detected ones: consecutive fixations on the same target
 // (a re-aimed tangent point) are often joined by a step too small for a 30 deg/s filter.
 constexpr double kFixationMedian = 0.23, kFixationSigmaLog = 0.55, kFixationMin = 0.1, kFixationMax = 1.6;  // s
-constexpr double kPursuitDegS = 12;    // fastest smooth pursuit, well below the 30 deg/s of I-VT filters
-constexpr double kCatchUpDeg = 1.0;    // lag behind the pursued target that ends the fixation
-constexpr double kRoadsideMaxDeg = 12;  // roadside glances go to objects within this of the view's centre
+constexpr double kPursuitDegS = 12;                  // fastest smooth pursuit, well below the 30 deg/s of I-VT filters
+constexpr double kCatchUpDeg = 1.0;                  // lag behind the pursued target that ends the fixation
+constexpr double kRoadsideMaxDeg = 12;               // roadside glances go to objects within this of the view's centre
 constexpr double kDriftDeg = 0.1, kDriftTime = 0.3;  // fixational drift: sd, correlation time (s)
 // The spread (docs/simulator.md, "Spread"): real gaze in car coordinates reaches well below the
 // far point (the near road), and a head-worn tracker's accuracy wanders as the glasses slip.
-constexpr double kNearRoadShare = 0.24;                   // of lane-keeping fixations
-constexpr double kNearRoadMin = 0.25, kNearRoadMax = 0.9;  // look-ahead of near-road fixations, s
+constexpr double kNearRoadShare = 0.24;                            // of lane-keeping fixations
+constexpr double kNearRoadMin = 0.25, kNearRoadMax = 0.9;          // look-ahead of near-road fixations, s
 constexpr double kSlipDegX = 0.3, kSlipDegY = 0.9, kSlipTime = 5;  // tracker slippage: sd per axis, correlation (s)
-constexpr double kNoiseDeg = 0.08;     // tracker noise per sample and axis
-constexpr double kBiasDeg = 0.3;       // calibration bias per drive and axis
+constexpr double kNoiseDeg = 0.08;                                 // tracker noise per sample and axis
+constexpr double kBiasDeg = 0.3;                                   // calibration bias per drive and axis
 constexpr double kBlinkInterval = 3.5, kBlinkMin = 0.1, kBlinkMax = 0.25;  // s: ~16 blinks a minute
 constexpr double kLossInterval = 60, kLossMin = 0.15, kLossMax = 0.6;      // s
-constexpr double kDropout = 0.004;     // single lost samples
-
+constexpr double kDropout = 0.004;                                         // single lost samples
 
 bool in_view(double x, double y) { return x > 0.01 && x < 0.99 && y > 0.01 && y < 0.99; }
 
@@ -47,14 +46,22 @@ bool project_normalised(const Camera& cam, double wx, double wy, double wz, doub
 
 const char* to_string(GazeTarget t) {
   switch (t) {
-    case GazeTarget::far_point: return "far_point";
-    case GazeTarget::tangent_point: return "tangent_point";
-    case GazeTarget::near_road: return "near_road";
-    case GazeTarget::lead_car: return "lead_car";
-    case GazeTarget::other_car: return "other_car";
-    case GazeTarget::overtaken_car: return "overtaken_car";
-    case GazeTarget::target_lane: return "target_lane";
-    case GazeTarget::roadside: return "roadside";
+    case GazeTarget::far_point:
+      return "far_point";
+    case GazeTarget::tangent_point:
+      return "tangent_point";
+    case GazeTarget::near_road:
+      return "near_road";
+    case GazeTarget::lead_car:
+      return "lead_car";
+    case GazeTarget::other_car:
+      return "other_car";
+    case GazeTarget::overtaken_car:
+      return "overtaken_car";
+    case GazeTarget::target_lane:
+      return "target_lane";
+    case GazeTarget::roadside:
+      return "roadside";
   }
   return "far_point";
 }
@@ -209,15 +216,24 @@ GazeModel::Target GazeModel::choose(const Scenario& sc, const DriverIntent& inte
   t.lane = lane;
   t.time_ahead = rng_.uniform(1.5, 2.6);
   switch (t.kind) {
-    case GazeTarget::near_road: t.time_ahead = rng_.uniform(kNearRoadMin, kNearRoadMax); break;
+    case GazeTarget::near_road:
+      t.time_ahead = rng_.uniform(kNearRoadMin, kNearRoadMax);
+      break;
     case GazeTarget::target_lane:
       t.lane = intent.manoeuvre == Manoeuvre::pass ? intent.home_lane : intent.target_lane;
       t.time_ahead = rng_.uniform(1.2, 2.2);
       break;
-    case GazeTarget::lead_car: t.car_id = lead ? lead->id : -1; break;
-    case GazeTarget::overtaken_car: t.car_id = overtaken ? overtaken->id : -1; break;
+    case GazeTarget::lead_car:
+      t.car_id = lead ? lead->id : -1;
+      break;
+    case GazeTarget::overtaken_car:
+      t.car_id = overtaken ? overtaken->id : -1;
+      break;
     case GazeTarget::other_car:
-      t.car_id = candidates_.empty() ? -1 : candidates_[static_cast<std::size_t>(rng_.uniform_int(0, static_cast<int>(candidates_.size()) - 1))];
+      t.car_id =
+          candidates_.empty()
+              ? -1
+              : candidates_[static_cast<std::size_t>(rng_.uniform_int(0, static_cast<int>(candidates_.size()) - 1))];
       break;
     case GazeTarget::roadside: {
       std::vector<SceneryObject> objects;
@@ -248,10 +264,11 @@ GazeModel::Target GazeModel::choose(const Scenario& sc, const DriverIntent& inte
       // A glance lands somewhere on the object's upper part (a sign's panel, a crown, a facade),
       // not always on one point.
       t.wz = objects[i].kind == ObjectKind::sign ? scenery_focus_height(objects[i])
-                                                  : rng_.uniform(0.3, 0.95) * objects[i].height;
+                                                 : rng_.uniform(0.3, 0.95) * objects[i].height;
       break;
     }
-    default: break;
+    default:
+      break;
   }
   // Where the eye lands relative to the target: N(0, 0.35 deg).
   const Camera& cam = sc.camera();
@@ -264,7 +281,7 @@ GazeModel::Target GazeModel::choose(const Scenario& sc, const DriverIntent& inte
 void GazeModel::sample(const Scenario& sc, const DriverIntent& intent) {
   const double t = sc.time();
   const Camera& cam = sc.camera();
-  const double deg_px = 1.0 / cam.degrees_per_pixel();  // pixels per degree
+  const double deg_px = 1.0 / cam.degrees_per_pixel();                       // pixels per degree
   const double deg_x = deg_px / cam.width(), deg_y = deg_px / cam.height();  // one degree, normalised
   if (index_ == 0) {
     next_blink_ = rng_.exponential(kBlinkInterval);
@@ -287,8 +304,8 @@ void GazeModel::sample(const Scenario& sc, const DriverIntent& intent) {
   bool located = has_target_ && locate(sc, target_, px, py, &looked_at);
   // The target got away from the pursuing eye (a fast roadside object, the tangent point jumping
   // to the far point at a curve's end): the fixation ends and a saccade goes to the next target.
-  const bool escaped = located && t >= fixation_start_ &&
-                       std::hypot((px - ex_) / deg_x, (py - ey_) / deg_y) > kCatchUpDeg;
+  const bool escaped =
+      located && t >= fixation_start_ && std::hypot((px - ex_) / deg_x, (py - ey_) / deg_y) > kCatchUpDeg;
   if (!located || escaped || t >= fixation_end_) {
     target_ = choose(sc, intent);
     if (!locate(sc, target_, px, py, &looked_at)) {
@@ -307,8 +324,8 @@ void GazeModel::sample(const Scenario& sc, const DriverIntent& intent) {
     sy0_ = gy_;
     saccade_start_ = t;
     fixation_start_ = t + duration;
-    fixation_end_ = fixation_start_ + std::clamp(rng_.lognormal_median(kFixationMedian, kFixationSigmaLog),
-                                                 kFixationMin, kFixationMax);
+    fixation_end_ = fixation_start_ +
+                    std::clamp(rng_.lognormal_median(kFixationMedian, kFixationSigmaLog), kFixationMin, kFixationMax);
     saccade_durations_.push_back(duration);
     fixation_durations_.push_back(fixation_end_ - fixation_start_);
   }

@@ -19,7 +19,16 @@
 
 namespace gd::sim {
 
-enum class GazeTarget { far_point, tangent_point, near_road, lead_car, other_car, overtaken_car, target_lane, roadside };
+enum class GazeTarget {
+  far_point,
+  tangent_point,
+  near_road,
+  lead_car,
+  other_car,
+  overtaken_car,
+  target_lane,
+  roadside
+};
 const char* to_string(GazeTarget t);
 
 class GazeModel {
@@ -46,9 +55,9 @@ class GazeModel {
   struct Target {
     GazeTarget kind = GazeTarget::far_point;
     int car_id = -1, lane = 1;
-    double time_ahead = 2.0;          // far/near point look-ahead, s
-    double wx = 0, wy = 0, wz = 0;    // roadside object (static)
-    double dx = 0, dy = 0;            // landing error, normalised image units
+    double time_ahead = 2.0;        // far/near point look-ahead, s
+    double wx = 0, wy = 0, wz = 0;  // roadside object (static)
+    double dx = 0, dy = 0;          // landing error, normalised image units
   };
 
   Rng rng_;
@@ -58,9 +67,9 @@ class GazeModel {
   std::vector<double> fixation_durations_, saccade_durations_;
   Target target_;
   bool has_target_ = false;
-  double gx_ = 0.5, gy_ = 0.4;          // the eye's point of regard (before tracker noise)
-  double ex_ = 0.5, ey_ = 0.4;          // the pursued point during a fixation (before drift)
-  double sx0_ = 0.5, sy0_ = 0.4;        // saccade start
+  double gx_ = 0.5, gy_ = 0.4;    // the eye's point of regard (before tracker noise)
+  double ex_ = 0.5, ey_ = 0.4;    // the pursued point during a fixation (before drift)
+  double sx0_ = 0.5, sy0_ = 0.4;  // saccade start
   double saccade_start_ = 0, fixation_start_ = 0, fixation_end_ = 0;
   double drift_x_ = 0, drift_y_ = 0, bias_x_ = 0, bias_y_ = 0, slip_x_ = 0, slip_y_ = 0;
   double next_blink_ = 0, blink_end_ = -1, next_loss_ = 0, loss_end_ = -1;

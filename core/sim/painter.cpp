@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-
 #include <opencv2/imgproc.hpp>
 
 namespace gd::sim {
@@ -38,7 +37,8 @@ void Painter::fill_points(int tone, PixelClass cls) {
   if (x1 < 0 || y1 < 0 || x0 >= (image_->cols << shift) || y0 >= (image_->rows << shift)) return;
   cv::fillConvexPoly(*image_, pts_.data(), static_cast<int>(pts_.size()), cv::Scalar(tone), cv::LINE_8, shift);
   if (labels_)
-    cv::fillConvexPoly(*labels_, pts_.data(), static_cast<int>(pts_.size()), cv::Scalar(static_cast<int>(cls)), cv::LINE_8, shift);
+    cv::fillConvexPoly(*labels_, pts_.data(), static_cast<int>(pts_.size()), cv::Scalar(static_cast<int>(cls)),
+                       cv::LINE_8, shift);
 }
 
 void Painter::fill_camera(const CamPoint* pts, int n, int tone, PixelClass cls) {
@@ -108,7 +108,8 @@ void Painter::billboard(double wx, double wy, double base, double top, double ha
   const CamPoint b = camera_->to_camera(wx, wy, base);
   const CamPoint t = camera_->to_camera(wx, wy, top);
   // Vertical in the world: offset sideways in camera x, which stays horizontal in the image.
-  const CamPoint quad[4] = {{b.x - half, b.y, b.z}, {b.x + half, b.y, b.z}, {t.x + half, t.y, t.z}, {t.x - half, t.y, t.z}};
+  const CamPoint quad[4] = {
+      {b.x - half, b.y, b.z}, {b.x + half, b.y, b.z}, {t.x + half, t.y, t.z}, {t.x - half, t.y, t.z}};
   fill_camera(quad, 4, tone, cls);
 }
 

@@ -3,9 +3,8 @@
 // draws at a multiple of the output size and averages down). Optionally fills a class mask too.
 #pragma once
 #include <cstdint>
-#include <vector>
-
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "core/sim/camera.hpp"
 
@@ -28,7 +27,7 @@ class Painter {
   // Convex polygons. A world polygon is clipped at the near plane before projection.
   void fill_world(const WorldPoint* pts, int n, int tone, PixelClass cls);
   void fill_camera(const CamPoint* pts, int n, int tone, PixelClass cls);
-  void fill_image(const double* uv, int n, int tone, PixelClass cls);     // uv: u0, v0, u1, v1, ...
+  void fill_image(const double* uv, int n, int tone, PixelClass cls);  // uv: u0, v0, u1, v1, ...
   // Any simple polygon (e.g. a skyline), in image coordinates.
   void fill_image_nonconvex(const std::vector<double>& uv, int tone, PixelClass cls);
   void ellipse(double u, double v, double rx, double ry, int tone, PixelClass cls);

@@ -41,9 +41,16 @@ void Renderer::collect_items(const std::vector<Car>& cars) {
     for (int side = -1; side <= 1; side += 2) {
       int kind = -1;
       double lateral = 0;
-      if (side < 0 && style.median_barrier) { kind = 2; lateral = -(Lanes::edge + median_offset); }
-      else if (track_.wall_at(mid, side)) { kind = 1; lateral = side * (Lanes::edge + wall_offset); }
-      else if (track_.guard_rail_at(mid, side)) { kind = 0; lateral = side * (Lanes::edge + guard_rail_offset); }
+      if (side < 0 && style.median_barrier) {
+        kind = 2;
+        lateral = -(Lanes::edge + median_offset);
+      } else if (track_.wall_at(mid, side)) {
+        kind = 1;
+        lateral = side * (Lanes::edge + wall_offset);
+      } else if (track_.guard_rail_at(mid, side)) {
+        kind = 0;
+        lateral = side * (Lanes::edge + guard_rail_offset);
+      }
       if (kind < 0) continue;
       double x, y;
       road.point(mid, lateral, x, y);
@@ -119,7 +126,8 @@ void Renderer::draw_scenery(const SceneryObject& o, double z) {
       cam_.image_of(c, u, v);
       const double r = f * o.size / c.z;
       painter_.ellipse(u, v, r, 0.88 * r, hazed(o.tone * dark * ex, zf), cls);
-      painter_.ellipse(u + side_light * 0.28 * r, v - 0.22 * r, 0.6 * r, 0.55 * r, hazed(o.tone * bright * ex, zf), cls);
+      painter_.ellipse(u + side_light * 0.28 * r, v - 0.22 * r, 0.6 * r, 0.55 * r, hazed(o.tone * bright * ex, zf),
+                       cls);
       break;
     }
     case ObjectKind::conifer: {
@@ -174,8 +182,10 @@ void Renderer::draw_scenery(const SceneryObject& o, double z) {
       // The cross-arm, across the road direction.
       const double rx = -std::sin(o.heading), ry = std::cos(o.heading);
       const double za = o.height - 0.5;
-      const WorldPoint arm[4] = {{o.x - 1.1 * rx, o.y - 1.1 * ry, za - 0.08}, {o.x + 1.1 * rx, o.y + 1.1 * ry, za - 0.08},
-                                 {o.x + 1.1 * rx, o.y + 1.1 * ry, za + 0.08}, {o.x - 1.1 * rx, o.y - 1.1 * ry, za + 0.08}};
+      const WorldPoint arm[4] = {{o.x - 1.1 * rx, o.y - 1.1 * ry, za - 0.08},
+                                 {o.x + 1.1 * rx, o.y + 1.1 * ry, za - 0.08},
+                                 {o.x + 1.1 * rx, o.y + 1.1 * ry, za + 0.08},
+                                 {o.x - 1.1 * rx, o.y - 1.1 * ry, za + 0.08}};
       painter_.fill_world(arm, 4, tone, cls);
       break;
     }
@@ -185,10 +195,13 @@ void Renderer::draw_scenery(const SceneryObject& o, double z) {
       const double rx = -std::sin(o.heading), ry = std::cos(o.heading);
       const double reach = -o.side * 2.4;  // towards the road
       const double hx = o.x + reach * rx, hy = o.y + reach * ry, zt = o.height;
-      const WorldPoint arm[4] = {{o.x, o.y, zt - 0.12}, {hx, hy, zt - 0.12}, {hx, hy, zt + 0.04}, {o.x, o.y, zt + 0.04}};
+      const WorldPoint arm[4] = {
+          {o.x, o.y, zt - 0.12}, {hx, hy, zt - 0.12}, {hx, hy, zt + 0.04}, {o.x, o.y, zt + 0.04}};
       painter_.fill_world(arm, 4, tone, cls);
-      const WorldPoint lamp[4] = {{hx - 0.35 * rx, hy - 0.35 * ry, zt - 0.28}, {hx + 0.35 * rx, hy + 0.35 * ry, zt - 0.28},
-                                  {hx + 0.35 * rx, hy + 0.35 * ry, zt - 0.1}, {hx - 0.35 * rx, hy - 0.35 * ry, zt - 0.1}};
+      const WorldPoint lamp[4] = {{hx - 0.35 * rx, hy - 0.35 * ry, zt - 0.28},
+                                  {hx + 0.35 * rx, hy + 0.35 * ry, zt - 0.28},
+                                  {hx + 0.35 * rx, hy + 0.35 * ry, zt - 0.1},
+                                  {hx - 0.35 * rx, hy - 0.35 * ry, zt - 0.1}};
       if (light_.dusk) {
         const CamPoint c = cam_.to_camera(hx, hy, zt - 0.25);
         if (c.z > 0.5) {
@@ -213,8 +226,10 @@ void Renderer::draw_scenery(const SceneryObject& o, double z) {
         painter_.billboard(o.x + off * rx, o.y + off * ry, 0, bottom + 0.1, 0.06, post, cls);
       auto board = [&](double inset, int tone) {
         const double hw = 0.5 * o.width - inset;
-        const WorldPoint q[4] = {{o.x - hw * rx, o.y - hw * ry, bottom + inset}, {o.x + hw * rx, o.y + hw * ry, bottom + inset},
-                                 {o.x + hw * rx, o.y + hw * ry, top - inset}, {o.x - hw * rx, o.y - hw * ry, top - inset}};
+        const WorldPoint q[4] = {{o.x - hw * rx, o.y - hw * ry, bottom + inset},
+                                 {o.x + hw * rx, o.y + hw * ry, bottom + inset},
+                                 {o.x + hw * rx, o.y + hw * ry, top - inset},
+                                 {o.x - hw * rx, o.y - hw * ry, top - inset}};
         painter_.fill_world(q, 4, tone, cls);
       };
       const bool light_board = o.tone > 150;
@@ -259,10 +274,12 @@ void Renderer::draw_scenery(const SceneryObject& o, double z) {
               tone = hazed(205, zf);
             double q[4][3];
             if (along) {  // a face at y = fixed, spanning x
-              const double qq[4][3] = {{a, fixed + out, za}, {b, fixed + out, za}, {b, fixed + out, zb}, {a, fixed + out, zb}};
+              const double qq[4][3] = {
+                  {a, fixed + out, za}, {b, fixed + out, za}, {b, fixed + out, zb}, {a, fixed + out, zb}};
               std::copy(&qq[0][0], &qq[0][0] + 12, &q[0][0]);
             } else {  // a face at x = fixed, spanning y
-              const double qq[4][3] = {{fixed + out, a, za}, {fixed + out, b, za}, {fixed + out, b, zb}, {fixed + out, a, zb}};
+              const double qq[4][3] = {
+                  {fixed + out, a, za}, {fixed + out, b, za}, {fixed + out, b, zb}, {fixed + out, a, zb}};
               std::copy(&qq[0][0], &qq[0][0] + 12, &q[0][0]);
             }
             local_quad(o.x, o.y, fx, fy, q, tone, cls);
@@ -270,8 +287,10 @@ void Renderer::draw_scenery(const SceneryObject& o, double z) {
         }
       };
       if (lx < x0) windows(false, x0, y0, y1, -0.03);
-      if (ly < y0) windows(true, y0, x0, x1, -0.03);
-      else if (ly > y1) windows(true, y1, x0, x1, 0.03);
+      if (ly < y0)
+        windows(true, y0, x0, x1, -0.03);
+      else if (ly > y1)
+        windows(true, y1, x0, x1, 0.03);
       break;
     }
     case ObjectKind::field:
@@ -348,11 +367,11 @@ void Renderer::draw_car(const Car& c, double z) {
       draw_box(ox, oy, fx, fy, -L + 0.9, -L + 3.2, s > 0 ? W - 0.75 : -W + 0.1, s > 0 ? W - 0.1 : -W + 0.75, 0, 1.0, 20,
                zf, cls, false);
     draw_box(ox, oy, fx, fy, -L + 0.3, L, -0.45, 0.45, 0.55, 1.0, 26, zf, cls, false);
-    draw_box(ox, oy, fx, fy, -L, L, -W, W, 1.0, H, c.tone, zf, cls);                            // box body
+    draw_box(ox, oy, fx, fy, -L, L, -W, W, 1.0, H, c.tone, zf, cls);  // box body
     if (rear_visible) {
-      rear_quad(-L - 0.02, -0.03, 0.03, 1.05, H - 0.1, hazed(c.tone * 0.55 * ex, zf));         // door split
-      rear_quad(-L - 0.02, -W, W, 1.0, 1.12, hazed(c.tone * 0.5 * ex, zf));                    // sill
-      rear_quad(-L - 0.05, -W + 0.2, W - 0.2, 0.45, 0.6, hazed(60 * ex, zf));                   // under-run bar
+      rear_quad(-L - 0.02, -0.03, 0.03, 1.05, H - 0.1, hazed(c.tone * 0.55 * ex, zf));  // door split
+      rear_quad(-L - 0.02, -W, W, 1.0, 1.12, hazed(c.tone * 0.5 * ex, zf));             // sill
+      rear_quad(-L - 0.05, -W + 0.2, W - 0.2, 0.45, 0.6, hazed(60 * ex, zf));           // under-run bar
       const int tail = dusk ? hazed(245, zf * 0.6) : hazed(70, zf);
       rear_quad(-L - 0.03, -W + 0.1, -W + 0.4, 1.14, 1.3, tail);
       rear_quad(-L - 0.03, W - 0.4, W - 0.1, 1.14, 1.3, tail);
@@ -363,7 +382,7 @@ void Renderer::draw_car(const Car& c, double z) {
   const double cabin_rear = (c.shape == CarShape::sedan) ? -L + 0.95 : -L + 0.3;
   const double cabin_front = L - (c.shape == CarShape::van ? 0.9 : 1.45);
   draw_box(ox, oy, fx, fy, -L + 0.35, L - 0.35, -W + 0.05, W - 0.05, 0, 0.36, 20, zf, cls, false);  // wheels, underside
-  draw_box(ox, oy, fx, fy, -L, L, -W, W, 0.3, belt, c.tone, zf, cls);                                 // body
+  draw_box(ox, oy, fx, fy, -L, L, -W, W, 0.3, belt, c.tone, zf, cls);                               // body
   draw_box(ox, oy, fx, fy, cabin_rear, cabin_front, -W + 0.12, W - 0.12, belt, H, c.tone * 0.96, zf, cls);  // cabin
   const int glass = hazed((dusk ? 20 : 46) * ex + 10, zf);
   if (lx < cabin_rear) rear_quad(cabin_rear - 0.02, -W + 0.24, W - 0.24, belt + 0.07, H - 0.08, glass);
@@ -372,8 +391,10 @@ void Renderer::draw_car(const Car& c, double z) {
   for (int s = -1; s <= 1; s += 2) {
     if (s * ly <= W - 0.12) continue;
     const double y = s * (W - 0.12) + s * 0.02;
-    const double q[4][3] = {{cabin_rear + 0.2, y, belt + 0.08}, {cabin_front - 0.2, y, belt + 0.08},
-                            {cabin_front - 0.2, y, H - 0.08}, {cabin_rear + 0.2, y, H - 0.08}};
+    const double q[4][3] = {{cabin_rear + 0.2, y, belt + 0.08},
+                            {cabin_front - 0.2, y, belt + 0.08},
+                            {cabin_front - 0.2, y, H - 0.08},
+                            {cabin_rear + 0.2, y, H - 0.08}};
     local_quad(ox, oy, fx, fy, q, glass, cls);
   }
   if (rear_visible) {
@@ -382,7 +403,8 @@ void Renderer::draw_car(const Car& c, double z) {
       // Lit tail lights glow a little beyond their lenses.
       for (int s = -1; s <= 1; s += 2) {
         const double ly_light = s * (W - 0.25), lz = belt - 0.12;
-        const CamPoint p = cam_.to_camera(ox - (L + 0.05) * fx - ly_light * fy, oy - (L + 0.05) * fy + ly_light * fx, lz);
+        const CamPoint p =
+            cam_.to_camera(ox - (L + 0.05) * fx - ly_light * fy, oy - (L + 0.05) * fy + ly_light * fx, lz);
         if (p.z < 0.5) continue;
         double u, v;
         cam_.image_of(p, u, v);

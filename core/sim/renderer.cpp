@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <cmath>
-
 #include <opencv2/imgproc.hpp>
 
 #include "core/sim/render_util.hpp"
@@ -14,7 +13,11 @@
 namespace gd::sim {
 
 Renderer::Renderer(const Track& track, int width, int height, const CameraSpec& spec, int supersample)
-    : track_(track), light_(track.style().light), width_(width), height_(height), ss_(std::max(1, supersample)),
+    : track_(track),
+      light_(track.style().light),
+      width_(width),
+      height_(height),
+      ss_(std::max(1, supersample)),
       cam_(width * ss_, height * ss_, spec) {
   sun_[0] = std::cos(light_.sun_elevation) * std::cos(light_.sun_azimuth);
   sun_[1] = std::cos(light_.sun_elevation) * std::sin(light_.sun_azimuth);
@@ -86,12 +89,17 @@ void Renderer::render(const Camera& eye, double eye_s, const std::vector<Car>& c
   draw_shadows(cars);
   collect_items(cars);
   for (const Item& it : items_) {
-    if (it.kind == 0) draw_scenery(scenery_[static_cast<std::size_t>(it.index)], it.depth);
-    else if (it.kind == 1) draw_car(cars[static_cast<std::size_t>(it.index)], it.depth);
-    else draw_strip(strips_[static_cast<std::size_t>(it.index)], it.depth);
+    if (it.kind == 0)
+      draw_scenery(scenery_[static_cast<std::size_t>(it.index)], it.depth);
+    else if (it.kind == 1)
+      draw_car(cars[static_cast<std::size_t>(it.index)], it.depth);
+    else
+      draw_strip(strips_[static_cast<std::size_t>(it.index)], it.depth);
   }
-  if (ss_ == 1) canvas_.copyTo(out);
-  else cv::resize(canvas_, out, cv::Size(width_, height_), 0, 0, cv::INTER_AREA);
+  if (ss_ == 1)
+    canvas_.copyTo(out);
+  else
+    cv::resize(canvas_, out, cv::Size(width_, height_), 0, 0, cv::INTER_AREA);
   if (labels) {
     // The class at each output pixel's centre sample.
     labels->create(height_, width_, CV_8UC1);
@@ -126,7 +134,8 @@ void Renderer::draw_skyline() {
     double a0 = std::fmod(cam_.heading() - half, 2 * M_PI);
     if (a0 < 0) a0 += 2 * M_PI;
     const double span = 2 * half;
-    std::size_t k = static_cast<std::size_t>(std::upper_bound(p.azimuth.begin(), p.azimuth.end(), a0) - p.azimuth.begin());
+    std::size_t k =
+        static_cast<std::size_t>(std::upper_bound(p.azimuth.begin(), p.azimuth.end(), a0) - p.azimuth.begin());
     k = (k + n - 1) % n;  // the point at or before a0
     double wrap = (p.azimuth[k] > a0) ? -2 * M_PI : 0;
     uv_.clear();
@@ -136,13 +145,19 @@ void Renderer::draw_skyline() {
       const double az = p.azimuth[k] + wrap;
       double u, v;
       if (cam_.project_direction(az, p.elevation[k], u, v)) {
-        if (!started) { first_u = u; started = true; }
+        if (!started) {
+          first_u = u;
+          started = true;
+        }
         uv_.push_back(u);
         uv_.push_back(v);
         last_u = u;
       }
       if (az > a0 + span) break;
-      if (++k == n) { k = 0; wrap += 2 * M_PI; }
+      if (++k == n) {
+        k = 0;
+        wrap += 2 * M_PI;
+      }
     }
     if (uv_.size() < 4) continue;
     uv_.push_back(last_u);
@@ -195,7 +210,8 @@ void Renderer::draw_road() {
       // Reach at least two pixel rows into the farther quad: a row spans about z^2 / (f h) metres.
       const double reach = std::min(0.5 * z, 0.3 * (s1 - s0) + 2.0 * z * z / (cam_.focal() * cam_.spec().eye_height));
       const Section a = section_at(road, s0), b = section_at(road, s1 + reach);
-      Rng block(hash_key({track_.style().seed, 0xb10c, static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(s0 / 32)))}));
+      Rng block(hash_key(
+          {track_.style().seed, 0xb10c, static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(s0 / 32)))}));
       const double road_tone = light_.road + light_.road_block_amplitude * (2 * block.uniform() - 1);
       if (layer == 0) {
         const WorldPoint q[4] = {at(a, -paved), at(b, -paved), at(b, paved), at(a, paved)};
@@ -255,7 +271,8 @@ void Renderer::draw_shadows(const std::vector<Car>& cars) {
     const double z = cam_.to_camera(p.x, p.y, 0).z;
     if (z > far) continue;
     const double dark = 0.45 + 0.25 * (1.0 - std::min(1.0, light_.diffuse * 2));
-    const WorldPoint quad[4] = {at(p, c.lateral - hw), at(q, c.lateral - hw), at(q, c.lateral + hw), at(p, c.lateral + hw)};
+    const WorldPoint quad[4] = {at(p, c.lateral - hw), at(q, c.lateral - hw), at(q, c.lateral + hw),
+                                at(p, c.lateral + hw)};
     painter_.fill_world(quad, 4, hazed(light_.road * dark, std::max(0.5, z)), PixelClass::road);
   }
 }

@@ -7,9 +7,8 @@
 // (cv::INTER_AREA), which anti-aliases every edge without seams between adjacent polygons.
 // Flat shading and no pixel noise keep the PNGs small.
 #pragma once
-#include <vector>
-
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "core/sim/camera.hpp"
 #include "core/sim/painter.hpp"
@@ -33,13 +32,13 @@ class Renderer {
  private:
   struct Item {
     double depth;
-    int kind;   // 0 scenery, 1 car, 2 strip
+    int kind;  // 0 scenery, 1 car, 2 strip
     int index;
   };
   struct Strip {
     double s0, s1;
     int side;
-    int kind;   // 0 guard rail, 1 wall, 2 median barrier
+    int kind;  // 0 guard rail, 1 wall, 2 median barrier
   };
 
   const Track& track_;
@@ -73,8 +72,8 @@ class Renderer {
 
   // A box in a local frame (origin, forward and right unit vectors on the ground): the faces the
   // camera sees, shaded by the sun. Extents along forward [x0,x1], right [y0,y1], up [z0,z1].
-  void draw_box(double ox, double oy, double fx, double fy, double x0, double x1, double y0, double y1,
-                double z0, double z1, double tone, double z_fog, PixelClass cls, bool shaded = true);
+  void draw_box(double ox, double oy, double fx, double fy, double x0, double x1, double y0, double y1, double z0,
+                double z1, double tone, double z_fog, PixelClass cls, bool shaded = true);
   void local_quad(double ox, double oy, double fx, double fy, const double (*p)[3], int tone, PixelClass cls);
 };
 

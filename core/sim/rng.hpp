@@ -17,15 +17,15 @@ class Rng {
  public:
   explicit Rng(std::uint64_t seed = 0);
   std::uint64_t next();
-  double uniform();                          // [0, 1)
-  double uniform(double lo, double hi);      // [lo, hi)
-  int uniform_int(int lo, int hi);           // [lo, hi] inclusive
+  double uniform();                      // [0, 1)
+  double uniform(double lo, double hi);  // [lo, hi)
+  int uniform_int(int lo, int hi);       // [lo, hi] inclusive
   bool chance(double p) { return uniform() < p; }
-  double normal();                           // N(0, 1), Box-Muller
+  double normal();  // N(0, 1), Box-Muller
   double normal(double mean, double sd) { return mean + sd * normal(); }
   double exponential(double mean);
   double lognormal_median(double median, double sigma_log);
-  int poisson(double mean);                  // Knuth's method (means below ~30)
+  int poisson(double mean);  // Knuth's method (means below ~30)
 
  private:
   std::uint64_t s_[4];

@@ -10,13 +10,13 @@ namespace gd::sim {
 
 // The cross-section, in metres from the reference line (positive = right).
 struct Lanes {
-  static constexpr int count = 3;               // lane 0 left (passing lane), 1 middle, 2 right
+  static constexpr int count = 3;  // lane 0 left (passing lane), 1 middle, 2 right
   static constexpr double width = 3.7;
-  static constexpr double edge = 1.5 * width;   // the outer edge lines, at +-5.55 m
-  static constexpr double shoulder = 2.2;       // paved shoulder beyond each edge line
-  static constexpr double line_width = 0.15;    // painted lines
+  static constexpr double edge = 1.5 * width;  // the outer edge lines, at +-5.55 m
+  static constexpr double shoulder = 2.2;      // paved shoulder beyond each edge line
+  static constexpr double line_width = 0.15;   // painted lines
   static double centre(int lane) { return (lane - 1) * width; }
-  static int nearest(double lateral);           // clamped to 0..2
+  static int nearest(double lateral);  // clamped to 0..2
 };
 
 struct Pose2 {
@@ -37,7 +37,7 @@ class Road {
 
   double start() const { return s0_; }
   double length() const { return s0_ + step_ * static_cast<double>(x_.size() - 1); }
-  Pose2 pose(double s) const;                 // centre-line pose (clamped to [start, length])
+  Pose2 pose(double s) const;  // centre-line pose (clamped to [start, length])
   double curvature(double s) const;
   // The world point at arc length s and lateral offset d.
   void point(double s, double lateral, double& x, double& y) const;

@@ -36,9 +36,12 @@ double cruise_of(const ScenarioConfig& c, const Track& t) {
 
 const char* to_string(Infraction i) {
   switch (i) {
-    case Infraction::none: return "none";
-    case Infraction::off_road: return "off_road";
-    case Infraction::collision: return "collision";
+    case Infraction::none:
+      return "none";
+    case Infraction::off_road:
+      return "off_road";
+    case Infraction::collision:
+      return "collision";
   }
   return "none";
 }
@@ -46,12 +49,14 @@ const char* to_string(Infraction i) {
 Scenario::Scenario(ScenarioConfig config) : Scenario(config, Track::make(config.track, config.road_length)) {}
 
 Scenario::Scenario(ScenarioConfig config, std::shared_ptr<const Track> track)
-    : config_(std::move(config)), track_(std::move(track)),
+    : config_(std::move(config)),
+      track_(std::move(track)),
       traffic_(config_.traffic, config_.seed ^ 0x7aff1c5eedull, cruise_of(config_, *track_)),
       camera_(std::max(16, config_.width), std::max(8, config_.height), config_.camera) {
   if (config_.width < 16 || config_.height < 8 || config_.width > 4096 || config_.height > 4096)
-    throw InputError("", 0, "size", "expected a view of 16x8 to 4096x4096 pixels, found " +
-                                        std::to_string(config_.width) + "x" + std::to_string(config_.height));
+    throw InputError("", 0, "size",
+                     "expected a view of 16x8 to 4096x4096 pixels, found " + std::to_string(config_.width) + "x" +
+                         std::to_string(config_.height));
   if (config_.lane < 0 || config_.lane >= Lanes::count)
     throw InputError("", 0, "lane", "expected a start lane 0, 1 or 2, found " + std::to_string(config_.lane));
   ticks_per_frame_ = ticks_for_rate(config_.fps, "fps");
@@ -125,7 +130,8 @@ void Scenario::physics_tick(double dt) {
   bicycle_step(ego_, spec_, steer_command_, accel, dt);
   status_.odometer += std::hypot(ego_.x - x0, ego_.y - y0);
   const double off = spec_.centre_offset();
-  const auto fr = track_->road().project(ego_.x + off * std::cos(ego_.heading), ego_.y + off * std::sin(ego_.heading), ego_s_);
+  const auto fr =
+      track_->road().project(ego_.x + off * std::cos(ego_.heading), ego_.y + off * std::sin(ego_.heading), ego_s_);
   ego_s_ = fr.s;
   ego_lateral_ = fr.lateral;
   traffic_.update(dt, ego_s_, ego_lateral_, ego_.speed);

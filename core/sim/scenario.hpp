@@ -19,10 +19,9 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
-
-#include <opencv2/core.hpp>
 
 #include "core/sim/camera.hpp"
 #include "core/sim/painter.hpp"
@@ -36,14 +35,14 @@ class Renderer;
 
 struct ScenarioConfig {
   std::string track = "T1";
-  std::uint64_t seed = 1;          // traffic draws
+  std::uint64_t seed = 1;  // traffic draws
   TrafficDensity traffic = TrafficDensity::light;
-  double fps = 20;                 // step() advances 1/fps seconds
-  int width = 320, height = 160;   // render() size
-  int lane = 1;                    // start lane: 0 left, 1 middle, 2 right
-  double start_s = 0;              // start position along the track, m
-  double road_length = 30000;      // m of track to build (longer drives need more)
-  double cruise_speed = 0;         // m/s; 0 = the track's cruise speed
+  double fps = 20;                // step() advances 1/fps seconds
+  int width = 320, height = 160;  // render() size
+  int lane = 1;                   // start lane: 0 left, 1 middle, 2 right
+  double start_s = 0;             // start position along the track, m
+  double road_length = 30000;     // m of track to build (longer drives need more)
+  double cruise_speed = 0;        // m/s; 0 = the track's cruise speed
   CameraSpec camera;
 };
 
@@ -52,21 +51,21 @@ const char* to_string(Infraction i);
 
 // The ego's situation after a step (or a reset). Offsets are measured at the body centre.
 struct EgoStatus {
-  double t = 0;                 // s since reset
-  double s = 0;                 // position along the track, m
-  double distance = 0;          // progress along the track since reset (s - start), m
-  double odometer = 0;          // path length driven since reset, m
-  double speed = 0;             // m/s
-  double steering_deg = 0;      // actual road-wheel angle (after the actuator limits), + right
-  double lateral = 0;           // from the reference line (centre of lane 1), m, + right
-  int lane = 1;                 // nearest lane, 0..2
-  double lane_offset = 0;       // from the nearest lane's centre, m, + right
-  double heading_error_deg = 0; // car heading minus road heading, + = pointing right of the road
-  bool on_road = true;          // the whole body between the outer edge lines
-  bool collision = false;       // the body overlaps a traffic car now
-  Infraction infraction = Infraction::none;  // one that began during the last step
+  double t = 0;                                 // s since reset
+  double s = 0;                                 // position along the track, m
+  double distance = 0;                          // progress along the track since reset (s - start), m
+  double odometer = 0;                          // path length driven since reset, m
+  double speed = 0;                             // m/s
+  double steering_deg = 0;                      // actual road-wheel angle (after the actuator limits), + right
+  double lateral = 0;                           // from the reference line (centre of lane 1), m, + right
+  int lane = 1;                                 // nearest lane, 0..2
+  double lane_offset = 0;                       // from the nearest lane's centre, m, + right
+  double heading_error_deg = 0;                 // car heading minus road heading, + = pointing right of the road
+  bool on_road = true;                          // the whole body between the outer edge lines
+  bool collision = false;                       // the body overlaps a traffic car now
+  Infraction infraction = Infraction::none;     // one that began during the last step
   int off_road_count = 0, collision_count = 0;  // infractions since reset
-  int lead_id = -1;             // the car ahead in the ego's path (-1 none) and the bumper gap to it
+  int lead_id = -1;                             // the car ahead in the ego's path (-1 none) and the bumper gap to it
   double lead_gap = 1e9;
 };
 
@@ -113,7 +112,7 @@ class Scenario {
   const VehicleSpec& ego_spec() const { return spec_; }
   const VehicleState& ego() const { return ego_; }
   const Traffic& traffic() const { return traffic_; }
-  Traffic& traffic() { return traffic_; }     // for scripted scenarios (add_car, ...)
+  Traffic& traffic() { return traffic_; }  // for scripted scenarios (add_car, ...)
   double cruise_speed() const { return cruise_; }
   void set_cruise_speed(double mps) { cruise_ = mps; }
   // The view camera, placed at the ego's current pose.

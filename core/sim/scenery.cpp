@@ -12,7 +12,8 @@ namespace {
 bool zone_active(const TrackStyle& style, const ObjectSpec& spec, std::size_t spec_index, double s, int side) {
   if (spec.zone_length <= 0 || spec.zone_probability >= 1) return true;
   const auto zone = static_cast<std::int64_t>(std::floor(s / spec.zone_length));
-  Rng rng(hash_key({style.seed, 0x20e, spec_index, static_cast<std::uint64_t>(zone), static_cast<std::uint64_t>(side + 2)}));
+  Rng rng(hash_key(
+      {style.seed, 0x20e, spec_index, static_cast<std::uint64_t>(zone), static_cast<std::uint64_t>(side + 2)}));
   return rng.uniform() < spec.zone_probability;
 }
 
@@ -40,17 +41,17 @@ void fill_object(SceneryObject& o, const ObjectSpec& spec, Rng& rng) {
       o.height = o.size;
       break;
     case ObjectKind::sign:
-      o.width = rng.uniform(2.2, 4.0);   // board width
+      o.width = rng.uniform(2.2, 4.0);  // board width
       o.depth = 0.1;
-      o.height = o.size;                  // board top above ground
+      o.height = o.size;  // board top above ground
       break;
     case ObjectKind::building:
       o.height = o.size;
-      o.width = rng.uniform(10, 34);      // along the road
-      o.depth = rng.uniform(10, 22);      // across
+      o.width = rng.uniform(10, 34);  // along the road
+      o.depth = rng.uniform(10, 22);  // across
       break;
     case ObjectKind::field:
-      o.width = o.size;                   // along the road
+      o.width = o.size;  // along the road
       o.depth = rng.uniform(0.4, 1.0) * o.size;
       o.height = 0;
       break;
@@ -71,7 +72,8 @@ void scenery_between(const Track& track, double s0, double s1, std::vector<Scene
         const ObjectSpec& spec = style.objects[si];
         if (!(spec.sides & (side < 0 ? 1 : 2))) continue;
         if (!zone_active(style, spec, si, chunk_s, side)) continue;
-        Rng rng(hash_key({style.seed, 0x0b1, static_cast<std::uint64_t>(chunk), static_cast<std::uint64_t>(side + 2), si}));
+        Rng rng(
+            hash_key({style.seed, 0x0b1, static_cast<std::uint64_t>(chunk), static_cast<std::uint64_t>(side + 2), si}));
         // Regularly spaced kinds (street lights, poles) sit on a grid; the others are Poisson.
         const bool regular = spec.kind == ObjectKind::street_light || spec.kind == ObjectKind::pole;
         int count;
@@ -86,7 +88,8 @@ void scenery_between(const Track& track, double s0, double s1, std::vector<Scene
           SceneryObject o;
           o.kind = spec.kind;
           o.side = side;
-          o.id = hash_key({static_cast<std::uint64_t>(chunk), static_cast<std::uint64_t>(side + 2), si, static_cast<std::uint64_t>(k)});
+          o.id = hash_key({static_cast<std::uint64_t>(chunk), static_cast<std::uint64_t>(side + 2), si,
+                           static_cast<std::uint64_t>(k)});
           o.s = regular ? chunk_s + (k + 0.5) * spacing : chunk_s + rng.uniform(0, scenery_chunk);
           fill_object(o, spec, rng);
           double beyond = rng.uniform(spec.lateral_min, spec.lateral_max);
@@ -94,10 +97,14 @@ void scenery_between(const Track& track, double s0, double s1, std::vector<Scene
           const double half = 0.5 * o.depth;
           double clear = Lanes::shoulder + 0.3 + half;
           if (side < 0 && style.median_barrier) clear = std::max(clear, median_offset + 0.6 + half);
-          if (o.kind != ObjectKind::street_light && track.wall_at(o.s, side)) clear = std::max(clear, wall_offset + 0.8 + half);
-          else if (o.kind != ObjectKind::street_light && track.guard_rail_at(o.s, side)) clear = std::max(clear, guard_rail_offset + 0.5 + half);
-          if (o.kind != ObjectKind::field) beyond = std::max(beyond, clear);
-          else beyond = std::max(beyond, Lanes::shoulder + 1.0) + half;
+          if (o.kind != ObjectKind::street_light && track.wall_at(o.s, side))
+            clear = std::max(clear, wall_offset + 0.8 + half);
+          else if (o.kind != ObjectKind::street_light && track.guard_rail_at(o.s, side))
+            clear = std::max(clear, guard_rail_offset + 0.5 + half);
+          if (o.kind != ObjectKind::field)
+            beyond = std::max(beyond, clear);
+          else
+            beyond = std::max(beyond, Lanes::shoulder + 1.0) + half;
           o.lateral = side * (Lanes::edge + beyond);
           track.road().point(o.s, o.lateral, o.x, o.y);
           o.heading = track.road().pose(o.s).heading;
@@ -110,13 +117,20 @@ void scenery_between(const Track& track, double s0, double s1, std::vector<Scene
 
 double scenery_focus_height(const SceneryObject& o) {
   switch (o.kind) {
-    case ObjectKind::tree: return o.height - 0.8 * o.size;
-    case ObjectKind::conifer: return 0.45 * o.height;
-    case ObjectKind::sign: return o.height - 0.6;
-    case ObjectKind::building: return std::min(o.height * 0.5, 6.0);
-    case ObjectKind::street_light: return o.height;
-    case ObjectKind::pole: return o.height * 0.8;
-    default: return 0.5 * o.height;
+    case ObjectKind::tree:
+      return o.height - 0.8 * o.size;
+    case ObjectKind::conifer:
+      return 0.45 * o.height;
+    case ObjectKind::sign:
+      return o.height - 0.6;
+    case ObjectKind::building:
+      return std::min(o.height * 0.5, 6.0);
+    case ObjectKind::street_light:
+      return o.height;
+    case ObjectKind::pole:
+      return o.height * 0.8;
+    default:
+      return 0.5 * o.height;
   }
 }
 

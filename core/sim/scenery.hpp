@@ -12,15 +12,15 @@ namespace gd::sim {
 
 struct SceneryObject {
   ObjectKind kind = ObjectKind::tree;
-  std::uint64_t id = 0;        // stable across calls (chunk, side, spec, index)
-  double s = 0, lateral = 0;   // road coordinates of the object's centre (lateral signed, + right)
-  double x = 0, y = 0;         // world position of the centre on the ground
-  double heading = 0;          // the road's heading at s (signs and buildings face the road)
-  double size = 1;             // kind-specific: crown radius, rock/bush radius, pole height, ...
+  std::uint64_t id = 0;                     // stable across calls (chunk, side, spec, index)
+  double s = 0, lateral = 0;                // road coordinates of the object's centre (lateral signed, + right)
+  double x = 0, y = 0;                      // world position of the centre on the ground
+  double heading = 0;                       // the road's heading at s (signs and buildings face the road)
+  double size = 1;                          // kind-specific: crown radius, rock/bush radius, pole height, ...
   double width = 1, depth = 1, height = 1;  // extents along the road, across it, and up (m)
-  int tone = 80;               // base gray before lighting and haze
-  std::uint32_t variant = 0;   // random bits for shape details
-  int side = 1;                // -1 left of the road, +1 right
+  int tone = 80;                            // base gray before lighting and haze
+  std::uint32_t variant = 0;                // random bits for shape details
+  int side = 1;                             // -1 left of the road, +1 right
 };
 
 constexpr double scenery_chunk = 40.0;

@@ -4,13 +4,12 @@
 
 #include <algorithm>
 #include <cmath>
-
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/drive/dataset.hpp"
-#include "core/drive/drive_writer.hpp"
 #include "core/drive/drive_lock.hpp"
+#include "core/drive/drive_writer.hpp"
 #include "core/sim/gaze_model.hpp"
 #include "core/sim/rng.hpp"
 #include "core/util/format.hpp"
@@ -131,16 +130,23 @@ void validate(const DatasetSpec& spec) {
   }
   for (std::size_t i = 0; i < spec.tracks.size(); ++i)
     for (std::size_t j = 0; j < i; ++j)
-      if (spec.tracks[i] == spec.tracks[j]) p.error("", 0, "--tracks", "expected each track once, found '" + spec.tracks[i] + "' twice");
-  if (spec.trials < 1 || spec.trials > 99) p.error("", 0, "--trials", "expected 1..99 trials, found " + std::to_string(spec.trials));
+      if (spec.tracks[i] == spec.tracks[j])
+        p.error("", 0, "--tracks", "expected each track once, found '" + spec.tracks[i] + "' twice");
+  if (spec.trials < 1 || spec.trials > 99)
+    p.error("", 0, "--trials", "expected 1..99 trials, found " + std::to_string(spec.trials));
   const DriveSpec& d = spec.drive;
-  if (!(d.seconds > 0) || d.seconds > 36000) p.error("", 0, "--seconds", "expected a duration in (0, 36000] s, found " + shortest(d.seconds));
-  if (!(d.recovery >= 0) || d.recovery > 0.8) p.error("", 0, "--recovery", "expected a fraction in [0, 0.8], found " + shortest(d.recovery));
+  if (!(d.seconds > 0) || d.seconds > 36000)
+    p.error("", 0, "--seconds", "expected a duration in (0, 36000] s, found " + shortest(d.seconds));
+  if (!(d.recovery >= 0) || d.recovery > 0.8)
+    p.error("", 0, "--recovery", "expected a fraction in [0, 0.8], found " + shortest(d.recovery));
   const double ticks = Scenario::tick_rate / d.fps;
   if (!(d.fps > 0) || std::fabs(ticks - std::round(ticks)) > 1e-9 * ticks || ticks < 1)
-    p.error("", 0, "--fps", "expected a frame rate that divides 600 (e.g. 10, 12, 15, 20, 24, 25, 30, 40, 50, 60), found " + shortest(d.fps));
+    p.error("", 0, "--fps",
+            "expected a frame rate that divides 600 (e.g. 10, 12, 15, 20, 24, 25, 30, 40, 50, 60), found " +
+                shortest(d.fps));
   if (d.width < 16 || d.height < 8 || d.width > 4096 || d.height > 4096)
-    p.error("", 0, "--width/--height", "expected 16x8 to 4096x4096 pixels, found " + std::to_string(d.width) + "x" + std::to_string(d.height));
+    p.error("", 0, "--width/--height",
+            "expected 16x8 to 4096x4096 pixels, found " + std::to_string(d.width) + "x" + std::to_string(d.height));
   if (p.has_errors()) throw InputError(p);
 }
 
@@ -152,11 +158,15 @@ DatasetMeta existing_dataset_meta(const fs::path& dir) {
   if (!fs::exists(path, ec)) return m;
   // parse_json refuses what any dataset.json reader refuses (too deep, duplicate keys, bad JSON).
   const nlohmann::json j = parse_json(read_file(path), path.string());
-  if (!j.is_object()) throw InputError(path.string(), 0, "", "expected a JSON object, found " + std::string(j.type_name()));
+  if (!j.is_object())
+    throw InputError(path.string(), 0, "", "expected a JSON object, found " + std::string(j.type_name()));
   for (auto it = j.begin(); it != j.end(); ++it) {
-    if (it.key() == "model" && it->is_string()) m.model = it->get<std::string>();
-    else if (it.key() == "gaze_model" && it->is_string()) m.gaze_model = it->get<std::string>();
-    else if (it.key() != "format" && it.key() != "seen" && it.key() != "unseen") m.extra[it.key()] = it.value();
+    if (it.key() == "model" && it->is_string())
+      m.model = it->get<std::string>();
+    else if (it.key() == "gaze_model" && it->is_string())
+      m.gaze_model = it->get<std::string>();
+    else if (it.key() != "format" && it.key() != "seen" && it.key() != "unseen")
+      m.extra[it.key()] = it.value();
   }
   return m;
 }
@@ -168,9 +178,12 @@ std::vector<DatasetDrive> generate_dataset(const DatasetSpec& spec,
   validate(spec);
   std::error_code ec;
   if (fs::exists(spec.out, ec)) {
-    if (!fs::is_directory(spec.out, ec)) throw InputError(spec.out.string(), 0, "--out", "expected a folder for the dataset, found a file");
+    if (!fs::is_directory(spec.out, ec))
+      throw InputError(spec.out.string(), 0, "--out", "expected a folder for the dataset, found a file");
     if (!fs::is_empty(spec.out, ec) && !spec.force)
-      throw InputError(spec.out.string(), 0, "--out", "expected an empty or new folder, found one with files in it (use --force to replace the drives it would write)");
+      throw InputError(spec.out.string(), 0, "--out",
+                       "expected an empty or new folder, found one with files in it (use --force to replace the drives "
+                       "it would write)");
   }
   DatasetMeta meta = spec.force ? existing_dataset_meta(spec.out) : DatasetMeta{};
   if (spec.force) {
@@ -181,8 +194,9 @@ std::vector<DatasetDrive> generate_dataset(const DatasetSpec& spec,
         const fs::path dir = spec.out / drive_name(name, trial);
         for (const char* file : {"labels.json", "labels.journal"})
           if (fs::exists(dir / file, ec))
-            p.error(dir.string(), 0, "", std::string("expected a drive without labels to replace, found ") + file +
-                                             " (move the labels or the folder away first; --force never deletes labels)");
+            p.error(dir.string(), 0, "",
+                    std::string("expected a drive without labels to replace, found ") + file +
+                        " (move the labels or the folder away first; --force never deletes labels)");
         if (fs::exists(dir / ".lock", ec)) {
           try {
             DriveLock probe = DriveLock::acquire(dir);
@@ -225,7 +239,8 @@ std::vector<DatasetDrive> generate_dataset(const DatasetSpec& spec,
         writer.set_png_strategy(cv::IMWRITE_PNG_STRATEGY_RLE);
         const std::string label = m.name;
         DriveLog log = simulate_drive(
-            ds, &writer, track, [&](long done, long total) {
+            ds, &writer, track,
+            [&](long done, long total) {
               if (progress) progress(label, done, total);
             },
             false);
@@ -259,7 +274,8 @@ std::vector<DatasetDrive> generate_dataset(const DatasetSpec& spec,
     if (!t.empty()) {
       fs::remove_all(tmp, ec);
       // Name the file as the user knows it: the drive's, not the hidden folder's.
-      const std::string final_dir = (tmp.parent_path() / tmp.filename().string().substr(1, tmp.filename().string().rfind(".tmp.") - 1)).string();
+      const std::string final_dir =
+          (tmp.parent_path() / tmp.filename().string().substr(1, tmp.filename().string().rfind(".tmp.") - 1)).string();
       for (std::size_t at; (at = what.find(t)) != std::string::npos;) what.replace(at, t.size(), final_dir);
     }
     if (created_out) fs::remove_all(spec.out, ec);
@@ -277,7 +293,8 @@ std::vector<DatasetDrive> generate_dataset(const DatasetSpec& spec,
     write_dataset_json(spec.out, meta);
   } catch (const IoError& e) {
     if (created_out) fs::remove_all(spec.out, ec);
-    throw IoError(std::string(e.what()) + (created_out ? " (nothing was kept: " + spec.out.string() + " is removed)" : ""));
+    throw IoError(std::string(e.what()) +
+                  (created_out ? " (nothing was kept: " + spec.out.string() + " is removed)" : ""));
   }
   return out;
 }

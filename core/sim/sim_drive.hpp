@@ -22,11 +22,11 @@ namespace gd::sim {
 struct DriveSpec {
   std::string track = "T1";
   int trial = 1;
-  std::uint64_t seed = 1;       // the run's seed; the drive's own seed mixes in track and trial
+  std::uint64_t seed = 1;  // the run's seed; the drive's own seed mixes in track and trial
   double seconds = 60;
   double fps = 20;
   TrafficDensity traffic = TrafficDensity::light;
-  double recovery = 0;          // fraction of frames in recovery episodes
+  double recovery = 0;  // fraction of frames in recovery episodes
   int width = 320, height = 160;
 };
 
@@ -38,7 +38,7 @@ struct FrameLog {
 };
 
 struct DriveLog {
-  std::vector<FrameLog> frames;          // empty unless asked for (keep_frames)
+  std::vector<FrameLog> frames;  // empty unless asked for (keep_frames)
   long frame_count = 0, overtake_frames = 0;
   double steering_min = 0, steering_max = 0;
   std::vector<GazeSample> gaze;
@@ -67,9 +67,9 @@ struct DatasetSpec {
   std::filesystem::path out;
   std::vector<std::string> tracks = {"T1", "T2", "T3", "T4", "T5"};
   int trials = 1;
-  DriveSpec drive;              // track and trial are filled in per drive
+  DriveSpec drive;  // track and trial are filled in per drive
   bool force = false;
-  std::string source;           // recorded in every drive.json ("gazedrop sim ...")
+  std::string source;  // recorded in every drive.json ("gazedrop sim ...")
   int png_compression = 9;
 };
 

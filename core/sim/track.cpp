@@ -149,8 +149,11 @@ std::vector<CurvatureSegment> make_profile(const TrackStyle& style, double lengt
 }
 
 Track::Track(const TrackStyle& style, double length)
-    : style_(style), profile_(make_profile(style, length)), road_(profile_),
-      skyline_(make_skyline(style)), clouds_(make_clouds(style)) {}
+    : style_(style),
+      profile_(make_profile(style, length)),
+      road_(profile_),
+      skyline_(make_skyline(style)),
+      clouds_(make_clouds(style)) {}
 
 std::shared_ptr<const Track> Track::make(const std::string& name, double length) {
   return std::make_shared<const Track>(track_style(name), length);

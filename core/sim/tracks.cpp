@@ -18,10 +18,22 @@ TrackStyle t1() {
   t.cruise_speed = 29;
   t.geometry = {80, 150, 450, 600, 1300, 150, 450, 80, 140, 0.3};
   Lighting& l = t.light;
-  l.sky_top = 140; l.sky_horizon = 206; l.ground = 118; l.ground_near = 104;
-  l.road = 92; l.shoulder = 106; l.marking = 218; l.road_block_amplitude = 4; l.tire_track = 0;
-  l.fog_distance = 560; l.sun_azimuth = 2.4; l.sun_elevation = 0.7; l.ambient = 0.62; l.diffuse = 0.5;
-  l.clouds = 16; l.cloud_tone = 226;
+  l.sky_top = 140;
+  l.sky_horizon = 206;
+  l.ground = 118;
+  l.ground_near = 104;
+  l.road = 92;
+  l.shoulder = 106;
+  l.marking = 218;
+  l.road_block_amplitude = 4;
+  l.tire_track = 0;
+  l.fog_distance = 560;
+  l.sun_azimuth = 2.4;
+  l.sun_elevation = 0.7;
+  l.ambient = 0.62;
+  l.diffuse = 0.5;
+  l.clouds = 16;
+  l.cloud_tone = 226;
   t.skyline = {{SkylineKind::hills, 2.2, 150, 0.45}, {SkylineKind::treeline, 0.9, 80, 0.3}};
   t.objects = {
       {ObjectKind::tree, 9, 6, 45, 1.8, 3.2, 58, 86, 300, 0.8, 3},
@@ -43,10 +55,21 @@ TrackStyle t2() {
   t.cruise_speed = 27;
   t.geometry = {60, 100, 300, 400, 800, 150, 350, 70, 110, 0.4};
   Lighting& l = t.light;
-  l.sky_top = 176; l.sky_horizon = 190; l.ground = 120; l.ground_near = 112;
-  l.road = 118; l.shoulder = 126; l.marking = 206; l.road_block_amplitude = 2; l.tire_track = 0;
+  l.sky_top = 176;
+  l.sky_horizon = 190;
+  l.ground = 120;
+  l.ground_near = 112;
+  l.road = 118;
+  l.shoulder = 126;
+  l.marking = 206;
+  l.road_block_amplitude = 2;
+  l.tire_track = 0;
   l.concrete_joints = true;
-  l.fog_distance = 460; l.sun_azimuth = 1.0; l.sun_elevation = 1.2; l.ambient = 0.85; l.diffuse = 0.15;
+  l.fog_distance = 460;
+  l.sun_azimuth = 1.0;
+  l.sun_elevation = 1.2;
+  l.ambient = 0.85;
+  l.diffuse = 0.15;
   t.skyline = {{SkylineKind::hills, 1.4, 165, 0.5}, {SkylineKind::city, 1.6, 132, 0.35}};
   t.objects = {
       {ObjectKind::street_light, 2.0, 3.0, 3.0, 9, 9, 70, 80, 0, 1, 3},
@@ -69,9 +92,20 @@ TrackStyle t3() {
   t.cruise_speed = 25;
   t.geometry = {50, 60, 220, 300, 600, 100, 300, 60, 100, 0.45};
   Lighting& l = t.light;
-  l.sky_top = 38; l.sky_horizon = 104; l.ground = 58; l.ground_near = 50;
-  l.road = 46; l.shoulder = 54; l.marking = 150; l.road_block_amplitude = 3; l.tire_track = 0;
-  l.fog_distance = 420; l.sun_azimuth = 0.3; l.sun_elevation = 0.05; l.ambient = 0.75; l.diffuse = 0.2;
+  l.sky_top = 38;
+  l.sky_horizon = 104;
+  l.ground = 58;
+  l.ground_near = 50;
+  l.road = 46;
+  l.shoulder = 54;
+  l.marking = 150;
+  l.road_block_amplitude = 3;
+  l.tire_track = 0;
+  l.fog_distance = 420;
+  l.sun_azimuth = 0.3;
+  l.sun_elevation = 0.05;
+  l.ambient = 0.75;
+  l.diffuse = 0.2;
   l.dusk = true;
   l.exposure = 0.5;
   t.skyline = {{SkylineKind::city, 5.5, 30, 0.3}, {SkylineKind::city, 3.0, 22, 0.1}};
@@ -94,10 +128,22 @@ TrackStyle t4() {
   t.cruise_speed = 31;
   t.geometry = {60, 500, 1200, 900, 2200, 250, 600, 120, 200, 0.2};
   Lighting& l = t.light;
-  l.sky_top = 168; l.sky_horizon = 230; l.ground = 182; l.ground_near = 170;
-  l.road = 104; l.shoulder = 150; l.marking = 236; l.road_block_amplitude = 5; l.tire_track = -4;
-  l.fog_distance = 680; l.sun_azimuth = 3.6; l.sun_elevation = 0.9; l.ambient = 0.55; l.diffuse = 0.6;
-  l.clouds = 5; l.cloud_tone = 236;
+  l.sky_top = 168;
+  l.sky_horizon = 230;
+  l.ground = 182;
+  l.ground_near = 170;
+  l.road = 104;
+  l.shoulder = 150;
+  l.marking = 236;
+  l.road_block_amplitude = 5;
+  l.tire_track = -4;
+  l.fog_distance = 680;
+  l.sun_azimuth = 3.6;
+  l.sun_elevation = 0.9;
+  l.ambient = 0.55;
+  l.diffuse = 0.6;
+  l.clouds = 5;
+  l.cloud_tone = 236;
   t.skyline = {{SkylineKind::mesas, 2.6, 150, 0.45}};
   t.objects = {
       {ObjectKind::rock, 2.5, 4, 60, 0.6, 2.2, 120, 150, 0, 1, 3},
@@ -118,9 +164,20 @@ TrackStyle t5() {
   t.cruise_speed = 22;
   t.geometry = {40, 30, 150, 170, 350, 80, 250, 50, 90, 0.55};
   Lighting& l = t.light;
-  l.sky_top = 150; l.sky_horizon = 170; l.ground = 74; l.ground_near = 66;
-  l.road = 82; l.shoulder = 90; l.marking = 196; l.road_block_amplitude = 3; l.tire_track = 0;
-  l.fog_distance = 240; l.sun_azimuth = 1.5; l.sun_elevation = 1.0; l.ambient = 0.8; l.diffuse = 0.2;
+  l.sky_top = 150;
+  l.sky_horizon = 170;
+  l.ground = 74;
+  l.ground_near = 66;
+  l.road = 82;
+  l.shoulder = 90;
+  l.marking = 196;
+  l.road_block_amplitude = 3;
+  l.tire_track = 0;
+  l.fog_distance = 240;
+  l.sun_azimuth = 1.5;
+  l.sun_elevation = 1.0;
+  l.ambient = 0.8;
+  l.diffuse = 0.2;
   t.skyline = {{SkylineKind::mountains, 7.0, 120, 0.55}, {SkylineKind::treeline, 1.2, 60, 0.4}};
   t.objects = {
       {ObjectKind::conifer, 16, 3, 40, 1.6, 2.6, 36, 60, 0, 1, 3},

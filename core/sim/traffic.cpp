@@ -10,9 +10,12 @@ namespace gd::sim {
 
 const char* to_string(TrafficDensity d) {
   switch (d) {
-    case TrafficDensity::none: return "none";
-    case TrafficDensity::light: return "light";
-    case TrafficDensity::dense: return "dense";
+    case TrafficDensity::none:
+      return "none";
+    case TrafficDensity::light:
+      return "light";
+    case TrafficDensity::dense:
+      return "dense";
   }
   return "light";
 }
@@ -31,9 +34,12 @@ Traffic::Traffic(TrafficDensity density, std::uint64_t seed, double cruise_speed
 
 double Traffic::mean_spacing(int lane) const {
   switch (density_) {
-    case TrafficDensity::none: return 0;
-    case TrafficDensity::light: return lane == 1 ? 230 : lane == 2 ? 340 : 0;
-    case TrafficDensity::dense: return lane == 1 ? 120 : lane == 2 ? 150 : 420;
+    case TrafficDensity::none:
+      return 0;
+    case TrafficDensity::light:
+      return lane == 1 ? 230 : lane == 2 ? 340 : 0;
+    case TrafficDensity::dense:
+      return lane == 1 ? 120 : lane == 2 ? 150 : 420;
   }
   return 0;
 }
@@ -43,17 +49,42 @@ void Traffic::draw_car(Car& c, int lane) {
   c.lateral = Lanes::centre(lane) + rng_.normal(0, 0.12);
   // Trucks keep right; speeds relative to the ego's cruise speed, slowest on the right.
   const double u = rng_.uniform();
-  if (lane == 2 && u < 0.35) c.shape = CarShape::truck;
-  else if (u < 0.45) c.shape = CarShape::sedan;
-  else if (u < 0.65) c.shape = CarShape::hatchback;
-  else if (u < 0.85) c.shape = CarShape::suv;
-  else c.shape = CarShape::van;
+  if (lane == 2 && u < 0.35)
+    c.shape = CarShape::truck;
+  else if (u < 0.45)
+    c.shape = CarShape::sedan;
+  else if (u < 0.65)
+    c.shape = CarShape::hatchback;
+  else if (u < 0.85)
+    c.shape = CarShape::suv;
+  else
+    c.shape = CarShape::van;
   switch (c.shape) {
-    case CarShape::sedan: c.length = 4.6; c.width = 1.8; c.height = 1.45; break;
-    case CarShape::hatchback: c.length = 4.1; c.width = 1.75; c.height = 1.5; break;
-    case CarShape::suv: c.length = 4.8; c.width = 1.9; c.height = 1.75; break;
-    case CarShape::van: c.length = 5.3; c.width = 2.0; c.height = 2.2; break;
-    case CarShape::truck: c.length = 13.0; c.width = 2.5; c.height = 3.8; break;
+    case CarShape::sedan:
+      c.length = 4.6;
+      c.width = 1.8;
+      c.height = 1.45;
+      break;
+    case CarShape::hatchback:
+      c.length = 4.1;
+      c.width = 1.75;
+      c.height = 1.5;
+      break;
+    case CarShape::suv:
+      c.length = 4.8;
+      c.width = 1.9;
+      c.height = 1.75;
+      break;
+    case CarShape::van:
+      c.length = 5.3;
+      c.width = 2.0;
+      c.height = 2.2;
+      break;
+    case CarShape::truck:
+      c.length = 13.0;
+      c.width = 2.5;
+      c.height = 3.8;
+      break;
   }
   static const int palette[] = {34, 52, 70, 96, 120, 150, 172, 196, 218};
   c.tone = palette[rng_.uniform_int(0, 8)];
@@ -100,8 +131,15 @@ int Traffic::add_car(int lane, double s, double speed, CarShape shape) {
   draw_car(c, lane);
   c.lateral = Lanes::centre(lane);
   c.shape = shape;
-  if (shape == CarShape::truck) { c.length = 13.0; c.width = 2.5; c.height = 3.8; }
-  else { c.length = 4.6; c.width = 1.8; c.height = 1.45; }
+  if (shape == CarShape::truck) {
+    c.length = 13.0;
+    c.width = 2.5;
+    c.height = 3.8;
+  } else {
+    c.length = 4.6;
+    c.width = 1.8;
+    c.height = 1.45;
+  }
   c.s = s;
   c.speed = c.desired_speed = speed;
   cars_.push_back(c);

@@ -22,13 +22,13 @@ enum class CarShape { sedan, hatchback, suv, van, truck };
 struct Car {
   int id = 0;
   int lane = 1;
-  double s = 0;          // road coordinate of the body centre, m
-  double lateral = 0;    // from the reference line, m (+ right)
+  double s = 0;        // road coordinate of the body centre, m
+  double lateral = 0;  // from the reference line, m (+ right)
   double speed = 0, desired_speed = 0;
   double length = 4.5, width = 1.8, height = 1.45;
   CarShape shape = CarShape::sedan;
-  int tone = 120;        // body gray before lighting
-  int leader = -1;       // index of the car ahead in the lane (internal)
+  int tone = 120;   // body gray before lighting
+  int leader = -1;  // index of the car ahead in the lane (internal)
 };
 
 class Traffic {

@@ -44,8 +44,10 @@ bool boxes_overlap(const OrientedBox& a, const OrientedBox& b) {
   const double axes[4][2] = {{ca, sa}, {-sa, ca}, {cb, sb}, {-sb, cb}};
   const double dx = b.cx - a.cx, dy = b.cy - a.cy;
   for (const auto& ax : axes) {
-    const double ra = a.half_length * std::fabs(ca * ax[0] + sa * ax[1]) + a.half_width * std::fabs(-sa * ax[0] + ca * ax[1]);
-    const double rb = b.half_length * std::fabs(cb * ax[0] + sb * ax[1]) + b.half_width * std::fabs(-sb * ax[0] + cb * ax[1]);
+    const double ra =
+        a.half_length * std::fabs(ca * ax[0] + sa * ax[1]) + a.half_width * std::fabs(-sa * ax[0] + ca * ax[1]);
+    const double rb =
+        b.half_length * std::fabs(cb * ax[0] + sb * ax[1]) + b.half_width * std::fabs(-sb * ax[0] + cb * ax[1]);
     if (std::fabs(dx * ax[0] + dy * ax[1]) > ra + rb) return false;
   }
   return true;

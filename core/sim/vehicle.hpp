@@ -6,11 +6,11 @@
 namespace gd::sim {
 
 struct VehicleSpec {
-  double wheelbase = 2.7;       // m
+  double wheelbase = 2.7;  // m
   double length = 4.6, width = 1.85;
-  double rear_overhang = 0.95;  // rear bumper behind the rear axle, m
-  double max_steer_deg = 35;    // road-wheel angle limit
-  double steer_rate_deg_s = 30; // road-wheel angle rate limit (a brisk human at the wheel)
+  double rear_overhang = 0.95;   // rear bumper behind the rear axle, m
+  double max_steer_deg = 35;     // road-wheel angle limit
+  double steer_rate_deg_s = 30;  // road-wheel angle rate limit (a brisk human at the wheel)
   // The body centre, ahead of the rear axle.
   double centre_offset() const { return 0.5 * length - rear_overhang; }
 };
@@ -26,11 +26,11 @@ struct VehicleState {
 void bicycle_step(VehicleState& state, const VehicleSpec& spec, double steer_command, double accel, double dt);
 
 struct IdmParams {
-  double max_accel = 1.2;    // m/s^2
+  double max_accel = 1.2;  // m/s^2
   double comfort_brake = 2.5;
-  double time_headway = 1.5; // s
-  double min_gap = 6;        // m, bumper to bumper at standstill
-  double max_brake = 8;      // physical limit
+  double time_headway = 1.5;  // s
+  double min_gap = 6;         // m, bumper to bumper at standstill
+  double max_brake = 8;       // physical limit
 };
 
 // IDM acceleration for speed v with desired speed v0, bumper gap `gap` (m; use a large value

@@ -7,15 +7,12 @@
 
 #include "core/gaze/frame_gaze_stats.hpp"
 #include "core/nn/adam.hpp"
-#include "core/util/clock.hpp"
 #include "core/nn/gaze_loss.hpp"
+#include "core/util/clock.hpp"
 
 namespace gd {
 
-namespace {
-
-
-}  // namespace
+namespace {}  // namespace
 
 GazeTrainingData GazeTrainingData::open(const std::filesystem::path& path, const nn::GazeNetConfig& config,
                                         const GazeMapSettings& real, Problems& problems, const ProgressFn& progress,
@@ -155,23 +152,26 @@ GazeTrainResult train_gaze_network(const GazeTrainingData& data, const GazeTrain
   info.input = frames.spec();
   info.data_hash = data.set().data_hash();
   info.label_hash = data.set().label_hash();
-  info.training = {{"dataset", data.set().path().string()},
-                   {"epochs", o.epochs},
-                   {"batch", o.batch},
-                   {"gan", o.gan},
-                   {"lambda_l1", o.lambda_l1},
-                   {"learning_rate", o.learning_rate},
-                   {"beta1", o.beta1},
-                   {"lr_decay", o.lr_decay ? "constant for the first half, then linear to 0" : "none"},
-                   {"seed", o.seed},
-                   {"augment", o.augment},
-                   {"augment_ranges", {{"contrast", o.augment_ranges.contrast}, {"brightness", o.augment_ranges.brightness},
-                                       {"gamma", o.augment_ranges.gamma}}},
-                   {"target", "real gaze map / its max"},
-                   {"real_map", {{"window_s", data.real_settings().window_s}, {"sigma_frac", data.real_settings().sigma_frac}}},
-                   {"train_frames", result.train_frames},
-                   {"val_frames", result.val_frames},
-                   {"frames_without_gaze", result.frames_without_gaze}};
+  info.training = {
+      {"dataset", data.set().path().string()},
+      {"epochs", o.epochs},
+      {"batch", o.batch},
+      {"gan", o.gan},
+      {"lambda_l1", o.lambda_l1},
+      {"learning_rate", o.learning_rate},
+      {"beta1", o.beta1},
+      {"lr_decay", o.lr_decay ? "constant for the first half, then linear to 0" : "none"},
+      {"seed", o.seed},
+      {"augment", o.augment},
+      {"augment_ranges",
+       {{"contrast", o.augment_ranges.contrast},
+        {"brightness", o.augment_ranges.brightness},
+        {"gamma", o.augment_ranges.gamma}}},
+      {"target", "real gaze map / its max"},
+      {"real_map", {{"window_s", data.real_settings().window_s}, {"sigma_frac", data.real_settings().sigma_frac}}},
+      {"train_frames", result.train_frames},
+      {"val_frames", result.val_frames},
+      {"frames_without_gaze", result.frames_without_gaze}};
   std::vector<float> best(g.parameters().values().begin(), g.parameters().values().end());
 
   const GazeValidation initial = validate_gaze(g, data, data.val());
@@ -217,7 +217,8 @@ GazeTrainResult train_gaze_network(const GazeTrainingData& data, const GazeTrain
         float* ts = t.sample(i);
         for (std::size_t k = 0; k < per; ++k) ts[k] = target[k] * (1.0f / 255.0f);
       }
-      const nn::DropoutControl control{nn::DropoutMode::train, o.seed, static_cast<std::uint32_t>(done_steps), ids.data()};
+      const nn::DropoutControl control{nn::DropoutMode::train, o.seed, static_cast<std::uint32_t>(done_steps),
+                                       ids.data()};
       nn::ConstTensor y = g.forward(x, control);
       std::memcpy(fake.data, y.data, sizeof(float) * y.size());
       if (o.gan) {
@@ -294,7 +295,8 @@ GazeTrainResult train_gaze_network(const GazeTrainingData& data, const GazeTrain
       p.val_cc = v.cc;
       p.best_val_kl = best_kl;
       p.elapsed_s = now_s() - t0;
-      p.eta_s = p.elapsed_s / static_cast<double>(std::max(1L, done_steps)) * static_cast<double>(total_steps - done_steps);
+      p.eta_s =
+          p.elapsed_s / static_cast<double>(std::max(1L, done_steps)) * static_cast<double>(total_steps - done_steps);
       p.epoch_end = true;
       p.improved = improved;
       progress(p);

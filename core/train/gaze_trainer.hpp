@@ -18,8 +18,8 @@
 #include <vector>
 
 #include "core/gaze/gaze_map.hpp"
-#include "core/nn/gaze_model.hpp"
 #include "core/input/augment.hpp"
+#include "core/nn/gaze_model.hpp"
 #include "core/train/training_set.hpp"
 
 namespace gd {
@@ -52,9 +52,9 @@ class GazeTrainingData {
   nn::GazeNetConfig config_;
   GazeMapSettings real_;
   std::vector<std::size_t> train_, val_;
-  std::vector<std::uint8_t> targets_;            // per prepared frame (train frames only filled)
-  std::vector<std::size_t> target_slot_;         // prepared frame -> slot in targets_
-  std::vector<cv::Mat> val_maps_;                // per prepared frame (validation frames only)
+  std::vector<std::uint8_t> targets_;     // per prepared frame (train frames only filled)
+  std::vector<std::size_t> target_slot_;  // prepared frame -> slot in targets_
+  std::vector<cv::Mat> val_maps_;         // per prepared frame (validation frames only)
   long without_gaze_ = 0;
 };
 
@@ -77,9 +77,9 @@ struct GazeTrainOptions {
 };
 
 struct GazeTrainProgress {
-  int epoch = 0, epochs = 0;  // 1-based
-  long step = 0, steps = 0;   // within the epoch
-  double l1 = NAN;            // running mean of the epoch's L1 (per pixel, maps in [0,1])
+  int epoch = 0, epochs = 0;         // 1-based
+  long step = 0, steps = 0;          // within the epoch
+  double l1 = NAN;                   // running mean of the epoch's L1 (per pixel, maps in [0,1])
   double d_loss = NAN, g_gan = NAN;  // running means of the discriminator loss and the generator's cGAN term
   double val_kl = NAN, val_cc = NAN, best_val_kl = NAN;  // at the end of an epoch
   double elapsed_s = 0, eta_s = NAN;

@@ -5,15 +5,14 @@
 #include <numeric>
 #include <random>
 
+#include "core/input/batch_builder.hpp"
 #include "core/nn/adam.hpp"
 #include "core/nn/loss.hpp"
 #include "core/util/clock.hpp"
-#include "core/input/batch_builder.hpp"
 
 namespace gd {
 
 namespace {
-
 
 struct Run {
   const TrainingSet& data;
@@ -34,8 +33,8 @@ struct Run {
   bool cancelled() const { return cancel && *cancel; }
   double eta() const {
     const double per_step = step_s / static_cast<double>(std::max(1L, done_steps));
-    const double per_val = done_epoch_ends > 0 ? val_s / done_epoch_ends
-                                               : per_step / batch * static_cast<double>(val_frames) / 3;
+    const double per_val =
+        done_epoch_ends > 0 ? val_s / done_epoch_ends : per_step / batch * static_cast<double>(val_frames) / 3;
     return per_step * static_cast<double>(total_steps - done_steps) +
            per_val * (total_epoch_ends - done_epoch_ends + networks_left);
   }
@@ -90,7 +89,8 @@ static NetworkResult train_network(Run& run, nn::PilotNet& net, NetworkKind kind
     for (long s = 0; s < steps && !run.cancelled(); ++s) {
       std::size_t a = static_cast<std::size_t>(s * o.batch), n = std::min<std::size_t>(o.batch, train.size() - a);
       std::span<const std::size_t> idx(train.data() + a, n);
-      nn::PilotNetBatch batch = builder.build(idx, o.augment ? &o.augment_ranges : nullptr, o.seed, static_cast<std::uint64_t>(epoch));
+      nn::PilotNetBatch batch =
+          builder.build(idx, o.augment ? &o.augment_ranges : nullptr, o.seed, static_cast<std::uint64_t>(epoch));
       nn::DropoutControl control{nn::DropoutMode::train, o.seed ^ (static_cast<std::uint64_t>(kind) << 40),
                                  static_cast<std::uint32_t>((epoch - 1) * steps + s), builder.sample_ids()};
       nn::ConstTensor y = net.forward(batch, control);
@@ -149,8 +149,10 @@ static NetworkResult train_network(Run& run, nn::PilotNet& net, NetworkKind kind
   std::copy(best.begin(), best.end(), net.parameters().values().begin());
   r.best_val_mae = best_mae;
   r.trained = r.best_epoch > 0 || (fine_tune && std::isfinite(best_mae));
-  if (val.empty()) r.note = "no validation frames: the best epoch is chosen by the train loss";
-  else if (fine_tune && r.best_epoch == 0 && r.epochs_run > 0) r.note = "no epoch beat the starting weights on validation: they are kept";
+  if (val.empty())
+    r.note = "no validation frames: the best epoch is chosen by the train loss";
+  else if (fine_tune && r.best_epoch == 0 && r.epochs_run > 0)
+    r.note = "no epoch beat the starting weights on validation: they are kept";
   return r;
 }
 
@@ -163,7 +165,8 @@ TrainResult train_driving_model(const TrainingSet& data, const TrainOptions& o, 
   const long follow_frames = static_cast<long>(frames.select(SampleSplit::train, NetworkKind::follow).size());
   const long overtake_frames = static_cast<long>(frames.select(SampleSplit::train, NetworkKind::overtake).size());
   if (follow_frames == 0)
-    throw InputError(data.path().string(), 0, "", "no training frames for the follow network (frames outside overtake segments on seen tracks)");
+    throw InputError(data.path().string(), 0, "",
+                     "no training frames for the follow network (frames outside overtake segments on seen tracks)");
 
   // Start from scratch or from --init.
   std::optional<nn::DrivingModel> init;
@@ -171,7 +174,8 @@ TrainResult train_driving_model(const TrainingSet& data, const TrainOptions& o, 
     Problems warnings;
     init.emplace(nn::load_driving_model(*o.init, pool, &warnings));
     if (!(init->info.input == frames.spec()))
-      throw InputError(o.init->string(), 0, "input", "expected the input spec the training data was prepared with, found another one");
+      throw InputError(o.init->string(), 0, "input",
+                       "expected the input spec the training data was prepared with, found another one");
   }
   nn::DrivingModelInfo info;
   info.variant = o.variant;
@@ -179,23 +183,33 @@ TrainResult train_driving_model(const TrainingSet& data, const TrainOptions& o, 
   info.input = frames.spec();
   info.data_hash = data.data_hash();
   info.label_hash = data.label_hash();
-  info.training = {{"epochs", o.epochs}, {"batch", o.batch}, {"learning_rate", o.learning_rate}, {"seed", o.seed},
-                   {"augment", o.augment}, {"init", o.init ? o.init->string() : ""},
-                   {"dataset", data.path().string()}, {"min_overtake_frames", o.min_overtake_frames}};
+  info.training = {{"epochs", o.epochs},
+                   {"batch", o.batch},
+                   {"learning_rate", o.learning_rate},
+                   {"seed", o.seed},
+                   {"augment", o.augment},
+                   {"init", o.init ? o.init->string() : ""},
+                   {"dataset", data.path().string()},
+                   {"min_overtake_frames", o.min_overtake_frames}};
   if (!o.gaze_model.empty()) info.training["gaze_model"] = o.gaze_model;
   auto follow = init ? std::move(init->follow) : std::make_unique<nn::PilotNet>(pool, o.seed);
   std::unique_ptr<nn::PilotNet> overtake;
   const bool train_overtake = overtake_frames >= o.min_overtake_frames;
-  if (train_overtake) overtake = init && init->overtake ? std::move(init->overtake) : std::make_unique<nn::PilotNet>(pool, o.seed + 1);
-  else if (init && init->overtake) overtake = std::move(init->overtake);  // keep the old one; too few frames to retrain it
+  if (train_overtake)
+    overtake = init && init->overtake ? std::move(init->overtake) : std::make_unique<nn::PilotNet>(pool, o.seed + 1);
+  else if (init && init->overtake)
+    overtake = std::move(init->overtake);  // keep the old one; too few frames to retrain it
   follow->set_pool(pool);
   if (overtake) overtake->set_pool(pool);
   info.follow = {nn::NetworkStatus::initialised, 0, ""};
-  info.overtake = overtake ? nn::NetworkInfo{init && init->overtake ? init->info.overtake.status : nn::NetworkStatus::initialised, 0, ""}
-                           : nn::NetworkInfo{nn::NetworkStatus::not_trained, overtake_frames,
-                                             std::to_string(overtake_frames) + " overtake frames < " +
-                                                 std::to_string(o.min_overtake_frames) + ": the follow network serves overtake frames"};
-  run.total_steps = o.epochs * (steps_per_epoch(follow_frames, o.batch) + (train_overtake ? steps_per_epoch(overtake_frames, o.batch) : 0));
+  info.overtake =
+      overtake
+          ? nn::NetworkInfo{init && init->overtake ? init->info.overtake.status : nn::NetworkStatus::initialised, 0, ""}
+          : nn::NetworkInfo{nn::NetworkStatus::not_trained, overtake_frames,
+                            std::to_string(overtake_frames) + " overtake frames < " +
+                                std::to_string(o.min_overtake_frames) + ": the follow network serves overtake frames"};
+  run.total_steps = o.epochs * (steps_per_epoch(follow_frames, o.batch) +
+                                (train_overtake ? steps_per_epoch(overtake_frames, o.batch) : 0));
   run.total_epoch_ends = o.epochs * (train_overtake ? 2 : 1);
   run.networks_left = train_overtake ? 2 : 1;
 
@@ -227,10 +241,16 @@ TrainResult train_driving_model(const TrainingSet& data, const TrainOptions& o, 
     result.overtake.train_frames = overtake_frames;
   }
   result.interrupted = run.cancelled();
-  info.metrics = {{"follow", {{"val_mae_deg", result.follow.best_val_mae}, {"best_epoch", result.follow.best_epoch},
-                              {"train_frames", result.follow.train_frames}, {"val_frames", result.follow.val_frames}}},
-                  {"overtake", {{"val_mae_deg", result.overtake.best_val_mae}, {"best_epoch", result.overtake.best_epoch},
-                                {"train_frames", result.overtake.train_frames}, {"val_frames", result.overtake.val_frames}}}};
+  info.metrics = {{"follow",
+                   {{"val_mae_deg", result.follow.best_val_mae},
+                    {"best_epoch", result.follow.best_epoch},
+                    {"train_frames", result.follow.train_frames},
+                    {"val_frames", result.follow.val_frames}}},
+                  {"overtake",
+                   {{"val_mae_deg", result.overtake.best_val_mae},
+                    {"best_epoch", result.overtake.best_epoch},
+                    {"train_frames", result.overtake.train_frames},
+                    {"val_frames", result.overtake.val_frames}}}};
   info.training["interrupted"] = result.interrupted;
   if (result.follow.trained) save();  // the final header (metrics), with the best weights restored
   result.seconds = now_s() - t0;

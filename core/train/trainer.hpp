@@ -11,8 +11,8 @@
 #include <optional>
 #include <string>
 
-#include "core/nn/driving_model.hpp"
 #include "core/input/augment.hpp"
+#include "core/nn/driving_model.hpp"
 #include "core/train/training_set.hpp"
 
 namespace gd {
@@ -34,7 +34,7 @@ struct TrainOptions {
 };
 
 struct TrainProgress {
-  std::string network;      // "follow" / "overtake"
+  std::string network;        // "follow" / "overtake"
   int epoch = 0, epochs = 0;  // 1-based epoch
   long step = 0, steps = 0;   // within the epoch
   double loss = NAN;          // running mean train MSE of the epoch

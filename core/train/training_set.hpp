@@ -28,7 +28,8 @@ class TrainingSet {
  public:
   // `path` is a dataset folder (or one drive folder, which then counts as seen).
   static TrainingSet open(const std::filesystem::path& path, const TrainingSetOptions& options, Problems& problems,
-                          const PreparedFrames::ProgressFn& progress = nullptr, const std::atomic<bool>* cancel = nullptr);
+                          const PreparedFrames::ProgressFn& progress = nullptr,
+                          const std::atomic<bool>* cancel = nullptr);
 
   const std::filesystem::path& path() const { return path_; }
   const PreparedFrames& frames() const { return frames_; }

@@ -28,7 +28,11 @@ void split_csv_line(char* base, std::size_t len, const CsvOptions& options, std:
       std::size_t r = q + 1, w = q + 1;
       while (r < len) {
         if (base[r] == '"') {
-          if (r + 1 < len && base[r + 1] == '"') { base[w++] = '"'; r += 2; continue; }
+          if (r + 1 < len && base[r + 1] == '"') {
+            base[w++] = '"';
+            r += 2;
+            continue;
+          }
           break;
         }
         base[w++] = base[r++];

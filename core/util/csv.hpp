@@ -11,8 +11,8 @@
 namespace gd {
 
 struct CsvRow {
-  long line = 0;                        // 1-based line number in the file
-  std::vector<std::string_view> fields; // trimmed of surrounding spaces and tabs (unless the delimiter is one)
+  long line = 0;                         // 1-based line number in the file
+  std::vector<std::string_view> fields;  // trimmed of surrounding spaces and tabs (unless the delimiter is one)
 };
 
 struct CsvOptions {

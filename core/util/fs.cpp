@@ -55,8 +55,9 @@ InputFile::~InputFile() {
 
 void InputFile::check_size(std::uint64_t max_bytes) const {
   if (size_ > max_bytes)
-    throw InputError(path_.string(), 0, "", "expected a file of at most " + std::to_string(max_bytes) + " bytes, found " +
-                                                std::to_string(size_) + " bytes");
+    throw InputError(path_.string(), 0, "",
+                     "expected a file of at most " + std::to_string(max_bytes) + " bytes, found " +
+                         std::to_string(size_) + " bytes");
 }
 
 std::string InputFile::read(std::size_t n) {

@@ -14,7 +14,9 @@ class Fnv64 {
   Fnv64& add(const void* data, std::size_t size);
   Fnv64& add(std::string_view s) { return add(s.data(), s.size()); }
   template <class T>
-  Fnv64& add_value(const T& v) { return add(&v, sizeof v); }
+  Fnv64& add_value(const T& v) {
+    return add(&v, sizeof v);
+  }
   std::uint64_t value() const { return h_; }
   std::string hex() const;  // 16 lowercase hex digits
 

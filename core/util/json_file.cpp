@@ -1,7 +1,6 @@
 #include "core/util/json_file.hpp"
 
 #include <cmath>
-
 #include <nlohmann/json.hpp>
 
 #include "core/util/format.hpp"

@@ -3,9 +3,8 @@
 #pragma once
 #include <cmath>
 #include <filesystem>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "core/util/problem.hpp"
 

@@ -3,9 +3,8 @@
 #include <algorithm>
 #include <iterator>
 #include <map>
-#include <vector>
-
 #include <nlohmann/json.hpp>
+#include <vector>
 
 namespace gd {
 
@@ -120,8 +119,9 @@ nlohmann::json parse_json(std::string_view text, const std::string& display_path
         const long line = here();
         auto [it, fresh] = l.keys.emplace(l.key, line);
         if (!fresh)
-          throw Refused{field_of(levels), "expected each key once in an object, found '" + l.key + "' again" +
-                                              (it->second > 0 ? " (first at line " + std::to_string(it->second) + ")" : "")};
+          throw Refused{field_of(levels),
+                        "expected each key once in an object, found '" + l.key + "' again" +
+                            (it->second > 0 ? " (first at line " + std::to_string(it->second) + ")" : "")};
         break;
       }
       case json::parse_event_t::value:
@@ -142,8 +142,9 @@ nlohmann::json parse_json(std::string_view text, const std::string& display_path
     const std::string what = e.what();
     const auto q = what.find('\'');
     const std::string number = q == std::string::npos ? "" : what.substr(q);
-    throw InputError(display_path, here(), field_of(levels),
-                     "expected a number within the range of a double, found " + (number.empty() ? plain_message(what) : number));
+    throw InputError(
+        display_path, here(), field_of(levels),
+        "expected a number within the range of a double, found " + (number.empty() ? plain_message(what) : number));
   } catch (const json::exception& e) {
     throw InputError(display_path, here(), field_of(levels), "expected valid JSON, found " + plain_message(e.what()));
   }

@@ -3,11 +3,10 @@
 // number out of range, bad UTF-8) is reported as `file:line: field: expected ..., found ...`
 // (docs/drive-format.md, "Rules for every JSON file").
 #pragma once
+#include <nlohmann/json_fwd.hpp>
 #include <optional>
 #include <string>
 #include <string_view>
-
-#include <nlohmann/json_fwd.hpp>
 
 #include "core/util/problem.hpp"
 

@@ -33,7 +33,8 @@ TEST(CliDrive, ExpertReferenceAsJson) {
   EXPECT_EQ(j["summary"]["infractions"], 0);
   EXPECT_EQ(j["summary"]["between_is_lower_bound"], true);
   // The same seed gives the same starts; another seed others.
-  auto again = nlohmann::json::parse(gazedrop("drive --policy expert --track T4 --km 0.4 --episodes 2 --seed 3 --json").out);
+  auto again =
+      nlohmann::json::parse(gazedrop("drive --policy expert --track T4 --km 0.4 --episodes 2 --seed 3 --json").out);
   EXPECT_EQ(again["episodes"][1]["start_s_m"], j["episodes"][1]["start_s_m"]);
   auto other = nlohmann::json::parse(gazedrop("drive --policy expert --track T4 --km 0.4 --seed 4 --json").out);
   EXPECT_NE(other["episodes"][0]["start_s_m"], j["episodes"][0]["start_s_m"]);
@@ -71,7 +72,8 @@ TEST(CliDrive, ARecordedEpisodeOpensAndPredictsAsTheClosedLoopDid) {
   fixture::write_fixture_dataset(tmp / "ds", o);
   auto t = gazedrop("train " + q(tmp / "ds") + " --variant real --epochs 1 --batch 16 --out " + q(tmp / "m.gdm"));
   ASSERT_EQ(t.exit_code, 0) << t.err;
-  auto r = gazedrop("drive --model " + q(tmp / "m.gdm") + " --track T2 --km 0.15 --record " + q(tmp / "rec") + " --json");
+  auto r =
+      gazedrop("drive --model " + q(tmp / "m.gdm") + " --track T2 --km 0.15 --record " + q(tmp / "rec") + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const fs::path dir = tmp / "rec" / "T2_e01";
   auto info = gazedrop("info " + q(dir));
@@ -88,7 +90,8 @@ TEST(CliDrive, ARecordedEpisodeOpensAndPredictsAsTheClosedLoopDid) {
   // whatever the batch it is predicted in.
   CsvFile table = CsvFile::read(dir / "closed_loop.csv");
   ASSERT_EQ(static_cast<long>(table.rows().size()), drive.frame_count() + 1);
-  auto predictor = load_predictor(tmp / "m.gdm", {.mc_passes = 0, .seed = 20190403, .test_gaze = std::nullopt, .threads = 1, .batch = 32});
+  auto predictor = load_predictor(
+      tmp / "m.gdm", {.mc_passes = 0, .seed = 20190403, .test_gaze = std::nullopt, .threads = 1, .batch = 32});
   LabelStore labels = LabelStore::open_read_only(drive, problems);
   std::vector<long> frames(static_cast<std::size_t>(drive.frame_count()));
   for (long i = 0; i < drive.frame_count(); ++i) frames[static_cast<std::size_t>(i)] = i;
@@ -96,7 +99,8 @@ TEST(CliDrive, ARecordedEpisodeOpensAndPredictsAsTheClosedLoopDid) {
   for (long i = 0; i < drive.frame_count(); ++i) {
     const auto& row = table.rows()[static_cast<std::size_t>(i + 1)].fields;
     ASSERT_EQ(row.size(), 7u);
-    EXPECT_FLOAT_EQ(got[static_cast<std::size_t>(i)].deterministic, static_cast<float>(*parse_double(row[3]))) << "frame " << i;
+    EXPECT_FLOAT_EQ(got[static_cast<std::size_t>(i)].deterministic, static_cast<float>(*parse_double(row[3])))
+        << "frame " << i;
     EXPECT_EQ(static_cast<float>(*parse_double(row[2])), static_cast<float>(*parse_double(row[3])))
         << "the deterministic prediction steered";
   }
@@ -108,7 +112,8 @@ TEST(CliDrive, ProgressLinesWhenStderrIsNotATerminalUnlessQuiet) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("driving: "), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("elapsed"), std::string::npos) << r.err;
-  auto q = gazedrop("drive --policy expert --track T4 --km 30 --traffic none --quiet", "GAZEDROP_PROGRESS_SECONDS=0.05 ");
+  auto q =
+      gazedrop("drive --policy expert --track T4 --km 30 --traffic none --quiet", "GAZEDROP_PROGRESS_SECONDS=0.05 ");
   ASSERT_EQ(q.exit_code, 0) << q.err;
   EXPECT_EQ(q.err, "");
 }

@@ -2,9 +2,8 @@
 // malformed ranges are usage errors, segments export, and the drive folder is never written.
 #include <gtest/gtest.h>
 
-#include <opencv2/imgcodecs.hpp>
-
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "tests/support/cli.hpp"
 #include "tests/support/temp_dir.hpp"
@@ -41,12 +40,15 @@ TEST_F(ExportFixture, CorruptGazeModelNamedByTheUserIsAnError) {
     auto r = gazedrop("export " + drive() + " --frames 0-0 --what overlay --no-model --gaze-model " +
                       test::shell_quote((tmp / name).string()) + " --out " + out());
     EXPECT_EQ(r.exit_code, 1) << name << ": " << r.err;
-    EXPECT_NE(r.err.find((tmp / name).string() + ": --gaze-model: cannot be used as a gaze model: "), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find((tmp / name).string() + ": --gaze-model: cannot be used as a gaze model: "), std::string::npos)
+        << r.err;
     EXPECT_FALSE(fs::exists(tmp / "out" / "d_f000000_overlay.png")) << name;
   }
   // The intact model is used.
-  auto ok = gazedrop("export " + drive() + " --frames 0-0 --what overlay --no-model --gaze-model " +
-                     test::shell_quote((fs::path(GAZEDROP_SOURCE_DIR) / "sample_data" / "models" / "gaze.gdm").string()) + " --out " + out());
+  auto ok =
+      gazedrop("export " + drive() + " --frames 0-0 --what overlay --no-model --gaze-model " +
+               test::shell_quote((fs::path(GAZEDROP_SOURCE_DIR) / "sample_data" / "models" / "gaze.gdm").string()) +
+               " --out " + out());
   EXPECT_EQ(ok.exit_code, 0) << ok.err;
 }
 

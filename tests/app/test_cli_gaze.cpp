@@ -3,10 +3,9 @@
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 
-#include <sstream>
-
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <sstream>
 
 #include "core/gaze/gaze_eval.hpp"
 #include "core/gaze/saliency_metrics.hpp"
@@ -195,7 +194,9 @@ TEST_F(EvalDataset, OptionsSizeModelAndSingleDrive) {
   auto bad = gazedrop("gaze eval --gaze-model " + q(tmp / "g.gdm") + " " + q(ds));
   // A model the user named that cannot be used is an error naming the file and the reason.
   EXPECT_EQ(bad.exit_code, 1) << bad.err;
-  EXPECT_NE(bad.err.find((tmp / "g.gdm").string() + ": --gaze-model: cannot be used as a gaze model: "), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find((tmp / "g.gdm").string() + ": --gaze-model: cannot be used as a gaze model: "),
+            std::string::npos)
+      << bad.err;
   EXPECT_TRUE(bad.out.empty()) << bad.out;
   auto one = gazedrop("gaze eval --json " + q(ds / "T3_01"));
   ASSERT_EQ(one.exit_code, 0) << one.err;

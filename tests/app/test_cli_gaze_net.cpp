@@ -117,7 +117,8 @@ TEST_F(CliGazeNet, GazeEvalFillsTheEstimatedRowsFromTheCacheOrTheDatasetModel) {
   EXPECT_EQ(k["seen"]["estimated"]["frames"], c["seen"]["estimated"]["frames"]);
   EXPECT_NEAR(k["seen"]["estimated"]["cc"].get<double>(), c["seen"]["estimated"]["cc"].get<double>(), 0.02);
   bool from_cache = false;
-  for (const auto& note : k["estimated_source"]) from_cache |= note.get<std::string>().find("cached") != std::string::npos;
+  for (const auto& note : k["estimated_source"])
+    from_cache |= note.get<std::string>().find("cached") != std::string::npos;
   EXPECT_TRUE(from_cache) << k["estimated_source"].dump();
 }
 
@@ -142,10 +143,11 @@ TEST_F(CliGazeNet, TrainAndEvalTheEstimatedVariant) {
   EXPECT_TRUE(j["unseen"]["mae_deg"].is_number());
   EXPECT_EQ(j["unseen"]["no_gaze_frames"], 0);  // every frame had an estimated map
   // A real-trained model driven by estimated gaze, the maps computed from a named model (no cache of it).
-  ASSERT_EQ(gazedrop("train " + q(ds) + " --variant real --epochs 1 --batch 16 --out " + q(tmp / "r.gdm")).exit_code, 0);
+  ASSERT_EQ(gazedrop("train " + q(ds) + " --variant real --epochs 1 --batch 16 --out " + q(tmp / "r.gdm")).exit_code,
+            0);
   const fs::path other = train("g2.gdm", "--gan off --seed 3");
-  auto x = gazedrop("eval " + q(ds) + " --model " + q(tmp / "r.gdm") + " --test-gaze estimated --gaze-model " + q(other) +
-                    " --json");
+  auto x = gazedrop("eval " + q(ds) + " --model " + q(tmp / "r.gdm") + " --test-gaze estimated --gaze-model " +
+                    q(other) + " --json");
   ASSERT_EQ(x.exit_code, 0) << x.err;
   EXPECT_NE(x.err.find("computing them from the model"), std::string::npos) << x.err;
   EXPECT_EQ(json::parse(x.out)["gaze_model"], content_identity(read_file(other)));

@@ -95,7 +95,8 @@ const fs::path hostile_drives = fs::path(GAZEDROP_TESTDATA) / "drive";
 TEST(CliInfo, JsonWithProblemsQuotingNonUtf8Bytes) {
   test::TempDir tmp;
   fixture::write_fixture_drive(tmp / "T1_01");
-  fs::copy_file(hostile_drives / "steering_not_utf8.frames.csv", tmp / "T1_01" / "frames.csv", fs::copy_options::overwrite_existing);
+  fs::copy_file(hostile_drives / "steering_not_utf8.frames.csv", tmp / "T1_01" / "frames.csv",
+                fs::copy_options::overwrite_existing);
   auto r = gazedrop("info --json " + test::shell_quote((tmp / "T1_01").string()));
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_EQ(r.err.find("invalid UTF-8"), std::string::npos) << r.err;
@@ -111,10 +112,13 @@ TEST(CliInfo, JsonWithProblemsQuotingNonUtf8Bytes) {
 TEST(CliInfo, DriveJsonClaimsAreRefusedWithFileLineAndField) {
   test::TempDir tmp;
   fixture::write_fixture_drive(tmp / "T1_01");
-  for (const auto& [file, part] : {std::pair<std::string, std::string>{"width_2p32_plus_1.drive.json", "drive.json:7: width: expected an integer <= 16384, found 4294967297"},
-                                   {"frame_count_1e400.drive.json", "drive.json:6: frame_count: expected a number within the range of a double, found '1e400'"},
-                                   {"frame_count_twice.drive.json", "drive.json:7: frame_count: expected each key once"},
-                                   {"frame_count_1e12.drive.json", "drive.json:6: frame_count: expected an integer <= 100000000"}}) {
+  for (const auto& [file, part] :
+       {std::pair<std::string, std::string>{"width_2p32_plus_1.drive.json",
+                                            "drive.json:7: width: expected an integer <= 16384, found 4294967297"},
+        {"frame_count_1e400.drive.json",
+         "drive.json:6: frame_count: expected a number within the range of a double, found '1e400'"},
+        {"frame_count_twice.drive.json", "drive.json:7: frame_count: expected each key once"},
+        {"frame_count_1e12.drive.json", "drive.json:6: frame_count: expected an integer <= 100000000"}}) {
     fs::copy_file(hostile_drives / file, tmp / "T1_01" / "drive.json", fs::copy_options::overwrite_existing);
     auto r = gazedrop("info " + test::shell_quote((tmp / "T1_01").string()));
     EXPECT_EQ(r.exit_code, 1) << file << r.out << r.err;

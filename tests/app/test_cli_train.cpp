@@ -1,10 +1,8 @@
 // `gazedrop train` and `gazedrop eval` as a script runs them.
 #include <gtest/gtest.h>
-
 #include <sys/stat.h>
 
 #include <cmath>
-
 #include <nlohmann/json.hpp>
 
 #include "tests/support/cli.hpp"
@@ -66,8 +64,11 @@ TEST_F(CliTrainTest, TrainThenEvalWithJsonKeys) {
 TEST_F(CliTrainTest, SigintLeavesTheBestEpochSoFar) {
   const fs::path out = tmp / "m.gdm";
   auto r = test::run("sh -c " + test::shell_quote(std::string(GAZEDROP_BIN) + " train " + q(ds) +
-                                                  " --epochs 1000 --batch 16 --out " + q(out) + " & pid=$!; "
-                                                  "while [ ! -f " + q(out) + " ]; do sleep 0.05; done; "
+                                                  " --epochs 1000 --batch 16 --out " + q(out) +
+                                                  " & pid=$!; "
+                                                  "while [ ! -f " +
+                                                  q(out) +
+                                                  " ]; do sleep 0.05; done; "
                                                   "kill -INT $pid; wait $pid; echo rc=$?"));
   EXPECT_NE(r.out.find("rc=1"), std::string::npos) << r.out << r.err;
   EXPECT_NE(r.err.find("interrupted; " + out.string() + " holds the best epoch so far"), std::string::npos) << r.err;
@@ -99,7 +100,8 @@ TEST_F(CliTrainTest, RefusesToOverwriteAndBadModelsExitOne) {
 
 TEST_F(CliTrainTest, InitKeepsTheVariantAndEvalWritesNothing) {
   ASSERT_EQ(gazedrop("train " + q(ds) + " --variant blob --epochs 1 --out " + q(tmp / "a.gdm")).exit_code, 0);
-  auto f = gazedrop("train " + q(ds) + " --init " + q(tmp / "a.gdm") + " --epochs 1 --out " + q(tmp / "b.gdm") + " --json");
+  auto f =
+      gazedrop("train " + q(ds) + " --init " + q(tmp / "a.gdm") + " --epochs 1 --out " + q(tmp / "b.gdm") + " --json");
   ASSERT_EQ(f.exit_code, 0) << f.err;
   EXPECT_EQ(nlohmann::json::parse(f.out)["variant"], "blob");
   std::vector<std::string> before;
@@ -121,7 +123,8 @@ TEST_F(CliTrainTest, WarnsWhenTheNetworkEndsNearTheZeroBaseline) {
   EXPECT_NE(t.err.find("of always steering 0"), std::string::npos) << t.err;
   EXPECT_NE(t.err.find("samples/s"), std::string::npos) << t.err;
   // A network that learnt something says nothing of the kind.
-  auto good = gazedrop("train " + q(ds) + " --variant uniform --epochs 8 --batch 8 --lr 1e-3 --out " + q(tmp / "g.gdm"));
+  auto good =
+      gazedrop("train " + q(ds) + " --variant uniform --epochs 8 --batch 8 --lr 1e-3 --out " + q(tmp / "g.gdm"));
   ASSERT_EQ(good.exit_code, 0) << good.err;
   EXPECT_EQ(good.err.find("always steering 0"), std::string::npos) << good.err;
 }
@@ -132,11 +135,13 @@ TEST(CliGazeModelOption, TrainAndEvalRefuseAGazeModelThatDoesNotLoad) {
   const fs::path sample = fs::path(GAZEDROP_SOURCE_DIR) / "sample_data";
   test::write_text(tmp / "bad.gdm", test::read_text(sample / "models" / "gaze.gdm").substr(0, 5000));
   const std::string want = (tmp / "bad.gdm").string() + ": --gaze-model: cannot be used as a gaze model: ";
-  auto t = gazedrop("train " + q(sample) + " --epochs 1 --gaze-model " + q(tmp / "bad.gdm") + " --out " + q(tmp / "m.gdm"));
+  auto t =
+      gazedrop("train " + q(sample) + " --epochs 1 --gaze-model " + q(tmp / "bad.gdm") + " --out " + q(tmp / "m.gdm"));
   EXPECT_EQ(t.exit_code, 1) << t.err;
   EXPECT_NE(t.err.find(want), std::string::npos) << t.err;
   EXPECT_FALSE(fs::exists(tmp / "m.gdm"));
-  auto e = gazedrop("eval " + q(sample) + " --model " + q(sample / "models" / "real.gdm") + " --gaze-model " + q(tmp / "bad.gdm"));
+  auto e = gazedrop("eval " + q(sample) + " --model " + q(sample / "models" / "real.gdm") + " --gaze-model " +
+                    q(tmp / "bad.gdm"));
   EXPECT_EQ(e.exit_code, 1) << e.err;
   EXPECT_NE(e.err.find(want), std::string::npos) << e.err;
 }

@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -51,10 +50,13 @@ TEST(Report, TinyPlanRunsEveryExperimentWritesTheReportAndResumes) {
   std::vector<std::string> lines;
   std::atomic<bool> cancel{false};
   // Stop after the first trained model: the results hold it, and the report says it is unfinished.
-  json first = run_report(in, [&](const std::string& l) {
-    lines.push_back(l);
-    if (l.rfind("[1/", 0) == 0) cancel = true;
-  }, &cancel);
+  json first = run_report(
+      in,
+      [&](const std::string& l) {
+        lines.push_back(l);
+        if (l.rfind("[1/", 0) == 0) cancel = true;
+      },
+      &cancel);
   EXPECT_TRUE(first.value("interrupted", false));
   ASSERT_EQ(first["runs"].size(), 1u);
   const std::string first_id = first["runs"].begin().key();
@@ -62,7 +64,8 @@ TEST(Report, TinyPlanRunsEveryExperimentWritesTheReportAndResumes) {
 
   cancel = false;
   lines.clear();
-  json r = run_report(in, [&](const std::string& l) { lines.push_back(l); }, &cancel);
+  json r = run_report(
+      in, [&](const std::string& l) { lines.push_back(l); }, &cancel);
   EXPECT_TRUE(r.value("finished", false));
   EXPECT_FALSE(r.contains("interrupted"));
   ASSERT_FALSE(lines.empty());
@@ -87,7 +90,8 @@ TEST(Report, TinyPlanRunsEveryExperimentWritesTheReportAndResumes) {
     }
     EXPECT_EQ(e["unseen"]["mc_frames"].get<long>(),
               (e["unseen"]["frames"].get<long>() + e["seen"]["frames"].get<long>() + in.plan.mc_stride - 1) /
-                      in.plan.mc_stride - e["seen"]["mc_frames"].get<long>());
+                      in.plan.mc_stride -
+                  e["seen"]["mc_frames"].get<long>());
   }
   // Table 1 on every track, the real-trained model with estimated gaze, the closed loop of every policy.
   EXPECT_EQ(r["table1"]["tracks"].size(), 5u);
@@ -106,7 +110,8 @@ TEST(Report, TinyPlanRunsEveryExperimentWritesTheReportAndResumes) {
                            "## 5. Closed loop", "real gaze dropout lowers the unseen MAE", "-28.3%", "test build"})
     EXPECT_NE(m.find(part), std::string::npos) << part;
   EXPECT_EQ(m.find("unfinished"), std::string::npos);
-  for (const char* png : {"dp_sweep.png", "methods_mae.png", "mc_variance.png", "variance_vs_drop.png", "closed_loop.png"}) {
+  for (const char* png :
+       {"dp_sweep.png", "methods_mae.png", "mc_variance.png", "variance_vs_drop.png", "closed_loop.png"}) {
     cv::Mat img = cv::imread((in.out / png).string());
     EXPECT_FALSE(img.empty()) << png;
   }

@@ -53,7 +53,9 @@ TEST(Dataset, BadDatasetJsonIsRefusedWithField) {
     Dataset::open(tmp.path(), p);
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("dataset.json:3: seen: expected an array of track names, found a string"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("dataset.json:3: seen: expected an array of track names, found a string"),
+              std::string::npos)
+        << e.what();
   }
 }
 

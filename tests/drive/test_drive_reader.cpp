@@ -64,7 +64,10 @@ TEST_F(DriveReaderTest, GoodDriveOpensWithoutProblems) {
 
 TEST_F(DriveReaderTest, WrongHeader) {
   set_line("frames.csv", 1, "frame,time,steering,speed,overtake_button");
-  EXPECT_NE(refused().find("frames.csv:1: header: expected 'frame,t,steering,speed,overtake_button[,recovery]', found 'frame,time"), std::string::npos);
+  EXPECT_NE(
+      refused().find(
+          "frames.csv:1: header: expected 'frame,t,steering,speed,overtake_button[,recovery]', found 'frame,time"),
+      std::string::npos);
 }
 
 TEST_F(DriveReaderTest, NonNumericField) {
@@ -82,13 +85,16 @@ TEST_F(DriveReaderTest, NanAndInfSteering) {
 
 TEST_F(DriveReaderTest, NonMonotonicTime) {
   set_line("frames.csv", 7, "5,0.1,1,25,0,0");
-  EXPECT_NE(refused().find("frames.csv:7: t: expected a time after 0.4 s (times increase), found '0.1'"), std::string::npos);
+  EXPECT_NE(refused().find("frames.csv:7: t: expected a time after 0.4 s (times increase), found '0.1'"),
+            std::string::npos);
 }
 
 TEST_F(DriveReaderTest, MissingAndExtraRows) {
   set_line("frames.csv", 13, "11,1.1,1,25,1,0\n11,1.15,1,25,1,0");  // frame 11 twice
   std::string msg = refused();
-  EXPECT_NE(msg.find("frames.csv:14: frame: expected 12 (frames are numbered 0..N-1 in order), found 11"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("frames.csv:14: frame: expected 12 (frames are numbered 0..N-1 in order), found 11"),
+            std::string::npos)
+      << msg;
   EXPECT_NE(msg.find("expected 40 rows (drive.json frame_count), found 41"), std::string::npos) << msg;
 }
 
@@ -111,7 +117,8 @@ TEST_F(DriveReaderTest, MissingAndExtraFrameFiles) {
 TEST_F(DriveReaderTest, FramesOfTheOtherKindAreRefused) {
   fs::rename(dir / "frames" / "000002.png", dir / "frames" / "000002.jpg");
   std::string msg = refused();
-  EXPECT_NE(msg.find("expected only .png frames (one kind per drive), found 1 .jpg: 000002.jpg"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("expected only .png frames (one kind per drive), found 1 .jpg: 000002.jpg"), std::string::npos)
+      << msg;
 }
 
 TEST_F(DriveReaderTest, AllProblemsAreReportedNotOnlyTheFirst) {
@@ -132,7 +139,9 @@ TEST_F(DriveReaderTest, FrameOfWrongSizeIsReportedOnDecode) {
     d.image(4);
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("000004.png: size: expected 64x32 (drive.json width x height), found 32x32"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("000004.png: size: expected 64x32 (drive.json width x height), found 32x32"),
+              std::string::npos)
+        << e.what();
   }
   EXPECT_NO_THROW(d.image(5));
 }
@@ -147,8 +156,10 @@ TEST_F(DriveReaderTest, FrameClaimingAHugeSizeIsRefusedFromItsHeader) {
     d.image(4);
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("000004.png: size: expected 64x32 (drive.json width x height), found 20000x20000 in its header"),
-              std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(
+                  "000004.png: size: expected 64x32 (drive.json width x height), found 20000x20000 in its header"),
+              std::string::npos)
+        << e.what();
   }
 }
 
@@ -171,7 +182,9 @@ TEST_F(DriveReaderTest, GazeOutsideTheFrameIsAWarningAndInvalid) {
   Problems p;
   Drive d = Drive::open(dir, p);
   EXPECT_FALSE(p.has_errors());
-  EXPECT_NE(p.str().find("gaze.csv:3: x: warning: expected a value in [0,1], found '1.4' (treated as invalid)"), std::string::npos) << p.str();
+  EXPECT_NE(p.str().find("gaze.csv:3: x: warning: expected a value in [0,1], found '1.4' (treated as invalid)"),
+            std::string::npos)
+      << p.str();
   EXPECT_FALSE(d.gaze()[1].valid);
   EXPECT_FALSE(d.gaze()[2].valid);
 }

@@ -7,7 +7,10 @@ using namespace gd;
 TEST(FrameCache, BoundedByBytesAndLeastRecentlyUsedGoesFirst) {
   FrameCache cache(3 * 100);  // three 10x10 8-bit images
   int loads = 0;
-  auto load = [&](long k) { ++loads; return cv::Mat(10, 10, CV_8UC1, cv::Scalar(static_cast<double>(k))); };
+  auto load = [&](long k) {
+    ++loads;
+    return cv::Mat(10, 10, CV_8UC1, cv::Scalar(static_cast<double>(k)));
+  };
   for (long k = 0; k < 3; ++k) cache.get(k, load);
   EXPECT_EQ(loads, 3);
   cache.get(0, load);  // 0 becomes most recent

@@ -61,7 +61,9 @@ TEST_F(HostileDrive, FrameCountClaimsAreCheckedBeforeAnythingIsAllocated) {
 TEST_F(HostileDrive, DuplicateKeysAreRefusedWithBothLines) {
   use("frame_count_twice.drive.json", "drive.json");
   const std::string msg = refused();
-  EXPECT_TRUE(has(msg, "drive.json:7: frame_count: expected each key once in an object, found 'frame_count' again (first at line 6)"))
+  EXPECT_TRUE(has(
+      msg,
+      "drive.json:7: frame_count: expected each key once in an object, found 'frame_count' again (first at line 6)"))
       << msg;
 }
 
@@ -79,7 +81,8 @@ TEST_F(HostileDrive, IntegersAreRangeCheckedBeforeNarrowing) {
 TEST_F(HostileDrive, NumberOverflowNamesFileLineAndField) {
   use("frame_count_1e400.drive.json", "drive.json");
   const std::string msg = refused();
-  EXPECT_TRUE(has(msg, "drive.json:6: frame_count: expected a number within the range of a double, found '1e400'")) << msg;
+  EXPECT_TRUE(has(msg, "drive.json:6: frame_count: expected a number within the range of a double, found '1e400'"))
+      << msg;
 }
 
 TEST_F(HostileDrive, DeepNestingIsRefusedWithTheLine) {
@@ -94,7 +97,9 @@ TEST_F(HostileDrive, DeepNestingIsRefusedWithTheLine) {
 TEST_F(HostileDrive, HugeFrameIndexGivesOneClearMessage) {
   use("index_int64_max.frames.csv", "frames.csv");
   const std::string msg = refused();
-  EXPECT_TRUE(has(msg, "frames.csv:4: frame: expected 2 (frames are numbered 0..N-1 in order), found 9223372036854775807")) << msg;
+  EXPECT_TRUE(
+      has(msg, "frames.csv:4: frame: expected 2 (frames are numbered 0..N-1 in order), found 9223372036854775807"))
+      << msg;
   EXPECT_FALSE(has(msg, "frames.csv:5: frame")) << msg;
   EXPECT_FALSE(has(msg, "-9223372036854775808")) << msg;
 }
@@ -138,7 +143,8 @@ TEST(HostileDataset, ModelPathsMustStayInsideTheDataset) {
   test::TempDir tmp;
   fixture::write_fixture_drive(tmp / "T1_01");
   for (const auto& [file, field, why] :
-       {std::tuple<std::string, std::string, std::string>{"model_escapes.dataset.json", "model", "a path that leaves the dataset ('../../../../dev/zero')"},
+       {std::tuple<std::string, std::string, std::string>{"model_escapes.dataset.json", "model",
+                                                          "a path that leaves the dataset ('../../../../dev/zero')"},
         {"gaze_model_absolute.dataset.json", "gaze_model", "an absolute path ('/dev/zero')"}}) {
     fs::copy_file(data / file, tmp / "dataset.json", fs::copy_options::overwrite_existing);
     Problems p;
@@ -146,7 +152,8 @@ TEST(HostileDataset, ModelPathsMustStayInsideTheDataset) {
       Dataset::open(tmp.path(), p);
       ADD_FAILURE() << file << " was accepted";
     } catch (const InputError& e) {
-      EXPECT_TRUE(has(e.what(), "dataset.json:2: " + field + ": expected a file path relative to the dataset and inside it, found " + why))
+      EXPECT_TRUE(has(e.what(), "dataset.json:2: " + field +
+                                    ": expected a file path relative to the dataset and inside it, found " + why))
           << e.what();
     }
   }

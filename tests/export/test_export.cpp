@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
-
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
@@ -35,7 +34,8 @@ void check_golden(const std::string& name, const cv::Mat& got) {
   cv::cvtColor(diff, gray, cv::COLOR_BGR2GRAY);
   double mean = cv::mean(gray)[0];
   double far = static_cast<double>(cv::countNonZero(gray > 24)) / static_cast<double>(gray.total());
-  EXPECT_LT(mean, 1.0) << name << ": the image differs from " << path << " (regenerate with GAZEDROP_UPDATE_GOLDEN=1 if intended)";
+  EXPECT_LT(mean, 1.0) << name << ": the image differs from " << path
+                       << " (regenerate with GAZEDROP_UPDATE_GOLDEN=1 if intended)";
   EXPECT_LT(far, 0.005) << name;
 }
 
@@ -113,14 +113,17 @@ TEST_F(ExportTest, NiceTicks) {
 }
 
 TEST_F(ExportTest, TablesHoldTheValuesAndEmptyCellsForMissingOnes) {
-  std::vector<FrameTableRow> rows = {{10, 1.0, -2.5, 1.25f, 1.0f, 0.5f, NAN, NAN}, {11, 1.1, 0, NAN, NAN, NAN, 0.25, 0.75}};
+  std::vector<FrameTableRow> rows = {{10, 1.0, -2.5, 1.25f, 1.0f, 0.5f, NAN, NAN},
+                                     {11, 1.1, 0, NAN, NAN, NAN, 0.25, 0.75}};
   std::string csv = frames_table_csv(rows, ctx.segments);
-  EXPECT_EQ(csv, "frame,t,steering,predicted,mc_mean,mc_var,kl,cc,segment\n"
-                 "10,1,-2.5,1.25,1,0.5,,,overtake\n"
-                 "11,1.1,0,,,,0.25,0.75,overtake\n");
+  EXPECT_EQ(csv,
+            "frame,t,steering,predicted,mc_mean,mc_var,kl,cc,segment\n"
+            "10,1,-2.5,1.25,1,0.5,,,overtake\n"
+            "11,1.1,0,,,,0.25,0.75,overtake\n");
   std::vector<double> t;
   for (const auto& r : drive->frames()) t.push_back(r.t);
-  EXPECT_EQ(annotations_csv(ctx.segments, t, 10), "index,timestamp,label,duration\n10,1,overtake,1\n24,2.4,exclude,0.3\n");
+  EXPECT_EQ(annotations_csv(ctx.segments, t, 10),
+            "index,timestamp,label,duration\n10,1,overtake,1\n24,2.4,exclude,0.3\n");
 }
 
 TEST_F(ExportTest, FilesAreNamedFromTheDriveAndNotOverwritten) {

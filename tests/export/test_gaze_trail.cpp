@@ -1,12 +1,11 @@
 // The overlay's gaze trail: as drawn sample by sample, at a cost bounded whatever the window holds.
+#include <gtest/gtest.h>
 #include <time.h>
 
 #include <chrono>
 #include <functional>
-#include <random>
-
-#include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
+#include <random>
 
 #include "core/export/gaze_trail.hpp"
 #include "tests/support/time_scale.hpp"

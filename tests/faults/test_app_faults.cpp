@@ -9,12 +9,11 @@
 #include <unistd.h>
 
 #include <chrono>
-#include <optional>
 #include <cstdio>
+#include <nlohmann/json.hpp>
+#include <optional>
 #include <random>
 #include <thread>
-
-#include <nlohmann/json.hpp>
 
 #include "app/tui/controller.hpp"
 #include "core/drive/dataset.hpp"
@@ -31,8 +30,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-using test::q;
 using test::gazedrop;
+using test::q;
 
 // A dataset of one fixture drive and a trained model, made once and copied for each round.
 const fs::path& template_dataset() {
@@ -43,7 +42,8 @@ const fs::path& template_dataset() {
     test::write_text(dir / "dataset.json", R"({"format":"gazedrop-dataset/1","seen":["T1"],"unseen":[]})");
     auto t = gazedrop("train " + q(dir.path()) + " --epochs 1 --batch 16 --out " + q(dir / "models" / "m.gdm"));
     EXPECT_EQ(t.exit_code, 0) << t.err;
-    test::write_text(dir / "dataset.json", R"({"format":"gazedrop-dataset/1","seen":["T1"],"unseen":[],"model":"models/m.gdm"})");
+    test::write_text(dir / "dataset.json",
+                     R"({"format":"gazedrop-dataset/1","seen":["T1"],"unseen":[],"model":"models/m.gdm"})");
     made = true;
   }
   return dir.path();
@@ -110,7 +110,8 @@ TEST(AppFaults, KillDuringSaveRetrainAndRevertLeavesWholeFiles) {
     ::kill(child, SIGKILL);
     int status = 0;
     ::waitpid(child, &status, 0);
-    ASSERT_TRUE(WIFSIGNALED(status)) << "the reviewer ended by itself in round " << round << " (status " << status << ")";
+    ASSERT_TRUE(WIFSIGNALED(status)) << "the reviewer ended by itself in round " << round << " (status " << status
+                                     << ")";
 
     // dataset.json: whole, and naming a model file that is whole.
     Problems p;
@@ -164,7 +165,8 @@ struct SmallDisk {
     std::FILE* f = std::fopen((dir / "filler").c_str(), "wb");
     ASSERT_NE(f, nullptr);
     std::vector<char> block(4096, 0);
-    while (std::fwrite(block.data(), 1, block.size(), f) == block.size() && std::fflush(f) == 0) {}
+    while (std::fwrite(block.data(), 1, block.size(), f) == block.size() && std::fflush(f) == 0) {
+    }
     std::fclose(f);
   }
 };
@@ -199,7 +201,8 @@ TEST(AppFaults, FullDiskDuringGazeEstimateLeavesNoHalfCache) {
   EXPECT_EQ(r.exit_code, 1) << "a cache that could not be written is an error\n" << r.err;
   EXPECT_NE(r.err.find("No space left on device"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find((disk.dir / "T1_01" / ".gazedrop").string() + "/estimated-gaze-"), std::string::npos)
-      << "the message names the cache file\n" << r.err;
+      << "the message names the cache file\n"
+      << r.err;
   // Whatever is in the cache folder is a whole cache or nothing: no temporary file, no half cache.
   std::error_code ec;
   for (const auto& e : fs::directory_iterator(disk.dir / "T1_01" / ".gazedrop", ec))
@@ -228,8 +231,8 @@ TEST(AppFaults, TruncatedOrForeignEstimatedGazeCacheIsIgnoredAndRebuilt) {
   const std::string whole = test::read_text(cache);
   Problems p;
   Drive drive = Drive::open(tmp / "T1_01", p);
-  for (const std::string& bad : {whole.substr(0, whole.size() / 2), std::string(whole.size(), 'x'),
-                                 std::string("GDPRED01") + whole.substr(8)}) {
+  for (const std::string& bad :
+       {whole.substr(0, whole.size() / 2), std::string(whole.size(), 'x'), std::string("GDPRED01") + whole.substr(8)}) {
     test::write_text(cache, bad);
     std::string why;
     EXPECT_FALSE(read_newest_estimated_gaze_cache(drive, &why)) << "a damaged cache was used";

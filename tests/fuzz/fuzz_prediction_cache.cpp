@@ -7,7 +7,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   using namespace gd::fuzz;
   static const auto dir = fresh_dir("drive");
   std::filesystem::create_directories(dir / ".gazedrop");
-  write_bytes(dir / ".gazedrop" / (std::string("predictions-") + kPredictionKey + ".bin"), with_crc32(as_view(data, size)));
+  write_bytes(dir / ".gazedrop" / (std::string("predictions-") + kPredictionKey + ".bin"),
+              with_crc32(as_view(data, size)));
   try {
     (void)gd::load_prediction_cache(dir, kPredictionKey, kFixedFrames);
   }

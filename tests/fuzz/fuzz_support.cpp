@@ -1,9 +1,10 @@
 #include "tests/fuzz/fuzz_support.hpp"
 
+#include <unistd.h>
+
 #include <cstdlib>
 #include <fstream>
 #include <stdexcept>
-#include <unistd.h>
 
 #include "core/util/hash.hpp"
 

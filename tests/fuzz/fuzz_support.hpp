@@ -39,7 +39,8 @@ inline constexpr const char* kPredictionKey = "0123456789abcdef";
 }  // namespace gd::fuzz
 
 // Readers refuse bad input with these; anything else escaping a harness is a finding.
-#define GD_FUZZ_EXPECTED_ERRORS                  \
-  catch (const gd::InputError&) {                \
-  } catch (const gd::IoError&) {                 \
+#define GD_FUZZ_EXPECTED_ERRORS   \
+  catch (const gd::InputError&) { \
+  }                               \
+  catch (const gd::IoError&) {    \
   }

@@ -12,7 +12,8 @@ inline void import_gaze_bytes(GazeFormat format, const std::string& file_name, s
   static const auto dir = fresh_dir("import");
   const auto path = (dir / file_name).string();
   write_bytes(path, bytes);
-  static const std::vector<FrameRow> frames = {{0, 0, 0, false, false}, {0.1, 0, 0, false, false}, {0.2, 0, 0, false, false}};
+  static const std::vector<FrameRow> frames = {
+      {0, 0, 0, false, false}, {0.1, 0, 0, false, false}, {0.2, 0, 0, false, false}};
   try {
     ImportReport report;
     RawGaze raw = read_gaze_file(format, path, options, report);

@@ -1,10 +1,10 @@
 // Writes the binary seed inputs that cannot be cut from sample_data (docs/testing.md): small model
 // files (a driving header over a few small tensors, a tiny gaze network, the sample driving model's
 // header), an estimated-gaze cache and a prediction cache of the harnesses' fixed drive, each without
-// its CRC32 trailer as the harnesses take it; and small recorded gaze maps (8/16-bit, gray/colour). Usage: make_fuzz_seeds CORPUS_DIR [SAMPLE_MODEL]
+// its CRC32 trailer as the harnesses take it; and small recorded gaze maps (8/16-bit, gray/colour). Usage:
+// make_fuzz_seeds CORPUS_DIR [SAMPLE_MODEL]
 #include <cstdio>
 #include <filesystem>
-
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/gaze/gaze_cache.hpp"
@@ -41,7 +41,8 @@ int main(int argc, char** argv) {
                                       {"follow/fc4.bias", {1}, values.data()},
                                       {"follow/fc3.weight", {10, 50}, values.data()},
                                       {"overtake/fc4.bias", {1}, values.data()}};
-  put(corpus / "driving_model", "small-tensors", nn::encode_model_file(nn::driving_model_header(nn::DrivingModelInfo{}), small));
+  put(corpus / "driving_model", "small-tensors",
+      nn::encode_model_file(nn::driving_model_header(nn::DrivingModelInfo{}), small));
   if (argc > 2) {  // the sample model's real header, over one tensor
     const auto sample = nn::ModelFile::read(argv[2]);
     put(corpus / "driving_model", "sample-header", nn::encode_model_file(sample.header(), std::span(small).first(1)));

@@ -6,9 +6,6 @@
 #include <chrono>
 #include <cstdio>
 #include <future>
-
-#include <chrono>
-
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/drive/drive.hpp"
@@ -78,7 +75,7 @@ TEST(GazeMap, SigmaIsAFractionOfTheWidth) {
 }
 
 TEST(GazeMap, WindowTakesValidSamplesBeforeTheFrameOnly) {
-  std::vector<GazeSample> s = {{0.0, 0.1f, 0.1f, true},   // too early for t = 1.0 with 0.5 s
+  std::vector<GazeSample> s = {{0.0, 0.1f, 0.1f, true},  // too early for t = 1.0 with 0.5 s
                                {0.6, 0.2f, 0.2f, true},
                                {0.8, NAN, NAN, false},    // invalid
                                {1.0, 0.3f, 0.3f, true},   // at the frame time: included

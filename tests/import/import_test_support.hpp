@@ -1,10 +1,10 @@
 // Helpers of the importer tests: the committed fixtures, variants of them written to a temp folder,
 // and the message of a refused input.
 #pragma once
+#include <gtest/gtest.h>
+
 #include <functional>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "core/import/gaze_import.hpp"
 #include "core/util/problem.hpp"
@@ -23,7 +23,8 @@ inline std::string write_variant(const TempDir& tmp, const std::string& name, co
 }
 
 inline std::string replace_all(std::string s, const std::string& from, const std::string& to) {
-  for (std::size_t pos = 0; (pos = s.find(from, pos)) != std::string::npos; pos += to.size()) s.replace(pos, from.size(), to);
+  for (std::size_t pos = 0; (pos = s.find(from, pos)) != std::string::npos; pos += to.size())
+    s.replace(pos, from.size(), to);
   return s;
 }
 

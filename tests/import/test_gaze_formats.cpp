@@ -21,7 +21,6 @@ void expect_sample(const RawGazeSample& s, double t, bool valid, float x = NAN, 
   }
 }
 
-
 // ---------------------------------------------------------------- Pupil
 
 TEST(PupilGaze, NewNamesFlipYAndMarkLowConfidenceInvalid) {
@@ -35,13 +34,13 @@ TEST(PupilGaze, NewNamesFlipYAndMarkLowConfidenceInvalid) {
   const auto& s = g.samples;
   expect_sample(s[0], 100.000, true, 0.5f, 0.75f);  // norm_pos_y 0.25 from the bottom = 0.75 from the top
   expect_sample(s[1], 100.004, true, 0.25f, 0.25f);
-  expect_sample(s[2], 100.008, false);              // confidence 0.40 < 0.6
-  expect_sample(s[3], 100.012, false);              // x 1.2 outside the world frame
-  expect_sample(s[4], 100.016, false);              // empty position
+  expect_sample(s[2], 100.008, false);  // confidence 0.40 < 0.6
+  expect_sample(s[3], 100.012, false);  // x 1.2 outside the world frame
+  expect_sample(s[4], 100.016, false);  // empty position
   expect_sample(s[5], 100.020, true, 0.75f, 1.0f);
   expect_sample(s[6], 100.024, true, 0.1f, 0.0f);
-  expect_sample(s[7], 100.028, true, 0.3f, 0.4f);   // confidence exactly 0.6 is kept
-  expect_sample(s[8], 100.032, false);              // nan
+  expect_sample(s[7], 100.028, true, 0.3f, 0.4f);  // confidence exactly 0.6 is kept
+  expect_sample(s[8], 100.032, false);             // nan
   expect_sample(s[9], 100.036, true, 0.4f, 0.6f);
   EXPECT_EQ(s[0].index, 10);
   EXPECT_EQ(s[9].index, 13);
@@ -78,8 +77,8 @@ TEST(PupilGaze, MinConfidenceIsASetting) {
   GazeReadOptions opt;
   opt.min_confidence = 0.95;
   RawGaze g = read_fixture(GazeFormat::pupil, fixture_path("pupil_new.csv"), rep, opt);
-  EXPECT_TRUE(g.samples[1].valid);    // 0.95
-  EXPECT_FALSE(g.samples[5].valid);   // 0.90
+  EXPECT_TRUE(g.samples[1].valid);   // 0.95
+  EXPECT_FALSE(g.samples[5].valid);  // 0.90
   EXPECT_EQ(rep.invalid.count("confidence below 0.95"), 4);
 }
 
@@ -140,7 +139,9 @@ TEST(PupilGaze, DecreasingTimeIsRefusedByTheSharedCheck) {
   ImportReport rep;
   RawGaze g = read_fixture(GazeFormat::pupil, path, rep);
   std::string m = refusal([&] { check_gaze_times(g, path); });
-  EXPECT_TRUE(contains(m, "g.csv:7: gaze_timestamp: expected a time >= 100.016 s (line 6; times must not decrease), found 100.001 s")) << m;
+  EXPECT_TRUE(contains(
+      m, "g.csv:7: gaze_timestamp: expected a time >= 100.016 s (line 6; times must not decrease), found 100.001 s"))
+      << m;
 }
 
 // ---------------------------------------------------------------- Tobii Pro SDK CSV
@@ -151,12 +152,12 @@ void check_tobii_sdk(const RawGaze& g, const ImportReport& rep) {
   EXPECT_EQ(rep.rejected.count("truncated last row"), 1);
   EXPECT_EQ(rep.rejected.items()[0].first_lines, std::vector<long>{10});
   const auto& s = g.samples;
-  expect_sample(s[0], 1.000000, true, 0.3f, 0.5f);    // both eyes averaged
+  expect_sample(s[0], 1.000000, true, 0.3f, 0.5f);  // both eyes averaged
   expect_sample(s[1], 1.011111, true, 0.3f, 0.5f);
-  expect_sample(s[2], 1.022222, true, 0.3f, 0.3f);    // left only
-  expect_sample(s[3], 1.033333, true, 0.7f, 0.1f);    // right only
-  expect_sample(s[4], 1.044444, false);               // neither
-  expect_sample(s[5], 1.055555, false);               // y = 2.0: below the display
+  expect_sample(s[2], 1.022222, true, 0.3f, 0.3f);  // left only
+  expect_sample(s[3], 1.033333, true, 0.7f, 0.1f);  // right only
+  expect_sample(s[4], 1.044444, false);             // neither
+  expect_sample(s[5], 1.055555, false);             // y = 2.0: below the display
   expect_sample(s[6], 1.066666, true, 0.2f, 0.2f);
   expect_sample(s[7], 1.077777, true, 0.7f, 0.7f);
   EXPECT_EQ(rep.invalid.count("neither eye valid"), 1);
@@ -189,7 +190,10 @@ TEST(TobiiCsvGaze, BadInputIsRefused) {
   const std::string good = fixture_text("tobii_sdk.csv");
   auto refuse = [&](const std::string& text) {
     std::string path = write_variant(tmp, "4C.csv", text);
-    return refusal([&] { ImportReport r; read_fixture(GazeFormat::tobii, path, r); });
+    return refusal([&] {
+      ImportReport r;
+      read_fixture(GazeFormat::tobii, path, r);
+    });
   };
   std::string m = refuse(replace_all(good, "device_time_stamp", "time"));
   EXPECT_TRUE(contains(m, "missing: device_time_stamp (system_time_stamp is too coarse to time the samples)")) << m;
@@ -198,7 +202,9 @@ TEST(TobiiCsvGaze, BadInputIsRefused) {
   m = refuse(replace_all(good, "0;1044444", "7;1044444"));
   EXPECT_TRUE(contains(m, "4C.csv:6: right_gaze_point_validity: expected 1 or 0, found '7'")) << m;
   m = refuse(replace_all(good, "(0.3, 0.3);1.00000000002e+15", "0.3 0.3;1.00000000002e+15"));
-  EXPECT_TRUE(contains(m, "4C.csv:4: left_gaze_point_on_display_area: expected a point like '(0.5, 0.5)', found '0.3 0.3'")) << m;
+  EXPECT_TRUE(
+      contains(m, "4C.csv:4: left_gaze_point_on_display_area: expected a point like '(0.5, 0.5)', found '0.3 0.3'"))
+      << m;
   m = refuse(replace_all(good, "0;1022222;", "0;nan;"));
   EXPECT_TRUE(contains(m, "4C.csv:4: device_time_stamp: expected an integer time in us, found 'nan'")) << m;
   m = refuse(fixture_text("pupil_new.csv"));
@@ -291,7 +297,10 @@ TEST(TobiiTsvGaze, BadInputIsRefused) {
   TempDir tmp;
   auto refuse = [&](const std::string& text, GazeReadOptions o = {}) {
     std::string path = write_variant(tmp, "export.tsv", text);
-    return refusal([&] { ImportReport r; read_fixture(GazeFormat::tobii_tsv, path, r, o); });
+    return refusal([&] {
+      ImportReport r;
+      read_fixture(GazeFormat::tobii_tsv, path, r, o);
+    });
   };
   const std::string studio = fixture_text("tobii_studio.tsv");
   // no size anywhere: the metadata line and the media columns removed
@@ -303,7 +312,8 @@ TEST(TobiiTsvGaze, BadInputIsRefused) {
   GazeReadOptions with_size;
   with_size.frame_size = FrameSize{1280, 1024};
   ImportReport ok;
-  EXPECT_EQ(read_fixture(GazeFormat::tobii_tsv, write_variant(tmp, "sized.tsv", no_size), ok, with_size).samples.size(), 8u);
+  EXPECT_EQ(read_fixture(GazeFormat::tobii_tsv, write_variant(tmp, "sized.tsv", no_size), ok, with_size).samples.size(),
+            8u);
   // a validity code out of range
   m = refuse(replace_all(studio, "100\t6\t960\t768\t2\t3", "100\t6\t960\t768\t2\t9"));
   EXPECT_TRUE(contains(m, "export.tsv:19: ValidityRight: expected a validity code 0..4, found '9'")) << m;
@@ -325,7 +335,8 @@ TEST(TobiiTsvGaze, BadInputIsRefused) {
 
 TEST(TobiiTsvGaze, DecreasingTimeIsRefused) {
   TempDir tmp;
-  std::string path = write_variant(tmp, "e.tsv", replace_all(fixture_text("tobii_prolab.tsv"), "\n25000\t", "\n5000\t"));
+  std::string path =
+      write_variant(tmp, "e.tsv", replace_all(fixture_text("tobii_prolab.tsv"), "\n25000\t", "\n5000\t"));
   ImportReport rep;
   RawGaze g = read_fixture(GazeFormat::tobii_tsv, path, rep);
   std::string m = refusal([&] { check_gaze_times(g, path); });
@@ -349,7 +360,7 @@ TEST(DreyeveGaze, TimesFromGlassesFramesAndBlinksInvalid) {
   expect_sample(s[6], 4.0 / 30, true, 0.1f, 0.1f);    // three samples spread over the frame
   expect_sample(s[7], 4.0 / 30 + 1.0 / 90, true, 0.2f, 0.2f);
   expect_sample(s[8], 4.0 / 30 + 2.0 / 90, true, 0.3f, 0.3f);
-  expect_sample(s[9], 5.0 / 30, false);               // NaN without a blink
+  expect_sample(s[9], 5.0 / 30, false);  // NaN without a blink
   EXPECT_EQ(rep.invalid.count("blink"), 2);
   EXPECT_EQ(rep.invalid.count("outside the glasses' video frame"), 1);
   EXPECT_EQ(rep.invalid.count("position NaN (tracking lost)"), 1);
@@ -429,12 +440,19 @@ TEST(DatadGaze, ScreenPixelsByFrameSizeAndUnixTime) {
 
 TEST(DatadGaze, NeedsTheScreenSizeAndItsColumns) {
   TempDir tmp;
-  std::string m = refusal([&] { ImportReport r; read_fixture(GazeFormat::datad, fixture_path("datad_feature.csv"), r); });
+  std::string m = refusal([&] {
+    ImportReport r;
+    read_fixture(GazeFormat::datad, fixture_path("datad_feature.csv"), r);
+  });
   EXPECT_TRUE(contains(m, "--frame-size: expected the surround screen's size in pixels")) << m;
   GazeReadOptions o;
   o.frame_size = FrameSize{5760, 1010};
-  std::string path = write_variant(tmp, "f.csv", replace_all(fixture_text("datad_feature.csv"), "ScreenPoint2D_y", "y"));
-  m = refusal([&] { ImportReport r; read_fixture(GazeFormat::datad, path, r, o); });
+  std::string path =
+      write_variant(tmp, "f.csv", replace_all(fixture_text("datad_feature.csv"), "ScreenPoint2D_y", "y"));
+  m = refusal([&] {
+    ImportReport r;
+    read_fixture(GazeFormat::datad, path, r, o);
+  });
   EXPECT_TRUE(contains(m, "(missing: ScreenPoint2D_y)")) << m;
 }
 
@@ -444,19 +462,25 @@ TEST(ImportText, BinaryFilesAndEncodings) {
   TempDir tmp;
   auto refuse = [&](GazeFormat f, const std::string& text) {
     std::string path = write_variant(tmp, "in", text);
-    return refusal([&] { ImportReport r; read_fixture(f, path, r); });
+    return refusal([&] {
+      ImportReport r;
+      read_fixture(f, path, r);
+    });
   };
   const std::string png("\x89PNG\r\n\x1a\n\0\0\0\rIHDR", 16);
   std::string m = refuse(GazeFormat::pupil, png);
-  EXPECT_TRUE(contains(m, "in: expected a header with gaze_timestamp (or timestamp), world_index (or index), confidence, "
-                          "norm_pos_x, norm_pos_y, found a PNG image, not a text file")) << m;
+  EXPECT_TRUE(contains(m,
+                       "in: expected a header with gaze_timestamp (or timestamp), world_index (or index), confidence, "
+                       "norm_pos_x, norm_pos_y, found a PNG image, not a text file"))
+      << m;
   m = refuse(GazeFormat::dreyeve, png);
   EXPECT_TRUE(contains(m, "found a PNG image, not a text file")) << m;
   m = refuse(GazeFormat::tobii_tsv, std::string("\xff\xfeR\0e\0c\0", 8));
   EXPECT_TRUE(contains(m, "found UTF-16 text, not a text file in UTF-8 (export or save it as UTF-8)")) << m;
   // A UTF-8 byte-order mark is fine.
   ImportReport rep;
-  RawGaze g = read_fixture(GazeFormat::pupil, write_variant(tmp, "bom.csv", "\xef\xbb\xbf" + fixture_text("pupil_new.csv")), rep);
+  RawGaze g = read_fixture(GazeFormat::pupil,
+                           write_variant(tmp, "bom.csv", "\xef\xbb\xbf" + fixture_text("pupil_new.csv")), rep);
   EXPECT_EQ(g.samples.size(), 10u);
 }
 

@@ -2,8 +2,8 @@
 // edit of a drive (gaze.csv and drive.json replaced, every other key kept, refusals leave it as it was).
 #include <cmath>
 
-#include "core/drive/drive_writer.hpp"
 #include "core/drive/drive_lock.hpp"
+#include "core/drive/drive_writer.hpp"
 #include "tests/import/import_test_support.hpp"
 #include "tools/fixture_drive.hpp"
 
@@ -83,7 +83,9 @@ TEST(GazeAlign, IndexRefusedWithoutAnIndexOrWhenItDecreases) {
   std::string m = refusal([&] { align_gaze(raw_of({{0, -1}}, ""), frames_at({0}), 10, a, "4C.csv", how); });
   EXPECT_TRUE(contains(m, "this format has no frame index column (use --align time)")) << m;
   m = refusal([&] { align_gaze(raw_of({{0, 4}, {1, 5}, {2, 3}}), frames_at({0}), 10, a, "g.csv", how); });
-  EXPECT_TRUE(contains(m, "g.csv:4: world_index: expected an index >= 5 (--align index needs a non-decreasing index), found 3")) << m;
+  EXPECT_TRUE(
+      contains(m, "g.csv:4: world_index: expected an index >= 5 (--align index needs a non-decreasing index), found 3"))
+      << m;
 }
 
 TEST(GazeOverlap, SpanFractionAndFramesCovered) {
@@ -92,7 +94,8 @@ TEST(GazeOverlap, SpanFractionAndFramesCovered) {
   TimeOverlap o = time_overlap(g, frames_at({0, 1, 2, 3}), 0.5);
   EXPECT_DOUBLE_EQ(o.overlap_s, 2.7 - 0.9);
   EXPECT_DOUBLE_EQ(o.drive_fraction, (2.7 - 0.9) / 3);
-  EXPECT_EQ(o.frames_covered, 2);  // frame 1 (0.9 in [0.5,1]) and frame 3 (2.7 in [2.5,3]); frame 2 has only the invalid one
+  EXPECT_EQ(o.frames_covered,
+            2);  // frame 1 (0.9 in [0.5,1]) and frame 3 (2.7 in [2.5,3]); frame 2 has only the invalid one
   EXPECT_EQ(o.frame_count, 4);
   o = time_overlap({{10, 0.5f, 0.5f, true}}, frames_at({0, 1}), 0.5);
   EXPECT_EQ(o.overlap_s, 0);
@@ -121,7 +124,8 @@ GazeImportOptions pupil_onto(const fs::path& drive) {
 TEST(GazeImport, WritesGazeCsvAndKeepsTheOtherMetadata) {
   TempDir tmp;
   fs::path d = no_gaze_drive(tmp);
-  replace_in_file(d / "drive.json", "\"source\"", "\"weather\": \"rain\",\n  \"source\"");  // a key gazedrop does not know
+  replace_in_file(d / "drive.json", "\"source\"",
+                  "\"weather\": \"rain\",\n  \"source\"");  // a key gazedrop does not know
   const std::string frames_before = read_text(d / "frames.csv");
   Problems p0;
   const DriveMeta before = Drive::open(d, p0).meta();

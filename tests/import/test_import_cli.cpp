@@ -20,11 +20,13 @@ fs::path write_recording(const TempDir& tmp) {
   fs::path rec = tmp / "rec";
   fs::create_directories(rec / "IMG");
   std::string log = "center,left,right,steering,throttle,brake,speed\n";
-  const char* stamps[] = {"2016_12_01_13_30_48_287", "2016_12_01_13_30_48_387", "2016_12_01_13_30_48_490", "2016_12_01_13_30_48_590"};
+  const char* stamps[] = {"2016_12_01_13_30_48_287", "2016_12_01_13_30_48_387", "2016_12_01_13_30_48_490",
+                          "2016_12_01_13_30_48_590"};
   for (int i = 0; i < 4; ++i) {
     std::string name = std::string("center_") + stamps[i] + ".jpg";
     cv::imwrite((rec / "IMG" / name).string(), cv::Mat(16, 32, CV_8UC3, cv::Scalar(50 * i, 90, 120)));
-    log += "IMG/" + name + ", IMG/left_" + stamps[i] + ".jpg, IMG/right_" + stamps[i] + ".jpg, " + std::to_string(0.1 * i) + ", 0.9, 0, 30\n";
+    log += "IMG/" + name + ", IMG/left_" + stamps[i] + ".jpg, IMG/right_" + stamps[i] + ".jpg, " +
+           std::to_string(0.1 * i) + ", 0.9, 0, 30\n";
   }
   write_text(rec / "driving_log.csv", log);
   return rec / "driving_log.csv";
@@ -83,7 +85,8 @@ TEST(CliImport, RefusedWhileTheTuiHoldsTheLock) {
   DriveLock held = DriveLock::acquire(tmp / "d");
   auto r = gazedrop("import gaze --format pupil " + q(fixture_path("pupil_new.csv")) + " --drive " + q(tmp / "d"));
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_TRUE(contains(r.err, "the drive is being edited by another gazedrop (pid " + std::to_string(::getpid()) + ")")) << r.err;
+  EXPECT_TRUE(contains(r.err, "the drive is being edited by another gazedrop (pid " + std::to_string(::getpid()) + ")"))
+      << r.err;
   EXPECT_TRUE(r.out.empty()) << r.out;
   EXPECT_FALSE(fs::exists(tmp / "d" / "gaze.csv"));
 }

@@ -4,9 +4,9 @@
 #include <cmath>
 #include <cstdlib>
 
-#include "core/labels/drive_summary.hpp"
 #include "core/gaze/gaze_map.hpp"
 #include "core/import/udacity.hpp"
+#include "core/labels/drive_summary.hpp"
 #include "tests/import/import_test_support.hpp"
 #include "tools/fixture_drive.hpp"
 
@@ -19,9 +19,10 @@ namespace {
 // The compiled-in location; the environment variable GAZEDROP_REALDATA overrides it (e.g. to check the skips).
 const fs::path kReal = std::getenv("GAZEDROP_REALDATA") ? std::getenv("GAZEDROP_REALDATA") : GAZEDROP_REALDATA;
 
-#define REQUIRE_REALDATA(sub)                                                                              \
-  if (!fs::exists(kReal / sub)) GTEST_SKIP() << "no real recordings at " << (kReal / sub).string()       \
-                                             << " (../shared/realdata beside the source tree); skipped"
+#define REQUIRE_REALDATA(sub)                                        \
+  if (!fs::exists(kReal / sub))                                      \
+  GTEST_SKIP() << "no real recordings at " << (kReal / sub).string() \
+               << " (../shared/realdata beside the source tree); skipped"
 
 // A drive without images and gaze, long enough for the recording.
 fs::path empty_drive(const TempDir& tmp, double seconds) {
@@ -50,7 +51,8 @@ Drive import_and_open(GazeImportOptions o, ImportReport& rep) {
   }
   EXPECT_EQ(valid, rep.valid);
   DriveSummary sum = summarize(d, {});
-  EXPECT_NEAR(sum.gaze_coverage, static_cast<double>(rep.overlap->frames_covered) / static_cast<double>(d.frame_count()), 1e-12);
+  EXPECT_NEAR(sum.gaze_coverage,
+              static_cast<double>(rep.overlap->frames_covered) / static_cast<double>(d.frame_count()), 1e-12);
   return d;
 }
 
@@ -68,7 +70,7 @@ TEST(RealData, PupilPlayerExport) {
   EXPECT_EQ(rep.written, 9302);
   EXPECT_EQ(rep.valid, 7874);
   EXPECT_EQ(rep.invalid.count("outside the world frame"), 272);
-  EXPECT_EQ(rep.invalid.count("confidence below 0.6"), 1156);  // 1374 below 0.6, 218 of them also outside
+  EXPECT_EQ(rep.invalid.count("confidence below 0.6"), 1156);          // 1374 below 0.6, 218 of them also outside
   EXPECT_NEAR(rep.rate_hz, 9301 / (1255.416875 - 1216.218711), 1e-6);  // ~237.3 Hz
   EXPECT_NEAR(rep.median_interval_s, 0.004, 0.0002);
   // The first row: norm_pos (0.46200690434431324, 0.285159265953997) from the bottom-left.
@@ -167,7 +169,8 @@ TEST(RealData, UdacitySampleWithPupilGazeShowsGazeMapsOnItsFrames) {
   EXPECT_EQ(d.meta().width, 320);
   EXPECT_EQ(d.meta().height, 160);
   EXPECT_EQ(d.meta().frames, FrameKind::jpg);
-  EXPECT_NEAR(d.frames().back().t, (56 * 1000 + 654 - (26 * 1000 + 302)) / 1000.0, 1e-12);  // 13:36:26.302 .. 13:36:56.654
+  EXPECT_NEAR(d.frames().back().t, (56 * 1000 + 654 - (26 * 1000 + 302)) / 1000.0,
+              1e-12);  // 13:36:26.302 .. 13:36:56.654
   EXPECT_DOUBLE_EQ(d.frames()[0].speed, 30.18667 * 0.44704);
   for (const auto& f : d.frames()) EXPECT_LE(std::abs(f.steering), 25.0);
   EXPECT_EQ(d.image(299)->cols, 320);
@@ -190,7 +193,10 @@ TEST(RealData, UdacitySampleWithPupilGazeShowsGazeMapsOnItsFrames) {
     // The map's peak lies near the mean of the window's points.
     auto pts = gaze_points_in_window(dg.gaze(), dg.frames()[static_cast<std::size_t>(f)].t, 0.5);
     double mx = 0, my = 0;
-    for (const auto& pt : pts) { mx += pt.x; my += pt.y; }
+    for (const auto& pt : pts) {
+      mx += pt.x;
+      my += pt.y;
+    }
     mx /= static_cast<double>(pts.size());
     my /= static_cast<double>(pts.size());
     cv::Point peak;

@@ -18,11 +18,21 @@ std::string mutate(std::string s, std::mt19937& rng) {
   for (int e = 0; e < edits && !s.empty(); ++e) {
     std::size_t at = rng() % s.size();
     switch (kind(rng)) {
-      case 0: s[at] = pool[pick(rng)]; break;
-      case 1: s.erase(at, 1 + rng() % 8); break;
-      case 2: s.insert(at, s.substr(at, 1 + rng() % 40)); break;
-      case 3: s.insert(at, 1, pool[pick(rng)]); break;
-      default: s.resize(at); break;
+      case 0:
+        s[at] = pool[pick(rng)];
+        break;
+      case 1:
+        s.erase(at, 1 + rng() % 8);
+        break;
+      case 2:
+        s.insert(at, s.substr(at, 1 + rng() % 40));
+        break;
+      case 3:
+        s.insert(at, 1, pool[pick(rng)]);
+        break;
+      default:
+        s.resize(at);
+        break;
     }
   }
   return s;
@@ -73,12 +83,15 @@ TEST(ImportRobustness, UdacityLogParsingNeverCrashes) {
   TempDir tmp;
   std::string good =
       "center,left,right,steering,throttle,brake,speed\n"
-      "IMG/center_2016_12_01_13_30_48_287.jpg, IMG/left_2016_12_01_13_30_48_287.jpg, IMG/right_2016_12_01_13_30_48_287.jpg, 0.1, 0.5, 0, 30.1\n"
-      "C:\\sim\\IMG\\center_2016_12_01_13_30_48_387.jpg,C:\\sim\\IMG\\left_2016_12_01_13_30_48_387.jpg,x.jpg,-0.25,0.5,0,29\n";
+      "IMG/center_2016_12_01_13_30_48_287.jpg, IMG/left_2016_12_01_13_30_48_287.jpg, "
+      "IMG/right_2016_12_01_13_30_48_287.jpg, 0.1, 0.5, 0, 30.1\n"
+      "C:\\sim\\IMG\\center_2016_12_01_13_30_48_387.jpg,C:\\sim\\IMG\\left_2016_12_01_13_30_48_387.jpg,x.jpg,-0.25,0.5,"
+      "0,29\n";
   std::mt19937 rng(777);
   for (int i = 0; i < 400; ++i) {
     const auto log = tmp / ("driving_log" + std::to_string(i) + ".csv");
-    write_text(log, i < static_cast<int>(good.size()) ? good.substr(0, static_cast<std::size_t>(i)) : mutate(good, rng));
+    write_text(log,
+               i < static_cast<int>(good.size()) ? good.substr(0, static_cast<std::size_t>(i)) : mutate(good, rng));
     UdacityOptions o;
     o.log = log;
     o.out = tmp / "out";

@@ -41,7 +41,8 @@ TEST(TableReader, SameRowsAsCsvFile) {
   TempDir tmp;
   const std::vector<std::string> cases = {
       "a,b,c\n1,2,3\n",
-      "\xef\xbb\xbf" "a, b ,c\r\n\r\n1,\"x,y\",3\r\n",
+      "\xef\xbb\xbf"
+      "a, b ,c\r\n\r\n1,\"x,y\",3\r\n",
       "h1;h2\r\r\n(0.1, 0.2);5\r\r\n\r\r\n(nan, nan);6",  // the Tobii 4C line ends, a last line without newline
       "a,\"say \"\"hi\"\"\",c\n,,\n   \n last , row ,\n",
       "",

@@ -31,7 +31,8 @@ struct Recording {
   fs::path log() const { return dir() / "driving_log.csv"; }
   explicit Recording(const char* ext = "jpg", int n = 4) {
     fs::create_directories(dir() / "IMG");
-    for (int i = 0; i < n; ++i) cv::imwrite((dir() / "IMG" / (std::string("center_") + kStamps[i] + "." + ext)).string(), picture(i));
+    for (int i = 0; i < n; ++i)
+      cv::imwrite((dir() / "IMG" / (std::string("center_") + kStamps[i] + "." + ext)).string(), picture(i));
   }
   // Rows "IMG/center_S.jpg, IMG/left_S.jpg, IMG/right_S.jpg, steering, throttle, brake, speed".
   void write_log(const std::string& sep, bool header, const std::vector<std::pair<double, double>>& steer_speed,
@@ -39,8 +40,9 @@ struct Recording {
     std::string s = header ? "center,left,right,steering,throttle,brake,speed\n" : "";
     for (std::size_t i = 0; i < steer_speed.size(); ++i) {
       std::string stamp = kStamps[i];
-      s += prefix + "center_" + stamp + "." + ext + sep + prefix + "left_" + stamp + "." + ext + sep + prefix + "right_" + stamp +
-           "." + ext + sep + shortest_of(steer_speed[i].first) + sep + "0.5" + sep + "0" + sep + shortest_of(steer_speed[i].second) + "\n";
+      s += prefix + "center_" + stamp + "." + ext + sep + prefix + "left_" + stamp + "." + ext + sep + prefix +
+           "right_" + stamp + "." + ext + sep + shortest_of(steer_speed[i].first) + sep + "0.5" + sep + "0" + sep +
+           shortest_of(steer_speed[i].second) + "\n";
     }
     write_text(log(), s);
   }
@@ -84,7 +86,7 @@ TEST(UdacityImport, HeaderCommaSpaceRelativePaths) {
   EXPECT_DOUBLE_EQ(f[1].t, 0.1);
   EXPECT_DOUBLE_EQ(f[2].t, 0.203);
   EXPECT_DOUBLE_EQ(f[3].t, 0.303);
-  EXPECT_DOUBLE_EQ(f[1].steering, 6.25);   // 0.25 * 25 deg, positive = right as in the simulator
+  EXPECT_DOUBLE_EQ(f[1].steering, 6.25);  // 0.25 * 25 deg, positive = right as in the simulator
   EXPECT_DOUBLE_EQ(f[2].steering, -12.5);
   EXPECT_DOUBLE_EQ(f[3].steering, 25.0);
   EXPECT_DOUBLE_EQ(f[0].speed, 30.18667 * 0.44704);
@@ -130,8 +132,11 @@ TEST(UdacityImport, MissingImagesRefusedWithCountAndFirstNamesUnlessSkipped) {
   fs::remove(r.dir() / "IMG" / (std::string("center_") + kStamps[1] + ".jpg"));
   fs::remove(r.dir() / "IMG" / (std::string("center_") + kStamps[3] + ".jpg"));
   std::string m = refusal([&] { import_udacity(opts(r)); });
-  EXPECT_TRUE(contains(m, "center: expected every center image, found 2 of 4 missing: IMG/center_2016_12_01_13_30_48_387.jpg, "
-                          "IMG/center_2016_12_01_13_30_48_590.jpg")) << m;
+  EXPECT_TRUE(
+      contains(m,
+               "center: expected every center image, found 2 of 4 missing: IMG/center_2016_12_01_13_30_48_387.jpg, "
+               "IMG/center_2016_12_01_13_30_48_590.jpg"))
+      << m;
   EXPECT_TRUE(contains(m, "--skip-missing")) << m;
   EXPECT_FALSE(fs::exists(r.tmp / "drive"));  // nothing written
   UdacityOptions o = opts(r);
@@ -148,7 +153,9 @@ TEST(UdacityImport, MissingImagesRefusedWithCountAndFirstNamesUnlessSkipped) {
   o = opts(r, "left");
   o.camera = "left";
   m = refusal([&] { import_udacity(o); });
-  EXPECT_TRUE(contains(m, "left: expected every left image, found 4 of 4 missing: IMG/left_2016_12_01_13_30_48_287.jpg")) << m;
+  EXPECT_TRUE(
+      contains(m, "left: expected every left image, found 4 of 4 missing: IMG/left_2016_12_01_13_30_48_287.jpg"))
+      << m;
 }
 
 TEST(UdacityImport, SteeringScaleIsASetting) {
@@ -200,17 +207,25 @@ TEST(UdacityImport, BadLogsAreRefusedWithLineAndField) {
   r.write_log(", ", true, kRows);
   const std::string good = read_text(r.log());
   std::string m = refuse(replace_all(good, ", 0.25, ", ", 1.5, "));
-  EXPECT_TRUE(contains(m, "driving_log.csv:3: steering: expected a value in [-1,1] (the simulator's normalised steering), found '1.5'")) << m;
+  EXPECT_TRUE(contains(
+      m, "driving_log.csv:3: steering: expected a value in [-1,1] (the simulator's normalised steering), found '1.5'"))
+      << m;
   m = refuse(replace_all(good, ", 0.25, ", ", nan, "));
   EXPECT_TRUE(contains(m, "driving_log.csv:3: steering: expected a finite number in [-1,1], found 'nan'")) << m;
   m = refuse(replace_all(good, "20.5\n", "-3\n"));
   EXPECT_TRUE(contains(m, "driving_log.csv:4: speed: expected a speed >= 0 in mph, found '-3'")) << m;
   m = refuse(replace_all(good, ",speed\n", "\n"));
-  EXPECT_TRUE(contains(m, "driving_log.csv:1: header: expected a header 'center,left,right,steering,throttle,brake,speed' (or none) (missing: speed)")) << m;
+  EXPECT_TRUE(contains(m,
+                       "driving_log.csv:1: header: expected a header 'center,left,right,steering,throttle,brake,speed' "
+                       "(or none) (missing: speed)"))
+      << m;
   m = refuse(replace_all(replace_all(good, ", ", ";"), ",", ";"));
   EXPECT_TRUE(contains(m, "separated by ';'")) << m;
   m = refuse(replace_all(good.substr(good.find('\n') + 1), ", ", ";"));
-  EXPECT_TRUE(contains(m, "driving_log.csv:1: expected 7 fields (center,left,right,steering,throttle,brake,speed) separated by ',' or ', ', found 1; the fields seem separated by ';'")) << m;
+  EXPECT_TRUE(contains(m,
+                       "driving_log.csv:1: expected 7 fields (center,left,right,steering,throttle,brake,speed) "
+                       "separated by ',' or ', ', found 1; the fields seem separated by ';'"))
+      << m;
   m = refuse("");
   EXPECT_TRUE(contains(m, "found an empty file")) << m;
   m = refuse("center,left,right,steering,throttle,brake,speed\n");
@@ -225,7 +240,8 @@ TEST(UdacityImport, TruncatedLastRowIsSkipped) {
   Recording r;
   r.write_log(", ", true, kRows);
   std::string text = read_text(r.log());
-  text = text.substr(0, text.rfind("IMG/center_2016_12_01_13_30_48_590")) + "IMG/center_2016_12_01_13_30_48_590.jpg, IMG/le";
+  text = text.substr(0, text.rfind("IMG/center_2016_12_01_13_30_48_590")) +
+         "IMG/center_2016_12_01_13_30_48_590.jpg, IMG/le";
   write_text(r.log(), text);
   ImportReport rep = import_udacity(opts(r));
   EXPECT_EQ(rep.written, 3);
@@ -239,11 +255,15 @@ TEST(UdacityImport, ImagesOfAnotherSizeOrUnreadableAreRefused) {
   const fs::path third = r.dir() / "IMG" / (std::string("center_") + kStamps[2] + ".jpg");
   cv::imwrite(third.string(), picture(2, 64, 16));
   std::string m = refusal([&] { import_udacity(opts(r)); });
-  EXPECT_TRUE(contains(m, "expected every image 32x16 jpg like the first (IMG/center_2016_12_01_13_30_48_287.jpg), found 1 that "
-                          "differ: IMG/center_2016_12_01_13_30_48_490.jpg (64x16 jpg, line 4)")) << m;
+  EXPECT_TRUE(
+      contains(m,
+               "expected every image 32x16 jpg like the first (IMG/center_2016_12_01_13_30_48_287.jpg), found 1 that "
+               "differ: IMG/center_2016_12_01_13_30_48_490.jpg (64x16 jpg, line 4)"))
+      << m;
   write_text(third, "not an image");
   m = refusal([&] { import_udacity(opts(r)); });
-  EXPECT_TRUE(contains(m, "found 1 unreadable: IMG/center_2016_12_01_13_30_48_490.jpg (is neither a JPEG nor a PNG)")) << m;
+  EXPECT_TRUE(contains(m, "found 1 unreadable: IMG/center_2016_12_01_13_30_48_490.jpg (is neither a JPEG nor a PNG)"))
+      << m;
   UdacityOptions o = opts(r);
   o.skip_missing = true;
   ImportReport rep = import_udacity(o);
@@ -277,7 +297,9 @@ TEST(UdacityNames, TimestampsAndPaths) {
   EXPECT_EQ(udacity_name_time_ms("C:\\data\\IMG\\left_2016_12_01_13_30_48_287.jpg"), 1480599048287LL);
   EXPECT_EQ(udacity_name_time_ms("IMG/center_2017_01_01_00_00_00_000.jpg"), 1483228800000LL);
   EXPECT_EQ(udacity_name_time_ms("center_2000_02_29_12_00_00_001.png"), 951825600001LL);  // a leap day
-  EXPECT_EQ(*udacity_name_time_ms("center_2017_01_01_00_00_00_050.jpg") - *udacity_name_time_ms("center_2016_12_31_23_59_59_950.jpg"), 100);
+  EXPECT_EQ(*udacity_name_time_ms("center_2017_01_01_00_00_00_050.jpg") -
+                *udacity_name_time_ms("center_2016_12_31_23_59_59_950.jpg"),
+            100);
   EXPECT_FALSE(udacity_name_time_ms("center.jpg"));
   EXPECT_FALSE(udacity_name_time_ms("center_2016_13_01_13_30_48_287.jpg"));
   EXPECT_FALSE(udacity_name_time_ms("center_2016_12_01_13_30_48_-87.jpg"));

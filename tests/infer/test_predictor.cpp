@@ -52,7 +52,8 @@ TEST_F(PredictorTest, DeterministicMatchesTheNetworkOnAHandMadeBatch) {
   nn::DrivingModel m = nn::load_driving_model(model, pool);
   std::vector<DriveInput> in = {{&*drive, segs, TrackSplit::seen}};
   std::vector<FrameRef> refs = {{0, 12, 0.f, NetworkKind::overtake, SampleSplit::test, false}};
-  PreparedFrames pf = PreparedFrames::build(in, refs, m.info.input, GazeProvider(nn::DropoutVariant::real, m.info.input), p);
+  PreparedFrames pf =
+      PreparedFrames::build(in, refs, m.info.input, GazeProvider(nn::DropoutVariant::real, m.info.input), p);
   BatchBuilder b(pf, 0.7f, 1);
   std::vector<std::size_t> idx = {0};
   nn::ConstTensor y = m.overtake->predict(b.build(idx));

@@ -2,8 +2,8 @@
 // edit on a pipe once apply() returned; the parent kills it at a random moment, hundreds of times,
 // reopens, and checks that it sees exactly the acknowledged edits (or one more, the edit in flight
 // when the kill came), never one twice.
-#include <gtest/gtest.h>
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -35,7 +35,10 @@ bool random_step(std::mt19937& rng, LabelStore& s) {
   const Segments& segs = s.segments();
   int action = static_cast<int>(rng() % 100);
   try {
-    if (action < 8) { s.save(); return false; }
+    if (action < 8) {
+      s.save();
+      return false;
+    }
     if (action < 18) return !s.undo().empty();
     if (action < 24) return !s.redo().empty();
     if (segs.empty() || action < 50) {
@@ -45,11 +48,16 @@ bool random_step(std::mt19937& rng, LabelStore& s) {
       return true;
     }
     Segment t = segs[static_cast<std::size_t>(pick(static_cast<long>(segs.size())))];
-    if (action < 60) s.apply(LabelEdit::remove(t));
-    else if (action < 70) s.apply(LabelEdit::set_start(t, std::max(0L, t.start - 3 + pick(7))));
-    else if (action < 80) s.apply(LabelEdit::set_end(t, std::min(kFrames, t.end - 3 + pick(7))));
-    else if (action < 90) s.apply(LabelEdit::split(t, t.start + 1 + pick(t.length() - 1)));
-    else s.apply(LabelEdit::set_kind(t, t.kind == SegmentKind::overtake ? SegmentKind::exclude : SegmentKind::overtake));
+    if (action < 60)
+      s.apply(LabelEdit::remove(t));
+    else if (action < 70)
+      s.apply(LabelEdit::set_start(t, std::max(0L, t.start - 3 + pick(7))));
+    else if (action < 80)
+      s.apply(LabelEdit::set_end(t, std::min(kFrames, t.end - 3 + pick(7))));
+    else if (action < 90)
+      s.apply(LabelEdit::split(t, t.start + 1 + pick(t.length() - 1)));
+    else
+      s.apply(LabelEdit::set_kind(t, t.kind == SegmentKind::overtake ? SegmentKind::exclude : SegmentKind::overtake));
     return true;
   } catch (const std::invalid_argument&) {
     return false;  // the edit did not apply; nothing changed
@@ -114,7 +122,8 @@ TEST(LabelKill, EveryReopenYieldsExactlyTheAcknowledgedEdits) {
         << "round " << round << ": acknowledged " << acked << " edits, reopened with " << got;
     in_flight_seen += got == acked + 1;
     std::vector<Segments> want = expected_states(seed, got);
-    ASSERT_EQ(reopened.segments(), want[static_cast<std::size_t>(got)]) << "round " << round << " after " << got << " edits";
+    ASSERT_EQ(reopened.segments(), want[static_cast<std::size_t>(got)])
+        << "round " << round << " after " << got << " edits";
     // And the reopened store keeps working: one more edit and a save.
     reopened.apply(LabelEdit::restore({{SegmentKind::exclude, 0, kFrames}}, "clear"));
     reopened.save();

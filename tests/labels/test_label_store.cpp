@@ -129,7 +129,8 @@ TEST(LabelStore, JournalOfAnUnknownGenerationIsKeptAsideNotReplayed) {
 TEST(LabelStore, AJournalSetAsideNeverReplacesAnEarlierOrphan) {
   test::TempDir d;
   test::write_text(d / "labels.journal.orphan", "kept from before\n");
-  test::write_text(d / "labels.journal", "not a header\n"
+  test::write_text(d / "labels.journal",
+                   "not a header\n"
                    "{\"seq\":1,\"op\":\"add\",\"target\":{\"kind\":\"exclude\",\"start\":1,\"end\":2}}\n");
   {
     Problems p;
@@ -154,13 +155,17 @@ TEST(LabelStore, JournalWithAForeignHeaderOrAHugeSeqIsReportedNotACrash) {
   test::write_text(d / "labels.journal", "{\"format\":5,\"generation\":0}\n");
   Problems p;
   EXPECT_EQ(open_read(d.path(), p).segments(), (Segments{{OT, 20, 30}}));
-  EXPECT_NE(p.str().find("labels.journal:1: header: warning: expected {\"format\": \"gazedrop-journal/1\""), std::string::npos) << p.str();
-  test::write_text(d / "labels.journal",
-                   "{\"format\":\"gazedrop-journal/1\",\"generation\":0}\n"
-                   "{\"seq\":9223372036854775807,\"op\":\"add\",\"target\":{\"kind\":\"exclude\",\"start\":1,\"end\":2}}\n");
+  EXPECT_NE(p.str().find("labels.journal:1: header: warning: expected {\"format\": \"gazedrop-journal/1\""),
+            std::string::npos)
+      << p.str();
+  test::write_text(
+      d / "labels.journal",
+      "{\"format\":\"gazedrop-journal/1\",\"generation\":0}\n"
+      "{\"seq\":9223372036854775807,\"op\":\"add\",\"target\":{\"kind\":\"exclude\",\"start\":1,\"end\":2}}\n");
   Problems q;
   EXPECT_EQ(open_read(d.path(), q).segments(), (Segments{{OT, 20, 30}}));
-  EXPECT_NE(q.str().find("seq: expected at most 1000000000000000, found 9223372036854775807"), std::string::npos) << q.str();
+  EXPECT_NE(q.str().find("seq: expected at most 1000000000000000, found 9223372036854775807"), std::string::npos)
+      << q.str();
 }
 
 TEST(LabelStore, UndoRedoAndTheirReplay) {
@@ -225,13 +230,17 @@ TEST(LabelStore, TornTailIsIgnoredAndCutBeforeTheNextAppend) {
 
 TEST(LabelStore, BrokenLabelsJsonIsRefusedAndLeftAlone) {
   test::TempDir d;
-  test::write_text(d / "labels.json", "{\"format\":\"gazedrop-labels/1\",\"generation\":1,\n\"segments\":[{\"kind\":\"overtake\",\"start\":5,\"end\":500}]}");
+  test::write_text(d / "labels.json",
+                   "{\"format\":\"gazedrop-labels/"
+                   "1\",\"generation\":1,\n\"segments\":[{\"kind\":\"overtake\",\"start\":5,\"end\":500}]}");
   Problems p;
   try {
     open_edit(d.path(), p);
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("labels.json:2: segments[0]: expected start < end within 0..100"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("labels.json:2: segments[0]: expected start < end within 0..100"),
+              std::string::npos)
+        << e.what();
   }
   EXPECT_NE(test::read_text(d / "labels.json").find("500"), std::string::npos);
 }
@@ -244,7 +253,9 @@ TEST(LabelStore, SecondEditorIsToldTheHoldersPid) {
     open_edit(d.path(), p);
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("being edited by another gazedrop (pid " + std::to_string(::getpid()) + ")"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("being edited by another gazedrop (pid " + std::to_string(::getpid()) + ")"),
+              std::string::npos)
+        << e.what();
   }
   EXPECT_NO_THROW(open_read(d.path(), p));  // readers do not need the lock
 }
@@ -291,8 +302,10 @@ TEST(LabelStore, CorruptMiddleLineIsReportedKeptAndLaterEditsReplayed) {
     EXPECT_EQ(ro.segments(), expected);
     EXPECT_NE(p.str().find("labels.journal:3: warning: expected valid JSON"), std::string::npos) << p.str();
     EXPECT_NE(p.str().find("labels.journal:6: seq 5: warning: edit not replayed"), std::string::npos) << p.str();
-    EXPECT_NE(ro.journal_warning().find("1 unreadable line (3): those edits are lost; 3 other edits replayed, 1 that no longer apply skipped"),
-              std::string::npos)
+    EXPECT_NE(
+        ro.journal_warning().find(
+            "1 unreadable line (3): those edits are lost; 3 other edits replayed, 1 that no longer apply skipped"),
+        std::string::npos)
         << ro.journal_warning();
     EXPECT_EQ(test::read_text(d / "labels.journal"), original);  // read-only writes nothing
     EXPECT_FALSE(fs::exists(d / "labels.journal.corrupt-1"));
@@ -301,7 +314,8 @@ TEST(LabelStore, CorruptMiddleLineIsReportedKeptAndLaterEditsReplayed) {
     Problems p;
     LabelStore s = open_edit(d.path(), p);
     EXPECT_EQ(s.segments(), expected);
-    EXPECT_NE(s.journal_warning().find("the original is kept as labels.journal.corrupt-1"), std::string::npos) << s.journal_warning();
+    EXPECT_NE(s.journal_warning().find("the original is kept as labels.journal.corrupt-1"), std::string::npos)
+        << s.journal_warning();
     EXPECT_EQ(test::read_text(d / "labels.journal.corrupt-1"), original);
     EXPECT_TRUE(s.dirty());
     s.apply(LabelEdit::add({EX, 92, 95}));

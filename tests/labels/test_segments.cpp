@@ -1,5 +1,6 @@
 // Each edit as a pure function of (segments, edit), against hand-worked results.
 #include <gtest/gtest.h>
+
 #include <nlohmann/json.hpp>
 
 #include "core/labels/segments.hpp"
@@ -65,9 +66,9 @@ TEST(Segments, SplitMergeDeleteAndKind) {
 }
 
 TEST(Segments, EditsRoundTripThroughJson) {
-  std::vector<LabelEdit> edits = {LabelEdit::add({OT, 1, 5}), LabelEdit::remove({EX, 2, 3}),
+  std::vector<LabelEdit> edits = {LabelEdit::add({OT, 1, 5}),          LabelEdit::remove({EX, 2, 3}),
                                   LabelEdit::set_start({OT, 1, 5}, 2), LabelEdit::set_end({OT, 1, 5}, 9),
-                                  LabelEdit::split({OT, 1, 5}, 3), LabelEdit::merge({OT, 1, 3}, {OT, 3, 5}),
+                                  LabelEdit::split({OT, 1, 5}, 3),     LabelEdit::merge({OT, 1, 3}, {OT, 3, 5}),
                                   LabelEdit::set_kind({OT, 1, 5}, EX), LabelEdit::restore({{EX, 0, 4}}, "undo")};
   Segments base = {{OT, 1, 5}, {EX, 2, 3}, {OT, 1, 3}, {OT, 3, 5}};
   for (const auto& e : edits) {
@@ -75,7 +76,8 @@ TEST(Segments, EditsRoundTripThroughJson) {
     EXPECT_EQ(back.to_json(), e.to_json());
   }
   EXPECT_THROW(LabelEdit::from_json({{"op", "fly"}}), std::invalid_argument);
-  EXPECT_THROW(LabelEdit::from_json({{"op", "add"}, {"target", {{"kind", "x"}, {"start", 1}, {"end", 2}}}}), std::invalid_argument);
+  EXPECT_THROW(LabelEdit::from_json({{"op", "add"}, {"target", {{"kind", "x"}, {"start", 1}, {"end", 2}}}}),
+               std::invalid_argument);
 }
 
 TEST(Segments, SegmentAtPrefersTheShortest) {

@@ -116,8 +116,9 @@ TEST_F(GazeModelFile, DrivingAndGazeModelsRefuseEachOther) {
   DrivingModelInfo d;
   PilotNet net(pool);
   save_driving_model(tmp / "driving.gdm", d, net, nullptr);
-  EXPECT_NE(message_of([&] { load_gaze_model(tmp / "driving.gdm", pool); })
-                .find("driving.gdm: kind: expected \"gaze\" (a gaze network), found \"driving\""),
+  EXPECT_NE(message_of([&] {
+              load_gaze_model(tmp / "driving.gdm", pool);
+            }).find("driving.gdm: kind: expected \"gaze\" (a gaze network), found \"driving\""),
             std::string::npos);
   EXPECT_NE(message_of([&] { load_driving_model(path, pool); }).find("kind: expected \"driving\""), std::string::npos);
 }
@@ -134,26 +135,32 @@ TEST_F(GazeModelFile, ContainerDamageIsRefusedByTheContainerChecks) {
 }
 
 TEST_F(GazeModelFile, HeaderAndTensorMismatchesAreRefusedNamingTheField) {
-  EXPECT_NE(refusal([](json& h) { h["architecture"]["widths"] = {3, 4, 5}; })
-                .find("architecture.widths: expected an array of 5 integers, found [3,4,5]"),
+  EXPECT_NE(refusal([](json& h) {
+              h["architecture"]["widths"] = {3, 4, 5};
+            }).find("architecture.widths: expected an array of 5 integers, found [3,4,5]"),
             std::string::npos);
-  EXPECT_NE(refusal([](json& h) { h["architecture"]["input"] = {1, 50, 64}; })
-                .find("architecture.height: expected a multiple of 32 in 32..1024, found 50"),
+  EXPECT_NE(refusal([](json& h) {
+              h["architecture"]["input"] = {1, 50, 64};
+            }).find("architecture.height: expected a multiple of 32 in 32..1024, found 50"),
             std::string::npos);
-  EXPECT_NE(refusal([](json& h) { h["architecture"]["layers"][0]["kernel"] = 3; }).find("architecture.layers[0]: expected"),
-            std::string::npos);
-  EXPECT_NE(refusal([](json& h) { h["architecture"]["name"] = "pilotnet-gray"; })
-                .find("architecture.name: expected \"unet-gaze\""),
+  EXPECT_NE(
+      refusal([](json& h) { h["architecture"]["layers"][0]["kernel"] = 3; }).find("architecture.layers[0]: expected"),
+      std::string::npos);
+  EXPECT_NE(refusal([](json& h) {
+              h["architecture"]["name"] = "pilotnet-gray";
+            }).find("architecture.name: expected \"unet-gaze\""),
             std::string::npos);
   EXPECT_NE(refusal([](json& h) { h["input"]["crop"]["top"] = 0.25; }).find("input.crop: expected the whole frame"),
             std::string::npos);
   EXPECT_NE(refusal([](json& h) { h["input"]["width"] = 200; }).find("input: expected width 64, height 32"),
             std::string::npos);
-  EXPECT_NE(refusal([](json& h) { h["input"]["resize"] = "INTER_LINEAR"; })
-                .find("input.resize: expected \"INTER_AREA\", found \"INTER_LINEAR\""),
+  EXPECT_NE(refusal([](json& h) {
+              h["input"]["resize"] = "INTER_LINEAR";
+            }).find("input.resize: expected \"INTER_AREA\", found \"INTER_LINEAR\""),
             std::string::npos);
-  EXPECT_NE(refusal([](json& h) { h["output"]["activation"] = "tanh"; })
-                .find("output.activation: expected \"sigmoid\", found \"tanh\""),
+  EXPECT_NE(refusal([](json& h) {
+              h["output"]["activation"] = "tanh";
+            }).find("output.activation: expected \"sigmoid\", found \"tanh\""),
             std::string::npos);
   EXPECT_NE(refusal([](json& h) { h.erase("output"); }).find("output: expected an object, found nothing"),
             std::string::npos);
@@ -168,11 +175,17 @@ TEST_F(GazeModelFile, HeaderAndTensorMismatchesAreRefusedNamingTheField) {
   EXPECT_NE(refusal([](json&) {}, [](std::vector<TensorRef>& t) { t.pop_back(); })
                 .find("tensor 'generator/dec1.bias': expected a tensor of shape [1], found nothing"),
             std::string::npos);
-  EXPECT_NE(refusal([](json&) {}, [](std::vector<TensorRef>& t) { t[0].shape = {3, 1, 2, 8}; })
+  EXPECT_NE(refusal([](json&) {},
+                    [](std::vector<TensorRef>& t) {
+                      t[0].shape = {3, 1, 2, 8};
+                    })
                 .find("tensor 'generator/enc1.weight': shape: expected [3,1,4,4], found [3,1,2,8]"),
             std::string::npos);
   static const float extra[1] = {0};
-  EXPECT_NE(refusal([](json&) {}, [](std::vector<TensorRef>& t) { t.push_back({"discriminator/conv1.bias", {1}, extra}); })
+  EXPECT_NE(refusal([](json&) {},
+                    [](std::vector<TensorRef>& t) {
+                      t.push_back({"discriminator/conv1.bias", {1}, extra});
+                    })
                 .find("tensor 'discriminator/conv1.bias': expected only the generator's tensors"),
             std::string::npos);
 }

@@ -1,7 +1,8 @@
 // The gaze network (core/nn/gaze_net.hpp): shapes and parameter counts, the Pix2Pix losses against their
 // references and finite differences, both networks against a double composition of the reference layers
-// (forward, and every parameter gradient and d/dmaps against its central differences), independence of the batch and the thread count, decoder
-// dropout in training only, and a tiny overfit: the L1 loss falls on 4 frames, with and without the GAN.
+// (forward, and every parameter gradient and d/dmaps against its central differences), independence of the batch and
+// the thread count, decoder dropout in training only, and a tiny overfit: the L1 loss falls on 4 frames, with and
+// without the GAN.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -11,9 +12,9 @@
 #include <random>
 
 #include "core/nn/adam.hpp"
+#include "core/nn/counter_rng.hpp"
 #include "core/nn/gaze_loss.hpp"
 #include "core/nn/gaze_net.hpp"
-#include "core/nn/counter_rng.hpp"
 #include "core/nn/reference/reference_gaze_layers.hpp"
 #include "core/nn/reference/reference_layers.hpp"
 #include "tests/nn/nn_test_support.hpp"
@@ -130,8 +131,8 @@ Planes conv_s(const Planes& x, const Params& p, const std::string& name, int cou
   pad2d_forward(x.v.data(), x.n, x.c, x.h, x.w, 1, xp.data());
   const int oh = (x.h + 2 - 4) / stride + 1, ow = (x.w + 2 - 4) / stride + 1;
   Planes y{std::vector<double>(static_cast<std::size_t>(x.n) * cout * oh * ow), x.n, cout, oh, ow};
-  conv2d_forward(xp.data(), x.n, x.c, x.h + 2, x.w + 2, p.at(name + ".weight").data(), p.at(name + ".bias").data(), cout,
-                 4, stride, y.v.data());
+  conv2d_forward(xp.data(), x.n, x.c, x.h + 2, x.w + 2, p.at(name + ".weight").data(), p.at(name + ".bias").data(),
+                 cout, 4, stride, y.v.data());
   return y;
 }
 
@@ -151,8 +152,8 @@ void reference_dropout(Planes& x, const DropoutControl& c, std::uint32_t stream)
   std::vector<double> m(x.v.size());
   for (int s = 0; s < x.n; ++s)
     for (std::size_t i = 0; i < per; ++i) {
-      const PhiloxCounter r =
-          philox4x32_10({static_cast<std::uint32_t>(i / 4), static_cast<std::uint32_t>(s), c.pass, stream}, philox_key(c.seed));
+      const PhiloxCounter r = philox4x32_10(
+          {static_cast<std::uint32_t>(i / 4), static_cast<std::uint32_t>(s), c.pass, stream}, philox_key(c.seed));
       m[s * per + i] = uniform01(r[i % 4]) >= 0.5f ? 2.0 : 0.0;
     }
   gd::nn::reference::dropout_forward(x.v.data(), m.data(), x.v.size(), x.v.data());
@@ -176,7 +177,8 @@ std::vector<double> reference_generator(const GazeNetConfig& c, const Params& p,
   for (int i = 4; i >= 0; --i) {
     const std::string name = "dec" + std::to_string(i + 1);
     const int cout = i == 0 ? 1 : c.widths[static_cast<std::size_t>(i - 1)];
-    Planes u{std::vector<double>(static_cast<std::size_t>(n) * cout * cur.h * 2 * cur.w * 2), n, cout, cur.h * 2, cur.w * 2};
+    Planes u{std::vector<double>(static_cast<std::size_t>(n) * cout * cur.h * 2 * cur.w * 2), n, cout, cur.h * 2,
+             cur.w * 2};
     conv_transpose2d_forward(cur.v.data(), n, cur.c, cur.h, cur.w, p.at(name + ".weight").data(),
                              p.at(name + ".bias").data(), cout, 4, 2, 1, u.v.data());
     if (i == 0) {
@@ -333,7 +335,8 @@ TEST(GazeNet, DecoderDropoutActsInTrainingOnlyAndRepeatsBySeed) {
     return std::vector<float>(y.data, y.data + y.size());
   };
   auto det = run({DropoutMode::deterministic});
-  auto a = run({DropoutMode::train, 1, 0}), b = run({DropoutMode::train, 1, 0}), other = run({DropoutMode::train, 1, 1});
+  auto a = run({DropoutMode::train, 1, 0}), b = run({DropoutMode::train, 1, 0}),
+       other = run({DropoutMode::train, 1, 1});
   EXPECT_EQ(a, b);
   EXPECT_NE(a, det);
   EXPECT_NE(a, other);

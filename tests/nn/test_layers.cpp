@@ -43,9 +43,21 @@ using gd::nn::test::random_vector;
 namespace {
 
 enum class Op {
-  conv, dense, relu, flatten, dropout_frozen, dropout_deterministic,
+  conv,
+  dense,
+  relu,
+  flatten,
+  dropout_frozen,
+  dropout_deterministic,
   // the gaze network's
-  conv_transpose, pad, instance_norm, leaky_relu, tanh, sigmoid, dropout_train, concat
+  conv_transpose,
+  pad,
+  instance_norm,
+  leaky_relu,
+  tanh,
+  sigmoid,
+  dropout_train,
+  concat
 };
 
 struct LayerCase {
@@ -280,8 +292,8 @@ void reference_backward(const LayerCase& c, const Instance& inst, const std::vec
     }
     case Op::conv_transpose: {
       const auto& e = inst.arena.entries();
-      conv_transpose2d_backward(x.data(), s.n, s.c, s.h, s.w, p.data() + e[0].offset, c.out, c.k, c.stride,
-                                c.pad, dy.data(), dp.data() + e[0].offset, dp.data() + e[1].offset, dx.data());
+      conv_transpose2d_backward(x.data(), s.n, s.c, s.h, s.w, p.data() + e[0].offset, c.out, c.k, c.stride, c.pad,
+                                dy.data(), dp.data() + e[0].offset, dp.data() + e[1].offset, dx.data());
       break;
     }
     case Op::pad:

@@ -2,7 +2,6 @@
 // follow the documented layout (read here by the document, not by the reader); and every kind of bad
 // file is refused with an InputError that names the file and the check that failed.
 #include <gtest/gtest.h>
-
 #include <sys/stat.h>
 
 #include <chrono>
@@ -381,7 +380,8 @@ TEST_F(ModelFileTest, TensorOffsetsNearTwoToThe64AreRefused) {
   const std::size_t blob_start = (24 + h + 63) / 64 * 64;
   const std::string blob = good.substr(blob_start, good.size() - 4 - blob_start);
   const json header = json::parse(good.substr(24, h));
-  for (const std::uint64_t offset : {std::uint64_t(18446744073709551612ull), std::uint64_t(18446744073709551615ull - 8063)}) {
+  for (const std::uint64_t offset :
+       {std::uint64_t(18446744073709551612ull), std::uint64_t(18446744073709551615ull - 8063)}) {
     json j = header;
     ASSERT_EQ(j["tensors"][2]["name"], "follow/conv2.weight");
     j["tensors"][2]["offset"] = offset;

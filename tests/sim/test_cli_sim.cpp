@@ -4,7 +4,6 @@
 
 #include <filesystem>
 #include <map>
-
 #include <nlohmann/json.hpp>
 
 #include "core/drive/dataset.hpp"
@@ -41,7 +40,8 @@ TEST(CliSim, SameArgumentsGiveByteIdenticalFolders) {
   EXPECT_TRUE(ta == tb);
   EXPECT_EQ(a.out.substr(0, a.out.find("wrote")), b.out.substr(0, b.out.find("wrote")));
   // A different seed changes the drives.
-  auto c = gazedrop("sim --out " + test::shell_quote((tmp / "c").string()) + " --tracks T1,T5 --seconds 3 --seed 10 --fps 10 --recovery 0.1");
+  auto c = gazedrop("sim --out " + test::shell_quote((tmp / "c").string()) +
+                    " --tracks T1,T5 --seconds 3 --seed 10 --fps 10 --recovery 0.1");
   ASSERT_EQ(c.exit_code, 0) << c.err;
   EXPECT_NE(tree(tmp / "c").at("T1_01/gaze.csv"), ta.at("T1_01/gaze.csv"));
 }
@@ -49,7 +49,8 @@ TEST(CliSim, SameArgumentsGiveByteIdenticalFolders) {
 TEST(CliSim, WritesDrivesAndDatasetJsonThatInfoAccepts) {
   test::TempDir tmp;
   const fs::path out = tmp / "data";
-  auto r = gazedrop("sim --out " + test::shell_quote(out.string()) + " --tracks T2,T4 --trials 2 --seconds 2 --seed 1 --fps 10 --json");
+  auto r = gazedrop("sim --out " + test::shell_quote(out.string()) +
+                    " --tracks T2,T4 --trials 2 --seconds 2 --seed 1 --fps 10 --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   auto j = nlohmann::json::parse(r.out);
   ASSERT_EQ(j["drives"].size(), 4u);
@@ -65,7 +66,9 @@ TEST(CliSim, WritesDrivesAndDatasetJsonThatInfoAccepts) {
   EXPECT_EQ(d.meta().width, 320);
   EXPECT_EQ(d.meta().height, 160);
   EXPECT_EQ(d.frame_count(), 20);
-  EXPECT_EQ(d.meta().source, "gazedrop sim --tracks T2,T4 --trials 2 --seconds 2 --seed 1 --fps 10 --traffic light --recovery 0 --width 320 --height 160");
+  EXPECT_EQ(d.meta().source,
+            "gazedrop sim --tracks T2,T4 --trials 2 --seconds 2 --seed 1 --fps 10 --traffic light --recovery 0 --width "
+            "320 --height 160");
   ASSERT_TRUE(d.meta().gaze.has_value());
   EXPECT_EQ(d.meta().gaze->device, "simulated eye tracker");
   EXPECT_EQ(d.meta().gaze->rate_hz, 60);
@@ -82,8 +85,10 @@ TEST(CliSim, RefusesANonEmptyFolderWithoutForce) {
   const fs::path out = tmp / "data";
   fs::create_directories(out);
   test::write_text(out / "notes.txt", "mine");
-  test::write_text(out / "dataset.json", R"({"format":"gazedrop-dataset/1","seen":["T1"],"unseen":[],"model":"models/m.gdm"})");
-  const std::string args = "sim --out " + test::shell_quote(out.string()) + " --tracks T3 --seconds 1 --seed 1 --fps 10";
+  test::write_text(out / "dataset.json",
+                   R"({"format":"gazedrop-dataset/1","seen":["T1"],"unseen":[],"model":"models/m.gdm"})");
+  const std::string args =
+      "sim --out " + test::shell_quote(out.string()) + " --tracks T3 --seconds 1 --seed 1 --fps 10";
   auto r = gazedrop(args);
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("--force"), std::string::npos) << r.err;
@@ -101,7 +106,8 @@ TEST(CliSim, RefusesANonEmptyFolderWithoutForce) {
 TEST(CliSim, ForceNeverReplacesADriveWithLabelsOrABrokenDatasetJson) {
   test::TempDir tmp;
   const fs::path out = tmp / "data";
-  const std::string args = "sim --out " + test::shell_quote(out.string()) + " --tracks T1,T2 --seconds 1 --fps 10 --force";
+  const std::string args =
+      "sim --out " + test::shell_quote(out.string()) + " --tracks T1,T2 --seconds 1 --fps 10 --force";
   ASSERT_EQ(gazedrop(args + " --seed 1").exit_code, 0);
   const std::string labels = R"({"format":"gazedrop-labels/1","generation":1,"segments":[]})";
   test::write_text(out / "T2_01" / "labels.json", labels);
@@ -148,7 +154,8 @@ TEST(CliSim, FullDiskNamesTheFileAndLeavesNoPartialDrive) {
     fs::path p;
     ~Unmount() { test::run("umount " + test::shell_quote(p.string())); }
   } unmount{small_disk};
-  auto r = gazedrop("sim --out " + test::shell_quote((small_disk / "ds").string()) + " --tracks T1,T2 --seconds 20 --seed 1 --fps 10");
+  auto r = gazedrop("sim --out " + test::shell_quote((small_disk / "ds").string()) +
+                    " --tracks T1,T2 --seconds 20 --seed 1 --fps 10");
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_EQ(r.err.find("libpng"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("No space left on device"), std::string::npos) << r.err;

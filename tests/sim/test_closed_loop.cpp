@@ -104,7 +104,8 @@ TEST(ClosedLoop, TheSameConfigGivesTheSameEpisodes) {
     EXPECT_EQ(a[i].frames, b[i].frames);
     EXPECT_EQ(a[i].distance, b[i].distance);
     ASSERT_EQ(a[i].infractions.size(), b[i].infractions.size());
-    for (std::size_t k = 0; k < a[i].infractions.size(); ++k) EXPECT_EQ(a[i].infractions[k].frame, b[i].infractions[k].frame);
+    for (std::size_t k = 0; k < a[i].infractions.size(); ++k)
+      EXPECT_EQ(a[i].infractions[k].frame, b[i].infractions[k].frame);
   }
   EXPECT_NE(a[0].start_s, a[1].start_s);
   EXPECT_EQ(episode_start(c, 1), a[1].start_s);
@@ -136,7 +137,8 @@ TEST(ClosedLoop, SummaryFollowsTheDefinitions) {
 TEST(ClosedLoop, TheViewIsRenderedOnlyWhenAPolicyLooks) {
   ClosedLoopConfig c = closed_loop_config("T4", 0.2, TrafficDensity::light);
   long rendered = 0;
-  run_episode(c, 0, zero_policy(), [&](const EpisodeResult&, const ClosedLoopFrame& f) { rendered += f.input.rendered(); });
+  run_episode(c, 0, zero_policy(),
+              [&](const EpisodeResult&, const ClosedLoopFrame& f) { rendered += f.input.rendered(); });
   EXPECT_EQ(rendered, 0);
   const EpisodeResult r = run_episode(c, 0, [](const PolicyFrame& f) {
     EXPECT_EQ(f.view().cols, 320);

@@ -55,7 +55,13 @@ TEST(Expert, SteersRightInRightCurvesAsTheRoadWheelAngle) {
     if (std::fabs(k) < 1.0 / 350 || std::fabs(track->road().curvature(f.status.s + 30) - k) > 1e-4) continue;
     const double geometric = std::atan(2.7 * k) * 180 / M_PI;  // on an arc, away from its ends
     err = std::max(err, std::fabs(f.row.steering - geometric));
-    if (k > 0) { right += f.row.steering; ++nr; } else { left += f.row.steering; ++nl; }
+    if (k > 0) {
+      right += f.row.steering;
+      ++nr;
+    } else {
+      left += f.row.steering;
+      ++nl;
+    }
   }
   ASSERT_GT(nr, 50);
   ASSERT_GT(nl, 50);
@@ -92,7 +98,7 @@ TEST(Expert, OvertakesAreFlaggedForTheWholeManoeuvre) {
       EXPECT_TRUE(in_passing_lane);
       EXPECT_EQ(fr[i].intent.manoeuvre, Manoeuvre::change_out);
       EXPECT_GE(fr[i].intent.overtaken_id, 0);
-      EXPECT_GT(static_cast<double>(j - i) / 20.0, 6.0);   // a manoeuvre of several seconds
+      EXPECT_GT(static_cast<double>(j - i) / 20.0, 6.0);  // a manoeuvre of several seconds
       EXPECT_LT(static_cast<double>(j - i) / 20.0, 60.0);
       i = j;
     }

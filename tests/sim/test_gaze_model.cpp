@@ -103,7 +103,8 @@ TEST(GazeModel, LandsOnTheRoadOrACarMostOfTheTime) {
     long on = 0, valid = 0;
     for (const auto& g : r.gaze) {
       if (!g.valid) continue;
-      const auto frame = static_cast<std::size_t>(std::min<long>(std::lround(std::floor(g.t * fps)), static_cast<long>(r.labels.size()) - 1));
+      const auto frame = static_cast<std::size_t>(
+          std::min<long>(std::lround(std::floor(g.t * fps)), static_cast<long>(r.labels.size()) - 1));
       const cv::Mat& lab = r.labels[frame];
       const int x = std::clamp(static_cast<int>(g.x * lab.cols), 0, lab.cols - 1);
       const int y = std::clamp(static_cast<int>(g.y * lab.rows), 0, lab.rows - 1);
@@ -118,7 +119,8 @@ TEST(GazeModel, LandsOnTheRoadOrACarMostOfTheTime) {
       on += hit ? 1 : 0;
       ++valid;
     }
-    std::printf("%s: %.1f%% of valid samples on the road, a marking or a car\n", track, 100.0 * static_cast<double>(on) / static_cast<double>(valid));
+    std::printf("%s: %.1f%% of valid samples on the road, a marking or a car\n", track,
+                100.0 * static_cast<double>(on) / static_cast<double>(valid));
     EXPECT_GT(static_cast<double>(on) / static_cast<double>(valid), 0.75) << track;
     // And near the horizon, where the far and tangent points are: mostly within the crop band.
     long band = 0;
@@ -135,7 +137,8 @@ TEST(GazeModel, FollowsTheCurvesAheadOfTheSteering) {
   for (const auto& f : r.frames) {
     double sum = 0;
     int n = 0;
-    for (long k = std::max(0L, std::lround(f.row.t * 60) - 30); k < std::lround(f.row.t * 60) && k < static_cast<long>(r.gaze.size()); ++k)
+    for (long k = std::max(0L, std::lround(f.row.t * 60) - 30);
+         k < std::lround(f.row.t * 60) && k < static_cast<long>(r.gaze.size()); ++k)
       if (r.gaze[static_cast<std::size_t>(k)].valid) {
         sum += r.gaze[static_cast<std::size_t>(k)].x;
         ++n;
@@ -146,7 +149,10 @@ TEST(GazeModel, FollowsTheCurvesAheadOfTheSteering) {
   }
   const double n = static_cast<double>(gx.size());
   double mx = 0, ms = 0;
-  for (std::size_t i = 0; i < gx.size(); ++i) { mx += gx[i]; ms += st[i]; }
+  for (std::size_t i = 0; i < gx.size(); ++i) {
+    mx += gx[i];
+    ms += st[i];
+  }
   mx /= n;
   ms /= n;
   double sxy = 0, sxx = 0, syy = 0;
@@ -179,8 +185,10 @@ TEST(GazeModel, TangentPointSitsOnTheInsideOfACurve) {
     Scenario sc(c);
     double x, y;
     ASSERT_TRUE(GazeModel::tangent_point(sc, 1, x, y)) << start;
-    if (start == right_s) EXPECT_GT(x, 0.55);
-    else EXPECT_LT(x, 0.45);
+    if (start == right_s)
+      EXPECT_GT(x, 0.55);
+    else
+      EXPECT_LT(x, 0.45);
     EXPECT_GT(y, 0.37);  // on the ground, below the horizon
     EXPECT_LT(y, 0.55);
   }
@@ -257,8 +265,9 @@ TEST(GazeModel, SpreadsLikeRealDriverGazeInCarCoordinates) {
       return static_cast<double>(log.gaze_target_counts[static_cast<std::size_t>(t)]) / static_cast<double>(all);
     };
     const double road_point = share(GazeTarget::tangent_point) + share(GazeTarget::far_point);
-      std::printf("%s: tangent point %.0f%%, far point %.0f%%, near road %.0f%%\n", track,
-                100 * share(GazeTarget::tangent_point), 100 * share(GazeTarget::far_point), 100 * share(GazeTarget::near_road));
+    std::printf("%s: tangent point %.0f%%, far point %.0f%%, near road %.0f%%\n", track,
+                100 * share(GazeTarget::tangent_point), 100 * share(GazeTarget::far_point),
+                100 * share(GazeTarget::near_road));
     for (int t = 0; t < 8; ++t) {
       if (t == static_cast<int>(GazeTarget::tangent_point) || t == static_cast<int>(GazeTarget::far_point)) continue;
       EXPECT_GT(road_point, share(static_cast<GazeTarget>(t))) << track << " " << to_string(static_cast<GazeTarget>(t));
@@ -285,8 +294,14 @@ TEST(GazeModel, IvtFilterSplitsAtSaccadesAndIgnoresSlowMotion) {
   double deg = 0;
   const auto push = [&](bool valid) { g.push_back({static_cast<double>(g.size()) / 60, at(deg), 0.4f, valid}); };
   for (int k = 0; k < 30; ++k) push(true);
-  for (int k = 0; k < 2; ++k) { deg += 5; push(true); }
-  for (int k = 0; k < 24; ++k) { deg += 10.0 / 60; push(true); }
+  for (int k = 0; k < 2; ++k) {
+    deg += 5;
+    push(true);
+  }
+  for (int k = 0; k < 24; ++k) {
+    deg += 10.0 / 60;
+    push(true);
+  }
   for (int k = 0; k < 12; ++k) push(false);
   for (int k = 0; k < 3; ++k) push(true);
   const std::vector<gd::Fixation> f = gd::detect_fixations(g, ivt);

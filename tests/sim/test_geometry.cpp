@@ -115,7 +115,7 @@ TEST(Vehicle, SteeringIsRateLimited) {
   VehicleState st;
   st.speed = 20;
   for (int i = 0; i < 60; ++i) bicycle_step(st, spec, 1.0, 0, 1.0 / 600);  // 0.1 s towards 57 deg
-  EXPECT_NEAR(st.steer * 180 / M_PI, 3.0, 1e-9);                         // 30 deg/s
+  EXPECT_NEAR(st.steer * 180 / M_PI, 3.0, 1e-9);                           // 30 deg/s
 }
 
 TEST(Vehicle, BoxOverlap) {

@@ -5,15 +5,15 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "core/nn/input_spec.hpp"
 #include "core/input/augment.hpp"
 #include "core/input/frame_set.hpp"
+#include "core/nn/input_spec.hpp"
 #include "tests/support/temp_dir.hpp"
 #include "tools/fixture_drive.hpp"
 
 using namespace gd;
-using nn::InputSpec;
 using nn::DropoutVariant;
+using nn::InputSpec;
 namespace fs = std::filesystem;
 
 namespace {
@@ -73,7 +73,8 @@ TEST_F(FrameSetTest, SplitByLabelsExclusionAndTheValidationRule) {
   add("T3_01", "T3", TrackSplit::unseen, {});
   auto refs = enumerate_frames(inputs);
   auto count = [&](int drive, SampleSplit s, NetworkKind n) {
-    return std::count_if(refs.begin(), refs.end(), [&](const FrameRef& r) { return r.drive == drive && r.split == s && r.network == n; });
+    return std::count_if(refs.begin(), refs.end(),
+                         [&](const FrameRef& r) { return r.drive == drive && r.split == s && r.network == n; });
   };
   // T1 has two trials: T1_01 trains (minus 5 excluded), T1_02 is held out.
   EXPECT_EQ(count(0, SampleSplit::train, NetworkKind::overtake), 10);

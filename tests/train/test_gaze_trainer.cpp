@@ -7,10 +7,10 @@
 
 #include <cmath>
 
-#include "core/infer/estimate_drive.hpp"
 #include "core/gaze/estimated_gaze.hpp"
 #include "core/gaze/gaze_cache.hpp"
 #include "core/gaze/saliency_metrics.hpp"
+#include "core/infer/estimate_drive.hpp"
 #include "core/nn/gaze_model.hpp"
 #include "core/train/gaze_trainer.hpp"
 #include "core/util/fs.hpp"

@@ -43,14 +43,17 @@ TEST_F(TrainerTest, LearnsAndKeepsTheBestEpoch) {
   TrainOptions o = options("m.gdm");
   o.epochs = 6;
   std::vector<TrainProgress> epochs;
-  TrainResult r = train_driving_model(d, o, [&](const TrainProgress& p) { if (p.epoch_end) epochs.push_back(p); });
+  TrainResult r = train_driving_model(d, o, [&](const TrainProgress& p) {
+    if (p.epoch_end) epochs.push_back(p);
+  });
   ASSERT_TRUE(r.follow.trained);
   ASSERT_TRUE(r.overtake.trained);
   EXPECT_EQ(r.follow.train_frames, 40);  // T1_01 outside 20..39; T1_02 is the held-out trial
   EXPECT_EQ(r.follow.val_frames, 40);
   EXPECT_LT(r.follow.best_val_mae, r.follow.initial_val_mae) << "training did not reduce the validation error";
   double best = INFINITY;
-  for (const auto& p : epochs) if (p.network == "follow") best = std::min(best, p.val_mae);
+  for (const auto& p : epochs)
+    if (p.network == "follow") best = std::min(best, p.val_mae);
   EXPECT_DOUBLE_EQ(r.follow.best_val_mae, best);
   // The file holds the best weights: its validation MAE is the best epoch's.
   nn::ThreadPool pool(1);
@@ -146,9 +149,12 @@ TEST_F(TrainerTest, CancelLeavesTheLastGoodCheckpoint) {
   o.epochs = 50;
   std::atomic<bool> cancel{false};
   int epochs_done = 0;
-  TrainResult r = train_driving_model(d, o, [&](const TrainProgress& p) {
-    if (p.epoch_end && ++epochs_done == 2) cancel = true;
-  }, &cancel);
+  TrainResult r = train_driving_model(
+      d, o,
+      [&](const TrainProgress& p) {
+        if (p.epoch_end && ++epochs_done == 2) cancel = true;
+      },
+      &cancel);
   EXPECT_TRUE(r.interrupted);
   EXPECT_LE(r.follow.epochs_run, 3);
   nn::ThreadPool pool(1);

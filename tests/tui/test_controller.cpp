@@ -1,7 +1,6 @@
 // The review TUI's controller without a terminal: keys -> actions -> label edits -> saved files.
-#include <gtest/gtest.h>
-
 #include <curses.h>
+#include <gtest/gtest.h>
 
 #include <chrono>
 #include <cmath>
@@ -81,7 +80,7 @@ double steady_now() {
 
 TEST_F(ControllerTest, GazeStatsFillInTheBackgroundAsWhenVisited) {
   EXPECT_TRUE(ctl->gaze_stats_pending());
-  EXPECT_EQ(ctl->next_tick_in(steady_now()), 0.0);  // the event loop keeps going while frames remain
+  EXPECT_EQ(ctl->next_tick_in(steady_now()), 0.0);        // the event loop keeps going while frames remain
   EXPECT_FALSE(ctl->fill_gaze_stats(steady_now(), 0.0));  // no time, no work
   EXPECT_TRUE(std::isnan(state.drive()->results[39].kl_blob));
   // While the user types, the fill waits: a key never queues behind a slice.
@@ -280,7 +279,8 @@ TEST_F(ControllerTest, ExportOfTheFrameAndTheSegmentRunInTheBackground) {
 }
 
 TEST_F(ControllerTest, FlaggedFramesWorstListAndCompletion) {
-  for (long f = 0; f < 40; ++f) state.drive()->results[static_cast<std::size_t>(f)].mc_var = f == 33 ? 5.f : f == 21 ? 4.f : 0.1f;
+  for (long f = 0; f < 40; ++f)
+    state.drive()->results[static_cast<std::size_t>(f)].mc_var = f == 33 ? 5.f : f == 21 ? 4.f : 0.1f;
   keys(":set flag=var>1\n");
   keys("f");
   EXPECT_EQ(state.cursor, 21);
@@ -325,8 +325,6 @@ TEST_F(ControllerTest, HelpIsGeneratedFromTheActionTable) {
   EXPECT_EQ(state.mode, ui::Mode::normal);
 }
 
-
-
 // A dataset that names a gaze model (no cache): the stats panel gets real-vs-estimated KL/CC computed by
 // the model, and a driving model of the estimated variant predicts in the background from the same maps.
 TEST(ControllerEstimatedGaze, DatasetGazeModelFeedsTheStatsAndThePredictor) {
@@ -346,11 +344,15 @@ TEST(ControllerEstimatedGaze, DatasetGazeModelFeedsTheStatsAndThePredictor) {
     fs::create_directories(ds / "models");
     nn::save_gaze_model(ds / "models" / "gaze.gdm", info, g);
   }
-  test::write_text(ds / "dataset.json", R"({"format":"gazedrop-dataset/1","seen":["T1"],"unseen":[],"gaze_model":"models/gaze.gdm"})");
+  test::write_text(ds / "dataset.json",
+                   R"({"format":"gazedrop-dataset/1","seen":["T1"],"unseen":[],"gaze_model":"models/gaze.gdm"})");
   auto t = test::run(std::string(GAZEDROP_BIN) + " train " + test::shell_quote(ds.string()) +
-                     " --variant estimated --epochs 1 --batch 16 --out " + test::shell_quote((ds / "models" / "m.gdm").string()));
+                     " --variant estimated --epochs 1 --batch 16 --out " +
+                     test::shell_quote((ds / "models" / "m.gdm").string()));
   ASSERT_EQ(t.exit_code, 0) << t.err;
-  test::write_text(ds / "dataset.json", R"({"format":"gazedrop-dataset/1","seen":["T1"],"unseen":[],"model":"models/m.gdm","gaze_model":"models/gaze.gdm"})");
+  test::write_text(
+      ds / "dataset.json",
+      R"({"format":"gazedrop-dataset/1","seen":["T1"],"unseen":[],"model":"models/m.gdm","gaze_model":"models/gaze.gdm"})");
   Problems p;
   app::ReviewSession session = app::ReviewSession::open({ds}, p, {false});
   ui::AppState state;

@@ -35,14 +35,23 @@ std::vector<std::vector<std::string>> table_rows(const std::string& doc, const s
   while (std::getline(in, line)) {
     if (line.rfind("## ", 0) == 0) inside = line == "## " + heading;
     if (!inside) continue;
-    if (line.empty() || line[0] != '|') { header_next = true; continue; }
-    if (header_next) { header_next = false; continue; }  // the header row
+    if (line.empty() || line[0] != '|') {
+      header_next = true;
+      continue;
+    }
+    if (header_next) {
+      header_next = false;
+      continue;
+    }  // the header row
     if (line.find("---") != std::string::npos) continue;
     std::vector<std::string> cells;
     std::string cell;
     for (char c : line.substr(1)) {
-      if (c == '|') { cells.push_back(trim(cell)); cell.clear(); }
-      else cell += c;
+      if (c == '|') {
+        cells.push_back(trim(cell));
+        cell.clear();
+      } else
+        cell += c;
     }
     rows.push_back(cells);
   }
@@ -62,11 +71,16 @@ std::vector<std::string> code_spans(const std::string& cell) {
 
 std::string mode_name(Mode m) {
   switch (m) {
-    case Mode::normal: return "normal";
-    case Mode::help: return "help";
-    case Mode::list: return "list";
-    case Mode::confirm_quit: return "quit prompt";
-    case Mode::command: return "command";
+    case Mode::normal:
+      return "normal";
+    case Mode::help:
+      return "help";
+    case Mode::list:
+      return "list";
+    case Mode::confirm_quit:
+      return "quit prompt";
+    case Mode::command:
+      return "command";
   }
   return "?";
 }
@@ -85,8 +99,10 @@ TEST(DocsTables, TheKeysAreTheKeymaps) {
   for (const auto& row : rows) {
     ASSERT_GE(row.size(), 2u);
     for (const auto& key : code_spans(row[0])) {
-      if (row.size() == 2) documented.insert(key);
-      else modal_documented.insert({row[1], key});
+      if (row.size() == 2)
+        documented.insert(key);
+      else
+        modal_documented.insert({row[1], key});
     }
   }
   EXPECT_EQ(documented, bound);

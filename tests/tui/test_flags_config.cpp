@@ -65,9 +65,10 @@ TEST(FlagRules, WorstFramesByVariance) {
 
 TEST(TuiConfig, KeysFlagAndProblemsWithLines) {
   test::TempDir tmp;
-  test::write_text(tmp / "config.json", "{\n  \"keys\": {\"delete_segment\": [\"d\"], \"undo\": [\"d\", \"U\"],\n"
-                                        "           \"fly\": [\"y\"]},\n  \"flag\": \"err>0.2\",\n  \"mc_passes\": 20,\n"
-                                        "  \"colors\": \"no\"\n}\n");
+  test::write_text(tmp / "config.json",
+                   "{\n  \"keys\": {\"delete_segment\": [\"d\"], \"undo\": [\"d\", \"U\"],\n"
+                   "           \"fly\": [\"y\"]},\n  \"flag\": \"err>0.2\",\n  \"mc_passes\": 20,\n"
+                   "  \"colors\": \"no\"\n}\n");
   TuiConfig c = load_tui_config(tmp / "config.json");
   EXPECT_EQ(c.keymap.lookup('U'), ui::Action::undo);
   EXPECT_EQ(c.keymap.lookup('u'), std::nullopt);  // undo's default key is replaced

@@ -9,14 +9,13 @@
 #include <atomic>
 #include <chrono>
 #include <future>
-#include <thread>
-
 #include <opencv2/core.hpp>
+#include <thread>
 
 #include "app/tui/controller.hpp"
 #include "app/tui/retrain_job.hpp"
-#include "core/infer/predictor.hpp"
 #include "core/drive/drive_lock.hpp"
+#include "core/infer/predictor.hpp"
 #include "core/nn/driving_model.hpp"
 #include "core/nn/pilotnet.hpp"
 #include "tests/support/temp_dir.hpp"
@@ -157,10 +156,11 @@ struct JobsTest : ::testing::Test {
     o.frames = frames;
     fixture::write_fixture_drive(ds / "T1_01", o);
     test::write_text(ds / "dataset.json", R"({"format":"gazedrop-dataset/1","seen":["T1"],"unseen":[]})");
-    auto t = test::run(std::string(GAZEDROP_BIN) + " train " + test::shell_quote(ds.string()) + " --epochs 1 --batch 16 --out " +
-                       test::shell_quote((ds / "models" / "m.gdm").string()));
+    auto t = test::run(std::string(GAZEDROP_BIN) + " train " + test::shell_quote(ds.string()) +
+                       " --epochs 1 --batch 16 --out " + test::shell_quote((ds / "models" / "m.gdm").string()));
     ASSERT_EQ(t.exit_code, 0) << t.err;
-    test::write_text(ds / "dataset.json", R"({"format":"gazedrop-dataset/1","seen":["T1"],"unseen":[],"model":"models/m.gdm"})");
+    test::write_text(ds / "dataset.json",
+                     R"({"format":"gazedrop-dataset/1","seen":["T1"],"unseen":[],"model":"models/m.gdm"})");
   }
   void open() {
     Problems p;

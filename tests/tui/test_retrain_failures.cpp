@@ -5,9 +5,8 @@
 #include <sys/stat.h>
 
 #include <chrono>
-#include <thread>
-
 #include <nlohmann/json.hpp>
+#include <thread>
 
 #include "app/tui/controller.hpp"
 #include "tests/support/cli.hpp"
@@ -29,7 +28,8 @@ struct RetrainFailureTest : ::testing::Test {
   void SetUp() override {
     fixture::write_fixture_drive(ds / "T1_01");
     test::write_text(ds / "dataset.json", R"({"format":"gazedrop-dataset/1","seen":["T1"],"unseen":[]})");
-    auto t = test::run(std::string(GAZEDROP_BIN) + " train " + q(ds) + " --epochs 1 --batch 16 --out " + q(ds / "models" / "m.gdm"));
+    auto t = test::run(std::string(GAZEDROP_BIN) + " train " + q(ds) + " --epochs 1 --batch 16 --out " +
+                       q(ds / "models" / "m.gdm"));
     ASSERT_EQ(t.exit_code, 0) << t.err;
     dataset_json = R"({"format":"gazedrop-dataset/1","seen":["T1"],"unseen":[],"model":"models/m.gdm"})";
     test::write_text(ds / "dataset.json", dataset_json);
@@ -82,8 +82,10 @@ struct RetrainFailureTest : ::testing::Test {
 TEST_F(RetrainFailureTest, TrainingThatFailsSaysWhyFromItsLog) {
   auto exe = script("fails", "echo 'T1_01/frames/000003.png: cannot decode the image' >&2; exit 1");
   std::string m = retrain_with(exe, ":retrain epochs=1");
-  EXPECT_NE(m.find("retraining failed: training failed (exit status 1): T1_01/frames/000003.png: cannot decode the image"),
-            std::string::npos) << m;
+  EXPECT_NE(
+      m.find("retraining failed: training failed (exit status 1): T1_01/frames/000003.png: cannot decode the image"),
+      std::string::npos)
+      << m;
   EXPECT_NE(m.find("unchanged"), std::string::npos) << m;
   expect_unchanged();
 }

@@ -108,7 +108,12 @@ TEST(GoldenScreens, Timeline) {
 
 TEST(GoldenScreens, TimelineAscii) {
   AppState s = sample_state();
-  check_golden("timeline_ascii", draw(100, 10, [&](Canvas& c) { draw_timeline(c, {0, 0, 100, 10}, s); }, false, 0));
+  check_golden("timeline_ascii", draw(
+                                     100, 10,
+                                     [&](Canvas& c) {
+                                       draw_timeline(c, {0, 0, 100, 10}, s);
+                                     },
+                                     false, 0));
 }
 
 TEST(GoldenScreens, DriveListAndJobs) {
@@ -121,9 +126,9 @@ TEST(GoldenScreens, StatusAndHint) {
   AppState s = sample_state();
   Keymap k = Keymap::defaults();
   check_golden("status", draw(100, 2, [&](Canvas& c) {
-    draw_status_bar(c, {0, 0, 100, 1}, s);
-    draw_hint_line(c, {0, 1, 100, 1}, k);
-  }));
+                 draw_status_bar(c, {0, 0, 100, 1}, s);
+                 draw_hint_line(c, {0, 1, 100, 1}, k);
+               }));
   s.mode = Mode::command;
   s.command_line = "t 12.5";
   check_golden("status_command", draw(40, 1, [&](Canvas& c) { draw_status_bar(c, {0, 0, 40, 1}, s); }));
@@ -138,7 +143,12 @@ TEST(GoldenScreens, HelpOverlay) {
 
 TEST(GoldenScreens, AsciiFrameView) {
   AppState s = sample_state();
-  check_golden("frame_ascii", draw(40, 12, [&](Canvas& c) { draw_frame_view(c, {0, 0, 40, 12}, s); }, false, 0));
+  check_golden("frame_ascii", draw(
+                                  40, 12,
+                                  [&](Canvas& c) {
+                                    draw_frame_view(c, {0, 0, 40, 12}, s);
+                                  },
+                                  false, 0));
 }
 
 TEST(GoldenScreens, HalfBlockFrameViewColours) {

@@ -5,10 +5,9 @@
 #include <unistd.h>
 
 #include <chrono>
-#include <thread>
-
-#include <opencv2/imgcodecs.hpp>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <thread>
 
 #include "core/drive/drive_lock.hpp"
 #include "core/util/problem.hpp"
@@ -83,7 +82,8 @@ TEST(TmuxEndToEnd, StepMarkSaveExportQuit) {
 
   auto labels = nlohmann::json::parse(test::read_text(tmp / "data" / "T1_01" / "labels.json"));
   bool found = false;
-  for (const auto& seg : labels["segments"]) found = found || (seg["kind"] == "overtake" && seg["start"] == 20 && seg["end"] == 26);
+  for (const auto& seg : labels["segments"])
+    found = found || (seg["kind"] == "overtake" && seg["start"] == 20 && seg["end"] == 26);
   EXPECT_TRUE(found) << labels.dump();
   cv::Mat png = cv::imread((tmp / "gazedrop-export" / "T1_01_f000025_overlay.png").string());
   ASSERT_FALSE(png.empty());
@@ -134,7 +134,8 @@ TEST(TmuxEndToEnd, McFillsFlagJumpEditRetrainRevert) {
 }
 
 TEST(TmuxEndToEnd, NotATerminalPointsToTheHeadlessCommands) {
-  auto r = test::run(std::string(GAZEDROP_BIN) + " review " + test::shell_quote((fs::path(GAZEDROP_SOURCE_DIR) / "sample_data").string()) + " < /dev/null");
+  auto r = test::run(std::string(GAZEDROP_BIN) + " review " +
+                     test::shell_quote((fs::path(GAZEDROP_SOURCE_DIR) / "sample_data").string()) + " < /dev/null");
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("needs a terminal"), std::string::npos) << r.err;
 }
@@ -157,7 +158,8 @@ TEST(TmuxEndToEnd, SigtermRestoresTheTerminalAndKeepsTheEdit) {
   fs::copy(fs::path(GAZEDROP_SOURCE_DIR) / "sample_data" / "T2_01", tmp / "T2_01", fs::copy_options::recursive);
   fs::remove_all(tmp / "T2_01" / ".gazedrop");
   Tmux t(tmp.path());
-  ASSERT_TRUE(t.start(std::string(GAZEDROP_BIN) + " review T2_01; echo exit=$?; stty -a | tr '\\n' ' '; echo"));
+  ASSERT_TRUE(
+      t.start(std::string(GAZEDROP_BIN) + " review T2_01; echo exit=$?; stty -a | tr '\\n' ' '; echo; echo stty-end"));
   ASSERT_NE(t.wait_for("Frame 0").find("Frame 0"), std::string::npos);
   t.keys("3 0 l i 2 0 l o");  // an overtake segment 30..50, journaled, not saved
   ASSERT_NE(t.wait_for("1 unsaved").find("1 unsaved"), std::string::npos) << t.screen();
@@ -166,7 +168,8 @@ TEST(TmuxEndToEnd, SigtermRestoresTheTerminalAndKeepsTheEdit) {
   const std::string pid = first_line(test::run("pgrep -P " + shell).out);
   ASSERT_FALSE(pid.empty()) << "no child of the pane's shell " << shell;
   ASSERT_EQ(test::run("kill -TERM " + pid).exit_code, 0);
-  t.wait_for("exit=");
+  // Not "exit=": stty's line comes after it, and a capture between the two lacks it.
+  t.wait_for("stty-end");
   const std::string s = test::run(t.base() + " capture-pane -p -J -t e2e").out;  // -J: stty's long line unwrapped
   ASSERT_NE(s.find("exit="), std::string::npos) << s;
   // Canonical mode and echo are back on: the shell after gazedrop gets a usable terminal.
@@ -193,7 +196,8 @@ TEST_P(SignalDuringRetrain, ExitsPromptlyAndLeavesNothingBehind) {
   ASSERT_TRUE(t.start(std::string(GAZEDROP_BIN) + " review data; echo exit=$?"));
   ASSERT_NE(t.wait_for("MC T=50").find("MC T=50"), std::string::npos) << t.screen();
   t.keys(": r e t r a i n Space e p o c h s = 5 0 0 Enter");
-  ASSERT_NE(t.wait_for("retraining retrained-1.gdm").find("retraining retrained-1.gdm"), std::string::npos) << t.screen();
+  ASSERT_NE(t.wait_for("retraining retrained-1.gdm").find("retraining retrained-1.gdm"), std::string::npos)
+      << t.screen();
   auto first_line = [](std::string v) { return v.substr(0, v.find('\n')); };
   const std::string shell = first_line(test::run(t.base() + " display -p -t e2e '#{pane_pid}'").out);
   const std::string pid = first_line(test::run("pgrep -P " + shell).out);

@@ -1,9 +1,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <optional>
-
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "core/util/csv.hpp"
 
@@ -68,7 +67,9 @@ TEST(Csv, FieldViewsSurviveMovesOfShortFiles) {
 // Messages quote file bytes: non-UTF-8 and control bytes are escaped so that the text stays valid
 // UTF-8 (info --json dumps it) and printable.
 TEST(Csv, DescribeFieldEscapesBytesThatAreNotUtf8) {
-  EXPECT_EQ(describe_field("a\xff" "b"), "'a\\xffb'");
+  EXPECT_EQ(describe_field("a\xff"
+                           "b"),
+            "'a\\xffb'");
   EXPECT_EQ(describe_field("\xc3\xa9t\xc3"), "'\xc3\xa9t\\xc3'");  // a cut UTF-8 sequence at the end
   EXPECT_EQ(describe_field("a\tb"), "'a\\x09b'");
   EXPECT_NO_THROW(nlohmann::json(describe_field("\xfe\xff")).dump());

@@ -13,7 +13,10 @@ TEST(Fs, AtomicWriteReplacesAndLeavesNoTemporary) {
   atomic_write_file(d / "a.json", "two");
   EXPECT_EQ(read_file(d / "a.json"), "two");
   int files = 0;
-  for (auto& e : std::filesystem::directory_iterator(d.path())) { (void)e; ++files; }
+  for (auto& e : std::filesystem::directory_iterator(d.path())) {
+    (void)e;
+    ++files;
+  }
   EXPECT_EQ(files, 1);
 }
 
@@ -42,12 +45,14 @@ TEST(Fs, ReadRefusesFifosAndDevicesWithoutBlocking) {
   test::TempDir d;
   ASSERT_EQ(::mkfifo((d / "fifo").c_str(), 0644), 0);
   for (const auto& [path, kind] : {std::pair<std::string, std::string>{(d / "fifo").string(), "a FIFO"},
-                                   {"/dev/zero", "a character device"}, {d.path().string(), "a folder"}}) {
+                                   {"/dev/zero", "a character device"},
+                                   {d.path().string(), "a folder"}}) {
     try {
       read_file(path);
       ADD_FAILURE() << "read " << path;
     } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find(path + ": expected a regular file, found " + kind), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(path + ": expected a regular file, found " + kind), std::string::npos)
+          << e.what();
     }
   }
 }
@@ -59,7 +64,9 @@ TEST(Fs, ReadRefusesAFileAboveItsCapBeforeReadingIt) {
     read_file(d / "big", 64);
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("big: expected a file of at most 64 bytes, found 100 bytes"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("big: expected a file of at most 64 bytes, found 100 bytes"),
+              std::string::npos)
+        << e.what();
   }
   EXPECT_EQ(read_file(d / "big", 100).size(), 100u);
 }

@@ -1,6 +1,7 @@
 // parse_json, the one JSON parser of every reader: depth and duplicate keys refused, nlohmann's
 // errors mapped to `file:line: field: expected ..., found ...`.
 #include <gtest/gtest.h>
+
 #include <nlohmann/json.hpp>
 
 #include "core/util/json_file.hpp"
@@ -45,19 +46,23 @@ TEST(JsonParse, RefusesDeepNestingWithFileAndLine) {
 
 TEST(JsonParse, RefusesDuplicateKeysWithBothLines) {
   const std::string text = "{\n \"frame_count\": 240,\n \"frame_count\": 99999999\n}";
-  EXPECT_NE(refusal(text).find("x.json:3: frame_count: expected each key once in an object, found 'frame_count' again (first at line 2)"),
-            std::string::npos)
+  EXPECT_NE(
+      refusal(text).find(
+          "x.json:3: frame_count: expected each key once in an object, found 'frame_count' again (first at line 2)"),
+      std::string::npos)
       << refusal(text);
   // The same key in two different objects is fine.
   EXPECT_NO_THROW(parse_json("{\"a\": {\"k\": 1}, \"b\": {\"k\": 2}}", "x.json"));
-  EXPECT_NE(refusal("{\"gaze\": {\"device\": \"a\",\n \"device\": \"b\"}}").find("x.json:2: gaze.device: expected each key once"),
+  EXPECT_NE(refusal("{\"gaze\": {\"device\": \"a\",\n \"device\": \"b\"}}")
+                .find("x.json:2: gaze.device: expected each key once"),
             std::string::npos);
 }
 
 // nlohmann's own "number overflow parsing '1e400'" had no file, line or field.
 TEST(JsonParse, NumberOutOfRangeNamesFileLineAndField) {
   const std::string msg = refusal("{\n  \"fps\": 10,\n  \"frame_count\": 1e400\n}", "drive.json");
-  EXPECT_NE(msg.find("drive.json:3: frame_count: expected a number within the range of a double, found '1e400'"), std::string::npos)
+  EXPECT_NE(msg.find("drive.json:3: frame_count: expected a number within the range of a double, found '1e400'"),
+            std::string::npos)
       << msg;
 }
 
@@ -95,7 +100,8 @@ TEST(JsonFile, RefusesDuplicatesAndDepthAndRangeChecksIntegersBeforeNarrowing) {
   EXPECT_NE(p.str().find("d.json:2: w: expected each key once"), std::string::npos) << p.str();
 
   Problems q;
-  JsonFile f = JsonFile::parse("{\"a\": 4294967297,\n\"b\": 2147483648,\n\"c\": 18446744073709551615,\n\"d\": -3, \"e\": 7}", "d.json", q);
+  JsonFile f = JsonFile::parse(
+      "{\"a\": 4294967297,\n\"b\": 2147483648,\n\"c\": 18446744073709551615,\n\"d\": -3, \"e\": 7}", "d.json", q);
   ASSERT_TRUE(f.ok());
   EXPECT_EQ(f.integer_field("a", true, 1, 16384, -1), -1);
   EXPECT_EQ(f.integer_field("b", true, 1, 16384, -1), -1);
@@ -104,6 +110,7 @@ TEST(JsonFile, RefusesDuplicatesAndDepthAndRangeChecksIntegersBeforeNarrowing) {
   EXPECT_EQ(f.integer_field("e", true, 0, 100, -1), 7);
   EXPECT_NE(q.str().find("d.json:1: a: expected an integer <= 16384, found 4294967297"), std::string::npos) << q.str();
   EXPECT_NE(q.str().find("d.json:2: b: expected an integer <= 16384, found 2147483648"), std::string::npos) << q.str();
-  EXPECT_NE(q.str().find("d.json:3: c: expected an integer <= 100, found 18446744073709551615"), std::string::npos) << q.str();
+  EXPECT_NE(q.str().find("d.json:3: c: expected an integer <= 100, found 18446744073709551615"), std::string::npos)
+      << q.str();
   EXPECT_NE(q.str().find("d.json:4: d: expected an integer >= 0, found -3"), std::string::npos) << q.str();
 }

@@ -25,7 +25,9 @@ TEST(TextCanvas, BoxWithTitleAndAsciiFallback) {
 }
 
 TEST(TextCanvas, InvalidUtf8BecomesReplacementCharacter) {
-  auto s = utf8_decode("a\xff" "b");
+  auto s = utf8_decode(
+      "a\xff"
+      "b");
   ASSERT_EQ(s.size(), 3u);
   EXPECT_EQ(s[1], U'\uFFFD');
 }

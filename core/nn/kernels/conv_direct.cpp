@@ -206,8 +206,8 @@ void direct_forward(const DirectPlan& p, Isa isa, const float* xph, const float*
   direct_forward_blocks(p, isa, xph, wf, b, relu, y, 0, p.cblocks);
 }
 
-void direct_forward_blocks(const DirectPlan& p, Isa isa, const float* xph, const float* wf, const float* b,
-                           bool relu, float* y, int cb0, int cb1) {
+void direct_forward_blocks(const DirectPlan& p, Isa isa, const float* xph, const float* wf, const float* b, bool relu,
+                           float* y, int cb0, int cb1) {
   const int s = p.g.stride, oh = p.g.out_h(), ow = p.g.out_w(), cout = p.g.out_channels, taps = p.g.patch();
   const long row_step = static_cast<long>(s) * s * p.pw;
   for (int cb = cb0; cb < cb1; ++cb) {
@@ -217,15 +217,18 @@ void direct_forward_blocks(const DirectPlan& p, Isa isa, const float* xph, const
       for (int v0 = 0; v0 < p.nv; v0 += max_tap_nv) {
         const int nvc = std::min(max_tap_nv, p.nv - v0), n = nvc * 16;
         const int x0 = v0 * 16;
-        const TapOut o{y + (static_cast<long>(cb * p.rc) * oh + oy) * ow + x0, static_cast<long>(oh) * ow, b + cb * p.rc,
-                       rows, std::min(n, ow - x0), relu};
+        const TapOut o{y + (static_cast<long>(cb * p.rc) * oh + oy) * ow + x0,
+                       static_cast<long>(oh) * ow,
+                       b + cb * p.rc,
+                       rows,
+                       std::min(n, ow - x0),
+                       relu};
         run_taps(isa, nvc, p.rc, xph + oy * row_step + x0, p.fwd_src.data(), p.fwd_w.data(), taps, wp, o);
       }
   }
 }
 
-void direct_backward_input(const DirectPlan& p, Isa isa, const float* dyp, const float* wx, float* dx,
-                           float* scratch) {
+void direct_backward_input(const DirectPlan& p, Isa isa, const float* dyp, const float* wx, float* dx, float* scratch) {
   const int s = p.g.stride, h = p.g.in_h, w = p.g.in_w, cin = p.g.in_channels;
   const long wrows = static_cast<long>(p.g.out_channels) * p.g.kernel * p.g.kernel;
   for (int ib = 0; ib < p.ciblocks; ++ib) {
@@ -289,8 +292,7 @@ void direct_backward_input(const DirectPlan& p, Isa isa, const float* dyp, const
   }
 }
 
-void direct_backward_weights(const DirectPlan& p, Isa isa, const float* xph, const float* dyb, int count,
-                             float* dw) {
+void direct_backward_weights(const DirectPlan& p, Isa isa, const float* xph, const float* dyb, int count, float* dw) {
   const int s = p.g.stride, k = p.g.kernel, h = p.g.in_h, cin = p.g.in_channels, cout = p.g.out_channels;
   const int oh = p.g.out_h();
   WeightGradArgs a{};

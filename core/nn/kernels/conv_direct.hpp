@@ -36,23 +36,23 @@ bool avx512_compiled();
 struct DirectPlan {
   ConvGeometry g;
   // forward
-  int nv = 0;       // 16-float vectors per output row, ceil(OW/16)
-  int pw = 0;       // floats per phase row of xph: nv*16 + (K-1)/s
-  int rc = 0;       // output channels per register block
-  int cblocks = 0;  // ceil(Cout/rc)
+  int nv = 0;                       // 16-float vectors per output row, ceil(OW/16)
+  int pw = 0;                       // floats per phase row of xph: nv*16 + (K-1)/s
+  int rc = 0;                       // output channels per register block
+  int cblocks = 0;                  // ceil(Cout/rc)
   std::vector<int> fwd_src, fwd_w;  // Cin*K*K taps: offset into xph (from row oy*s), weight row
   // input gradient
-  int nvx = 0;       // vectors per phase row of dx, ceil(ceil(W/s)/16)
-  int dyl = 0;       // left zero pad of a dyp row
-  int dyw = 0;       // floats per dyp row
-  int rci = 0;       // input channels per register block
-  int ciblocks = 0;  // ceil(Cin/rci)
-  std::vector<int> dx_begin;        // (H*s + 1): taps of input row y, phase ph at [dx_begin[y*s+ph], dx_begin[..+1])
-  std::vector<int> dx_src, dx_w;    // offset into dyp, weight row
+  int nvx = 0;                    // vectors per phase row of dx, ceil(ceil(W/s)/16)
+  int dyl = 0;                    // left zero pad of a dyp row
+  int dyw = 0;                    // floats per dyp row
+  int rci = 0;                    // input channels per register block
+  int ciblocks = 0;               // ceil(Cin/rci)
+  std::vector<int> dx_begin;      // (H*s + 1): taps of input row y, phase ph at [dx_begin[y*s+ph], dx_begin[..+1])
+  std::vector<int> dx_src, dx_w;  // offset into dyp, weight row
   // weight gradient
-  int rcw = 0;      // output channels per register block
-  int kb = 0;       // kernel columns per register block
-  int cpad = 0;     // dyp channels: Cout rounded up to rcw
+  int rcw = 0;   // output channels per register block
+  int kb = 0;    // kernel columns per register block
+  int cpad = 0;  // dyp channels: Cout rounded up to rcw
 
   std::size_t xph_floats() const { return static_cast<std::size_t>(g.in_channels) * g.in_h * g.stride * pw; }
   std::size_t dyp_floats() const { return static_cast<std::size_t>(g.out_channels) * g.out_h() * dyw; }
@@ -81,11 +81,10 @@ void direct_forward(const DirectPlan& p, Isa isa, const float* xph, const float*
                     float* y);
 // The same for the output channel blocks [cb0, cb1) only (of p.cblocks; each block's outputs are
 // computed exactly as by direct_forward, so splitting a sample over threads changes no bit).
-void direct_forward_blocks(const DirectPlan& p, Isa isa, const float* xph, const float* wf, const float* b,
-                           bool relu, float* y, int cb0, int cb1);
+void direct_forward_blocks(const DirectPlan& p, Isa isa, const float* xph, const float* wf, const float* b, bool relu,
+                           float* y, int cb0, int cb1);
 // dx (Cin,H,W) = the input gradient of one sample (overwritten).
-void direct_backward_input(const DirectPlan& p, Isa isa, const float* dyp, const float* wx, float* dx,
-                           float* scratch);
+void direct_backward_input(const DirectPlan& p, Isa isa, const float* dyp, const float* wx, float* dx, float* scratch);
 // dw (Cout,Cin,K,K) += sum over the `count` samples (xph and dyb each of their plan size, consecutive)
 // of dy (x) x. Bias gradients are not included.
 void direct_backward_weights(const DirectPlan& p, Isa isa, const float* xph, const float* dyb, int count, float* dw);

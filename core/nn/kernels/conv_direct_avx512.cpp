@@ -108,8 +108,10 @@ constexpr std::array<TapFn, sizeof...(R)> tap_row(std::integer_sequence<int, R..
   return {tap_entry<NV, R + 1>()...};
 }
 constexpr std::array<std::array<TapFn, max_tap_rc>, max_tap_nv> tap_table = {
-    tap_row<1>(std::make_integer_sequence<int, max_tap_rc>{}), tap_row<2>(std::make_integer_sequence<int, max_tap_rc>{}),
-    tap_row<3>(std::make_integer_sequence<int, max_tap_rc>{}), tap_row<4>(std::make_integer_sequence<int, max_tap_rc>{})};
+    tap_row<1>(std::make_integer_sequence<int, max_tap_rc>{}),
+    tap_row<2>(std::make_integer_sequence<int, max_tap_rc>{}),
+    tap_row<3>(std::make_integer_sequence<int, max_tap_rc>{}),
+    tap_row<4>(std::make_integer_sequence<int, max_tap_rc>{})};
 
 template <int RCW, int KB>
 constexpr WeightGradFn w_entry() {

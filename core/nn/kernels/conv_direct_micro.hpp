@@ -20,8 +20,8 @@ struct TapOut {
 using TapFn = void (*)(const float* base, const int* src, const int* w, int taps, const float* wp, const TapOut& out);
 
 struct WeightGradArgs {
-  const float* xph;  // first sample's xph at (ci, kh, phase 0, j 0)
-  const float* dyb;  // first sample's blocked dy at the channel block: [oy][v][r][16], r < rcw
+  const float* xph;        // first sample's xph at (ci, kh, phase 0, j 0)
+  const float* dyb;        // first sample's blocked dy at the channel block: [oy][v][r][16], r < rcw
   long xstride, dystride;  // floats between consecutive samples
   long xrow;               // floats between output rows in xph (s*s*pw)
   int count, oh, nv;

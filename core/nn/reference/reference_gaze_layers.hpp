@@ -36,8 +36,8 @@ void pad2d_backward(const T* dy, int n, int c, int h, int w, int p, T* dx) {
 //                      of x[n][ci][ih][iw] * w[ci][co][kh][kw].
 // Each input pixel scatters its K x K stamp, weighted by w, into the output.
 template <class T>
-void conv_transpose2d_forward(const T* x, int n, int cin, int h, int w, const T* weight, const T* bias, int cout,
-                              int k, int stride, int pad, T* y) {
+void conv_transpose2d_forward(const T* x, int n, int cin, int h, int w, const T* weight, const T* bias, int cout, int k,
+                              int stride, int pad, T* y) {
   const int oh = (h - 1) * stride - 2 * pad + k, ow = (w - 1) * stride - 2 * pad + k;
   for (int s = 0; s < n; ++s) {
     for (int co = 0; co < cout; ++co) {

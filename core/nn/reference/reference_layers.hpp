@@ -1,7 +1,8 @@
 // Plain-loop reference implementations of every layer, templated on the scalar (float to compare with
 // the fast path, double for finite differences). Written for obviousness, not speed, straight from the
 // definitions: kept as the algorithmic reference the tests check the fast paths against (the direct
-// convolution kernels, the default, and the im2col/GEMM path; as llm.c's matmul_forward_naive). Shapes are (N,C,H,W) row-major; weights use torch's layouts.
+// convolution kernels, the default, and the im2col/GEMM path; as llm.c's matmul_forward_naive). Shapes are (N,C,H,W)
+// row-major; weights use torch's layouts.
 #pragma once
 #include <algorithm>
 #include <cmath>
