@@ -20,3 +20,8 @@ if(GAZEDROP_SANITIZE)
                               kernels/conv_direct_avx512.cpp conv2d.cpp dense.cpp conv_transpose2d.cpp
                               PROPERTIES COMPILE_OPTIONS -O2 SKIP_PRECOMPILE_HEADERS ON)
 endif()
+if(GAZEDROP_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  # GCC 12 warns falsely inside its own avx512fintrin.h (`__Y` used uninitialized: the
+  # _mm512_undefined_ps idiom) once Eigen's AVX-512 kernels are inlined at -O2 under ASan.
+  set_property(SOURCE kernels/gemm_eigen.cpp APPEND PROPERTY COMPILE_OPTIONS -Wno-uninitialized)
+endif()

@@ -6,6 +6,7 @@
 #include "core/infer/result_cache.hpp"
 #include "core/input/batch_builder.hpp"
 #include "tests/support/temp_dir.hpp"
+#include "tests/support/time_scale.hpp"
 #include "tools/fixture_drive.hpp"
 
 using namespace gd;
@@ -72,8 +73,15 @@ TEST_F(PredictorTest, McResultsDoNotDependOnBatchingAndRepeat) {
   auto a = pred->predict_frames(*drive, {}, all, p);
   std::vector<long> one = {17};
   auto b = pred->predict_frames(*drive, {}, one, p);
-  EXPECT_EQ(a[17].mc_mean, b[0].mc_mean);
-  EXPECT_EQ(a[17].mc_var, b[0].mc_var);
+  if (test::sanitized_build) {
+    // The passes' outputs may differ in their last bits there, and a variance of 5e-10 deg^2 over
+    // 20 nearly equal outputs magnifies one ulp of an output to ~1e-4 of itself.
+    EXPECT_NEAR(a[17].mc_mean, b[0].mc_mean, 1e-6);
+    EXPECT_NEAR(a[17].mc_var, b[0].mc_var, 1e-2 * b[0].mc_var);
+  } else {
+    EXPECT_EQ(a[17].mc_mean, b[0].mc_mean);
+    EXPECT_EQ(a[17].mc_var, b[0].mc_var);
+  }
   EXPECT_EQ(a[17].mc_passes, 20);
   EXPECT_GT(a[17].mc_var, 0.f);
   // The MC mean sits near the deterministic prediction (the F*K approximation), not on it.
