@@ -79,6 +79,8 @@ Keymap Keymap::defaults() {
   b(Action::flag_prev, {'F'});
   b(Action::mark_start, {'i'});
   b(Action::commit_overtake, {'o'});
+  b(Action::commit_exclude, {'X'});
+  b(Action::split_segment, {'s'});
   b(Action::move_start, {'I'});
   b(Action::move_end, {'O'});
   b(Action::delete_segment, {'x'});

@@ -27,6 +27,8 @@ namespace gd::ui {
   A(flag_prev, "previous flagged frame")                                       \
   A(mark_start, "pending segment start at the cursor")                         \
   A(commit_overtake, "overtake segment from the pending start to the cursor")  \
+  A(commit_exclude, "exclude from the pending start, cut out of overtakes")    \
+  A(split_segment, "split the segment under the cursor at the cursor")         \
   A(move_start, "move the start of the segment under the cursor here")         \
   A(move_end, "move the end of the segment under the cursor here")             \
   A(delete_segment, "delete the segment under the cursor")                     \

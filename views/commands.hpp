@@ -21,6 +21,7 @@ enum class CommandArgs { none, optional, required };
   C(go_to_frame, "", "", required, "123", "go to frame 123")                           \
   C(go_to_time, "t", "", required, "12.5", "go to 12.5 s")                             \
   C(worst, "worst", "", optional, "N", "the N most uncertain frames")                  \
+  C(split, "split", "", none, "", "split the segment at the cursor")                   \
   C(set, "set", "", required, "NAME=VALUE", "")                                        \
   C(retrain, "retrain", "", optional, "[epochs=N]", "")                                \
   C(cancel, "cancel", "", none, "", "")                                                \

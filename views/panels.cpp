@@ -111,7 +111,7 @@ void draw_stats_panel(Canvas& c, Rect r, const AppState& s) {
   rows.row("segment", seg ? to_string(*seg) : "none",
            seg ? Style{seg->kind == SegmentKind::overtake ? palette::orange : palette::reddish_purple, -1} : kLabel);
   if (s.pending_mark)
-    rows.row("pending", "start " + std::to_string(*s.pending_mark), {palette::orange, -1}, "(o commits)");
+    rows.row("pending", "start " + std::to_string(*s.pending_mark), {palette::orange, -1}, "(o / X commit)");
 }
 
 void draw_drive_list(Canvas& c, Rect r, const AppState& s) {

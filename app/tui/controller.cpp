@@ -72,6 +72,36 @@ void Controller::jump_to_flagged(int direction) {
               fixed(flag_value(d, *f, FlagMetric::err), 3) + ", KL " + fixed(flag_value(d, *f, FlagMetric::kl), 2));
 }
 
+void Controller::commit_exclude() {
+  if (!state_.pending_mark) {
+    set_message("no pending start: press i at the first frame to exclude", true);
+    return;
+  }
+  const long a0 = std::min(*state_.pending_mark, state_.cursor), b0 = std::max(*state_.pending_mark, state_.cursor) + 1;
+  std::optional<Segment> under;  // the first overtake the range cuts, for the message
+  for (const auto& sg : state_.drive()->segments)
+    if (!under && sg.kind == SegmentKind::overtake && sg.start < b0 && a0 < sg.end) under = sg;
+  if (apply_edit(LabelEdit::exclude(a0, b0), "exclude " + std::to_string(a0) + "-" + std::to_string(b0 - 1) + " added" +
+                                                 (under ? ", cut out of " + to_string(*under) : "") + " (u undoes)"))
+    state_.pending_mark.reset();
+}
+
+void Controller::split_segment() {
+  const long cur = state_.cursor;
+  const auto sg = segment_at(state_.drive()->segments, cur);
+  if (!sg) {
+    set_message("no segment under the cursor", true);
+    return;
+  }
+  if (cur == sg->start) {
+    set_message("the cursor is on the first frame of " + to_string(*sg) + ": move into it to split", true);
+    return;
+  }
+  apply_edit(LabelEdit::split(*sg, cur), to_string(*sg) + " split: " + std::to_string(sg->start) + "-" +
+                                             std::to_string(cur - 1) + " and " + std::to_string(cur) + "-" +
+                                             std::to_string(sg->end - 1));
+}
+
 void Controller::show_worst(std::size_t n) {
   const ui::DriveState& d = *state_.drive();
   ui::FrameList& l = state_.list;
@@ -299,7 +329,14 @@ bool Controller::on_action(Action a, long count) {
     }
     case Action::mark_start:
       state_.pending_mark = cur;
-      set_message("pending start at frame " + std::to_string(cur) + ": move, then o commits an overtake segment");
+      set_message("pending start at frame " + std::to_string(cur) +
+                  ": move, then o commits an overtake segment, X an exclude");
+      break;
+    case Action::commit_exclude:
+      commit_exclude();
+      break;
+    case Action::split_segment:
+      split_segment();
       break;
     case Action::commit_overtake: {
       if (!state_.pending_mark) {

@@ -91,6 +91,8 @@ class Controller {
   DriveSession& session_drive();
   void sync_labels();
   void jump_to_flagged(int direction);
+  void commit_exclude();
+  void split_segment();
   void show_worst(std::size_t n);
   void start_export(bool segment);
   void cancel_jobs();

@@ -45,6 +45,9 @@ void Controller::run_command(const std::string& raw) {
     case ui::Command::cancel:
       cancel_jobs();
       break;
+    case ui::Command::split:
+      split_segment();
+      break;
     case ui::Command::model_revert:
       retrain_.revert(session_drive());
       break;

@@ -112,6 +112,13 @@ LabelEdit LabelEdit::restore(Segments s, std::string label) {
   return e;
 }
 
+LabelEdit LabelEdit::exclude(long start, long end) {
+  LabelEdit e;
+  e.op = Op::exclude;
+  e.target = {SegmentKind::exclude, start, end};
+  return e;
+}
+
 static const char* op_name(LabelEdit::Op op) {
   switch (op) {
     case LabelEdit::Op::add:
@@ -130,6 +137,8 @@ static const char* op_name(LabelEdit::Op op) {
       return "set_kind";
     case LabelEdit::Op::restore:
       return "restore";
+    case LabelEdit::Op::exclude:
+      return "exclude";
   }
   return "?";
 }
@@ -203,6 +212,11 @@ LabelEdit LabelEdit::from_json(const nlohmann::json& j) {
   if (op == "set_start") return set_start(target(), value());
   if (op == "set_end") return set_end(target(), value());
   if (op == "split") return split(target(), value());
+  if (op == "exclude") {
+    const Segment t = target();
+    if (t.kind != SegmentKind::exclude) throw std::invalid_argument("exclude: expected a target of kind 'exclude'");
+    return exclude(t.start, t.end);
+  }
   if (op == "merge") {
     if (!j.contains("other")) throw std::invalid_argument("expected an 'other' segment");
     return merge(target(), segment_from(j["other"]));
@@ -241,6 +255,8 @@ std::string LabelEdit::describe() const {
       return "make " + to_string(target) + " " + gd::to_string(kind);
     case Op::restore:
       return label.empty() ? "restore" : label;
+    case Op::exclude:
+      return to_string(target);
   }
   return "?";
 }
@@ -310,6 +326,24 @@ Segments apply_edit(const Segments& current, const LabelEdit& e, long n) {
       out = e.segments;
       for (const auto& s : out) check_range(s, n);
       break;
+    case Op::exclude: {
+      const Segment& ex = e.target;
+      if (ex.kind != SegmentKind::exclude)
+        throw std::invalid_argument("expected an exclude range, found " + to_string(ex));
+      check_range(ex, n);
+      Segments cut;
+      for (const Segment& s : out) {
+        if (s.kind != SegmentKind::overtake || s.end <= ex.start || ex.end <= s.start) {
+          cut.push_back(s);
+          continue;
+        }
+        if (s.start < ex.start) cut.push_back({s.kind, s.start, ex.start});
+        if (ex.end < s.end) cut.push_back({s.kind, ex.end, s.end});
+      }
+      cut.push_back(ex);
+      out = std::move(cut);
+      break;
+    }
   }
   return normalise(std::move(out));
 }

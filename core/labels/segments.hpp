@@ -31,7 +31,10 @@ Segments normalise(Segments s);
 Segments segments_from_button(const std::vector<bool>& overtake_button);
 
 struct LabelEdit {
-  enum class Op { add, remove, set_start, set_end, split, merge, set_kind, restore };
+  // exclude: the target range (kind exclude) becomes an exclude segment and is cut out of every
+  // overtake segment it overlaps (an overtake around it keeps its parts before and after, as two
+  // segments); one edit, so one undo restores the overtake whole (docs/review-tui.md).
+  enum class Op { add, remove, set_start, set_end, split, merge, set_kind, restore, exclude };
   Op op = Op::add;
   Segment target;  // the segment acted on; for add, the new one
   Segment other;   // merge: the second segment
@@ -48,6 +51,7 @@ struct LabelEdit {
   static LabelEdit merge(Segment a, Segment b);
   static LabelEdit set_kind(Segment s, SegmentKind k);
   static LabelEdit restore(Segments s, std::string label);
+  static LabelEdit exclude(long start, long end);  // frames [start, end)
 
   nlohmann::json to_json() const;
   static LabelEdit from_json(const nlohmann::json& j);  // throws std::invalid_argument

@@ -54,8 +54,10 @@ bool random_step(std::mt19937& rng, LabelStore& s) {
       s.apply(LabelEdit::set_start(t, std::max(0L, t.start - 3 + pick(7))));
     else if (action < 80)
       s.apply(LabelEdit::set_end(t, std::min(kFrames, t.end - 3 + pick(7))));
-    else if (action < 90)
+    else if (action < 85)
       s.apply(LabelEdit::split(t, t.start + 1 + pick(t.length() - 1)));
+    else if (action < 90)  // an exclude cut out of the overtakes around this segment's middle
+      s.apply(LabelEdit::exclude(t.start + pick(t.length()), std::min(kFrames, t.end + pick(5))));
     else
       s.apply(LabelEdit::set_kind(t, t.kind == SegmentKind::overtake ? SegmentKind::exclude : SegmentKind::overtake));
     return true;

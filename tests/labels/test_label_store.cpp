@@ -192,6 +192,35 @@ TEST(LabelStore, UndoRedoAndTheirReplay) {
   EXPECT_FALSE(s.can_redo());  // a new edit drops the redo branch
 }
 
+// An exclude cut out of an overtake and a split are journaled like every edit: a store closed
+// without saving (a kill) replays them, and their undo comes back with the journal.
+TEST(LabelStore, ExcludeCutAndSplitReplayOnReopen) {
+  test::TempDir d;
+  Problems p;
+  {
+    LabelStore s = open_edit(d.path(), p);
+    s.apply(LabelEdit::exclude(22, 25));
+    EXPECT_EQ(s.segments(), (Segments{{OT, 20, 22}, {EX, 22, 25}, {OT, 25, 30}}));
+    s.apply(LabelEdit::split({OT, 25, 30}, 27));
+    const std::string journal = test::read_text(d / "labels.journal");
+    EXPECT_NE(journal.find("\"op\":\"exclude\""), std::string::npos) << journal;
+    EXPECT_NE(journal.find("\"op\":\"split\""), std::string::npos) << journal;
+  }  // closed without saving, like a kill
+  LabelStore s = open_edit(d.path(), p);
+  EXPECT_TRUE(p.empty()) << p.str();
+  EXPECT_EQ(s.segments(), (Segments{{OT, 20, 22}, {EX, 22, 25}, {OT, 25, 27}, {OT, 27, 30}}));
+  EXPECT_EQ(s.unsaved_edits(), 2);
+  EXPECT_EQ(s.undo(), "split overtake 25-29 at 27");
+  EXPECT_EQ(s.undo(), "exclude 22-24");
+  EXPECT_EQ(s.segments(), (Segments{{OT, 20, 30}}));  // one undo gives the overtake back whole
+  EXPECT_EQ(s.unsaved_edits(), 0);
+  s.redo();
+  s.save();
+  auto json = nlohmann::json::parse(test::read_text(d / "labels.json"));
+  EXPECT_EQ(json["segments"].size(), 3u);
+  EXPECT_EQ(json["segments"][1], (nlohmann::json{{"kind", "exclude"}, {"start", 22}, {"end", 25}}));
+}
+
 TEST(LabelStore, UndoAfterSaveIsJournaledIntoTheNewGeneration) {
   test::TempDir d;
   Problems p;

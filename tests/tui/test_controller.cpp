@@ -151,6 +151,52 @@ TEST_F(ControllerTest, DeleteToggleMoveUndoRedo) {
   EXPECT_EQ(saved()["segments"][0]["start"], 9);
 }
 
+TEST_F(ControllerTest, ExcludeInsideAnOvertakeIsCutOutAsOneUndoableEdit) {
+  const Segments whole = {{SegmentKind::overtake, 10, 20}};
+  keys("12li3l");  // the pending start at 12, the cursor at 15, inside the overtake 10..19
+  keys("o");       // an overtake there changes nothing
+  EXPECT_EQ(state.drive()->segments, whole);
+  EXPECT_TRUE(state.message_is_error);
+  keys("X");
+  const Segments cut = {
+      {SegmentKind::overtake, 10, 12}, {SegmentKind::exclude, 12, 16}, {SegmentKind::overtake, 16, 20}};
+  EXPECT_EQ(state.drive()->segments, cut);
+  EXPECT_NE(state.message.find("exclude 12-15 added, cut out of overtake 10-19"), std::string::npos) << state.message;
+  EXPECT_FALSE(state.pending_mark);
+  EXPECT_EQ(state.drive()->unsaved_edits, 1);
+  keys("u");
+  EXPECT_EQ(state.drive()->segments, whole);  // one undo gives the overtake back whole
+  EXPECT_EQ(state.drive()->unsaved_edits, 0);
+  ctl->on_key(18);  // Ctrl-r
+  EXPECT_EQ(state.drive()->segments, cut);
+  keys("X");  // no pending start
+  EXPECT_TRUE(state.message_is_error);
+  keys(":w\n");
+  auto j = saved()["segments"];
+  ASSERT_EQ(j.size(), 3u) << j.dump();
+  EXPECT_EQ(j[1], (nlohmann::json{{"kind", "exclude"}, {"start", 12}, {"end", 16}}));
+  EXPECT_EQ(j[2], (nlohmann::json{{"kind", "overtake"}, {"start", 16}, {"end", 20}}));
+}
+
+TEST_F(ControllerTest, SplitAtTheCursorByKeyAndCommand) {
+  keys("10ls");  // the first frame of 10..19: nothing to split
+  EXPECT_TRUE(state.message_is_error);
+  EXPECT_EQ(state.drive()->segments.size(), 1u);
+  keys("4ls");
+  EXPECT_EQ(state.drive()->segments, (Segments{{SegmentKind::overtake, 10, 14}, {SegmentKind::overtake, 14, 20}}));
+  EXPECT_NE(state.message.find("split: 10-13 and 14-19"), std::string::npos) << state.message;
+  keys("3l:split\n");
+  EXPECT_EQ(
+      state.drive()->segments,
+      (Segments{{SegmentKind::overtake, 10, 14}, {SegmentKind::overtake, 14, 17}, {SegmentKind::overtake, 17, 20}}));
+  keys("k");  // the part under the cursor alone becomes an exclude
+  EXPECT_EQ(state.drive()->segments[2], (Segment{SegmentKind::exclude, 17, 20}));
+  keys("uuu");
+  EXPECT_EQ(state.drive()->segments, (Segments{{SegmentKind::overtake, 10, 20}}));
+  keys("30l:split\n");  // frame 37: no segment
+  EXPECT_TRUE(state.message_is_error);
+}
+
 TEST_F(ControllerTest, EditsAreInTheJournalBeforeSaving) {
   keys("30li2lo");
   ctl.reset();

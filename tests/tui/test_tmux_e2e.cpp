@@ -242,6 +242,47 @@ TEST(TmuxEndToEnd, ACorruptJournalIsNamedOnTheStatusLine) {
   t.keys("q");
 }
 
+// An exclude inside an overtake (T2_01's overtake runs over frames 38..220): X cuts it out, u gives
+// the overtake back whole, Ctrl-r cuts again; after :q! the reopened drive replays the journal, and
+// :w writes the cut into labels.json.
+TEST(TmuxEndToEnd, ExcludeInsideAnOvertakeIsCutOutAndSaved) {
+  if (test::run("command -v tmux").exit_code != 0) GTEST_SKIP() << "tmux is not installed";
+  test::TempDir tmp;
+  fs::copy(fs::path(GAZEDROP_SOURCE_DIR) / "sample_data" / "T2_01", tmp / "T2_01", fs::copy_options::recursive);
+  fs::remove_all(tmp / "T2_01" / ".gazedrop");
+  {
+    Tmux t(tmp.path());
+    ASSERT_TRUE(t.start(std::string(GAZEDROP_BIN) + " review T2_01"));
+    ASSERT_NE(t.wait_for("Frame 0 / 239").find("Frame 0 / 239"), std::string::npos) << t.screen();
+    t.keys("5 0 l i 1 0 l X");
+    std::string s = t.wait_for("exclude 50-60 added");
+    ASSERT_NE(s.find("exclude 50-60 added, cut out of overtake 38-220"), std::string::npos) << s;
+    EXPECT_NE(s.find("[+] 1 unsaved"), std::string::npos) << s;
+    t.keys("u");
+    s = t.wait_for("undid: exclude 50-60");
+    ASSERT_NE(s.find("undid: exclude 50-60"), std::string::npos) << s;
+    EXPECT_NE(s.find("overtake 38-220"), std::string::npos) << s;  // the segment under the cursor, whole
+    t.keys("C-r");
+    s = t.wait_for("redid: exclude 50-60");
+    ASSERT_NE(s.find("redid: exclude 50-60"), std::string::npos) << s;
+    t.keys(": q ! Enter");
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    ASSERT_EQ(t.screen().find("Frame 60 / 239"), std::string::npos) << "gazedrop did not quit";
+  }
+  EXPECT_FALSE(fs::exists(tmp / "T2_01" / "labels.json"));
+  Tmux t(tmp.path());
+  ASSERT_TRUE(t.start(std::string(GAZEDROP_BIN) + " review T2_01"));
+  std::string s = t.wait_for("Frame 0 / 239");
+  t.keys(": w Enter");
+  s = t.wait_for("saved 1 drive");
+  ASSERT_NE(s.find("saved 1 drive"), std::string::npos) << s;
+  t.keys("q");
+  auto labels = nlohmann::json::parse(test::read_text(tmp / "T2_01" / "labels.json"));
+  const nlohmann::json want = nlohmann::json::parse(R"([{"kind":"overtake","start":38,"end":50},
+    {"kind":"exclude","start":50,"end":61},{"kind":"overtake","start":61,"end":221}])");
+  EXPECT_EQ(labels["segments"], want) << labels.dump();
+}
+
 TEST(TmuxEndToEnd, TinyTerminalSaysSoAndQuits) {
   if (test::run("command -v tmux").exit_code != 0) GTEST_SKIP() << "tmux is not installed";
   test::TempDir tmp;
