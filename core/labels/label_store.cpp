@@ -185,7 +185,16 @@ void LabelStore::commit(const LabelEdit& edit, const Segments& next) {
   } else if (is_redo && !redo_.empty() && redo_.back().after == next) {
     undo_.push_back(redo_.back());
     redo_.pop_back();
+  } else if (is_undo && undo_.empty()) {
+    // Only in a replay: the undo of an edit from before the journal began (saved earlier). The
+    // history gains a step below its bottom, which redo can take again.
+    redo_.push_back({next, segments_, "an edit from before the last save"});
+    ++saved_depth_;
   } else {
+    if (undo_.size() < saved_depth_) {  // the saved segments were among the redo steps cut off here
+      saved_offset_ += static_cast<long>(saved_depth_ - undo_.size());
+      saved_depth_ = undo_.size();
+    }
     undo_.push_back({segments_, next, edit.describe()});
     redo_.clear();
   }
@@ -208,6 +217,12 @@ void LabelStore::apply(const LabelEdit& edit) {
   journal_.append(journal_seq_ + 1, edit);  // durable first ...
   ++journal_seq_;
   commit(edit, next);  // ... then in effect
+}
+
+long LabelStore::unsaved_edits() const {
+  if (!dirty()) return 0;
+  const long depth = static_cast<long>(undo_.size()), saved = static_cast<long>(saved_depth_);
+  return (depth > saved ? depth - saved : saved - depth) + saved_offset_;
 }
 
 std::string LabelStore::undo() {
@@ -234,6 +249,8 @@ void LabelStore::save() {
   ++generation_;
   journal_seq_ = 0;
   saved_ = segments_;
+  saved_depth_ = undo_.size();
+  saved_offset_ = 0;
   // The old journal names the old generation, so a crash before this line replays nothing twice.
   journal_ = JournalWriter::create(dir_ / "labels.journal", generation_, options_.sync);
   pending_resume_.reset();

@@ -32,9 +32,10 @@ class LabelStore {
   const Segments& segments() const { return segments_; }
   long generation() const { return generation_; }  // of labels.json; 0 before the first save
   long edit_count() const { return edit_count_; }  // edits ever applied (saved + journaled)
-  // Edits in the journal, not yet in labels.json; 0 when they net out (undone back to the saved
-  // segments): nothing to save then, and replaying them gives the same segments.
-  long unsaved_edits() const { return dirty() ? journal_seq_ : 0; }
+  // The net edits since labels.json: the undo steps between the segments shown and the saved ones
+  // (3 edits, 3 undos and 3 redos are 3; an edit and its undo are none), though the journal holds
+  // every step. 0 when they net out (undone back to the saved segments): nothing to save then.
+  long unsaved_edits() const;
   bool dirty() const { return journal_seq_ > 0 && segments_ != saved_; }
   bool from_button() const { return generation_ == 0; }
   bool editable() const { return lock_.held(); }
@@ -68,6 +69,11 @@ class LabelStore {
   Segments saved_;  // as labels.json (or the overtake button, before the first save) holds them
   long generation_ = 0, edit_count_ = 0, journal_seq_ = 0;
   std::vector<Step> undo_, redo_;
+  // Where the saved segments are in the undo history: saved_depth_ undo steps from the bottom,
+  // then saved_offset_ steps along a branch that a new edit cut off (0 while they are reachable by
+  // undo or redo). The net unsaved edits are the path between them and the current segments.
+  std::size_t saved_depth_ = 0;
+  long saved_offset_ = 0;
   DriveLock lock_;
   JournalWriter journal_;
   std::optional<JournalContents> pending_resume_;  // journal to continue on the first edit

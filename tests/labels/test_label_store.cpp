@@ -62,7 +62,7 @@ TEST(LabelStore, UndoneBackToTheSavedSegmentsIsNothingToSave) {
     EXPECT_EQ(s.unsaved_edits(), 0);
     s.redo();
     EXPECT_TRUE(s.dirty());
-    EXPECT_EQ(s.unsaved_edits(), 3);  // add, undo, redo: all in the journal
+    EXPECT_EQ(s.unsaved_edits(), 1);  // add, undo, redo: three journal entries, one net edit
     s.save();
     s.apply(LabelEdit::set_end({EX, 50, 60}, 70));
     s.undo();
@@ -190,6 +190,49 @@ TEST(LabelStore, UndoRedoAndTheirReplay) {
   EXPECT_EQ(s.segments(), (Segments{{OT, 20, 30}, {EX, 50, 60}}));
   s.apply(LabelEdit::remove({OT, 20, 30}));
   EXPECT_FALSE(s.can_redo());  // a new edit drops the redo branch
+}
+
+TEST(LabelStore, TheUnsavedCounterCountsNetEdits) {
+  test::TempDir d;
+  Problems p;
+  {
+    LabelStore s = open_edit(d.path(), p);
+    for (long a : {50L, 60L, 70L}) s.apply(LabelEdit::add({EX, a, a + 5}));
+    EXPECT_EQ(s.unsaved_edits(), 3);
+    for (int i = 0; i < 3; ++i) s.undo();
+    EXPECT_EQ(s.unsaved_edits(), 0);
+    for (int i = 0; i < 3; ++i) s.redo();
+    EXPECT_EQ(s.unsaved_edits(), 3);  // 9 journal entries, 3 edits
+    s.undo();
+    EXPECT_EQ(s.unsaved_edits(), 2);
+  }
+  {
+    // Reopened: the same count from the replayed journal.
+    LabelStore s = open_edit(d.path(), p);
+    EXPECT_EQ(s.unsaved_edits(), 2);
+    s.redo();
+    s.save();
+    EXPECT_EQ(s.unsaved_edits(), 0);
+    // Two undone past the save, then a new edit cuts the saved state off the redo branch: from
+    // here back to the saved segments is the new edit and the two undone ones.
+    s.undo();
+    s.undo();
+    EXPECT_EQ(s.unsaved_edits(), 2);
+    s.apply(LabelEdit::add({EX, 90, 95}));
+    EXPECT_EQ(s.unsaved_edits(), 3);
+    s.undo();
+    EXPECT_EQ(s.unsaved_edits(), 2);
+    s.undo();
+    EXPECT_EQ(s.unsaved_edits(), 3);  // the first edit undone too: three adds from the saved segments
+    s.redo();
+    s.redo();
+    EXPECT_EQ(s.unsaved_edits(), 3);
+  }
+  // The journal since the save starts with two undos of edits saved before it: replayed, they
+  // become history below its start, so the count is the same as in the session.
+  LabelStore r = open_read(d.path(), p);
+  EXPECT_EQ(r.unsaved_edits(), 3);
+  EXPECT_EQ(r.segments(), (Segments{{OT, 20, 30}, {EX, 50, 55}, {EX, 90, 95}}));
 }
 
 // An exclude cut out of an overtake and a split are journaled like every edit: a store closed

@@ -197,6 +197,18 @@ TEST_F(ControllerTest, SplitAtTheCursorByKeyAndCommand) {
   EXPECT_TRUE(state.message_is_error);
 }
 
+TEST_F(ControllerTest, TheUnsavedCounterCountsNetEdits) {
+  keys("25li1lo");
+  keys("4li1lo");
+  keys("4li1lo");  // overtakes 25-26, 30-31 and 35-36
+  EXPECT_EQ(state.drive()->unsaved_edits, 3);
+  keys("uuu");
+  EXPECT_EQ(state.drive()->unsaved_edits, 0);
+  for (int i = 0; i < 3; ++i) ctl->on_key(18);  // Ctrl-r
+  EXPECT_EQ(state.drive()->unsaved_edits, 3);   // not 9
+  EXPECT_NE(screen().find("3 unsaved"), std::string::npos) << screen();
+}
+
 TEST_F(ControllerTest, EditsAreInTheJournalBeforeSaving) {
   keys("30li2lo");
   ctl.reset();

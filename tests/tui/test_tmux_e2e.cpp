@@ -265,6 +265,7 @@ TEST(TmuxEndToEnd, ExcludeInsideAnOvertakeIsCutOutAndSaved) {
     t.keys("C-r");
     s = t.wait_for("redid: exclude 50-60");
     ASSERT_NE(s.find("redid: exclude 50-60"), std::string::npos) << s;
+    EXPECT_NE(s.find("[+] 1 unsaved"), std::string::npos) << s;  // three journal entries, one net edit
     t.keys(": q ! Enter");
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
     ASSERT_EQ(t.screen().find("Frame 60 / 239"), std::string::npos) << "gazedrop did not quit";
