@@ -107,6 +107,8 @@ int run_review(const std::vector<std::filesystem::path>& paths) {
     ctl.load_model(session->model_path());
   else
     state.message = "no model in dataset.json: predictions and uncertainty are n/a (gazedrop train makes one)";
+  // Edits a crash or a quit without saving left in the journals, replayed.
+  if (std::string m = session->recovery_message(); !m.empty() && !state.message_is_error) state.message = m;
   // A damaged journal is the loudest news: edits may be missing from what the screen shows.
   for (const DriveSession& d : session->drives())
     if (!d.labels.journal_warning().empty()) {

@@ -127,6 +127,24 @@ ui::DriveState ReviewSession::drive_state(std::size_t i) const {
   return d;
 }
 
+std::string ReviewSession::recovery_message() const {
+  long edits = 0;
+  int drives = 0;
+  std::string name;
+  for (const auto& d : drives_) {
+    // Replayed entries that net out (an edit and its undo) recover nothing worth saying.
+    if (d.labels.replayed_edits() == 0 || d.labels.unsaved_edits() == 0) continue;
+    edits += d.labels.unsaved_edits();
+    ++drives;
+    name = d.drive.folder_name();
+  }
+  if (edits == 0) return "";
+  const std::string what = std::to_string(edits) + (edits == 1 ? " edit" : " edits") + " recovered from ";
+  return (drives == 1 ? name + ": " + what + "labels.journal"
+                      : what + "the labels.journal of " + std::to_string(drives) + " drives") +
+         " (:w saves them)";
+}
+
 void ReviewSession::sync_labels(std::size_t i, ui::DriveState& d) const {
   const DriveSession& s = drives_[i];
   d.segments = s.labels.segments();

@@ -43,6 +43,9 @@ class ReviewSession {
   // drops a dead holder's lock) is opened for editing: true then. Otherwise its reason is renewed
   // (another holder, another pid). Cheap when the lock is still held: one open and one flock.
   bool retry_edit(std::size_t i, Problems& problems);
+  // The status line's news of journals replayed at open ("T2_01: 4 edits recovered from
+  // labels.journal (:w saves them)"; with several drives, their total); "" when nothing came back.
+  std::string recovery_message() const;
   // Refreshes the label-derived fields of a drive's state after an edit or save.
   void sync_labels(std::size_t i, ui::DriveState& state) const;
 

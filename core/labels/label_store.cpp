@@ -107,6 +107,7 @@ LabelStore LabelStore::open(const fs::path& dir, long frame_count, const std::ve
       Segments next = apply_edit(s.segments_, entry.edit, frame_count);
       s.commit(entry.edit, next);
       replayed.push_back(&entry);
+      ++s.replayed_;
     } catch (const std::invalid_argument& e) {
       ++not_replayed;
       problems.warning(jpath.string(), entry.line, "seq " + std::to_string(entry.seq),

@@ -36,6 +36,9 @@ class LabelStore {
   // (3 edits, 3 undos and 3 redos are 3; an edit and its undo are none), though the journal holds
   // every step. 0 when they net out (undone back to the saved segments): nothing to save then.
   long unsaved_edits() const;
+  // The journal entries replayed when the store was opened (the edits a crash or a quit without
+  // saving left), for the status line's "4 edits recovered from labels.journal".
+  long replayed_edits() const { return replayed_; }
   bool dirty() const { return journal_seq_ > 0 && segments_ != saved_; }
   bool from_button() const { return generation_ == 0; }
   bool editable() const { return lock_.held(); }
@@ -67,7 +70,7 @@ class LabelStore {
   LabelStoreOptions options_;
   Segments segments_;
   Segments saved_;  // as labels.json (or the overtake button, before the first save) holds them
-  long generation_ = 0, edit_count_ = 0, journal_seq_ = 0;
+  long generation_ = 0, edit_count_ = 0, journal_seq_ = 0, replayed_ = 0;
   std::vector<Step> undo_, redo_;
   // Where the saved segments are in the undo history: saved_depth_ undo steps from the bottom,
   // then saved_offset_ steps along a branch that a new edit cut off (0 while they are reachable by

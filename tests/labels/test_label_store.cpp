@@ -207,8 +207,9 @@ TEST(LabelStore, TheUnsavedCounterCountsNetEdits) {
     EXPECT_EQ(s.unsaved_edits(), 2);
   }
   {
-    // Reopened: the same count from the replayed journal.
+    // Reopened: the same count from the replayed journal, and the replay is counted.
     LabelStore s = open_edit(d.path(), p);
+    EXPECT_EQ(s.replayed_edits(), 10);
     EXPECT_EQ(s.unsaved_edits(), 2);
     s.redo();
     s.save();
@@ -231,6 +232,7 @@ TEST(LabelStore, TheUnsavedCounterCountsNetEdits) {
   // The journal since the save starts with two undos of edits saved before it: replayed, they
   // become history below its start, so the count is the same as in the session.
   LabelStore r = open_read(d.path(), p);
+  EXPECT_EQ(r.replayed_edits(), 7);  // 2 undos, an add, 2 undos, 2 redos since the save
   EXPECT_EQ(r.unsaved_edits(), 3);
   EXPECT_EQ(r.segments(), (Segments{{OT, 20, 30}, {EX, 50, 55}, {EX, 90, 95}}));
 }
@@ -252,6 +254,7 @@ TEST(LabelStore, ExcludeCutAndSplitReplayOnReopen) {
   LabelStore s = open_edit(d.path(), p);
   EXPECT_TRUE(p.empty()) << p.str();
   EXPECT_EQ(s.segments(), (Segments{{OT, 20, 22}, {EX, 22, 25}, {OT, 25, 27}, {OT, 27, 30}}));
+  EXPECT_EQ(s.replayed_edits(), 2);
   EXPECT_EQ(s.unsaved_edits(), 2);
   EXPECT_EQ(s.undo(), "split overtake 25-29 at 27");
   EXPECT_EQ(s.undo(), "exclude 22-24");

@@ -209,6 +209,20 @@ TEST_F(ControllerTest, TheUnsavedCounterCountsNetEdits) {
   EXPECT_NE(screen().find("3 unsaved"), std::string::npos) << screen();
 }
 
+TEST_F(ControllerTest, JournalReplayedAtOpenIsAnnounced) {
+  EXPECT_EQ(session->recovery_message(), "");
+  keys("25li1lo4li1lo");
+  ctl.reset();
+  session.reset();  // quit without saving
+  open({tmp / "T1_01"});
+  EXPECT_EQ(session->recovery_message(), "T1_01: 2 edits recovered from labels.journal (:w saves them)");
+  keys("uu:w\n");  // undone back to the overtake button's labels: nothing comes back next time
+  ctl.reset();
+  session.reset();
+  open({tmp / "T1_01"});
+  EXPECT_EQ(session->recovery_message(), "");
+}
+
 TEST_F(ControllerTest, EditsAreInTheJournalBeforeSaving) {
   keys("30li2lo");
   ctl.reset();

@@ -243,8 +243,8 @@ TEST(TmuxEndToEnd, ACorruptJournalIsNamedOnTheStatusLine) {
 }
 
 // An exclude inside an overtake (T2_01's overtake runs over frames 38..220): X cuts it out, u gives
-// the overtake back whole, Ctrl-r cuts again; after :q! the reopened drive replays the journal, and
-// :w writes the cut into labels.json.
+// the overtake back whole, Ctrl-r cuts again; after :q! the reopened drive says what the journal
+// gave back, and :w writes the cut into labels.json.
 TEST(TmuxEndToEnd, ExcludeInsideAnOvertakeIsCutOutAndSaved) {
   if (test::run("command -v tmux").exit_code != 0) GTEST_SKIP() << "tmux is not installed";
   test::TempDir tmp;
@@ -273,7 +273,8 @@ TEST(TmuxEndToEnd, ExcludeInsideAnOvertakeIsCutOutAndSaved) {
   EXPECT_FALSE(fs::exists(tmp / "T2_01" / "labels.json"));
   Tmux t(tmp.path());
   ASSERT_TRUE(t.start(std::string(GAZEDROP_BIN) + " review T2_01"));
-  std::string s = t.wait_for("Frame 0 / 239");
+  std::string s = t.wait_for("recovered");
+  ASSERT_NE(s.find("T2_01: 1 edit recovered from labels.journal (:w saves them)"), std::string::npos) << s;
   t.keys(": w Enter");
   s = t.wait_for("saved 1 drive");
   ASSERT_NE(s.find("saved 1 drive"), std::string::npos) << s;
