@@ -294,7 +294,7 @@ std::vector<std::string> help_lines(const Keymap& keys) {
     lines.push_back(k + a.help);
   }
   lines.push_back("");
-  lines.push_back("A count repeats a motion: 25l. Mouse: click the timeline to seek, wheel steps.");
+  lines.push_back("Counts go with motions: 25l, 42G, 2], 3f. Mouse: click the timeline, wheel steps.");
   lines.push_back("Commands (Tab completes):");
   // The command table's items, as many to a line as fit the overlay's widest text (82 columns).
   constexpr std::size_t kWidth = 82;

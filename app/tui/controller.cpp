@@ -28,6 +28,7 @@ Controller::Controller(ReviewSession& session, ui::AppState& state, ui::Keymap k
   for (std::size_t i = 0; i < session_.drives().size(); ++i) state_.drives.push_back(session_.drive_state(i));
   state_.active = 0;
   state_.cursor = 0;
+  positions_.assign(state_.drives.size(), 0);
   load_current_frame();
   const auto& d = *state_.drive();
   if (!d.editable) set_message("read-only: " + d.read_only_reason, true);
@@ -54,14 +55,14 @@ void Controller::apply_config(const TuiConfig& config) {
   predictions_.set_mc_passes(config.mc_passes);
 }
 
-void Controller::jump_to_flagged(int direction) {
+void Controller::jump_to_flagged(int direction, long n) {
   const ui::DriveState& d = *state_.drive();
   auto rules = parse_flag_rules(state_.flag_rule);
   if (!rules) {
     set_message("flag rule '" + state_.flag_rule + "' is not valid", true);
     return;
   }
-  auto f = next_flagged(d, state_.cursor, direction, *rules);
+  auto f = nth_flagged(d, state_.cursor, direction, n, *rules);
   if (!f) {
     set_message("no frame flagged by " + state_.flag_rule + " yet" +
                 (predictions_.active() ? " (the MC job is still filling in)" : " (no model: no predictions)"));
@@ -70,6 +71,28 @@ void Controller::jump_to_flagged(int direction) {
   move_to(*f);
   set_message("flagged by " + state_.flag_rule + ": var " + fixed(flag_value(d, *f, FlagMetric::var), 4) + ", err " +
               fixed(flag_value(d, *f, FlagMetric::err), 3) + ", KL " + fixed(flag_value(d, *f, FlagMetric::kl), 2));
+}
+
+// `2]`: the second segment start after the cursor; as far as there are when fewer.
+void Controller::jump_to_segment(int direction, long n) {
+  const ui::DriveState& d = *state_.drive();
+  const long cur = state_.cursor;
+  std::vector<long> starts;
+  for (const auto& sg : d.segments)
+    if (direction > 0 ? sg.start > cur : sg.start < cur) starts.push_back(sg.start);
+  std::sort(starts.begin(), starts.end());
+  starts.erase(std::unique(starts.begin(), starts.end()), starts.end());
+  if (direction < 0) std::reverse(starts.begin(), starts.end());
+  if (starts.empty()) {
+    set_message(direction > 0 ? "no segment after this frame" : "no segment before this frame");
+    return;
+  }
+  const long k = std::min(n, static_cast<long>(starts.size()));
+  move_to(starts[static_cast<std::size_t>(k - 1)]);
+  if (k < n)
+    set_message("only " + std::to_string(k) + (k == 1 ? " segment " : " segments ") +
+                (direction > 0 ? "after" : "before") + " that frame: went to the " +
+                (direction > 0 ? "last" : "first"));
 }
 
 void Controller::commit_exclude() {
@@ -258,8 +281,12 @@ void Controller::save_all() {
 void Controller::switch_drive(int delta) {
   int n = static_cast<int>(state_.drives.size());
   if (n < 2) return;
-  state_.active = ((state_.active + delta) % n + n) % n;
-  state_.cursor = 0;
+  // Each drive keeps its cursor: Tab there and back returns to the frame it was on.
+  positions_.resize(static_cast<std::size_t>(n), 0);
+  positions_[static_cast<std::size_t>(state_.active)] = state_.cursor;
+  state_.active = static_cast<int>(((state_.active + delta) % n + n) % n);
+  state_.cursor =
+      std::clamp(positions_[static_cast<std::size_t>(state_.active)], 0L, std::max(0L, state_.drive()->frames - 1));
   state_.pending_mark.reset();
   state_.playing = false;
   load_current_frame();
@@ -268,11 +295,11 @@ void Controller::switch_drive(int delta) {
   set_message(d.name + (d.editable ? "" : " (read-only: " + d.read_only_reason + ")"), !d.editable);
 }
 
-bool Controller::on_action(Action a, long count) {
+bool Controller::on_action(Action a, std::optional<long> count) {
   ui::DriveState* d = state_.drive();
   if (!d) return a != Action::quit;
   const long n = d->frames;
-  const long step = std::max(1L, count);
+  const long step = std::max(1L, count.value_or(1));
   const long second = std::max(1L, static_cast<long>(std::lround(d->fps)));
   const long cur = state_.cursor;
   auto seg_here = [&]() { return segment_at(d->segments, cur); };
@@ -296,11 +323,16 @@ bool Controller::on_action(Action a, long count) {
       move_to(cur + second * step);
       break;
     case Action::first_frame:
-      move_to(0);
+    case Action::last_frame: {
+      // With a count, `42G` (or `42g`) goes to frame 42.
+      const long target = count ? *count : a == Action::first_frame ? 0 : n - 1;
+      move_to(target);
+      if (target >= n)
+        set_message(
+            "frame " + std::to_string(target) + " is outside 0.." + std::to_string(n - 1) + "; went to the nearest",
+            true);
       break;
-    case Action::last_frame:
-      move_to(n - 1);
-      break;
+    }
     case Action::play_pause:
       state_.playing = !state_.playing;
       play_clock_ = -1;
@@ -315,18 +347,11 @@ bool Controller::on_action(Action a, long count) {
       set_message("speed x" + fixed(state_.play_speed, 2));
       break;
     case Action::prev_segment:
-    case Action::next_segment: {
-      std::optional<long> target;
-      for (const auto& sg : d->segments) {
-        if (a == Action::next_segment && sg.start > cur && (!target || sg.start < *target)) target = sg.start;
-        if (a == Action::prev_segment && sg.start < cur && (!target || sg.start > *target)) target = sg.start;
-      }
-      if (target)
-        move_to(*target);
-      else
-        set_message(a == Action::next_segment ? "no segment after this frame" : "no segment before this frame");
+      jump_to_segment(-1, step);
       break;
-    }
+    case Action::next_segment:
+      jump_to_segment(+1, step);
+      break;
     case Action::mark_start:
       state_.pending_mark = cur;
       set_message("pending start at frame " + std::to_string(cur) +
@@ -414,22 +439,22 @@ bool Controller::on_action(Action a, long count) {
       start_export(true);
       break;
     case Action::flag_next:
-      jump_to_flagged(+1);
+      jump_to_flagged(+1, step);
       break;
     case Action::flag_prev:
-      jump_to_flagged(-1);
+      jump_to_flagged(-1, step);
       break;
     case Action::next_drive:
-      switch_drive(+1);
+    case Action::prev_drive: {
+      const long drives = std::max(1L, static_cast<long>(state_.drives.size()));
+      switch_drive(static_cast<int>((a == Action::next_drive ? 1 : -1) * (step % drives)));
       break;
-    case Action::prev_drive:
-      switch_drive(-1);
-      break;
+    }
     case Action::zoom_in:
-      state_.zoom = std::min(state_.zoom + 1, 16);
+      state_.zoom = static_cast<int>(std::min<long>(state_.zoom + step, 16));
       break;
     case Action::zoom_out:
-      state_.zoom = std::max(state_.zoom - 1, 0);
+      state_.zoom = static_cast<int>(std::max<long>(state_.zoom - step, 0));
       break;
     case Action::command:
       state_.mode = ui::Mode::command;
@@ -479,7 +504,8 @@ bool Controller::on_key(int key) {
     set_message("");
     return true;
   }
-  long count = state_.count.empty() ? 1 : std::stol(state_.count);
+  std::optional<long> count;
+  if (!state_.count.empty()) count = std::stol(state_.count);
   state_.count.clear();
   auto a = keymap_.lookup(key);
   if (!a) {

@@ -36,7 +36,8 @@ class Controller {
 
   // One key from the terminal (ncurses key code or character). Returns false to quit.
   bool on_key(int key);
-  bool on_action(ui::Action action, long count = 1);
+  // `count` is the typed count prefix (`42G`, `3f`), nullopt when none was typed.
+  bool on_action(ui::Action action, std::optional<long> count = std::nullopt);
   void on_mouse(const MouseEvent& e, int screen_w, int screen_h);
   // Advances playback to `now` (seconds on a steady clock); returns true when the frame changed.
   bool on_tick(double now);
@@ -90,7 +91,8 @@ class Controller {
   void switch_drive(int delta);
   DriveSession& session_drive();
   void sync_labels();
-  void jump_to_flagged(int direction);
+  void jump_to_flagged(int direction, long n);
+  void jump_to_segment(int direction, long n);
   void commit_exclude();
   void split_segment();
   void show_worst(std::size_t n);
@@ -108,6 +110,7 @@ class Controller {
   double play_clock_ = -1;  // steady time of the last playback step
   FrameGazeStatsCalculator gaze_stats_;
   std::vector<long> stats_next_;   // per drive: the next frame fill_gaze_stats computes
+  std::vector<long> positions_;    // per drive: the cursor it had when Tab left it
   double last_input_ = -1e9;       // steady seconds of the last key or click
   double last_lock_check_ = -1e9;  // steady seconds of the last retry of the read-only drives' locks
   PredictionState predictions_;

@@ -99,13 +99,29 @@ bool flagged(const ui::DriveState& d, long f, const std::vector<FlagRule>& resol
 
 std::optional<long> next_flagged(const ui::DriveState& d, long from, int direction,
                                  const std::vector<FlagRule>& rules) {
-  if (d.frames <= 0) return std::nullopt;
-  std::vector<FlagRule> r = resolve(rules, d);
-  for (long k = 1; k <= d.frames; ++k) {
-    long f = ((from + direction * k) % d.frames + d.frames) % d.frames;
-    if (flagged(d, f, r)) return f;
+  return nth_flagged(d, from, direction, 1, rules);
+}
+
+std::optional<long> nth_flagged(const ui::DriveState& d, long from, int direction, long n,
+                                const std::vector<FlagRule>& rules) {
+  if (d.frames <= 0 || n < 1) return std::nullopt;
+  const std::vector<FlagRule> r = resolve(rules, d);
+  std::vector<long> hits;
+  for (long f = 0; f < d.frames; ++f)
+    if (flagged(d, f, r)) hits.push_back(f);
+  if (hits.empty()) return std::nullopt;
+  const long m = static_cast<long>(hits.size());
+  // The first hit after `from` in the direction (wrapping), then n - 1 hits further on.
+  long first;
+  if (direction > 0) {
+    first = static_cast<long>(std::upper_bound(hits.begin(), hits.end(), from) - hits.begin()) % m;
+  } else {
+    const long below = static_cast<long>(std::lower_bound(hits.begin(), hits.end(), from) - hits.begin());
+    first = below == 0 ? m - 1 : below - 1;
   }
-  return std::nullopt;
+  const long steps = (n - 1) % m;
+  const long i = direction > 0 ? (first + steps) % m : ((first - steps) % m + m) % m;
+  return hits[static_cast<std::size_t>(i)];
 }
 
 std::vector<long> worst_frames(const ui::DriveState& d, std::size_t n) {

@@ -31,6 +31,10 @@ std::vector<FlagRule> resolve(const std::vector<FlagRule>& rules, const ui::Driv
 bool flagged(const ui::DriveState& d, long frame, const std::vector<FlagRule>& resolved);
 // The next (direction +1) or previous (-1) flagged frame after `from`, wrapping around; nullopt when none.
 std::optional<long> next_flagged(const ui::DriveState& d, long from, int direction, const std::vector<FlagRule>& rules);
+// The n-th (n >= 1) such frame: `3f` is the third flagged frame after the cursor, wrapping around
+// as often as n needs.
+std::optional<long> nth_flagged(const ui::DriveState& d, long from, int direction, long n,
+                                const std::vector<FlagRule>& rules);
 // The N frames with the highest MC variance (known values only), highest first.
 std::vector<long> worst_frames(const ui::DriveState& d, std::size_t n);
 

@@ -223,6 +223,48 @@ TEST_F(ControllerTest, JournalReplayedAtOpenIsAnnounced) {
   EXPECT_EQ(session->recovery_message(), "");
 }
 
+TEST_F(ControllerTest, CountsOnEveryMotion) {
+  keys("25G");
+  EXPECT_EQ(state.cursor, 25);  // frame 25, not the last
+  keys("1G");
+  EXPECT_EQ(state.cursor, 1);
+  keys("G");
+  EXPECT_EQ(state.cursor, 39);
+  keys("7g");
+  EXPECT_EQ(state.cursor, 7);
+  keys("g");
+  EXPECT_EQ(state.cursor, 0);
+  keys("99G");
+  EXPECT_EQ(state.cursor, 39);
+  EXPECT_TRUE(state.message_is_error);
+  // Segments starting at 10 (the button's), 25 and 30.
+  keys("25Gi26Go30Gi31GXg");
+  ASSERT_EQ(state.drive()->segments.size(), 3u);
+  keys("2]");
+  EXPECT_EQ(state.cursor, 25);
+  keys("g3]");
+  EXPECT_EQ(state.cursor, 30);
+  keys("g9]");  // only three: the last of them
+  EXPECT_EQ(state.cursor, 30);
+  EXPECT_NE(state.message.find("only 3 segments after"), std::string::npos) << state.message;
+  keys("G2[");
+  EXPECT_EQ(state.cursor, 25);
+  keys("]");
+  EXPECT_EQ(state.cursor, 30);
+  // Flagged frames 5, 21 and 33.
+  for (long f = 0; f < 40; ++f)
+    state.drive()->results[static_cast<std::size_t>(f)].mc_var = f == 5 || f == 21 || f == 33 ? 3.f : 0.1f;
+  keys(":set flag=var>1\ng");
+  keys("3f");
+  EXPECT_EQ(state.cursor, 33);
+  keys("2F");
+  EXPECT_EQ(state.cursor, 5);
+  keys("4f");  // 21, 33, then around: 5, 21
+  EXPECT_EQ(state.cursor, 21);
+  keys("f");
+  EXPECT_EQ(state.cursor, 33);
+}
+
 TEST_F(ControllerTest, EditsAreInTheJournalBeforeSaving) {
   keys("30li2lo");
   ctl.reset();
@@ -284,8 +326,22 @@ TEST_F(ControllerTest, SeveralDrivesTabAndSaveAll) {
   EXPECT_EQ(state.drive()->name, "T1_02");  // sorted by folder name
   keys("12lx\t");
   EXPECT_EQ(state.drive()->name, "T3_01");
+  EXPECT_EQ(state.cursor, 0);
   keys("i3lo:w\n");
   EXPECT_NE(state.message.find("saved 2 drives"), std::string::npos) << state.message;
+  // Each drive keeps its position.
+  ctl->on_key('\t');
+  EXPECT_EQ(state.drive()->name, "T1_02");
+  EXPECT_EQ(state.cursor, 12);
+  keys("5l");
+  ctl->on_key(KEY_BTAB);
+  EXPECT_EQ(state.drive()->name, "T3_01");
+  EXPECT_EQ(state.cursor, 3);
+  keys("2\t");  // a count of two drives: around to this one
+  EXPECT_EQ(state.drive()->name, "T3_01");
+  EXPECT_EQ(state.cursor, 3);
+  ctl->on_key('\t');
+  EXPECT_EQ(state.cursor, 17);
   EXPECT_TRUE(fs::exists(tmp / "ds" / "T3_01" / "labels.json"));
   EXPECT_NE(screen().find("Drives (2)"), std::string::npos);
 }

@@ -285,6 +285,40 @@ TEST(TmuxEndToEnd, ExcludeInsideAnOvertakeIsCutOutAndSaved) {
   EXPECT_EQ(labels["segments"], want) << labels.dump();
 }
 
+// Counts on motions and each drive's own position, on two drives (no dataset: no model, no MC
+// job). T1_01's segments start at 28 and 211.
+TEST(TmuxEndToEnd, CountsOnMotionsAndEachDriveKeepsItsFrame) {
+  if (test::run("command -v tmux").exit_code != 0) GTEST_SKIP() << "tmux is not installed";
+  test::TempDir tmp;
+  for (const char* d : {"T1_01", "T2_01"}) {
+    fs::copy(fs::path(GAZEDROP_SOURCE_DIR) / "sample_data" / d, tmp / d, fs::copy_options::recursive);
+    fs::remove_all(tmp / d / ".gazedrop");
+  }
+  Tmux t(tmp.path());
+  ASSERT_TRUE(t.start(std::string(GAZEDROP_BIN) + " review T1_01 T2_01"));
+  std::string s = t.wait_for("Frame 0 / 239");
+  ASSERT_NE(s.find("gazedrop  T1_01"), std::string::npos) << s;
+  t.keys("4 2 G");
+  s = t.wait_for("Frame 42 / 239");
+  ASSERT_NE(s.find("Frame 42 / 239"), std::string::npos) << "42G did not go to frame 42:\n" << s;
+  t.keys("g 2 ]");
+  s = t.wait_for("Frame 211 / 239");
+  ASSERT_NE(s.find("Frame 211 / 239"), std::string::npos) << "2] did not go to the second segment:\n" << s;
+  t.keys("4 2 G Tab");
+  s = t.wait_for("gazedrop  T2_01");
+  ASSERT_NE(s.find("Frame 0 / 239"), std::string::npos) << s;
+  t.keys("1 0 0 G");
+  s = t.wait_for("Frame 100 / 239");
+  ASSERT_NE(s.find("Frame 100 / 239"), std::string::npos) << s;
+  t.keys("Tab");
+  s = t.wait_for("gazedrop  T1_01");
+  EXPECT_NE(s.find("Frame 42 / 239"), std::string::npos) << "T1_01 did not keep its frame:\n" << s;
+  t.keys("BTab");
+  s = t.wait_for("gazedrop  T2_01");
+  EXPECT_NE(s.find("Frame 100 / 239"), std::string::npos) << "T2_01 did not keep its frame:\n" << s;
+  t.keys("q");
+}
+
 TEST(TmuxEndToEnd, TinyTerminalSaysSoAndQuits) {
   if (test::run("command -v tmux").exit_code != 0) GTEST_SKIP() << "tmux is not installed";
   test::TempDir tmp;
