@@ -14,6 +14,7 @@
 
 #include "core/labels/label_store.hpp"
 #include "tests/support/temp_dir.hpp"
+#include "tests/support/time_scale.hpp"
 
 using namespace gd;
 namespace fs = std::filesystem;
@@ -106,7 +107,10 @@ TEST(LabelKill, EveryReopenYieldsExactlyTheAcknowledgedEdits) {
       child_main(dir.path(), seed, fds[1]);
     }
     ::close(fds[1]);
-    std::this_thread::sleep_for(std::chrono::microseconds(200 + timing() % 15000));
+    // A random moment within the first 15 ms of the child's life, in Release time: the child runs
+    // several times slower in the sanitizer build, so the moment scales with it.
+    const double delay_us = test::budget(200.0 + static_cast<double>(timing() % 15000));
+    std::this_thread::sleep_for(std::chrono::microseconds(static_cast<long>(delay_us)));
     ::kill(child, SIGKILL);
     int status = 0;
     ::waitpid(child, &status, 0);
