@@ -2,6 +2,7 @@
 // empty cell = not available) and the segments as Pupil-style annotations
 // (index,timestamp,label,duration: first frame, its time in s, the kind, the length in s).
 #pragma once
+#include <cmath>
 #include <string>
 #include <vector>
 
