@@ -95,12 +95,16 @@ void Controller::jump_to_segment(int direction, long n) {
                 (direction > 0 ? "last" : "first"));
 }
 
+std::pair<long, long> Controller::pending_range() const {
+  return {std::min(*state_.pending_mark, state_.cursor), std::max(*state_.pending_mark, state_.cursor) + 1};
+}
+
 void Controller::commit_exclude() {
   if (!state_.pending_mark) {
     set_message("no pending start: press i at the first frame to exclude", true);
     return;
   }
-  const long a0 = std::min(*state_.pending_mark, state_.cursor), b0 = std::max(*state_.pending_mark, state_.cursor) + 1;
+  const auto [a0, b0] = pending_range();
   std::optional<Segment> under;  // the first overtake the range cuts, for the message
   for (const auto& sg : state_.drive()->segments)
     if (!under && sg.kind == SegmentKind::overtake && sg.start < b0 && a0 < sg.end) under = sg;
@@ -368,7 +372,7 @@ bool Controller::on_action(Action a, std::optional<long> count) {
         set_message("no pending start: press i at the first frame of the overtake", true);
         break;
       }
-      long a0 = std::min(*state_.pending_mark, cur), b0 = std::max(*state_.pending_mark, cur) + 1;
+      const auto [a0, b0] = pending_range();
       if (apply_edit(LabelEdit::add({SegmentKind::overtake, a0, b0}),
                      "overtake " + std::to_string(a0) + "-" + std::to_string(b0 - 1) + " added"))
         state_.pending_mark.reset();

@@ -11,6 +11,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 
 #include "app/tui/config.hpp"
 #include "app/tui/export_task.hpp"
@@ -93,6 +94,8 @@ class Controller {
   void sync_labels();
   void jump_to_flagged(int direction, long n);
   void jump_to_segment(int direction, long n);
+  // Frames [first, end) from the pending start (`i`) to the cursor, in either order; needs the mark.
+  std::pair<long, long> pending_range() const;
   void commit_exclude();
   void split_segment();
   void show_worst(std::size_t n);

@@ -21,7 +21,10 @@ namespace {
 
 class Tmux {
  public:
-  explicit Tmux(const fs::path& cwd) : socket_("gdtest-" + std::to_string(::getpid())), cwd_(cwd) {}
+  // A socket of its own per instance: a test that quits and reopens gazedrop starts a second server
+  // while the first one's kill-server may still be shutting it down on the same socket.
+  explicit Tmux(const fs::path& cwd)
+      : socket_("gdtest-" + std::to_string(::getpid()) + "-" + std::to_string(next_id_++)), cwd_(cwd) {}
   ~Tmux() { test::run(base() + " kill-server"); }
   std::string base() const { return "tmux -L " + socket_; }
   bool start(const std::string& command) {
@@ -44,6 +47,7 @@ class Tmux {
   }
 
  private:
+  static inline int next_id_ = 0;
   std::string socket_;
   fs::path cwd_;
 };
