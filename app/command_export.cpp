@@ -1,5 +1,5 @@
 // `gazedrop export DRIVE [--frames A-B | --segments overtake] [--what overlay,timeline,video,csv]
-// [--model M] [--gaze-model G] [--scale S] --out DIR [--force]`: PNG overlays, timeline plots, MJPG
+// [--model M] [--compare MODEL_B] [--gaze-model G] [--scale S] --out DIR [--force]`: PNG overlays, timeline plots, MJPG
 // videos and CSV tables of a drive, as a reviewer puts them in a report. Never writes into the drive.
 #include <iostream>
 #include <sstream>
@@ -20,7 +20,7 @@ namespace fs = std::filesystem;
 namespace {
 
 struct ExportArgs {
-  std::string drive, frames, segments, what, model, gaze_model, out;
+  std::string drive, frames, segments, what, model, compare, gaze_model, out;
   int scale = 3, mc = 50;
   bool force = false, no_model = false, json = false;
 };
@@ -104,27 +104,36 @@ int run_export_command(const ExportArgs& a) {
   std::unique_ptr<EstimatedGazeSource> estimated = open_estimated_gaze(drive, gaze_model);
   ctx.estimated = estimated.get();
   ctx.predictions.assign(static_cast<std::size_t>(drive.frame_count()), FramePrediction{});
-  if (model) {
+  std::vector<long> frames;
+  for (const auto& r : plan.ranges)
+    for (long f = r.first; f <= r.last; ++f) frames.push_back(f);
+  // A model's predictions of the plan's frames (through the drive's prediction cache).
+  auto predict = [&](const fs::path& m) {
     PredictionSettings ps;
     ps.mc_passes = a.mc;
     // The estimated variant drives with the same estimated maps the overlay shows.
-    std::unique_ptr<Predictor> predictor =
-        load_predictor(*model, ps, &problems, estimated_map_fn(std::nullopt, gaze_model));
-    std::string identity = model_identity(*model);
+    std::unique_ptr<Predictor> predictor = load_predictor(m, ps, &problems, estimated_map_fn(std::nullopt, gaze_model));
+    std::string identity = model_identity(m);
     if (predictor->gaze_variant() == nn::DropoutVariant::estimated)
       identity += "+gaze-" + estimated_gaze_identity(drive, gaze_model);
-    ctx.model_name = model->filename().string();
-    std::vector<long> frames;
-    for (const auto& r : plan.ranges)
-      for (long f = r.first; f <= r.last; ++f) frames.push_back(f);
-    std::cerr << "gazedrop export: predicting " << frames.size() << " frames with " << ctx.model_name
+    std::cerr << "gazedrop export: predicting " << frames.size() << " frames with " << m.filename().string()
               << " (MC T=" << a.mc << ")\n";
-    ctx.predictions =
-        drive_predictions(drive, ctx.segments, *predictor, {identity, labels.hash()}, frames, false, problems);
+    return drive_predictions(drive, ctx.segments, *predictor, {identity, labels.hash()}, frames, false, problems);
+  };
+  if (!a.compare.empty() && !model)
+    throw InputError("", 0, "--compare", "needs a model A to compare with: give --model (the dataset names none)");
+  if (model) {
+    ctx.model_name = model->filename().string();
+    ctx.predictions = predict(*model);
   } else {
     std::cerr << "gazedrop export: no model ("
               << (a.no_model ? "--no-model" : "the dataset names none and --model is not given")
               << "): predictions are n/a\n";
+  }
+  if (!a.compare.empty()) {
+    ctx.compare_name = fs::path(a.compare).filename().string();
+    if (ctx.compare_name == ctx.model_name) ctx.compare_name = a.compare;  // two files of one name: tell them apart
+    ctx.compare_predictions = predict(a.compare);
   }
   if (!problems.empty()) print_problems(problems);
   Progress progress("exporting", 1);
@@ -159,6 +168,10 @@ void add_export_command(CLI::App& app, CommandTable& table) {
                   "timeline,csv for the whole drive)");
   sub->add_option("--model", a->model, "Driving model for the predictions (default: the dataset's model)");
   sub->add_flag("--no-model", a->no_model, "Export without predictions even when the dataset names a model");
+  sub->add_option("--compare", a->compare,
+                  "A second model (B) drawn beside the first (A): both predictions and MC bands, named in the legend")
+      ->check(CLI::ExistingFile)
+      ->excludes("--no-model");
   sub->add_option("--gaze-model", a->gaze_model, "Gaze model for estimated gaze (default: the dataset's)");
   sub->add_option("--scale", a->scale, "Overlay upscaling of the frame (default 3)")->check(CLI::Range(1, 8));
   sub->add_option("--mc", a->mc, "MC dropout passes for the uncertainty band (default 50; 0 = none)")

@@ -9,41 +9,41 @@
 
 namespace gd::ui {
 
-#define GAZEDROP_ACTIONS(A)                                                    \
-  A(step_back, "previous frame")                                               \
-  A(step_forward, "next frame")                                                \
-  A(back_10, "10 frames back")                                                 \
-  A(forward_10, "10 frames forward")                                           \
-  A(back_second, "1 s back")                                                   \
-  A(forward_second, "1 s forward")                                             \
-  A(first_frame, "first frame")                                                \
-  A(last_frame, "last frame")                                                  \
-  A(play_pause, "play / pause at the drive's fps")                             \
-  A(speed_up, "play faster")                                                   \
-  A(slow_down, "play slower")                                                  \
-  A(prev_segment, "previous segment")                                          \
-  A(next_segment, "next segment")                                              \
-  A(flag_next, "next flagged frame (:set flag=var>p95, err>0.5, kl>1.5)")      \
-  A(flag_prev, "previous flagged frame")                                       \
-  A(mark_start, "pending segment start at the cursor")                         \
-  A(commit_overtake, "overtake segment from the pending start to the cursor")  \
-  A(commit_exclude, "exclude from the pending start, cut out of overtakes")    \
-  A(split_segment, "split the segment under the cursor at the cursor")         \
-  A(move_start, "move the start of the segment under the cursor here")         \
-  A(move_end, "move the end of the segment under the cursor here")             \
-  A(delete_segment, "delete the segment under the cursor")                     \
-  A(toggle_kind, "toggle the segment's kind (overtake / exclude)")             \
-  A(undo, "undo")                                                              \
-  A(redo, "redo")                                                              \
-  A(export_frame, "export the frame's overlay PNG")                            \
-  A(export_segment, "export the segment's overlays and timeline")              \
-  A(next_drive, "next drive")                                                  \
-  A(prev_drive, "previous drive")                                              \
-  A(zoom_in, "zoom the timeline in")                                           \
-  A(zoom_out, "zoom the timeline out")                                         \
-  A(command, "command line (:w, :123, :t 12.5, :set, :worst N, :retrain, :q)") \
-  A(help, "this help")                                                         \
-  A(quit, "quit (asks when edits are unsaved)")                                \
+#define GAZEDROP_ACTIONS(A)                                                         \
+  A(step_back, "previous frame")                                                    \
+  A(step_forward, "next frame")                                                     \
+  A(back_10, "10 frames back")                                                      \
+  A(forward_10, "10 frames forward")                                                \
+  A(back_second, "1 s back")                                                        \
+  A(forward_second, "1 s forward")                                                  \
+  A(first_frame, "first frame")                                                     \
+  A(last_frame, "last frame")                                                       \
+  A(play_pause, "play / pause at the drive's fps")                                  \
+  A(speed_up, "play faster")                                                        \
+  A(slow_down, "play slower")                                                       \
+  A(prev_segment, "previous segment")                                               \
+  A(next_segment, "next segment")                                                   \
+  A(flag_next, "next flagged frame (:set flag=var>p95, err>0.5, kl>1.5, diff>p95)") \
+  A(flag_prev, "previous flagged frame")                                            \
+  A(mark_start, "pending segment start at the cursor")                              \
+  A(commit_overtake, "overtake segment from the pending start to the cursor")       \
+  A(commit_exclude, "exclude from the pending start, cut out of overtakes")         \
+  A(split_segment, "split the segment under the cursor at the cursor")              \
+  A(move_start, "move the start of the segment under the cursor here")              \
+  A(move_end, "move the end of the segment under the cursor here")                  \
+  A(delete_segment, "delete the segment under the cursor")                          \
+  A(toggle_kind, "toggle the segment's kind (overtake / exclude)")                  \
+  A(undo, "undo")                                                                   \
+  A(redo, "redo")                                                                   \
+  A(export_frame, "export the frame's overlay PNG")                                 \
+  A(export_segment, "export the segment's overlays and timeline")                   \
+  A(next_drive, "next drive")                                                       \
+  A(prev_drive, "previous drive")                                                   \
+  A(zoom_in, "zoom the timeline in")                                                \
+  A(zoom_out, "zoom the timeline out")                                              \
+  A(command, "command line (:w, :123, :set, :worst N, :compare, :retrain, :q)")     \
+  A(help, "this help")                                                              \
+  A(quit, "quit (asks when edits are unsaved)")                                     \
   A(redraw, "redraw the screen")
 
 enum class Action {

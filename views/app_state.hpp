@@ -14,7 +14,17 @@ namespace gd::ui {
 
 constexpr float kUnknown = NAN;
 
-// Per-frame results from the predictor and the gaze statistics; NaN where not (yet) known.
+// One model's results for a frame; NaN where not (yet) known.
+struct ModelResult {
+  float predicted = kUnknown;  // deterministic prediction, deg
+  int network = -1;            // 0 follow, 1 overtake, -1 unknown
+  float mc_mean = kUnknown, mc_var = kUnknown;
+  int mc_T = 0;
+  float drop_rate = kUnknown;
+};
+
+// Per-frame results from the predictor (model A, and model B when one is compared) and the gaze
+// statistics; NaN where not (yet) known.
 struct FrameResult {
   float predicted = kUnknown;                   // deterministic prediction, deg
   int network = -1;                             // 0 follow, 1 overtake, -1 unknown
@@ -22,8 +32,11 @@ struct FrameResult {
   int mc_T = 0;
   float drop_rate = kUnknown;
   float kl_est = kUnknown, cc_est = kUnknown, kl_blob = kUnknown, cc_blob = kUnknown;
+  ModelResult b;  // the compared model B (`review --compare`, `:compare`); unknown without one
 
-  // Back to "not computed" for the driving model's fields; the gaze statistics stay.
+  // A - B of the deterministic predictions, deg (NaN unless both are known).
+  float diff() const { return predicted - b.predicted; }
+  // Back to "not computed" for model A's fields; B's and the gaze statistics stay.
   void clear_prediction() {
     predicted = mc_mean = mc_var = drop_rate = kUnknown;
     network = -1;
@@ -56,7 +69,8 @@ struct FrameContent {
   cv::Mat real_gaze, estimated_gaze;  // CV_32F maps summing to 1, any size; empty = none
   std::vector<GazePoint> trail;       // the window's samples, oldest first
   double t = 0;
-  bool mc_computing = false;  // the current frame's MC passes are running
+  bool mc_computing = false;    // the current frame's MC passes are running (model A)
+  bool mc_b_computing = false;  // the same for model B
 };
 
 struct JobStatus {
@@ -78,11 +92,15 @@ struct RetrainView {
   std::vector<float> losses, maes;  // per finished epoch (both networks, in order)
   double before_seen = NAN, before_unseen = NAN, after_seen = NAN, after_unseen = NAN;
   std::string message;
+  // The retrained model runs as A beside the old one as B until `:model accept` or `:model reject`.
+  bool awaiting_decision = false;
 };
 
 // A list to pick a frame from (:worst N).
 struct FrameList {
   std::string title;
+  std::string rank;      // what :worst ranks by ("var", "err", "diff"); the list is refreshed while MC fills
+  std::size_t size = 0;  // the N asked for
   std::vector<long> frames;
   std::vector<std::string> lines;
   int selected = 0;
@@ -92,6 +110,7 @@ enum class Mode { normal, command, help, confirm_quit, list };
 
 struct AppState {
   std::vector<DriveState> drives;
+  std::string compare_model;  // model B's file name; "" when no model is compared
   int active = 0;
   long cursor = 0;
   std::optional<long> pending_mark;

@@ -20,11 +20,14 @@ enum class CommandArgs { none, optional, required };
   C(force_quit, "q!", "", none, "", "quit without saving (edits stay in the journal)") \
   C(go_to_frame, "", "", required, "123", "go to frame 123")                           \
   C(go_to_time, "t", "", required, "12.5", "go to 12.5 s")                             \
-  C(worst, "worst", "", optional, "N", "the N most uncertain frames")                  \
+  C(worst, "worst", "", optional, "[N] [var|err|diff]", "the N worst frames")          \
   C(split, "split", "", none, "", "split the segment at the cursor")                   \
   C(set, "set", "", required, "NAME=VALUE", "")                                        \
   C(retrain, "retrain", "", optional, "[epochs=N]", "")                                \
   C(cancel, "cancel", "", none, "", "")                                                \
+  C(compare, "compare", "", required, "MODEL|off", "model B beside A")                 \
+  C(model_accept, "model accept", "", none, "", "")                                    \
+  C(model_reject, "model reject", "", none, "", "")                                    \
   C(model_revert, "model revert", "", none, "", "")                                    \
   C(help, "help", "h", none, "", "this help")
 

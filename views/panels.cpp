@@ -58,8 +58,54 @@ void draw_title_bar(Canvas& c, Rect r, const AppState& s) {
   }
   c.text(r.x, r.y, t, bar, r.w);
   std::string right = d && !d->model_name.empty() ? "model " + d->model_name + " " : "no model ";
+  if (d && !s.compare_model.empty()) right = "A " + d->model_name + "  B " + s.compare_model + " ";
   c.text(r.x + std::max(0, r.w - display_width(right)), r.y, right, bar);
 }
+
+namespace {
+
+// Model A's and B's numbers side by side: "label  A-value  B-value".
+void pair_row(Rows& rows, const std::string& label, const std::string& a, const std::string& b, Style sa, Style sb) {
+  if (rows.done()) return;
+  Canvas& c = rows.c;
+  const Rect& r = rows.r;
+  auto muted = [](const std::string& v) { return v == "n/a" || v == "..."; };
+  c.text(r.x + 1, rows.y, label, kLabel, 13);
+  c.text(r.x + 15, rows.y, a, muted(a) ? kLabel : sa, 8);
+  c.text(r.x + 24, rows.y, b, muted(b) ? kLabel : sb, std::max(0, r.w - 24));
+  ++rows.y;
+}
+
+// The steering and MC rows of a comparison: A (the current model) and B, their difference.
+void draw_compare_rows(Canvas& c, Rows& rows, const AppState& s, const FrameResult& res, float human) {
+  const Rect& r = rows.r;
+  const Style a{palette::vermillion, -1}, b{palette::blue, -1};
+  rows.head("Steering [deg]");
+  if (!rows.done()) {
+    c.text(r.x + 15, rows.y, "A", {palette::vermillion, -1, true});
+    c.text(r.x + 24, rows.y, "B", {palette::blue, -1, true});
+    c.text(r.x + 1, rows.y, "human " + signed_num(human, 2), {palette::sky_blue, -1}, 13);
+    ++rows.y;
+  }
+  pair_row(rows, "predicted", signed_num(res.predicted, 2), signed_num(res.b.predicted, 2), a, b);
+  pair_row(rows, "network", std::isnan(res.predicted) ? "n/a" : network_name(res.network),
+           std::isnan(res.b.predicted) ? "n/a" : network_name(res.b.network), kValue, kValue);
+  pair_row(rows, "error", std::isnan(res.predicted) ? "n/a" : fixed(std::abs(res.predicted - human), 2),
+           std::isnan(res.b.predicted) ? "n/a" : fixed(std::abs(res.b.predicted - human), 2), kValue, kValue);
+  rows.row("A - B", signed_num(res.diff(), 2), {palette::yellow, -1});
+  const int T = res.mc_T > 0 ? res.mc_T : res.b.mc_T;
+  rows.head("MC dropout" + (T > 0 ? " (T=" + std::to_string(T) + ")" : std::string()));
+  auto mc = [](float v, bool computing, int decimals, bool sign) {
+    return computing && std::isnan(v) ? std::string("...") : sign ? signed_num(v, decimals) : num(v, decimals);
+  };
+  const bool ca = s.frame.mc_computing, cb = s.frame.mc_b_computing;
+  pair_row(rows, "mean", mc(res.mc_mean, ca, 2, true), mc(res.b.mc_mean, cb, 2, true), kValue, kValue);
+  pair_row(rows, c.unicode() ? "var [deg²]" : "var [deg^2]", mc(res.mc_var, ca, 3, false),
+           mc(res.b.mc_var, cb, 3, false), a, b);
+  pair_row(rows, "drop rate", num(res.drop_rate, 2), num(res.b.drop_rate, 2), kValue, kValue);
+}
+
+}  // namespace
 
 void draw_stats_panel(Canvas& c, Rect r, const AppState& s) {
   const DriveState* d = s.drive();
@@ -69,27 +115,32 @@ void draw_stats_panel(Canvas& c, Rect r, const AppState& s) {
   FrameResult res = d->results.empty() ? FrameResult{} : d->results[static_cast<std::size_t>(f)];
   double t = d->t.empty() ? 0.0 : d->t[static_cast<std::size_t>(f)];
   rows.head("Frame " + std::to_string(f) + " / " + std::to_string(d->frames - 1) + "   t " + fixed(t, 2) + " s");
-  rows.blank();
-  rows.head("Steering [deg]");
   float human = d->steering[static_cast<std::size_t>(f)];
-  rows.row("human", signed_num(human, 2), {palette::sky_blue, -1});
-  rows.row("predicted", signed_num(res.predicted, 2), {palette::vermillion, -1},
-           std::isnan(res.predicted) ? "" : std::string("(") + network_name(res.network) + " net)");
-  rows.row("error", std::isnan(res.predicted) ? "n/a" : fixed(std::abs(res.predicted - human), 2));
-  rows.blank();
-  std::string mc_head = "MC dropout" + (res.mc_T > 0 ? " (T=" + std::to_string(res.mc_T) + ")" : std::string());
-  rows.head(mc_head);
-  if (s.frame.mc_computing && std::isnan(res.mc_var)) {
-    rows.row("mean", "computing...", kLabel);
-    rows.row("variance", "computing...", kLabel);
+  const bool compared = !s.compare_model.empty();
+  if (compared) {
+    draw_compare_rows(c, rows, s, res, human);
   } else {
-    rows.row("mean", signed_num(res.mc_mean, 2));
-    rows.row("variance", num(res.mc_var, 3), {palette::blue, -1},
-             std::isnan(res.mc_var) ? ""
-             : c.unicode()          ? "deg²"
-                                    : "deg^2");
+    rows.blank();
+    rows.head("Steering [deg]");
+    rows.row("human", signed_num(human, 2), {palette::sky_blue, -1});
+    rows.row("predicted", signed_num(res.predicted, 2), {palette::vermillion, -1},
+             std::isnan(res.predicted) ? "" : std::string("(") + network_name(res.network) + " net)");
+    rows.row("error", std::isnan(res.predicted) ? "n/a" : fixed(std::abs(res.predicted - human), 2));
+    rows.blank();
+    std::string mc_head = "MC dropout" + (res.mc_T > 0 ? " (T=" + std::to_string(res.mc_T) + ")" : std::string());
+    rows.head(mc_head);
+    if (s.frame.mc_computing && std::isnan(res.mc_var)) {
+      rows.row("mean", "computing...", kLabel);
+      rows.row("variance", "computing...", kLabel);
+    } else {
+      rows.row("mean", signed_num(res.mc_mean, 2));
+      rows.row("variance", num(res.mc_var, 3), {palette::blue, -1},
+               std::isnan(res.mc_var) ? ""
+               : c.unicode()          ? "deg²"
+                                      : "deg^2");
+    }
+    rows.row("drop rate", num(res.drop_rate, 2));
   }
-  rows.row("drop rate", num(res.drop_rate, 2));
   rows.blank();
   if (!rows.done()) {
     c.text(r.x, rows.y, "Gaze vs real", kHead, r.w);
@@ -267,7 +318,7 @@ void draw_retrain_panel(Canvas& c, Rect r, const AppState& s) {
 
 void draw_list_overlay(Canvas& c, Rect r, const AppState& s) {
   const FrameList& l = s.list;
-  int w = std::min(r.w - 4, 60), h = std::min(r.h - 2, static_cast<int>(l.lines.size()) + 3);
+  int w = std::min(r.w - 4, 72), h = std::min(r.h - 2, static_cast<int>(l.lines.size()) + 3);
   h = std::max(h, 4);
   Rect box{r.x + (r.w - w) / 2, r.y + (r.h - h) / 2, w, h};
   Style bg{palette::white, palette::panel_bg};

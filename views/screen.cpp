@@ -27,13 +27,15 @@ ScreenLayout layout_screen(int w, int h, const AppState& s) {
   const int retrain_need = s.retrain.visible ? kRetrainRows : 0;
   const int side_need =
       kStatsRows + drives_need + retrain_need + (s.jobs.empty() ? 0 : 1 + 2 * static_cast<int>(s.jobs.size()));
-  int timeline_h = kTimelineHeight;
+  // A compared model B adds its variance row to the timeline.
+  const int timeline_min = kTimelineHeight + (s.compare_model.empty() ? 0 : 1);
+  int timeline_h = timeline_min;
   if (images && d->width > 0 && d->height > 0) {
-    int avail = h - 3 - kTimelineHeight;
+    int avail = h - 3 - timeline_min;
     Rect img = frame_image_rect({0, 0, w - side_w - 1, avail - 1}, d->width, d->height, true);
-    timeline_h = std::clamp(h - 3 - std::max(img.h + 1, side_need), kTimelineHeight, kTimelineHeight + 8);
+    timeline_h = std::clamp(h - 3 - std::max(img.h + 1, side_need), timeline_min, timeline_min + 8);
   } else if (!images) {
-    timeline_h = std::clamp((h - 3) / 2, kTimelineHeight, kTimelineHeight + 8);
+    timeline_h = std::clamp((h - 3) / 2, timeline_min, timeline_min + 8);
   }
   l.timeline = {0, h - 2 - timeline_h, w, timeline_h};
   const int mid_top = 1, mid_h = l.timeline.y - mid_top;

@@ -101,17 +101,22 @@ void draw_timeline(Canvas& c, Rect r, const AppState& s) {
       (w.first == 0 && w.last == d->frames - 1 ? " (whole drive)" : " (zoom " + std::to_string(1 << s.zoom) + "x)");
   c.text(r.x, r.y, head, {palette::light_gray, -1, true});
 
-  // Steering: 4 rows of braille (2 x 4 dots per cell), human in blue, prediction in vermillion.
-  const int plot_rows = std::max(1, r.h - 5);
+  // Steering: rows of braille (2 x 4 dots per cell), human in sky blue, model A's prediction in
+  // vermillion, model B's (when compared) in blue; a cell two of them share is white.
+  const bool compared = !s.compare_model.empty();
+  const int plot_rows = std::max(1, r.h - 5 - (compared ? 1 : 0));
   const int dot_rows = plot_rows * 4, dot_cols = cols * 2;
   float range = 0;
   for (long f = w.first; f <= w.last; ++f) {
     range = std::max(range, std::abs(d->steering[static_cast<std::size_t>(f)]));
-    float p = d->results.empty() ? NAN : d->results[static_cast<std::size_t>(f)].predicted;
-    if (!std::isnan(p)) range = std::max(range, std::abs(p));
+    if (d->results.empty()) continue;
+    const FrameResult& res = d->results[static_cast<std::size_t>(f)];
+    for (float p : {res.predicted, res.b.predicted})
+      if (!std::isnan(p)) range = std::max(range, std::abs(p));
   }
   range = static_cast<float>(nice_ceiling(range));
-  std::vector<std::uint8_t> human(static_cast<std::size_t>(cols * plot_rows), 0), pred(human.size(), 0);
+  std::vector<std::uint8_t> human(static_cast<std::size_t>(cols * plot_rows), 0), pred(human.size(), 0),
+      pred_b(human.size(), 0);
   auto dot_bit = [](int dx, int dy) {  // braille dot numbering
     static const std::uint8_t bits[2][4] = {{0x01, 0x02, 0x04, 0x40}, {0x08, 0x10, 0x20, 0x80}};
     return bits[dx][dy];
@@ -142,20 +147,30 @@ void draw_timeline(Canvas& c, Rect r, const AppState& s) {
   };
   plot(human, [&](long f) { return d->steering[static_cast<std::size_t>(f)]; });
   if (!d->results.empty()) plot(pred, [&](long f) { return d->results[static_cast<std::size_t>(f)].predicted; });
+  if (!d->results.empty() && compared)
+    plot(pred_b, [&](long f) { return d->results[static_cast<std::size_t>(f)].b.predicted; });
   for (int row = 0; row < plot_rows; ++row) {
     int y = r.y + 1 + row;
     for (int col = 0; col < cols; ++col) {
-      std::uint8_t h = human[static_cast<std::size_t>(row * cols + col)],
-                   p = pred[static_cast<std::size_t>(row * cols + col)];
-      if (!(h | p)) {
+      const std::size_t i = static_cast<std::size_t>(row * cols + col);
+      const std::uint8_t h = human[i], p = pred[i], b = pred_b[i];
+      if (!(h | p | b)) {
         if (row == plot_rows / 2 && plot_rows > 1)
           put(col, y, c.unicode() ? U'┄' : '-', {palette::dark_gray, -1});
         else if (col == cursor_col)
           put(col, y, U' ', {});
         continue;
       }
-      std::int16_t colour = h && p ? palette::white : h ? palette::sky_blue : palette::vermillion;
-      char32_t ch = c.unicode() ? static_cast<char32_t>(0x2800 + (h | p)) : (h && p ? '*' : h ? 'h' : 'p');
+      const int sources = (h ? 1 : 0) + (p ? 1 : 0) + (b ? 1 : 0);
+      std::int16_t colour = sources > 1 ? palette::white
+                            : h         ? palette::sky_blue
+                            : p         ? palette::vermillion
+                                        : palette::blue;
+      char32_t ch = c.unicode() ? static_cast<char32_t>(0x2800 + (h | p | b))
+                                : (sources > 1 ? '*'
+                                   : h         ? 'h'
+                                   : p         ? 'p'
+                                               : 'b');
       put(col, y, ch, {colour, -1});
     }
   }
@@ -165,11 +180,22 @@ void draw_timeline(Canvas& c, Rect r, const AppState& s) {
 
   int y = r.y + 1 + plot_rows;
   float var_max = known_max(d->results, &FrameResult::mc_var), kl_max = known_max(d->results, &FrameResult::kl_est);
+  for (const auto& x : d->results)
+    if (!std::isnan(x.b.mc_var)) var_max = std::max(var_max, x.b.mc_var);  // one scale: A and B compare
   if (y < r.y + r.h - 2) {
-    c.text(r.x, y, "var", {palette::blue, -1}, kTimelineMargin - 1);
+    c.text(r.x, y, compared ? "var A" : "var", {compared ? palette::vermillion : palette::blue, -1},
+           kTimelineMargin - 1);
     sparkline(
         c, x0, y, cols, w,
         [&](long f) { return d->results.empty() ? NAN : d->results[static_cast<std::size_t>(f)].mc_var; }, var_max,
+        compared ? palette::vermillion : palette::blue, cursor_col);
+    ++y;
+  }
+  if (compared && y < r.y + r.h - 2) {
+    c.text(r.x, y, "var B", {palette::blue, -1}, kTimelineMargin - 1);
+    sparkline(
+        c, x0, y, cols, w,
+        [&](long f) { return d->results.empty() ? NAN : d->results[static_cast<std::size_t>(f)].b.mc_var; }, var_max,
         palette::blue, cursor_col);
     ++y;
   }

@@ -23,7 +23,8 @@ Controller::Controller(ReviewSession& session, ui::AppState& state, ui::Keymap k
       state_(state),
       keymap_(std::move(keymap)),
       predictions_(session, state),
-      retrain_(state, predictions_) {
+      compare_(session, state, ModelSlot::b),
+      retrain_(state, predictions_, compare_) {
   state_.drives.clear();
   for (std::size_t i = 0; i < session_.drives().size(); ++i) state_.drives.push_back(session_.drive_state(i));
   state_.active = 0;
@@ -39,6 +40,7 @@ Controller::Controller(ReviewSession& session, ui::AppState& state, ui::Keymap k
 Controller::~Controller() {
   retrain_.stop();
   export_.reset();
+  compare_.stop();
   predictions_.stop();
 }
 
@@ -53,6 +55,7 @@ void Controller::apply_config(const TuiConfig& config) {
   state_.flag_rule = config.flag_rule;
   state_.export_dir = config.export_dir;
   predictions_.set_mc_passes(config.mc_passes);
+  compare_.set_mc_passes(config.mc_passes);
 }
 
 void Controller::jump_to_flagged(int direction, long n) {
@@ -129,22 +132,46 @@ void Controller::split_segment() {
                                              std::to_string(sg->end - 1));
 }
 
-void Controller::show_worst(std::size_t n) {
+void Controller::show_worst(std::size_t n, const std::string& rank) {
+  state_.list = {};
+  state_.list.rank = rank;
+  state_.list.size = n;
+  refresh_worst();
+  state_.mode = ui::Mode::list;
+}
+
+// Rebuilt while the MC jobs fill in; the selection stays on its frame while that is still listed.
+void Controller::refresh_worst() {
   const ui::DriveState& d = *state_.drive();
   ui::FrameList& l = state_.list;
-  l = {};
-  l.title = "the " + std::to_string(n) + " most uncertain frames of " + d.name;
+  const FlagMetric metric = metric_from_name(l.rank).value_or(FlagMetric::var);
+  const std::optional<long> selected =
+      l.frames.empty() ? std::nullopt : std::optional<long>(l.frames[static_cast<std::size_t>(l.selected)]);
+  const bool compared = !state_.compare_model.empty();
+  l.title = "the " + std::to_string(l.size) + " frames of " + d.name + " with the largest " +
+            (metric == FlagMetric::var    ? "MC variance"
+             : metric == FlagMetric::err  ? "error"
+             : metric == FlagMetric::diff ? "|A - B|"
+                                          : "KL");
+  l.frames = worst_frames(d, l.size, metric);
+  l.lines.clear();
   const std::size_t digits = std::to_string(std::max(0L, d.frames - 1)).size();
-  for (long f : worst_frames(d, n)) {
-    const ui::FrameResult& r = d.results[static_cast<std::size_t>(f)];
-    l.frames.push_back(f);
+  for (long f : l.frames) {
     std::string number = std::to_string(f);
     number.insert(0, digits - std::min(digits, number.size()), ' ');  // the columns line up
-    l.lines.push_back("frame " + number + "   var " + fixed(r.mc_var, 4) + " deg^2   err " +
-                      fixed(std::abs(r.predicted - d.steering[static_cast<std::size_t>(f)]), 3) + " deg" +
-                      (in_segment(d.segments, f, SegmentKind::overtake) ? "   overtake" : ""));
+    std::string line = "frame " + number + "  var " + fixed(flag_value(d, f, FlagMetric::var), 4) + "  err " +
+                       fixed(flag_value(d, f, FlagMetric::err), 3);
+    if (compared) {
+      const float diff = d.results[static_cast<std::size_t>(f)].diff();
+      line += "  A-B " + (std::isnan(diff) ? std::string("n/a") : (diff >= 0 ? "+" : "") + fixed(diff, 3));
+    }
+    if (in_segment(d.segments, f, SegmentKind::overtake)) line += "  overtake";
+    l.lines.push_back(line);
   }
-  state_.mode = ui::Mode::list;
+  l.selected = std::clamp(l.selected, 0, std::max(0, static_cast<int>(l.frames.size()) - 1));
+  if (selected)
+    if (auto it = std::find(l.frames.begin(), l.frames.end(), *selected); it != l.frames.end())
+      l.selected = static_cast<int>(it - l.frames.begin());
 }
 
 DriveSession& Controller::session_drive() { return session_.drives()[static_cast<std::size_t>(state_.active)]; }
@@ -152,6 +179,7 @@ DriveSession& Controller::session_drive() { return session_.drives()[static_cast
 void Controller::sync_labels() {
   session_.sync_labels(static_cast<std::size_t>(state_.active), *state_.drive());
   predictions_.labels_changed();
+  compare_.labels_changed();
 }
 
 void Controller::set_message(std::string m, bool error) {
@@ -241,6 +269,7 @@ void Controller::move_to(long frame) {
     state_.cursor = clamped;
     load_current_frame();
     predictions_.prioritise(clamped);
+    compare_.prioritise(clamped);
   }
 }
 
@@ -295,6 +324,7 @@ void Controller::switch_drive(int delta) {
   state_.playing = false;
   load_current_frame();
   predictions_.start_job();  // the old drive's job stops; what it computed is in its cache
+  compare_.start_job();
   const auto& d = *state_.drive();
   set_message(d.name + (d.editable ? "" : " (read-only: " + d.read_only_reason + ")"), !d.editable);
 }

@@ -62,15 +62,24 @@ class Controller {
   // constructor.
   void apply_config(const TuiConfig& config);
   // Called (from any thread) when background work has news for the screen.
-  void set_wake(std::function<void()> wake) { predictions_.set_wake(std::move(wake)); }
+  void set_wake(std::function<void()> wake) {
+    predictions_.set_wake(wake);
+    compare_.set_wake(std::move(wake));
+  }
   // Loads a driving model for predictions: a background worker on one core computes every drive's
   // MC results (cache first, nearest frames to the cursor next). nullopt: predictions are n/a.
   // Returns false (and says why on the status line) when the model cannot be loaded.
   bool load_model(const std::optional<std::filesystem::path>& model);
+  // Loads model B, compared with the current model A on the same frames (its own MC worker, below
+  // A's priority, cached as A's); nullopt ends the comparison. False (with the reason on the status
+  // line) when it cannot be loaded.
+  bool load_compare(const std::optional<std::filesystem::path>& model);
   // Takes finished results and the jobs' progress into the state; true when something changed.
   bool poll_jobs();
   // The jobs that quitting would cancel ("retraining retrained-2.gdm", "an export").
   std::vector<std::string> running_jobs() const;
+  // What quitting now leaves undecided (a retrained model neither accepted nor rejected); "" when none.
+  std::string undecided_model_note() const { return retrain_.undecided_note(); }
   // The running retraining, if any (for tests and the benchmark).
   const RetrainJob* retrain_job() const { return retrain_.job(); }
   // The executable that :retrain runs (default: this one, /proc/self/exe).
@@ -98,7 +107,8 @@ class Controller {
   std::pair<long, long> pending_range() const;
   void commit_exclude();
   void split_segment();
-  void show_worst(std::size_t n);
+  void show_worst(std::size_t n, const std::string& rank);
+  void refresh_worst();
   void start_export(bool segment);
   void cancel_jobs();
   bool recheck_locks();
@@ -116,7 +126,8 @@ class Controller {
   std::vector<long> positions_;    // per drive: the cursor it had when Tab left it
   double last_input_ = -1e9;       // steady seconds of the last key or click
   double last_lock_check_ = -1e9;  // steady seconds of the last retry of the read-only drives' locks
-  PredictionState predictions_;
+  PredictionState predictions_;    // model A
+  PredictionState compare_;        // model B, when one is compared
   RetrainFlow retrain_;
   std::unique_ptr<ExportTask> export_;
 };

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 
 #include "app/tui/controller.hpp"
 #include "app/tui/flags.hpp"
@@ -51,6 +52,28 @@ void Controller::run_command(const std::string& raw) {
     case ui::Command::model_revert:
       retrain_.revert(session_drive());
       break;
+    case ui::Command::model_accept:
+      retrain_.accept();
+      break;
+    case ui::Command::model_reject:
+      retrain_.reject();
+      break;
+    case ui::Command::compare: {
+      std::string arg(trim(args));
+      if (retrain_.awaiting_decision()) {
+        set_message("the retrained model is compared with the old one: :model accept or :model reject first", true);
+        return;
+      }
+      if (arg == "off") {
+        if (!compare_.active())
+          set_message("no model is compared");
+        else
+          load_compare(std::nullopt);
+        return;
+      }
+      load_compare(std::filesystem::path(arg));
+      break;
+    }
     case ui::Command::retrain: {
       int epochs = 2;
       std::string arg(trim(args));
@@ -69,13 +92,27 @@ void Controller::run_command(const std::string& raw) {
       break;
     }
     case ui::Command::worst: {
-      std::string arg(trim(args));
-      auto n = arg.empty() ? std::optional<long long>(20) : parse_int(arg);
-      if (!n || *n < 1) {
-        set_message("expected :worst N with N >= 1, found '" + arg + "'", true);
+      // `:worst`, `:worst 30`, `:worst 30 diff`, `:worst err`.
+      std::istringstream in{std::string(trim(args))};
+      std::optional<long long> n = 20;
+      std::string rank = "var";
+      for (std::string w; in >> w;) {
+        if (w == "var" || w == "err" || w == "diff")
+          rank = w;
+        else if (auto k = parse_int(w); k && *k >= 1)
+          n = k;
+        else
+          n.reset();
+      }
+      if (!n) {
+        set_message("expected :worst [N] [var|err|diff] with N >= 1, found '" + args + "'", true);
         return;
       }
-      show_worst(static_cast<std::size_t>(*n));
+      if (rank == "diff" && !compare_.active()) {
+        set_message(":worst diff ranks by |A - B|: compare a second model first (:compare MODEL)", true);
+        return;
+      }
+      show_worst(static_cast<std::size_t>(*n), rank);
       break;
     }
     case ui::Command::go_to_frame: {
@@ -129,6 +166,8 @@ void Controller::run_setting(const std::string& kv) {
     }
     predictions_.set_mc_passes(static_cast<int>(*t));
     predictions_.reload();
+    compare_.set_mc_passes(static_cast<int>(*t));
+    if (compare_.active()) compare_.reload();
     set_message("MC passes T=" + value + ": the uncertainty is recomputed");
     return;
   }

@@ -12,6 +12,24 @@ bool Controller::load_model(const std::optional<std::filesystem::path>& model) {
   return false;
 }
 
+bool Controller::load_compare(const std::optional<std::filesystem::path>& model) {
+  if (model && !predictions_.model_path()) {
+    set_message("nothing to compare with: there is no current model (A)", true);
+    return false;
+  }
+  std::string why;
+  if (!compare_.load_model(model, &why)) {
+    set_message("model B not loaded: " + why, true);
+    return false;
+  }
+  if (model)
+    set_message("comparing A " + state_.drive()->model_name + " with B " + state_.compare_model +
+                ": :worst diff, :set flag=diff>p95; :compare off ends it");
+  else
+    set_message("comparison ended");
+  return true;
+}
+
 void Controller::start_export(bool segment) {
   if (export_ && !export_->done()) {
     set_message("an export is still running", true);
@@ -41,7 +59,8 @@ void Controller::start_export(bool segment) {
   export_.reset();
   export_ = std::make_unique<ExportTask>(s.drive, s.labels.segments(), predictions_.of(state_.active),
                                          state_.drive()->model_name,
-                                         session_.gaze_model_path(static_cast<std::size_t>(state_.active)), plan);
+                                         session_.gaze_model_path(static_cast<std::size_t>(state_.active)), plan,
+                                         compare_.of(state_.active), state_.compare_model);
   set_message("exporting into " + state_.export_dir + "/ ...");
 }
 
@@ -100,6 +119,7 @@ bool Controller::recheck_locks() {
     if (now_editable && static_cast<int>(i) == state_.active) {
       sync_labels();             // the other editor may have saved other labels
       predictions_.start_job();  // its results are cached from now on
+      compare_.start_job();
     } else {
       session_.sync_labels(i, d);
     }
@@ -117,27 +137,19 @@ bool Controller::recheck_locks() {
 bool Controller::poll_jobs() {
   bool changed = recheck_locks();
   if (retrain_.poll()) changed = true;
-  std::vector<ui::JobStatus> export_jobs;
-  poll_export(export_jobs, changed);
-  if (!predictions_.active()) {
-    state_.frame.mc_computing = false;
-    if (export_jobs.size() != state_.jobs.size()) changed = true;
-    if (!export_jobs.empty()) changed = true;
-    state_.jobs = std::move(export_jobs);
-    return changed;
-  }
+  const bool computing = state_.frame.mc_computing, b_computing = state_.frame.mc_b_computing;
   std::vector<ui::JobStatus> jobs;
-  bool computing = false;
-  if (predictions_.poll(jobs, computing)) changed = true;
-  for (auto& e : export_jobs) {
-    jobs.push_back(e);
+  const bool a_results = predictions_.poll(jobs), b_results = compare_.poll(jobs);
+  poll_export(jobs, changed);
+  if (a_results || b_results || computing != state_.frame.mc_computing || b_computing != state_.frame.mc_b_computing ||
+      jobs.size() != state_.jobs.size())
     changed = true;
-  }
-  if (jobs.size() != state_.jobs.size() || computing != state_.frame.mc_computing ||
-      (!jobs.empty() && jobs[0].detail != state_.jobs[0].detail))
-    changed = true;
+  for (std::size_t i = 0; !changed && i < jobs.size(); ++i)
+    changed = jobs[i].detail != state_.jobs[i].detail || jobs[i].fraction != state_.jobs[i].fraction ||
+              jobs[i].failed != state_.jobs[i].failed;
   state_.jobs = std::move(jobs);
-  state_.frame.mc_computing = computing;
+  // An open :worst list follows the MC jobs as they fill in.
+  if ((a_results || b_results) && state_.mode == ui::Mode::list && !state_.list.rank.empty()) refresh_worst();
   return changed;
 }
 

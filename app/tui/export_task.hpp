@@ -16,9 +16,11 @@ namespace gd::app {
 
 class ExportTask {
  public:
-  // Copies what it needs (segments, predictions); `drive` must outlive the task.
+  // Copies what it needs (segments, predictions); `drive` must outlive the task. `compare` and
+  // `compare_name`: a compared model B's predictions and file name ("" = none).
   ExportTask(const Drive& drive, Segments segments, std::vector<FramePrediction> predictions, std::string model_name,
-             std::optional<std::filesystem::path> gaze_model, ExportPlan plan);
+             std::optional<std::filesystem::path> gaze_model, ExportPlan plan,
+             std::vector<FramePrediction> compare = {}, std::string compare_name = {});
   ~ExportTask();  // cancels the export and waits for the frame in progress
 
   // Stops the export before its next frame (the files written so far stay); done() follows shortly.

@@ -9,6 +9,26 @@
 
 namespace gd::app {
 
+const char* metric_name(FlagMetric m) {
+  switch (m) {
+    case FlagMetric::var:
+      return "var";
+    case FlagMetric::err:
+      return "err";
+    case FlagMetric::kl:
+      return "kl";
+    case FlagMetric::diff:
+      return "diff";
+  }
+  return "?";
+}
+
+std::optional<FlagMetric> metric_from_name(const std::string& name) {
+  for (FlagMetric m : {FlagMetric::var, FlagMetric::err, FlagMetric::kl, FlagMetric::diff})
+    if (name == metric_name(m)) return m;
+  return std::nullopt;
+}
+
 std::optional<std::vector<FlagRule>> parse_flag_rules(const std::string& spec, std::string* error) {
   std::vector<FlagRule> rules;
   std::stringstream ss(spec);
@@ -17,14 +37,10 @@ std::optional<std::vector<FlagRule>> parse_flag_rules(const std::string& spec, s
     auto gt = p.find('>');
     std::string name = p.substr(0, gt), value = gt == std::string::npos ? "" : p.substr(gt + 1);
     FlagRule r;
-    if (name == "var")
-      r.metric = FlagMetric::var;
-    else if (name == "err")
-      r.metric = FlagMetric::err;
-    else if (name == "kl")
-      r.metric = FlagMetric::kl;
-    else {
-      if (error) *error = "expected var, err or kl before '>', found '" + name + "'";
+    if (auto m = metric_from_name(name)) {
+      r.metric = *m;
+    } else {
+      if (error) *error = "expected var, err, kl or diff before '>', found '" + name + "'";
       return std::nullopt;
     }
     if (!value.empty() && value[0] == 'p') {
@@ -50,11 +66,8 @@ std::optional<std::vector<FlagRule>> parse_flag_rules(const std::string& spec, s
 std::string describe(const std::vector<FlagRule>& rules) {
   std::string s;
   for (const auto& r : rules)
-    s += (s.empty() ? "" : ",") +
-         std::string(r.metric == FlagMetric::var   ? "var"
-                     : r.metric == FlagMetric::err ? "err"
-                                                   : "kl") +
-         ">" + (r.percentile ? "p" : "") + shortest(r.threshold);
+    s += (s.empty() ? "" : ",") + std::string(metric_name(r.metric)) + ">" + (r.percentile ? "p" : "") +
+         shortest(r.threshold);
   return s;
 }
 
@@ -67,6 +80,8 @@ float flag_value(const ui::DriveState& d, long f, FlagMetric m) {
       return r.kl_est;
     case FlagMetric::err:
       return std::isnan(r.predicted) ? NAN : std::abs(r.predicted - d.steering[static_cast<std::size_t>(f)]);
+    case FlagMetric::diff:
+      return std::abs(r.diff());
   }
   return NAN;
 }
@@ -124,12 +139,12 @@ std::optional<long> nth_flagged(const ui::DriveState& d, long from, int directio
   return hits[static_cast<std::size_t>(i)];
 }
 
-std::vector<long> worst_frames(const ui::DriveState& d, std::size_t n) {
+std::vector<long> worst_frames(const ui::DriveState& d, std::size_t n, FlagMetric m) {
   std::vector<long> frames;
   for (long f = 0; f < d.frames; ++f)
-    if (!std::isnan(d.results[static_cast<std::size_t>(f)].mc_var)) frames.push_back(f);
+    if (!std::isnan(flag_value(d, f, m))) frames.push_back(f);
   std::sort(frames.begin(), frames.end(), [&](long a, long b) {
-    float va = d.results[static_cast<std::size_t>(a)].mc_var, vb = d.results[static_cast<std::size_t>(b)].mc_var;
+    float va = flag_value(d, a, m), vb = flag_value(d, b, m);
     return va != vb ? va > vb : a < b;
   });
   if (frames.size() > n) frames.resize(n);

@@ -1,8 +1,9 @@
 // Flagged frames: where a reviewer should look. A rule names a per-frame value (MC variance, KL of
-// the estimated gaze, or the |human - predicted| steering error) and a threshold, absolute
+// the estimated gaze, the |human - predicted| steering error, or |A - B| of two compared models'
+// predictions) and a threshold, absolute
 // ("var>0.01") or a percentile of the drive's known values ("var>p95"); several rules joined by
 // commas flag a frame when any holds. f/F jump to the next/previous flagged frame; :worst N lists
-// the most uncertain frames.
+// the worst frames by one of them.
 #pragma once
 #include <optional>
 #include <string>
@@ -12,7 +13,9 @@
 
 namespace gd::app {
 
-enum class FlagMetric { var, err, kl };
+enum class FlagMetric { var, err, kl, diff };
+const char* metric_name(FlagMetric m);
+std::optional<FlagMetric> metric_from_name(const std::string& name);
 
 struct FlagRule {
   FlagMetric metric = FlagMetric::var;
@@ -20,7 +23,7 @@ struct FlagRule {
   bool percentile = false;  // threshold is a percentile (0..100) of the drive's known values
 };
 
-// "var>4", "err>5", "kl>1.5", "var>p95", "var>p95,err>0.5"; nullopt (with `error`) when malformed.
+// "var>4", "err>5", "kl>1.5", "diff>p95", "var>p95,err>0.5"; nullopt (with `error`) when malformed.
 std::optional<std::vector<FlagRule>> parse_flag_rules(const std::string& spec, std::string* error = nullptr);
 std::string describe(const std::vector<FlagRule>& rules);
 
@@ -35,7 +38,7 @@ std::optional<long> next_flagged(const ui::DriveState& d, long from, int directi
 // as often as n needs.
 std::optional<long> nth_flagged(const ui::DriveState& d, long from, int direction, long n,
                                 const std::vector<FlagRule>& rules);
-// The N frames with the highest MC variance (known values only), highest first.
-std::vector<long> worst_frames(const ui::DriveState& d, std::size_t n);
+// The N frames with the highest value of `m` (known values only), highest first, ties by frame.
+std::vector<long> worst_frames(const ui::DriveState& d, std::size_t n, FlagMetric m = FlagMetric::var);
 
 }  // namespace gd::app

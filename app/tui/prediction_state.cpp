@@ -9,13 +9,32 @@ namespace gd::app {
 
 void PredictionState::apply(int drive, long frame, const FramePrediction& p) {
   ui::FrameResult& r = state_.drives[static_cast<std::size_t>(drive)].results[static_cast<std::size_t>(frame)];
-  r.predicted = p.deterministic;
-  r.network = p.network;
-  r.mc_mean = p.mc_mean;
-  r.mc_var = p.mc_var;
-  r.mc_T = p.mc_passes;
-  r.drop_rate = p.drop_rate;
+  if (slot_ == ModelSlot::a) {
+    r.predicted = p.deterministic;
+    r.network = p.network;
+    r.mc_mean = p.mc_mean;
+    r.mc_var = p.mc_var;
+    r.mc_T = p.mc_passes;
+    r.drop_rate = p.drop_rate;
+  } else {
+    r.b = {p.deterministic, p.network, p.mc_mean, p.mc_var, p.mc_passes, p.drop_rate};
+  }
   predictions_[static_cast<std::size_t>(drive)][static_cast<std::size_t>(frame)] = p;
+}
+
+void PredictionState::clear(ui::FrameResult& r) const {
+  if (slot_ == ModelSlot::a)
+    r.clear_prediction();
+  else
+    r.b = {};
+}
+
+void PredictionState::set_name(const std::string& name) {
+  if (slot_ == ModelSlot::b) {
+    state_.compare_model = name;
+    return;
+  }
+  for (auto& d : state_.drives) d.model_name = name;
 }
 
 std::vector<FramePrediction> PredictionState::of(int drive) const {
@@ -31,9 +50,9 @@ bool PredictionState::load_model(const std::optional<std::filesystem::path>& mod
   label_hashes_.assign(session_.drives().size(), "");
   for (std::size_t i = 0; i < session_.drives().size(); ++i) {
     predictions_[i].assign(static_cast<std::size_t>(session_.drives()[i].drive.frame_count()), FramePrediction{});
-    state_.drives[i].model_name = model ? model->filename().string() : "";
-    for (auto& r : state_.drives[i].results) r.clear_prediction();
+    for (auto& r : state_.drives[i].results) clear(r);
   }
+  set_name(model ? model->filename().string() : "");
   if (!model) return true;
   try {
     Problems warnings;
@@ -46,10 +65,10 @@ bool PredictionState::load_model(const std::optional<std::filesystem::path>& mod
     model_identity_ = model_identity(*model);
     if (predictor->gaze_variant() == nn::DropoutVariant::estimated && !session_.drives().empty())
       model_identity_ += "+gaze-" + estimated_gaze_identity(session_.drives().front().drive, std::nullopt);
-    worker_ = std::make_unique<PredictionWorker>(std::move(predictor), wake_);
+    worker_ = std::make_unique<PredictionWorker>(std::move(predictor), wake_, slot_ == ModelSlot::a ? 10 : 15);
   } catch (const InputError& e) {
     model_path_.reset();
-    for (auto& d : state_.drives) d.model_name.clear();
+    set_name("");
     if (why) *why = e.problems().items().empty() ? std::string(e.what()) : e.problems().items().front().str();
     return false;
   }
@@ -102,13 +121,14 @@ void PredictionState::labels_changed() {
     if (!p.known() || !two_networks) continue;
     if (p.network != (in_segment(s.labels.segments(), f, SegmentKind::overtake) ? 1 : 0)) {
       p = FramePrediction{};
-      state_.drive()->results[static_cast<std::size_t>(f)].clear_prediction();
+      clear(state_.drive()->results[static_cast<std::size_t>(f)]);
     }
   }
   start_job();
 }
 
-bool PredictionState::poll(std::vector<ui::JobStatus>& jobs, bool& computing) {
+bool PredictionState::poll(std::vector<ui::JobStatus>& jobs) {
+  bool& computing = slot_ == ModelSlot::a ? state_.frame.mc_computing : state_.frame.mc_b_computing;
   computing = false;
   if (!worker_) return false;
   bool changed = false;
@@ -119,10 +139,10 @@ bool PredictionState::poll(std::vector<ui::JobStatus>& jobs, bool& computing) {
   }
   PredictionWorker::Status st = worker_->status();
   const ui::FrameResult& cur = state_.drive()->results[static_cast<std::size_t>(state_.cursor)];
-  computing = st.running && std::isnan(cur.mc_var);
+  computing = st.running && std::isnan(slot_ == ModelSlot::a ? cur.mc_var : cur.b.mc_var);
   if (st.running || !st.error.empty()) {
     ui::JobStatus j;
-    j.name = "MC T=" + std::to_string(worker_->predictor().settings().mc_passes);
+    j.name = (slot_ == ModelSlot::a ? "MC T=" : "B MC T=") + std::to_string(worker_->predictor().settings().mc_passes);
     j.fraction = st.total > 0 ? static_cast<double>(st.done) / static_cast<double>(st.total) : 1.0;
     j.detail = st.error.empty() ? std::to_string(st.done) + "/" + std::to_string(st.total) + " frames of " +
                                       state_.drives[static_cast<std::size_t>(std::max(0, st.drive))].name

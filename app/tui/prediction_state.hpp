@@ -2,6 +2,8 @@
 // every frame of the drive on screen (cache first, nearest frames to the cursor next), the results
 // per drive and the labels they were computed with. Results go into the views' FrameResults as they
 // come; a label change that moves a frame to the other network discards that frame's prediction.
+// The review holds two: model A (the current model) and model B (a compared model, `:compare`),
+// which writes into FrameResult::b and runs below A's priority.
 #pragma once
 #include <filesystem>
 #include <functional>
@@ -16,9 +18,12 @@
 
 namespace gd::app {
 
+enum class ModelSlot { a, b };
+
 class PredictionState {
  public:
-  PredictionState(ReviewSession& session, ui::AppState& state) : session_(session), state_(state) {}
+  PredictionState(ReviewSession& session, ui::AppState& state, ModelSlot slot = ModelSlot::a)
+      : session_(session), state_(state), slot_(slot) {}
 
   // Called (from the worker's thread) when results are ready.
   void set_wake(std::function<void()> wake) { wake_ = std::move(wake); }
@@ -31,6 +36,8 @@ class PredictionState {
   void reload() { load_model(std::optional<std::filesystem::path>(model_path_)); }
   // Stops the worker (what it computed is in the drives' caches).
   void stop() { worker_.reset(); }
+  // Stops the worker and forgets the model and its results (`:compare off`).
+  void unload() { load_model(std::nullopt); }
 
   bool active() const { return worker_ != nullptr; }
   const std::optional<std::filesystem::path>& model_path() const { return model_path_; }
@@ -45,15 +52,18 @@ class PredictionState {
   // After an edit of the active drive's labels: discards the predictions whose network the labels
   // changed and restarts the job with the new labels.
   void labels_changed();
-  // Takes the worker's results into the state; appends the MC job's status to `jobs` and sets
-  // `computing` when the frame under the cursor is being computed. True when results came.
-  bool poll(std::vector<ui::JobStatus>& jobs, bool& computing);
+  // Takes the worker's results into the state; appends the MC job's status to `jobs` and sets the
+  // frame's `mc_computing` (B: `mc_b_computing`) while its passes run. True when results came.
+  bool poll(std::vector<ui::JobStatus>& jobs);
 
  private:
   void apply(int drive, long frame, const FramePrediction& p);
+  void clear(ui::FrameResult& r) const;
+  void set_name(const std::string& name);
 
   ReviewSession& session_;
   ui::AppState& state_;
+  ModelSlot slot_;
   std::function<void()> wake_;
   int mc_passes_ = 50;
   std::optional<std::filesystem::path> model_path_;

@@ -34,12 +34,12 @@ std::atomic<int> g_abandoned{0};
 
 int PredictionWorker::abandoned_threads() { return g_abandoned; }
 
-PredictionWorker::PredictionWorker(std::unique_ptr<Predictor> predictor, std::function<void()> wake)
+PredictionWorker::PredictionWorker(std::unique_ptr<Predictor> predictor, std::function<void()> wake, int nice)
     : state_(std::make_shared<State>()) {
   state_->predictor = std::move(predictor);
   state_->wake = std::move(wake);
-  thread_ = std::thread([s = state_] {
-    run(*s);
+  thread_ = std::thread([s = state_, nice] {
+    run(*s, nice);
     std::lock_guard lock(s->mutex);
     s->exited = true;
     s->cv.notify_all();
@@ -119,9 +119,9 @@ void PredictionWorker::save(State& s, const PredictionJob& job) {
   }
 }
 
-void PredictionWorker::run(State& s) {
-  // Below the UI thread: keys must never wait for the MC job (nice 10 applies to this thread only).
-  [[maybe_unused]] int rc = ::setpriority(PRIO_PROCESS, static_cast<id_t>(::syscall(SYS_gettid)), 10);
+void PredictionWorker::run(State& s, int nice) {
+  // Below the UI thread: keys must never wait for the MC job (the niceness applies to this thread only).
+  [[maybe_unused]] int rc = ::setpriority(PRIO_PROCESS, static_cast<id_t>(::syscall(SYS_gettid)), nice);
   PredictionJob job;  // the worker's own copy of the current job
   bool have_job = false;
   double last_save = now_s();

@@ -34,7 +34,8 @@ struct PredictionJob {
 
 class PredictionWorker {
  public:
-  PredictionWorker(std::unique_ptr<Predictor> predictor, std::function<void()> wake);
+  // `nice`: the worker thread's niceness (10 for the current model; the compared model's below it).
+  PredictionWorker(std::unique_ptr<Predictor> predictor, std::function<void()> wake, int nice = 10);
   // Cancels the job and joins the thread, waiting at most `stop_timeout_s`; a thread still busy
   // then (a library call that never returns) is detached with the state it uses, and counted by
   // abandoned_threads().
@@ -71,7 +72,7 @@ class PredictionWorker {
 
  private:
   struct State;  // what the thread uses; shared with it, so that a detached thread never dangles
-  static void run(State& s);
+  static void run(State& s, int nice);
   static void save(State& s, const PredictionJob& job);
 
   std::shared_ptr<State> state_;

@@ -10,7 +10,8 @@
 
 namespace gd::app {
 
-RetrainFlow::RetrainFlow(ui::AppState& state, PredictionState& predictions) : state_(state), predictions_(predictions) {
+RetrainFlow::RetrainFlow(ui::AppState& state, PredictionState& predictions, PredictionState& compare)
+    : state_(state), predictions_(predictions), compare_(compare) {
   std::error_code ec;
   if (auto exe = std::filesystem::read_symlink("/proc/self/exe", ec); !ec) executable_ = exe;
 }
@@ -39,6 +40,10 @@ std::filesystem::path next_retrained_path(const std::filesystem::path& models) {
 void RetrainFlow::start(const DriveSession& s, int epochs, const std::function<bool()>& save) {
   if (running()) {
     say("a retraining is running (:cancel stops it)", true);
+    return;
+  }
+  if (decision_) {
+    say(decision_->retrained.filename().string() + " waits: :model accept or :model reject first", true);
     return;
   }
   if (!s.dataset_dir) {
@@ -126,21 +131,68 @@ void RetrainFlow::finish() {
     return;
   }
   const RetrainRequest& r = j->request();
-  try {
-    set_dataset_model(r.dataset, r.out, true);
-  } catch (const std::exception& e) {
-    say(std::string("dataset.json not updated: ") + e.what(), true);
+  // The new model runs as A beside the old one as B: the reviewer sees where they differ before
+  // deciding (a retraining can make the unseen MAE worse).
+  decision_ = Decision{r.dataset, r.out, r.current_model};
+  predictions_.load_model(r.out);
+  compare_.load_model(r.current_model);
+  auto f = [](double x) { return std::isnan(x) ? std::string("n/a") : fixed(x, 4); };
+  state_.retrain.awaiting_decision = true;
+  state_.retrain.message = "keep it? :model accept | :model reject";
+  const bool worse = j->after().unseen > j->before().unseen;
+  say("retrained: validation MAE seen " + f(j->before().seen) + " -> " + f(j->after().seen) + ", unseen " +
+          f(j->before().unseen) + " -> " + f(j->after().unseen) + " deg" + (worse ? " (unseen worse)" : "") +
+          "; A is " + r.out.filename().string() + ", B the old model: :model accept or :model reject",
+      worse);
+}
+
+void RetrainFlow::accept() {
+  if (!decision_) {
+    say("no retrained model waits for a decision", true);
     return;
   }
-  predictions_.load_model(r.out);
-  auto f = [](double x) { return std::isnan(x) ? std::string("n/a") : fixed(x, 4); };
-  state_.retrain.message = "now current; :model revert goes back";
-  say("retrained: validation MAE seen " + f(j->before().seen) + " -> " + f(j->after().seen) + ", unseen " +
-      f(j->before().unseen) + " -> " + f(j->after().unseen) + " deg; " + r.out.filename().string() +
-      " is the current model (:model revert goes back)");
+  try {
+    set_dataset_model(decision_->dataset, decision_->retrained, true);
+  } catch (const std::exception& e) {
+    say(std::string("dataset.json not updated: ") + e.what() + " (the retrained model still waits)", true);
+    return;
+  }
+  compare_.unload();
+  say(decision_->retrained.filename().string() + " is the current model (:model revert goes back)");
+  state_.retrain.awaiting_decision = false;
+  state_.retrain.message = "accepted: now current; :model revert goes back";
+  decision_.reset();
+}
+
+void RetrainFlow::reject() {
+  if (!decision_) {
+    say("no retrained model waits for a decision", true);
+    return;
+  }
+  compare_.unload();
+  predictions_.load_model(decision_->previous);
+  std::error_code ec;
+  std::filesystem::remove(decision_->retrained, ec);
+  std::filesystem::remove(std::filesystem::path(decision_->retrained).replace_extension(".log"), ec);
+  say(decision_->retrained.filename().string() + " deleted; " + decision_->previous.filename().string() +
+      " stays the current model");
+  state_.retrain.awaiting_decision = false;
+  state_.retrain.message = "rejected: deleted";
+  decision_.reset();
+}
+
+std::string RetrainFlow::undecided_note() const {
+  if (!decision_) return "";
+  return decision_->retrained.string() +
+         " was neither accepted nor rejected: it is kept, and dataset.json still names " +
+         decision_->previous.filename().string();
 }
 
 void RetrainFlow::revert(const DriveSession& s) {
+  if (decision_) {
+    say(decision_->retrained.filename().string() + " waits: :model accept or :model reject first", true);
+    return;
+  }
   if (!s.dataset_dir) {
     say("no dataset around this drive", true);
     return;

@@ -1,12 +1,15 @@
 // The review TUI's retraining, from `:retrain` to the new model in use: checks that there is a
 // dataset and a current model, starts the child (RetrainJob) on the saved labels, shows its progress
-// in the Jobs panel, and when it is done makes the new model the dataset's current one (the old one
-// goes to dataset.json's model history) and loads it; `:model revert` goes back one model.
+// in the Jobs panel, and when it is done compares the new model (A) with the old one (B) on the same
+// frames until the reviewer decides: `:model accept` makes it the dataset's current model (the old
+// one goes to dataset.json's model history), `:model reject` deletes it and keeps the old one.
+// `:model revert` goes back one model.
 // Messages for the status line go into the state's message.
 #pragma once
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "app/tui/prediction_state.hpp"
@@ -18,7 +21,7 @@ namespace gd::app {
 
 class RetrainFlow {
  public:
-  RetrainFlow(ui::AppState& state, PredictionState& predictions);
+  RetrainFlow(ui::AppState& state, PredictionState& predictions, PredictionState& compare);
   // A running child is stopped and its partial model deleted (~RetrainJob).
   ~RetrainFlow();
   void stop() { job_.reset(); }
@@ -41,13 +44,26 @@ class RetrainFlow {
   bool cancel();
   // Makes the dataset's previous model current again (dataset.json's model history).
   void revert(const DriveSession& drive);
+  // The retrained model waits for `:model accept` or `:model reject`.
+  bool awaiting_decision() const { return decision_.has_value(); }
+  // What a quit leaves undecided ("models/retrained-2.gdm is kept, dataset.json still names
+  // real.gdm"); "" when nothing waits.
+  std::string undecided_note() const;
+  void accept();
+  void reject();
 
  private:
   void finish();
   void say(std::string m, bool error = false);
 
+  struct Decision {
+    std::filesystem::path dataset, retrained, previous;
+  };
+
   ui::AppState& state_;
   PredictionState& predictions_;
+  PredictionState& compare_;
+  std::optional<Decision> decision_;
   std::unique_ptr<RetrainJob> job_;
   std::filesystem::path executable_ = "/proc/self/exe";
 };

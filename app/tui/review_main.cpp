@@ -80,7 +80,7 @@ int finish(std::optional<Controller>& controller, int code) {
 
 }  // namespace
 
-int run_review(const std::vector<std::filesystem::path>& paths) {
+int run_review(const std::vector<std::filesystem::path>& paths, const std::optional<std::filesystem::path>& compare) {
   if (std::string p = terminal_problem(); !p.empty()) {
     std::cerr << "gazedrop: " << p << "\n";
     return exit_failed;
@@ -107,6 +107,7 @@ int run_review(const std::vector<std::filesystem::path>& paths) {
     ctl.load_model(session->model_path());
   else
     state.message = "no model in dataset.json: predictions and uncertainty are n/a (gazedrop train makes one)";
+  if (compare) ctl.load_compare(compare);
   // Edits a crash or a quit without saving left in the journals, replayed.
   if (std::string m = session->recovery_message(); !m.empty() && !state.message_is_error) state.message = m;
   // A damaged journal is the loudest news: edits may be missing from what the screen shows.
@@ -139,6 +140,7 @@ int run_review(const std::vector<std::filesystem::path>& paths) {
   for (const auto& d : state.drives) unsaved += d.unsaved_edits;
   if (unsaved > 0)
     std::cerr << "gazedrop: " << unsaved << " unsaved edits are kept in labels.journal and come back when you reopen\n";
+  if (std::string note = ctl.undecided_model_note(); !note.empty()) std::cerr << "gazedrop: " << note << "\n";
   if (Terminal::stop_requested()) std::cerr << "gazedrop: stopped by a signal; every edit is in the journal\n";
   return finish(controller, exit_ok);
 }

@@ -27,11 +27,13 @@ static std::string six(long f) {
   return b;
 }
 
-static const FramePrediction* prediction(const DriveExportContext& c, long f) {
-  if (f < 0 || f >= static_cast<long>(c.predictions.size())) return nullptr;
-  const FramePrediction& p = c.predictions[static_cast<std::size_t>(f)];
+static const FramePrediction* known_at(const std::vector<FramePrediction>& v, long f) {
+  if (f < 0 || f >= static_cast<long>(v.size())) return nullptr;
+  const FramePrediction& p = v[static_cast<std::size_t>(f)];
   return p.known() ? &p : nullptr;
 }
+
+static const FramePrediction* prediction(const DriveExportContext& c, long f) { return known_at(c.predictions, f); }
 
 OverlayData overlay_data(const DriveExportContext& c, long frame, FrameGazeStatsCalculator& stats) {
   const Drive& d = *c.drive;
@@ -73,6 +75,14 @@ OverlayData overlay_data(const DriveExportContext& c, long frame, FrameGazeStats
     o.kl_blob = g.vs_blob->kl;
     o.cc_blob = g.vs_blob->cc;
   }
+  o.model_b = c.compare_name;
+  if (const FramePrediction* p = known_at(c.compare_predictions, frame); p && !c.compare_name.empty()) {
+    o.predicted_b = p->deterministic;
+    if (p->mc_passes > 0) {
+      o.mc_mean_b = p->mc_mean;
+      o.mc_var_b = p->mc_var;
+    }
+  }
   o.overtake = in_segment(c.segments, frame, SegmentKind::overtake);
   o.exclude = in_segment(c.segments, frame, SegmentKind::exclude);
   return o;
@@ -82,7 +92,11 @@ TimelineData timeline_data(const DriveExportContext& c, FrameRange range, FrameG
   const Drive& d = *c.drive;
   TimelineData t;
   t.title = d.folder_name() + "  frames " + std::to_string(range.first) + "-" + std::to_string(range.last) +
-            (c.model_name.empty() ? "" : "  model " + c.model_name);
+            (c.model_name.empty()     ? ""
+             : c.compare_name.empty() ? "  model " + c.model_name
+                                      : "  A " + c.model_name + " vs B " + c.compare_name);
+  t.model_a = c.model_name;
+  t.model_b = c.compare_name;
   t.first_frame = range.first;
   t.segments = c.segments;
   for (long f = range.first; f <= range.last; ++f) {
@@ -93,6 +107,12 @@ TimelineData timeline_data(const DriveExportContext& c, FrameRange range, FrameG
     t.predicted.push_back(p ? p->deterministic : NAN);
     t.mc_mean.push_back(p && p->mc_passes > 0 ? p->mc_mean : NAN);
     t.mc_var.push_back(p && p->mc_passes > 0 ? p->mc_var : NAN);
+    if (!c.compare_name.empty()) {
+      const FramePrediction* b = known_at(c.compare_predictions, f);
+      t.predicted_b.push_back(b ? b->deterministic : NAN);
+      t.mc_mean_b.push_back(b && b->mc_passes > 0 ? b->mc_mean : NAN);
+      t.mc_var_b.push_back(b && b->mc_passes > 0 ? b->mc_var : NAN);
+    }
     FrameGazeStats g = stats.frame(d, f, c.estimated);
     t.kl.push_back(g.vs_estimated ? g.vs_estimated->kl : NAN);
     t.cc.push_back(g.vs_estimated ? g.vs_estimated->cc : NAN);

@@ -39,6 +39,10 @@ struct DriveExportContext {
   std::vector<FramePrediction> predictions;  // one per frame of the drive (unknown where not computed)
   EstimatedGazeSource* estimated = nullptr;
   std::string model_name;
+  // A second model B compared with the first (A): its predictions, one per frame, and its file name;
+  // compare_name "" = no comparison.
+  std::vector<FramePrediction> compare_predictions;
+  std::string compare_name;
   GazeMapSettings gaze;
   double steering_range = 0;  // overlay strip half width, deg; 0 = from the drive's steering (set by overlay_data)
   const std::atomic<bool>* cancel = nullptr;  // when set, the export stops before the next frame (ExportCancelled)

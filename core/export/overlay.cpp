@@ -59,11 +59,14 @@ void triangle(cv::Mat& img, cv::Point tip, int size, bool pointing_down, const c
   cv::polylines(img, std::vector<std::vector<cv::Point>>{pts}, true, style::black, 1, cv::LINE_AA);
 }
 
+double abs_or_0(double v) { return std::isnan(v) ? 0.0 : std::abs(v); }
+
 void draw_strip(cv::Mat& out, cv::Rect r, const OverlayData& d) {
-  double range = d.steering_range > 0
-                     ? d.steering_range
-                     : steering_strip_range(std::max({std::isnan(d.human) ? 0.0 : std::abs(d.human),
-                                                      std::isnan(d.predicted) ? 0.0 : std::abs(d.predicted)}));
+  const bool compared = !d.model_b.empty();
+  double range =
+      d.steering_range > 0
+          ? d.steering_range
+          : steering_strip_range(std::max({abs_or_0(d.human), abs_or_0(d.predicted), abs_or_0(d.predicted_b)}));
   cv::rectangle(out, r, style::panel, cv::FILLED);
   const int x0 = r.x + 70, x1 = r.x + r.width - 70, y = r.y + r.height / 2;
   auto xs = [&](double deg) {
@@ -81,24 +84,38 @@ void draw_strip(cv::Mat& out, cv::Rect r, const OverlayData& d) {
   style::text(out, "left", {r.x + 8, y + 5}, 0.45, style::gray);
   style::text(out, "right", {r.x + r.width - 52, y + 5}, 0.45, style::gray);
   style::text(out, "steering [deg]", {r.x + 8, r.y + 16}, 0.42, style::light_gray);
-  if (!std::isnan(d.mc_mean) && !std::isnan(d.mc_var)) {
-    double sd = std::sqrt(std::max(0.0, d.mc_var));
-    int a = xs(d.mc_mean - sd), b = xs(d.mc_mean + sd);
-    style::blend_rect(out, {a, y + 2, std::max(2, b - a), 14}, style::vermillion, 0.45);
-    cv::line(out, {xs(d.mc_mean), y + 2}, {xs(d.mc_mean), y + 16}, style::vermillion, 1, cv::LINE_AA);
-  }
+  // MC bands below the axis: A's, and B's under it when compared.
+  auto mc_band = [&](double mean, double var, int top, int height, const cv::Scalar& colour) {
+    if (std::isnan(mean) || std::isnan(var)) return;
+    double sd = std::sqrt(std::max(0.0, var));
+    int a = xs(mean - sd), b = xs(mean + sd);
+    style::blend_rect(out, {a, top, std::max(2, b - a), height}, colour, 0.45);
+    cv::line(out, {xs(mean), top}, {xs(mean), top + height}, colour, 1, cv::LINE_AA);
+  };
+  mc_band(d.mc_mean, d.mc_var, y + 2, compared ? 7 : 14, style::vermillion);
+  if (compared) mc_band(d.mc_mean_b, d.mc_var_b, y + 9, 7, style::blue);
   if (!std::isnan(d.human)) triangle(out, {xs(d.human), y - 2}, 12, true, style::sky_blue);
   if (!std::isnan(d.predicted)) triangle(out, {xs(d.predicted), y + 2}, 12, false, style::vermillion);
+  // B's marker is smaller and drawn last, so that both stay visible where the models agree.
+  if (compared && !std::isnan(d.predicted_b)) triangle(out, {xs(d.predicted_b), y + 2}, 8, false, style::blue);
+  auto sigma = [](double var) {
+    return std::isnan(var) ? std::string() : " +-" + style::value(std::sqrt(std::max(0.0, var)), 2);
+  };
   std::string right =
-      "human " + style::value(d.human, 2, true) + "   predicted " + style::value(d.predicted, 2, true) +
-      (std::isnan(d.mc_var) ? "" : "   MC +-1 sigma " + style::value(std::sqrt(std::max(0.0, d.mc_var)), 2));
+      compared
+          ? "human " + style::value(d.human, 2, true) + "   A " + style::value(d.predicted, 2, true) + sigma(d.mc_var) +
+                "   B " + style::value(d.predicted_b, 2, true) + sigma(d.mc_var_b)
+          : "human " + style::value(d.human, 2, true) + "   predicted " + style::value(d.predicted, 2, true) +
+                (std::isnan(d.mc_var) ? "" : "   MC +-1 sigma " + style::value(std::sqrt(std::max(0.0, d.mc_var)), 2));
   style::text(out, right, {r.x + r.width - style::text_width(right, 0.42) - 8, r.y + 16}, 0.42, style::light_gray);
 }
 
 void draw_header(cv::Mat& out, int width, const OverlayData& d) {
   cv::rectangle(out, {0, 0, width, kHeader}, style::panel, cv::FILLED);
+  const bool compared = !d.model_b.empty();
   std::string l1 = d.drive + "   frame " + std::to_string(d.frame) + "   t " + style::value(d.t, 2) + " s" +
-                   "   model " + (d.model.empty() ? "n/a" : d.model);
+                   (compared ? "   A " + (d.model.empty() ? "n/a" : d.model) + "  B " + d.model_b
+                             : "   model " + (d.model.empty() ? "n/a" : d.model));
   style::text(out, l1, {10, 22}, 0.6, style::white, 1);
   std::string gaze = "gaze vs real:  estimated KL " + style::value(d.kl, 2) + " CC " + style::value(d.cc, 2) +
                      "   blob KL " + style::value(d.kl_blob, 2) + " CC " + style::value(d.cc_blob, 2);
@@ -109,6 +126,10 @@ void draw_header(cv::Mat& out, int width, const OverlayData& d) {
                                               style::value(d.mc_var, 4) + " deg^2 (T=" + std::to_string(d.mc_T) + ")";
   std::string l2 = "human " + style::value(d.human, 2, true) + " deg   predicted " +
                    style::value(d.predicted, 2, true) + " deg" + net + "   " + mc;
+  if (compared)
+    l2 = "human " + style::value(d.human, 2, true) + " deg   A " + style::value(d.predicted, 2, true) + net + "  B " +
+         style::value(d.predicted_b, 2, true) + "  A-B " + style::value(d.predicted - d.predicted_b, 2, true) +
+         " deg   MC var A " + style::value(d.mc_var, 4) + " B " + style::value(d.mc_var_b, 4) + " deg^2";
   style::text(out, l2, {10, 47}, 0.48, style::light_gray, 1);
 }
 
@@ -136,7 +157,15 @@ void draw_legend(cv::Mat& out, cv::Rect r, const OverlayData& d) {
   x += style::text(out, "human", {x, y}, 0.45, style::light_gray) + 18;
   triangle(out, {x + 6, y - 9}, 10, false, style::vermillion);
   x += 18;
-  style::text(out, "predicted, MC +-1 sigma", {x, y}, 0.45, style::light_gray);
+  if (d.model_b.empty()) {
+    style::text(out, "predicted, MC +-1 sigma", {x, y}, 0.45, style::light_gray);
+    return;
+  }
+  x +=
+      style::text(out, "A " + (d.model.empty() ? std::string("model") : d.model), {x, y}, 0.45, style::light_gray) + 18;
+  triangle(out, {x + 4, y - 7}, 8, false, style::blue);
+  x += 14;
+  style::text(out, "B " + d.model_b + " (bands: MC +-1 sigma)", {x, y}, 0.45, style::light_gray);
 }
 
 }  // namespace

@@ -1,7 +1,8 @@
 // The frame overlay a reviewer puts in a report: the frame scaled up, the real gaze as a
 // translucent heat map, the estimated gaze as contours, the gaze trail fading with age, a steering
-// strip with the human and predicted angles and the MC +-1 sigma band, an OVERTAKE badge, a header
-// with the numbers, and a legend. Anything not available reads "n/a".
+// strip with the human and predicted angles and the MC +-1 sigma band (of two models, A and B, when
+// one is compared), an OVERTAKE badge, a header with the numbers, and a legend. Anything not
+// available reads "n/a".
 #pragma once
 #include <opencv2/core.hpp>
 #include <optional>
@@ -27,7 +28,10 @@ struct OverlayData {
   double kl = NAN, cc = NAN;  // real vs estimated
   double kl_blob = NAN, cc_blob = NAN;
   bool overtake = false, exclude = false;
-  std::string model;          // model file name, "" = none
+  std::string model;  // model file name, "" = none
+  // A compared model B (drawn beside A when model_b is not ""): its file name and numbers.
+  std::string model_b;
+  double predicted_b = NAN, mc_mean_b = NAN, mc_var_b = NAN;
   double steering_range = 0;  // half width of the steering strip, deg; 0 = from the values
 };
 

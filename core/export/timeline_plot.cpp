@@ -114,17 +114,20 @@ void series(cv::Mat& img, const Panel& p, const std::vector<double>& t, const st
   flush();
 }
 
-void band(cv::Mat& img, const Panel& p, const TimelineData& d) {
+// The MC mean +-1 sigma band of one model.
+void band(cv::Mat& img, const Panel& p, const std::vector<double>& t, const std::vector<double>& mean,
+          const std::vector<double>& var, const cv::Scalar& colour) {
+  if (mean.size() != t.size() || var.size() != t.size()) return;
   cv::Mat layer = img.clone();
-  for (std::size_t i = 0; i + 1 < d.t.size(); ++i) {
-    double m0 = d.mc_mean[i], m1 = d.mc_mean[i + 1], v0 = d.mc_var[i], v1 = d.mc_var[i + 1];
+  for (std::size_t i = 0; i + 1 < t.size(); ++i) {
+    double m0 = mean[i], m1 = mean[i + 1], v0 = var[i], v1 = var[i + 1];
     if (std::isnan(m0) || std::isnan(m1) || std::isnan(v0) || std::isnan(v1)) continue;
     double s0 = std::sqrt(std::max(0.0, v0)), s1 = std::sqrt(std::max(0.0, v1));
-    std::vector<cv::Point> q = {{p.px(d.t[i]), p.py(std::clamp(m0 + s0, p.y0, p.y1))},
-                                {p.px(d.t[i + 1]), p.py(std::clamp(m1 + s1, p.y0, p.y1))},
-                                {p.px(d.t[i + 1]), p.py(std::clamp(m1 - s1, p.y0, p.y1))},
-                                {p.px(d.t[i]), p.py(std::clamp(m0 - s0, p.y0, p.y1))}};
-    cv::fillConvexPoly(layer, q, style::vermillion, cv::LINE_AA);
+    std::vector<cv::Point> q = {{p.px(t[i]), p.py(std::clamp(m0 + s0, p.y0, p.y1))},
+                                {p.px(t[i + 1]), p.py(std::clamp(m1 + s1, p.y0, p.y1))},
+                                {p.px(t[i + 1]), p.py(std::clamp(m1 - s1, p.y0, p.y1))},
+                                {p.px(t[i]), p.py(std::clamp(m0 - s0, p.y0, p.y1))}};
+    cv::fillConvexPoly(layer, q, colour, cv::LINE_AA);
   }
   cv::addWeighted(layer, 0.25, img, 0.75, 0, img);
 }
@@ -188,19 +191,36 @@ bool all_nan(const std::vector<double>& v) {
   return std::none_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
 }
 
+// What the legend names: one model, or models A and B each with its prediction, band and variance.
+std::vector<LegendItem> legend_items(const TimelineData& d) {
+  auto na = [](const std::vector<double>& v, const std::string& name) { return all_nan(v) ? name + ": n/a" : name; };
+  std::vector<LegendItem> items = {{style::sky_blue, "human steering"}};
+  if (d.compared()) {
+    const std::string a = "A " + (d.model_a.empty() ? std::string("model") : d.model_a), b = "B " + d.model_b;
+    items.push_back({style::vermillion, na(d.predicted, a)});
+    items.push_back({style::vermillion, "A MC +-1 sigma", true});
+    items.push_back({style::blue, na(d.predicted_b, b)});
+    items.push_back({style::blue, "B MC +-1 sigma", true});
+    items.push_back({style::vermillion, na(d.mc_var, "MC variance A")});
+    items.push_back({style::blue, na(d.mc_var_b, "MC variance B")});
+  } else {
+    items.push_back({style::vermillion, na(d.predicted, "predicted")});
+    items.push_back({style::vermillion, "MC mean +-1 sigma", true});
+    items.push_back({style::blue, na(d.mc_var, "MC variance")});
+  }
+  items.push_back({style::bluish_green, all_nan(d.kl) ? "KL: n/a" : "KL (est. vs real)"});
+  items.push_back({style::black, all_nan(d.cc) ? "CC: n/a" : "CC (right axis)"});
+  items.push_back({style::orange, "overtake", true});
+  items.push_back({style::reddish_purple, "exclude", true});
+  return items;
+}
+
 }  // namespace
 
 cv::Mat render_timeline(const TimelineData& d, cv::Size size) {
   cv::Mat img(size, CV_8UC3, style::white);
   // The legend wraps on narrow images; the plots start below it.
-  const std::vector<LegendItem> legend = {{style::sky_blue, "human steering"},
-                                          {style::vermillion, all_nan(d.predicted) ? "predicted: n/a" : "predicted"},
-                                          {style::vermillion, "MC mean +-1 sigma", true},
-                                          {style::blue, all_nan(d.mc_var) ? "MC variance: n/a" : "MC variance"},
-                                          {style::bluish_green, all_nan(d.kl) ? "KL: n/a" : "KL (est. vs real)"},
-                                          {style::black, all_nan(d.cc) ? "CC: n/a" : "CC (right axis)"},
-                                          {style::orange, "overtake", true},
-                                          {style::reddish_purple, "exclude", true}};
+  const std::vector<LegendItem> legend = legend_items(d);
   const int left = 100, right = 70, bottom = 50, gap = 42;  // right: the CC axis
   const int w = size.width - left - right;
   const int legend_w = size.width - left - 10;
@@ -212,22 +232,27 @@ cv::Mat render_timeline(const TimelineData& d, cv::Size size) {
   style::text(img, d.title, {left, 28}, 0.75, style::black, 2);
   draw_legend(img, legend, left, 56, legend_w);
 
-  auto [s0, s1] = range_of({&d.human, &d.predicted, &d.mc_mean}, 0, 0);
+  auto [s0, s1] = range_of({&d.human, &d.predicted, &d.mc_mean, &d.predicted_b, &d.mc_mean_b}, 0, 0);
   double lim = std::max(std::abs(s0), std::abs(s1));
   Panel steer{{left, top, w, h1}, x0, x1, -lim, lim};
   shade_segments(img, steer, d);
   axes(img, steer, "steering [deg]", false);
   cv::line(img, {steer.r.x, steer.py(0)}, {steer.r.x + w, steer.py(0)}, style::gray, 1);
-  band(img, steer, d);
+  band(img, steer, d.t, d.mc_mean, d.mc_var, style::vermillion);
+  if (d.compared()) band(img, steer, d.t, d.mc_mean_b, d.mc_var_b, style::blue);
   series(img, steer, d.t, d.human, style::sky_blue);
   series(img, steer, d.t, d.predicted, style::vermillion);
+  if (d.compared()) series(img, steer, d.t, d.predicted_b, style::blue);
 
-  auto [v0, v1] = range_of({&d.mc_var}, 0, 0);
+  // One variance scale for both models, so that their uncertainty compares at a glance.
+  auto [v0, v1] = range_of({&d.mc_var, &d.mc_var_b}, 0, 0);
   Panel var{{left, top + h1 + gap, w, h2}, x0, x1, std::min(0.0, v0), v1};
   shade_segments(img, var, d);
   axes(img, var, "MC var [deg^2]", false);
-  series(img, var, d.t, d.mc_var, style::blue);
-  if (all_nan(d.mc_var)) style::text(img, "n/a", {var.r.x + w / 2 - 15, var.r.y + h2 / 2 + 6}, 0.7, style::gray, 2);
+  series(img, var, d.t, d.mc_var, d.compared() ? style::vermillion : style::blue);
+  if (d.compared()) series(img, var, d.t, d.mc_var_b, style::blue);
+  if (all_nan(d.mc_var) && all_nan(d.mc_var_b))
+    style::text(img, "n/a", {var.r.x + w / 2 - 15, var.r.y + h2 / 2 + 6}, 0.7, style::gray, 2);
 
   // KL (0..max) on the left axis, CC (-1..1, usually 0..1) on its own right axis: on one scale a KL
   // peak of 5 flattens the CC line.

@@ -70,6 +70,27 @@ TEST_F(ExportFixture, RangeWritesDecodableOverlaysAndATimeline) {
                                              "d_f000004_overlay.png"}));
 }
 
+TEST_F(ExportFixture, CompareDrawsASecondModelAndNeedsAFirst) {
+  const std::string models = (fs::path(GAZEDROP_SOURCE_DIR) / "sample_data" / "models").string();
+  const std::string a = test::shell_quote(models + "/real.gdm"), b = test::shell_quote(models + "/uniform.gdm");
+  auto r = gazedrop("export " + drive() + " --frames 3-4 --what timeline --mc 2 --model " + a + " --compare " + b +
+                    " --out " + out());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("predicting 2 frames with real.gdm"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("predicting 2 frames with uniform.gdm"), std::string::npos) << r.err;
+  cv::Mat png = cv::imread((tmp / "out" / "d_f000003-000004_timeline.png").string());
+  ASSERT_FALSE(png.empty());
+  // No model A (the drive has no dataset), or --no-model: nothing to compare with.
+  auto none = gazedrop("export " + drive() + " --frames 3-4 --compare " + b + " --out " + out() + " --force");
+  EXPECT_EQ(none.exit_code, 1) << none.err;
+  EXPECT_NE(none.err.find("--compare: needs a model A"), std::string::npos) << none.err;
+  auto both = gazedrop("export " + drive() + " --frames 3-4 --no-model --compare " + b + " --out " + out());
+  EXPECT_EQ(both.exit_code, 2) << both.err;
+  auto missing =
+      gazedrop("export " + drive() + " --frames 3-4 --model " + a + " --compare /nonexistent.gdm --out " + out());
+  EXPECT_EQ(missing.exit_code, 2) << missing.err;
+}
+
 TEST_F(ExportFixture, RerunNeedsForceAndTheDriveIsUntouched) {
   const auto before = listing(tmp / "d");
   ASSERT_EQ(gazedrop("export " + drive() + " --out " + out() + " --no-model").exit_code, 0);

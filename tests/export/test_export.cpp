@@ -104,6 +104,46 @@ TEST_F(ExportTest, TimelineGolden) {
   check_golden("timeline_0_29", render_timeline(t, {900, 600}));
 }
 
+TEST_F(ExportTest, TwoModelsAreDrawnAndNamed) {
+  // Model B: 1.5 deg below A on frames 0..19, unknown after.
+  ctx.compare_name = "uniform.gdm";
+  ctx.compare_predictions.resize(30);
+  for (int i = 0; i < 20; ++i) {
+    FramePrediction& b = ctx.compare_predictions[static_cast<std::size_t>(i)];
+    b = ctx.predictions[static_cast<std::size_t>(i)];
+    b.deterministic -= 1.5f;
+    b.mc_mean -= 1.5f;
+    b.mc_var = 0.1f;
+  }
+  FrameGazeStatsCalculator stats;
+  TimelineData t = timeline_data(ctx, {0, 29}, stats);
+  ASSERT_TRUE(t.compared());
+  ASSERT_EQ(t.predicted_b.size(), 30u);
+  EXPECT_FLOAT_EQ(t.predicted_b[5], static_cast<float>(t.predicted[5] - 1.5));
+  EXPECT_DOUBLE_EQ(t.mc_var_b[5], 0.1f);
+  EXPECT_TRUE(std::isnan(t.predicted_b[22]));
+  EXPECT_NE(t.title.find("A real.gdm vs B uniform.gdm"), std::string::npos) << t.title;
+  cv::Mat two = render_timeline(t, {900, 600});
+  check_golden("timeline_compare_0_29", two);
+  // B's line is blue where one model's plot has none: count the blue pixels of the steering panel.
+  TimelineData one = t;
+  one.model_b.clear();
+  cv::Mat single = render_timeline(one, {900, 600});
+  auto blue_in_steering = [](const cv::Mat& img) {
+    int n = 0;
+    for (int y = 110; y < 300; ++y)
+      for (int x = 110; x < img.cols - 80; ++x) n += img.at<cv::Vec3b>(y, x) == cv::Vec3b(178, 114, 0);
+    return n;
+  };
+  EXPECT_GT(blue_in_steering(two), 100);
+  EXPECT_EQ(blue_in_steering(single), 0);
+
+  OverlayData o = overlay_data(ctx, 12, stats);
+  EXPECT_EQ(o.model_b, "uniform.gdm");
+  EXPECT_FLOAT_EQ(static_cast<float>(o.predicted_b), ctx.compare_predictions[12].deterministic);
+  check_golden("overlay_compare_f12", render_overlay(o));
+}
+
 TEST_F(ExportTest, NiceTicks) {
   EXPECT_EQ(nice_ticks(0, 10, 5), (std::vector<double>{0, 2, 4, 6, 8, 10}));
   EXPECT_EQ(nice_ticks(-0.5, 0.5, 4), (std::vector<double>{-0.5, 0, 0.5}));

@@ -65,7 +65,8 @@ echo '{"seen":{"mae_deg":1.5},"unseen":{"mae_deg":2.5}}'
   return p;
 }
 
-// The child: a reviewer who edits, saves, retrains and reverts in a loop until killed.
+// The child: a reviewer who edits, saves, retrains (accepting or rejecting the new model) and
+// reverts in a loop until killed.
 [[noreturn]] void reviewer(const fs::path& ds, const fs::path& exe, unsigned seed) {
   Problems p;
   app::ReviewSession session = app::ReviewSession::open({ds}, p, {false});
@@ -87,6 +88,7 @@ echo '{"seen":{"mae_deg":1.5},"unseen":{"mae_deg":2.5}}'
         ctl.poll_jobs();
         std::this_thread::sleep_for(std::chrono::milliseconds(2));
       }
+      keys(rng() % 4 == 0 ? ":model reject\n" : ":model accept\n");  // reject deletes the new file
     }
     if (what == 2) keys(":model revert\n");
   }

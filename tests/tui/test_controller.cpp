@@ -419,13 +419,16 @@ TEST_F(ControllerTest, FlaggedFramesWorstListAndCompletion) {
   keys(":worst 2\n");
   ASSERT_EQ(state.mode, ui::Mode::list);
   EXPECT_EQ(state.list.frames, (std::vector<long>{33, 21}));
-  EXPECT_NE(screen().find("frame 33   var 5.0000"), std::string::npos) << screen();
+  EXPECT_NE(screen().find("frame 33  var 5.0000"), std::string::npos) << screen();
   keys("j\n");
   EXPECT_EQ(state.mode, ui::Mode::normal);
   EXPECT_EQ(state.cursor, 21);
   keys(":set flag=speed>1\n");
   EXPECT_TRUE(state.message_is_error);
   keys(":mo");
+  ctl->on_key('\t');
+  EXPECT_EQ(state.command_line, "model ");  // accept, reject, revert
+  keys("rev");
   ctl->on_key('\t');
   EXPECT_EQ(state.command_line, "model revert");
   ctl->on_key(27);

@@ -46,12 +46,16 @@ std::vector<std::vector<std::string>> table_rows(const std::string& doc, const s
     if (line.find("---") != std::string::npos) continue;
     std::vector<std::string> cells;
     std::string cell;
-    for (char c : line.substr(1)) {
-      if (c == '|') {
+    const std::string body = line.substr(1);
+    for (std::size_t i = 0; i < body.size(); ++i) {
+      if (body[i] == '\\' && i + 1 < body.size() && body[i + 1] == '|') {  // an escaped pipe inside a cell
+        cell += body[++i];
+      } else if (body[i] == '|') {
         cells.push_back(trim(cell));
         cell.clear();
-      } else
-        cell += c;
+      } else {
+        cell += body[i];
+      }
     }
     rows.push_back(cells);
   }

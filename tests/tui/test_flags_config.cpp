@@ -33,7 +33,7 @@ TEST(FlagRules, ParseAndDescribe) {
   EXPECT_EQ(describe(*r), "var>4,err>0.5,kl>p90");
   std::string why;
   EXPECT_FALSE(parse_flag_rules("speed>3", &why));
-  EXPECT_NE(why.find("expected var, err or kl"), std::string::npos);
+  EXPECT_NE(why.find("expected var, err, kl or diff"), std::string::npos);
   EXPECT_FALSE(parse_flag_rules("var>p120", &why));
   EXPECT_FALSE(parse_flag_rules("var>", &why));
 }

@@ -70,6 +70,19 @@ AppState sample_state() {
   return s;
 }
 
+// The sample with a second model B compared: B predicts a smoother curve, 2 deg below A at frame
+// 60, with its own variance; its MC is still running at the cursor's frame in the B-computing test.
+AppState compared_state() {
+  AppState s = sample_state();
+  s.compare_model = "uniform.gdm";
+  for (DriveState& d : s.drives)
+    for (std::size_t i = 0; i < 120; ++i) {
+      FrameResult& r = d.results[i];
+      r.b = {d.steering[i] - 2.f, r.network, d.steering[i] - 1.9f, 0.2f, 50, 0.3f};
+    }
+  return s;
+}
+
 void check_golden(const std::string& name, const std::string& got) {
   std::filesystem::path path = std::filesystem::path(GAZEDROP_TESTDATA) / "tui" / (name + ".txt");
   if (std::getenv("GAZEDROP_UPDATE_GOLDEN")) {
@@ -97,6 +110,42 @@ TEST(GoldenScreens, StatsPanelWithoutPredictions) {
   s.cursor = 170;
   s.pending_mark.reset();
   check_golden("stats_na", draw(38, 20, [&](Canvas& c) { draw_stats_panel(c, {0, 0, 38, 20}, s); }));
+}
+
+TEST(GoldenScreens, StatsPanelComparingTwoModels) {
+  AppState s = compared_state();
+  const std::string got = draw(38, 20, [&](Canvas& c) { draw_stats_panel(c, {0, 0, 38, 20}, s); });
+  check_golden("stats_compare", got);
+  // The same 18 rows as one model: the segment under the cursor still shows.
+  EXPECT_NE(got.find("segment       overtake 50-79"), std::string::npos) << got;
+  // A - B at frame 60: (steering + sin(0.7 * 60)) - (steering - 2) = 2 + sin(42) = 1.0835.
+  EXPECT_NE(got.find("A - B         +1.08"), std::string::npos) << got;
+}
+
+TEST(GoldenScreens, TimelineComparingTwoModels) {
+  AppState s = compared_state();
+  TextCanvas c(100, 11);
+  draw_timeline(c, {0, 0, 100, 11}, s);
+  check_golden("timeline_compare", c.str());
+  EXPECT_EQ(c.row(6).substr(0, 5), "var A");
+  EXPECT_EQ(c.row(7).substr(0, 5), "var B");
+  // B's line (blue) is drawn where B alone has dots, A's (vermillion) where A alone has them (A
+  // follows the human line closely: most of its cells are shared, white).
+  auto count = [](const TextCanvas& t, int rows, std::int16_t colour) {
+    int n = 0;
+    for (int y = 1; y <= rows; ++y)
+      for (int x = kTimelineMargin; x < 100; ++x) n += t.style_at(x, y).fg == colour;
+    return n;
+  };
+  EXPECT_GT(count(c, 5, palette::blue), 10);
+  EXPECT_GT(count(c, 5, palette::vermillion), 0);
+  // Without B: no blue line, and the variance row is A's alone.
+  s.compare_model.clear();
+  TextCanvas one(100, 11);
+  draw_timeline(one, {0, 0, 100, 11}, s);
+  EXPECT_EQ(count(one, 6, palette::blue), 0);
+  EXPECT_EQ(one.row(7).substr(0, 3), "var");
+  EXPECT_EQ(one.row(8).substr(0, 2), "KL");
 }
 
 TEST(GoldenScreens, Timeline) {

@@ -123,15 +123,38 @@ TEST(TmuxEndToEnd, McFillsFlagJumpEditRetrainRevert) {
   EXPECT_NE(s.find("val MAE"), std::string::npos) << s;
   EXPECT_NE(s.find("before"), std::string::npos) << s;
   EXPECT_TRUE(fs::exists(tmp / "data" / "models" / "retrained-1.gdm"));
+  // Until the reviewer decides, the new model runs as A beside the old one as B, and the dataset
+  // keeps the old one.
+  EXPECT_NE(s.find("A retrained-1.gdm  B real.gdm"), std::string::npos) << s;
+  EXPECT_NE(s.find(":model accept | :model reject"), std::string::npos) << s;
   auto ds = nlohmann::json::parse(test::read_text(tmp / "data" / "dataset.json"));
-  EXPECT_EQ(ds["model"], "models/retrained-1.gdm");
+  EXPECT_EQ(ds["model"], "models/real.gdm");
   auto labels = nlohmann::json::parse(test::read_text(tmp / "data" / "T1_01" / "labels.json"));
   bool found = false;
   for (const auto& seg : labels["segments"]) found = found || (seg["start"] == 0 && seg["end"] == 6);
   EXPECT_TRUE(found) << labels.dump();
+  t.keys(": m o d e l Space a c c e p t Enter");
+  s = t.wait_for("retrained-1.gdm is the current model");
+  EXPECT_NE(s.find("retrained-1.gdm is the current model"), std::string::npos) << s;
+  EXPECT_NE(s.find("model retrained-1.gdm"), std::string::npos) << "the comparison did not end:\n" << s;
+  ds = nlohmann::json::parse(test::read_text(tmp / "data" / "dataset.json"));
+  EXPECT_EQ(ds["model"], "models/retrained-1.gdm");
   t.keys(": m o d e l Space r e v e r t Enter");
   s = t.wait_for("back to models/real.gdm");
   EXPECT_NE(s.find("back to models/real.gdm"), std::string::npos) << s;
+  ds = nlohmann::json::parse(test::read_text(tmp / "data" / "dataset.json"));
+  EXPECT_EQ(ds["model"], "models/real.gdm");
+
+  // A second retraining, rejected: its file goes, the old model stays current.
+  t.keys(": r e t r a i n Space e p o c h s = 1 Enter");
+  s = t.wait_for("A retrained-2.gdm  B real.gdm", 240);
+  ASSERT_NE(s.find("A retrained-2.gdm  B real.gdm"), std::string::npos) << s;
+  t.keys(": m o d e l Space r e j e c t Enter");
+  s = t.wait_for("retrained-2.gdm deleted");
+  EXPECT_NE(s.find("retrained-2.gdm deleted; real.gdm stays the current model"), std::string::npos) << s;
+  EXPECT_NE(s.find("model real.gdm"), std::string::npos) << s;
+  EXPECT_FALSE(fs::exists(tmp / "data" / "models" / "retrained-2.gdm"));
+  EXPECT_FALSE(fs::exists(tmp / "data" / "models" / "retrained-2.log"));
   ds = nlohmann::json::parse(test::read_text(tmp / "data" / "dataset.json"));
   EXPECT_EQ(ds["model"], "models/real.gdm");
   t.keys("q");
