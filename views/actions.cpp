@@ -93,6 +93,11 @@ Keymap Keymap::defaults() {
   b(Action::prev_drive, {KEY_BTAB});
   b(Action::zoom_in, {'z'});
   b(Action::zoom_out, {'Z'});
+  b(Action::toggle_heat, {'m'});
+  b(Action::toggle_outline, {'n'});
+  b(Action::toggle_trail, {'t'});
+  b(Action::heat_fainter, {'<'});
+  b(Action::heat_stronger, {'>'});
   b(Action::command, {':'});
   b(Action::help, {'?', KEY_F(1)});
   b(Action::quit, {'q'});

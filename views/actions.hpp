@@ -41,6 +41,11 @@ namespace gd::ui {
   A(prev_drive, "previous drive")                                                   \
   A(zoom_in, "zoom the timeline in")                                                \
   A(zoom_out, "zoom the timeline out")                                              \
+  A(toggle_heat, "real gaze heat map on / off")                                     \
+  A(toggle_outline, "estimated gaze outline on / off")                              \
+  A(toggle_trail, "gaze trail on / off")                                            \
+  A(heat_fainter, "heat map fainter")                                               \
+  A(heat_stronger, "heat map stronger")                                             \
   A(command, "command line (:w, :123, :set, :worst N, :compare, :retrain, :q)")     \
   A(help, "this help")                                                              \
   A(quit, "quit (asks when edits are unsaved)")                                     \

@@ -106,6 +106,12 @@ struct FrameList {
   int selected = 0;
 };
 
+// What the frame view draws over the image (m, n, t, <, >).
+struct Overlays {
+  bool heat = true, outline = true, trail = true;
+  double opacity = 1.0;  // the heat map's, 0.25..1 in steps of 0.25
+};
+
 enum class Mode { normal, command, help, confirm_quit, list };
 
 struct AppState {
@@ -123,6 +129,7 @@ struct AppState {
   bool playing = false;
   double play_speed = 1.0;
   FrameContent frame;
+  Overlays overlays;
   std::vector<JobStatus> jobs;
   std::string export_dir = "gazedrop-export";
   int help_scroll = 0;

@@ -58,8 +58,9 @@ void draw_frame_view(Canvas& c, Rect r, const AppState& s) {
   cv::resize(f.image, small, cv::Size(pw, ph), 0, 0, cv::INTER_AREA);
   cv::Mat gray = small;
   if (small.channels() == 3) cv::cvtColor(small, gray, cv::COLOR_BGR2GRAY);
-  cv::Mat heat = unit_map(f.real_gaze, pw, ph);
-  cv::Mat est = unit_map(f.estimated_gaze, pw, ph);
+  const Overlays& ov = s.overlays;
+  cv::Mat heat = ov.heat ? unit_map(f.real_gaze, pw, ph) : cv::Mat();
+  cv::Mat est = ov.outline ? unit_map(f.estimated_gaze, pw, ph) : cv::Mat();
 
   // Pixel colours (xterm-256) or, without colours, marks over the luminance ramp.
   std::vector<std::int16_t> colour(static_cast<std::size_t>(pw * ph));
@@ -76,7 +77,7 @@ void draw_frame_view(Canvas& c, Rect r, const AppState& s) {
       }
       float w = heat.empty() ? 0.f : heat.at<float>(y, x);
       if (w > 0.2f) {
-        col = palette::heat_tint(g, 0.15f + 0.55f * w);
+        col = palette::heat_tint(g, static_cast<float>(ov.opacity) * (0.15f + 0.55f * w));
         if (w > 0.5f) mark[static_cast<std::size_t>(y * pw + x)] = '~';  // marks are outside the ramp
       }
       colour[static_cast<std::size_t>(y * pw + x)] = col;
@@ -95,7 +96,7 @@ void draw_frame_view(Canvas& c, Rect r, const AppState& s) {
   }
   // The trail: older samples fade; the newest is the brightest.
   const std::size_t n = f.trail.size();
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = 0; i < n && ov.trail; ++i) {
     int x = static_cast<int>(f.trail[i].x * pw), y = static_cast<int>(f.trail[i].y * ph);
     if (x < 0 || y < 0 || x >= pw || y >= ph) continue;
     double age = n > 1 ? static_cast<double>(n - 1 - i) / static_cast<double>(n - 1) : 0.0;
@@ -135,14 +136,21 @@ void draw_frame_view(Canvas& c, Rect r, const AppState& s) {
     const int used = x - legend_row.x + 2;  // the symbol and its space
     return used + static_cast<int>(full.size()) <= legend_row.w ? full : name + " " + std::to_string(n);
   };
+  // An overlay turned off says so (m, n, t turn them back on).
+  auto state_of = [](bool on, bool empty, const std::string& name) {
+    return empty ? name + ": n/a" : on ? name : name + ": off";
+  };
+  const std::string heat_name =
+      ov.opacity < 1.0 ? "real gaze " + std::to_string(static_cast<int>(std::lround(ov.opacity * 100))) + "%"
+                       : "real gaze";
   if (half) {
-    item("█", {palette::heat_tint(100, 0.8f), -1}, f.real_gaze.empty() ? "real gaze: n/a" : "real gaze");
-    item("█", {palette::bluish_green, -1}, f.estimated_gaze.empty() ? "estimated: n/a" : "estimated");
-    item("█", {palette::white, -1}, trail_label("gaze trail"));
+    item("█", {palette::heat_tint(100, 0.8f), -1}, state_of(ov.heat, f.real_gaze.empty(), heat_name));
+    item("█", {palette::bluish_green, -1}, state_of(ov.outline, f.estimated_gaze.empty(), "estimated"));
+    item("█", {palette::white, -1}, ov.trail ? trail_label("gaze trail") : "gaze trail: off");
   } else {
-    item("~", {}, f.real_gaze.empty() ? "real gaze: n/a" : "real gaze");
-    item("&", {}, f.estimated_gaze.empty() ? "estimated: n/a" : "estimated");
-    item("o", {}, trail_label("trail"));
+    item("~", {}, state_of(ov.heat, f.real_gaze.empty(), heat_name));
+    item("&", {}, state_of(ov.outline, f.estimated_gaze.empty(), "estimated"));
+    item("o", {}, ov.trail ? trail_label("trail") : "trail: off");
   }
 }
 

@@ -6,6 +6,7 @@
 #include "core/util/format.hpp"
 #include "views/commands.hpp"
 #include "views/palette.hpp"
+#include "views/screen.hpp"
 
 namespace gd::ui {
 
@@ -22,14 +23,21 @@ std::string signed_num(float v, int decimals) {
   return (v >= 0 ? "+" : "") + fixed(v, decimals);
 }
 
-// "label ........ value" rows.
+// "label ........ value" rows. A compact panel (shorter than kStatsRows, as at 80x24) leaves out
+// the blank rows, the section heads and the details (MC mean, drop rate, networks) so that the
+// gaze statistics and the segment under the cursor still fit.
 struct Rows {
   Canvas& c;
   Rect r;
   int y;
+  bool compact = false;
   bool done() const { return y >= r.y + r.h; }
+  bool full() const { return !compact; }
   void head(const std::string& text) {
     if (!done()) c.text(r.x, y++, text, kHead, r.w);
+  }
+  void section(const std::string& text) {
+    if (!compact) head(text);
   }
   void row(const std::string& label, const std::string& value, Style vs = kValue, const std::string& note = "") {
     if (done()) return;
@@ -39,7 +47,9 @@ struct Rows {
     if (!note.empty()) c.text(x + 1, y, note, kLabel, r.x + r.w - x - 1);
     ++y;
   }
-  void blank() { ++y; }
+  void blank() {
+    if (!compact) ++y;
+  }
 };
 
 const char* network_name(int n) { return n == 0 ? "follow" : n == 1 ? "overtake" : "?"; }
@@ -52,7 +62,10 @@ void draw_title_bar(Canvas& c, Rect r, const AppState& s) {
   const DriveState* d = s.drive();
   std::string t = " gazedrop";
   if (d) {
-    t += "  " + d->name + "  " + d->track + " (" + d->split + ")";
+    t += "  " + d->name;
+    // Which of the open drives (the drive list is hidden on small terminals).
+    if (s.drives.size() > 1) t += " (" + std::to_string(s.active + 1) + "/" + std::to_string(s.drives.size()) + ")";
+    t += "  " + d->track + " (" + d->split + ")";
     if (!d->editable) t += "  [read-only]";
     if (d->unsaved_edits > 0) t += "  [+]";
   }
@@ -80,7 +93,7 @@ void pair_row(Rows& rows, const std::string& label, const std::string& a, const 
 void draw_compare_rows(Canvas& c, Rows& rows, const AppState& s, const FrameResult& res, float human) {
   const Rect& r = rows.r;
   const Style a{palette::vermillion, -1}, b{palette::blue, -1};
-  rows.head("Steering [deg]");
+  rows.section("Steering [deg]");
   if (!rows.done()) {
     c.text(r.x + 15, rows.y, "A", {palette::vermillion, -1, true});
     c.text(r.x + 24, rows.y, "B", {palette::blue, -1, true});
@@ -88,21 +101,22 @@ void draw_compare_rows(Canvas& c, Rows& rows, const AppState& s, const FrameResu
     ++rows.y;
   }
   pair_row(rows, "predicted", signed_num(res.predicted, 2), signed_num(res.b.predicted, 2), a, b);
-  pair_row(rows, "network", std::isnan(res.predicted) ? "n/a" : network_name(res.network),
-           std::isnan(res.b.predicted) ? "n/a" : network_name(res.b.network), kValue, kValue);
+  if (rows.full())
+    pair_row(rows, "network", std::isnan(res.predicted) ? "n/a" : network_name(res.network),
+             std::isnan(res.b.predicted) ? "n/a" : network_name(res.b.network), kValue, kValue);
   pair_row(rows, "error", std::isnan(res.predicted) ? "n/a" : fixed(std::abs(res.predicted - human), 2),
            std::isnan(res.b.predicted) ? "n/a" : fixed(std::abs(res.b.predicted - human), 2), kValue, kValue);
   rows.row("A - B", signed_num(res.diff(), 2), {palette::yellow, -1});
   const int T = res.mc_T > 0 ? res.mc_T : res.b.mc_T;
-  rows.head("MC dropout" + (T > 0 ? " (T=" + std::to_string(T) + ")" : std::string()));
+  rows.section("MC dropout" + (T > 0 ? " (T=" + std::to_string(T) + ")" : std::string()));
   auto mc = [](float v, bool computing, int decimals, bool sign) {
     return computing && std::isnan(v) ? std::string("...") : sign ? signed_num(v, decimals) : num(v, decimals);
   };
   const bool ca = s.frame.mc_computing, cb = s.frame.mc_b_computing;
-  pair_row(rows, "mean", mc(res.mc_mean, ca, 2, true), mc(res.b.mc_mean, cb, 2, true), kValue, kValue);
+  if (rows.full()) pair_row(rows, "mean", mc(res.mc_mean, ca, 2, true), mc(res.b.mc_mean, cb, 2, true), kValue, kValue);
   pair_row(rows, c.unicode() ? "var [deg²]" : "var [deg^2]", mc(res.mc_var, ca, 3, false),
            mc(res.b.mc_var, cb, 3, false), a, b);
-  pair_row(rows, "drop rate", num(res.drop_rate, 2), num(res.b.drop_rate, 2), kValue, kValue);
+  if (rows.full()) pair_row(rows, "drop rate", num(res.drop_rate, 2), num(res.b.drop_rate, 2), kValue, kValue);
 }
 
 }  // namespace
@@ -110,7 +124,7 @@ void draw_compare_rows(Canvas& c, Rows& rows, const AppState& s, const FrameResu
 void draw_stats_panel(Canvas& c, Rect r, const AppState& s) {
   const DriveState* d = s.drive();
   if (!d || r.empty()) return;
-  Rows rows{c, r, r.y};
+  Rows rows{c, r, r.y, r.h < kStatsRows};
   long f = s.cursor;
   FrameResult res = d->results.empty() ? FrameResult{} : d->results[static_cast<std::size_t>(f)];
   double t = d->t.empty() ? 0.0 : d->t[static_cast<std::size_t>(f)];
@@ -121,25 +135,28 @@ void draw_stats_panel(Canvas& c, Rect r, const AppState& s) {
     draw_compare_rows(c, rows, s, res, human);
   } else {
     rows.blank();
-    rows.head("Steering [deg]");
+    rows.section("Steering [deg]");
     rows.row("human", signed_num(human, 2), {palette::sky_blue, -1});
+    // "(overtake net)", or "(overtake)" where the panel is narrow.
+    const std::string net = network_name(res.network);
+    const bool room = r.w >= 15 + 6 + 1 + static_cast<int>(net.size()) + 6;
     rows.row("predicted", signed_num(res.predicted, 2), {palette::vermillion, -1},
-             std::isnan(res.predicted) ? "" : std::string("(") + network_name(res.network) + " net)");
+             std::isnan(res.predicted) ? "" : "(" + net + (room ? " net)" : ")"));
     rows.row("error", std::isnan(res.predicted) ? "n/a" : fixed(std::abs(res.predicted - human), 2));
     rows.blank();
     std::string mc_head = "MC dropout" + (res.mc_T > 0 ? " (T=" + std::to_string(res.mc_T) + ")" : std::string());
-    rows.head(mc_head);
+    rows.section(mc_head);
     if (s.frame.mc_computing && std::isnan(res.mc_var)) {
-      rows.row("mean", "computing...", kLabel);
-      rows.row("variance", "computing...", kLabel);
+      if (rows.full()) rows.row("mean", "computing...", kLabel);
+      rows.row(rows.full() ? "variance" : "MC variance", "computing...", kLabel);
     } else {
-      rows.row("mean", signed_num(res.mc_mean, 2));
-      rows.row("variance", num(res.mc_var, 3), {palette::blue, -1},
+      if (rows.full()) rows.row("mean", signed_num(res.mc_mean, 2));
+      rows.row(rows.full() ? "variance" : "MC variance", num(res.mc_var, 3), {palette::blue, -1},
                std::isnan(res.mc_var) ? ""
                : c.unicode()          ? "deg²"
                                       : "deg^2");
     }
-    rows.row("drop rate", num(res.drop_rate, 2));
+    if (rows.full()) rows.row("drop rate", num(res.drop_rate, 2));
   }
   rows.blank();
   if (!rows.done()) {

@@ -8,12 +8,18 @@
 
 namespace gd::ui {
 
-TimelineWindow timeline_window(const AppState& s, int plot_width) {
+int max_zoom(long frames) {
+  int z = 0;
+  for (long span = frames; span > kMinZoomSpan; span = (span + 1) / 2) ++z;
+  return z;
+}
+
+TimelineWindow timeline_window(const AppState& s) {
   const DriveState* d = s.drive();
   if (!d || d->frames <= 0) return {0, -1};
   long n = d->frames;
   long span = n;
-  for (int z = 0; z < s.zoom && span > std::max(8L, static_cast<long>(plot_width) / 2); ++z) span = (span + 1) / 2;
+  for (int z = 0; z < std::min(s.zoom, max_zoom(n)); ++z) span = (span + 1) / 2;
   span = std::max(1L, span);
   long first = std::clamp(s.cursor - span / 2, 0L, std::max(0L, n - span));
   return {first, std::min(n - 1, first + span - 1)};
@@ -78,6 +84,38 @@ float known_max(const std::vector<FrameResult>& r, float FrameResult::*field) {
   return m;
 }
 
+// One line naming the rows' colours, on the header row from x to x_end, as far as it fits.
+void draw_legend(Canvas& c, int x, int y, int x_end, const AppState& s) {
+  const bool u = c.unicode(), compared = !s.compare_model.empty();
+  const DriveState& d = *s.drive();
+  struct Item {
+    const char* unicode;
+    char ascii;
+    std::int16_t colour;
+    std::string text;
+  };
+  std::vector<Item> items = {{"━", 'h', palette::sky_blue, "human"}};
+  if (compared) {
+    items.push_back({"━", 'p', palette::vermillion, "A " + d.model_name});
+    items.push_back({"━", 'b', palette::blue, "B " + s.compare_model});
+  } else {
+    items.push_back({"━", 'p', palette::vermillion, "predicted"});
+    items.push_back({"▇", '#', palette::blue, "MC var"});
+  }
+  items.push_back({"▇", '#', palette::bluish_green, "KL"});
+  items.push_back({"▀", 'O', palette::orange, "overtake"});
+  items.push_back({"▄", 'X', palette::reddish_purple, "exclude"});
+  for (const Item& it : items) {
+    const int w = 2 + display_width(it.text);
+    if (x + w > x_end) break;
+    if (u)
+      c.text(x, y, it.unicode, {it.colour, -1});
+    else
+      c.put(x, y, static_cast<char32_t>(it.ascii), {});
+    x += 2 + c.text(x + 2, y, it.text, {palette::mid_gray, -1}) + 2;
+  }
+}
+
 }  // namespace
 
 void draw_timeline(Canvas& c, Rect r, const AppState& s) {
@@ -85,7 +123,7 @@ void draw_timeline(Canvas& c, Rect r, const AppState& s) {
   if (!d || r.h < 4 || r.w < kTimelineMargin + 10) return;
   Style label{palette::mid_gray, -1};
   const int x0 = r.x + kTimelineMargin, cols = r.w - kTimelineMargin;
-  TimelineWindow w = timeline_window(s, cols);
+  TimelineWindow w = timeline_window(s);
   if (w.last < w.first) return;
   auto frame_time = [&](long f) { return d->t.empty() ? f / d->fps : d->t[static_cast<std::size_t>(f)]; };
   const int cursor_col = s.cursor >= w.first && s.cursor <= w.last ? column_of(w, s.cursor, cols) : -1;
@@ -96,10 +134,12 @@ void draw_timeline(Canvas& c, Rect r, const AppState& s) {
   };
 
   // Header.
-  std::string head =
-      "timeline  frames " + std::to_string(w.first) + "-" + std::to_string(w.last) +
-      (w.first == 0 && w.last == d->frames - 1 ? " (whole drive)" : " (zoom " + std::to_string(1 << s.zoom) + "x)");
-  c.text(r.x, r.y, head, {palette::light_gray, -1, true});
+  std::string head = "timeline  frames " + std::to_string(w.first) + "-" + std::to_string(w.last) +
+                     (w.first == 0 && w.last == d->frames - 1
+                          ? " (whole drive)"
+                          : " (zoom " + std::to_string(1L << std::min(s.zoom, max_zoom(d->frames))) + "x)");
+  const int head_w = c.text(r.x, r.y, head, {palette::light_gray, -1, true});
+  draw_legend(c, r.x + head_w + 3, r.y, r.x + r.w, s);
 
   // Steering: rows of braille (2 x 4 dots per cell), human in sky blue, model A's prediction in
   // vermillion, model B's (when compared) in blue; a cell two of them share is white.
@@ -230,10 +270,11 @@ void draw_timeline(Canvas& c, Rect r, const AppState& s) {
     }
   }
   ++y;
-  // Time axis with ticks every ~12 columns, and the cursor.
+  // Time axis with ticks every ~12 columns, and the cursor: a mark in an empty cell, or, on a tick's
+  // label, that character highlighted (the mark would hide a digit: at frame 100, "10" read "▲0").
   if (y < r.y + r.h) {
     c.text(r.x, y, "t [s]", label, kTimelineMargin - 1);
-    // Ticks at round times, about one per 12 columns.
+    std::vector<char32_t> axis(static_cast<std::size_t>(cols), U' ');
     const double t0 = frame_time(w.first), t1 = frame_time(w.last);
     const double step = nice_ceiling((t1 - t0) / std::max(1, cols / 12));
     const double per_col = (t1 - t0) / std::max(1, cols - 1);
@@ -241,18 +282,27 @@ void draw_timeline(Canvas& c, Rect r, const AppState& s) {
       int col = static_cast<int>(std::lround((tick - t0) / per_col));
       std::string text = fixed(tick, decimals_for(step));
       if (col < 0 || col + 1 + static_cast<int>(text.size()) > cols) continue;
-      c.put(x0 + col, y, c.unicode() ? U'╵' : '\'', label);
-      c.text(x0 + col + 1, y, text, label);
+      axis[static_cast<std::size_t>(col)] = c.unicode() ? U'╵' : '\'';
+      for (std::size_t i = 0; i < text.size(); ++i)
+        axis[static_cast<std::size_t>(col) + 1 + i] = static_cast<char32_t>(text[i]);
+    }
+    for (int col = 0; col < cols; ++col) {
+      const char32_t ch = axis[static_cast<std::size_t>(col)];
+      if (col != cursor_col)
+        c.put(x0 + col, y, ch, label);
+      else if (ch == U' ')
+        c.put(x0 + col, y, c.unicode() ? U'▲' : '^', {palette::yellow, -1, true});
+      else
+        c.put(x0 + col, y, ch, {palette::black, palette::yellow, true});
     }
   }
-  if (cursor_col >= 0) c.put(x0 + cursor_col, r.y + r.h - 1, c.unicode() ? U'▲' : '^', {palette::yellow, -1, true});
 }
 
 std::optional<long> timeline_frame_at(Rect r, const AppState& s, int x) {
   const int cols = r.w - kTimelineMargin;
   int col = x - (r.x + kTimelineMargin);
   if (col < 0 || col >= cols || !s.drive()) return std::nullopt;
-  TimelineWindow w = timeline_window(s, cols);
+  TimelineWindow w = timeline_window(s);
   if (w.last < w.first) return std::nullopt;
   return std::clamp(bucket(w, col, cols).first, w.first, w.last);
 }

@@ -15,7 +15,11 @@ constexpr int kTimelineMargin = 6;  // left column of row labels
 struct TimelineWindow {
   long first = 0, last = 0;  // frames shown, inclusive
 };
-TimelineWindow timeline_window(const AppState& s, int plot_width);
+TimelineWindow timeline_window(const AppState& s);
+// The deepest zoom that still narrows the window of a drive of `frames` frames: each step halves it,
+// down to kMinZoomSpan frames.
+constexpr long kMinZoomSpan = 8;
+int max_zoom(long frames);
 
 void draw_timeline(Canvas& c, Rect r, const AppState& s);
 // The frame under column x of a timeline drawn in r (mouse seeks); nullopt outside the plot.

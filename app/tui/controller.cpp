@@ -71,9 +71,18 @@ void Controller::jump_to_flagged(int direction, long n) {
                 (predictions_.active() ? " (the MC job is still filling in)" : " (no model: no predictions)"));
     return;
   }
+  // "flag 3/11", and a notice when the jump went round the end of the drive.
+  const std::vector<long> hits = flagged_frames(d, *rules);
+  const long index = std::lower_bound(hits.begin(), hits.end(), *f) - hits.begin() + 1;
+  const long from = state_.cursor;
+  const bool wrapped = direction > 0 ? *f <= from : *f >= from;
   move_to(*f);
-  set_message("flagged by " + state_.flag_rule + ": var " + fixed(flag_value(d, *f, FlagMetric::var), 4) + ", err " +
-              fixed(flag_value(d, *f, FlagMetric::err), 3) + ", KL " + fixed(flag_value(d, *f, FlagMetric::kl), 2));
+  std::string m = "flag " + std::to_string(index) + "/" + std::to_string(hits.size()) + " by " + state_.flag_rule +
+                  ": var " + fixed(flag_value(d, *f, FlagMetric::var), 4) + ", err " +
+                  fixed(flag_value(d, *f, FlagMetric::err), 3) + ", KL " + fixed(flag_value(d, *f, FlagMetric::kl), 2);
+  if (!state_.compare_model.empty()) m += ", A-B " + fixed(d.results[static_cast<std::size_t>(*f)].diff(), 3);
+  if (wrapped) m += direction > 0 ? " (wrapped to the start)" : " (wrapped to the end)";
+  set_message(m);
 }
 
 // `2]`: the second segment start after the cursor; as far as there are when fewer.
@@ -484,12 +493,38 @@ bool Controller::on_action(Action a, std::optional<long> count) {
       switch_drive(static_cast<int>((a == Action::next_drive ? 1 : -1) * (step % drives)));
       break;
     }
-    case Action::zoom_in:
-      state_.zoom = static_cast<int>(std::min<long>(state_.zoom + step, 16));
+    case Action::zoom_in: {
+      // No deeper than the window can narrow: the label then always says the real zoom, and Z
+      // takes the same number of presses back out.
+      const int deepest = ui::max_zoom(n);
+      if (state_.zoom >= deepest)
+        set_message("zoomed in as far as it goes: " + std::to_string(std::min(n, ui::kMinZoomSpan)) + " frames across");
+      state_.zoom = static_cast<int>(std::min<long>(state_.zoom + step, deepest));
       break;
+    }
     case Action::zoom_out:
       state_.zoom = static_cast<int>(std::max<long>(state_.zoom - step, 0));
       break;
+    case Action::toggle_heat:
+    case Action::toggle_outline:
+    case Action::toggle_trail: {
+      ui::Overlays& o = state_.overlays;
+      bool& on = a == Action::toggle_heat ? o.heat : a == Action::toggle_outline ? o.outline : o.trail;
+      on = !on;
+      set_message(std::string(a == Action::toggle_heat      ? "real gaze heat map"
+                              : a == Action::toggle_outline ? "estimated gaze outline"
+                                                            : "gaze trail") +
+                  (on ? " on" : " off"));
+      break;
+    }
+    case Action::heat_fainter:
+    case Action::heat_stronger: {
+      ui::Overlays& o = state_.overlays;
+      o.opacity = std::clamp(o.opacity + (a == Action::heat_stronger ? 0.25 : -0.25), 0.25, 1.0);
+      o.heat = true;
+      set_message("heat map opacity " + std::to_string(static_cast<int>(std::lround(o.opacity * 100))) + "%");
+      break;
+    }
     case Action::command:
       state_.mode = ui::Mode::command;
       state_.command_line.clear();
@@ -546,7 +581,7 @@ bool Controller::on_key(int key) {
     set_message("key " + ui::key_name(key) + " does nothing here (? lists the keys)");
     return true;
   }
-  if (state_.message_is_error) set_message("");
+  set_message("");  // a message is news about the last key: the next one clears it
   return on_action(*a, count);
 }
 

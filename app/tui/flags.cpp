@@ -112,6 +112,14 @@ bool flagged(const ui::DriveState& d, long f, const std::vector<FlagRule>& resol
   return false;
 }
 
+std::vector<long> flagged_frames(const ui::DriveState& d, const std::vector<FlagRule>& rules) {
+  const std::vector<FlagRule> r = resolve(rules, d);
+  std::vector<long> hits;
+  for (long f = 0; f < d.frames; ++f)
+    if (flagged(d, f, r)) hits.push_back(f);
+  return hits;
+}
+
 std::optional<long> next_flagged(const ui::DriveState& d, long from, int direction,
                                  const std::vector<FlagRule>& rules) {
   return nth_flagged(d, from, direction, 1, rules);
@@ -120,10 +128,7 @@ std::optional<long> next_flagged(const ui::DriveState& d, long from, int directi
 std::optional<long> nth_flagged(const ui::DriveState& d, long from, int direction, long n,
                                 const std::vector<FlagRule>& rules) {
   if (d.frames <= 0 || n < 1) return std::nullopt;
-  const std::vector<FlagRule> r = resolve(rules, d);
-  std::vector<long> hits;
-  for (long f = 0; f < d.frames; ++f)
-    if (flagged(d, f, r)) hits.push_back(f);
+  const std::vector<long> hits = flagged_frames(d, rules);
   if (hits.empty()) return std::nullopt;
   const long m = static_cast<long>(hits.size());
   // The first hit after `from` in the direction (wrapping), then n - 1 hits further on.

@@ -32,6 +32,8 @@ float flag_value(const ui::DriveState& d, long frame, FlagMetric m);
 // Resolves percentiles over the drive's known values into absolute thresholds.
 std::vector<FlagRule> resolve(const std::vector<FlagRule>& rules, const ui::DriveState& d);
 bool flagged(const ui::DriveState& d, long frame, const std::vector<FlagRule>& resolved);
+// Every flagged frame, in order.
+std::vector<long> flagged_frames(const ui::DriveState& d, const std::vector<FlagRule>& rules);
 // The next (direction +1) or previous (-1) flagged frame after `from`, wrapping around; nullopt when none.
 std::optional<long> next_flagged(const ui::DriveState& d, long from, int direction, const std::vector<FlagRule>& rules);
 // The n-th (n >= 1) such frame: `3f` is the third flagged frame after the cursor, wrapping around

@@ -6,9 +6,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <thread>
-
 #include <opencv2/imgcodecs.hpp>
+#include <thread>
 
 #include "app/tui/controller.hpp"
 #include "core/infer/predictor.hpp"
@@ -36,7 +35,8 @@ struct CompareTest : ::testing::Test {
     o.frames = 48;
     fixture::write_fixture_drive(ds() / "T1_01", o);
     test::write_text(ds() / "dataset.json", R"({"format":"gazedrop-dataset/1","seen":["T1"],"unseen":[]})");
-    for (const auto& [out, args] : {std::pair{model_a(), " --seed 1"}, std::pair{model_b(), " --variant uniform --seed 2"}}) {
+    for (const auto& [out, args] :
+         {std::pair{model_a(), " --seed 1"}, std::pair{model_b(), " --variant uniform --seed 2"}}) {
       auto t = test::run(std::string(GAZEDROP_BIN) + " train " + test::shell_quote(ds().string()) +
                          " --epochs 1 --batch 16 --quiet" + args + " --out " + test::shell_quote(out.string()));
       ASSERT_EQ(t.exit_code, 0) << t.err;
@@ -142,7 +142,7 @@ TEST_F(CompareTest, WorstAndFlagsRankByTheDifference) {
   const float t = (gap(frames[0]) + gap(frames[1])) / 2;
   keys("g:set flag=diff>" + std::to_string(t) + "\nf");
   EXPECT_EQ(state.cursor, frames[0]);
-  EXPECT_NE(state.message.find("flagged by diff>"), std::string::npos) << state.message;
+  EXPECT_NE(state.message.find("flag 1/1 by diff>"), std::string::npos) << state.message;
 }
 
 TEST_F(CompareTest, TheWorstListFollowsTheJobAsItFills) {
@@ -179,7 +179,8 @@ TEST_F(CompareTest, TheSegmentExportDrawsBothModels) {
   keys("5gi9lo");  // an overtake 5-14 to export
   keys("E");
   const auto t0 = Clock::now();
-  while (ctl->running_jobs().size() > 0 && std::chrono::duration<double>(Clock::now() - t0).count() < test::budget(60)) {
+  while (ctl->running_jobs().size() > 0 &&
+         std::chrono::duration<double>(Clock::now() - t0).count() < test::budget(60)) {
     ctl->poll_jobs();
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }

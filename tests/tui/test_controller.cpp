@@ -13,6 +13,7 @@
 #include "tools/fixture_drive.hpp"
 #include "views/screen.hpp"
 #include "views/text_canvas.hpp"
+#include "views/timeline_view.hpp"
 
 using namespace gd;
 namespace fs = std::filesystem;
@@ -439,6 +440,52 @@ TEST_F(ControllerTest, FlaggedFramesWorstListAndCompletion) {
   keys(":retrain\n");  // this drive has no dataset around it
   EXPECT_TRUE(state.message_is_error);
   EXPECT_NE(state.message.find("needs a dataset"), std::string::npos) << state.message;
+}
+
+TEST_F(ControllerTest, FlagJumpsCountAndSayWhenTheyWrap) {
+  for (long f = 0; f < 40; ++f)
+    state.drive()->results[static_cast<std::size_t>(f)].mc_var = f == 5 || f == 21 || f == 33 ? 4.f : 0.1f;
+  keys(":set flag=var>1\n");
+  keys("10gf");
+  EXPECT_EQ(state.cursor, 21);
+  EXPECT_EQ(state.message.rfind("flag 2/3 by var>1: var 4.0000", 0), 0u) << state.message;
+  EXPECT_EQ(state.message.find("wrapped"), std::string::npos) << state.message;
+  keys("2f");  // 33, then round the end to 5
+  EXPECT_EQ(state.cursor, 5);
+  EXPECT_EQ(state.message.rfind("flag 1/3", 0), 0u) << state.message;
+  EXPECT_NE(state.message.find("(wrapped to the start)"), std::string::npos) << state.message;
+  keys("F");
+  EXPECT_EQ(state.cursor, 33);
+  EXPECT_NE(state.message.find("flag 3/3"), std::string::npos) << state.message;
+  EXPECT_NE(state.message.find("(wrapped to the end)"), std::string::npos) << state.message;
+  // The next key clears the message.
+  keys("l");
+  EXPECT_EQ(state.message, "");
+}
+
+TEST_F(ControllerTest, ZoomStopsWhereTheWindowStopsNarrowing) {
+  // 40 frames: 40 -> 20 -> 10 -> 5 (below 8 frames it stops): 3 steps.
+  const int deepest = ui::max_zoom(40);
+  EXPECT_EQ(deepest, 3);
+  keys("20g");
+  for (int i = 0; i < 10; ++i) keys("z");
+  EXPECT_EQ(state.zoom, deepest);
+  EXPECT_NE(state.message.find("zoomed in as far as it goes"), std::string::npos) << state.message;
+  EXPECT_NE(screen().find("(zoom 8x)"), std::string::npos) << screen();
+  const ui::TimelineWindow w = ui::timeline_window(state);
+  EXPECT_EQ(w.last - w.first + 1, 5);
+  keys("ZZZ");  // as many presses back out as in
+  EXPECT_EQ(state.zoom, 0);
+  EXPECT_NE(screen().find("(whole drive)"), std::string::npos);
+}
+
+TEST_F(ControllerTest, At80x24TheGazeStatsAndTheSegmentStayVisible) {
+  keys("15g");  // inside the fixture's overtake 10-19
+  const std::string s = screen(80, 24);
+  EXPECT_NE(s.find("Gaze vs real"), std::string::npos) << s;
+  EXPECT_NE(s.find("centre blob"), std::string::npos) << s;
+  EXPECT_NE(s.find("segment       overtake 10-19"), std::string::npos) << s;
+  EXPECT_NE(s.find("MC variance"), std::string::npos) << s;
 }
 
 TEST_F(ControllerTest, TooSmallTerminalSaysSo) {

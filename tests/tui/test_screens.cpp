@@ -83,6 +83,14 @@ AppState compared_state() {
   return s;
 }
 
+// The colour of cell (x, y)'s upper pixel of the sample frame drawn without any overlay.
+std::int16_t c_gray_of(AppState s, int x, int y) {
+  s.overlays = {false, false, false, 1.0};
+  TextCanvas c(64, 17);
+  draw_frame_view(c, {0, 0, 64, 17}, s);
+  return c.style_at(x, y).fg;
+}
+
 void check_golden(const std::string& name, const std::string& got) {
   std::filesystem::path path = std::filesystem::path(GAZEDROP_TESTDATA) / "tui" / (name + ".txt");
   if (std::getenv("GAZEDROP_UPDATE_GOLDEN")) {
@@ -155,6 +163,30 @@ TEST(GoldenScreens, Timeline) {
   check_golden("timeline_zoom", draw(100, 10, [&](Canvas& c) { draw_timeline(c, {0, 0, 100, 10}, s); }));
 }
 
+TEST(GoldenScreens, TheCursorMarkNeverHidesATickLabel) {
+  AppState s = sample_state();
+  s.pending_mark.reset();
+  s.cursor = -1;  // outside the window: no mark
+  TextCanvas ref(100, 10);
+  draw_timeline(ref, {0, 0, 100, 10}, s);
+  int on_labels = 0;
+  for (long f = 0; f < 200; ++f) {
+    s.cursor = f;
+    TextCanvas c(100, 10);
+    draw_timeline(c, {0, 0, 100, 10}, s);
+    for (int x = kTimelineMargin; x < 100; ++x) {
+      const char32_t want = ref.at(x, 9), got = c.at(x, 9);
+      if (want != U' ') {
+        EXPECT_EQ(got, want) << "frame " << f << ", column " << x << ": the cursor hid the axis";
+        if (c.style_at(x, 9).bg == palette::yellow) ++on_labels;  // the cursor's cell, highlighted
+      } else {
+        EXPECT_TRUE(got == U' ' || got == U'▲') << "frame " << f << ", column " << x;
+      }
+    }
+  }
+  EXPECT_GT(on_labels, 10);  // the cursor crossed the labels and was shown on them
+}
+
 TEST(GoldenScreens, TimelineAscii) {
   AppState s = sample_state();
   check_golden("timeline_ascii", draw(
@@ -217,6 +249,29 @@ TEST(GoldenScreens, HalfBlockFrameViewColours) {
   EXPECT_LT(gaze.fg, 232);
   EXPECT_GT(r, b) << "the gaze tint should be warm, found xterm colour " << gaze.fg;
   EXPECT_EQ(c.row(16).substr(0, 3), "█");  // the legend under the image
+}
+
+TEST(GoldenScreens, OverlaysTurnOffAndFade) {
+  AppState s = sample_state();
+  auto cell = [&](const Overlays& o) {
+    s.overlays = o;
+    TextCanvas c(64, 17);
+    draw_frame_view(c, {0, 0, 64, 17}, s);
+    return std::pair{c.style_at(34, 7).fg, c.row(16)};
+  };
+  const auto [full, legend] = cell({});
+  const auto [off, legend_off] = cell({false, true, true, 1.0});
+  const auto [faint, legend_faint] = cell({true, true, true, 0.25});
+  // The pixel under the gaze: tinted with the heat map, its plain gray without it, between at 25%.
+  EXPECT_NE(full, off);
+  EXPECT_EQ(off, c_gray_of(s, 34, 7));
+  EXPECT_NE(faint, full);
+  EXPECT_NE(faint, off);
+  EXPECT_EQ(legend.find("off"), std::string::npos) << legend;
+  EXPECT_NE(legend_off.find("real gaze: off"), std::string::npos) << legend_off;
+  EXPECT_NE(legend_faint.find("real gaze 25%"), std::string::npos) << legend_faint;
+  const auto [no_trail, legend_no_trail] = cell({true, true, false, 1.0});
+  EXPECT_NE(legend_no_trail.find("gaze trail: off"), std::string::npos) << legend_no_trail;
 }
 
 TEST(GoldenScreens, WholeScreen) {

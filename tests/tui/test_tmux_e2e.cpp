@@ -110,8 +110,8 @@ TEST(TmuxEndToEnd, McFillsFlagJumpEditRetrainRevert) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   EXPECT_TRUE(fs::exists(tmp / "data" / "T1_01" / ".gazedrop")) << "no prediction cache written";
   t.keys("f");
-  s = t.wait_for("flagged by var>p95");
-  ASSERT_NE(s.find("flagged by var>p95"), std::string::npos) << s;
+  s = t.wait_for(" by var>p95: var");
+  ASSERT_NE(s.find(" by var>p95: var"), std::string::npos) << s;
   EXPECT_EQ(s.find("Frame 0 / 239"), std::string::npos) << "f did not move the cursor";
   // An edit: an overtake segment over frames 0..5.
   t.keys("g i 5 l o");
