@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <iostream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <thread>
@@ -27,8 +28,9 @@ class Tmux {
       : socket_("gdtest-" + std::to_string(::getpid()) + "-" + std::to_string(next_id_++)), cwd_(cwd) {}
   ~Tmux() { test::run(base() + " kill-server"); }
   std::string base() const { return "tmux -L " + socket_; }
-  bool start(const std::string& command) {
-    return test::run(base() + " new-session -d -s e2e -x 160 -y 50 -c " + test::shell_quote(cwd_.string()) + " " +
+  bool start(const std::string& command, int width = 160, int height = 50) {
+    return test::run(base() + " new-session -d -s e2e -x " + std::to_string(width) + " -y " + std::to_string(height) +
+                     " -c " + test::shell_quote(cwd_.string()) + " " +
                      test::shell_quote("env TERM=tmux-256color LANG=C.UTF-8 LC_ALL=C.UTF-8 " + command + "; sleep 30"))
                .exit_code == 0;
   }
@@ -157,6 +159,56 @@ TEST(TmuxEndToEnd, McFillsFlagJumpEditRetrainRevert) {
   EXPECT_FALSE(fs::exists(tmp / "data" / "models" / "retrained-2.log"));
   ds = nlohmann::json::parse(test::read_text(tmp / "data" / "dataset.json"));
   EXPECT_EQ(ds["model"], "models/real.gdm");
+  t.keys("q");
+}
+
+TEST(TmuxEndToEnd, CompareTheTwoSampleModels) {
+  if (test::run("command -v tmux").exit_code != 0) GTEST_SKIP() << "tmux is not installed (tools/setup.sh installs it)";
+  test::TempDir tmp;
+  fs::copy(fs::path(GAZEDROP_SOURCE_DIR) / "sample_data", tmp / "data", fs::copy_options::recursive);
+  std::error_code ec;
+  for (auto& e : fs::directory_iterator(tmp / "data"))
+    if (e.is_directory()) fs::remove_all(e.path() / ".gazedrop", ec);
+  Tmux t(tmp.path());
+  ASSERT_TRUE(t.start(std::string(GAZEDROP_BIN) + " review data --compare data/models/uniform.gdm", 120, 40));
+  std::string s = t.wait_for("A real.gdm  B uniform.gdm");
+  ASSERT_NE(s.find("A real.gdm  B uniform.gdm"), std::string::npos) << s;
+  EXPECT_NE(s.find("var A"), std::string::npos) << s;
+  EXPECT_NE(s.find("var B"), std::string::npos) << s;
+  // Both MC jobs finish (B's at lower priority), then the frames where the models disagree most.
+  for (int i = 0; i < 1200 && t.screen().find("frames of T1_01") != std::string::npos; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  t.keys(": w o r s t Space 5 Space d i f f Enter");
+  s = t.wait_for("with the largest |A - B|");
+  ASSERT_NE(s.find("with the largest |A - B|"), std::string::npos) << s;
+  EXPECT_NE(s.find("A-B "), std::string::npos) << s;
+  t.keys("Enter");
+  s = t.wait_for("A - B");
+  EXPECT_NE(s.find("A - B"), std::string::npos) << s;
+  EXPECT_EQ(s.find("Frame 0 / 239"), std::string::npos) << "Enter did not go to the listed frame:\n" << s;
+  std::cout << "[ compare view ]\n" << s << "\n";  // the screen, for the record
+  t.keys(": c o m p a r e Space o f f Enter");
+  s = t.wait_for("comparison ended");
+  EXPECT_NE(s.find("model real.gdm"), std::string::npos) << s;
+  EXPECT_EQ(s.find("var B"), std::string::npos) << s;
+  t.keys("q");
+}
+
+TEST(TmuxEndToEnd, At80x24TheStatsAndTheSegmentStayVisible) {
+  if (test::run("command -v tmux").exit_code != 0) GTEST_SKIP() << "tmux is not installed (tools/setup.sh installs it)";
+  test::TempDir tmp;
+  fs::copy(fs::path(GAZEDROP_SOURCE_DIR) / "sample_data", tmp / "data", fs::copy_options::recursive);
+  Tmux t(tmp.path());
+  ASSERT_TRUE(t.start(std::string(GAZEDROP_BIN) + " review data", 80, 24));
+  std::string s = t.wait_for("Frame 0 / 239");
+  ASSERT_NE(s.find("Frame 0 / 239"), std::string::npos) << s;
+  t.keys("1 0 0 G");
+  s = t.wait_for("Frame 100 / 239");
+  EXPECT_NE(s.find("T1_01 (1/5)"), std::string::npos) << s;
+  EXPECT_NE(s.find("Gaze vs real"), std::string::npos) << s;
+  EXPECT_NE(s.find("centre blob"), std::string::npos) << s;
+  EXPECT_NE(s.find("segment       overtake 28-173"), std::string::npos) << s;
+  EXPECT_NE(s.find("timeline  frames 0-239"), std::string::npos) << s;
   t.keys("q");
 }
 
