@@ -17,18 +17,37 @@ void print_problems(const Problems& problems) {
   for (const auto& line : problems.lines()) std::cerr << line << "\n";
 }
 
-int guarded(const std::function<int()>& body) {
+nlohmann::json problems_json(const Problems& p) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const auto& x : p.items())
+    a.push_back({{"severity", x.severity == Severity::error ? "error" : "warning"},
+                 {"file", x.file},
+                 {"line", x.line},
+                 {"field", x.field},
+                 {"message", x.message}});
+  return a;
+}
+
+int guarded(const std::function<int()>& body, bool json) {
+  auto refuse = [&](const Problems& p) {
+    if (json) std::cout << nlohmann::json{{"ok", false}, {"problems", problems_json(p)}}.dump(2) << "\n";
+    return exit_failed;
+  };
   try {
     return body();
   } catch (const InputError& e) {
     print_problems(e.problems());
-    return exit_failed;
+    return refuse(e.problems());
   } catch (const IoError& e) {
     std::cerr << e.what() << "\n";
-    return exit_failed;
+    Problems p;
+    p.error("", 0, "", e.what());
+    return refuse(p);
   } catch (const std::exception& e) {
     std::cerr << "gazedrop: error: " << e.what() << "\n";
-    return exit_failed;
+    Problems p;
+    p.error("", 0, "", e.what());
+    return refuse(p);
   }
 }
 

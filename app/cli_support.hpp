@@ -3,6 +3,7 @@
 // CLI11 costs seconds of compile time in every file that includes it.
 #pragma once
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -15,9 +16,13 @@ enum ExitCode { exit_ok = 0, exit_failed = 1, exit_usage = 2 };
 
 int run_info(const std::string& path, bool json, bool deep);
 
-// Runs a command body, turning library errors into messages on stderr and exit code 1.
-int guarded(const std::function<int()>& body);
+// Runs a command body, turning library errors into messages on stderr and exit code 1. With
+// `json`, a refusal also goes to stdout, as {"ok": false, "problems": [...]}, so that a script
+// reading the JSON learns why.
+int guarded(const std::function<int()>& body, bool json = false);
 void print_problems(const Problems& problems);
+// The problems as a JSON array of {severity, file, line, field, message}.
+nlohmann::json problems_json(const Problems& p);
 
 // Progress on stderr: a bar redrawn in place on a terminal; elsewhere (a log file, a pipe) one
 // plain line every few seconds, so that a long command run from a script shows it is alive.

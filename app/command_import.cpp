@@ -48,6 +48,8 @@ void print_report(const ImportReport& r) {
     std::cout << "  samples    " << r.written << " written, " << r.valid << " valid (" << percent(r.valid, r.written)
               << ")\n";
     print_tally("invalid   ", r.invalid);
+    if (r.invalid.total() > r.written - r.valid)
+      std::cout << "             (a sample is counted under every reason that applies)\n";
     std::cout << "  rate       " << fixed(r.rate_hz, 2) << " Hz in the file (median step "
               << fixed(1000 * r.median_interval_s, 2) << " ms); " << fixed(r.drive_rate_hz, 2) << " Hz in drive time\n";
     std::cout << "  aligned    " << r.alignment << "\n";
@@ -125,11 +127,13 @@ void add_import_command(CLI::App& app, CommandTable& table) {
       "names (center_2016_12_01_13_30_48_287.jpg); speed mph -> m/s. Frames are hard-linked (else copied).\n"
       "Exit status: 0 = imported, 1 = refused (nothing written), 2 = usage error.");
   table.add(us, [u] {
-    return guarded([&] {
-      u->o.log = u->log;
-      u->o.out = u->out;
-      return finish(import_udacity(u->o), u->json);
-    });
+    return guarded(
+        [&] {
+          u->o.log = u->log;
+          u->o.out = u->out;
+          return finish(import_udacity(u->o), u->json);
+        },
+        u->json);
   });
 
   auto g = std::make_shared<GazeCli>();
@@ -171,14 +175,16 @@ void add_import_command(CLI::App& app, CommandTable& table) {
       "the drive is open in the review TUI); gaze.csv and drive.json are replaced atomically, and drive.json\n"
       "keeps its other keys. Exit status: 0 = imported, 1 = refused (the drive unchanged), 2 = usage error.");
   table.add(gs, [g] {
-    return guarded([&] {
-      g->o.format = *parse_gaze_format(g->format);
-      g->o.file = g->file;
-      g->o.drive = g->drive;
-      g->o.alignment.align = g->align == "index" ? GazeAlign::index : GazeAlign::time;
-      if (!g->frame_size.empty()) g->o.read.frame_size = parse_frame_size(g->frame_size);
-      return finish(import_gaze(g->o), g->json);
-    });
+    return guarded(
+        [&] {
+          g->o.format = *parse_gaze_format(g->format);
+          g->o.file = g->file;
+          g->o.drive = g->drive;
+          g->o.alignment.align = g->align == "index" ? GazeAlign::index : GazeAlign::time;
+          if (!g->frame_size.empty()) g->o.read.frame_size = parse_frame_size(g->frame_size);
+          return finish(import_gaze(g->o), g->json);
+        },
+        g->json);
   });
 }
 

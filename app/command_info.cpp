@@ -25,17 +25,6 @@ struct InfoOptions {
   bool json = false, deep = false;
 };
 
-json problems_json(const Problems& p) {
-  json a = json::array();
-  for (const auto& x : p.items())
-    a.push_back({{"severity", x.severity == Severity::error ? "error" : "warning"},
-                 {"file", x.file},
-                 {"line", x.line},
-                 {"field", x.field},
-                 {"message", x.message}});
-  return a;
-}
-
 struct DeepCheck {
   long decoded = 0, failed = 0, gaze_maps_failed = 0;
 };

@@ -23,7 +23,7 @@ RawGaze read_datad_gaze(const std::string& path, const GazeReadOptions& o, Impor
   if (!o.frame_size)
     throw InputError(path, 0, "--frame-size",
                      "expected the surround screen's size in pixels, found none: DATAD gives the gaze point in "
-                     "pixels of three screens side by side (1920 wide each, so 5760; e.g. --frame-size 5760x1080) "
+                     "pixels of three screens side by side (1920 wide each, so 5760; e.g. --frame-size 5760x1010) "
                      "and the file does not state the size");
   const FrameSize size = *o.frame_size;
   RawGaze raw;

@@ -239,6 +239,15 @@ ImportReport import_gaze(const GazeImportOptions& o) {
   report.written = static_cast<long>(samples.size());
   report.valid =
       static_cast<long>(std::count_if(samples.begin(), samples.end(), [](const GazeSample& s) { return s.valid; }));
+  if (report.valid == 0 && report.written > 0) {
+    // Not a question of alignment: say why the samples are invalid.
+    std::string why;
+    for (const auto& r : report.invalid.items())
+      why += (why.empty() ? "" : ", ") + r.reason + ": " + std::to_string(r.count);
+    throw InputError(path, 0, "",
+                     "expected valid gaze samples, found none: every one of the " + std::to_string(report.written) +
+                         " samples is invalid (" + why + ")");
+  }
   if (ov.frames_covered == 0)
     throw InputError(path, 0, "",
                      "expected gaze during the drive, found none: the samples span " + seconds(ov.gaze_start) + " .. " +

@@ -32,7 +32,8 @@ nlohmann::json to_json(const ReasonTally& t) {
 }
 
 nlohmann::json to_json(const ImportReport& r) {
-  nlohmann::json j = {{"importer", r.importer},
+  nlohmann::json j = {{"ok", true},
+                      {"importer", r.importer},
                       {"input", r.input},
                       {"drive", r.drive},
                       {"rows_read", r.rows_read},

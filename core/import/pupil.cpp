@@ -56,13 +56,15 @@ RawGaze read_pupil_gaze(const std::string& path, const GazeReadOptions& o, Impor
     double x, y;
     if (!rows.position(c_x, c_y, "norm_pos_x", "norm_pos_y", "a number (or empty or NaN when lost)", x, y)) continue;
     const double yt = 1.0 - y;  // norm_pos: origin bottom-left; gaze.csv: top-left
-    if (!std::isfinite(x) || !std::isfinite(y))
-      report.invalid.add("position NaN or empty", s.line);
-    else if (x < 0 || x > 1 || yt < 0 || yt > 1)
-      report.invalid.add("outside the world frame", s.line);
-    else if (*conf < o.min_confidence)
-      report.invalid.add(below, s.line);
-    else {
+    // A sample is counted under every reason that applies (docs/importers.md): "confidence below"
+    // counts every such sample, also those outside the frame.
+    const bool lost = !std::isfinite(x) || !std::isfinite(y);
+    const bool outside = !lost && (x < 0 || x > 1 || yt < 0 || yt > 1);
+    const bool unsure = *conf < o.min_confidence;
+    if (lost) report.invalid.add("position NaN or empty", s.line);
+    if (outside) report.invalid.add("outside the world frame", s.line);
+    if (unsure) report.invalid.add(below, s.line);
+    if (!lost && !outside && !unsure) {
       s.valid = true;
       s.x = static_cast<float>(x);
       s.y = static_cast<float>(yt);

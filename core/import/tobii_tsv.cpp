@@ -149,6 +149,7 @@ enum class Why { none, eyes, no_point, minus_one };
 struct Pending {
   double px, py;
   Why why;
+  int best_code = -1;  // Studio: the better eye's validity code (0 certain .. 4 not found); -1 when none
 };
 
 // What the rows give besides the samples: their positions in pixels, the sizes the export states
@@ -226,6 +227,7 @@ RowsRead read_rows(TableReader& in, const Columns& c, const Header& header, RawG
     }
     // Validity of the eyes, when the export has it.
     bool eye_ok = true;
+    int best_code = -1;
     if (c.valid_l >= 0 || c.valid_r >= 0) {
       eye_ok = false;
       bool bad = false;
@@ -244,8 +246,9 @@ RowsRead read_rows(TableReader& in, const Columns& c, const Header& header, RawG
           if (!code || *code < 0 || *code > 4) {
             rows.error(name_of(col), "expected a validity code 0..4, found " + describe_field(v));
             bad = true;
-          } else if (*code <= 1) {
-            eye_ok = true;
+          } else {
+            best_code = best_code < 0 ? static_cast<int>(*code) : std::min(best_code, static_cast<int>(*code));
+            if (*code <= 1) eye_ok = true;
           }
         }
       }
@@ -266,7 +269,7 @@ RowsRead read_rows(TableReader& in, const Columns& c, const Header& header, RawG
     else if (c.space != Space::normalised && (*x == -1 || *y == -1))
       why = Why::minus_one;
     raw.samples.push_back(s);
-    got.pending.push_back({*x, *y, why});
+    got.pending.push_back({*x, *y, why, best_code});
   }
   rows.throw_if_errors();
   return got;
@@ -304,13 +307,17 @@ std::optional<FrameSize> normalising_size(const Columns& c, const RowsRead& got,
 // Normalises the pending positions and marks the samples valid, or tallies why not.
 void classify_samples(const Columns& c, const std::vector<Pending>& pending, const std::optional<FrameSize>& size,
                       RawGaze& raw, ImportReport& report) {
-  const std::string eyes = c.pro_lab_validity ? "both eyes Invalid" : "validity 2..4 on both eyes";
+  // Studio's codes: 0 certain, 1 probably, 2 unsure, 3 probably the other eye, 4 not found.
+  auto eyes = [&](int code) {
+    if (c.pro_lab_validity || code < 0) return std::string(c.pro_lab_validity ? "both eyes Invalid" : "eyes invalid");
+    return "validity " + std::to_string(code) + " on both eyes" + (code == 4 ? " (not found)" : " (uncertain)");
+  };
   const std::string outside = c.space == Space::screen_px ? "outside the screen" : "outside the media";
   for (std::size_t i = 0; i < raw.samples.size(); ++i) {
     RawGazeSample& s = raw.samples[i];
     const Pending& p = pending[i];
     if (p.why == Why::eyes) {
-      report.invalid.add(eyes, s.line);
+      report.invalid.add(eyes(p.best_code), s.line);
       continue;
     }
     if (p.why == Why::no_point) {
@@ -362,8 +369,9 @@ RawGaze read_tobii_tsv_gaze(const std::string& path, const GazeReadOptions& o, I
 
   const std::string xname = header.names[static_cast<std::size_t>(c.x)],
                     yname = header.names[static_cast<std::size_t>(c.y)];
+  // Counted in lines of the file (blank lines too), as an editor shows them.
   if (metadata_rows > 0)
-    report.conversions.push_back("skipped a metadata block of " + std::to_string(metadata_rows) +
+    report.conversions.push_back("skipped a metadata block of " + std::to_string(header.line - 1) +
                                  " lines before the header (line " + std::to_string(header.line) + ")");
   report.conversions.push_back("time: " + raw.time_column + " / " + shortest(c.time_divisor) + " = s");
   if (c.space == Space::normalised)

@@ -232,13 +232,15 @@ TEST(TobiiTsvGaze, StudioExportWithMetadataBlockAndDecimalCommas) {
   expect_sample(s[6], 0.116, true, 0.0f, 0.0f);
   expect_sample(s[7], 0.133, false);  // -1: not found
   EXPECT_EQ(s[0].line, 13);
-  EXPECT_EQ(rep.invalid.count("validity 2..4 on both eyes"), 2);
+  // Named by the better eye's code: 4/4 not found, 2/3 uncertain.
+  EXPECT_EQ(rep.invalid.count("validity 4 on both eyes (not found)"), 1);
+  EXPECT_EQ(rep.invalid.count("validity 2 on both eyes (uncertain)"), 1);
   EXPECT_EQ(rep.invalid.count("outside the screen"), 1);
   EXPECT_EQ(rep.invalid.count("no gaze point (-1)"), 1);
   EXPECT_EQ(g.device, "Tobii (Studio TSV)");
   std::string all;
   for (const auto& c : rep.conversions) all += c + "\n";
-  EXPECT_TRUE(contains(all, "skipped a metadata block of 10 lines before the header (line 12)")) << all;
+  EXPECT_TRUE(contains(all, "skipped a metadata block of 11 lines before the header (line 12)")) << all;
   EXPECT_TRUE(contains(all, "decimal commas read as decimal points")) << all;
   EXPECT_TRUE(contains(all, "pixels / 1280x1024 (the export's screen size)")) << all;
 }
@@ -445,6 +447,7 @@ TEST(DatadGaze, NeedsTheScreenSizeAndItsColumns) {
     read_fixture(GazeFormat::datad, fixture_path("datad_feature.csv"), r);
   });
   EXPECT_TRUE(contains(m, "--frame-size: expected the surround screen's size in pixels")) << m;
+  EXPECT_TRUE(contains(m, "e.g. --frame-size 5760x1010")) << "the size docs/importers.md gives:\n" << m;
   GazeReadOptions o;
   o.frame_size = FrameSize{5760, 1010};
   std::string path =

@@ -2,12 +2,14 @@
 // and --json), refusals on stderr with exit 1, usage errors with exit 2, the TUI's lock respected.
 #include <unistd.h>
 
+#include <map>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/drive/drive.hpp"
 #include "core/drive/drive_lock.hpp"
 #include "tests/import/import_test_support.hpp"
+#include "tools/fixture_drive.hpp"
 
 using namespace gd;
 using namespace gd::test;
@@ -53,6 +55,53 @@ TEST(CliImport, UdacityThenSyntheticPupilGazeThatInfoValidates) {
   EXPECT_TRUE(contains(r.out, "problems   none")) << r.out;
   auto j = nlohmann::json::parse(gazedrop("info --json " + q(d)).out);
   EXPECT_EQ(j["drive"]["gaze_device"]["pairing"], "synthetic");
+}
+
+TEST(CliImport, AllInvalidTobiiSamplesAreRefusedSayingWhyAlsoInJson) {
+  // As Tobii Studio's P63 export: every row validity 4 on both eyes, the gaze point (0, 0).
+  TempDir tmp;
+  fixture::write_fixture_drive(tmp / "d");
+  std::string tsv =
+      "Recording resolution: 1280 x 1024\n\nRecordingTimestamp\tGazePointX (ADCSpx)\tGazePointY "
+      "(ADCSpx)\tValidityLeft\tValidityRight\n";
+  for (int i = 0; i < 50; ++i) tsv += std::to_string(i * 17) + "\t0\t0\t4\t4\n";
+  const std::string file = write_variant(tmp, "p63.tsv", tsv);
+  const std::string before = read_text(tmp / "d" / "gaze.csv");
+  auto r = gazedrop("import gaze --format tobii-tsv " + q(file) + " --drive " + q(tmp / "d") + " --force");
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_TRUE(contains(r.err, "every one of the 50 samples is invalid (validity 4 on both eyes (not found): 50)"))
+      << r.err;
+  EXPECT_FALSE(contains(r.err, "--offset")) << "not a question of alignment:\n" << r.err;
+  auto j = gazedrop("import gaze --format tobii-tsv " + q(file) + " --drive " + q(tmp / "d") + " --force --json");
+  EXPECT_EQ(j.exit_code, 1);
+  auto out = nlohmann::json::parse(j.out);
+  EXPECT_EQ(out["ok"], false);
+  ASSERT_EQ(out["problems"].size(), 1u) << j.out;
+  EXPECT_TRUE(contains(out["problems"][0]["message"], "every one of the 50 samples is invalid")) << j.out;
+  EXPECT_EQ(out["problems"][0]["file"], file);
+  EXPECT_EQ(read_text(tmp / "d" / "gaze.csv"), before) << "a refused import changed the drive";
+}
+
+TEST(CliImport, PupilSamplesAreCountedUnderEveryReasonThatApplies) {
+  TempDir tmp;
+  fixture::write_fixture_drive(tmp / "d");
+  const std::string file = write_variant(tmp, "g.csv",
+                                         "gaze_timestamp,world_index,confidence,norm_pos_x,norm_pos_y\n"
+                                         "0.00,0,0.99,0.5,0.5\n"
+                                         "0.05,0,0.30,1.5,0.5\n"   // below 0.6 and outside
+                                         "0.10,1,0.30,0.5,0.5\n"   // below 0.6
+                                         "0.15,1,0.99,-0.5,0.5\n"  // outside
+                                         "0.20,2,0.99,0.4,0.4\n");
+  auto r = gazedrop("import gaze --format pupil " + q(file) + " --drive " + q(tmp / "d") + " --force --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["valid"], 2);
+  std::map<std::string, long> counts;
+  for (const auto& x : j["invalid"]) counts[x["reason"]] = x["count"];
+  EXPECT_EQ(counts["confidence below 0.6"], 2);
+  EXPECT_EQ(counts["outside the world frame"], 2);
+  auto text = gazedrop("import gaze --format pupil " + q(file) + " --drive " + q(tmp / "d") + " --force");
+  EXPECT_TRUE(contains(text.out, "(a sample is counted under every reason that applies)")) << text.out;
 }
 
 TEST(CliImport, JsonReports) {

@@ -70,7 +70,8 @@ TEST(RealData, PupilPlayerExport) {
   EXPECT_EQ(rep.written, 9302);
   EXPECT_EQ(rep.valid, 7874);
   EXPECT_EQ(rep.invalid.count("outside the world frame"), 272);
-  EXPECT_EQ(rep.invalid.count("confidence below 0.6"), 1156);          // 1374 below 0.6, 218 of them also outside
+  // Every sample below 0.6 (awk -F, 'NR>1 && $3<0.6' counts 1374), also the 218 of them outside.
+  EXPECT_EQ(rep.invalid.count("confidence below 0.6"), 1374);
   EXPECT_NEAR(rep.rate_hz, 9301 / (1255.416875 - 1216.218711), 1e-6);  // ~237.3 Hz
   EXPECT_NEAR(rep.median_interval_s, 0.004, 0.0002);
   // The first row: norm_pos (0.46200690434431324, 0.285159265953997) from the bottom-left.
