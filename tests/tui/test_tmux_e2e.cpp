@@ -176,7 +176,8 @@ TEST(TmuxEndToEnd, CompareTheTwoSampleModels) {
   EXPECT_NE(s.find("var A"), std::string::npos) << s;
   EXPECT_NE(s.find("var B"), std::string::npos) << s;
   // Both MC jobs finish (B's at lower priority), then the frames where the models disagree most.
-  for (int i = 0; i < 1200 && t.screen().find("frames of T1_01") != std::string::npos; ++i)
+  const auto jobs_end = std::chrono::steady_clock::now() + std::chrono::duration<double>(test::budget(120));
+  while (std::chrono::steady_clock::now() < jobs_end && t.screen().find("frames of T1_01") != std::string::npos)
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   t.keys(": w o r s t Space 5 Space d i f f Enter");
   s = t.wait_for("with the largest |A - B|");
