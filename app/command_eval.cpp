@@ -4,9 +4,11 @@
 #include <cmath>
 #include <iostream>
 #include <map>
+#include <set>
 
 #include "app/command_table.hpp"
 #include "app/interrupt.hpp"
+#include "core/drive/drive_hash.hpp"
 #include "core/gaze/estimated_gaze.hpp"
 #include "core/infer/predictor.hpp"
 #include "core/input/gaze_provider.hpp"
@@ -27,6 +29,7 @@ struct EvalArgs {
 
 struct Tally {
   std::string split;
+  std::set<std::string> pairings;  // of the drives' gaze: "recorded", "synthetic", "none"
   long frames = 0, mc_frames = 0, no_gaze = 0;
   double abs_err = 0, mc_abs_err = 0, mc_var = 0, drop = 0, zero_abs_err = 0;
   void add(const FramePrediction& p, float target) {
@@ -50,7 +53,10 @@ struct Tally {
     mc_var += t.mc_var;
     drop += t.drop;
     zero_abs_err += t.zero_abs_err;
+    pairings.insert(t.pairings.begin(), t.pairings.end());
   }
+  // "recorded", "synthetic", "none", or "mixed" when its drives differ.
+  std::string pairing() const { return pairings.empty() ? "none" : pairings.size() == 1 ? *pairings.begin() : "mixed"; }
   static json num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
   double mae() const { return frames ? abs_err / static_cast<double>(frames) : NAN; }
   // The trivial baseline: always steering 0 deg (the mean |steering|), so a MAE can be read against it.
@@ -67,7 +73,8 @@ struct Tally {
                                     {"mc_var_deg2", num(var())},
                                     {"drop_rate", num(drop_rate())},
                                     {"no_gaze_frames", no_gaze},
-                                    {"zero_mae_deg", num(zero_mae())}});
+                                    {"zero_mae_deg", num(zero_mae())},
+                                    {"gaze_pairing", pairing()}});
     return json(j);
   }
 };
@@ -141,7 +148,24 @@ int run_eval(const EvalArgs& a) {
     Tally& t = tracks[d.meta().track];
     t.split = r.split == SampleSplit::test ? "unseen" : "seen";
     t.add(out[i], r.steering);
+    t.pairings.insert(d.meta().gaze ? d.meta().gaze->pairing : "none");
   }
+  // Unseen drives the model was trained on (by content: a renamed copy is found too) are not unseen.
+  std::vector<std::string> trained_on;
+  const json& recorded = predictor->info().training;
+  if (recorded.contains("drives") && recorded["drives"].is_array())
+    for (const DriveInput& in : data.inputs()) {
+      if (in.track_split != TrackSplit::unseen) continue;
+      const std::string hash = drive_content_hash(*in.drive);
+      for (const json& t : recorded["drives"])
+        if (t.is_object() && t.value("hash", "") == hash) {
+          trained_on.push_back(in.drive->folder_name());
+          std::cerr << "gazedrop eval: warning: " << in.drive->folder_name()
+                    << " is on an unseen track but the model was trained on it (as " << t.value("name", "?")
+                    << "): its frames are not unseen\n";
+          break;
+        }
+    }
   for (auto& [name, t] : tracks) (t.split == "seen" ? seen : unseen).add(t);
   const nn::DrivingModelInfo& info = predictor->info();
   if (a.json) {
@@ -155,20 +179,21 @@ int run_eval(const EvalArgs& a) {
               {"gaze_model", gaze_identity},
               {"tracks", tj},
               {"seen", seen.to_json()},
-              {"unseen", unseen.to_json()}};
+              {"unseen", unseen.to_json()},
+              {"unseen_drives_trained_on", trained_on}};
     std::cout << j.dump(2) << "\n";
     return exit_ok;
   }
   std::cout << "eval " << a.dataset << " with " << a.model << " (" << nn::to_string(info.variant) << " dropout, dp "
             << shortest(info.dp) << "), test gaze " << nn::to_string(predictor->gaze_variant())
             << (a.mc > 0 ? ", MC T=" + std::to_string(a.mc) : ", no MC (--mc T)") << "\n\n";
-  std::printf("%-8s %-7s %7s %9s %9s %12s %9s %8s %9s\n", "track", "split", "frames", "MAE deg", "MC MAE",
-              "MC var deg2", "drop", "no gaze", "zero MAE");
+  std::printf("%-8s %-7s %7s %9s %9s %12s %9s %8s %9s  %s\n", "track", "split", "frames", "MAE deg", "MC MAE",
+              "MC var deg2", "drop", "no gaze", "zero MAE", "gaze");
   auto row = [](const std::string& name, const Tally& t) {
     auto f = [](double v, int d) { return std::isfinite(v) ? fixed(v, d) : std::string("n/a"); };
-    std::printf("%-8s %-7s %7ld %9s %9s %12s %9s %8ld %9s\n", name.c_str(), t.split.c_str(), t.frames,
+    std::printf("%-8s %-7s %7ld %9s %9s %12s %9s %8ld %9s  %s\n", name.c_str(), t.split.c_str(), t.frames,
                 f(t.mae(), 4).c_str(), f(t.mc_mae(), 4).c_str(), f(t.var(), 5).c_str(), f(t.drop_rate(), 3).c_str(),
-                t.no_gaze, f(t.zero_mae(), 4).c_str());
+                t.no_gaze, f(t.zero_mae(), 4).c_str(), t.pairing().c_str());
   };
   std::fflush(stdout);
   for (auto& [name, t] : tracks) row(name, t);
@@ -180,7 +205,11 @@ int run_eval(const EvalArgs& a) {
       << "\nSeen tracks are evaluated on their validation frames (the held-out trial, or the last 15% of each drive),\n"
          "unseen tracks on all their frames; frames in exclude segments are left out. MAE of the deterministic\n"
          "prediction (F*K), MC MAE of the mean of T passes, MC var the mean population variance; zero MAE is the\n"
-         "trivial baseline of always steering 0 deg (the mean |steering|).\n";
+         "trivial baseline of always steering 0 deg (the mean |steering|). gaze: how the drives' gaze was paired\n"
+         "with their frames (recorded with them, or synthetic: laid over them from another recording).\n";
+  if (!trained_on.empty())
+    std::cout << "\nwarning: the model was trained on " << trained_on.size()
+              << " of the unseen drives (see above): their MAE is not an unseen one\n";
   return exit_ok;
 }
 

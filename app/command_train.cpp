@@ -151,6 +151,16 @@ int run_train(const TrainArgs& a) {
   std::cerr << "  frames: train " << c.frames[0][0] << " follow + " << c.frames[0][1] << " overtake, validation "
             << c.frames[1][0] << " + " << c.frames[1][1] << "; " << c.excluded << " excluded, " << c.recovery
             << " recovery; " << data.frames().fallback_count() << " without gaze (centre blob used)\n";
+  // Gaze laid over these frames from another recording is not the driver's: say so where it trains.
+  std::vector<std::string> synthetic;
+  for (const TrainingDrive& d : data.training_drives())
+    if (d.pairing == "synthetic") synthetic.push_back(d.name);
+  if (!synthetic.empty()) {
+    std::string names;
+    for (const auto& n : synthetic) names += (names.empty() ? "" : ", ") + n;
+    std::cerr << "  gaze: " << synthetic.size() << " of " << data.training_drives().size()
+              << " training drives have synthetic pairing (gaze from another recording): " << names << "\n";
+  }
   std::cerr << "  " << to_string(o.variant) << " dropout, dp " << shortest(o.dp) << ", " << o.epochs
             << " epochs, batch " << o.batch << ", lr " << shortest(o.learning_rate) << ", seed " << o.seed
             << (o.init ? ", from " + o.init->string() : "") << "\n";
@@ -199,7 +209,8 @@ int run_train(const TrainArgs& a) {
               {"interrupted", r.interrupted},
               {"seconds", r.seconds},
               {"follow", network_json(r.follow)},
-              {"overtake", network_json(r.overtake)}};
+              {"overtake", network_json(r.overtake)},
+              {"synthetic_gaze_drives", synthetic}};
   emit({{"event", "done"}, {"result", out}});
   if (progress_pipe) std::fclose(progress_pipe);
   if (a.json) {

@@ -51,6 +51,7 @@ struct DriveState {
   double fps = 10;
   int width = 0, height = 0;  // frame size in pixels
   bool has_images = true;
+  bool synthetic_gaze = false;  // gaze laid over these frames from another recording (drive.json's pairing)
   bool editable = true;
   std::string read_only_reason;
   std::vector<double> t;

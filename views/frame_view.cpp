@@ -140,9 +140,9 @@ void draw_frame_view(Canvas& c, Rect r, const AppState& s) {
   auto state_of = [](bool on, bool empty, const std::string& name) {
     return empty ? name + ": n/a" : on ? name : name + ": off";
   };
-  const std::string heat_name =
-      ov.opacity < 1.0 ? "real gaze " + std::to_string(static_cast<int>(std::lround(ov.opacity * 100))) + "%"
-                       : "real gaze";
+  const DriveState* drive = s.drive();
+  std::string heat_name = drive && drive->synthetic_gaze ? "real gaze (synthetic)" : "real gaze";
+  if (ov.opacity < 1.0) heat_name += " " + std::to_string(static_cast<int>(std::lround(ov.opacity * 100))) + "%";
   if (half) {
     item("█", {palette::heat_tint(100, 0.8f), -1}, state_of(ov.heat, f.real_gaze.empty(), heat_name));
     item("█", {palette::bluish_green, -1}, state_of(ov.outline, f.estimated_gaze.empty(), "estimated"));

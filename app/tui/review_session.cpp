@@ -116,6 +116,7 @@ ui::DriveState ReviewSession::drive_state(std::size_t i) const {
   d.frames = s.drive.frame_count();
   d.fps = s.drive.meta().fps;
   d.has_images = s.drive.has_images();
+  d.synthetic_gaze = s.drive.meta().gaze && s.drive.meta().gaze->pairing == "synthetic";
   d.width = s.drive.meta().width;
   d.height = s.drive.meta().height;
   for (const auto& r : s.drive.frames()) {

@@ -143,7 +143,12 @@ void draw_legend(cv::Mat& out, cv::Rect r, const OverlayData& d) {
   cv::resize(gc, gc, {40, 12}, 0, 0, cv::INTER_NEAREST);
   gc.copyTo(out(cv::Rect(x, y - 10, 40, 12)));
   x += 46;
-  x += style::text(out, d.real_gaze.empty() ? "real gaze: n/a" : "real gaze", {x, y}, 0.45, style::light_gray) + 22;
+  x += style::text(out,
+                   d.real_gaze.empty() ? "real gaze: n/a"
+                   : d.synthetic_gaze  ? "real gaze (synthetic pairing)"
+                                       : "real gaze",
+                   {x, y}, 0.45, style::light_gray) +
+       22;
   cv::circle(out, {x + 8, y - 4}, 7, style::bluish_green, 2, cv::LINE_AA);
   x += 22;
   x += style::text(out, d.estimated_gaze.empty() ? "estimated gaze: n/a" : "estimated gaze", {x, y}, 0.45,

@@ -19,6 +19,7 @@ struct OverlayData {
   double t = 0;
   cv::Mat image;                      // 8-bit gray or BGR; empty = "no image"
   cv::Mat real_gaze, estimated_gaze;  // maps over the whole frame, any size; empty = n/a
+  bool synthetic_gaze = false;        // the drive's gaze was laid over its frames from another recording
   std::vector<GazePoint> trail;       // oldest first
   double window_s = 0.5;
   double human = NAN;                                   // deg

@@ -208,7 +208,9 @@ std::vector<LegendItem> legend_items(const TimelineData& d) {
     items.push_back({style::vermillion, "MC mean +-1 sigma", true});
     items.push_back({style::blue, na(d.mc_var, "MC variance")});
   }
-  items.push_back({style::bluish_green, all_nan(d.kl) ? "KL: n/a" : "KL (est. vs real)"});
+  items.push_back({style::bluish_green, all_nan(d.kl)      ? "KL: n/a"
+                                        : d.synthetic_gaze ? "KL (est. vs real, synthetic pairing)"
+                                                           : "KL (est. vs real)"});
   items.push_back({style::black, all_nan(d.cc) ? "CC: n/a" : "CC (right axis)"});
   items.push_back({style::orange, "overtake", true});
   items.push_back({style::reddish_purple, "exclude", true});
@@ -230,6 +232,10 @@ cv::Mat render_timeline(const TimelineData& d, cv::Size size) {
   double x0 = d.t.empty() ? 0 : d.t.front(), x1 = d.t.empty() ? 1 : d.t.back();
   if (x1 <= x0) x1 = x0 + 1;
   style::text(img, d.title, {left, 28}, 0.75, style::black, 2);
+  if (d.synthetic_gaze) {
+    const std::string note = "real gaze: synthetic pairing (from another recording)";
+    style::text(img, note, {size.width - right - style::text_width(note, 0.5), 28}, 0.5, style::reddish_purple);
+  }
   draw_legend(img, legend, left, 56, legend_w);
 
   auto [s0, s1] = range_of({&d.human, &d.predicted, &d.mc_mean, &d.predicted_b, &d.mc_mean_b}, 0, 0);

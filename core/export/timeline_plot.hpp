@@ -16,6 +16,7 @@ struct TimelineData {
   std::vector<double> t;                                          // s, one per frame of the range
   std::vector<double> human, predicted, mc_mean, mc_var, kl, cc;  // same length; NaN = not available
   Segments segments;                                              // in drive frame numbers
+  bool synthetic_gaze = false;  // the "real" gaze of KL/CC was laid over these frames from another recording
   // A compared model B: its series (same length as t) and both models' names; model_b "" = none.
   std::string model_a, model_b;
   std::vector<double> predicted_b, mc_mean_b, mc_var_b;

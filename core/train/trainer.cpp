@@ -192,6 +192,11 @@ TrainResult train_driving_model(const TrainingSet& data, const TrainOptions& o, 
                    {"dataset", data.path().string()},
                    {"min_overtake_frames", o.min_overtake_frames}};
   if (!o.gaze_model.empty()) info.training["gaze_model"] = o.gaze_model;
+  // Provenance: which drives, by content, and how their gaze was paired with their frames.
+  nlohmann::json drives = nlohmann::json::array();
+  for (const TrainingDrive& d : data.training_drives())
+    drives.push_back({{"name", d.name}, {"hash", d.hash}, {"gaze_pairing", d.pairing}});
+  info.training["drives"] = drives;
   auto follow = init ? std::move(init->follow) : std::make_unique<nn::PilotNet>(pool, o.seed);
   std::unique_ptr<nn::PilotNet> overtake;
   const bool train_overtake = overtake_frames >= o.min_overtake_frames;

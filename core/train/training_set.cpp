@@ -43,4 +43,14 @@ TrainingSet TrainingSet::open(const fs::path& path, const TrainingSetOptions& o,
   return t;
 }
 
+std::vector<TrainingDrive> TrainingSet::training_drives() const {
+  std::vector<TrainingDrive> out;
+  for (const DriveInput& in : inputs_) {
+    if (in.track_split != TrackSplit::seen) continue;
+    const Drive& d = *in.drive;
+    out.push_back({d.folder_name(), drive_content_hash(d), d.meta().gaze ? d.meta().gaze->pairing : "none"});
+  }
+  return out;
+}
+
 }  // namespace gd

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/drive/dataset.hpp"
+#include "core/drive/drive_hash.hpp"
 #include "core/input/frame_set.hpp"
 
 namespace gd {
@@ -22,6 +23,13 @@ struct TrainingSetOptions {
   int threads = 2;
   bool train_frames = true;  // prepare the training frames (eval does not need them)
   bool test_frames = true;   // prepare the unseen tracks' frames too (eval); training does not need them
+};
+
+// A drive a model was trained on, as its header records it (docs/model-format.md, "training").
+struct TrainingDrive {
+  std::string name;     // folder name
+  std::string hash;     // drive_content_hash
+  std::string pairing;  // the gaze's: "recorded", "synthetic", or "none" without gaze
 };
 
 class TrainingSet {
@@ -38,6 +46,8 @@ class TrainingSet {
   const FrameSetCounts& counts() const { return counts_; }
   const std::string& data_hash() const { return data_hash_; }
   const std::string& label_hash() const { return label_hash_; }
+  // The drives of the seen tracks (those training takes frames from), in order.
+  std::vector<TrainingDrive> training_drives() const;
   bool cancelled() const { return cancelled_; }
 
  private:

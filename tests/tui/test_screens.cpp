@@ -274,6 +274,14 @@ TEST(GoldenScreens, OverlaysTurnOffAndFade) {
   EXPECT_NE(legend_no_trail.find("gaze trail: off"), std::string::npos) << legend_no_trail;
 }
 
+TEST(GoldenScreens, ASyntheticPairingIsNamedUnderTheFrame) {
+  AppState s = sample_state();
+  s.drives[0].synthetic_gaze = true;
+  TextCanvas c(64, 17);
+  draw_frame_view(c, {0, 0, 64, 17}, s);
+  EXPECT_NE(c.row(16).find("real gaze (synthetic)"), std::string::npos) << c.row(16);
+}
+
 TEST(GoldenScreens, WholeScreen) {
   AppState s = sample_state();
   Keymap k = Keymap::defaults();
