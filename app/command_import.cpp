@@ -120,6 +120,10 @@ void add_import_command(CLI::App& app, CommandTable& table) {
       ->capture_default_str();
   us->add_option("--track", u->o.track, "The drive's track name (decides seen/unseen in a dataset)")
       ->capture_default_str();
+  us->add_option("--split-gaps", u->o.split_gaps_s,
+                 "S: one drive per continuous stretch, cut where frames are more than S seconds apart "
+                 "(<out>-1, <out>-2, ...); gaps over 5 frame steps are reported either way")
+      ->check(CLI::PositiveNumber);
   us->add_flag("--json", u->json, "Print the import report as JSON");
   us->footer(
       "Image paths are relative to the log's folder, or absolute; an absolute path that does not exist here\n"

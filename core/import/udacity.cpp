@@ -330,12 +330,22 @@ std::vector<double> frame_times(const std::vector<LogRow>& kept, const UdacityOp
   return times;
 }
 
-// Writes the drive (drive.json, frames.csv, the frames hard-linked or copied); returns how many were linked.
-long write_drive(const Images& im, const std::vector<double>& times, const std::string& time_problem,
-                 const UdacityOptions& o, const ImportReport& report) {
+// The steps between consecutive frames longer than `limit` seconds: (index of the frame after, length).
+std::vector<std::pair<std::size_t, double>> gaps_longer_than(const std::vector<double>& times, double limit) {
+  std::vector<std::pair<std::size_t, double>> gaps;
+  for (std::size_t i = 1; i < times.size(); ++i)
+    if (times[i] - times[i - 1] > limit) gaps.emplace_back(i, times[i] - times[i - 1]);
+  return gaps;
+}
+
+// Writes the drive of frames [begin, end) into `out` (drive.json, frames.csv, the frames
+// hard-linked or copied), its times from its first frame; returns how many were linked.
+long write_drive(const Images& im, const std::vector<double>& times, std::size_t begin, std::size_t end,
+                 const fs::path& out, const std::string& time_problem, const UdacityOptions& o,
+                 const ImportReport& report) {
   const ImageHeader& first = im.headers.front();
   DriveMeta meta;
-  fs::path out_norm = o.out.lexically_normal();
+  fs::path out_norm = out.lexically_normal();
   meta.name = out_norm.filename().empty() ? out_norm.parent_path().filename().string() : out_norm.filename().string();
   meta.track = o.track;
   meta.source = "udacity " + o.log.string();
@@ -353,21 +363,25 @@ long write_drive(const Images& im, const std::vector<double>& times, const std::
       {"rows_read", report.rows_read},
       {"rows_rejected", report.rejected.total()}};
   // --force replaces a drive's files, but never the user's labels: those are moved away by hand.
+  if (end - begin < im.kept.size()) {
+    meta.extra["import"]["first_row_line"] = im.kept[begin].line;
+    meta.extra["import"]["log_time_offset_s"] = times[begin];
+  }
   for (const char* labels : {"labels.json", "labels.journal"})
-    if (fs::exists(o.out / labels, ec) && fs::file_size(o.out / labels, ec) > 0)
+    if (fs::exists(out / labels, ec) && fs::file_size(out / labels, ec) > 0)
       throw InputError(
-          (o.out / labels).string(), 0, "",
+          (out / labels).string(), 0, "",
           "the folder holds a drive with labels, which --force would delete; move them away or choose another --out");
-  DriveWriter writer(o.out, meta, o.force);
+  DriveWriter writer(out, meta, o.force);
   writer.set_recovery_column(false);
   long linked = 0;
-  for (std::size_t i = 0; i < im.kept.size(); ++i) {
+  for (std::size_t i = begin; i < end; ++i) {
     FrameRow row;
-    row.t = times[i];
+    row.t = times[i] - times[begin];
     row.steering = im.kept[i].steering * o.steering_scale_deg;
     row.speed = im.kept[i].speed_mph * kMphToMps;
     writer.add_frame_file(row, im.kept[i].image);
-    fs::path dest = o.out / "frames" / (frame_file_stem(static_cast<long>(i)) + "." + to_string(first.kind));
+    fs::path dest = out / "frames" / (frame_file_stem(static_cast<long>(i - begin)) + "." + to_string(first.kind));
     linked += fs::equivalent(dest, im.kept[i].image, ec);
   }
   writer.finish();
@@ -392,7 +406,38 @@ ImportReport import_udacity(const UdacityOptions& o) {
   const Images im = check_images(log_rows, layout, o, log_dir, report);
   std::string time_problem;
   const std::vector<double> times = frame_times(im.kept, o, report, time_problem);
-  const long linked = write_drive(im, times, time_problem, o, report);
+  // Pauses in the recording: reported, and with --split-gaps the drive is cut there.
+  const double gap_limit = kGapInMedianSteps * report.median_interval_s;
+  const auto gaps =
+      report.median_interval_s > 0 ? gaps_longer_than(times, gap_limit) : std::vector<std::pair<std::size_t, double>>{};
+  if (!gaps.empty()) {
+    std::string list;
+    for (std::size_t k = 0; k < gaps.size() && k < 8; ++k)
+      list +=
+          (k ? ", " : "") + fixed(gaps[k].second, 1) + " s before line " + std::to_string(im.kept[gaps[k].first].line);
+    if (gaps.size() > 8) list += ", ...";
+    report.notes.push_back(std::to_string(gaps.size()) + (gaps.size() == 1 ? " gap" : " gaps") + " longer than " +
+                           shortest(kGapInMedianSteps) + " frame steps (" + fixed(gap_limit, 3) + " s): " + list +
+                           (o.split_gaps_s > 0 ? "" : "; --split-gaps S makes one drive per continuous stretch"));
+  }
+  std::vector<std::size_t> cuts = {0};
+  if (o.split_gaps_s > 0)
+    for (const auto& [at, length] : gaps_longer_than(times, o.split_gaps_s)) cuts.push_back(at);
+  cuts.push_back(im.kept.size());
+  long linked = 0;
+  if (cuts.size() == 2) {
+    linked = write_drive(im, times, 0, im.kept.size(), o.out, time_problem, o, report);
+  } else {
+    std::string parts;
+    for (std::size_t k = 0; k + 1 < cuts.size(); ++k) {
+      const fs::path out = o.out.string() + "-" + std::to_string(k + 1);
+      linked += write_drive(im, times, cuts[k], cuts[k + 1], out, time_problem, o, report);
+      parts += (k ? ", " : "") + out.string() + " (" + std::to_string(cuts[k + 1] - cuts[k]) + " frames)";
+    }
+    report.notes.push_back("--split-gaps " + shortest(o.split_gaps_s) + ": " + std::to_string(cuts.size() - 1) +
+                           " drives: " + parts);
+    report.drive = o.out.string() + "-1 .. -" + std::to_string(cuts.size() - 1);
+  }
   report.written = static_cast<long>(im.kept.size());
 
   const ImageHeader& first = im.headers.front();

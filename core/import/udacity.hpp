@@ -26,7 +26,13 @@ struct UdacityOptions {
   bool force = false;         // replace the drive in a non-empty --out folder
   double fallback_fps = 10;   // frame rate when the names carry no usable timestamps
   std::string track = "udacity";
+  // > 0: one drive per continuous stretch, split where consecutive frames are more than this many
+  // seconds apart: <out>-1, <out>-2, ... (docs/importers.md).
+  double split_gaps_s = 0;
 };
+
+// Frame steps longer than this many median steps are reported as gaps in the recording.
+inline constexpr double kGapInMedianSteps = 5;
 
 // Throws InputError (every problem, file:line: field) when the log is refused; nothing is written then.
 ImportReport import_udacity(const UdacityOptions& o);

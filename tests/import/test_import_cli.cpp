@@ -2,6 +2,7 @@
 // and --json), refusals on stderr with exit 1, usage errors with exit 2, the TUI's lock respected.
 #include <unistd.h>
 
+#include <cstdio>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -32,6 +33,52 @@ fs::path write_recording(const TempDir& tmp) {
   }
   write_text(rec / "driving_log.csv", log);
   return rec / "driving_log.csv";
+}
+
+// A Udacity recording paused once: 8 frames 100 ms apart, 5.3 s without frames, 4 more.
+fs::path write_paused_recording(const TempDir& tmp) {
+  fs::path rec = tmp / "paused";
+  fs::create_directories(rec / "IMG");
+  std::string log;
+  long ms = 48287;  // 13:30:48.287
+  for (int i = 0; i < 12; ++i) {
+    if (i == 8) ms += 5300 - 100;
+    char stamp[64];
+    std::snprintf(stamp, sizeof stamp, "2016_12_01_13_%02ld_%02ld_%03ld", 30 + ms / 60000, (ms / 1000) % 60, ms % 1000);
+    const std::string name = std::string("center_") + stamp + ".jpg";
+    cv::imwrite((rec / "IMG" / name).string(), cv::Mat(16, 32, CV_8UC3, cv::Scalar(20 * i, 90, 120)));
+    log += "IMG/" + name + ", IMG/l.jpg, IMG/r.jpg, " + std::to_string(0.01 * i) + ", 0.9, 0, 30\n";
+    ms += 100;
+  }
+  write_text(rec / "driving_log.csv", log);
+  return rec / "driving_log.csv";
+}
+
+TEST(CliImport, UdacityGapsAreReportedAndSplitGapsMakesOneDrivePerStretch) {
+  TempDir tmp;
+  const fs::path log = write_paused_recording(tmp);
+  auto r = gazedrop("import udacity " + q(log) + " --out " + q(tmp / "one"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(contains(r.out, "1 gap longer than 5 frame steps (0.500 s): 5.3 s before line 9")) << r.out;
+  EXPECT_TRUE(contains(r.out, "--split-gaps S makes one drive per continuous stretch")) << r.out;
+
+  r = gazedrop("import udacity " + q(log) + " --out " + q(tmp / "part") + " --split-gaps 1 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_FALSE(fs::exists(tmp / "part"));
+  Problems p;
+  Drive a = Drive::open(tmp / "part-1", p), b = Drive::open(tmp / "part-2", p);
+  EXPECT_TRUE(p.empty()) << p.str();
+  ASSERT_EQ(a.frame_count(), 8);
+  ASSERT_EQ(b.frame_count(), 4);
+  EXPECT_DOUBLE_EQ(b.frames()[0].t, 0.0);  // each stretch starts at its own t = 0
+  EXPECT_NEAR(b.frames()[3].t, 0.3, 1e-12);
+  EXPECT_NEAR(b.frames()[0].steering, 0.08 * 25, 1e-9);  // the log's 9th row
+  EXPECT_EQ(a.meta().name, "part-1");
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["written"], 12);
+  bool listed = false;
+  for (const auto& n : j["notes"]) listed = listed || contains(n.get<std::string>(), "--split-gaps 1: 2 drives");
+  EXPECT_TRUE(listed) << r.out;
 }
 
 TEST(CliImport, UdacityThenSyntheticPupilGazeThatInfoValidates) {
