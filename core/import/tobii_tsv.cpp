@@ -24,6 +24,7 @@ enum class Space { screen_px, media_px, normalised };
 
 struct Columns {
   int time = -1, x = -1, y = -1, valid_l = -1, valid_r = -1, sensor = -1;
+  int duration = -1;  // a fixation export's GazeEventDuration (ms)
   int screen = -1, screen_w = -1, screen_h = -1, media_w = -1, media_h = -1;
   double time_divisor = 1000;  // to seconds; a division rounds once (16667 us -> 0.016667 s)
   Space space = Space::screen_px;
@@ -122,6 +123,7 @@ Columns find_columns(const std::vector<ColumnName>& names, const Header& header,
       c.y = y;
       c.space = cand.space;
       c.fixations = cand.fixations;
+      if (c.fixations) c.duration = find_split(names, {"gazeeventduration"});
       break;
     }
   }
@@ -149,7 +151,8 @@ enum class Why { none, eyes, no_point, minus_one };
 struct Pending {
   double px, py;
   Why why;
-  int best_code = -1;  // Studio: the better eye's validity code (0 certain .. 4 not found); -1 when none
+  int best_code = -1;     // Studio: the better eye's validity code (0 certain .. 4 not found); -1 when none
+  double duration_s = 0;  // a fixation's
 };
 
 // What the rows give besides the samples: their positions in pixels, the sizes the export states
@@ -195,7 +198,8 @@ RowsRead read_rows(TableReader& in, const Columns& c, const Header& header, RawG
                    std::optional<FrameSize> meta_screen) {
   auto name_of = [&](int col) { return header.names[static_cast<std::size_t>(col)]; };
   const std::string xname = name_of(c.x), yname = name_of(c.y);
-  const std::size_t needed = static_cast<std::size_t>(std::max({c.time, c.x, c.y, c.valid_l, c.valid_r, c.sensor})) + 1;
+  const std::size_t needed =
+      static_cast<std::size_t>(std::max({c.time, c.x, c.y, c.valid_l, c.valid_r, c.sensor, c.duration})) + 1;
   RowsRead got;
   got.screen = meta_screen;
   DataRows rows(in, {.count = needed}, report);
@@ -268,8 +272,18 @@ RowsRead read_rows(TableReader& in, const Columns& c, const Header& header, RawG
       why = Why::no_point;
     else if (c.space != Space::normalised && (*x == -1 || *y == -1))
       why = Why::minus_one;
+    double duration_s = 0;
+    if (c.duration >= 0 && !field(c.duration).empty()) {
+      auto ms = parse_number(field(c.duration), &got.comma);
+      if (!ms || !std::isfinite(*ms) || *ms < 0 || *ms > 3.6e6) {
+        rows.error(name_of(c.duration),
+                   "expected a duration in ms (0 .. 1 hour), found " + describe_field(field(c.duration)));
+        continue;
+      }
+      duration_s = *ms / 1000.0;
+    }
     raw.samples.push_back(s);
-    got.pending.push_back({*x, *y, why, best_code});
+    got.pending.push_back({*x, *y, why, best_code, duration_s});
   }
   rows.throw_if_errors();
   return got;
@@ -302,6 +316,26 @@ std::optional<FrameSize> normalising_size(const Columns& c, const RowsRead& got,
     report.notes.push_back("the media size varies within the export; all pixels were normalised by the first, " +
                            to_string(*size));
   return size;
+}
+
+// A fixation covers its whole duration: its sample is repeated every kFixationStepS (evenly, its
+// start and its end included), so that every frame during a long fixation has the gaze in its window.
+constexpr double kFixationStepS = 0.02;
+
+void spread_fixations(const std::vector<Pending>& pending, RawGaze& raw) {
+  std::vector<RawGazeSample> out;
+  out.reserve(raw.samples.size());
+  for (std::size_t i = 0; i < raw.samples.size(); ++i) {
+    const RawGazeSample& s = raw.samples[i];
+    const double d = pending[i].duration_s;
+    const long steps = s.valid && d > 0 ? static_cast<long>(std::ceil(d / kFixationStepS - 1e-9)) : 0;
+    for (long k = 0; k <= steps; ++k) {
+      RawGazeSample c = s;
+      if (steps > 0) c.t = s.t + d * static_cast<double>(k) / static_cast<double>(steps);
+      out.push_back(c);
+    }
+  }
+  raw.samples = std::move(out);
 }
 
 // Normalises the pending positions and marks the samples valid, or tallies why not.
@@ -366,6 +400,7 @@ RawGaze read_tobii_tsv_gaze(const std::string& path, const GazeReadOptions& o, I
   std::string size_from;
   const std::optional<FrameSize> size = normalising_size(c, got, o, path, header, size_from, report);
   classify_samples(c, got.pending, size, raw, report);
+  if (c.fixations && c.duration >= 0) spread_fixations(got.pending, raw);
 
   const std::string xname = header.names[static_cast<std::size_t>(c.x)],
                     yname = header.names[static_cast<std::size_t>(c.y)];
@@ -379,7 +414,11 @@ RawGaze read_tobii_tsv_gaze(const std::string& path, const GazeReadOptions& o, I
   else
     report.conversions.push_back("x, y: " + xname + ", " + yname + " pixels / " + to_string(*size) + " (" + size_from +
                                  "), origin top-left");
-  if (c.fixations) report.conversions.push_back("a fixation export: one sample per row at its mapped fixation point");
+  if (c.fixations)
+    report.conversions.push_back(
+        c.duration >= 0 ? "a fixation export: each fixation at its mapped point over its GazeEventDuration, a sample "
+                          "every 20 ms from its start to its end"
+                        : "a fixation export without GazeEventDuration: one sample per row, at its start");
   if (c.valid_l >= 0 || c.valid_r >= 0)
     report.conversions.push_back(c.pro_lab_validity
                                      ? "valid = at least one eye Valid and the point inside"

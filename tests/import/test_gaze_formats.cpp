@@ -288,11 +288,20 @@ TEST(TobiiTsvGaze, ProLabUnitsInBrackets) {
 TEST(TobiiTsvGaze, FixationExportByMediaSize) {
   ImportReport rep;
   RawGaze g = read_fixture(GazeFormat::tobii_tsv, fixture_path("tobii_fixations.tsv"), rep);
-  ASSERT_EQ(g.samples.size(), 3u);
+  // Each fixation covers its GazeEventDuration, a sample every 20 ms or less, its end included:
+  // 200 ms -> 11 samples 0..0.2 s; 150 ms -> 9 (steps of 18.75 ms) 0.2..0.35 s; 100 ms -> 6 at 0.65..0.75 s.
+  ASSERT_EQ(g.samples.size(), 11u + 9u + 6u);
   EXPECT_EQ(rep.rejected.count("no gaze data in the row (an event or a gap)"), 1);
-  expect_sample(g.samples[0], 0.0, true, 0.5f, 0.5f);
-  expect_sample(g.samples[1], 0.2, true, 0.25f, 0.25f);
-  expect_sample(g.samples[2], 0.65, true, 1.0f, 0.0f);
+  for (int k = 0; k <= 10; ++k) expect_sample(g.samples[static_cast<std::size_t>(k)], 0.02 * k, true, 0.5f, 0.5f);
+  expect_sample(g.samples[11], 0.2, true, 0.25f, 0.25f);
+  expect_sample(g.samples[12], 0.21875, true, 0.25f, 0.25f);
+  expect_sample(g.samples[19], 0.35, true, 0.25f, 0.25f);
+  expect_sample(g.samples[20], 0.65, true, 1.0f, 0.0f);
+  expect_sample(g.samples[25], 0.75, true, 1.0f, 0.0f);
+  for (std::size_t i = 0; i < g.samples.size(); ++i) EXPECT_EQ(g.samples[i].line, i < 11 ? 2 : i < 20 ? 3 : 5) << i;
+  std::string all;
+  for (const auto& c : rep.conversions) all += c + "\n";
+  EXPECT_TRUE(contains(all, "each fixation at its mapped point over its GazeEventDuration")) << all;
 }
 
 TEST(TobiiTsvGaze, BadInputIsRefused) {
