@@ -7,6 +7,7 @@ gd_part(import SOURCES
   udacity.cpp
   pupil.cpp
   tobii_csv.cpp
+  tobii_fixations.cpp
   tobii_tsv.cpp
   dreyeve.cpp
   datad.cpp

@@ -49,6 +49,9 @@ struct RawGaze {
 // every problem found (file:line: field: expected ..., found ...) when the file is refused.
 RawGaze read_pupil_gaze(const std::string& path, const GazeReadOptions& o, ImportReport& report);
 RawGaze read_tobii_csv_gaze(const std::string& path, const GazeReadOptions& o, ImportReport& report);
+// A Tobii fixation file (EMDAT's label,x,y,start,end,duration), which `--format tobii` reads too.
+bool is_tobii_fixation_header(std::string_view first_line);
+RawGaze read_tobii_fixation_csv(const std::string& path, ImportReport& report);
 RawGaze read_tobii_tsv_gaze(const std::string& path, const GazeReadOptions& o, ImportReport& report);
 RawGaze read_dreyeve_gaze(const std::string& path, const GazeReadOptions& o, ImportReport& report);
 RawGaze read_datad_gaze(const std::string& path, const GazeReadOptions& o, ImportReport& report);

@@ -3,6 +3,7 @@
 // device_time_stamp (us; system_time_stamp is often printed with too few digits to time 90 Hz
 // samples). The two eyes' display-area points (origin top-left) are averaged where both are valid;
 // one eye is used where only one is. "\r\r\n" line ends are accepted; a truncated last row is skipped.
+// Its fixation file (label,x,y,start,end,duration) is read by tobii_fixations.cpp.
 #include <cmath>
 
 #include "core/import/data_rows.hpp"
@@ -48,6 +49,8 @@ RawGaze read_tobii_csv_gaze(const std::string& path, const GazeReadOptions&, Imp
   TableReader in(path, options);
   start_table(in, expected_header);
   const Header header(in.row());
+  if (header.views.size() == 1 && is_tobii_fixation_header(header.views[0]))
+    return read_tobii_fixation_csv(path, report);
   const int c_time = find_column(header.views, {"device_time_stamp"});
   const int c_lp = find_column(header.views, {"left_gaze_point_on_display_area"});
   const int c_rp = find_column(header.views, {"right_gaze_point_on_display_area"});

@@ -185,6 +185,28 @@ TEST(TobiiCsvGaze, WindowsLineEndingsGiveTheSameSamples) {
   }
 }
 
+TEST(TobiiCsvGaze, AFixationFileIsReadWithEachFixationOverItsDuration) {
+  ImportReport rep;
+  RawGaze g = read_fixture(GazeFormat::tobii, fixture_path("tobii_fixations_emdat.csv"), rep);
+  EXPECT_EQ(g.device, "Tobii (fixation file)");
+  EXPECT_EQ(rep.rejected.count("a saccade (not a gaze position)"), 1);
+  // 1.05 .. 1.15 s: 6 samples 20 ms apart at (0.5, 0.25); the one at 150% is invalid, once; the
+  // zero-length one is a single sample.
+  ASSERT_EQ(g.samples.size(), 6u + 1u + 1u);
+  for (int k = 0; k < 6; ++k) expect_sample(g.samples[static_cast<std::size_t>(k)], 1.05 + 0.02 * k, true, 0.5f, 0.25f);
+  expect_sample(g.samples[6], 1.15, false);
+  EXPECT_EQ(rep.invalid.count("outside the display area"), 1);
+  expect_sample(g.samples[7], 1.2, true, 0.2f, 0.8f);
+  TempDir tmp;
+  const std::string bad = write_variant(
+      tmp, "f.csv", replace_all(fixture_text("tobii_fixations_emdat.csv"), "fixation,20.0", "blink,20.0"));
+  std::string m = refusal([&] {
+    ImportReport r;
+    read_fixture(GazeFormat::tobii, bad, r);
+  });
+  EXPECT_TRUE(contains(m, "f.csv:5: label: expected fixation or saccade, found 'blink'")) << m;
+}
+
 TEST(TobiiCsvGaze, BadInputIsRefused) {
   TempDir tmp;
   const std::string good = fixture_text("tobii_sdk.csv");

@@ -112,6 +112,30 @@ TEST(RealData, TobiiProSdkCsv) {
   EXPECT_NEAR(d.gaze()[0].y, (0.6441805958747864 + 0.6365429759025574) / 2, 1e-7);
 }
 
+TEST(RealData, TobiiFixationFileCoversEachFixation) {
+  REQUIRE_REALDATA("tobii/4Ctest_fixation.csv");
+  TempDir tmp;
+  GazeImportOptions o;
+  o.format = GazeFormat::tobii;
+  o.file = kReal / "tobii/4Ctest_fixation.csv";
+  o.drive = empty_drive(tmp, 60);
+  ImportReport rep;
+  Drive d = import_and_open(o, rep);
+  // awk -F, counts 14 fixations (3200 ms in all) and 14 saccades.
+  EXPECT_EQ(rep.rows_read, 28);
+  EXPECT_EQ(rep.rejected.count("a saccade (not a gaze position)"), 14);
+  EXPECT_EQ(rep.valid, rep.written);
+  EXPECT_GE(rep.written, 3200 / 20 + 14);  // every 20 ms or less, both ends
+  // The first fixation: (49.356..%, 43.351..%) from 1564666170.50 to .74 s (t 0 .. 0.24).
+  EXPECT_NEAR(d.gaze()[0].x, 0.4935627119696659, 1e-7);
+  EXPECT_NEAR(d.gaze()[0].y, 0.4335193504457889, 1e-7);
+  long in_first = 0;
+  for (const auto& g : d.gaze())
+    in_first += g.t <= 0.24 + 1e-6 && g.x == d.gaze()[0].x;  // 1e-6: t is aligned from 1.56e9 s
+  EXPECT_EQ(in_first, 13);                                   // 240 ms: 12 steps of 20 ms, both ends
+  // In the recording's gaze file the 4C's points during that fixation are near (0.52, 0.44): percent it is.
+}
+
 TEST(RealData, DreyeveEtgSamples) {
   REQUIRE_REALDATA("dreyeve/01/etg_samples.txt");
   TempDir tmp;
