@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "app/command_table.hpp"
+#include "core/import/datad_drive.hpp"
 #include "core/import/gaze_import.hpp"
 #include "core/import/udacity.hpp"
 #include "core/util/format.hpp"
@@ -40,8 +41,8 @@ std::string percent(long part, long whole) {
 }
 
 void print_report(const ImportReport& r) {
-  const bool gaze = r.importer != "udacity";
-  std::cout << "imported " << r.importer << (gaze ? " gaze " : " ") << r.input << " -> " << r.drive << "\n";
+  const bool gaze = r.importer != "udacity", frames = r.importer == "udacity" || r.importer == "datad-drive";
+  std::cout << "imported " << r.importer << (gaze && !frames ? " gaze " : " ") << r.input << " -> " << r.drive << "\n";
   std::cout << "  rows       " << r.rows_read << " read, " << r.rejected.total() << " rejected\n";
   print_tally("rejected  ", r.rejected);
   if (gaze) {
@@ -50,8 +51,10 @@ void print_report(const ImportReport& r) {
     print_tally("invalid   ", r.invalid);
     if (r.invalid.total() > r.written - r.valid)
       std::cout << "             (a sample is counted under every reason that applies)\n";
-    std::cout << "  rate       " << fixed(r.rate_hz, 2) << " Hz in the file (median step "
-              << fixed(1000 * r.median_interval_s, 2) << " ms); " << fixed(r.drive_rate_hz, 2) << " Hz in drive time\n";
+    if (!frames)
+      std::cout << "  rate       " << fixed(r.rate_hz, 2) << " Hz in the file (median step "
+                << fixed(1000 * r.median_interval_s, 2) << " ms); " << fixed(r.drive_rate_hz, 2)
+                << " Hz in drive time\n";
     std::cout << "  aligned    " << r.alignment << "\n";
     if (r.overlap) {
       const TimeOverlap& o = *r.overlap;
@@ -64,11 +67,12 @@ void print_report(const ImportReport& r) {
               << (r.pairing == "synthetic" ? " (--synthetic: gaze and frames from different recordings)"
                                            : " (gaze recorded with these frames)")
               << "\n";
-  } else {
+  }
+  if (frames) {
     std::cout << "  frames     " << r.written << " written\n";
     std::cout << "  rate       " << fixed(r.rate_hz, 2) << " fps over the drive (median step "
               << fixed(1000 * r.median_interval_s, 1) << " ms); drive.json fps " << fixed(r.drive_rate_hz, 3)
-              << " (the median)\n";
+              << (r.importer == "udacity" ? " (the median)" : " (the mean)") << "\n";
   }
   print_list("converted ", r.conversions);
   print_list("note      ", r.notes);
@@ -85,6 +89,12 @@ int finish(const ImportReport& r, bool json) {
 struct UdacityCli {
   UdacityOptions o;
   std::string log, out;
+  bool json = false;
+};
+
+struct DatadCli {
+  DatadDriveOptions o;
+  std::string file, out, frame_size;
   bool json = false;
 };
 
@@ -138,6 +148,34 @@ void add_import_command(CLI::App& app, CommandTable& table) {
           return finish(import_udacity(u->o), u->json);
         },
         u->json);
+  });
+
+  auto dd = std::make_shared<DatadCli>();
+  CLI::App* ds = imp->add_subcommand(
+      "datad", "A DATAD feature_N.csv (steering, speed, gaze; no images) into a new drive without frames");
+  ds->add_option("FILE", dd->file, "feature_N.csv")->required();
+  ds->add_option("--out", dd->out, "The new drive folder")->required();
+  ds->add_option("--frame-size", dd->frame_size,
+                 "WxH pixels of the surround screen the gaze points are in (DATAD: 5760x1010, three screens)")
+      ->required()
+      ->check([](const std::string& v) {
+        return parse_frame_size(v) ? std::string() : "expected WxH, e.g. 5760x1010, found '" + v + "'";
+      });
+  ds->add_option("--steering-scale", dd->o.steering_scale_deg,
+                 "Road-wheel degrees per unit of CARLA's steer in [-1,1] (its default vehicle: 70)")
+      ->capture_default_str();
+  ds->add_option("--track", dd->o.track, "The drive's track name")->capture_default_str();
+  ds->add_flag("--force", dd->o.force, "Replace the drive in a non-empty --out folder");
+  ds->add_flag("--json", dd->json, "Print the import report as JSON");
+  table.add(ds, [dd] {
+    return guarded(
+        [&] {
+          dd->o.file = dd->file;
+          dd->o.out = dd->out;
+          dd->o.frame_size = parse_frame_size(dd->frame_size);
+          return finish(import_datad_drive(dd->o), dd->json);
+        },
+        dd->json);
   });
 
   auto g = std::make_shared<GazeCli>();

@@ -11,4 +11,5 @@ gd_part(import SOURCES
   tobii_tsv.cpp
   dreyeve.cpp
   datad.cpp
+  datad_drive.cpp
   USES drive)

@@ -151,6 +151,34 @@ TEST(CliImport, PupilSamplesAreCountedUnderEveryReasonThatApplies) {
   EXPECT_TRUE(contains(text.out, "(a sample is counted under every reason that applies)")) << text.out;
 }
 
+TEST(CliImport, DatadMakesADriveWithoutFramesThatInfoAndExportRead) {
+  TempDir tmp;
+  const fs::path d = tmp / "datad_01";
+  auto r = gazedrop("import datad " + q(fixture_path("datad_feature.csv")) + " --out " + q(d) +
+                    " --frame-size 5760x1010 --steering-scale 50");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(contains(r.out, "frames     5 written")) << r.out;
+  EXPECT_TRUE(contains(r.out, "steering: steer * 50 = road-wheel degrees")) << r.out;
+  auto info = gazedrop("info " + q(d));
+  EXPECT_EQ(info.exit_code, 0) << info.out << info.err;
+  EXPECT_TRUE(contains(info.out, "5 none 5760x1010")) << info.out;
+  EXPECT_TRUE(contains(info.out, "problems   none")) << info.out;
+  Problems p;
+  Drive drive = Drive::open(d, p);
+  EXPECT_DOUBLE_EQ(drive.frames()[0].steering, 0.0044 * 50);
+  EXPECT_FLOAT_EQ(drive.gaze()[0].x, 0.5f);  // 2880 / 5760
+  // The timeline and the tables export; overlays need frames and say so.
+  auto ex = gazedrop("export " + q(d) + " --out " + q(tmp / "ex"));
+  EXPECT_EQ(ex.exit_code, 0) << ex.err;
+  EXPECT_TRUE(fs::exists(tmp / "ex" / "datad_01_frames.csv"));
+  auto ov = gazedrop("export " + q(d) + " --frames 0-1 --what overlay --out " + q(tmp / "ex2"));
+  EXPECT_EQ(ov.exit_code, 1);
+  EXPECT_TRUE(contains(ov.err, "this drive has no images")) << ov.err;
+  // --frame-size is required: the screen's size is not in the file.
+  auto none = gazedrop("import datad " + q(fixture_path("datad_feature.csv")) + " --out " + q(tmp / "x"));
+  EXPECT_EQ(none.exit_code, 2) << none.err;
+}
+
 TEST(CliImport, JsonReports) {
   TempDir tmp;
   fs::path log = write_recording(tmp);

@@ -5,6 +5,7 @@
 #include <cstdlib>
 
 #include "core/gaze/gaze_map.hpp"
+#include "core/import/datad_drive.hpp"
 #include "core/import/udacity.hpp"
 #include "core/labels/drive_summary.hpp"
 #include "tests/import/import_test_support.hpp"
@@ -171,6 +172,33 @@ TEST(RealData, DatadFeatureCsv) {
   EXPECT_EQ(rep.valid, 562);
   EXPECT_NEAR(rep.rate_hz, 561 / (1721721824.436 - 1721721816.442), 1e-6);  // ~70 Hz
   EXPECT_FLOAT_EQ(d.gaze()[0].x, static_cast<float>(2893.568319973733 / 5760));
+}
+
+TEST(RealData, DatadBecomesADriveWithoutFrames) {
+  REQUIRE_REALDATA("datad/feature_0.csv");
+  TempDir tmp;
+  DatadDriveOptions o;
+  o.file = kReal / "datad/feature_0.csv";
+  o.out = tmp / "datad_01";
+  o.frame_size = FrameSize{5760, 1010};
+  ImportReport rep = import_datad_drive(o);
+  EXPECT_EQ(rep.rows_read, 562);
+  EXPECT_EQ(rep.written, 562);
+  Problems p;
+  Drive d = Drive::open(o.out, p);
+  EXPECT_TRUE(p.empty()) << p.str();
+  EXPECT_FALSE(d.has_images());
+  EXPECT_EQ(d.frame_count(), 562);
+  EXPECT_EQ(d.meta().width, 5760);
+  EXPECT_NEAR(d.meta().fps, 561 / (1721721824.436 - 1721721816.442), 1e-6);  // the mean rate, ~70 fps
+  // The first row: time 1721721816.442, steering 0.00439453125, main_car_speed 49.984411250549385 km/h.
+  EXPECT_DOUBLE_EQ(d.frames()[0].t, 0.0);
+  EXPECT_DOUBLE_EQ(d.frames()[0].steering, 0.00439453125 * 70);
+  EXPECT_NEAR(d.frames()[0].speed, 49.984411250549385 / 3.6, 1e-12);
+  EXPECT_NEAR(d.frames().back().t, 1721721824.436 - 1721721816.442, 1e-6);
+  ASSERT_EQ(d.gaze().size(), 562u);
+  EXPECT_FLOAT_EQ(d.gaze()[0].x, static_cast<float>(2893.568319973733 / 5760));
+  EXPECT_EQ(d.meta().extra["import"]["tor_rows"], 562);  // awk -F, 'NR>1 && $5=="1"': every row
 }
 
 TEST(RealData, UdacitySampleWithPupilGazeShowsGazeMapsOnItsFrames) {
