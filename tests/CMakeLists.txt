@@ -35,7 +35,8 @@ gd_test(test_gaze gaze/test_gaze_map.cpp gaze/test_saliency_metrics.cpp gaze/tes
 gd_test(test_labels labels/test_segments.cpp labels/test_label_store.cpp labels/test_kill.cpp)
 gd_test(test_views views/test_text_canvas.cpp)
 gd_test(test_tui tui/test_controller.cpp tui/test_screens.cpp tui/test_tmux_e2e.cpp tui/test_flags_config.cpp
-         tui/test_retrain_failures.cpp tui/test_jobs.cpp tui/test_docs_tables.cpp tui/test_compare.cpp)
+         tui/test_retrain_failures.cpp tui/test_jobs.cpp tui/test_docs_tables.cpp tui/test_compare.cpp
+         tui/test_bad_data.cpp)
 add_dependencies(test_tui gazedrop)
 gd_test(test_faults faults/test_app_faults.cpp)
 add_dependencies(test_faults gazedrop)

@@ -2,6 +2,7 @@
 // it and never change it; the app's controller changes it in response to actions and jobs.
 #pragma once
 #include <cmath>
+#include <map>
 #include <opencv2/core.hpp>
 #include <optional>
 #include <string>
@@ -60,6 +61,15 @@ struct DriveState {
   long unsaved_edits = 0;
   std::vector<FrameResult> results;  // size frames (may be all unknown)
   std::string model_name;            // "" when no model
+  // Bad frames (docs/review-tui.md, "Bad data"): frame -> the reader's problem (file:line: field:
+  // ...), from the open and from images that failed to decode since.
+  std::map<long, std::string> bad_frames;
+  // Why the drive could not be opened; empty when it opened. Such a drive has 0 frames.
+  std::string open_error;
+  const std::string* bad_reason(long frame) const {
+    auto it = bad_frames.find(frame);
+    return it == bad_frames.end() ? nullptr : &it->second;
+  }
 };
 
 // The current frame's content, prepared by the app (decoded image, gaze maps, trail).
@@ -67,6 +77,7 @@ struct FrameContent {
   long frame = -1;
   cv::Mat image;  // 8-bit gray or BGR; empty when none or failed
   std::string image_error;
+  std::string bad_reason;             // the frame is bad: why (empty when it is not)
   cv::Mat real_gaze, estimated_gaze;  // CV_32F maps summing to 1, any size; empty = none
   std::vector<GazePoint> trail;       // the window's samples, oldest first
   double t = 0;

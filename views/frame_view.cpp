@@ -42,6 +42,24 @@ void draw_frame_view(Canvas& c, Rect r, const AppState& s) {
   if (r.empty()) return;
   const FrameContent& f = s.frame;
   Style dim{palette::mid_gray, -1};
+  // A bad frame says why on its first row (docs/review-tui.md, "Bad data"); its image, when it has
+  // one, is drawn below.
+  if (!f.bad_reason.empty()) {
+    // Two rows at most, broken at a space: the reason's end (what was found) is its point.
+    std::string text = "bad frame: " + f.bad_reason, rest;
+    if (display_width(text) > r.w && r.h > 3) {
+      std::size_t cut = text.rfind(' ', static_cast<std::size_t>(std::max(1, r.w)));
+      if (cut == std::string::npos || cut == 0) cut = static_cast<std::size_t>(r.w);
+      rest = text.substr(cut + (text[cut] == ' ' ? 1 : 0));
+      text.resize(cut);
+    }
+    for (const std::string* line : {&text, &rest}) {
+      if (line->empty()) continue;
+      c.text(r.x, r.y, *line, {palette::white, palette::vermillion, true}, r.w);
+      r = {r.x, r.y + 1, r.w, r.h - 1};
+    }
+    if (r.empty()) return;
+  }
   if (f.image.empty()) {
     draw_centered(c, r, f.image_error.empty() ? "no image" : f.image_error,
                   f.image_error.empty() ? dim : Style{palette::vermillion, -1});

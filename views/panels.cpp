@@ -66,7 +66,10 @@ void draw_title_bar(Canvas& c, Rect r, const AppState& s) {
     // Which of the open drives (the drive list is hidden on small terminals).
     if (s.drives.size() > 1) t += " (" + std::to_string(s.active + 1) + "/" + std::to_string(s.drives.size()) + ")";
     t += "  " + d->track + " (" + d->split + ")";
-    if (!d->editable) t += "  [read-only]";
+    if (!d->open_error.empty())
+      t += "  [cannot be opened]";
+    else if (!d->editable)
+      t += "  [read-only]";
     if (d->unsaved_edits > 0) t += "  [+]";
   }
   c.text(r.x, r.y, t, bar, r.w);
@@ -125,6 +128,11 @@ void draw_stats_panel(Canvas& c, Rect r, const AppState& s) {
   const DriveState* d = s.drive();
   if (!d || r.empty()) return;
   Rows rows{c, r, r.y, r.h < kStatsRows};
+  if (d->frames == 0) {  // a drive that could not be opened (or an empty one): nothing per frame
+    rows.head(d->open_error.empty() ? "no frames" : "cannot be opened");
+    if (!d->open_error.empty()) c.text(r.x + 1, rows.y, d->open_error, {palette::vermillion, -1}, r.w - 1);
+    return;
+  }
   long f = s.cursor;
   FrameResult res = d->results.empty() ? FrameResult{} : d->results[static_cast<std::size_t>(f)];
   double t = d->t.empty() ? 0.0 : d->t[static_cast<std::size_t>(f)];
@@ -190,7 +198,11 @@ void draw_drive_list(Canvas& c, Rect r, const AppState& s) {
   for (int i = 0; i < rows && first + i < static_cast<int>(s.drives.size()); ++i) {
     const DriveState& d = s.drives[static_cast<std::size_t>(first + i)];
     bool active = first + i == s.active;
-    Style st = active ? Style{palette::black, palette::light_gray} : kValue;
+    // A drive that could not be opened is greyed (Tab to it shows why on the status line).
+    const bool unopened = !d.open_error.empty();
+    Style st = active     ? Style{unopened ? palette::dark_gray : palette::black, palette::light_gray}
+               : unopened ? Style{palette::dark_gray, -1}
+                          : kValue;
     long overtakes = std::count_if(d.segments.begin(), d.segments.end(),
                                    [](const Segment& x) { return x.kind == SegmentKind::overtake; });
     auto pad = [](std::string x, std::size_t n) {
@@ -198,7 +210,8 @@ void draw_drive_list(Canvas& c, Rect r, const AppState& s) {
       return x;
     };
     std::string line = pad(std::string(active ? ">" : " ") + d.name, 10) + pad(d.split, 8) +
-                       pad(std::to_string(d.frames) + " fr", 8) + std::to_string(overtakes) + " ot";
+                       (unopened ? std::string("cannot be opened")
+                                 : pad(std::to_string(d.frames) + " fr", 8) + std::to_string(overtakes) + " ot");
     int y = r.y + 1 + i;
     c.fill({r.x, y, r.w, 1}, U' ', st);
     c.text(r.x, y, line, st, r.w - 2);

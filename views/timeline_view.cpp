@@ -94,7 +94,12 @@ void draw_legend(Canvas& c, int x, int y, int x_end, const AppState& s) {
     std::int16_t colour;
     std::string text;
   };
-  std::vector<Item> items = {{"━", 'h', palette::sky_blue, "human"}};
+  std::vector<Item> items;
+  // The bad frames' mark on the segments row, first: it is news (docs/review-tui.md, "Bad data").
+  if (!d.bad_frames.empty())
+    items.push_back({"!", '!', palette::vermillion,
+                     std::to_string(d.bad_frames.size()) + (d.bad_frames.size() == 1 ? " bad frame" : " bad frames")});
+  items.push_back({"━", 'h', palette::sky_blue, "human"});
   if (compared) {
     items.push_back({"━", 'p', palette::vermillion, "A " + d.model_name});
     items.push_back({"━", 'b', palette::blue, "B " + s.compare_model});
@@ -257,6 +262,11 @@ void draw_timeline(Canvas& c, Rect r, const AppState& s) {
     for (const auto& seg : d->segments)
       if (seg.start < b && a < seg.end) (seg.kind == SegmentKind::overtake ? ot : ex) = true;
     pend = a <= pb && pa < b;
+    auto bad = d->bad_frames.lower_bound(a);
+    if (bad != d->bad_frames.end() && bad->first < b) {  // a bad frame in this column: its own mark
+      put(col, y, '!', c.colors() >= 256 ? Style{palette::white, palette::vermillion, true} : Style{});
+      continue;
+    }
     std::int16_t top = ot ? palette::orange : -1, bottom = ex ? palette::reddish_purple : -1;
     if (c.unicode() && c.colors() >= 256) {
       if (pend)

@@ -27,12 +27,18 @@ Controller::Controller(ReviewSession& session, ui::AppState& state, ui::Keymap k
       retrain_(state, predictions_, compare_) {
   state_.drives.clear();
   for (std::size_t i = 0; i < session_.drives().size(); ++i) state_.drives.push_back(session_.drive_state(i));
+  // The first drive that opened is on screen first (ReviewSession::open makes sure there is one).
   state_.active = 0;
+  while (state_.active + 1 < static_cast<int>(state_.drives.size()) && !state_.drive()->open_error.empty())
+    ++state_.active;
   state_.cursor = 0;
   positions_.assign(state_.drives.size(), 0);
   load_current_frame();
   const auto& d = *state_.drive();
-  if (!d.editable) set_message("read-only: " + d.read_only_reason, true);
+  if (!d.open_error.empty())
+    set_message(d.name + " cannot be opened: " + d.open_error, true);
+  else if (!d.editable)
+    set_message("read-only: " + d.read_only_reason, true);
 }
 
 // Jobs first, each within a bounded time (docs/review-tui.md, "Background jobs"): the retraining
@@ -191,6 +197,21 @@ void Controller::sync_labels() {
   compare_.labels_changed();
 }
 
+// What a drive that could not be opened (no frames, no labels) still takes: drives, commands, help, quit.
+bool Controller::frameless_action(Action a) {
+  switch (a) {
+    case Action::next_drive:
+    case Action::prev_drive:
+    case Action::command:
+    case Action::help:
+    case Action::quit:
+    case Action::redraw:
+      return true;
+    default:
+      return false;
+  }
+}
+
 void Controller::set_message(std::string m, bool error) {
   state_.message = std::move(m);
   state_.message_is_error = error;
@@ -201,15 +222,24 @@ void Controller::load_current_frame() {
   const DriveSession& s = session_.drives()[static_cast<std::size_t>(state_.active)];
   f = ui::FrameContent{};
   f.frame = state_.cursor;
+  if (!s.open_error.empty()) f.image_error = "cannot be opened: " + s.open_error;
   if (s.drive.frame_count() == 0) return;
+  ui::DriveState& view = *state_.drive();
   f.t = s.drive.frames()[static_cast<std::size_t>(state_.cursor)].t;
-  if (s.drive.has_images()) {
+  // A frame that fails to decode is a bad frame from now on (the timeline marks it). One whose file
+  // is known missing is not tried.
+  const Problem* known_bad = s.drive.bad_frame(state_.cursor);
+  if (known_bad && known_bad->file == s.drive.frame_path(state_.cursor).string()) {
+    f.image_error = "no image";
+  } else if (s.drive.has_images()) {
     try {
       f.image = s.drive.image(state_.cursor)->clone();
     } catch (const InputError& e) {
       f.image_error = e.problems().items().empty() ? "cannot decode this frame" : e.problems().items().front().str();
+      view.bad_frames.emplace(state_.cursor, f.image_error);
     }
   }
+  if (const std::string* bad = view.bad_reason(state_.cursor)) f.bad_reason = *bad;
   // Display resolution is enough for the heat map; the metrics use their own size.
   const int w = 160, h = std::max(1, s.drive.meta().height * 160 / std::max(1, s.drive.meta().width));
   f.trail = gaze_points_in_window(s.drive.gaze(), f.t, 0.5);
@@ -279,6 +309,8 @@ void Controller::move_to(long frame) {
     load_current_frame();
     predictions_.prioritise(clamped);
     compare_.prioritise(clamped);
+    if (!state_.frame.bad_reason.empty())
+      set_message("bad frame " + std::to_string(clamped) + ": " + state_.frame.bad_reason, true);
   }
 }
 
@@ -335,12 +367,19 @@ void Controller::switch_drive(int delta) {
   predictions_.start_job();  // the old drive's job stops; what it computed is in its cache
   compare_.start_job();
   const auto& d = *state_.drive();
-  set_message(d.name + (d.editable ? "" : " (read-only: " + d.read_only_reason + ")"), !d.editable);
+  if (!d.open_error.empty())
+    set_message(d.name + " cannot be opened: " + d.open_error, true);
+  else
+    set_message(d.name + (d.editable ? "" : " (read-only: " + d.read_only_reason + ")"), !d.editable);
 }
 
 bool Controller::on_action(Action a, std::optional<long> count) {
   ui::DriveState* d = state_.drive();
   if (!d) return a != Action::quit;
+  if (!d->open_error.empty() && !frameless_action(a)) {
+    set_message(d->name + " cannot be opened (Tab goes to the next drive): " + d->open_error, true);
+    return true;
+  }
   const long n = d->frames;
   const long step = std::max(1L, count.value_or(1));
   const long second = std::max(1L, static_cast<long>(std::lround(d->fps)));
@@ -604,6 +643,7 @@ void Controller::on_mouse(const MouseEvent& e, int w, int h) {
 bool Controller::on_tick(double now) {
   if (!state_.playing) return false;
   const ui::DriveState* d = state_.drive();
+  if (!d || d->frames == 0) return false;
   double interval = 1.0 / std::max(0.1, d->fps * state_.play_speed);
   if (play_clock_ < 0) {
     play_clock_ = now;

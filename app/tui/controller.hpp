@@ -89,6 +89,7 @@ class Controller {
   void move_to(long frame);
   void compute_gaze_stats(int drive, long frame);
   void set_message(std::string m, bool error = false);
+  static bool frameless_action(ui::Action a);
   bool apply_edit(const LabelEdit& e, const std::string& what);
   void save_all();
   void run_command(const std::string& line);

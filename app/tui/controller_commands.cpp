@@ -26,6 +26,14 @@ void Controller::run_command(const std::string& raw) {
     return;
   }
   const std::string& args = parsed->args;
+  // A drive that could not be opened has no frames to go to, list, split or train on.
+  const ui::Command c = parsed->command;
+  if (!state_.drive()->open_error.empty() &&
+      (c == ui::Command::go_to_frame || c == ui::Command::go_to_time || c == ui::Command::worst ||
+       c == ui::Command::split || c == ui::Command::retrain)) {
+    set_message(state_.drive()->name + " cannot be opened: " + state_.drive()->open_error, true);
+    return;
+  }
   switch (parsed->command) {
     case ui::Command::save:
       save_all();

@@ -90,6 +90,10 @@ void PredictionState::start_job() {
   if (!worker_) return;
   const std::size_t a = static_cast<std::size_t>(state_.active);
   const DriveSession& s = session_.drives()[a];
+  if (!s.open_error.empty()) {  // no frames: nothing to compute (the previous drive's job stops)
+    worker_->cancel();
+    return;
+  }
   PredictionJob job;
   job.id = ++job_id_;
   job.drive = state_.active;
@@ -99,11 +103,15 @@ void PredictionState::start_job() {
   job.save_cache = s.labels.editable();  // read-only means no writes into the drive, the cache included
   job.known = predictions_[a];
   label_hashes_[a] = s.labels.hash();
-  // Nearest frames to the cursor first.
+  // Nearest frames to the cursor first; bad frames are skipped (their results stay unknown).
   const long n = s.drive.frame_count();
+  const ui::DriveState& view = state_.drives[a];
+  auto add = [&](long f) {
+    if (!view.bad_reason(f)) job.order.push_back(f);
+  };
   for (long d = 0; d <= n; ++d) {
-    if (state_.cursor + d < n) job.order.push_back(state_.cursor + d);
-    if (d > 0 && state_.cursor - d >= 0) job.order.push_back(state_.cursor - d);
+    if (state_.cursor + d < n) add(state_.cursor + d);
+    if (d > 0 && state_.cursor - d >= 0) add(state_.cursor - d);
   }
   worker_->submit(std::move(job));
 }
@@ -135,17 +143,21 @@ bool PredictionState::poll(std::vector<ui::JobStatus>& jobs) {
   for (const auto& r : worker_->take()) {
     if (r.job != job_id_) continue;  // from a job that was replaced (other labels or drive)
     apply(r.drive, r.frame, r.prediction);
+    if (!r.skipped.empty()) state_.drives[static_cast<std::size_t>(r.drive)].bad_frames.emplace(r.frame, r.skipped);
     changed = true;
   }
   PredictionWorker::Status st = worker_->status();
-  const ui::FrameResult& cur = state_.drive()->results[static_cast<std::size_t>(state_.cursor)];
-  computing = st.running && std::isnan(slot_ == ModelSlot::a ? cur.mc_var : cur.b.mc_var);
+  const auto& results = state_.drive()->results;  // empty for a drive that could not be opened
+  const bool known_here = state_.cursor < static_cast<long>(results.size());
+  const ui::FrameResult* cur = known_here ? &results[static_cast<std::size_t>(state_.cursor)] : nullptr;
+  computing = st.running && cur && std::isnan(slot_ == ModelSlot::a ? cur->mc_var : cur->b.mc_var);
   if (st.running || !st.error.empty()) {
     ui::JobStatus j;
     j.name = (slot_ == ModelSlot::a ? "MC T=" : "B MC T=") + std::to_string(worker_->predictor().settings().mc_passes);
     j.fraction = st.total > 0 ? static_cast<double>(st.done) / static_cast<double>(st.total) : 1.0;
     j.detail = st.error.empty() ? std::to_string(st.done) + "/" + std::to_string(st.total) + " frames of " +
-                                      state_.drives[static_cast<std::size_t>(std::max(0, st.drive))].name
+                                      state_.drives[static_cast<std::size_t>(std::max(0, st.drive))].name +
+                                      (st.skipped > 0 ? ", " + std::to_string(st.skipped) + " bad skipped" : "")
                                 : st.error;
     j.running = st.running;
     j.failed = !st.error.empty();

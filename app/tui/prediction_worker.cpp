@@ -75,7 +75,7 @@ void PredictionWorker::submit(PredictionJob job) {
     for (long f : job.order)
       if (f >= 0 && f < static_cast<long>(job.known.size()) && !job.known[static_cast<std::size_t>(f)].known())
         s.queue.push_back(f);
-    s.status = {true, job.drive, 0, static_cast<long>(s.queue.size()), ""};
+    s.status = {true, job.drive, 0, static_cast<long>(s.queue.size()), 0, ""};
     s.job = std::move(job);
   }
   s.cv.notify_all();
@@ -155,8 +155,9 @@ void PredictionWorker::run(State& s, int nice) {
     }
     Problems problems;
     std::vector<FramePrediction> got;
+    std::vector<std::string> skipped;
     try {
-      got = s.predictor->predict_frames(*job.source, job.segments, frames, problems, &s.cancel_job);
+      got = s.predictor->predict_frames(*job.source, job.segments, frames, problems, &s.cancel_job, &skipped);
     } catch (const std::exception& e) {  // a worker failure becomes job state, never a dead UI
       std::lock_guard lock(s.mutex);
       s.status.error = e.what();
@@ -168,12 +169,13 @@ void PredictionWorker::run(State& s, int nice) {
     {
       std::lock_guard lock(s.mutex);
       if (s.cancel_job) continue;  // replaced or cancelled meanwhile: these results belong to the old labels
+      // A bad frame is skipped, not a failure of the job: it stays unknown and is reported with its result.
       for (std::size_t i = 0; i < frames.size(); ++i) {
         job.known[static_cast<std::size_t>(frames[i])] = got[i];
-        s.results.push_back({job.id, job.drive, frames[i], got[i]});
+        s.results.push_back({job.id, job.drive, frames[i], got[i], skipped[i]});
+        if (!skipped[i].empty()) ++s.status.skipped;
       }
       s.status.done += static_cast<long>(frames.size());
-      if (!problems.empty()) s.status.error = problems.items().front().str();
       if (s.queue.empty()) s.status.running = false;
       finished = s.status.done >= s.status.total;
     }

@@ -59,14 +59,16 @@ class PredictionWorker {
     int drive = 0;
     long frame = 0;
     FramePrediction prediction;
+    std::string skipped;  // a bad frame (a bad row, an image that fails to decode): why it stays unknown
   };
   std::vector<Result> take();  // results since the last call, in the order computed
 
   struct Status {
     bool running = false;
     int drive = -1;
-    long done = 0, total = 0;  // frames of the job
-    std::string error;         // the last failure (a frame that cannot be decoded, a cache not written)
+    long done = 0, total = 0;  // frames of the job (bad frames skipped included)
+    long skipped = 0;          // bad frames skipped: their results stay unknown, the job goes on
+    std::string error;         // the last failure of the job itself (a cache not written)
   };
   Status status() const;
 

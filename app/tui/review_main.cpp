@@ -99,7 +99,8 @@ int run_review(const std::vector<std::filesystem::path>& paths, const std::optio
   std::optional<Controller> controller(std::in_place, *session, state, config.keymap);
   Controller& ctl = *controller;
   if (problems.warning_count() > 0)
-    state.message = std::to_string(problems.warning_count()) + " warnings while opening (gazedrop info shows them)";
+    state.message = std::to_string(problems.warning_count()) +
+                    " warnings while opening (bad frames are marked; the list is printed when you quit)";
   ctl.apply_config(config);
   ctl.set_wake([] { Terminal::wake(); });
   // The model's predictions and MC uncertainty come from a background worker on one core.
@@ -123,6 +124,12 @@ int run_review(const std::vector<std::filesystem::path>& paths, const std::optio
         (config.problems.size() > 1 ? " (and " + std::to_string(config.problems.size() - 1) + " more)" : "");
     state.message_is_error = true;
   }
+  // The warnings of the open, on stderr once ncurses has ended (the screen hid them).
+  auto print_open_warnings = [&] {
+    if (problems.empty()) return;
+    std::cerr << "gazedrop: " << problems.warning_count() << " warnings while opening:\n";
+    print_problems(problems);
+  };
   std::string log;
   try {
     Terminal term(config.colors);
@@ -134,8 +141,10 @@ int run_review(const std::vector<std::filesystem::path>& paths, const std::optio
     std::cerr << "gazedrop: " << e.what() << "\n";
     if (!log.empty())
       std::cerr << "(library messages are in " << log << "; your edits are in each drive's labels.journal)\n";
+    print_open_warnings();
     return finish(controller, exit_failed);
   }
+  print_open_warnings();
   long unsaved = 0;
   for (const auto& d : state.drives) unsaved += d.unsaved_edits;
   if (unsaved > 0)

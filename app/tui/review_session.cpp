@@ -16,7 +16,7 @@ static void open_drive(const fs::path& dir, const Dataset* dataset, std::vector<
   if (dataset && !model) model = dataset->model_path();
   try {
     Problems local;
-    Drive drive = Drive::open(dir, local);
+    Drive drive = Drive::open(dir, local, BadFrames::keep);
     std::string reason;
     std::optional<LabelStore> labels;
     try {
@@ -28,7 +28,7 @@ static void open_drive(const fs::path& dir, const Dataset* dataset, std::vector<
     }
     for (const auto& p : local.items())
       if (p.severity == Severity::warning) problems.add(p);
-    DriveSession s{std::move(drive), std::move(*labels), "seen", reason, std::nullopt, nullptr};
+    DriveSession s{std::move(drive), std::move(*labels), "seen", reason, std::nullopt, nullptr, ""};
     if (dataset) {
       s.split = to_string(dataset->split_of(s.drive.meta().track));
       s.dataset_dir = dataset->path();
@@ -42,12 +42,43 @@ static void open_drive(const fs::path& dir, const Dataset* dataset, std::vector<
     s.estimated = open_estimated_gaze(s.drive, gaze_model);
     out.push_back(std::move(s));
   } catch (const InputError& e) {
+    std::string reason;
     for (auto p : e.problems().items()) {
-      p.severity = Severity::warning;  // this drive is skipped; the others open
+      if (reason.empty() && p.severity == Severity::error) reason = p.str();
+      p.severity = Severity::warning;  // this drive is listed without frames; the others open
       problems.add(p);
     }
     problems.warning(dir.string(), 0, "", "this drive was not opened");
+    DriveSession s{Drive::unopened(dir),
+                   LabelStore::none(dir),
+                   "seen",
+                   "",
+                   std::nullopt,
+                   nullptr,
+                   reason.empty() ? "cannot be opened" : reason};
+    if (dataset) {
+      s.dataset_dir = dataset->path();
+      s.split = "-";
+    }
+    out.push_back(std::move(s));
   }
+}
+
+// A folder with a drive's files but no drive.json: not a drive to the other commands, but the TUI
+// lists it (greyed, "drive.json: not found") rather than leave it out without a word.
+static bool looks_like_drive(const fs::path& dir) {
+  std::error_code ec;
+  return !is_drive_folder(dir) && (fs::is_regular_file(dir / "frames.csv", ec) || fs::is_directory(dir / "frames", ec));
+}
+
+// A dataset's drives, and its folders that look like drives without drive.json, by folder name.
+static std::vector<fs::path> review_dirs(const Dataset& ds) {
+  std::vector<fs::path> dirs = ds.drive_dirs();
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(ds.path(), ec))
+    if (e.is_directory(ec) && looks_like_drive(e.path())) dirs.push_back(e.path());
+  std::sort(dirs.begin(), dirs.end(), [](const fs::path& a, const fs::path& b) { return a.filename() < b.filename(); });
+  return dirs;
 }
 
 ReviewSession ReviewSession::open(const std::vector<fs::path>& paths, Problems& problems, LabelStoreOptions options) {
@@ -72,12 +103,14 @@ ReviewSession ReviewSession::open(const std::vector<fs::path>& paths, Problems& 
       open_drive(path, ds ? &*ds : nullptr, s.drives_, s.model_, gaze_models, problems, options);
     } else if (is_dataset_folder(path)) {
       Dataset ds = Dataset::open(path, problems);
-      for (const auto& dir : ds.drive_dirs()) open_drive(dir, &ds, s.drives_, s.model_, gaze_models, problems, options);
+      for (const auto& dir : review_dirs(ds)) open_drive(dir, &ds, s.drives_, s.model_, gaze_models, problems, options);
+    } else if (looks_like_drive(path)) {
+      open_drive(path, nullptr, s.drives_, s.model_, gaze_models, problems, options);
     } else {
       problems.warning(path.string(), 0, "", "expected a drive or dataset folder, found neither");
     }
   }
-  if (s.drives_.empty()) {
+  if (std::all_of(s.drives_.begin(), s.drives_.end(), [](const DriveSession& d) { return !d.open_error.empty(); })) {
     Problems p = problems;
     p.error("", 0, "", "no drive could be opened");
     throw InputError(p);
@@ -91,7 +124,7 @@ std::optional<fs::path> ReviewSession::gaze_model_path(std::size_t i) const {
 
 bool ReviewSession::retry_edit(std::size_t i, Problems& problems) {
   DriveSession& s = drives_[i];
-  if (s.labels.editable()) return false;
+  if (s.labels.editable() || !s.open_error.empty()) return false;
   try {
     DriveLock::acquire(s.drive.path()).release();  // free now? (open_for_edit takes it for good)
     Problems local;
@@ -119,10 +152,13 @@ ui::DriveState ReviewSession::drive_state(std::size_t i) const {
   d.synthetic_gaze = s.drive.meta().gaze && s.drive.meta().gaze->pairing == "synthetic";
   d.width = s.drive.meta().width;
   d.height = s.drive.meta().height;
+  d.open_error = s.open_error;
   for (const auto& r : s.drive.frames()) {
     d.t.push_back(r.t);
-    d.steering.push_back(static_cast<float>(r.steering));
+    // A bad row's steering is not the file's: unknown on screen.
+    d.steering.push_back(r.placeholder ? ui::kUnknown : static_cast<float>(r.steering));
   }
+  for (const auto& [frame, problem] : s.drive.bad_frames()) d.bad_frames[frame] = problem.str();
   d.results.assign(static_cast<std::size_t>(d.frames), ui::FrameResult{});
   sync_labels(i, d);
   return d;
@@ -151,7 +187,7 @@ void ReviewSession::sync_labels(std::size_t i, ui::DriveState& d) const {
   d.segments = s.labels.segments();
   d.unsaved_edits = s.labels.unsaved_edits();
   d.editable = s.labels.editable();
-  d.read_only_reason = s.read_only_reason;
+  d.read_only_reason = s.open_error.empty() ? s.read_only_reason : "cannot be opened";
 }
 
 }  // namespace gd::app

@@ -23,13 +23,17 @@ struct DriveSession {
   std::string read_only_reason;  // empty when editable
   std::optional<std::filesystem::path> dataset_dir;
   std::unique_ptr<EstimatedGazeSource> estimated;  // the gaze network's maps (cache or model), or none
+  // Why the folder could not be opened (its first error); empty for a drive that opened. Such a drive
+  // has no frames and no labels: it is listed, greyed, with this reason.
+  std::string open_error;
 };
 
 class ReviewSession {
  public:
-  // Opens drives and datasets (a dataset opens all its drives, sorted by folder name). Problems of
-  // single drives are collected as warnings and the drive is skipped; throws InputError when
-  // nothing can be opened.
+  // Opens drives and datasets (a dataset opens all its drives, sorted by folder name). A drive with
+  // bad frames opens with them marked (BadFrames::keep); one that cannot be opened at all is kept
+  // with its open_error. Their problems are collected as warnings; throws InputError when no drive
+  // could be opened.
   static ReviewSession open(const std::vector<std::filesystem::path>& paths, Problems& problems,
                             LabelStoreOptions options = {});
 

@@ -88,6 +88,11 @@ std::shared_ptr<const cv::Mat> Drive::image(long frame) const {
   return cache_->get(frame, [this](long f) { return decode_frame(frame_path(f), meta_.width, meta_.height); });
 }
 
+const Problem* Drive::bad_frame(long frame) const {
+  auto it = bad_.find(frame);
+  return it == bad_.end() ? nullptr : &it->second;
+}
+
 long Drive::frame_at_time(double time) const {
   auto it = std::upper_bound(rows_.begin(), rows_.end(), time, [](double t, const FrameRow& r) { return t < r.t; });
   if (it == rows_.begin()) return 0;

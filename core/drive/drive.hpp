@@ -2,6 +2,7 @@
 // samples, and images decoded on demand through a bounded cache. Opening stats files; it decodes no image.
 #pragma once
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
@@ -23,6 +24,11 @@ inline constexpr double max_fps = 1000;
 inline constexpr double max_gaze_rate_hz = 100000;
 
 enum class FrameKind { png, jpg, none };
+
+// What Drive::open does with a frame whose row of frames.csv or whose image file is bad
+// (docs/drive-format.md, "Bad frames"): refuse the whole drive (the headless commands), or keep the
+// frame as a placeholder marked bad (the review TUI), so that frame numbers keep matching the rows.
+enum class BadFrames { refuse, keep };
 const char* to_string(FrameKind k);
 
 struct GazeInfo {
@@ -49,6 +55,7 @@ struct FrameRow {
   double speed = 0;     // m/s
   bool overtake_button = false;
   bool recovery = false;
+  bool placeholder = false;  // a bad row kept by BadFrames::keep: its values are not the file's
 };
 
 // One row of gaze.csv. x, y in [0,1] of the frame, origin top-left; NaN when invalid.
@@ -63,6 +70,12 @@ class Drive {
   // Reads and validates the folder. Warnings go to `problems`; errors are collected there too and
   // then thrown together as one InputError, so the user sees every problem at once.
   static Drive open(const std::filesystem::path& dir, Problems& problems, std::size_t cache_bytes = 64u << 20);
+  // The same; with BadFrames::keep the problems of single frames are warnings, and those frames are
+  // kept (bad_frames()); what concerns the whole drive (drive.json, the row count) still throws.
+  static Drive open(const std::filesystem::path& dir, Problems& problems, BadFrames bad,
+                    std::size_t cache_bytes = 64u << 20);
+  // A drive of no frames at `dir`, for a folder that could not be opened (the review TUI lists it).
+  static Drive unopened(const std::filesystem::path& dir);
 
   const std::filesystem::path& path() const { return dir_; }
   std::string folder_name() const;
@@ -86,6 +99,11 @@ class Drive {
   // The frame's row index for a time: the last frame with t <= time (0 before the start).
   long frame_at_time(double time) const;
 
+  // The frames kept bad by BadFrames::keep, each with its first problem (file, line, field; an
+  // error of that frame, though the drive's Problems have it as a warning).
+  const std::map<long, Problem>& bad_frames() const { return bad_; }
+  const Problem* bad_frame(long frame) const;
+
  private:
   friend class DriveReader;
   std::filesystem::path dir_;
@@ -95,6 +113,7 @@ class Drive {
   std::vector<GazeSample> gaze_;
   std::vector<bool> gaze_map_frames_;  // recorded gaze_maps/NNNNNN.png present, per frame
   std::shared_ptr<FrameCache> cache_;
+  std::map<long, Problem> bad_;
 };
 
 // "000042" for frame 42: the six-digit names of frames/ and gaze_maps/.

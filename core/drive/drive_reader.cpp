@@ -20,7 +20,7 @@ namespace fs = std::filesystem;
 
 class DriveReader {
  public:
-  DriveReader(Drive& d, Problems& p) : d_(d), p_(p) {}
+  DriveReader(Drive& d, Problems& p, BadFrames bad) : d_(d), p_(p), keep_(bad == BadFrames::keep) {}
 
   void read_drive_json();
   void read_frames_csv(bool check_count);
@@ -31,8 +31,15 @@ class DriveReader {
  private:
   std::optional<CsvFile> read_table(const fs::path& path, const std::string& expected_header);
   void wrong_header(const std::string& file, const CsvRow& header, const std::string& expected);
+  // A problem of one frame: an error, or with BadFrames::keep a warning and the frame marked bad.
+  void frame_problem(long frame, const std::string& file, long line, const std::string& field,
+                     const std::string& message);
+  // A problem that BadFrames::keep makes a warning (extra files that no frame reads).
+  void lenient_problem(const std::string& file, const std::string& message);
+  void fill_placeholder_times(const std::vector<char>& t_ok);
   Drive& d_;
   Problems& p_;
+  bool keep_;
 
  public:
   // Rows of frames.csv after the header; -1 when it could not be read. drive.json's frame_count is
@@ -124,6 +131,52 @@ std::optional<CsvFile> DriveReader::read_table(const fs::path& path, const std::
   return csv;
 }
 
+void DriveReader::frame_problem(long frame, const std::string& file, long line, const std::string& field,
+                                const std::string& message) {
+  if (!keep_) {
+    p_.error(file, line, field, message);
+    return;
+  }
+  p_.warning(file, line, field, message);
+  // Kept as the frame's error: what is wrong with it, whatever the drive's warnings say.
+  d_.bad_.emplace(frame,
+                  Problem{Severity::error, file, line, escape_bytes(field, false), escape_bytes(message, false)});
+}
+
+void DriveReader::lenient_problem(const std::string& file, const std::string& message) {
+  if (keep_)
+    p_.warning(file, 0, "", message);
+  else
+    p_.error(file, 0, "", message);
+}
+
+// A bad row's time is unknown: it gets one evenly between its good neighbours (or a frame interval
+// beyond the last good one), so that times still increase and seeking by time still works.
+void DriveReader::fill_placeholder_times(const std::vector<char>& t_ok) {
+  auto& rows = d_.rows_;
+  const double dt = d_.meta_.fps > 0 ? 1.0 / d_.meta_.fps : 0.1;
+  const long n = static_cast<long>(rows.size());
+  long prev = -1;  // the last row with a good time
+  for (long i = 0; i < n; ++i) {
+    if (t_ok[static_cast<std::size_t>(i)]) {
+      prev = i;
+      continue;
+    }
+    long next = i + 1;
+    while (next < n && !t_ok[static_cast<std::size_t>(next)]) ++next;
+    const auto t = [&](long k) { return rows[static_cast<std::size_t>(k)].t; };
+    if (prev >= 0 && next < n)
+      rows[static_cast<std::size_t>(i)].t =
+          t(prev) + (t(next) - t(prev)) * static_cast<double>(i - prev) / static_cast<double>(next - prev);
+    else if (prev >= 0)
+      rows[static_cast<std::size_t>(i)].t = t(prev) + dt * static_cast<double>(i - prev);
+    else if (next < n)
+      rows[static_cast<std::size_t>(i)].t = t(next) - dt * static_cast<double>(next - i);
+    else
+      rows[static_cast<std::size_t>(i)].t = dt * static_cast<double>(i);
+  }
+}
+
 void DriveReader::wrong_header(const std::string& file, const CsvRow& header, const std::string& expected) {
   std::string found;
   for (auto h : header.fields) found += (found.empty() ? "" : ",") + std::string(h);
@@ -152,33 +205,44 @@ void DriveReader::read_frames_csv(bool check_count) {
   constexpr long long kNone = std::numeric_limits<long long>::min();
   long long previous = kNone;
   double last_t = -INFINITY;
+  std::vector<char> t_ok;  // per kept row: its time was read and increases
   for (std::size_t r = 1; r < rows.size(); ++r) {
     const CsvRow& row = rows[r];
     const long long position = static_cast<long long>(r) - 1;
+    const long frame_no = static_cast<long>(position);
+    const std::size_t problems_before = p_.error_count() + p_.warning_count();
     if (row.fields.size() != ncol) {
-      p_.error(file, row.line, "",
-               "expected " + std::to_string(ncol) + " fields, found " + std::to_string(row.fields.size()) +
-                   (r + 1 == rows.size() ? " (truncated last row?)" : ""));
+      frame_problem(frame_no, file, row.line, "",
+                    "expected " + std::to_string(ncol) + " fields, found " + std::to_string(row.fields.size()) +
+                        (r + 1 == rows.size() ? " (truncated last row?)" : ""));
       previous = kNone;
+      if (keep_) {  // a placeholder keeps the later rows' frame numbers
+        FrameRow placeholder;
+        placeholder.placeholder = true;
+        d_.rows_.push_back(placeholder);
+        t_ok.push_back(0);
+      }
       continue;
     }
     FrameRow fr;
     auto frame = parse_int(row.fields[0]);
     if (!frame) {
-      p_.error(file, row.line, "frame", "expected a frame number, found " + describe_field(row.fields[0]));
+      frame_problem(frame_no, file, row.line, "frame",
+                    "expected a frame number, found " + describe_field(row.fields[0]));
     } else if (*frame != position) {
       const bool continues =
           previous != kNone && previous < std::numeric_limits<long long>::max() && *frame == previous + 1;
       if (!continues)
-        p_.error(file, row.line, "frame",
-                 "expected " + std::to_string(position) + " (frames are numbered 0..N-1 in order), found " +
-                     std::to_string(*frame));
+        frame_problem(frame_no, file, row.line, "frame",
+                      "expected " + std::to_string(position) + " (frames are numbered 0..N-1 in order), found " +
+                          std::to_string(*frame));
     }
     previous = frame ? *frame : kNone;
     auto number = [&](std::size_t col, const char* name, double& out) {
       auto v = parse_double(row.fields[col]);
       if (!v || !std::isfinite(*v)) {
-        p_.error(file, row.line, name, "expected a finite number, found " + describe_field(row.fields[col]));
+        frame_problem(frame_no, file, row.line, name,
+                      "expected a finite number, found " + describe_field(row.fields[col]));
         return false;
       }
       out = *v;
@@ -187,25 +251,33 @@ void DriveReader::read_frames_csv(bool check_count) {
     auto flag = [&](std::size_t col, const char* name, bool& out) {
       auto v = parse_int(row.fields[col]);
       if (!v || (*v != 0 && *v != 1)) {
-        p_.error(file, row.line, name, "expected 0 or 1, found " + describe_field(row.fields[col]));
+        frame_problem(frame_no, file, row.line, name, "expected 0 or 1, found " + describe_field(row.fields[col]));
         return;
       }
       out = *v == 1;
     };
+    bool time_ok = false;
     if (number(1, "t", fr.t)) {
+      // A time that does not increase is the bad one: the next rows are compared with the last good.
       if (!(fr.t > last_t))
-        p_.error(file, row.line, "t",
-                 "expected a time after " + shortest(last_t) + " s (times increase), found " +
-                     describe_field(row.fields[1]));
-      last_t = fr.t;
+        frame_problem(frame_no, file, row.line, "t",
+                      "expected a time after " + shortest(last_t) + " s (times increase), found " +
+                          describe_field(row.fields[1]));
+      else
+        time_ok = true;
+      if (time_ok) last_t = fr.t;
     }
     number(2, "steering", fr.steering);
     if (number(3, "speed", fr.speed) && fr.speed < 0)
-      p_.error(file, row.line, "speed", "expected a speed >= 0 m/s, found " + describe_field(row.fields[3]));
+      frame_problem(frame_no, file, row.line, "speed",
+                    "expected a speed >= 0 m/s, found " + describe_field(row.fields[3]));
     flag(4, "overtake_button", fr.overtake_button);
     if (ncol == 6) flag(5, "recovery", fr.recovery);
+    fr.placeholder = keep_ && p_.error_count() + p_.warning_count() > problems_before;
+    t_ok.push_back(time_ok);
     d_.rows_.push_back(fr);
   }
+  if (keep_) fill_placeholder_times(t_ok);
   long n = static_cast<long>(rows.size()) - 1;
   rows_read_ = n;
   if (check_count) {
@@ -285,23 +357,30 @@ void DriveReader::scan_frames_folder() {
     if (!present[static_cast<std::size_t>(i)]) missing.push_back(i);
   std::sort(extra.begin(), extra.end());
   std::sort(wrong_kind.begin(), wrong_kind.end());
-  if (!missing.empty())
-    p_.error(dir.string(), 0, "",
-             "expected " + std::to_string(n) + " frames (drive.json frame_count), found " +
-                 std::to_string(missing.size()) + " missing: " + first_names(missing, want));
+  // With BadFrames::keep each missing or unreadable file marks its frame, and one summary is said.
+  auto mark = [&](const std::vector<long>& frames, const std::string& what) {
+    if (!keep_) return;
+    for (long f : frames)
+      if (f < n) d_.bad_.emplace(f, Problem{Severity::error, d_.frame_path(f).string(), 0, "", what});
+  };
+  if (!missing.empty()) {
+    lenient_problem(dir.string(), "expected " + std::to_string(n) + " frames (drive.json frame_count), found " +
+                                      std::to_string(missing.size()) + " missing: " + first_names(missing, want));
+    mark(missing, "missing");
+  }
   if (!extra.empty())
-    p_.error(dir.string(), 0, "",
-             "expected frames 0.." + std::to_string(n - 1) + ", found " + std::to_string(extra.size()) +
-                 " extra: " + first_names(extra, want));
+    lenient_problem(dir.string(), "expected frames 0.." + std::to_string(n - 1) + ", found " +
+                                      std::to_string(extra.size()) + " extra: " + first_names(extra, want));
   if (!wrong_kind.empty())
-    p_.error(dir.string(), 0, "",
-             "expected only ." + want + " frames (one kind per drive), found " + std::to_string(wrong_kind.size()) +
-                 " ." + wrong_ext + ": " + first_names(wrong_kind, wrong_ext));
+    lenient_problem(dir.string(), "expected only ." + want + " frames (one kind per drive), found " +
+                                      std::to_string(wrong_kind.size()) + " ." + wrong_ext + ": " +
+                                      first_names(wrong_kind, wrong_ext));
   std::sort(not_regular.begin(), not_regular.end());
-  if (!not_regular.empty())
-    p_.error(dir.string(), 0, "",
-             "expected regular files, found " + std::to_string(not_regular.size()) +
-                 " that are not (a FIFO, device or folder): " + first_names(not_regular, want));
+  if (!not_regular.empty()) {
+    lenient_problem(dir.string(), "expected regular files, found " + std::to_string(not_regular.size()) +
+                                      " that are not (a FIFO, device or folder): " + first_names(not_regular, want));
+    mark(not_regular, "not a regular file (a FIFO, device or folder)");
+  }
   if (ignored > 0) p_.warning(dir.string(), 0, "", std::to_string(ignored) + " files that are not frames were ignored");
 }
 
@@ -404,6 +483,17 @@ void DriveReader::scan_gaze_maps() {
 }
 
 Drive Drive::open(const fs::path& dir, Problems& problems, std::size_t cache_bytes) {
+  return open(dir, problems, BadFrames::refuse, cache_bytes);
+}
+
+Drive Drive::unopened(const fs::path& dir) {
+  Drive d;
+  d.dir_ = dir;
+  d.cache_ = std::make_shared<FrameCache>(0);
+  return d;
+}
+
+Drive Drive::open(const fs::path& dir, Problems& problems, BadFrames bad, std::size_t cache_bytes) {
   Drive d;
   d.dir_ = dir;
   d.cache_ = std::make_shared<FrameCache>(cache_bytes);
@@ -415,7 +505,7 @@ Drive Drive::open(const fs::path& dir, Problems& problems, std::size_t cache_byt
     problems.append(local);
     throw InputError(local);
   }
-  DriveReader r(d, local);
+  DriveReader r(d, local, bad);
   r.read_drive_json();
   bool meta_ok = !local.has_errors();
   r.read_frames_csv(meta_ok);

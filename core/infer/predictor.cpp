@@ -69,9 +69,17 @@ void Predictor::predict_prepared(const PreparedFrames& frames, std::span<const s
 
 std::vector<FramePrediction> Predictor::predict_frames(const Drive& drive, const Segments& segments,
                                                        std::span<const long> frames, Problems& problems,
-                                                       const std::atomic<bool>* cancel) {
+                                                       const std::atomic<bool>* cancel,
+                                                       std::vector<std::string>* skipped) {
+  std::vector<std::string> why(frames.size());
   std::vector<FrameRef> refs;
-  for (long f : frames) {
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const long f = frames[i];
+    if (const Problem* bad = drive.bad_frame(f)) {  // a placeholder row or a missing file: nothing to read
+      why[i] = bad->str();
+      problems.add({Severity::warning, bad->file, bad->line, bad->field, bad->message + " (frame skipped)"});
+      continue;
+    }
     FrameRef r;
     r.frame = f;
     r.steering = static_cast<float>(drive.frames()[static_cast<std::size_t>(f)].steering);
@@ -80,16 +88,30 @@ std::vector<FramePrediction> Predictor::predict_frames(const Drive& drive, const
   }
   std::vector<DriveInput> inputs = {{&drive, segments, TrackSplit::seen}};
   GazeProvider gaze = gaze_provider();
-  PreparedFrames prepared = PreparedFrames::build(inputs, refs, model_.info.input, gaze, problems, nullptr, cancel, 1);
+  Problems prepare_problems;
+  PreparedFrames prepared =
+      PreparedFrames::build(inputs, refs, model_.info.input, gaze, prepare_problems, nullptr, cancel, 1);
+  problems.append(prepare_problems);
   std::vector<FramePrediction> out(frames.size());
   std::vector<std::size_t> idx(prepared.size());
   for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = i;
   std::vector<FramePrediction> got(prepared.size());
   predict_prepared(prepared, idx, got, cancel);
+  const bool cancelled = cancel && *cancel;
   // Map back: prepared frames keep their order, minus the ones that failed.
   std::size_t k = 0;
-  for (std::size_t i = 0; i < frames.size() && k < prepared.size(); ++i)
-    if (prepared.refs()[k].frame == frames[i]) out[i] = got[k++];
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    if (k < prepared.size() && prepared.refs()[k].frame == frames[i]) {
+      out[i] = got[k++];
+    } else if (why[i].empty() && !cancelled) {
+      // Not prepared: its image (or gaze map) failed; the problem names its file.
+      const std::string stem = frame_file_stem(frames[i]);
+      for (const auto& p : prepare_problems.items())
+        if (why[i].empty() && p.file.find(stem) != std::string::npos) why[i] = p.str();
+      if (why[i].empty()) why[i] = "frame " + std::to_string(frames[i]) + ": cannot be prepared";
+    }
+  }
+  if (skipped) *skipped = std::move(why);
   return out;
 }
 

@@ -49,10 +49,12 @@ class Predictor {
   void predict_prepared(const PreparedFrames& frames, std::span<const std::size_t> indices,
                         std::span<FramePrediction> out, const std::atomic<bool>* cancel = nullptr);
   // Prepares and predicts frames of one drive; frames that cannot be decoded stay unknown and are
-  // reported in `problems`.
+  // reported in `problems`, and so do the drive's bad frames (Drive::bad_frames), which are not
+  // even read. `skipped`, when given, gets one entry per frame: why it stays unknown, or "".
   std::vector<FramePrediction> predict_frames(const Drive& drive, const Segments& segments,
                                               std::span<const long> frames, Problems& problems,
-                                              const std::atomic<bool>* cancel = nullptr);
+                                              const std::atomic<bool>* cancel = nullptr,
+                                              std::vector<std::string>* skipped = nullptr);
 
  private:
   nn::ThreadPool pool_;

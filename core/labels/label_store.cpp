@@ -67,6 +67,12 @@ static fs::path orphan_copy_path(const fs::path& dir) {
   return p;
 }
 
+LabelStore LabelStore::none(const fs::path& dir) {
+  LabelStore s;
+  s.dir_ = dir;
+  return s;
+}
+
 LabelStore LabelStore::open(const fs::path& dir, long frame_count, const std::vector<bool>& button, bool edit,
                             Problems& problems, LabelStoreOptions options) {
   LabelStore s;

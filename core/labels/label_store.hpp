@@ -25,6 +25,8 @@ class LabelStore {
   static LabelStore open_for_edit(const Drive& drive, Problems& problems, LabelStoreOptions options = {});
   // For readers (train, eval, info): the same labels, journal included, and nothing written.
   static LabelStore open_read_only(const Drive& drive, Problems& problems);
+  // No labels and nothing read or written: for a drive folder that could not be opened.
+  static LabelStore none(const std::filesystem::path& dir);
   // Low level, for tests and tools: the same with a drive folder and frame count.
   static LabelStore open(const std::filesystem::path& dir, long frame_count, const std::vector<bool>& overtake_button,
                          bool edit, Problems& problems, LabelStoreOptions options = {});

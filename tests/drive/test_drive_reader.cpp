@@ -244,4 +244,73 @@ TEST(DriveReader, LargeDriveOpensWithoutDecoding) {
   EXPECT_EQ(d.frame_count(), 20000);
 }
 
+// Bad frames (docs/drive-format.md, "Bad frames"): refused by default; with BadFrames::keep each is
+// a placeholder in its own row's place, so the later frames keep their numbers.
+TEST_F(DriveReaderTest, BadFramesAreRefusedOrKeptAsPlaceholdersInTheirRows) {
+  const std::string csv = test::read_text(dir / "frames.csv");
+  Problems original_p;
+  const Drive original = Drive::open(dir, original_p);
+  // Line n of frames.csv with field k replaced.
+  auto with_field = [&](int n, std::size_t k, const std::string& value) {
+    std::vector<std::string> lines;
+    std::string line;
+    for (std::size_t i = 0, at = 0; i < csv.size(); ++i)
+      if (csv[i] == '\n') {
+        lines.push_back(csv.substr(at, i - at));
+        at = i + 1;
+      }
+    std::vector<std::string> fields;
+    std::string f;
+    for (char ch : lines[static_cast<std::size_t>(n - 1)] + ",")
+      if (ch == ',') {
+        fields.push_back(f);
+        f.clear();
+      } else {
+        f += ch;
+      }
+    fields[k] = value;
+    for (const auto& x : fields) line += (line.empty() ? "" : ",") + x;
+    return line;
+  };
+  set_line("frames.csv", 7, with_field(7, 2, "abc"));    // frame 5: a bad steering value
+  set_line("frames.csv", 22, "20,2.0");                  // frame 20: too few fields
+  set_line("frames.csv", 32, with_field(32, 1, "0.1"));  // frame 30: a time that goes back
+  fs::remove(dir / "frames" / "000012.png");             // frame 12: no image
+  const std::string why = refused();
+  EXPECT_NE(why.find("frames.csv:7: steering: expected a finite number, found 'abc'"), std::string::npos) << why;
+  EXPECT_NE(why.find("000012.png"), std::string::npos) << why;
+
+  Problems p;
+  const Drive d = Drive::open(dir, p, BadFrames::keep);
+  EXPECT_FALSE(p.has_errors()) << p.str();
+  EXPECT_GE(p.warning_count(), 4u);
+  ASSERT_EQ(d.frame_count(), 40);
+  ASSERT_EQ(d.bad_frames().size(), 4u);
+  for (long f : {5L, 12L, 20L, 30L}) EXPECT_NE(d.bad_frame(f), nullptr) << f;
+  EXPECT_EQ(d.bad_frame(6), nullptr);
+  EXPECT_EQ(d.bad_frame(5)->str(),
+            (dir / "frames.csv").string() + ":7: steering: expected a finite number, found 'abc'");
+  EXPECT_EQ(d.bad_frame(20)->line, 22);
+  EXPECT_NE(d.bad_frame(12)->file.find("000012.png"), std::string::npos);
+  EXPECT_TRUE(d.frames()[5].placeholder);
+  EXPECT_TRUE(d.frames()[20].placeholder);
+  EXPECT_FALSE(d.frames()[12].placeholder);  // its row is good; its image is not
+  EXPECT_FALSE(d.frames()[21].placeholder);
+  // The frames after a bad row are the file's: same times and steering as before the damage.
+  for (long f : {4L, 6L, 19L, 21L, 29L, 31L, 39L}) {
+    EXPECT_DOUBLE_EQ(d.frames()[static_cast<std::size_t>(f)].t, original.frames()[static_cast<std::size_t>(f)].t);
+    EXPECT_DOUBLE_EQ(d.frames()[static_cast<std::size_t>(f)].steering,
+                     original.frames()[static_cast<std::size_t>(f)].steering);
+  }
+  // A lost or backwards time is put between its neighbours: times still increase, seeking works.
+  for (long f = 1; f < 40; ++f)
+    EXPECT_GT(d.frames()[static_cast<std::size_t>(f)].t, d.frames()[static_cast<std::size_t>(f - 1)].t) << f;
+  EXPECT_EQ(d.frame_at_time(original.frames()[21].t), 21);
+  EXPECT_EQ(d.frame_at_time(d.frames()[20].t), 20);
+  // What concerns the whole drive still refuses it.
+  test::write_text(dir / "frames.csv", csv + "40,4.0,0,10,0\n");
+  Problems q;
+  EXPECT_THROW(Drive::open(dir, q, BadFrames::keep), InputError);
+}
+
 }  // namespace

@@ -399,6 +399,74 @@ TEST(TmuxEndToEnd, CountsOnMotionsAndEachDriveKeepsItsFrame) {
   t.keys("q");
 }
 
+// A copy of sample_data/ without prediction caches, in tmp/data.
+void copy_sample_data(const test::TempDir& tmp) {
+  fs::copy(fs::path(GAZEDROP_SOURCE_DIR) / "sample_data", tmp / "data", fs::copy_options::recursive);
+  std::error_code ec;
+  for (auto& e : fs::directory_iterator(tmp / "data"))
+    if (e.is_directory()) fs::remove_all(e.path() / ".gazedrop", ec);
+}
+
+// Bad data is shown, not hidden (docs/review-tui.md, "Bad data"): T1_01 with a bad row (frame 3) and
+// a missing image (frame 7) opens with both marked and steppable; T2_01, whose drive.json is not
+// JSON, is listed greyed with its reason; the warnings are printed once the screen is restored.
+TEST(TmuxEndToEnd, BadFramesAreMarkedAndAnUnopenableDriveIsGreyedWithItsReason) {
+  if (test::run("command -v tmux").exit_code != 0) GTEST_SKIP() << "tmux is not installed";
+  test::TempDir tmp;
+  copy_sample_data(tmp);
+  const fs::path csv = tmp / "data" / "T1_01" / "frames.csv";
+  std::string text = test::read_text(csv);
+  const auto row3 = text.find("\n3,") + 1;
+  text.replace(row3, text.find('\n', row3) - row3, "3,0.3,oops,25,0,0");
+  test::write_text(csv, text);
+  fs::remove(tmp / "data" / "T1_01" / "frames" / "000007.png");
+  test::write_text(tmp / "data" / "T2_01" / "drive.json", "{\"format\": ");
+  Tmux t(tmp.path());
+  ASSERT_TRUE(t.start(std::string(GAZEDROP_BIN) + " review data; echo exit=$?"));
+  std::string s = t.wait_for("Frame 0 / 239");
+  ASSERT_NE(s.find("Frame 0 / 239"), std::string::npos) << s;
+  EXPECT_NE(s.find("! 2 bad frames"), std::string::npos) << s;
+  const auto segs = s.find("segs");
+  ASSERT_NE(segs, std::string::npos) << s;
+  EXPECT_NE(s.substr(segs, s.find('\n', segs) - segs).find('!'), std::string::npos) << s;
+  EXPECT_NE(s.find("cannot be opened"), std::string::npos) << "T2_01 is not in the drive list:\n" << s;
+
+  t.keys("3 l");
+  s = t.wait_for("Frame 3 / 239");
+  ASSERT_NE(s.find("Frame 3 / 239"), std::string::npos) << s;
+  EXPECT_NE(s.find("bad frame 3: "), std::string::npos) << s;  // the status line
+  EXPECT_NE(s.find("bad frame: "), std::string::npos) << s;    // the frame view
+  EXPECT_NE(s.find("steering"), std::string::npos) << s;
+  t.keys("l");
+  s = t.wait_for("Frame 4 / 239");
+  ASSERT_NE(s.find("Frame 4 / 239"), std::string::npos) << s;
+  EXPECT_EQ(s.find("bad frame: "), std::string::npos) << s;
+  t.keys("3 l");
+  s = t.wait_for("Frame 7 / 239");
+  ASSERT_NE(s.find("Frame 7 / 239"), std::string::npos) << s;
+  EXPECT_NE(s.find("000007.png"), std::string::npos) << s;
+  t.keys("l");  // and on past it
+  s = t.wait_for("Frame 8 / 239");
+  ASSERT_NE(s.find("Frame 8 / 239"), std::string::npos) << s;
+
+  t.keys("Tab");
+  s = t.wait_for("T2_01 cannot be opened");
+  ASSERT_NE(s.find("T2_01 cannot be opened: "), std::string::npos) << s;
+  EXPECT_NE(s.find("drive.json"), std::string::npos) << s;
+  t.keys("l");  // no frames to step: it says so, nothing breaks
+  s = t.wait_for("Tab goes to the next drive");
+  EXPECT_NE(s.find("Tab goes to the next drive"), std::string::npos) << s;
+  t.keys("Tab");
+  s = t.wait_for("gazedrop  T3_01");
+  ASSERT_NE(s.find("Frame 0 / 239"), std::string::npos) << s;
+
+  t.keys("q");
+  s = t.wait_for("exit=");
+  ASSERT_NE(s.find("exit=0"), std::string::npos) << "gazedrop did not quit:\n" << s;
+  EXPECT_NE(s.find("warnings while opening:"), std::string::npos) << s;
+  EXPECT_NE(s.find("frames.csv:5: steering: warning: expected a finite number, found 'oops'"), std::string::npos) << s;
+}
+
 TEST(TmuxEndToEnd, TinyTerminalSaysSoAndQuits) {
   if (test::run("command -v tmux").exit_code != 0) GTEST_SKIP() << "tmux is not installed";
   test::TempDir tmp;
