@@ -101,7 +101,12 @@ struct RetrainView {
   int epoch = 0, epochs = 0;
   long step = 0, steps = 0;
   double loss = NAN, eta_s = NAN, fraction = 0;
-  std::vector<float> losses, maes;  // per finished epoch (both networks, in order)
+  // Loss and validation MAE per finished epoch, one series per network (follow first, then overtake).
+  struct NetworkSeries {
+    std::string network;
+    std::vector<float> losses, maes;
+  };
+  std::vector<NetworkSeries> series;
   double before_seen = NAN, before_unseen = NAN, after_seen = NAN, after_unseen = NAN;
   std::string message;
   // The retrained model runs as A beside the old one as B until `:model accept` or `:model reject`.
@@ -148,7 +153,12 @@ struct AppState {
   std::string flag_rule = "var>p95";  // f/F: the frames worth a look
   RetrainView retrain;
   FrameList list;
-  std::vector<std::string> quit_jobs;  // the quit prompt: the running jobs that quitting cancels
+  // The quit prompt: each running job and what quitting does to it.
+  struct QuitJob {
+    std::string name;    // "an export (12/147 files)"
+    std::string effect;  // "stops before its next frame; the files written stay"
+  };
+  std::vector<QuitJob> quit_jobs;
 
   const DriveState* drive() const { return drives.empty() ? nullptr : &drives[static_cast<std::size_t>(active)]; }
   DriveState* drive() { return drives.empty() ? nullptr : &drives[static_cast<std::size_t>(active)]; }

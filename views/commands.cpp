@@ -55,7 +55,10 @@ std::vector<std::string> command_completions() {
     const std::string name = c.name;
     if (name.empty()) continue;
     const std::string args = c.args;
-    if (c.kind == CommandArgs::none)
+    if (c.command == Command::cancel) {
+      out.push_back(name);
+      for (const auto& j : job_names()) out.push_back(name + " " + j);
+    } else if (c.kind == CommandArgs::none)
       out.push_back(name);
     else if (c.kind == CommandArgs::required)
       out.push_back(name + " ");
@@ -68,6 +71,11 @@ std::vector<std::string> command_completions() {
   }
   for (const auto& s : setting_table()) out.push_back(std::string("set ") + s.name + "=");
   return out;
+}
+
+const std::vector<std::string>& job_names() {
+  static const std::vector<std::string> names = {"mc", "export", "retrain"};
+  return names;
 }
 
 std::vector<std::string> command_help_items() {

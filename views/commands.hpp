@@ -13,22 +13,22 @@ namespace gd::ui {
 enum class CommandArgs { none, optional, required };
 
 // A(id, typed name ("" for a bare frame number), alias, args kind, args as the help shows them, help)
-#define GAZEDROP_COMMANDS(C)                                                           \
-  C(save, "w", "", none, "", "save")                                                   \
-  C(quit, "q", "", none, "", "quit")                                                   \
-  C(save_quit, "wq", "x", none, "", "")                                                \
-  C(force_quit, "q!", "", none, "", "quit without saving (edits stay in the journal)") \
-  C(go_to_frame, "", "", required, "123", "go to frame 123")                           \
-  C(go_to_time, "t", "", required, "12.5", "go to 12.5 s")                             \
-  C(worst, "worst", "", optional, "[N] [var|err|diff]", "the N worst frames")          \
-  C(split, "split", "", none, "", "split the segment at the cursor")                   \
-  C(set, "set", "", required, "NAME=VALUE", "")                                        \
-  C(retrain, "retrain", "", optional, "[epochs=N]", "")                                \
-  C(cancel, "cancel", "", none, "", "")                                                \
-  C(compare, "compare", "", required, "MODEL|off", "model B beside A")                 \
-  C(model_accept, "model accept", "", none, "", "")                                    \
-  C(model_reject, "model reject", "", none, "", "")                                    \
-  C(model_revert, "model revert", "", none, "", "")                                    \
+#define GAZEDROP_COMMANDS(C)                                                             \
+  C(save, "w", "", none, "", "save")                                                     \
+  C(quit, "q", "", none, "", "quit")                                                     \
+  C(save_quit, "wq", "x", none, "", "")                                                  \
+  C(force_quit, "q!", "", none, "", "quit without saving (edits stay in the journal)")   \
+  C(go_to_frame, "", "", required, "123", "go to frame 123")                             \
+  C(go_to_time, "t", "", required, "12.5", "go to 12.5 s")                               \
+  C(worst, "worst", "", optional, "[N] [var|err|diff]", "the N worst frames")            \
+  C(split, "split", "", none, "", "split the segment at the cursor")                     \
+  C(set, "set", "", required, "NAME=VALUE", "")                                          \
+  C(retrain, "retrain", "", optional, "[epochs=N]", "")                                  \
+  C(cancel, "cancel", "", optional, "[JOB]", "stop mc, export or retrain (all: no JOB)") \
+  C(compare, "compare", "", required, "MODEL|off", "model B beside A")                   \
+  C(model_accept, "model accept", "", none, "", "")                                      \
+  C(model_reject, "model reject", "", none, "", "")                                      \
+  C(model_revert, "model revert", "", none, "", "")                                      \
   C(help, "help", "h", none, "", "this help")
 
 enum class Command {
@@ -83,6 +83,8 @@ std::optional<ParsedCommand> parse_command(const std::string& line);
 // What Tab completes to, in table order: names, names with the space before a required or optional
 // argument, `retrain epochs=`, and `set NAME=` for every setting.
 std::vector<std::string> command_completions();
+// The jobs `:cancel JOB` stops: "mc" (the MC worker), "export", "retrain". Tab completes them.
+const std::vector<std::string>& job_names();
 // The help screen's items (":w save", ":set mc=T", ...), in table order; the help command itself is
 // left out (its screen is open when they are read).
 std::vector<std::string> command_help_items();

@@ -293,42 +293,50 @@ void draw_retrain_panel(Canvas& c, Rect r, const AppState& s) {
   bool bad = v.phase == "failed";
   c.text(r.x, y++, "Retrain " + v.out + "  " + v.phase, bad ? Style{palette::vermillion, -1, true} : kHead, r.w);
   if (y >= r.y + r.h) return;
-  // Progress bar.
-  int bar_w = std::max(4, r.w - 8);
+  // Progress bar, then the percentage and the ETA: the bar gives way, so that the ETA is never cut
+  // (a 33-column panel at 80 or 100 columns).
+  const bool eta = v.phase == "training" && std::isfinite(v.eta_s);
+  const std::string tail = fixed(100 * v.fraction, 0) + "%" + (eta ? " ETA " + format_duration(v.eta_s) : "");
+  int bar_w = std::max(4, r.w - 3 - display_width(tail));
   int filled = static_cast<int>(std::lround(std::clamp(v.fraction, 0.0, 1.0) * bar_w));
   for (int i = 0; i < bar_w; ++i)
     c.put(r.x + 1 + i, y, c.unicode() ? (i < filled ? U'█' : U'░') : (i < filled ? '#' : '.'),
           {bad ? palette::vermillion : palette::orange, -1});
-  c.text(r.x + 2 + bar_w, y++, fixed(100 * v.fraction, 0) + "%", kLabel);
+  c.text(r.x + 2 + bar_w, y++, tail, kLabel, r.x + r.w - (r.x + 2 + bar_w));
   if (y >= r.y + r.h) return;
   if (v.phase == "training" && !v.network.empty())
     c.text(r.x + 1, y++,
            v.network + " epoch " + std::to_string(v.epoch) + "/" + std::to_string(v.epochs) + " step " +
-               std::to_string(v.step) + "/" + std::to_string(v.steps) + " loss " + num(static_cast<float>(v.loss), 4) +
-               " ETA " + format_duration(v.eta_s),
+               std::to_string(v.step) + "/" + std::to_string(v.steps) + " loss " + num(static_cast<float>(v.loss), 4),
            kValue, r.w - 1);
   else if (!v.message.empty())
     c.text(r.x + 1, y++, v.message, bad ? Style{palette::vermillion, -1} : kValue, r.w - 1);
   else
     ++y;
-  // Loss and validation MAE per epoch as sparklines.
-  auto spark = [&](const char* label, const std::vector<float>& xs, std::int16_t colour) {
+  // Loss and validation MAE per epoch as sparklines, one pair of rows per network: the follow and the
+  // overtake networks train one after the other, on different frames, at different scales.
+  auto spark = [&](const std::string& name, const char* label, const std::vector<float>& xs, std::int16_t colour) {
     if (y >= r.y + r.h) return;
-    c.text(r.x + 1, y, label, kLabel, 5);
+    c.text(r.x + 1, y, name, kHead, 9);
+    c.text(r.x + 10, y, label, kLabel, 5);
     float mx = 0;
     for (float x : xs) mx = std::max(mx, x);
     static const char32_t bars[] = {U'▁', U'▂', U'▃', U'▄', U'▅', U'▆', U'▇', U'█'};
-    int n = std::min<int>(static_cast<int>(xs.size()), r.w - 16);
+    const int x0 = r.x + 15;
+    int n = std::clamp<int>(static_cast<int>(xs.size()), 0, std::max(0, r.x + r.w - x0 - 7));
     for (int i = 0; i < n; ++i) {
       float x = xs[xs.size() - static_cast<std::size_t>(n) + static_cast<std::size_t>(i)];
       int lvl = mx > 0 && !std::isnan(x) ? std::clamp(static_cast<int>(x / mx * 7.99f), 0, 7) : 0;
-      c.put(r.x + 6 + i, y, c.unicode() ? bars[lvl] : static_cast<char32_t>("_.-=+*#@"[lvl]), {colour, -1});
+      c.put(x0 + i, y, c.unicode() ? bars[lvl] : static_cast<char32_t>("_.-=+*#@"[lvl]), {colour, -1});
     }
-    if (!xs.empty()) c.text(r.x + 7 + n, y, num(xs.back(), 4), kLabel);
+    if (!xs.empty()) c.text(x0 + n + 1, y, num(xs.back(), 4), kLabel);
     ++y;
   };
-  spark("loss", v.losses, palette::orange);
-  spark("MAE", v.maes, palette::vermillion);
+  for (const auto& net : v.series) {
+    spark(net.network, "loss", net.losses, palette::orange);
+    spark("", "MAE", net.maes, palette::vermillion);
+  }
+  for (std::size_t k = v.series.size(); k < 2; ++k) y += 2;  // the rows of a network still to come
   if (y < r.y + r.h) {
     c.text(r.x + 1, y, "val MAE", kLabel);
     c.text(r.x + 13, y, "seen", kHead);
@@ -422,23 +430,26 @@ void draw_quit_prompt(Canvas& c, Rect r, const AppState& s) {
                     (drives == 1 ? " drive." : " drives."));
     lines.push_back("They are safe in the journal either way.");
   }
-  for (const auto& j : s.quit_jobs) lines.push_back("Running: " + j + ".");
-  if (!s.quit_jobs.empty())
-    lines.push_back(s.quit_jobs.size() == 1 ? "Quitting cancels it." : "Quitting cancels them.");
+  // Each running job and what quitting does to it, then the choices: cancel them and quit, or back.
+  for (const auto& j : s.quit_jobs) {
+    lines.push_back("Running: " + j.name);
+    lines.push_back("  quitting " + j.effect);
+  }
+  const bool jobs = !s.quit_jobs.empty();
   lines.push_back("");
   if (unsaved > 0) {
-    lines.push_back("y  save and quit");
-    lines.push_back("n  quit without saving");
+    lines.push_back(jobs ? "y  save, cancel the jobs and quit" : "y  save and quit");
+    lines.push_back(jobs ? "n  cancel the jobs, quit without saving" : "n  quit without saving");
   } else {
-    lines.push_back("y  quit");
+    lines.push_back(jobs ? "y  cancel the jobs and quit" : "y  quit");
   }
-  lines.push_back("Esc  go back");
-  int w = 56, h = static_cast<int>(lines.size()) + 2;
+  lines.push_back(jobs ? "Esc  go back (the jobs go on)" : "Esc  go back");
+  int w = std::min(r.w - 2, 72), h = std::min(r.h, static_cast<int>(lines.size()) + 2);
   Rect box{r.x + (r.w - w) / 2, r.y + (r.h - h) / 2, w, h};
   Style bg{palette::white, palette::panel_bg};
   c.fill(box, U' ', bg);
   c.box(box, {palette::orange, palette::panel_bg}, "Quit?");
-  for (std::size_t i = 0; i < lines.size(); ++i)
+  for (std::size_t i = 0; i < lines.size() && static_cast<int>(i) + 2 < h; ++i)
     c.text(box.x + 2, box.y + 1 + static_cast<int>(i), lines[i], bg, box.w - 4);
 }
 

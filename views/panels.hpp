@@ -17,7 +17,7 @@ void draw_help_overlay(Canvas& c, Rect r, const AppState& s, const Keymap& keys)
 void draw_quit_prompt(Canvas& c, Rect r, const AppState& s);
 void draw_retrain_panel(Canvas& c, Rect r, const AppState& s);
 void draw_list_overlay(Canvas& c, Rect r, const AppState& s);
-constexpr int kRetrainRows = 9;
+constexpr int kRetrainRows = 10;
 
 // Lines of the help overlay (for tests and scrolling).
 std::vector<std::string> help_lines(const Keymap& keys);

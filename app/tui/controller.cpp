@@ -44,6 +44,10 @@ Controller::Controller(ReviewSession& session, ui::AppState& state, ui::Keymap k
 // Jobs first, each within a bounded time (docs/review-tui.md, "Background jobs"): the retraining
 // child is stopped and its partial model deleted, the export cancelled, the MC worker stopped.
 Controller::~Controller() {
+  // Every job is told first, so that they stop side by side; then each is waited for.
+  if (export_) export_->cancel();
+  predictions_.cancel();
+  compare_.cancel();
   retrain_.stop();
   export_.reset();
   compare_.stop();
@@ -574,8 +578,10 @@ bool Controller::on_action(Action a, std::optional<long> count) {
       state_.help_scroll = 0;
       break;
     case Action::quit:
-      state_.quit_jobs = running_jobs();
-      if (state_.any_unsaved() || !state_.quit_jobs.empty())
+      // A running MC job alone does not ask (its results are cached as they come); it is listed
+      // when the prompt shows for the other jobs or unsaved edits.
+      state_.quit_jobs = quit_effects();
+      if (state_.any_unsaved() || !running_jobs().empty())
         state_.mode = ui::Mode::confirm_quit;
       else
         quit_ = true;

@@ -111,7 +111,10 @@ class Controller {
   void show_worst(std::size_t n, const std::string& rank);
   void refresh_worst();
   void start_export(bool segment);
-  void cancel_jobs();
+  // `:cancel [JOB]`: one job by name (ui::job_names()) or, with "", every running one.
+  void cancel_jobs(const std::string& which);
+  // The quit prompt's lines: each running job and what quitting does to it.
+  std::vector<ui::AppState::QuitJob> quit_effects() const;
   bool recheck_locks();
   void poll_export(std::vector<ui::JobStatus>& jobs, bool& changed);
 

@@ -52,7 +52,7 @@ void Controller::run_command(const std::string& raw) {
       state_.mode = ui::Mode::help;
       break;
     case ui::Command::cancel:
-      cancel_jobs();
+      cancel_jobs(std::string(trim(args)));
       break;
     case ui::Command::split:
       split_segment();

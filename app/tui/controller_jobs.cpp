@@ -1,7 +1,10 @@
 // The controller's background work: polling the jobs (predictions, retraining, exports), exports
 // and model switches, and the read-only drives' locks.
+#include <algorithm>
+
 #include "app/tui/controller.hpp"
 #include "core/util/clock.hpp"
+#include "views/commands.hpp"
 
 namespace gd::app {
 
@@ -64,18 +67,53 @@ void Controller::start_export(bool segment) {
   set_message("exporting into " + state_.export_dir + "/ ...");
 }
 
-void Controller::cancel_jobs() {
-  std::vector<std::string> what;
-  if (retrain_.cancel()) what.push_back("the retraining");
-  if (export_ && !export_->done() && !export_->cancelled()) {
-    export_->cancel();
-    what.push_back("the export");
-  }
-  if (what.empty()) {
-    set_message("nothing to cancel (no retraining or export is running)", true);
+void Controller::cancel_jobs(const std::string& which) {
+  const auto& names = ui::job_names();
+  if (!which.empty() && std::find(names.begin(), names.end(), which) == names.end()) {
+    set_message("expected :cancel [JOB] with JOB mc, export or retrain, found '" + which + "'", true);
     return;
   }
-  set_message("cancelling " + (what.size() == 2 ? what[0] + " and " + what[1] : what[0]) + "...");
+  auto wanted = [&](const char* name) { return which.empty() || which == name; };
+  std::vector<std::string> what;
+  if (wanted("retrain") && retrain_.cancel()) what.push_back("the retraining (its partial model is deleted)");
+  if (wanted("export") && export_ && !export_->done() && !export_->cancelled()) {
+    export_->cancel();
+    what.push_back("the export (the files it wrote stay)");
+  }
+  // Both models' MC jobs (A's and, when comparing, B's): what they computed stays, cached.
+  bool mc = false;
+  if (wanted("mc")) {
+    mc = predictions_.cancel();
+    if (compare_.cancel()) mc = true;
+    if (mc) what.push_back("the MC job");
+  }
+  if (what.empty()) {
+    set_message(which.empty()   ? "nothing to cancel (no MC job, export or retraining is running)"
+                : which == "mc" ? "nothing to cancel: the MC job is not running"
+                                : "nothing to cancel: no " + std::string(which == "retrain" ? "retraining" : "export") +
+                                      " is running",
+                true);
+    return;
+  }
+  std::string list;
+  for (std::size_t i = 0; i < what.size(); ++i) list += (i == 0 ? "" : i + 1 == what.size() ? " and " : ", ") + what[i];
+  // How to get the MC job back (docs/review-tui.md, "Background jobs").
+  set_message("cancelling " + list + "..." +
+              (mc ? "; :set mc=" + std::to_string(predictions_.mc_passes()) + " restarts the MC job" : ""));
+}
+
+std::vector<ui::AppState::QuitJob> Controller::quit_effects() const {
+  std::vector<ui::AppState::QuitJob> jobs;
+  if (retrain_.running())
+    jobs.push_back({"retraining " + retrain_.output_name(), "stops it; its partial model file is deleted"});
+  if (export_ && !export_->done())
+    jobs.push_back({"an export (" + std::to_string(export_->files_done()) + "/" +
+                        std::to_string(export_->files_total()) + " files)",
+                    "stops it before its next frame; the files it wrote stay"});
+  for (const auto& j : state_.jobs)
+    if (j.running && j.name.find("MC") != std::string::npos)
+      jobs.push_back({"the " + j.name + " job (" + j.detail + ")", "stops it; what it computed is cached"});
+  return jobs;
 }
 
 void Controller::poll_export(std::vector<ui::JobStatus>& jobs, bool& changed) {

@@ -3,6 +3,7 @@
 // polls the progress and the outcome.
 #pragma once
 #include <atomic>
+#include <condition_variable>
 #include <filesystem>
 #include <memory>
 #include <mutex>
@@ -21,13 +22,24 @@ class ExportTask {
   ExportTask(const Drive& drive, Segments segments, std::vector<FramePrediction> predictions, std::string model_name,
              std::optional<std::filesystem::path> gaze_model, ExportPlan plan,
              std::vector<FramePrediction> compare = {}, std::string compare_name = {});
-  ~ExportTask();  // cancels the export and waits for the frame in progress
+  // Cancels the export and waits for the frame in progress, at most stop_timeout_s: a frame that
+  // does not finish by then (a read that never returns) leaves the thread behind, counted by
+  // abandoned_threads(), so that a quit never waits for it (docs/review-tui.md, "Background jobs").
+  ~ExportTask();
+  ExportTask(const ExportTask&) = delete;
+  ExportTask& operator=(const ExportTask&) = delete;
+
+  static constexpr double stop_timeout_s = 2.0;
+  // Export threads left behind by a destructor that are still running: exit with _exit then.
+  static int abandoned_threads();
 
   // Stops the export before its next frame (the files written so far stay); done() follows shortly.
-  void cancel() { cancel_ = true; }
-  bool cancelled() const { return cancel_; }
-  bool done() const { return done_; }
+  void cancel();
+  bool cancelled() const;
+  bool done() const;
   double fraction() const;
+  long files_done() const;
+  long files_total() const;
   std::string label() const { return label_; }
   std::string detail() const { return detail_; }
   // After done(): the files written, or the error.
@@ -35,12 +47,9 @@ class ExportTask {
   std::string error() const;
 
  private:
+  struct State;  // what the thread uses; shared with it, so that a thread left behind never dangles
   std::string label_, detail_;
-  std::atomic<bool> done_{false}, cancel_{false};
-  std::atomic<long> progress_{0}, total_{1};
-  mutable std::mutex mutex_;
-  std::vector<std::filesystem::path> files_;
-  std::string error_;
+  std::shared_ptr<State> state_;
   std::thread thread_;
 };
 

@@ -43,6 +43,7 @@ std::vector<FramePrediction> PredictionState::of(int drive) const {
 
 bool PredictionState::load_model(const std::optional<std::filesystem::path>& model, std::string* why) {
   worker_.reset();  // the old job stops; what it computed is in the drives' caches
+  cancelled_ = false;
   model_path_ = model;
   model_identity_.clear();
   ++job_id_;
@@ -86,8 +87,15 @@ bool PredictionState::load_model(const std::optional<std::filesystem::path>& mod
   return true;
 }
 
+bool PredictionState::cancel() {
+  if (!worker_ || cancelled_ || !worker_->status().running) return false;
+  worker_->cancel();
+  cancelled_ = true;
+  return true;
+}
+
 void PredictionState::start_job() {
-  if (!worker_) return;
+  if (!worker_ || cancelled_) return;
   const std::size_t a = static_cast<std::size_t>(state_.active);
   const DriveSession& s = session_.drives()[a];
   if (!s.open_error.empty()) {  // no frames: nothing to compute (the previous drive's job stops)

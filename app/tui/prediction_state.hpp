@@ -36,6 +36,10 @@ class PredictionState {
   void reload() { load_model(std::optional<std::filesystem::path>(model_path_)); }
   // Stops the worker (what it computed is in the drives' caches).
   void stop() { worker_.reset(); }
+  // `:cancel mc`: stops the running job (what it computed stays, cached); no job starts again, on
+  // any drive, until the model is loaded again (`:set mc=T`). False when no job was running.
+  bool cancel();
+  int mc_passes() const { return mc_passes_; }
   // Stops the worker and forgets the model and its results (`:compare off`).
   void unload() { load_model(std::nullopt); }
 
@@ -68,6 +72,7 @@ class PredictionState {
   int mc_passes_ = 50;
   std::optional<std::filesystem::path> model_path_;
   std::unique_ptr<PredictionWorker> worker_;
+  bool cancelled_ = false;  // by cancel(), until load_model
   std::string model_identity_;
   long job_id_ = 0;
   std::vector<std::vector<FramePrediction>> predictions_;  // per drive: every frame (unknown where not computed)

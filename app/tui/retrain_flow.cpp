@@ -99,11 +99,11 @@ bool RetrainFlow::poll() {
   v.loss = j.loss();
   v.eta_s = j.eta_s();
   v.fraction = j.phase() == RetrainJob::Phase::evaluating ? 0.97 : j.fraction();
-  v.losses.clear();
-  v.maes.clear();
+  v.series.clear();
   for (const auto& e : j.epochs()) {
-    v.losses.push_back(static_cast<float>(e.loss));
-    v.maes.push_back(static_cast<float>(e.val_mae));
+    if (v.series.empty() || v.series.back().network != e.network) v.series.push_back({e.network, {}, {}});
+    v.series.back().losses.push_back(static_cast<float>(e.loss));
+    v.series.back().maes.push_back(static_cast<float>(e.val_mae));
   }
   v.before_seen = j.before().seen;
   v.before_unseen = j.before().unseen;

@@ -69,7 +69,7 @@ void event_loop(Terminal& term, Controller& ctl, ui::AppState& state) {
 // destructors under it (docs/review-tui.md, "Background jobs").
 int finish(std::optional<Controller>& controller, int code) {
   controller.reset();
-  if (PredictionWorker::abandoned_threads() > 0) {
+  if (PredictionWorker::abandoned_threads() > 0 || ExportTask::abandoned_threads() > 0) {
     std::cerr << "gazedrop: a background job did not stop in time; exiting without it\n";
     std::cerr.flush();
     std::fflush(nullptr);
@@ -136,6 +136,12 @@ int run_review(const std::vector<std::filesystem::path>& paths, const std::optio
     log = term.log_path();
     event_loop(term, ctl, state);
     term.restore();
+    // The jobs stop within a bounded time (~Controller); say so rather than leave a blank screen.
+    if (const auto jobs = ctl.running_jobs(); !jobs.empty()) {
+      std::string list;
+      for (const auto& j : jobs) list += (list.empty() ? "" : ", ") + j;
+      std::cerr << "gazedrop: stopping " << list << "...\n";
+    }
   } catch (const std::exception& e) {
     // The terminal is restored by Terminal's destructor before we print; the journal holds every edit.
     std::cerr << "gazedrop: " << e.what() << "\n";

@@ -1,6 +1,7 @@
 // The TUI's background jobs under stress: children started while other threads run the system BLAS
 // (OpenBLAS's fork handler), a worker stuck in a call that never returns, cancelling and quitting
 // while a retraining or an export runs, and a read-only drive that must stay unwritten.
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <pthread.h>
 #include <sys/stat.h>
@@ -207,7 +208,10 @@ TEST_F(JobsTest, CancelDeletesTheHalfWrittenModel) {
   ASSERT_NE(ctl->retrain_job(), nullptr) << state.message;
   // The follow network's first epoch is saved: the file exists, its overtake network untrained.
   ASSERT_TRUE(poll_until([&] { return fs::exists(ds / "models" / "retrained-1.gdm"); }, 120)) << state.message;
-  keys(":cancel\n");
+  keys(":cancel export\n");  // by name: the other job is not touched
+  EXPECT_NE(state.message.find("nothing to cancel: no export is running"), std::string::npos) << state.message;
+  ASSERT_NE(ctl->retrain_job(), nullptr);
+  keys(":cancel retrain\n");
   EXPECT_NE(state.message.find("cancelling the retraining"), std::string::npos) << state.message;
   EXPECT_TRUE(poll_until([&] { return ctl->retrain_job() == nullptr; }, 10)) << state.message;
   EXPECT_NE(state.message.find("cancelled"), std::string::npos) << state.message;
@@ -226,8 +230,9 @@ TEST_F(JobsTest, QuitWhileRetrainingAsksThenStopsTheChildAndDeletesTheModel) {
   keys("q");
   EXPECT_FALSE(ctl->quit()) << "q quit while a retraining runs, without asking";
   EXPECT_EQ(state.mode, ui::Mode::confirm_quit);
-  ASSERT_EQ(state.quit_jobs.size(), 1u);
-  EXPECT_NE(state.quit_jobs[0].find("retrained-1.gdm"), std::string::npos);
+  ASSERT_GE(state.quit_jobs.size(), 1u);  // and the MC job, if it still runs
+  EXPECT_NE(state.quit_jobs[0].name.find("retrained-1.gdm"), std::string::npos);
+  EXPECT_NE(state.quit_jobs[0].effect.find("partial model file is deleted"), std::string::npos);
   keys("\x1b");
   EXPECT_FALSE(ctl->quit());
   keys("qy");
@@ -253,7 +258,8 @@ TEST_F(JobsTest, ExportIsCancellableAndQuittingDuringItAsksAndNeverFreezes) {
   EXPECT_LT(seconds_since(t0), test::budget(0.5));
   EXPECT_EQ(state.mode, ui::Mode::confirm_quit);
   ASSERT_EQ(state.quit_jobs.size(), 1u);
-  EXPECT_EQ(state.quit_jobs[0], "an export");
+  EXPECT_EQ(state.quit_jobs[0].name.find("an export ("), 0u) << state.quit_jobs[0].name;
+  EXPECT_NE(state.quit_jobs[0].effect.find("before its next frame; the files it wrote stay"), std::string::npos);
   keys("\x1b:cancel\n");
   EXPECT_NE(state.message.find("cancelling the export"), std::string::npos) << state.message;
   t0 = Clock::now();
@@ -292,6 +298,95 @@ TEST_F(JobsTest, ReadOnlyDriveGetsNoCacheAndBecomesEditableWhenTheLockIsFree) {
   EXPECT_NE(state.message.find("editable now"), std::string::npos) << state.message;
   keys("3li2lo");
   EXPECT_EQ(state.drive()->unsaved_edits, 1) << state.message;
+}
+
+// :cancel mc stops the MC job and nothing restarts it (an edit, a new job) until :set mc=T; a
+// wrong job name is refused, and Tab completes the names.
+TEST_F(JobsTest, CancelMcStopsTheMcJobUntilSetMcRestartsIt) {
+  make_dataset(400);
+  open();
+  ASSERT_TRUE(ctl->load_model(session->model_path())) << state.message;
+  auto known = [&] {
+    long n = 0;
+    for (const auto& r : state.drive()->results) n += !std::isnan(r.mc_var);
+    return n;
+  };
+  ASSERT_TRUE(poll_until([&] { return known() > 0; }, 30)) << state.message;
+  ASSERT_FALSE(state.jobs.empty()) << "the MC job finished before it could be cancelled: make the drive longer";
+  keys(":cancel nonsense\n");
+  EXPECT_TRUE(state.message_is_error);
+  EXPECT_NE(state.message.find("expected :cancel [JOB] with JOB mc, export or retrain, found 'nonsense'"),
+            std::string::npos)
+      << state.message;
+  keys(":cancel m\t");
+  EXPECT_EQ(state.command_line, "cancel mc");
+  keys("\n");
+  EXPECT_NE(state.message.find("cancelling the MC job"), std::string::npos) << state.message;
+  EXPECT_NE(state.message.find(":set mc=50 restarts the MC job"), std::string::npos) << state.message;
+  ASSERT_TRUE(poll_until([&] { return state.jobs.empty(); }, 3)) << "the MC job is still listed";
+  const long stopped_at = known();
+  EXPECT_LT(stopped_at, 400);
+  keys("100Gi5lo");  // an edit would restart a running job with the new labels: not a cancelled one
+  EXPECT_NE(state.message.find("overtake 100-105 added"), std::string::npos) << state.message;
+  poll_until([] { return false; }, 0.5);  // half a second of polling: nothing may come
+  EXPECT_TRUE(state.jobs.empty());
+  EXPECT_LE(known(), stopped_at);
+  keys(":cancel mc\n");
+  EXPECT_NE(state.message.find("nothing to cancel: the MC job is not running"), std::string::npos) << state.message;
+  keys(":set mc=50\n");  // reloads the model: the job runs again, the cache gives back what was done
+  ASSERT_TRUE(poll_until([&] { return !state.jobs.empty(); }, 5)) << state.message;
+  EXPECT_TRUE(poll_until([&] { return known() > stopped_at; }, 30)) << state.message;
+  // The unsaved edit asks; the prompt lists the running MC job with what quitting does to it.
+  ASSERT_FALSE(state.jobs.empty());
+  keys("q");
+  EXPECT_EQ(state.mode, ui::Mode::confirm_quit);
+  ASSERT_EQ(state.quit_jobs.size(), 1u);
+  EXPECT_EQ(state.quit_jobs[0].name.find("the MC T=50 job ("), 0u) << state.quit_jobs[0].name;
+  EXPECT_EQ(state.quit_jobs[0].effect, "stops it; what it computed is cached");
+  keys("n");
+  EXPECT_TRUE(ctl->quit());
+}
+
+// An export whose frame read never returns (a frame file swapped for a FIFO after the open, so that
+// the decoder blocks on it): the destructor still returns within its bound and leaves the thread.
+TEST(ExportTaskTest, DestructionNeverWaitsForAFrameThatNeverEnds) {
+  test::TempDir tmp;
+  fixture::write_fixture_drive(tmp / "T1_01");
+  Problems p;
+  const Drive drive = Drive::open(tmp / "T1_01", p);
+  const fs::path fifo = tmp / "T1_01" / "frames" / "000002.png";
+  fs::remove(fifo);
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  ExportPlan plan;
+  plan.out = tmp / "out";
+  plan.force = true;
+  plan.ranges = {{0, 9}};
+  plan.what = {ExportWhat::overlay};
+  const int abandoned_before = app::ExportTask::abandoned_threads();
+  auto task =
+      std::make_unique<app::ExportTask>(drive, Segments{}, std::vector<FramePrediction>{}, "", std::nullopt, plan);
+  // Frames 0 and 1 are written; frame 2 blocks.
+  const auto t_start = Clock::now();
+  while (task->files_done() < 2 && seconds_since(t_start) < test::budget(10))
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_EQ(task->files_done(), 2);
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  EXPECT_FALSE(task->done());
+  const auto t0 = Clock::now();
+  task.reset();
+  EXPECT_LT(seconds_since(t0), app::ExportTask::stop_timeout_s + test::budget(1.0));
+  EXPECT_GE(seconds_since(t0), app::ExportTask::stop_timeout_s * 0.9) << "it did not wait for the frame at all";
+  EXPECT_EQ(app::ExportTask::abandoned_threads(), abandoned_before + 1);
+  EXPECT_TRUE(fs::exists(plan.out / "T1_01_f000000_overlay.png"));  // the files written stay
+  EXPECT_TRUE(fs::exists(plan.out / "T1_01_f000001_overlay.png"));
+  // Unblock the reader (a writer opens and closes the FIFO): the thread ends and is no longer counted.
+  const int fd = ::open(fifo.c_str(), O_WRONLY | O_NONBLOCK);
+  if (fd >= 0) ::close(fd);
+  const auto t1 = Clock::now();
+  while (app::ExportTask::abandoned_threads() > abandoned_before && seconds_since(t1) < test::budget(10))
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  EXPECT_EQ(app::ExportTask::abandoned_threads(), abandoned_before);
+  EXPECT_FALSE(fs::exists(plan.out / "T1_01_f000003_overlay.png"));  // cancelled: it stopped there
 }
 
 }  // namespace

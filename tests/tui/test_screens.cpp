@@ -288,4 +288,68 @@ TEST(GoldenScreens, WholeScreen) {
   check_golden("screen_120x40", draw(120, 40, [&](Canvas& c) { draw_screen(c, s, k); }));
 }
 
+// The retrain panel at 80 and 100 columns (a 33-column panel): the ETA is whole, and the follow and
+// overtake networks have their own loss and MAE rows, each with its last value.
+TEST(Screens, RetrainPanelKeepsTheEtaAndAPairOfRowsPerNetwork) {
+  AppState s = sample_state();
+  RetrainView& v = s.retrain;
+  v.visible = true;
+  v.phase = "training";
+  v.out = "retrained-1.gdm";
+  v.network = "overtake";
+  v.epoch = 2;
+  v.epochs = 3;
+  v.step = 140;
+  v.steps = 250;
+  v.loss = 0.0123;
+  v.eta_s = 3725;  // 1:02:05
+  v.fraction = 0.71;
+  v.series = {{"follow", {0.9f, 0.5f, 0.3f}, {1.4f, 1.1f, 0.987f}}, {"overtake", {2.0f}, {2.5f}}};
+  for (int w : {80, 100}) {
+    const std::string screen = draw(w, 50, [&](Canvas& c) { draw_screen(c, s, Keymap::defaults()); });
+    EXPECT_NE(screen.find("71% ETA 1:02:05"), std::string::npos) << w << " columns:\n" << screen;
+    EXPECT_NE(screen.find("overtake epoch 2/3 step 140/250"), std::string::npos) << screen;
+    std::vector<std::string> rows;
+    for (std::size_t at = 0; at < screen.size();) {
+      const auto nl = screen.find('\n', at);
+      rows.push_back(screen.substr(at, nl - at));
+      at = nl == std::string::npos ? screen.size() : nl + 1;
+    }
+    auto row_with = [&](const std::string& a, const std::string& b) {
+      for (std::size_t i = 0; i < rows.size(); ++i)
+        if (rows[i].find(a) != std::string::npos && rows[i].find(b) != std::string::npos) return static_cast<int>(i);
+      return -1;
+    };
+    const int follow = row_with("follow", "loss"), overtake = row_with("overtake", "loss");
+    ASSERT_GE(follow, 0) << screen;
+    ASSERT_GE(overtake, 0) << screen;
+    EXPECT_NE(rows[static_cast<std::size_t>(follow)].find("0.3000"), std::string::npos) << screen;
+    EXPECT_NE(rows[static_cast<std::size_t>(follow) + 1].find("MAE"), std::string::npos) << screen;
+    EXPECT_NE(rows[static_cast<std::size_t>(follow) + 1].find("0.9870"), std::string::npos) << screen;
+    EXPECT_NE(rows[static_cast<std::size_t>(overtake)].find("2.0000"), std::string::npos) << screen;
+    EXPECT_NE(rows[static_cast<std::size_t>(overtake) + 1].find("2.5000"), std::string::npos) << screen;
+  }
+}
+
+// The quit prompt names each running job with what quitting does to it, and offers cancel-and-quit
+// or back.
+TEST(Screens, QuitPromptSaysWhatQuittingDoesToEachJob) {
+  AppState s = sample_state();
+  s.mode = Mode::confirm_quit;
+  s.quit_jobs = {{"an export (12/147 files)", "stops it before its next frame; the files it wrote stay"},
+                 {"retraining retrained-1.gdm", "stops it; its partial model file is deleted"}};
+  for (int w : {80, 120}) {
+    const std::string screen = draw(w, 40, [&](Canvas& c) { draw_screen(c, s, Keymap::defaults()); });
+    for (const char* want :
+         {"Running: an export (12/147 files)", "quitting stops it before its next frame; the files it wrote stay",
+          "Running: retraining retrained-1.gdm", "quitting stops it; its partial model file is deleted",
+          "y  save, cancel the jobs and quit", "n  cancel the jobs, quit without saving",
+          "Esc  go back (the jobs go on)"})
+      EXPECT_NE(screen.find(want), std::string::npos) << w << " columns: " << want << "\n" << screen;
+  }
+  for (auto& d : s.drives) d.unsaved_edits = 0;
+  const std::string screen = draw(80, 30, [&](Canvas& c) { draw_screen(c, s, Keymap::defaults()); });
+  EXPECT_NE(screen.find("y  cancel the jobs and quit"), std::string::npos) << screen;
+}
+
 }  // namespace

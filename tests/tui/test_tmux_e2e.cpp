@@ -467,6 +467,101 @@ TEST(TmuxEndToEnd, BadFramesAreMarkedAndAnUnopenableDriveIsGreyedWithItsReason) 
   EXPECT_NE(s.find("frames.csv:5: steering: warning: expected a finite number, found 'oops'"), std::string::npos) << s;
 }
 
+// Waits (scaled) until the export folder holds a file: the export has begun writing.
+bool export_started(const fs::path& dir, double seconds) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(test::budget(seconds));
+  while (std::chrono::steady_clock::now() < end) {
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(dir, ec))
+      if (e.path().extension() == ".png") return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return false;
+}
+
+// :cancel JOB on each job in turn, in a real terminal: the MC job (gone from the Jobs panel, and it
+// does not come back), an E export (its files so far stay), a retraining (its partial model deleted).
+TEST(TmuxEndToEnd, CancelEachJobByName) {
+  if (test::run("command -v tmux").exit_code != 0) GTEST_SKIP() << "tmux is not installed";
+  test::TempDir tmp;
+  copy_sample_data(tmp);
+  Tmux t(tmp.path());
+  ASSERT_TRUE(t.start(std::string(GAZEDROP_BIN) + " review data"));
+  std::string s = t.wait_for("frames of T1_01");
+  ASSERT_NE(s.find("frames of T1_01"), std::string::npos) << "the MC job did not start:\n" << s;
+  t.keys(": c a n c e l Space m c Enter");
+  s = t.wait_for("cancelling the MC job");
+  ASSERT_NE(s.find("cancelling the MC job"), std::string::npos) << s;
+  // The panel line goes within a poll or two and stays gone.
+  auto gone = [&](const std::string& text, double seconds) {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(test::budget(seconds));
+    while (std::chrono::steady_clock::now() < end) {
+      if (t.screen().find(text) == std::string::npos) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    return false;
+  };
+  EXPECT_TRUE(gone("frames of T1_01", 3)) << t.screen();
+  std::this_thread::sleep_for(std::chrono::duration<double>(test::budget(1.0)));
+  EXPECT_EQ(t.screen().find("frames of T1_01"), std::string::npos) << "the MC job came back:\n" << t.screen();
+
+  t.keys("3 0 G E");  // T1_01's first segment starts at 28: its overlays and timeline
+  s = t.wait_for("exporting into");
+  ASSERT_NE(s.find("exporting into"), std::string::npos) << s;
+  ASSERT_TRUE(export_started(tmp / "gazedrop-export", 10));
+  t.keys(": c a n c e l Space e x p o r t Enter");
+  s = t.wait_for("export cancelled", 5);
+  ASSERT_NE(s.find("export cancelled"), std::string::npos) << s;
+  std::error_code ec;
+  long written = 0;
+  for (const auto& e : fs::directory_iterator(tmp / "gazedrop-export", ec)) written += e.is_regular_file();
+  EXPECT_GT(written, 0);
+  EXPECT_LT(written, 147) << "the export ran to its end";
+
+  t.keys(": r e t r a i n Space e p o c h s = 5 0 0 Enter");
+  s = t.wait_for("training", 30);
+  ASSERT_NE(s.find("Retrain retrained-1.gdm"), std::string::npos) << s;
+  t.keys(": c a n c e l Space r e t r a i n Enter");
+  s = t.wait_for("cancelling the retraining");
+  ASSERT_NE(s.find("cancelling the retraining"), std::string::npos) << s;
+  s = t.wait_for("cancelled", 10);
+  EXPECT_TRUE(gone("Retrain retrained-1.gdm  training", 10)) << t.screen();
+  EXPECT_FALSE(fs::exists(tmp / "data" / "models" / "retrained-1.gdm"));
+  t.keys(": q ! Enter");
+}
+
+// q during an E export: asked, then quitting returns within a bounded time (the export stops before
+// its next frame), stderr says what is being stopped, and the files written stay.
+TEST(TmuxEndToEnd, QuitDuringAnExportReturnsPromptly) {
+  if (test::run("command -v tmux").exit_code != 0) GTEST_SKIP() << "tmux is not installed";
+  test::TempDir tmp;
+  copy_sample_data(tmp);
+  Tmux t(tmp.path());
+  ASSERT_TRUE(t.start(std::string(GAZEDROP_BIN) + " review data; echo exit=$?"));
+  ASSERT_NE(t.wait_for("Frame 0 / 239").find("Frame 0 / 239"), std::string::npos) << t.screen();
+  t.keys("3 0 G E");
+  std::string s = t.wait_for("exporting into");
+  ASSERT_NE(s.find("exporting into"), std::string::npos) << s;
+  ASSERT_TRUE(export_started(tmp / "gazedrop-export", 10));
+  t.keys("q");
+  s = t.wait_for("Quit?");
+  ASSERT_NE(s.find("Running: an export ("), std::string::npos) << s;
+  EXPECT_NE(s.find("quitting stops it before its next frame"), std::string::npos) << s;
+  EXPECT_NE(s.find("y  cancel the jobs and quit"), std::string::npos) << s;
+  const auto t0 = std::chrono::steady_clock::now();
+  t.keys("y");
+  s = t.wait_for("exit=", 10);
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_NE(s.find("exit=0"), std::string::npos) << "gazedrop did not quit:\n" << s;
+  EXPECT_LT(took, test::budget(3.0)) << "the quit waited for the export";
+  EXPECT_NE(s.find("gazedrop: stopping an export"), std::string::npos) << s;
+  std::error_code ec;
+  long written = 0;
+  for (const auto& e : fs::directory_iterator(tmp / "gazedrop-export", ec)) written += e.is_regular_file();
+  EXPECT_GT(written, 0);
+  EXPECT_LT(written, 147) << "the export ran to its end before the quit";
+}
+
 TEST(TmuxEndToEnd, TinyTerminalSaysSoAndQuits) {
   if (test::run("command -v tmux").exit_code != 0) GTEST_SKIP() << "tmux is not installed";
   test::TempDir tmp;
