@@ -7,6 +7,7 @@ add_library(gazedrop_app STATIC
   sample_data.cpp
   command_info.cpp
   command_import.cpp
+  command_align.cpp
   command_gaze.cpp
   command_gaze_compare.cpp
   command_gaze_eval.cpp

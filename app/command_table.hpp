@@ -30,6 +30,7 @@ void add_info_command(CLI::App& app, CommandTable& table);
 void add_gaze_command(CLI::App& app, CommandTable& table);  // app/command_gaze.cpp
 void add_review_command(CLI::App& app, CommandTable& table);
 void add_import_command(CLI::App& app, CommandTable& table);
+void add_align_command(CLI::App& app, CommandTable& table);  // app/command_align.cpp
 void add_sim_command(CLI::App& app, CommandTable& table);
 void add_train_command(CLI::App& app, CommandTable& table);
 void add_eval_command(CLI::App& app, CommandTable& table);

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   add_gaze_command(app, table);
   add_review_command(app, table);
   add_import_command(app, table);
+  add_align_command(app, table);
   add_sim_command(app, table);
   add_train_command(app, table);
   add_eval_command(app, table);

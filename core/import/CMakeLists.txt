@@ -12,4 +12,5 @@ gd_part(import SOURCES
   dreyeve.cpp
   datad.cpp
   datad_drive.cpp
+  gaze_align.cpp
   USES drive)

@@ -13,8 +13,8 @@ namespace fs = std::filesystem;
 
 ImportReport import_datad_drive(const DatadDriveOptions& o) {
   if (!(std::isfinite(o.steering_scale_deg) && o.steering_scale_deg != 0))
-    throw InputError("", 0, "--steering-scale", "expected a non-zero number of degrees, found " +
-                                                    shortest(o.steering_scale_deg));
+    throw InputError("", 0, "--steering-scale",
+                     "expected a non-zero number of degrees, found " + shortest(o.steering_scale_deg));
   ImportReport report;
   report.importer = "datad-drive";
   report.input = o.file.string();
@@ -33,7 +33,8 @@ ImportReport import_datad_drive(const DatadDriveOptions& o) {
             c_speed = find_column(header.views, {"main_car_speed(km/h)"}),
             c_tor = find_column(header.views, {"TOR_flag"});
   const std::string missing = missing_columns({{c_time, "time"}, {c_steer, "steering"}});
-  if (!missing.empty()) refuse_header(o.file.string(), header.line, expected_header, header.views, ',', missing, "datad");
+  if (!missing.empty())
+    refuse_header(o.file.string(), header.line, expected_header, header.views, ',', missing, "datad");
   std::vector<FrameRow> rows;
   long tor_rows = 0;
   double t0 = NAN;
@@ -88,7 +89,8 @@ ImportReport import_datad_drive(const DatadDriveOptions& o) {
   report.invalid = gaze_report.invalid;
   report.pairing = "recorded";
   report.alignment = "none needed: the gaze and the rows share DATAD's time column";
-  report.valid = static_cast<long>(std::count_if(samples.begin(), samples.end(), [](const GazeSample& s) { return s.valid; }));
+  report.valid =
+      static_cast<long>(std::count_if(samples.begin(), samples.end(), [](const GazeSample& s) { return s.valid; }));
 
   DriveMeta meta;
   const fs::path out_norm = o.out.lexically_normal();
