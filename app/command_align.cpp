@@ -41,13 +41,14 @@ int run_align(const AlignArgs& a) {
     std::cout << j.dump(2) << "\n";
     return exit_ok;
   }
-  std::cout << "offset     " << fixed(r.offset_s, 2) << " s: drive t = (gaze t - first gaze t) + " << fixed(r.offset_s, 2)
-            << "\n"
-            << "evidence   steering vs horizontal gaze " << shortest(a.o.lead_s) << " s earlier: r = "
-            << fixed(r.correlation, 3) << " over " << fixed(r.overlap_s, 1) << " s of the drive, the peak " << fixed(r.lobe_s, 2)
-            << " s wide (within 0.1 of r); "
-            << (r.runner_up > -1 ? "the next peak: r = " + fixed(r.runner_up, 3) + " at " + fixed(r.runner_up_offset_s, 2) + " s"
-                                 : std::string("no other peak"))
+  std::cout << "offset     " << fixed(r.offset_s, 2) << " s: drive t = (gaze t - first gaze t) + "
+            << fixed(r.offset_s, 2) << "\n"
+            << "evidence   steering vs horizontal gaze " << shortest(a.o.lead_s)
+            << " s earlier: r = " << fixed(r.correlation, 3) << " over " << fixed(r.overlap_s, 1)
+            << " s of the drive, the peak " << fixed(r.lobe_s, 2) << " s wide (within 0.1 of r); "
+            << (r.runner_up > -1
+                    ? "the next peak: r = " + fixed(r.runner_up, 3) + " at " + fixed(r.runner_up_offset_s, 2) + " s"
+                    : std::string("no other peak"))
             << "\n"
             << "confidence " << r.confidence()
             << (std::string(r.confidence()) == "high"

@@ -112,7 +112,9 @@ AlignResult estimate_gaze_offset(const Drive& drive, const RawGaze& gaze, const 
   std::size_t peak = 0;
   for (std::size_t k = 0; k < best.curve.size(); ++k)
     if (best.curve[k].first == best.offset_s) peak = k;
-  auto in_lobe = [&](std::size_t k) { return std::isfinite(best.curve[k].second) && best.curve[k].second >= best.correlation - 0.1; };
+  auto in_lobe = [&](std::size_t k) {
+    return std::isfinite(best.curve[k].second) && best.curve[k].second >= best.correlation - 0.1;
+  };
   std::size_t lo = peak, hi = peak;
   while (lo > 0 && in_lobe(lo - 1)) --lo;
   while (hi + 1 < best.curve.size() && in_lobe(hi + 1)) ++hi;

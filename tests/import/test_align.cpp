@@ -37,7 +37,8 @@ void write_pupil(const Drive& d, double from, const fs::path& out) {
 }
 
 double offset_of(const test::TempDir& tmp, const fs::path& file) {
-  auto r = gazedrop("align " + q(tmp / "sim" / "T1_01") + " --gaze " + q(file) + " --format pupil --max-offset 20 --json");
+  auto r =
+      gazedrop("align " + q(tmp / "sim" / "T1_01") + " --gaze " + q(file) + " --format pupil --max-offset 20 --json");
   EXPECT_EQ(r.exit_code, 0) << r.err;
   auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["confidence"], "high") << r.out;
@@ -68,7 +69,8 @@ TEST(Align, EightSecondsAreTooFewToBeSure) {
   if (!fs::exists(real)) GTEST_SKIP() << real << " is absent (the shared real recordings are not on this machine)";
   test::TempDir tmp;
   ASSERT_EQ(gazedrop("import datad " + q(real) + " --out " + q(tmp / "d") + " --frame-size 5760x1010").exit_code, 0);
-  auto r = gazedrop("align " + q(tmp / "d") + " --gaze " + q(real) + " --format datad --frame-size 5760x1010 "
+  auto r = gazedrop("align " + q(tmp / "d") + " --gaze " + q(real) +
+                    " --format datad --frame-size 5760x1010 "
                     "--max-offset 3 --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   auto j = nlohmann::json::parse(r.out);

@@ -54,12 +54,13 @@ class Tmux {
   fs::path cwd_;
 };
 
+// A copy of sample_data/ without prediction caches, in tmp/data.
+void copy_sample_data(const test::TempDir& tmp) { copy_sample_data(tmp); }
+
 TEST(TmuxEndToEnd, StepMarkSaveExportQuit) {
   if (test::run("command -v tmux").exit_code != 0) GTEST_SKIP() << "tmux is not installed (tools/setup.sh installs it)";
   test::TempDir tmp;
-  fs::copy(fs::path(GAZEDROP_SOURCE_DIR) / "sample_data", tmp / "data", fs::copy_options::recursive);
-  std::error_code ec;
-  for (auto& e : fs::directory_iterator(tmp / "data")) fs::remove_all(e.path() / ".gazedrop", ec);
+  copy_sample_data(tmp);
   Tmux t(tmp.path());
   ASSERT_TRUE(t.start(std::string(GAZEDROP_BIN) + " review data"));
   std::string s = t.wait_for("Frame 0 / 239");
@@ -99,10 +100,7 @@ TEST(TmuxEndToEnd, StepMarkSaveExportQuit) {
 TEST(TmuxEndToEnd, McFillsFlagJumpEditRetrainRevert) {
   if (test::run("command -v tmux").exit_code != 0) GTEST_SKIP() << "tmux is not installed (tools/setup.sh installs it)";
   test::TempDir tmp;
-  fs::copy(fs::path(GAZEDROP_SOURCE_DIR) / "sample_data", tmp / "data", fs::copy_options::recursive);
-  std::error_code ec;
-  for (auto& e : fs::directory_iterator(tmp / "data"))
-    if (e.is_directory()) fs::remove_all(e.path() / ".gazedrop", ec);
+  copy_sample_data(tmp);
   Tmux t(tmp.path());
   ASSERT_TRUE(t.start(std::string(GAZEDROP_BIN) + " review data"));
   std::string s = t.wait_for("MC T=50");
@@ -165,10 +163,7 @@ TEST(TmuxEndToEnd, McFillsFlagJumpEditRetrainRevert) {
 TEST(TmuxEndToEnd, CompareTheTwoSampleModels) {
   if (test::run("command -v tmux").exit_code != 0) GTEST_SKIP() << "tmux is not installed (tools/setup.sh installs it)";
   test::TempDir tmp;
-  fs::copy(fs::path(GAZEDROP_SOURCE_DIR) / "sample_data", tmp / "data", fs::copy_options::recursive);
-  std::error_code ec;
-  for (auto& e : fs::directory_iterator(tmp / "data"))
-    if (e.is_directory()) fs::remove_all(e.path() / ".gazedrop", ec);
+  copy_sample_data(tmp);
   Tmux t(tmp.path());
   ASSERT_TRUE(t.start(std::string(GAZEDROP_BIN) + " review data --compare data/models/uniform.gdm", 120, 40));
   std::string s = t.wait_for("A real.gdm  B uniform.gdm");
@@ -198,7 +193,7 @@ TEST(TmuxEndToEnd, CompareTheTwoSampleModels) {
 TEST(TmuxEndToEnd, At80x24TheStatsAndTheSegmentStayVisible) {
   if (test::run("command -v tmux").exit_code != 0) GTEST_SKIP() << "tmux is not installed (tools/setup.sh installs it)";
   test::TempDir tmp;
-  fs::copy(fs::path(GAZEDROP_SOURCE_DIR) / "sample_data", tmp / "data", fs::copy_options::recursive);
+  copy_sample_data(tmp);
   Tmux t(tmp.path());
   ASSERT_TRUE(t.start(std::string(GAZEDROP_BIN) + " review data", 80, 24));
   std::string s = t.wait_for("Frame 0 / 239");
@@ -268,10 +263,7 @@ class SignalDuringRetrain : public ::testing::TestWithParam<const char*> {};
 TEST_P(SignalDuringRetrain, ExitsPromptlyAndLeavesNothingBehind) {
   if (test::run("command -v tmux").exit_code != 0) GTEST_SKIP() << "tmux is not installed";
   test::TempDir tmp;
-  fs::copy(fs::path(GAZEDROP_SOURCE_DIR) / "sample_data", tmp / "data", fs::copy_options::recursive);
-  std::error_code ec;
-  for (auto& e : fs::directory_iterator(tmp / "data"))
-    if (e.is_directory()) fs::remove_all(e.path() / ".gazedrop", ec);
+  copy_sample_data(tmp);
   Tmux t(tmp.path());
   ASSERT_TRUE(t.start(std::string(GAZEDROP_BIN) + " review data; echo exit=$?"));
   ASSERT_NE(t.wait_for("MC T=50").find("MC T=50"), std::string::npos) << t.screen();
@@ -399,14 +391,6 @@ TEST(TmuxEndToEnd, CountsOnMotionsAndEachDriveKeepsItsFrame) {
   t.keys("q");
 }
 
-// A copy of sample_data/ without prediction caches, in tmp/data.
-void copy_sample_data(const test::TempDir& tmp) {
-  fs::copy(fs::path(GAZEDROP_SOURCE_DIR) / "sample_data", tmp / "data", fs::copy_options::recursive);
-  std::error_code ec;
-  for (auto& e : fs::directory_iterator(tmp / "data"))
-    if (e.is_directory()) fs::remove_all(e.path() / ".gazedrop", ec);
-}
-
 // Bad data is shown, not hidden (docs/review-tui.md, "Bad data"): T1_01 with a bad row (frame 3) and
 // a missing image (frame 7) opens with both marked and steppable; T2_01, whose drive.json is not
 // JSON, is listed greyed with its reason; the warnings are printed once the screen is restored.
@@ -467,6 +451,14 @@ TEST(TmuxEndToEnd, BadFramesAreMarkedAndAnUnopenableDriveIsGreyedWithItsReason) 
   EXPECT_NE(s.find("frames.csv:5: steering: warning: expected a finite number, found 'oops'"), std::string::npos) << s;
 }
 
+// The regular files in a folder (0 when it does not exist).
+long files_in(const fs::path& dir) {
+  std::error_code ec;
+  long n = 0;
+  for (const auto& e : fs::directory_iterator(dir, ec)) n += e.is_regular_file();
+  return n;
+}
+
 // Waits (scaled) until the export folder holds a file: the export has begun writing.
 bool export_started(const fs::path& dir, double seconds) {
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(test::budget(seconds));
@@ -512,9 +504,7 @@ TEST(TmuxEndToEnd, CancelEachJobByName) {
   t.keys(": c a n c e l Space e x p o r t Enter");
   s = t.wait_for("export cancelled", 5);
   ASSERT_NE(s.find("export cancelled"), std::string::npos) << s;
-  std::error_code ec;
-  long written = 0;
-  for (const auto& e : fs::directory_iterator(tmp / "gazedrop-export", ec)) written += e.is_regular_file();
+  const long written = files_in(tmp / "gazedrop-export");
   EXPECT_GT(written, 0);
   EXPECT_LT(written, 147) << "the export ran to its end";
 
@@ -555,9 +545,7 @@ TEST(TmuxEndToEnd, QuitDuringAnExportReturnsPromptly) {
   ASSERT_NE(s.find("exit=0"), std::string::npos) << "gazedrop did not quit:\n" << s;
   EXPECT_LT(took, test::budget(3.0)) << "the quit waited for the export";
   EXPECT_NE(s.find("gazedrop: stopping an export"), std::string::npos) << s;
-  std::error_code ec;
-  long written = 0;
-  for (const auto& e : fs::directory_iterator(tmp / "gazedrop-export", ec)) written += e.is_regular_file();
+  const long written = files_in(tmp / "gazedrop-export");
   EXPECT_GT(written, 0);
   EXPECT_LT(written, 147) << "the export ran to its end before the quit";
 }
