@@ -55,7 +55,12 @@ class Tmux {
 };
 
 // A copy of sample_data/ without prediction caches, in tmp/data.
-void copy_sample_data(const test::TempDir& tmp) { copy_sample_data(tmp); }
+void copy_sample_data(const test::TempDir& tmp) {
+  fs::copy(fs::path(GAZEDROP_SOURCE_DIR) / "sample_data", tmp / "data", fs::copy_options::recursive);
+  std::error_code ec;
+  for (auto& e : fs::directory_iterator(tmp / "data"))
+    if (e.is_directory()) fs::remove_all(e.path() / ".gazedrop", ec);
+}
 
 TEST(TmuxEndToEnd, StepMarkSaveExportQuit) {
   if (test::run("command -v tmux").exit_code != 0) GTEST_SKIP() << "tmux is not installed (tools/setup.sh installs it)";
