@@ -8,6 +8,7 @@
 #include "app/command_table.hpp"
 #include "core/drive/dataset.hpp"
 #include "core/drive/drive.hpp"
+#include "core/drive/video_index.hpp"
 #include "core/gaze/gaze_map.hpp"
 #include "core/labels/drive_summary.hpp"
 #include "core/labels/label_store.hpp"
@@ -103,6 +104,12 @@ json report_json(const DriveReport& r) {
   j["frames_kind"] = to_string(m.frames);
   j["width"] = m.width;
   j["height"] = m.height;
+  if (r.drive->is_video()) {
+    j["video"] = {{"file", m.video}, {"indexed", false}};
+    if (const VideoIndex* ix = r.drive->video_index_if_known())
+      j["video"] = {
+          {"file", m.video}, {"indexed", true}, {"frames", ix->frame_count()}, {"key_frames", ix->keys.size()}};
+  }
   j["summary"] = to_json(*r.summary);
   j["labels"] = {{"source", r.label_source},
                  {"generation", r.generation},
@@ -128,6 +135,14 @@ void print_report(const DriveReport& r) {
     std::cout << "  frames     " << s.frames << " " << to_string(m.frames) << " " << m.width << "x" << m.height << ", "
               << fixed(s.duration_s, 1) << " s at " << (m.fps == std::round(m.fps) ? shortest(m.fps) : fixed(m.fps, 2))
               << " fps\n";
+    if (r.drive->is_video()) {
+      std::cout << "  video      " << m.video;
+      if (const VideoIndex* ix = r.drive->video_index_if_known())
+        std::cout << ", " << ix->frame_count() << " frames indexed, " << ix->keys.size() << " key frames";
+      else
+        std::cout << ", not indexed yet (on first use, or now with --deep)";
+      std::cout << "\n";
+    }
     std::cout << "  steering   " << fixed(s.steering_min, 2) << " .. " << fixed(s.steering_max, 2)
               << " deg, mean |steering| " << fixed(s.steering_mean_abs, 2) << " deg\n";
     std::cout << "  speed      " << fixed(s.speed_min, 1) << " .. " << fixed(s.speed_max, 1) << " m/s\n";

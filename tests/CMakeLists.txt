@@ -29,7 +29,7 @@ endfunction()
 
 gd_test(test_util util/test_csv.cpp util/test_json_parse.cpp util/test_problem.cpp util/test_fs.cpp util/test_hash.cpp util/test_fast_log.cpp util/test_stats.cpp)
 gd_test(test_drive drive/test_drive_reader.cpp drive/test_drive_writer.cpp drive/test_frame_cache.cpp
-        drive/test_dataset.cpp drive/test_hostile_drives.cpp)
+        drive/test_dataset.cpp drive/test_hostile_drives.cpp drive/test_video_drive.cpp)
 gd_test(test_gaze gaze/test_gaze_map.cpp gaze/test_saliency_metrics.cpp gaze/test_saliency_reference.cpp
         gaze/test_saliency_io.cpp gaze/test_frame_gaze_stats.cpp gaze/test_gaze_eval.cpp)
 gd_test(test_labels labels/test_segments.cpp labels/test_label_store.cpp labels/test_kill.cpp)

@@ -6,9 +6,11 @@
 set -eu
 # g++ brings ASan and UBSan (libasan8, libubsan1) for the sanitizer run of .ci/run, whose fuzz
 # corpus replays need no clang; clang-format (14) checks the formatting there. `--fuzz` adds clang
-# and libFuzzer for tools/fuzz.sh (docs/testing.md).
+# and libFuzzer for tools/fuzz.sh (docs/testing.md). ffmpeg (the command; OpenCV already brings its
+# libraries) makes the variable-frame-rate video that a video-drive test needs: OpenCV's VideoWriter
+# can only write a constant rate.
 pkgs="g++ cmake make pkg-config libopencv-dev libeigen3-dev libncurses-dev nlohmann-json3-dev libcli11-dev
-      libgtest-dev libgmock-dev libbenchmark-dev tmux libopenblas0-pthread clang-format"
+      libgtest-dev libgmock-dev libbenchmark-dev tmux libopenblas0-pthread clang-format ffmpeg"
 [ "${1:-}" = --fuzz ] && pkgs="$pkgs clang-14 libclang-rt-14-dev"
 missing=""
 for p in $pkgs; do

@@ -7,6 +7,7 @@
 
 #include "core/drive/frame_cache.hpp"
 #include "core/drive/image_header.hpp"
+#include "core/drive/video_frames.hpp"
 
 namespace gd {
 
@@ -16,6 +17,8 @@ const char* to_string(FrameKind k) {
       return "png";
     case FrameKind::jpg:
       return "jpg";
+    case FrameKind::video:
+      return "video";
     case FrameKind::none:
       return "none";
   }
@@ -50,6 +53,7 @@ std::size_t Drive::recorded_gaze_map_count() const {
 }
 
 std::filesystem::path Drive::frame_path(long frame) const {
+  if (is_video()) return dir_ / meta_.video;
   return dir_ / "frames" / (frame_file_stem(frame) + "." + to_string(meta_.frames));
 }
 
@@ -85,7 +89,23 @@ std::shared_ptr<const cv::Mat> Drive::image(long frame) const {
   if (frame < 0 || frame >= frame_count())
     throw InputError(dir_.string(), 0, "frame",
                      "expected 0.." + std::to_string(frame_count() - 1) + ", found " + std::to_string(frame));
+  if (is_video()) return cache_->get(frame, [this](long f) { return video_frames().frame(f); });
   return cache_->get(frame, [this](long f) { return decode_frame(frame_path(f), meta_.width, meta_.height); });
+}
+
+const VideoIndex* Drive::video_index_if_known() const {
+  return video_ && video_->opened() ? &video_->frames().index() : nullptr;
+}
+
+VideoFrames& Drive::video_frames() const {
+  if (!video_) throw InputError((dir_ / "drive.json").string(), 0, "frames", "this drive has no video");
+  VideoFrames& v = video_->frames();
+  if (v.index().width != meta_.width || v.index().height != meta_.height)
+    throw InputError(v.path().string(), 0, "size",
+                     "expected " + std::to_string(meta_.width) + "x" + std::to_string(meta_.height) +
+                         " (drive.json width x height), found " + std::to_string(v.index().width) + "x" +
+                         std::to_string(v.index().height));
+  return v;
 }
 
 const Problem* Drive::bad_frame(long frame) const {

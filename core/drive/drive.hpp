@@ -15,6 +15,9 @@
 namespace gd {
 
 class FrameCache;
+class DriveVideo;
+class VideoFrames;
+struct VideoIndex;
 
 // The largest values drive.json may claim (docs/drive-format.md): checked before anything is sized
 // by them.
@@ -23,7 +26,7 @@ inline constexpr int max_image_side = 16384;          // width and height, pixel
 inline constexpr double max_fps = 1000;
 inline constexpr double max_gaze_rate_hz = 100000;
 
-enum class FrameKind { png, jpg, none };
+enum class FrameKind { png, jpg, video, none };
 
 // What Drive::open does with a frame whose row of frames.csv or whose image file is bad
 // (docs/drive-format.md, "Bad frames"): refuse the whole drive (the headless commands), or keep the
@@ -43,6 +46,7 @@ struct DriveMeta {
   long frame_count = 0;
   int width = 0, height = 0;
   FrameKind frames = FrameKind::png;
+  std::string video;  // frames "video": the file, relative to the drive folder
   std::string steering_unit = "deg";
   std::optional<GazeInfo> gaze;
   nlohmann::json extra = nlohmann::json::object();  // keys we do not know, kept on rewrite
@@ -90,7 +94,14 @@ class Drive {
   bool has_recorded_gaze_map(long frame) const;
   std::size_t recorded_gaze_map_count() const;
 
+  // The frame's image file; for a video drive, the video.
   std::filesystem::path frame_path(long frame) const;
+  bool is_video() const { return meta_.frames == FrameKind::video; }
+  // A video drive's frames, its index read from .gazedrop/ or built on this first call (which
+  // decodes the whole video once). Throws InputError naming the video.
+  VideoFrames& video_frames() const;
+  // The video's index when it is known without decoding (cached, or built already); else null.
+  const VideoIndex* video_index_if_known() const;
   std::filesystem::path gaze_map_path(long frame) const;
 
   // The decoded frame (8-bit, gray or BGR) through the LRU cache; thread safe. Throws InputError
@@ -113,6 +124,7 @@ class Drive {
   std::vector<GazeSample> gaze_;
   std::vector<bool> gaze_map_frames_;  // recorded gaze_maps/NNNNNN.png present, per frame
   std::shared_ptr<FrameCache> cache_;
+  std::shared_ptr<DriveVideo> video_;
   std::map<long, Problem> bad_;
 };
 

@@ -4,11 +4,13 @@
 #include <charconv>
 #include <cmath>
 #include <limits>
+#include <opencv2/videoio.hpp>
 #include <optional>
 #include <set>
 
 #include "core/drive/drive.hpp"
 #include "core/drive/frame_cache.hpp"
+#include "core/drive/video_frames.hpp"
 #include "core/util/csv.hpp"
 #include "core/util/format.hpp"
 #include "core/util/fs.hpp"
@@ -25,6 +27,7 @@ class DriveReader {
   void read_drive_json();
   void read_frames_csv(bool check_count);
   void scan_frames_folder();
+  void check_video();
   void read_gaze_csv();
   void scan_gaze_maps();
 
@@ -68,10 +71,26 @@ void DriveReader::read_drive_json() {
     m.frames = FrameKind::png;
   else if (frames == "jpg")
     m.frames = FrameKind::jpg;
+  else if (frames == "video")
+    m.frames = FrameKind::video;
   else if (frames == "none")
     m.frames = FrameKind::none;
   else if (!frames.empty())
-    p_.error(f.path(), f.line_of("frames"), "frames", "expected 'png', 'jpg' or 'none', found '" + frames + "'");
+    p_.error(f.path(), f.line_of("frames"), "frames",
+             "expected 'png', 'jpg', 'video' or 'none', found '" + frames + "'");
+  if (m.frames == FrameKind::video) {
+    m.video = f.string_field("video", true);
+    // Relative and inside the drive: a drive folder moves as a whole, and a path out of it could
+    // name any file of the machine.
+    const fs::path v(m.video);
+    bool inside = !m.video.empty() && v.is_relative();
+    for (const auto& part : v.lexically_normal()) inside = inside && part != "..";
+    if (!inside)
+      p_.error(f.path(), f.line_of("video"), "video",
+               "expected the video's file name, relative to the drive folder and inside it, found '" + m.video + "'");
+  } else if (f.json().contains("video")) {
+    p_.warning(f.path(), f.line_of("video"), "video", "ignored: frames is '" + frames + "', not 'video'");
+  }
   m.steering_unit = f.string_field("steering_unit", true);
   if (!m.steering_unit.empty() && m.steering_unit != "deg")
     p_.error(f.path(), f.line_of("steering_unit"), "steering_unit",
@@ -108,7 +127,7 @@ void DriveReader::read_drive_json() {
     }
   }
   static const std::set<std::string> known = {"format", "name",   "track",         "fps",    "frame_count", "width",
-                                              "height", "frames", "steering_unit", "source", "gaze"};
+                                              "height", "frames", "steering_unit", "source", "gaze",        "video"};
   for (auto it = f.json().begin(); it != f.json().end(); ++it)
     if (!known.count(it.key())) m.extra[it.key()] = it.value();
 }
@@ -384,6 +403,54 @@ void DriveReader::scan_frames_folder() {
   if (ignored > 0) p_.warning(dir.string(), 0, "", std::to_string(ignored) + " files that are not frames were ignored");
 }
 
+// The video must be there and open; its exact frame count is known once it is indexed (at import,
+// or on first use), and then checked against the rows here.
+void DriveReader::check_video() {
+  const DriveMeta& m = d_.meta_;
+  const fs::path video = d_.dir_ / m.video;
+  const std::string file = video.string();
+  std::error_code ec;
+  auto st = fs::status(video, ec);
+  if (ec || !fs::exists(st)) return p_.error(file, 0, "", "video not found (drive.json video)");
+  if (!fs::is_regular_file(st)) return p_.error(file, 0, "", "expected a regular file, found a FIFO, device or folder");
+  std::optional<VideoIndex> ix;
+  try {
+    ix = parse_video_index(read_file(video_index_cache_path(d_.dir_ / ".gazedrop"), 16ull * max_frame_count + 4096),
+                           video_stamp(video));
+  } catch (const InputError&) {
+    // no index yet
+  }
+  int w = 0, h = 0;
+  if (ix) {
+    w = ix->width, h = ix->height;
+  } else {
+    cv::VideoCapture cap;
+    if (!cap.open(file, cv::CAP_FFMPEG) || !cap.isOpened())
+      return p_.error(file, 0, "",
+                      "cannot open the video (not a video, or a container or codec that OpenCV's FFmpeg backend "
+                      "does not read)");
+    w = static_cast<int>(cap.get(cv::CAP_PROP_FRAME_WIDTH));
+    h = static_cast<int>(cap.get(cv::CAP_PROP_FRAME_HEIGHT));
+  }
+  if (w != m.width || h != m.height)
+    return p_.error(file, 0, "size",
+                    "expected " + std::to_string(m.width) + "x" + std::to_string(m.height) +
+                        " (drive.json width x height), found " + std::to_string(w) + "x" + std::to_string(h));
+  d_.video_ = std::make_shared<DriveVideo>(video, d_.dir_ / ".gazedrop", ix);
+  if (!ix) return;
+  const long n = m.frame_count, have = ix->frame_count();
+  if (have < n) {
+    lenient_problem(file, "expected " + std::to_string(n) + " frames (drive.json frame_count), found " +
+                              std::to_string(have) + " in the video");
+    if (keep_)
+      for (long f = have; f < n; ++f)
+        d_.bad_.emplace(f, Problem{Severity::error, file, 0, "frame " + std::to_string(f), "beyond the video's end"});
+  } else if (have > n) {
+    p_.warning(file, 0, "",
+               std::to_string(have - n) + " frames after the last row of frames.csv are not part of the drive");
+  }
+}
+
 void DriveReader::read_gaze_csv() {
   fs::path path = d_.dir_ / "gaze.csv";
   std::error_code ec;
@@ -509,7 +576,12 @@ Drive Drive::open(const fs::path& dir, Problems& problems, BadFrames bad, std::s
   r.read_drive_json();
   bool meta_ok = !local.has_errors();
   r.read_frames_csv(meta_ok);
-  if (meta_ok && r.count_agrees()) r.scan_frames_folder();
+  if (meta_ok && r.count_agrees()) {
+    if (d.is_video())
+      r.check_video();
+    else
+      r.scan_frames_folder();
+  }
   r.read_gaze_csv();
   r.scan_gaze_maps();
   problems.append(local);

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
 
 #include "core/util/format.hpp"
 #include "core/util/fs.hpp"
@@ -45,7 +47,7 @@ DriveWriter::DriveWriter(fs::path dir, DriveMeta meta, bool force) : dir_(std::m
     if (!fs::is_empty(dir_, ec)) {
       if (!force)
         throw InputError(dir_.string(), 0, "", "the folder is not empty (use --force to replace the drive in it)");
-      for (const char* name : {"drive.json", "frames.csv", "gaze.csv", "labels.json", "labels.journal"})
+      for (const char* name : {"drive.json", "frames.csv", "gaze.csv", "labels.json", "labels.journal", "video.avi"})
         fs::remove(dir_ / name, ec);
       fs::remove_all(dir_ / "frames", ec);
       fs::remove_all(dir_ / "gaze_maps", ec);
@@ -54,7 +56,7 @@ DriveWriter::DriveWriter(fs::path dir, DriveMeta meta, bool force) : dir_(std::m
   }
   fs::create_directories(dir_, ec);
   if (ec) throw IoError(dir_.string() + ": cannot create the folder: " + ec.message());
-  if (meta_.frames != FrameKind::none) {
+  if (meta_.frames != FrameKind::none && meta_.frames != FrameKind::video) {
     fs::create_directories(dir_ / "frames", ec);
     if (ec) throw IoError((dir_ / "frames").string() + ": cannot create the folder: " + ec.message());
   }
@@ -64,6 +66,7 @@ void DriveWriter::add_frame(const FrameRow& row, const cv::Mat& image) {
   if (meta_.frames == FrameKind::none) return add_frame_row(row);
   if (image.cols != meta_.width || image.rows != meta_.height)
     throw std::invalid_argument("DriveWriter::add_frame: image size differs from the drive's width x height");
+  if (meta_.frames == FrameKind::video) return add_video_frame(row, image);
   fs::path path = dir_ / "frames" / (frame_file_stem(static_cast<long>(rows_.size())) + "." + to_string(meta_.frames));
   std::vector<int> params;
   if (meta_.frames == FrameKind::png) {
@@ -94,6 +97,37 @@ void DriveWriter::add_frame_file(const FrameRow& row, const fs::path& source) {
 }
 
 void DriveWriter::add_frame_row(const FrameRow& row) { rows_.push_back(row); }
+
+// Frames given one by one become an MJPG AVI: every frame a key frame, readable by every FFmpeg
+// build (for H.264 and the rest, `gazedrop import video` takes the file as it is).
+void DriveWriter::add_video_frame(const FrameRow& row, const cv::Mat& image) {
+  if (!video_writer_) {
+    if (meta_.video.empty()) meta_.video = "video.avi";
+    const fs::path path = dir_ / meta_.video;
+    video_writer_ = std::make_unique<cv::VideoWriter>();
+    if (!video_writer_->open(path.string(), cv::CAP_FFMPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'),
+                             meta_.fps > 0 ? meta_.fps : 10, cv::Size(meta_.width, meta_.height), true))
+      throw IoError(path.string() + ": cannot create the video (OpenCV's FFmpeg backend refused MJPG/AVI)");
+  }
+  cv::Mat bgr = image;
+  if (image.channels() == 1) cv::cvtColor(image, bgr, cv::COLOR_GRAY2BGR);
+  video_writer_->write(bgr);
+  rows_.push_back(row);
+}
+
+void DriveWriter::set_video_file(const fs::path& source, const std::string& name) {
+  const fs::path path = dir_ / name;
+  std::error_code ec;
+  fs::remove(path, ec);
+  ec.clear();
+  fs::create_hard_link(source, path, ec);
+  if (ec) {
+    ec.clear();
+    fs::copy_file(source, path, fs::copy_options::overwrite_existing, ec);
+    if (ec) throw IoError(path.string() + ": cannot copy " + source.string() + ": " + ec.message());
+  }
+  meta_.video = name;
+}
 
 void DriveWriter::set_gaze(std::vector<GazeSample> samples) {
   gaze_ = std::move(samples);
@@ -137,6 +171,7 @@ nlohmann::ordered_json drive_json(const DriveMeta& m) {
   j["width"] = m.width;
   j["height"] = m.height;
   j["frames"] = to_string(m.frames);
+  if (m.frames == FrameKind::video) j["video"] = m.video;
   j["steering_unit"] = "deg";
   j["source"] = m.source;
   if (m.gaze) j["gaze"] = {{"rate_hz", m.gaze->rate_hz}, {"device", m.gaze->device}, {"pairing", m.gaze->pairing}};
@@ -153,7 +188,10 @@ void write_gaze_csv(const fs::path& dir, const std::vector<GazeSample>& samples)
   atomic_write_file(dir / "gaze.csv", gaze_csv_text(samples));
 }
 
+DriveWriter::~DriveWriter() = default;
+
 void DriveWriter::finish() {
+  if (video_writer_) video_writer_->release();
   meta_.frame_count = static_cast<long>(rows_.size());
   atomic_write_file(dir_ / "frames.csv", frames_csv_text(rows_, recovery_column_));
   if (has_gaze_) write_gaze_csv(dir_, gaze_);

@@ -2,12 +2,17 @@
 // all write through it, so every drive on disk has the same shape.
 #pragma once
 #include <filesystem>
+#include <memory>
 #include <nlohmann/json_fwd.hpp>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
 
 #include "core/drive/drive.hpp"
+
+namespace cv {
+class VideoWriter;
+}
 
 namespace gd {
 
@@ -16,6 +21,7 @@ class DriveWriter {
   // Creates `dir`. A non-empty folder is refused (InputError) unless `force`, which replaces the
   // drive files inside it. `meta.frame_count` is set by finish().
   DriveWriter(std::filesystem::path dir, DriveMeta meta, bool force = false);
+  ~DriveWriter();
 
   void set_png_compression(int level) { png_compression_ = level; }
   // zlib strategy for PNG (cv::IMWRITE_PNG_STRATEGY_*); -1 = OpenCV's default. RLE suits flat
@@ -25,7 +31,9 @@ class DriveWriter {
   void add_frame(const FrameRow& row, const cv::Mat& image);
   // Adds the next frame from an existing encoded file of the drive's kind (hard-linked when possible).
   void add_frame_file(const FrameRow& row, const std::filesystem::path& source);
-  void add_frame_row(const FrameRow& row);  // for frames "none"
+  void add_frame_row(const FrameRow& row);  // for frames "none" and "video"
+  // For frames "video": the video, hard-linked (else copied) into the drive as `name`.
+  void set_video_file(const std::filesystem::path& source, const std::string& name);
   void set_gaze(std::vector<GazeSample> samples);
   void set_recovery_column(bool on) { recovery_column_ = on; }
 
@@ -36,6 +44,8 @@ class DriveWriter {
   std::filesystem::path dir_;
   DriveMeta meta_;
   std::vector<FrameRow> rows_;
+  std::unique_ptr<cv::VideoWriter> video_writer_;
+  void add_video_frame(const FrameRow& row, const cv::Mat& image);
   std::vector<GazeSample> gaze_;
   bool has_gaze_ = false;
   bool recovery_column_ = true;

@@ -5,6 +5,7 @@
 #include <cstring>
 #include <nlohmann/json.hpp>
 
+#include "core/drive/video_index.hpp"
 #include "core/util/checked.hpp"
 #include "core/util/fs.hpp"
 #include "core/util/hash.hpp"
@@ -219,7 +220,10 @@ std::string drive_content_stamp(const Drive& drive) {
   Fnv64 h;
   h.add_value(drive.frame_count()).add_value(drive.meta().width).add_value(drive.meta().height);
   for (const auto& r : drive.frames()) h.add_value(r.t).add_value(r.steering);
-  if (drive.has_images()) {
+  if (drive.is_video()) {
+    const VideoStamp v = video_stamp(drive.frame_path(0));
+    h.add(v.name).add_value(v.size).add_value(v.mtime_ns);
+  } else if (drive.has_images()) {
     std::error_code ec;
     for (long f = 0; f < drive.frame_count(); ++f) {
       const auto size = fs::file_size(drive.frame_path(f), ec);
