@@ -1,14 +1,19 @@
 // `gazedrop import udacity LOG --out DRIVE ...` and `gazedrop import gaze --format F FILE --drive DRIVE ...`:
 // convert public recordings into drive folders (core/import/) and print what was done (--json: as JSON).
+#include <filesystem>
 #include <iostream>
+#include <optional>
 
 #include "app/command_table.hpp"
 #include "core/import/datad_drive.hpp"
 #include "core/import/gaze_import.hpp"
 #include "core/import/udacity.hpp"
+#include "core/import/video_import.hpp"
 #include "core/util/format.hpp"
 
 namespace gd::app {
+
+namespace fs = std::filesystem;
 
 namespace {
 
@@ -41,7 +46,8 @@ std::string percent(long part, long whole) {
 }
 
 void print_report(const ImportReport& r) {
-  const bool gaze = r.importer != "udacity", frames = r.importer == "udacity" || r.importer == "datad-drive";
+  const bool gaze = r.importer != "udacity" && r.importer != "video",
+             frames = r.importer == "udacity" || r.importer == "datad-drive" || r.importer == "video";
   std::cout << "imported " << r.importer << (gaze && !frames ? " gaze " : " ") << r.input << " -> " << r.drive << "\n";
   std::cout << "  rows       " << r.rows_read << " read, " << r.rejected.total() << " rejected\n";
   print_tally("rejected  ", r.rejected);
@@ -72,8 +78,11 @@ void print_report(const ImportReport& r) {
     std::cout << "  frames     " << r.written << " written\n";
     std::cout << "  rate       " << fixed(r.rate_hz, 2) << " fps over the drive (median step "
               << fixed(1000 * r.median_interval_s, 1) << " ms); drive.json fps " << fixed(r.drive_rate_hz, 3)
-              << (r.importer == "udacity" ? " (the median)" : " (the mean)") << "\n";
+              << (r.importer == "datad-drive" ? " (the mean)" : " (the median)") << "\n";
   }
+  if (r.resampled)
+    std::cout << "  resampled  " << r.resampled->matched << " frames matched a row, " << r.resampled->interpolated
+              << " interpolated, " << r.resampled->held << " not covered (labelled exclude)\n";
   print_list("converted ", r.conversions);
   print_list("note      ", r.notes);
 }
@@ -95,6 +104,13 @@ struct UdacityCli {
 struct DatadCli {
   DatadDriveOptions o;
   std::string file, out, frame_size;
+  bool json = false;
+};
+
+struct VideoCli {
+  VideoImportOptions o;
+  std::string video, out, steering;
+  std::optional<double> fps;
   bool json = false;
 };
 
@@ -148,6 +164,58 @@ void add_import_command(CLI::App& app, CommandTable& table) {
           return finish(import_udacity(u->o), u->json);
         },
         u->json);
+  });
+
+  auto v = std::make_shared<VideoCli>();
+  CLI::App* vs = imp->add_subcommand(
+      "video", "A video (MP4/H.264, AVI/MJPG, MKV, ...) and a table of its signals into a new video drive");
+  vs->add_option("VIDEO", v->video, "The video file; hard-linked (else copied) into the drive")->required();
+  vs->add_option("--out", v->out, "The new drive folder (refused when not empty, unless --force)")->required();
+  vs->add_option("--steering", v->steering,
+                 "CSV of signals: steering, and speed and the overtake button when it has them; one row per "
+                 "frame, or timestamped with --time-column");
+  vs->add_option("--steering-column", v->o.steering_column, "The steering column's name")->capture_default_str();
+  vs->add_option("--steering-unit", v->o.steering_unit,
+                 "deg, rad, or norm:K (a value in [-1, 1] times K degrees, e.g. norm:25 for Udacity's)")
+      ->capture_default_str();
+  vs->add_option("--time-column", v->o.time_column,
+                 "The table's time column (s); the rows are then resampled to the frames' times. Without it, "
+                 "row i is frame i");
+  vs->add_option("--speed-column", v->o.speed_column, "The speed column (default: 'speed' when present)");
+  vs->add_option("--speed-unit", v->o.speed_unit, "m/s, km/h or mph")
+      ->check(CLI::IsMember({"m/s", "km/h", "mph"}))
+      ->capture_default_str();
+  vs->add_option("--overtake-column", v->o.overtake_column,
+                 "The overtake button column, 0/1 (default: 'overtake_button' when present)");
+  vs->add_option("--offset", v->o.offset_s, "Seconds added to the table's times to give the video's")
+      ->capture_default_str();
+  vs->add_option("--fps", v->fps,
+                 "Frame i at i / F s instead of the video's own times (for files whose timestamps are wrong)")
+      ->check(CLI::PositiveNumber);
+  vs->add_option("--track", v->o.track, "The drive's track name")->capture_default_str();
+  vs->add_flag("--force", v->o.force, "Replace the drive in a non-empty --out folder");
+  vs->add_flag("--json", v->json, "Print the import report as JSON");
+  vs->footer(
+      "The video is indexed once (every frame's time and the key frames, kept in the drive's .gazedrop/), so\n"
+      "that any frame is found quickly and exactly. Frames the table does not cover (outside its times, or in\n"
+      "a gap of more than 5 of its median steps) keep the nearest row's values and are labelled exclude.\n"
+      "Exit status: 0 = imported, 1 = refused (nothing written), 2 = usage error.");
+  table.add(vs, [v] {
+    return guarded(
+        [&] {
+          v->o.video = v->video;
+          v->o.out = v->out;
+          if (!v->steering.empty()) v->o.signals = v->steering;
+          v->o.fps = v->fps;
+          Progress progress("indexing " + fs::path(v->video).filename().string(), 0);
+          auto r = import_video(v->o, [&](long done, long total) {
+            progress.set_total(total);
+            progress.update(done);
+          });
+          progress.finish();
+          return finish(r.report, v->json);
+        },
+        v->json);
   });
 
   auto dd = std::make_shared<DatadCli>();

@@ -12,5 +12,6 @@ gd_part(import SOURCES
   dreyeve.cpp
   datad.cpp
   datad_drive.cpp
+  video_import.cpp
   gaze_align.cpp
-  USES drive)
+  USES drive labels)

@@ -45,7 +45,7 @@ nlohmann::json to_json(const ImportReport& r) {
                       {"drive_rate_hz", r.drive_rate_hz},
                       {"conversions", r.conversions},
                       {"notes", r.notes}};
-  if (r.importer != "udacity") {
+  if (r.importer != "udacity" && r.importer != "video") {
     j["valid"] = r.valid;
     j["invalid"] = to_json(r.invalid);
     j["alignment"] = r.alignment;
@@ -57,6 +57,14 @@ nlohmann::json to_json(const ImportReport& r) {
         {"gaze_start_s", o.gaze_start},       {"gaze_end_s", o.gaze_end},     {"drive_start_s", o.drive_start},
         {"drive_end_s", o.drive_end},         {"overlap_s", o.overlap_s},     {"drive_fraction", o.drive_fraction},
         {"frames_covered", o.frames_covered}, {"frame_count", o.frame_count}, {"window_s", o.window_s}};
+  }
+  if (r.resampled) {
+    const ResampleCounts& c = *r.resampled;
+    j["resampled"] = {{"matched", c.matched},
+                      {"interpolated", c.interpolated},
+                      {"not_covered", c.held},
+                      {"rows_unused", c.rows_unused},
+                      {"max_gap_s", c.max_gap_s}};
   }
   return j;
 }

@@ -39,23 +39,31 @@ struct TimeOverlap {
   double window_s = 0.5;
 };
 
+// How a table of signals was resampled to the frames (import video).
+struct ResampleCounts {
+  long matched = 0, interpolated = 0, held = 0;  // frames: a row within 1 ms, between two rows, not covered
+  long rows_unused = 0;                          // per-frame tables: rows after the last frame
+  double max_gap_s = 0;                          // the longest step between the rows around a frame
+};
+
 struct ImportReport {
-  std::string importer;                  // "udacity", "pupil", "tobii", "tobii-tsv", "dreyeve", "datad"
-  std::string input;                     // the file as the user named it
-  std::string drive;                     // the drive folder written or edited
-  long rows_read = 0;                    // data rows of the input (header and metadata lines not counted)
-  ReasonTally rejected;                  // rows not imported at all, by reason
-  ReasonTally invalid;                   // gaze rows imported with valid = 0, by reason
-  long written = 0;                      // frames (udacity) or gaze samples written
-  long valid = 0;                        // gaze samples written with valid = 1
-  double rate_hz = 0;                    // samples (frames) per second over the input's span, in its own clock
-  double median_interval_s = 0;          // median of the positive time steps, in the input's clock
-  double drive_rate_hz = 0;              // the rate in the drive's time (rate_hz / R); what drive.json records
-  std::optional<TimeOverlap> overlap;    // gaze imports only
-  std::string alignment;                 // gaze imports: the formula used, with its numbers
-  std::string pairing;                   // gaze imports: "recorded" | "synthetic"
-  std::vector<std::string> conversions;  // units, axes, times: one sentence each
-  std::vector<std::string> notes;        // things the user should read: fallbacks, skipped files, warnings
+  std::string importer;                     // "udacity", "pupil", "tobii", "tobii-tsv", "dreyeve", "datad"
+  std::string input;                        // the file as the user named it
+  std::string drive;                        // the drive folder written or edited
+  long rows_read = 0;                       // data rows of the input (header and metadata lines not counted)
+  ReasonTally rejected;                     // rows not imported at all, by reason
+  ReasonTally invalid;                      // gaze rows imported with valid = 0, by reason
+  long written = 0;                         // frames (udacity) or gaze samples written
+  long valid = 0;                           // gaze samples written with valid = 1
+  double rate_hz = 0;                       // samples (frames) per second over the input's span, in its own clock
+  double median_interval_s = 0;             // median of the positive time steps, in the input's clock
+  double drive_rate_hz = 0;                 // the rate in the drive's time (rate_hz / R); what drive.json records
+  std::optional<TimeOverlap> overlap;       // gaze imports only
+  std::optional<ResampleCounts> resampled;  // import video with a signals table
+  std::string alignment;                    // gaze imports: the formula used, with its numbers
+  std::string pairing;                      // gaze imports: "recorded" | "synthetic"
+  std::vector<std::string> conversions;     // units, axes, times: one sentence each
+  std::vector<std::string> notes;           // things the user should read: fallbacks, skipped files, warnings
 };
 
 nlohmann::json to_json(const ReasonTally& t);
