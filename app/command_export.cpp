@@ -1,4 +1,4 @@
-// `gazedrop export DRIVE [--frames A-B | --segments overtake] [--what overlay,timeline,video,csv]
+// `gazedrop export DRIVE [--frames A-B | --segments overtake] [--what overlay,timeline,video,csv,frames]
 // [--model M] [--compare MODEL_B] [--gaze-model G] [--scale S] --out DIR [--force]`: PNG overlays, timeline plots, MJPG
 // videos and CSV tables of a drive, as a reviewer puts them in a report. Never writes into the drive.
 #include <iostream>
@@ -84,9 +84,9 @@ int run_export_command(const ExportArgs& a) {
   std::stringstream ws(what);
   for (std::string w; std::getline(ws, w, ',');) {
     auto x = export_what_from_string(std::string(trim(w)));
-    if (!x) throw InputError("", 0, "--what", "expected overlay, timeline, video or csv, found '" + w + "'");
-    if ((*x == ExportWhat::overlay || *x == ExportWhat::video) && !drive.has_images())
-      throw InputError(a.drive, 0, "--what", "this drive has no images: overlays and videos need frames");
+    if (!x) throw InputError("", 0, "--what", "expected overlay, timeline, video, csv or frames, found '" + w + "'");
+    if ((*x == ExportWhat::overlay || *x == ExportWhat::video || *x == ExportWhat::frames) && !drive.has_images())
+      throw InputError(a.drive, 0, "--what", "this drive has no images: overlays, videos and frames need them");
     plan.what.insert(*x);
   }
 
@@ -164,7 +164,8 @@ void add_export_command(CLI::App& app, CommandTable& table) {
       ->check(frame_range_syntax);
   sub->add_option("--segments", a->segments, "Every segment of this kind (overtake or exclude) instead of --frames");
   sub->add_option("--what", a->what,
-                  "Comma list of overlay, timeline, video, csv (default: overlay,timeline for a range; "
+                  "Comma list of overlay, timeline, video, csv, frames (the drive's own images as PNG, in "
+                  "<drive>_frames/) (default: overlay,timeline for a range; "
                   "timeline,csv for the whole drive)");
   sub->add_option("--model", a->model, "Driving model for the predictions (default: the dataset's model)");
   sub->add_flag("--no-model", a->no_model, "Export without predictions even when the dataset names a model");

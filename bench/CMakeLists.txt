@@ -8,6 +8,8 @@ add_executable(bench_import bench_import.cpp)
 target_link_libraries(bench_import PRIVATE gazedrop_core benchmark::benchmark gazedrop_flags)
 add_executable(bench_sim bench_sim.cpp)
 target_link_libraries(bench_sim PRIVATE gazedrop_core benchmark::benchmark gazedrop_flags)
+add_executable(bench_video bench_video.cpp)
+target_link_libraries(bench_video PRIVATE gazedrop_core benchmark::benchmark gazedrop_flags)
 add_executable(bench_nn bench_nn.cpp)
 target_link_libraries(bench_nn PRIVATE gazedrop_core benchmark::benchmark gazedrop_flags)
 
@@ -16,6 +18,6 @@ target_link_libraries(bench_tui_latency PRIVATE gazedrop_app benchmark::benchmar
 target_compile_definitions(bench_tui_latency PRIVATE GAZEDROP_BIN="$<TARGET_FILE:gazedrop>")
 add_dependencies(bench_tui_latency gazedrop)
 
-foreach(b bench_gaze bench_saliency bench_import bench_sim bench_nn bench_tui_latency)
+foreach(b bench_gaze bench_saliency bench_import bench_sim bench_video bench_nn bench_tui_latency)
   gd_use_pch(${b})
 endforeach()

@@ -17,6 +17,7 @@ std::optional<ExportWhat> export_what_from_string(const std::string& s) {
   if (s == "overlay") return ExportWhat::overlay;
   if (s == "timeline") return ExportWhat::timeline;
   if (s == "video") return ExportWhat::video;
+  if (s == "frames") return ExportWhat::frames;
   if (s == "csv") return ExportWhat::csv;
   return std::nullopt;
 }
@@ -131,6 +132,8 @@ std::vector<fs::path> planned_files(const DriveExportContext& c, const ExportPla
       for (long f = r.first; f <= r.last; ++f) files.push_back(p.out / (name + "_f" + six(f) + "_overlay.png"));
     if (p.what.count(ExportWhat::timeline)) files.push_back(p.out / (name + span + "_timeline.png"));
     if (p.what.count(ExportWhat::video)) files.push_back(p.out / (name + span + "_overlay.avi"));
+    if (p.what.count(ExportWhat::frames))
+      for (long f = r.first; f <= r.last; ++f) files.push_back(p.out / (name + "_frames") / (six(f) + ".png"));
   }
   if (p.what.count(ExportWhat::csv)) {
     files.push_back(p.out / (name + "_frames.csv"));
@@ -176,6 +179,15 @@ std::vector<fs::path> run_export(const DriveExportContext& c, const ExportPlan& 
         write_png(path, render_overlay(overlay_data(c, f, stats), oo));
         step(path);
       }
+    if (p.what.count(ExportWhat::frames)) {
+      fs::create_directories(p.out / (name + "_frames"), ec);
+      for (long f = r.first; f <= r.last; ++f) {
+        if (c.cancel && *c.cancel) throw ExportCancelled();
+        fs::path path = p.out / (name + "_frames") / (six(f) + ".png");
+        write_png(path, *c.drive->image(f));
+        step(path);
+      }
+    }
     if (p.what.count(ExportWhat::timeline)) {
       fs::path path = p.out / (name + span + "_timeline.png");
       write_png(path, render_timeline(timeline_data(c, r, stats)));

@@ -24,7 +24,8 @@
 
 namespace gd {
 
-enum class ExportWhat { overlay, timeline, video, csv };
+// frames: the drive's own images as PNG (<name>_frames/NNNNNN.png), e.g. a video drive's decoded frames.
+enum class ExportWhat { overlay, timeline, video, csv, frames };
 std::optional<ExportWhat> export_what_from_string(const std::string& s);
 
 struct FrameRange {
