@@ -6,6 +6,7 @@
 
 #include "app/command_table.hpp"
 #include "core/import/datad_drive.hpp"
+#include "core/import/dreyeve_drive.hpp"
 #include "core/import/gaze_import.hpp"
 #include "core/import/udacity.hpp"
 #include "core/import/video_import.hpp"
@@ -46,8 +47,11 @@ std::string percent(long part, long whole) {
 }
 
 void print_report(const ImportReport& r) {
-  const bool gaze = r.importer != "udacity" && r.importer != "video",
-             frames = r.importer == "udacity" || r.importer == "datad-drive" || r.importer == "video";
+  // dreyeve-drive has samples only without the roof camera's video (else gaze maps, in "converted").
+  const bool gaze = r.importer != "udacity" && r.importer != "video" &&
+                    !(r.importer == "dreyeve-drive" && r.pairing.empty()),
+             frames = r.importer == "udacity" || r.importer == "datad-drive" || r.importer == "video" ||
+                      r.importer == "dreyeve-drive";
   std::cout << "imported " << r.importer << (gaze && !frames ? " gaze " : " ") << r.input << " -> " << r.drive << "\n";
   std::cout << "  rows       " << r.rows_read << " read, " << r.rejected.total() << " rejected\n";
   print_tally("rejected  ", r.rejected);
@@ -75,7 +79,7 @@ void print_report(const ImportReport& r) {
               << "\n";
   }
   if (frames) {
-    std::cout << "  frames     " << r.written << " written\n";
+    std::cout << "  frames     " << (r.frames_written > 0 ? r.frames_written : r.written) << " written\n";
     std::cout << "  rate       " << fixed(r.rate_hz, 2) << " fps over the drive (median step "
               << fixed(1000 * r.median_interval_s, 1) << " ms); drive.json fps " << fixed(r.drive_rate_hz, 3)
               << (r.importer == "datad-drive" ? " (the mean)" : " (the median)") << "\n";
@@ -111,6 +115,12 @@ struct VideoCli {
   VideoImportOptions o;
   std::string video, out, steering;
   std::optional<double> fps;
+  bool json = false;
+};
+
+struct DreyeveCli {
+  DreyeveDriveOptions o;
+  std::string run, out;
   bool json = false;
 };
 
@@ -216,6 +226,37 @@ void add_import_command(CLI::App& app, CommandTable& table) {
           return finish(r.report, v->json);
         },
         v->json);
+  });
+
+  auto dr = std::make_shared<DreyeveCli>();
+  CLI::App* drs = imp->add_subcommand(
+      "dreyeve", "A DR(eye)VE run folder (speed, course, gaze; video_garmin.avi when present) into a new drive");
+  drs->add_option("RUN_DIR", dr->run, "The run's folder, e.g. DREYEVE_DATA/01")->required();
+  drs->add_option("--out", dr->out, "The new drive folder")->required();
+  drs->add_option("--wheelbase", dr->o.wheelbase_m,
+                  "Metres, for the steering derived from the course (DR(eye)VE records no steering angle)")
+      ->capture_default_str();
+  drs->add_option("--track", dr->o.track, "The drive's track name")->capture_default_str();
+  drs->add_flag("--force", dr->o.force, "Replace the drive in a non-empty --out folder");
+  drs->add_flag("--json", dr->json, "Print the import report as JSON");
+  drs->footer(
+      "With video_garmin.avi: a video drive of the roof camera, its gaze the projected fixation maps of\n"
+      "video_saliency.avi (as gaze_maps/). Without it: a drive without frames whose frame is the glasses' view,\n"
+      "with etg_samples.txt's gaze aligned by frame_gar. docs/importers.md says what is derived and how.");
+  table.add(drs, [dr] {
+    return guarded(
+        [&] {
+          dr->o.run_dir = dr->run;
+          dr->o.out = dr->out;
+          Progress progress("importing " + fs::path(dr->run).filename().string(), 0);
+          auto r = import_dreyeve_drive(dr->o, [&](long done, long total) {
+            progress.set_total(total);
+            progress.update(done);
+          });
+          progress.finish();
+          return finish(r, dr->json);
+        },
+        dr->json);
   });
 
   auto dd = std::make_shared<DatadCli>();

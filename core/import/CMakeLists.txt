@@ -12,6 +12,7 @@ gd_part(import SOURCES
   dreyeve.cpp
   datad.cpp
   datad_drive.cpp
+  dreyeve_drive.cpp
   video_import.cpp
   gaze_align.cpp
   USES drive labels)

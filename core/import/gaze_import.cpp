@@ -217,6 +217,19 @@ ImportReport import_gaze(const GazeImportOptions& o) {
   if (drive_problems.warning_count() > 0)
     report.notes.push_back("the drive has " + std::to_string(drive_problems.warning_count()) +
                            " warnings (see gazedrop info " + o.drive.string() + ")");
+  if (o.format == GazeFormat::dreyeve && drive.has_images()) {
+    // X, Y are pixels of the glasses' own video; the drive's frames (the roof camera's, for
+    // frame_gar) show another view, so the fractions would put the point in the wrong place.
+    const FrameSize etg = o.read.frame_size.value_or(FrameSize{960, 720});
+    if (drive.meta().width != etg.width || drive.meta().height != etg.height)
+      throw InputError(path, 0, "X, Y",
+                       "expected a drive of the eye-tracking glasses' frames (" + to_string(etg) + "), found one of " +
+                           std::to_string(drive.meta().width) + "x" + std::to_string(drive.meta().height) +
+                           " (the roof camera's, if frame_gar names them): DR(eye)VE's X, Y are pixels of the "
+                           "glasses' video and cannot be placed in another camera's frames. Its gaze on the roof "
+                           "camera's frames is video_saliency.avi: gazedrop import dreyeve RUN_DIR --out DRIVE "
+                           "imports it as the drive's gaze maps");
+  }
   if (fs::exists(o.drive / "gaze.csv", ec) && !o.force)
     throw InputError((o.drive / "gaze.csv").string(), 0, "",
                      "the drive has gaze already (" + std::to_string(drive.gaze().size()) +

@@ -58,6 +58,7 @@ nlohmann::json to_json(const ImportReport& r) {
         {"drive_end_s", o.drive_end},         {"overlap_s", o.overlap_s},     {"drive_fraction", o.drive_fraction},
         {"frames_covered", o.frames_covered}, {"frame_count", o.frame_count}, {"window_s", o.window_s}};
   }
+  if (r.frames_written > 0) j["frames_written"] = r.frames_written;
   if (r.resampled) {
     const ResampleCounts& c = *r.resampled;
     j["resampled"] = {{"matched", c.matched},

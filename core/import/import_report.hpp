@@ -54,6 +54,7 @@ struct ImportReport {
   ReasonTally rejected;                     // rows not imported at all, by reason
   ReasonTally invalid;                      // gaze rows imported with valid = 0, by reason
   long written = 0;                         // frames (udacity) or gaze samples written
+  long frames_written = 0;                  // importers that write frames and gaze samples: the frames
   long valid = 0;                           // gaze samples written with valid = 1
   double rate_hz = 0;                       // samples (frames) per second over the input's span, in its own clock
   double median_interval_s = 0;             // median of the positive time steps, in the input's clock
