@@ -126,7 +126,7 @@ struct DreyeveCli {
 
 struct GazeCli {
   GazeImportOptions o;
-  std::string format, file, drive, align = "time", frame_size;
+  std::string format, file, drive, align = "time", frame_size, clock_zone;
   bool json = false;
 };
 
@@ -299,8 +299,10 @@ void add_import_command(CLI::App& app, CommandTable& table) {
   gs->add_option("--drive", g->drive, "The drive folder to attach the gaze to")->required();
   gs->add_option("--align", g->align,
                  "time: t_drive = (t_gaze - t_gaze_first) * R + S; index: the file's frame index "
-                 "(Pupil world_index, DR(eye)VE frame_gar) -> drive frame, + S")
-      ->check(CLI::IsMember({"time", "index"}))
+                 "(Pupil world_index, DR(eye)VE frame_gar) -> drive frame, + S; clock: the wall clocks the "
+                 "files carry (the drive's from import udacity/datad; Pupil info.player.json, Tobii system_time_stamp "
+                 "or Recording date/time), + S")
+      ->check(CLI::IsMember({"time", "index", "clock"}))
       ->capture_default_str();
   gs->add_option("--offset", g->o.alignment.offset_s, "S: seconds added to the aligned times")->capture_default_str();
   gs->add_option("--rate", g->o.alignment.rate,
@@ -313,6 +315,9 @@ void add_import_command(CLI::App& app, CommandTable& table) {
       ->check([](const std::string& s) {
         return parse_frame_size(s) ? std::string() : "expected WxH, e.g. 960x720, found '" + s + "'";
       });
+  gs->add_option("--clock-zone", g->clock_zone,
+                 "+HH:MM: the zone of a local wall clock (Udacity names, Tobii Studio), for --align clock when the "
+                 "other clock is UTC (local = UTC + zone)");
   gs->add_option("--min-confidence", g->o.read.min_confidence, "Pupil: samples below are kept with valid = 0")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
@@ -331,7 +336,14 @@ void add_import_command(CLI::App& app, CommandTable& table) {
           g->o.format = *parse_gaze_format(g->format);
           g->o.file = g->file;
           g->o.drive = g->drive;
-          g->o.alignment.align = g->align == "index" ? GazeAlign::index : GazeAlign::time;
+          g->o.alignment.align = g->align == "index"   ? GazeAlign::index
+                                 : g->align == "clock" ? GazeAlign::clock
+                                                       : GazeAlign::time;
+          if (!g->clock_zone.empty()) {
+            g->o.alignment.zone_offset_s = parse_zone_offset(g->clock_zone);
+            if (!g->o.alignment.zone_offset_s)
+              throw InputError("", 0, "--clock-zone", "expected +HH:MM or -HH:MM, found '" + g->clock_zone + "'");
+          }
           if (!g->frame_size.empty()) g->o.read.frame_size = parse_frame_size(g->frame_size);
           return finish(import_gaze(g->o), g->json);
         },

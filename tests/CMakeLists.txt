@@ -51,7 +51,7 @@ add_dependencies(test_gaze_net gazedrop)
 gd_test(test_import import/test_gaze_formats.cpp import/test_gaze_import.cpp
         import/test_udacity.cpp import/test_import_cli.cpp import/test_import_realdata.cpp
         import/test_table_reader.cpp import/test_import_robustness.cpp import/test_align.cpp
-        import/test_video_import.cpp import/test_dreyeve_drive.cpp)
+        import/test_video_import.cpp import/test_dreyeve_drive.cpp import/test_align_clock.cpp)
 # The real public recordings beside the project (never committed); their tests skip when absent.
 target_compile_definitions(test_import PRIVATE GAZEDROP_REALDATA="${PROJECT_SOURCE_DIR}/../shared/realdata")
 add_dependencies(test_import gazedrop)

@@ -1,5 +1,6 @@
 gd_part(import SOURCES
   import_report.cpp
+  clock.cpp
   text_table.cpp
   table_reader.cpp
   data_rows.cpp

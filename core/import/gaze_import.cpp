@@ -101,6 +101,63 @@ double frame_time(const std::vector<FrameRow>& frames, double fps, long f) {
 
 }  // namespace
 
+// t_drive = t + gaze clock t0 - drive clock t0 (+ the zone between a UTC and a local clock) + S.
+static std::vector<GazeSample> align_by_clock(const RawGaze& raw, const std::vector<FrameRow>& frames,
+                                              const GazeAlignment& a, const std::string& path,
+                                              std::string& description) {
+  if (!raw.clock)
+    throw InputError(path, 0, "",
+                     "expected a file that carries its clock for --align clock, found none (Pupil: info.player.json "
+                     "beside the export or up to two folders above; Tobii Pro SDK CSV: system_time_stamp; Tobii "
+                     "Studio TSV: Recording date and Recording time; DATAD: time); use --align time with --offset, "
+                     "or gazedrop align to estimate the offset");
+  if (!a.drive_clock)
+    throw InputError("", 0, "--align",
+                     "expected a drive that records its clock (drive.json clock: import udacity with timestamped "
+                     "image names, import datad), found none; use --align time with --offset, or gazedrop align");
+  const Clock& g = *raw.clock;
+  const Clock& d = *a.drive_clock;
+  double zone = 0;  // added to the gaze clock to bring it to the drive's
+  std::string zone_text;
+  if (g.zone != d.zone) {
+    if (!a.zone_offset_s)
+      throw InputError("", 0, "--clock-zone",
+                       "expected the zone of the local clock (e.g. --clock-zone +01:00): the gaze clock (" + g.source +
+                           ") is " + (g.zone == "utc" ? "UTC" : "local") + ", the drive's (" + d.source + ") " +
+                           (d.zone == "utc" ? "UTC" : "local"));
+    zone = g.zone == "utc" ? *a.zone_offset_s : -*a.zone_offset_s;
+    zone_text = " + " + shortest(zone) + " s (--clock-zone)";
+  }
+  const double t_first = raw.samples.front().t, t_last = raw.samples.back().t;
+  const double d_first = frames.empty() ? 0 : frames.front().t, d_last = frames.empty() ? 0 : frames.back().t;
+  auto overlaps = [&](double gaze_t0) {
+    const double shift = gaze_t0 + zone - d.t0_s + a.offset_s;
+    return std::min(t_last + shift, d_last) > std::max(t_first + shift, d_first);
+  };
+  double t0 = g.t0_s;
+  std::string which;
+  if (!overlaps(t0) && g.other_t0_s && overlaps(*g.other_t0_s)) {
+    t0 = *g.other_t0_s;
+    which = " (the date read day first: month first gives no overlap)";
+  }
+  if (!overlaps(t0))
+    throw InputError(path, 0, "",
+                     "expected gaze and frames that overlap in time on their clocks, found the gaze from " +
+                         clock_text(t_first + t0 + zone, d.zone) + " to " + clock_text(t_last + t0 + zone, d.zone) +
+                         " (" + g.source + ") and the frames from " + clock_text(d.t0_s + d_first, d.zone) + " to " +
+                         clock_text(d.t0_s + d_last, d.zone) + " (" + d.source +
+                         "): they were not recorded together, or a clock is wrong (--offset shifts the gaze)");
+  const double shift = t0 + zone - d.t0_s + a.offset_s;
+  std::vector<GazeSample> out;
+  out.reserve(raw.samples.size());
+  for (const auto& s : raw.samples) out.push_back({s.t + shift, s.x, s.y, s.valid});
+  description = "clock: t_drive = t_gaze + " + shortest(t0) + " s (" + g.source + ")" + zone_text + " - " +
+                shortest(d.t0_s) + " s (" + d.source + ") + " + shortest(a.offset_s) + " s; the first sample at " +
+                clock_text(t_first + t0 + zone, d.zone) + ", the drive's t = 0 at " + clock_text(d.t0_s, d.zone) +
+                which;
+  return out;
+}
+
 std::vector<GazeSample> align_gaze(const RawGaze& raw, const std::vector<FrameRow>& frames, double fps,
                                    const GazeAlignment& a, const std::string& path, std::string& description) {
   std::vector<GazeSample> out;
@@ -115,6 +172,7 @@ std::vector<GazeSample> align_gaze(const RawGaze& raw, const std::vector<FrameRo
       description += " (the first sample at the drive's t = 0; --offset and --rate shift and scale it)";
     return out;
   }
+  if (a.align == GazeAlign::clock) return align_by_clock(raw, frames, a, path, description);
   if (raw.index_column.empty())
     throw InputError(path, 0, "",
                      "expected a frame index for --align index, found none: this format has no frame index column (use "
@@ -238,9 +296,13 @@ ImportReport import_gaze(const GazeImportOptions& o) {
     report.notes.push_back("the drive has " + std::to_string(drive.recorded_gaze_map_count()) +
                            " recorded gaze maps in gaze_maps/; they win over gaze.csv on their frames");
 
+  GazeAlignment alignment = o.alignment;
+  if (alignment.align == GazeAlign::clock) alignment.drive_clock = drive_clock(drive.meta());
   std::vector<GazeSample> samples =
-      align_gaze(raw, drive.frames(), drive.meta().fps, o.alignment, path, report.alignment);
-  report.drive_rate_hz = o.alignment.align == GazeAlign::time ? report.rate_hz / o.alignment.rate : 0;
+      align_gaze(raw, drive.frames(), drive.meta().fps, alignment, path, report.alignment);
+  report.drive_rate_hz = o.alignment.align == GazeAlign::index  ? 0
+                         : o.alignment.align == GazeAlign::time ? report.rate_hz / o.alignment.rate
+                                                                : report.rate_hz;
   if (o.alignment.align == GazeAlign::index) {
     std::vector<RawGazeSample> in_drive_time(raw.samples.size());
     for (std::size_t i = 0; i < samples.size(); ++i) in_drive_time[i].t = samples[i].t;
@@ -285,7 +347,9 @@ ImportReport import_gaze(const GazeImportOptions& o) {
   meta.gaze = GazeInfo{report.drive_rate_hz, raw.device, report.pairing};
   nlohmann::json provenance = {{"format", to_string(o.format)},
                                {"file", fs::absolute(o.file, ec).lexically_normal().string()},
-                               {"align", o.alignment.align == GazeAlign::time ? "time" : "index"},
+                               {"align", o.alignment.align == GazeAlign::time    ? "time"
+                                         : o.alignment.align == GazeAlign::index ? "index"
+                                                                                 : "clock"},
                                {"offset_s", o.alignment.offset_s},
                                {"rate", o.alignment.rate},
                                {"t_gaze_first", raw.samples.front().t},

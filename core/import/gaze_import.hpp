@@ -4,6 +4,7 @@
 //   time:  t_drive = (t_gaze - t_gaze_first) * R + S
 //   index: t_drive = the time of drive frame (index - index_first), samples of one index spread
 //          evenly up to the next frame, + S
+//   clock: t_drive = the gaze file's wall clock - the drive's (both carried by the files), + S
 // measure the rate and the overlap, and write gaze.csv and drive.json under the drive's lock.
 #pragma once
 #include <cmath>
@@ -13,6 +14,7 @@
 #include <vector>
 
 #include "core/drive/drive.hpp"
+#include "core/import/clock.hpp"
 #include "core/import/import_report.hpp"
 #include "core/import/text_table.hpp"
 
@@ -22,7 +24,7 @@ enum class GazeFormat { pupil, tobii, tobii_tsv, dreyeve, datad };
 const char* to_string(GazeFormat f);
 std::optional<GazeFormat> parse_gaze_format(std::string_view s);
 
-enum class GazeAlign { time, index };
+enum class GazeAlign { time, index, clock };
 
 struct GazeReadOptions {
   double min_confidence = 0.6;          // Pupil: samples below are kept with valid = 0
@@ -43,6 +45,7 @@ struct RawGaze {
   std::string device;                  // for drive.json gaze.device
   std::string time_column;             // for messages: "gaze_timestamp"
   std::string index_column;            // the column --align index uses; empty when the format has none
+  std::optional<Clock> clock;          // the wall clock the file carries: its reading = t + clock->t0_s
 };
 
 // The readers fill report.rows_read, .rejected, .invalid and .conversions, and throw InputError with
@@ -67,6 +70,10 @@ struct GazeAlignment {
   GazeAlign align = GazeAlign::time;
   double offset_s = 0;  // S
   double rate = 1;      // R (time alignment only)
+  // Clock alignment: t_drive = t_gaze + gaze clock t0 - drive clock t0 (+ the zone when one clock is
+  // UTC and the other local: local = UTC + zone_offset_s) + S.
+  std::optional<Clock> drive_clock;
+  std::optional<double> zone_offset_s;
 };
 
 // The samples in the drive's time. `description` receives the formula with its numbers.

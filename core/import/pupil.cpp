@@ -2,12 +2,50 @@
 // (gaze_timestamp, world_index, ...) or the old ones (timestamp, index, ...). norm_pos has its origin
 // bottom-left, so y flips; samples below --min-confidence are kept with valid = 0.
 #include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
 
 #include "core/import/data_rows.hpp"
 #include "core/import/gaze_import.hpp"
 #include "core/util/format.hpp"
+#include "core/util/fs.hpp"
+#include "core/util/json_parse.hpp"
 
 namespace gd {
+
+namespace fs = std::filesystem;
+
+// The recording's info.player.json (beside the export or up to two folders above it, as Pupil
+// Player lays out recording/exports/000/): Pupil time + start_time_system_s - start_time_synced_s
+// is the recording machine's Unix time.
+static std::optional<Clock> pupil_recording_clock(const std::string& path, ImportReport& report) {
+  fs::path dir = fs::path(path).parent_path();
+  for (int up = 0; up < 3; ++up, dir = dir.parent_path()) {
+    const fs::path info = dir / "info.player.json";
+    std::error_code ec;
+    if (!fs::is_regular_file(info, ec)) {
+      if (dir.empty() || dir == dir.parent_path()) break;
+      continue;
+    }
+    Problems p;
+    std::optional<nlohmann::json> j;
+    try {
+      j = parse_json(read_file(info, 1 << 20), info.string(), p);
+    } catch (const InputError&) {
+    }
+    if (j && j->is_object() && (*j)["start_time_system_s"].is_number() && (*j)["start_time_synced_s"].is_number()) {
+      const double sys = (*j)["start_time_system_s"].get<double>(), syn = (*j)["start_time_synced_s"].get<double>();
+      if (std::isfinite(sys) && std::isfinite(syn)) {
+        report.conversions.push_back("clock: " + info.string() + ": Unix time = Pupil time + " + shortest(sys) +
+                                     " (start_time_system_s) - " + shortest(syn) + " (start_time_synced_s)");
+        return Clock{sys - syn, "utc", info.filename().string() + " start_time_system_s"};
+      }
+    }
+    report.notes.push_back(info.string() + " has no numeric start_time_system_s and start_time_synced_s: no clock");
+    return std::nullopt;
+  }
+  return std::nullopt;
+}
 
 RawGaze read_pupil_gaze(const std::string& path, const GazeReadOptions& o, ImportReport& report) {
   const std::string expected_header =
@@ -80,6 +118,7 @@ RawGaze read_pupil_gaze(const std::string& path, const GazeReadOptions& o, Impor
       "valid = confidence >= " + shortest(o.min_confidence) +
       " (--min-confidence) and the point inside the world frame; the others kept with valid = 0");
   report.conversions.push_back("time: " + raw.time_column + " in s (Pupil time)");
+  raw.clock = pupil_recording_clock(path, report);
   return raw;
 }
 

@@ -69,6 +69,7 @@ RawGaze read_tobii_csv_gaze(const std::string& path, const GazeReadOptions&, Imp
   raw.device = "Tobii (Pro SDK CSV)";
   raw.time_column = "device_time_stamp";
   long both = 0, one = 0;
+  const int c_system = find_column(header.views, {"system_time_stamp"});
   DataRows rows(in, {.count = header.names.size(), .exact = true}, report);
   while (rows.next()) {
     if (rows.first()) rows.reserve(raw.samples);
@@ -82,6 +83,13 @@ RawGaze read_tobii_csv_gaze(const std::string& path, const GazeReadOptions&, Imp
       continue;
     }
     s.t = static_cast<double>(*t) / 1e6;  // a division rounds once: 16667 us -> 0.016667 s exactly as written
+    // The computer's clock beside the tracker's: Unix us on the machines that write these files
+    // (a value between 2000 and 2100 says so), printed with about 1 ms of precision.
+    if (c_system >= 0 && !raw.clock) {
+      auto sys = parse_double(field(c_system));
+      if (sys && *sys / 1e6 > 946684800 && *sys / 1e6 < 4102444800)
+        raw.clock = Clock{*sys / 1e6 - s.t, "utc", "system_time_stamp (Unix us) of the first row"};
+    }
     auto lv = parse_validity(field(c_lv)), rv = parse_validity(field(c_rv));
     if (!lv || !rv) {
       rows.error(!lv ? "left_gaze_point_validity" : "right_gaze_point_validity",

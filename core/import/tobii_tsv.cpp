@@ -65,8 +65,21 @@ std::optional<FrameSize> metadata_size(const CsvRow& row) {
 // Leaves the reader on the header (the first row with a timestamp column) and returns how many
 // metadata rows came before it; `names` receives the header's split names, `meta_screen` the screen
 // size a metadata line gives.
+// The value of a metadata line "Recording date: 3/12/2012" or "Recording time\t13:13:39:000" whose
+// name is `key` (lower case); empty when the line is another.
+std::string metadata_value(const CsvRow& row, const std::string& key) {
+  std::string line;
+  for (auto f : row.fields) line += std::string(f) + " ";
+  std::string low;
+  for (char ch : line) low += static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  if (low.rfind(key, 0) != 0) return "";
+  std::string v = line.substr(key.size());
+  const auto start = v.find_first_not_of(": \t");
+  return start == std::string::npos ? "" : v.substr(start);
+}
+
 long skip_metadata(TableReader& in, const std::string& expected_header, std::vector<ColumnName>& names,
-                   std::optional<FrameSize>& meta_screen) {
+                   std::optional<FrameSize>& meta_screen, std::string& rec_date, std::string& rec_time) {
   const Header first_row(in.row());
   long metadata_rows = 0;
   for (bool more = true; more; more = in.next()) {
@@ -78,6 +91,8 @@ long skip_metadata(TableReader& in, const std::string& expected_header, std::vec
     }
     if (found && in.row().fields.size() >= 2) break;
     if (!meta_screen) meta_screen = metadata_size(in.row());
+    if (rec_date.empty()) rec_date = metadata_value(in.row(), "recording date");
+    if (rec_time.empty()) rec_time = metadata_value(in.row(), "recording time");
     if (++metadata_rows == 500 || in.last())
       refuse_header(in.path(), first_row.line, expected_header, first_row.views, '\t', "", "tobii-tsv");
   }
@@ -388,7 +403,8 @@ RawGaze read_tobii_tsv_gaze(const std::string& path, const GazeReadOptions& o, I
   start_table(in, expected_header);
   std::vector<ColumnName> names;
   std::optional<FrameSize> meta_screen;
-  const long metadata_rows = skip_metadata(in, expected_header, names, meta_screen);
+  std::string rec_date, rec_time;
+  const long metadata_rows = skip_metadata(in, expected_header, names, meta_screen, rec_date, rec_time);
   const Header header(in.row());
   const Columns c = find_columns(names, header, path, expected_header);
   const ColumnName& tn = names[static_cast<std::size_t>(c.time)];
@@ -397,6 +413,8 @@ RawGaze read_tobii_tsv_gaze(const std::string& path, const GazeReadOptions& o, I
   raw.device = c.pro_lab_validity || tn.base == "recording timestamp" ? "Tobii (Pro Lab TSV)" : "Tobii (Studio TSV)";
   raw.time_column = header.names[static_cast<std::size_t>(c.time)];
   const RowsRead got = read_rows(in, c, header, raw, report, meta_screen);
+  // "Recording time 13:13:39:000 (corresponds to time 0)": the recording's local wall clock.
+  raw.clock = clock_from_date_time(rec_date, rec_time);
   std::string size_from;
   const std::optional<FrameSize> size = normalising_size(c, got, o, path, header, size_from, report);
   classify_samples(c, got.pending, size, raw, report);

@@ -6,6 +6,7 @@
 
 #include "core/drive/drive_writer.hpp"
 #include "core/drive/image_header.hpp"
+#include "core/import/clock.hpp"
 #include "core/import/data_rows.hpp"
 #include "core/import/text_table.hpp"
 #include "core/util/format.hpp"
@@ -17,16 +18,6 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr double kMphToMps = 0.44704;  // exactly, by the definition of the international mile
-
-// Days since 1970-01-01 of a proleptic Gregorian date (H. Hinnant's days_from_civil).
-long days_from_civil(long y, unsigned m, unsigned d) {
-  y -= m <= 2;
-  const long era = (y >= 0 ? y : y - 399) / 400;
-  const unsigned yoe = static_cast<unsigned>(y - era * 400);
-  const unsigned doy = (153 * (m + (m > 2 ? -3 : 9)) + 2) / 5 + d - 1;
-  const unsigned doe = yoe * 365 + yoe / 4 - yoe / 100 + doy;
-  return era * 146097 + static_cast<long>(doe) - 719468;
-}
 
 std::string basename_of(const std::string& p) {
   auto slash = p.find_last_of("/\\");
@@ -289,7 +280,7 @@ Images check_images(std::vector<LogRow>& log_rows, const LogLayout& l, const Uda
 // The frame times: from the image names, else row / --fps (reported); fills the report's rates.
 // `time_problem` receives why the names did not serve (empty when they did).
 std::vector<double> frame_times(const std::vector<LogRow>& kept, const UdacityOptions& o, ImportReport& report,
-                                std::string& time_problem) {
+                                std::string& time_problem, double& first_name_s) {
   std::vector<long long> name_ms(kept.size());
   time_problem.clear();
   for (std::size_t i = 0; i < kept.size() && time_problem.empty(); ++i) {
@@ -306,6 +297,7 @@ std::vector<double> frame_times(const std::vector<LogRow>& kept, const UdacityOp
   }
   std::vector<double> times(kept.size());
   if (time_problem.empty()) {
+    first_name_s = static_cast<double>(name_ms[0]) / 1000.0;
     for (std::size_t i = 0; i < kept.size(); ++i) times[i] = static_cast<double>(name_ms[i] - name_ms[0]) / 1000.0;
     report.conversions.push_back("time: from the image names (" + basename_of(kept.front().path_as_written) +
                                  " = t 0); t = name time - first name time");
@@ -341,7 +333,7 @@ std::vector<std::pair<std::size_t, double>> gaps_longer_than(const std::vector<d
 // Writes the drive of frames [begin, end) into `out` (drive.json, frames.csv, the frames
 // hard-linked or copied), its times from its first frame; returns how many were linked.
 long write_drive(const Images& im, const std::vector<double>& times, std::size_t begin, std::size_t end,
-                 const fs::path& out, const std::string& time_problem, const UdacityOptions& o,
+                 const fs::path& out, const std::string& time_problem, double first_name_s, const UdacityOptions& o,
                  const ImportReport& report) {
   const ImageHeader& first = im.headers.front();
   DriveMeta meta;
@@ -362,6 +354,9 @@ long write_drive(const Images& im, const std::vector<double>& times, std::size_t
       {"frame_times", time_problem.empty() ? "image names" : "row / " + shortest(o.fallback_fps) + " fps"},
       {"rows_read", report.rows_read},
       {"rows_rejected", report.rejected.total()}};
+  // The names are the recording machine's wall clock, in a zone they do not say.
+  if (time_problem.empty())
+    meta.extra["clock"] = to_json(Clock{first_name_s + times[begin], "local", "the Udacity image names"});
   // --force replaces a drive's files, but never the user's labels: those are moved away by hand.
   if (end - begin < im.kept.size()) {
     meta.extra["import"]["first_row_line"] = im.kept[begin].line;
@@ -405,7 +400,8 @@ ImportReport import_udacity(const UdacityOptions& o) {
   std::vector<LogRow> log_rows = read_log_rows(in, layout, o, report);
   const Images im = check_images(log_rows, layout, o, log_dir, report);
   std::string time_problem;
-  const std::vector<double> times = frame_times(im.kept, o, report, time_problem);
+  double first_name_s = 0;
+  const std::vector<double> times = frame_times(im.kept, o, report, time_problem, first_name_s);
   // Pauses in the recording: reported, and with --split-gaps the drive is cut there.
   const double gap_limit = kGapInMedianSteps * report.median_interval_s;
   const auto gaps =
@@ -426,12 +422,12 @@ ImportReport import_udacity(const UdacityOptions& o) {
   cuts.push_back(im.kept.size());
   long linked = 0;
   if (cuts.size() == 2) {
-    linked = write_drive(im, times, 0, im.kept.size(), o.out, time_problem, o, report);
+    linked = write_drive(im, times, 0, im.kept.size(), o.out, time_problem, first_name_s, o, report);
   } else {
     std::string parts;
     for (std::size_t k = 0; k + 1 < cuts.size(); ++k) {
       const fs::path out = o.out.string() + "-" + std::to_string(k + 1);
-      linked += write_drive(im, times, cuts[k], cuts[k + 1], out, time_problem, o, report);
+      linked += write_drive(im, times, cuts[k], cuts[k + 1], out, time_problem, first_name_s, o, report);
       parts += (k ? ", " : "") + out.string() + " (" + std::to_string(cuts[k + 1] - cuts[k]) + " frames)";
     }
     report.notes.push_back("--split-gaps " + shortest(o.split_gaps_s) + ": " + std::to_string(cuts.size() - 1) +
