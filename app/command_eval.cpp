@@ -30,6 +30,7 @@ struct EvalArgs {
 struct Tally {
   std::string split;
   std::set<std::string> pairings;  // of the drives' gaze: "recorded", "synthetic", "none"
+  std::set<std::string> origins;   // of the drives' steering (steering_origin), "" = recorded in degrees
   long frames = 0, mc_frames = 0, no_gaze = 0;
   double abs_err = 0, mc_abs_err = 0, mc_var = 0, drop = 0, zero_abs_err = 0;
   void add(const FramePrediction& p, float target) {
@@ -54,9 +55,17 @@ struct Tally {
     drop += t.drop;
     zero_abs_err += t.zero_abs_err;
     pairings.insert(t.pairings.begin(), t.pairings.end());
+    origins.insert(t.origins.begin(), t.origins.end());
   }
   // "recorded", "synthetic", "none", or "mixed" when its drives differ.
   std::string pairing() const { return pairings.empty() ? "none" : pairings.size() == 1 ? *pairings.begin() : "mixed"; }
+  // How the tracks' steering was converted on import; empty when every drive recorded degrees.
+  std::vector<std::string> converted_origins() const {
+    std::vector<std::string> v;
+    for (const auto& o : origins)
+      if (!o.empty()) v.push_back(o);
+    return v;
+  }
   static json num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
   double mae() const { return frames ? abs_err / static_cast<double>(frames) : NAN; }
   // The trivial baseline: always steering 0 deg (the mean |steering|), so a MAE can be read against it.
@@ -74,7 +83,9 @@ struct Tally {
                                     {"drop_rate", num(drop_rate())},
                                     {"no_gaze_frames", no_gaze},
                                     {"zero_mae_deg", num(zero_mae())},
-                                    {"gaze_pairing", pairing()}});
+                                    {"gaze_pairing", pairing()},
+                                    {"steering_unit", "deg"},
+                                    {"steering_origin", converted_origins()}});
     return json(j);
   }
 };
@@ -149,6 +160,7 @@ int run_eval(const EvalArgs& a) {
     t.split = r.split == SampleSplit::test ? "unseen" : "seen";
     t.add(out[i], r.steering);
     t.pairings.insert(d.meta().gaze ? d.meta().gaze->pairing : "none");
+    t.origins.insert(steering_origin(d.meta()));
   }
   // Unseen drives the model was trained on (by content: a renamed copy is found too) are not unseen.
   std::vector<std::string> trained_on;
@@ -207,6 +219,12 @@ int run_eval(const EvalArgs& a) {
          "prediction (F*K), MC MAE of the mean of T passes, MC var the mean population variance; zero MAE is the\n"
          "trivial baseline of always steering 0 deg (the mean |steering|). gaze: how the drives' gaze was paired\n"
          "with their frames (recorded with them, or synthetic: laid over them from another recording).\n";
+  std::cout << "Steering is the road-wheel angle in degrees";
+  std::string converted;
+  for (auto& [name, t] : tracks)
+    for (const auto& o : t.origins)
+      if (!o.empty()) converted += (converted.empty() ? "" : "; ") + name + ": " + o;
+  std::cout << (converted.empty() ? " as recorded.\n" : ", converted on import (" + converted + ").\n");
   if (!trained_on.empty())
     std::cout << "\nwarning: the model was trained on " << trained_on.size()
               << " of the unseen drives (see above): their MAE is not an unseen one\n";

@@ -38,6 +38,7 @@ gd_test(test_tui tui/test_controller.cpp tui/test_screens.cpp tui/test_tmux_e2e.
          tui/test_retrain_failures.cpp tui/test_jobs.cpp tui/test_docs_tables.cpp tui/test_compare.cpp
          tui/test_bad_data.cpp)
 add_dependencies(test_tui gazedrop)
+target_compile_definitions(test_tui PRIVATE GAZEDROP_REALDATA="${PROJECT_SOURCE_DIR}/../shared/realdata")
 gd_test(test_faults faults/test_app_faults.cpp)
 add_dependencies(test_faults gazedrop)
 gd_test(test_cli app/test_cli_info.cpp app/test_cli_gaze.cpp app/test_cli_train.cpp app/test_cli_export.cpp
@@ -51,7 +52,8 @@ add_dependencies(test_gaze_net gazedrop)
 gd_test(test_import import/test_gaze_formats.cpp import/test_gaze_import.cpp
         import/test_udacity.cpp import/test_import_cli.cpp import/test_import_realdata.cpp
         import/test_table_reader.cpp import/test_import_robustness.cpp import/test_align.cpp
-        import/test_video_import.cpp import/test_dreyeve_drive.cpp import/test_align_clock.cpp)
+        import/test_video_import.cpp import/test_dreyeve_drive.cpp import/test_align_clock.cpp
+        import/test_pupil_events.cpp)
 # The real public recordings beside the project (never committed); their tests skip when absent.
 target_compile_definitions(test_import PRIVATE GAZEDROP_REALDATA="${PROJECT_SOURCE_DIR}/../shared/realdata")
 add_dependencies(test_import gazedrop)

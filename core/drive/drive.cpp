@@ -4,10 +4,12 @@
 #include <cstdio>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 
 #include "core/drive/frame_cache.hpp"
 #include "core/drive/image_header.hpp"
 #include "core/drive/video_frames.hpp"
+#include "core/util/format.hpp"
 
 namespace gd {
 
@@ -23,6 +25,24 @@ const char* to_string(FrameKind k) {
       return "none";
   }
   return "?";
+}
+
+std::string steering_origin(const DriveMeta& m) {
+  if (!m.extra.is_object() || !m.extra.contains("import") || !m.extra["import"].is_object()) return "";
+  const auto& im = m.extra["import"];
+  const std::string from = im.contains("from") && im["from"].is_string() ? im["from"].get<std::string>() : "";
+  auto num = [&](const char* k) {
+    return im.contains(k) && im[k].is_number() ? std::optional<double>(im[k].get<double>()) : std::nullopt;
+  };
+  if (from == "udacity" && num("steering_scale_deg")) return "Udacity s x " + shortest(*num("steering_scale_deg"));
+  if (from == "datad" && num("steering_scale_deg")) return "CARLA steer x " + shortest(*num("steering_scale_deg"));
+  if (from == "dreyeve") return "derived from the course";
+  if (from == "video" && im.contains("steering_unit") && im["steering_unit"].is_string()) {
+    const std::string u = im["steering_unit"].get<std::string>();
+    if (u == "rad") return "rad x 57.2958";
+    if (u.rfind("norm:", 0) == 0) return "[-1,1] x " + u.substr(5);
+  }
+  return "";
 }
 
 std::string frame_file_stem(long frame) {

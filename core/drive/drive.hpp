@@ -128,6 +128,11 @@ class Drive {
   std::map<long, Problem> bad_;
 };
 
+// How the drive's steering (always road-wheel degrees) came from what the recording held, from
+// drive.json's import block: "Udacity s x 25", "CARLA steer x 70", "rad x 57.2958", "derived from
+// the course"; empty when it was recorded in degrees (the simulator) or the block does not say.
+std::string steering_origin(const DriveMeta& meta);
+
 // "000042" for frame 42: the six-digit names of frames/ and gaze_maps/.
 std::string frame_file_stem(long frame);
 

@@ -59,6 +59,7 @@ OverlayData overlay_data(const DriveExportContext& c, long frame, FrameGazeStats
     if (auto m = c.estimated->map(frame)) o.estimated_gaze = *m;
   o.trail = gaze_points_in_window(d.gaze(), o.t, c.gaze.window_s);
   o.synthetic_gaze = d.meta().gaze && d.meta().gaze->pairing == "synthetic";
+  o.steering_origin = steering_origin(d.meta());
   if (const FramePrediction* p = prediction(c, frame)) {
     o.predicted = p->deterministic;
     o.network = p->network == 1 ? "overtake" : "follow";
@@ -101,6 +102,7 @@ TimelineData timeline_data(const DriveExportContext& c, FrameRange range, FrameG
   t.model_b = c.compare_name;
   t.first_frame = range.first;
   t.synthetic_gaze = d.meta().gaze && d.meta().gaze->pairing == "synthetic";
+  t.steering_origin = steering_origin(d.meta());
   t.segments = c.segments;
   for (long f = range.first; f <= range.last; ++f) {
     if (c.cancel && *c.cancel) throw ExportCancelled();

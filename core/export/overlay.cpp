@@ -83,7 +83,8 @@ void draw_strip(cv::Mat& out, cv::Rect r, const OverlayData& d) {
   }
   style::text(out, "left", {r.x + 8, y + 5}, 0.45, style::gray);
   style::text(out, "right", {r.x + r.width - 52, y + 5}, 0.45, style::gray);
-  style::text(out, "steering [deg]", {r.x + 8, r.y + 16}, 0.42, style::light_gray);
+  style::text(out, d.steering_origin.empty() ? "steering [deg]" : "steering [deg, " + d.steering_origin + "]",
+              {r.x + 8, r.y + 16}, 0.42, style::light_gray);
   // MC bands below the axis: A's, and B's under it when compared.
   auto mc_band = [&](double mean, double var, int top, int height, const cv::Scalar& colour) {
     if (std::isnan(mean) || std::isnan(var)) return;

@@ -20,6 +20,7 @@ struct OverlayData {
   cv::Mat image;                      // 8-bit gray or BGR; empty = "no image"
   cv::Mat real_gaze, estimated_gaze;  // maps over the whole frame, any size; empty = n/a
   bool synthetic_gaze = false;        // the drive's gaze was laid over its frames from another recording
+  std::string steering_origin;        // how the degrees came from the recording (steering_origin()); "" = as recorded
   std::vector<GazePoint> trail;       // oldest first
   double window_s = 0.5;
   double human = NAN;                                   // deg

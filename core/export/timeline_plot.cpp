@@ -242,7 +242,7 @@ cv::Mat render_timeline(const TimelineData& d, cv::Size size) {
   double lim = std::max(std::abs(s0), std::abs(s1));
   Panel steer{{left, top, w, h1}, x0, x1, -lim, lim};
   shade_segments(img, steer, d);
-  axes(img, steer, "steering [deg]", false);
+  axes(img, steer, d.steering_origin.empty() ? "steering [deg]" : "steering [deg, " + d.steering_origin + "]", false);
   cv::line(img, {steer.r.x, steer.py(0)}, {steer.r.x + w, steer.py(0)}, style::gray, 1);
   band(img, steer, d.t, d.mc_mean, d.mc_var, style::vermillion);
   if (d.compared()) band(img, steer, d.t, d.mc_mean_b, d.mc_var_b, style::blue);

@@ -17,6 +17,7 @@ struct TimelineData {
   std::vector<double> human, predicted, mc_mean, mc_var, kl, cc;  // same length; NaN = not available
   Segments segments;                                              // in drive frame numbers
   bool synthetic_gaze = false;  // the "real" gaze of KL/CC was laid over these frames from another recording
+  std::string steering_origin;  // how the degrees came from the recording (steering_origin()); "" = as recorded
   // A compared model B: its series (same length as t) and both models' names; model_b "" = none.
   std::string model_a, model_b;
   std::vector<double> predicted_b, mc_mean_b, mc_var_b;

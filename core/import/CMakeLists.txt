@@ -7,6 +7,7 @@ gd_part(import SOURCES
   gaze_import.cpp
   udacity.cpp
   pupil.cpp
+  pupil_events.cpp
   tobii_csv.cpp
   tobii_fixations.cpp
   tobii_tsv.cpp

@@ -1,5 +1,6 @@
 #include "core/import/clock.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
@@ -51,10 +52,10 @@ std::string clock_text(double s, const std::string& zone) {
   const unsigned d = doy - (153 * mp + 2) / 5 + 1;
   const unsigned m = mp < 10 ? mp + 3 : mp - 9;
   y += m <= 2;
-  const int ms = static_cast<int>(std::lround((s - whole) * 1000));
-  char b[64];
+  const int ms = std::clamp(static_cast<int>(std::lround((s - whole) * 1000)), 0, 999);
+  char b[128];
   std::snprintf(b, sizeof b, "%04lld-%02u-%02u %02lld:%02lld:%02lld.%03d %s", y, m, d, sod / 3600, sod / 60 % 60,
-                sod % 60, std::min(ms, 999), zone == "utc" ? "UTC" : "local");
+                sod % 60, ms, zone == "utc" ? "UTC" : "local");
   return b;
 }
 

@@ -8,6 +8,7 @@
 #include <nlohmann/json_fwd.hpp>
 #include <optional>
 #include <string>
+#include <utility>
 
 namespace gd {
 
@@ -21,6 +22,13 @@ struct Clock {
   std::optional<double> other_t0_s;
 };
 
+inline Clock make_clock(double t0_s, std::string zone, std::string source) {
+  Clock c;
+  c.t0_s = t0_s;
+  c.zone = std::move(zone);
+  c.source = std::move(source);
+  return c;
+}
 nlohmann::json to_json(const Clock& c);
 // The drive's clock from drive.json's "clock" object; nullopt when absent or malformed.
 std::optional<Clock> drive_clock(const DriveMeta& meta);

@@ -29,7 +29,7 @@ RawGaze read_datad_gaze(const std::string& path, const GazeReadOptions& o, Impor
   RawGaze raw;
   raw.device = "DATAD (CARLA surround screen)";
   raw.time_column = "time";
-  raw.clock = Clock{0, "utc", "DATAD's time column (Unix s)"};
+  raw.clock = make_clock(0, "utc", "DATAD's time column (Unix s)");
   DataRows rows(in, {.count = header.names.size(), .exact = true}, report);
   while (rows.next()) {
     if (rows.first()) rows.reserve(raw.samples);

@@ -110,7 +110,7 @@ ImportReport import_datad_drive(const DatadDriveOptions& o) {
                           {"steering_original", "CARLA steer in [-1, 1]"},
                           {"t0_unix_s", t0},
                           {"tor_rows", tor_rows}};
-  meta.extra["clock"] = to_json(Clock{t0, "utc", "DATAD's time column (Unix s)"});
+  meta.extra["clock"] = to_json(make_clock(t0, "utc", "DATAD's time column (Unix s)"));
   DriveWriter writer(o.out, meta, o.force);
   writer.set_recovery_column(false);
   for (const FrameRow& r : rows) writer.add_frame_row(r);

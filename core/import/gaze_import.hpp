@@ -26,6 +26,11 @@ std::optional<GazeFormat> parse_gaze_format(std::string_view s);
 
 enum class GazeAlign { time, index, clock };
 
+// A fixation from a fixation export covers its whole duration: its point is repeated every this many
+// seconds or less (evenly, start and end included), so that every frame during a long fixation has
+// the gaze in its window (Tobii TSV and CSV fixation files, Pupil fixations.csv).
+inline constexpr double fixation_sample_step_s = 0.02;
+
 struct GazeReadOptions {
   double min_confidence = 0.6;          // Pupil: samples below are kept with valid = 0
   std::optional<FrameSize> frame_size;  // pixel formats: the size that maps pixels to [0,1]
@@ -51,6 +56,11 @@ struct RawGaze {
 // The readers fill report.rows_read, .rejected, .invalid and .conversions, and throw InputError with
 // every problem found (file:line: field: expected ..., found ...) when the file is refused.
 RawGaze read_pupil_gaze(const std::string& path, const GazeReadOptions& o, ImportReport& report);
+// Pupil Player's fixations.csv (start_timestamp, duration ms, norm_pos_x/_y, confidence): each
+// fixation at its point over its whole duration; and its blinks.csv, whose blinks make the samples
+// within them invalid (read_pupil_gaze applies a blinks.csv beside gaze_positions.csv).
+RawGaze read_pupil_fixations(const std::string& path, const GazeReadOptions& o, ImportReport& report);
+void apply_pupil_blinks(RawGaze& raw, const std::string& blinks_path, ImportReport& report);
 RawGaze read_tobii_csv_gaze(const std::string& path, const GazeReadOptions& o, ImportReport& report);
 // A Tobii fixation file (EMDAT's label,x,y,start,end,duration), which `--format tobii` reads too.
 bool is_tobii_fixation_header(std::string_view first_line);

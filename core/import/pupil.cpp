@@ -33,12 +33,13 @@ static std::optional<Clock> pupil_recording_clock(const std::string& path, Impor
       j = parse_json(read_file(info, 1 << 20), info.string(), p);
     } catch (const InputError&) {
     }
-    if (j && j->is_object() && (*j)["start_time_system_s"].is_number() && (*j)["start_time_synced_s"].is_number()) {
+    if (j && j->is_object() && j->contains("start_time_system_s") && j->contains("start_time_synced_s") &&
+        (*j)["start_time_system_s"].is_number() && (*j)["start_time_synced_s"].is_number()) {
       const double sys = (*j)["start_time_system_s"].get<double>(), syn = (*j)["start_time_synced_s"].get<double>();
       if (std::isfinite(sys) && std::isfinite(syn)) {
         report.conversions.push_back("clock: " + info.string() + ": Unix time = Pupil time + " + shortest(sys) +
                                      " (start_time_system_s) - " + shortest(syn) + " (start_time_synced_s)");
-        return Clock{sys - syn, "utc", info.filename().string() + " start_time_system_s"};
+        return make_clock(sys - syn, "utc", info.filename().string() + " start_time_system_s");
       }
     }
     report.notes.push_back(info.string() + " has no numeric start_time_system_s and start_time_synced_s: no clock");
@@ -63,7 +64,21 @@ RawGaze read_pupil_gaze(const std::string& path, const GazeReadOptions& o, Impor
                                                {c_conf, "confidence"},
                                                {c_x, "norm_pos_x"},
                                                {c_y, "norm_pos_y"}});
-  if (!missing.empty()) refuse_header(path, header.line, expected_header, header.views, ',', missing, "pupil");
+  if (!missing.empty()) {
+    // Pupil Player's other exports of the same folder.
+    if (find_column(header.views, {"start_timestamp"}) >= 0 && find_column(header.views, {"duration"}) >= 0 &&
+        find_column(header.views, {"norm_pos_x"}) >= 0) {
+      RawGaze raw = read_pupil_fixations(path, o, report);
+      raw.clock = pupil_recording_clock(path, report);
+      return raw;
+    }
+    if (find_column(header.views, {"start_timestamp"}) >= 0 && find_column(header.views, {"end_timestamp"}) >= 0)
+      throw InputError(path, header.line, "",
+                       "expected gaze positions, found a Pupil blinks.csv (blinks, not gaze): import "
+                       "gaze_positions.csv or fixations.csv; a blinks.csv beside gaze_positions.csv marks the samples "
+                       "during each blink invalid");
+    refuse_header(path, header.line, expected_header, header.views, ',', missing, "pupil");
+  }
   const bool old_names = header.names[static_cast<std::size_t>(c_time)] == "timestamp";
   RawGaze raw;
   raw.device = "Pupil Labs (Pupil Player export)";
@@ -118,6 +133,9 @@ RawGaze read_pupil_gaze(const std::string& path, const GazeReadOptions& o, Impor
       "valid = confidence >= " + shortest(o.min_confidence) +
       " (--min-confidence) and the point inside the world frame; the others kept with valid = 0");
   report.conversions.push_back("time: " + raw.time_column + " in s (Pupil time)");
+  const fs::path blinks = fs::path(path).parent_path() / "blinks.csv";
+  std::error_code ec;
+  if (fs::is_regular_file(blinks, ec)) apply_pupil_blinks(raw, blinks.string(), report);
   raw.clock = pupil_recording_clock(path, report);
   return raw;
 }

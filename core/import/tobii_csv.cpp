@@ -88,7 +88,7 @@ RawGaze read_tobii_csv_gaze(const std::string& path, const GazeReadOptions&, Imp
     if (c_system >= 0 && !raw.clock) {
       auto sys = parse_double(field(c_system));
       if (sys && *sys / 1e6 > 946684800 && *sys / 1e6 < 4102444800)
-        raw.clock = Clock{*sys / 1e6 - s.t, "utc", "system_time_stamp (Unix us) of the first row"};
+        raw.clock = make_clock(*sys / 1e6 - s.t, "utc", "system_time_stamp (Unix us) of the first row");
     }
     auto lv = parse_validity(field(c_lv)), rv = parse_validity(field(c_rv));
     if (!lv || !rv) {

@@ -12,10 +12,6 @@
 
 namespace gd {
 
-namespace {
-constexpr double kStepS = 0.02;
-}
-
 bool is_tobii_fixation_header(std::string_view first_line) {
   return trim(first_line).rfind("label,x,y,start,end", 0) == 0;
 }
@@ -70,7 +66,8 @@ RawGaze read_tobii_fixation_csv(const std::string& path, ImportReport& report) {
     // In us, where the file's integers are exact: the last sample is the end itself, which is where
     // the next fixation may start (times must not decrease).
     const double d_us = *end - *start;
-    const long steps = s.valid && d_us > 0 ? static_cast<long>(std::ceil(d_us / (kStepS * 1e6) - 1e-9)) : 0;
+    const long steps =
+        s.valid && d_us > 0 ? static_cast<long>(std::ceil(d_us / (fixation_sample_step_s * 1e6) - 1e-9)) : 0;
     for (long k = 0; k <= steps; ++k) {
       s.t = (steps > 0 ? *start + d_us * static_cast<double>(k) / static_cast<double>(steps) : *start) / 1e6;
       raw.samples.push_back(s);

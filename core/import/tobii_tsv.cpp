@@ -333,17 +333,13 @@ std::optional<FrameSize> normalising_size(const Columns& c, const RowsRead& got,
   return size;
 }
 
-// A fixation covers its whole duration: its sample is repeated every kFixationStepS (evenly, its
-// start and its end included), so that every frame during a long fixation has the gaze in its window.
-constexpr double kFixationStepS = 0.02;
-
 void spread_fixations(const std::vector<Pending>& pending, RawGaze& raw) {
   std::vector<RawGazeSample> out;
   out.reserve(raw.samples.size());
   for (std::size_t i = 0; i < raw.samples.size(); ++i) {
     const RawGazeSample& s = raw.samples[i];
     const double d = pending[i].duration_s;
-    const long steps = s.valid && d > 0 ? static_cast<long>(std::ceil(d / kFixationStepS - 1e-9)) : 0;
+    const long steps = s.valid && d > 0 ? static_cast<long>(std::ceil(d / fixation_sample_step_s - 1e-9)) : 0;
     for (long k = 0; k <= steps; ++k) {
       RawGazeSample c = s;
       if (steps > 0) c.t = s.t + d * static_cast<double>(k) / static_cast<double>(steps);

@@ -356,7 +356,7 @@ long write_drive(const Images& im, const std::vector<double>& times, std::size_t
       {"rows_rejected", report.rejected.total()}};
   // The names are the recording machine's wall clock, in a zone they do not say.
   if (time_problem.empty())
-    meta.extra["clock"] = to_json(Clock{first_name_s + times[begin], "local", "the Udacity image names"});
+    meta.extra["clock"] = to_json(make_clock(first_name_s + times[begin], "local", "the Udacity image names"));
   // --force replaces a drive's files, but never the user's labels: those are moved away by hand.
   if (end - begin < im.kept.size()) {
     meta.extra["import"]["first_row_line"] = im.kept[begin].line;

@@ -40,7 +40,7 @@ fs::path drive_with_clock(const fs::path& dir, double t0, const std::string& zon
   fixture::write_fixture_drive(dir, o);
   Problems p;
   DriveMeta m = Drive::open(dir, p).meta();
-  m.extra["clock"] = to_json(Clock{t0, zone, "the test"});
+  m.extra["clock"] = to_json(make_clock(t0, zone, "the test"));
   write_drive_json(dir, m);
   return dir;
 }

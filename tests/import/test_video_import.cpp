@@ -98,6 +98,8 @@ TEST_F(VideoImportTest, TimestampedSignalsAreMatchedInterpolatedOrExcluded) {
   EXPECT_EQ(cv::norm(*d.image(37), f, cv::NORM_INF), 0);
   // The index was written at import, for the drive's own copy of the video.
   EXPECT_TRUE(d.video_index_if_known());
+  // The drive says how its degrees came from the table (overlays, timelines and eval print it).
+  EXPECT_EQ(steering_origin(d.meta()), "rad x 57.2958");
 }
 
 TEST_F(VideoImportTest, PerFrameTableAndNormalisedSteering) {
@@ -113,6 +115,7 @@ TEST_F(VideoImportTest, PerFrameTableAndNormalisedSteering) {
   Problems p;
   Drive d = Drive::open(o.out, p);
   EXPECT_DOUBLE_EQ(d.frames()[0].steering, 6.25);
+  EXPECT_EQ(steering_origin(d.meta()), "[-1,1] x 25");
   EXPECT_DOUBLE_EQ(d.frames()[49].steering, -12.5);
   EXPECT_DOUBLE_EQ(d.frames()[3].speed, 20);
   EXPECT_EQ(r.report.resampled->matched, 50);

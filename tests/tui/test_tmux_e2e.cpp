@@ -8,10 +8,12 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
 #include <thread>
 
 #include "core/drive/drive_lock.hpp"
 #include "core/util/problem.hpp"
+#include "tests/support/cli.hpp"
 #include "tests/support/temp_dir.hpp"
 #include "tests/support/time_scale.hpp"
 
@@ -568,6 +570,114 @@ TEST(TmuxEndToEnd, TinyTerminalSaysSoAndQuits) {
   test::run(t.base() + " resize-window -t e2e -x 160 -y 50");
   s = t.wait_for("Frame 0");
   EXPECT_NE(s.find("Frame 0"), std::string::npos) << s;
+  t.keys("q");
+}
+
+}  // namespace
+
+namespace {
+
+// A video drive, made as a user would (OpenCV writes sample T1_01's frames as an MJPG AVI, and
+// `import video` takes it with its steering table), reviewed in the terminal: the frames step and
+// jump, and each shows the video's picture (the frame area differs between frames).
+TEST(TmuxEndToEnd, AVideoDriveStepsAndJumps) {
+  if (test::run("command -v tmux").exit_code != 0) GTEST_SKIP() << "tmux is not installed (tools/setup.sh installs it)";
+  test::TempDir tmp;
+  const fs::path src = fs::path(GAZEDROP_SOURCE_DIR) / "sample_data" / "T1_01";
+  cv::VideoWriter vw((tmp / "t1.avi").string(), cv::CAP_FFMPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 10,
+                     cv::Size(320, 160));
+  ASSERT_TRUE(vw.isOpened());
+  for (int i = 0; i < 240; ++i) {
+    char name[32];
+    std::snprintf(name, sizeof name, "%06d.png", i);
+    cv::Mat f = cv::imread((src / "frames" / name).string(), cv::IMREAD_COLOR);
+    ASSERT_FALSE(f.empty()) << name;
+    vw.write(f);
+  }
+  vw.release();
+  auto imp = test::run(std::string(GAZEDROP_BIN) + " import video " + test::q(tmp / "t1.avi") + " --out " +
+                       test::q(tmp / "V1") + " --steering " + test::q(src / "frames.csv") + " --quiet");
+  ASSERT_EQ(imp.exit_code, 0) << imp.err;
+  Tmux t(tmp.path());
+  ASSERT_TRUE(t.start(std::string(GAZEDROP_BIN) + " review V1", 120, 40));
+  std::string s = t.wait_for("Frame 0 / 239");
+  ASSERT_NE(s.find("Frame 0 / 239"), std::string::npos) << s;
+  // The frame's half-block cells with their colours, below the title bar, each row up to the gap
+  // before the panels: every cell as its character and the 256-colour foreground and background in
+  // effect (tmux writes a colour only where it changes, so the raw escapes differ with the text beside).
+  auto picture = [&] {
+    const std::string e = test::run(t.base() + " capture-pane -e -p -t e2e").out;
+    std::string out, fg = "-", bg = "-";
+    int row = 0, spaces = 0;
+    bool in_picture = false;
+    for (std::size_t i = 0; i < e.size() && row <= 16; ++i) {
+      if (e[i] == '\n') {
+        ++row, spaces = 0, in_picture = row >= 1;
+        out += '\n';
+        continue;
+      }
+      if (e[i] == '\x1b' && i + 1 < e.size() && e[i + 1] == '[') {
+        const std::size_t m = e.find('m', i);
+        const std::string code = e.substr(i + 2, m - i - 2);
+        if (code == "0" || code == "39") fg = "-";
+        if (code == "0" || code == "49") bg = "-";
+        if (code.rfind("38;5;", 0) == 0) fg = code.substr(5);
+        if (code.rfind("48;5;", 0) == 0) bg = code.substr(5);
+        i = m;
+        continue;
+      }
+      spaces = e[i] == ' ' ? spaces + 1 : 0;
+      if (spaces >= 4) in_picture = false;
+      if (in_picture && row >= 1 && (static_cast<unsigned char>(e[i]) & 0xC0) != 0x80) out += fg + "/" + bg + " ";
+    }
+    return out;
+  };
+  const std::string first = picture();
+  t.keys("l");
+  s = t.wait_for("Frame 1 / 239");
+  t.keys("1 5 0 G");
+  s = t.wait_for("Frame 150 / 239");
+  ASSERT_NE(s.find("Frame 150 / 239"), std::string::npos) << s;
+  EXPECT_NE(picture(), first) << "frame 150 shows the same picture as frame 0";
+  EXPECT_NE(s.find("human"), std::string::npos) << s;
+  t.keys("g");
+  s = t.wait_for("Frame 0 / 239");
+  EXPECT_EQ(picture(), first) << "back at frame 0, another picture";
+  t.keys("q");
+}
+
+// The drives without frames that the importers make from the real DATAD and DR(eye)VE files open,
+// step and say that they have no images.
+TEST(TmuxEndToEnd, FramelessDatadAndDreyeveDrivesOpen) {
+  if (test::run("command -v tmux").exit_code != 0) GTEST_SKIP() << "tmux is not installed (tools/setup.sh installs it)";
+  const char* env = std::getenv("GAZEDROP_REALDATA");
+  const fs::path real = env ? fs::path(env) : fs::path(GAZEDROP_REALDATA);
+  if (!fs::exists(real / "datad" / "feature_0.csv") || !fs::exists(real / "dreyeve" / "01" / "etg_samples.txt"))
+    GTEST_SKIP() << real << " lacks datad/feature_0.csv or dreyeve/01 (../shared/realdata beside the source tree)";
+  test::TempDir tmp;
+  const std::string bin = GAZEDROP_BIN;
+  ASSERT_EQ(test::run(bin + " import datad " + test::q(real / "datad" / "feature_0.csv") + " --out " +
+                      test::q(tmp / "data" / "DATAD") + " --frame-size 5760x1010 --quiet")
+                .exit_code,
+            0);
+  ASSERT_EQ(test::run(bin + " import dreyeve " + test::q(real / "dreyeve" / "01") + " --out " +
+                      test::q(tmp / "data" / "DR01") + " --quiet")
+                .exit_code,
+            0);
+  Tmux t(tmp.path());
+  ASSERT_TRUE(t.start(bin + " review data/DATAD data/DR01", 120, 40));
+  std::string s = t.wait_for("Frame 0 / 561");
+  ASSERT_NE(s.find("Frame 0 / 561"), std::string::npos) << s;
+  t.keys("1 0 0 G");
+  s = t.wait_for("Frame 100 / 561");
+  EXPECT_NE(s.find("Frame 100 / 561"), std::string::npos) << s;
+  t.keys("Tab");
+  s = t.wait_for("Frame 0 / 7499");
+  ASSERT_NE(s.find("Frame 0 / 7499"), std::string::npos) << s;
+  t.keys("5 0 0 0 G");
+  s = t.wait_for("Frame 5000 / 7499");
+  EXPECT_NE(s.find("Frame 5000 / 7499"), std::string::npos) << s;
+  std::cout << "[ DR(eye)VE run 01 without frames, frame 5000 ]\n" << s << std::flush;
   t.keys("q");
 }
 
