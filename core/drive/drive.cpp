@@ -109,7 +109,10 @@ std::shared_ptr<const cv::Mat> Drive::image(long frame) const {
   if (frame < 0 || frame >= frame_count())
     throw InputError(dir_.string(), 0, "frame",
                      "expected 0.." + std::to_string(frame_count() - 1) + ", found " + std::to_string(frame));
-  if (is_video()) return cache_->get(frame, [this](long f) { return video_frames().frame(f); });
+  if (is_video())
+    return cache_->get(frame, [this](long f) {
+      return video_frames().frame(f, [this](long passed, cv::Mat m) { cache_->put(passed, std::move(m)); });
+    });
   return cache_->get(frame, [this](long f) { return decode_frame(frame_path(f), meta_.width, meta_.height); });
 }
 

@@ -15,6 +15,15 @@ std::shared_ptr<const cv::Mat> FrameCache::get(long key, const Loader& load) {
   }
   auto image = std::make_shared<const cv::Mat>(load(key));  // may throw; nothing is cached then
   std::lock_guard lock(mutex_);
+  return insert_locked(key, std::move(image));
+}
+
+void FrameCache::put(long key, cv::Mat image) {
+  std::lock_guard lock(mutex_);
+  insert_locked(key, std::make_shared<const cv::Mat>(std::move(image)));
+}
+
+std::shared_ptr<const cv::Mat> FrameCache::insert_locked(long key, std::shared_ptr<const cv::Mat> image) {
   auto it = entries_.find(key);
   if (it != entries_.end()) return it->second.image;  // another thread loaded it meanwhile
   lru_.push_front(key);

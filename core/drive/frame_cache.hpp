@@ -18,6 +18,9 @@ class FrameCache {
 
   // Returns the cached image or calls `load` (outside the lock) and caches its result.
   std::shared_ptr<const cv::Mat> get(long key, const Loader& load);
+  // Caches an image decoded on the way to another (a video's frames between a key frame and the
+  // one asked for), unless the key is cached already.
+  void put(long key, cv::Mat image);
   std::size_t bytes() const;
   std::size_t size() const;
   void clear();
@@ -27,6 +30,7 @@ class FrameCache {
     std::shared_ptr<const cv::Mat> image;
     std::list<long>::iterator order;
   };
+  std::shared_ptr<const cv::Mat> insert_locked(long key, std::shared_ptr<const cv::Mat> image);
   mutable std::mutex mutex_;
   std::size_t capacity_, bytes_ = 0;
   std::list<long> lru_;  // front = most recent

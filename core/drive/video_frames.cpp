@@ -27,7 +27,7 @@ long VideoFrames::cost(const Decoder& d, long n) const {
   return n - key + 1 + 2;  // + the seek itself, worth a couple of frames
 }
 
-cv::Mat VideoFrames::frame(long n) {
+cv::Mat VideoFrames::frame(long n, const std::function<void(long, cv::Mat)>& passed) {
   if (n < 0 || n >= index_.frame_count())
     throw InputError(path_.string(), 0, "frame " + std::to_string(n),
                      "expected a frame from 0 to " + std::to_string(index_.frame_count() - 1) + " (the video has " +
@@ -48,7 +48,7 @@ cv::Mat VideoFrames::frame(long n) {
   lock.unlock();
   cv::Mat out;
   try {
-    out = decode(*best, n);
+    out = decode(*best, n, passed);
   } catch (...) {
     lock.lock();
     best->busy = false;
@@ -85,7 +85,7 @@ bool VideoFrames::grab_next(Decoder& d) {
   return got == want;
 }
 
-cv::Mat VideoFrames::decode(Decoder& d, long n) {
+cv::Mat VideoFrames::decode(Decoder& d, long n, const std::function<void(long, cv::Mat)>& passed) {
   const std::string where = "frame " + std::to_string(n);
   if (!d.cap.isOpened()) reopen(d);
   const bool forward = d.at >= 0 && n > d.at && index_.next_key_after(d.at) > n;
@@ -99,10 +99,15 @@ cv::Mat VideoFrames::decode(Decoder& d, long n) {
         std::lock_guard lock(mutex_);
         ++stats_.seeks;
       }
-      const double target = std::max(0.0, index_.pts_ms[static_cast<std::size_t>(n)] - index_.pts_ms.front() - back_ms);
+      // Land on the key frame before n, or kPassedKept frames before n when the key frame is
+      // farther: FFmpeg decodes from the key frame either way, and the frames from the landing on
+      // are handed to `passed` for stepping back.
+      auto key = std::upper_bound(index_.keys.begin(), index_.keys.end(), n);
+      const long landing = std::max(key == index_.keys.begin() ? 0L : *(key - 1), n - kPassedKept);
+      const double target =
+          std::max(0.0, index_.pts_ms[static_cast<std::size_t>(landing)] - index_.pts_ms.front() - back_ms);
       const double fps = index_.container_fps > 0 ? index_.container_fps : 25;
-      // The frame before the target's time, so that the next grab may be the target itself.
-      const double pos = std::floor(target * fps / 1000.0);
+      const double pos = std::round(target * fps / 1000.0);
       if (attempt >= 4 || pos <= 0) {
         reopen(d);  // from the start: always right, slow only for a far frame of a broken file
         break;
@@ -133,6 +138,12 @@ cv::Mat VideoFrames::decode(Decoder& d, long n) {
     }
   }
   while (d.at < n) {
+    // A frame passed on the way: kept for stepping back (a backward step in a long GOP would
+    // otherwise decode from the key frame again).
+    if (passed && d.at >= 0 && d.at != d.returned && n - d.at <= kPassedKept) {
+      cv::Mat m;
+      if (d.cap.retrieve(m) && !m.empty()) passed(d.at, m.clone());
+    }
     if (!grab_next(d)) {
       const long at = d.at;
       d.at = -1;
@@ -148,6 +159,7 @@ cv::Mat VideoFrames::decode(Decoder& d, long n) {
     throw InputError(path_.string(), 0, where, "cannot decode the frame");
   }
   if (out.depth() != CV_8U) out.convertTo(out, CV_8U);
+  d.returned = n;
   return out;
 }
 

@@ -6,6 +6,7 @@
 #pragma once
 #include <condition_variable>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <opencv2/core.hpp>
@@ -27,7 +28,10 @@ class VideoFrames {
   const std::filesystem::path& path() const { return path_; }
   // Frame n (8-bit BGR) decoded; thread safe. Throws InputError naming the video and the frame
   // when it cannot be decoded or the decoder cannot be brought to it.
-  cv::Mat frame(long n);
+  // `passed`, when given, receives the frames decoded on the way to n (at most kPassedKept before
+  // it), so that stepping back from n after a jump finds them cached.
+  static constexpr long kPassedKept = 8;  // each costs a colour conversion on the jump
+  cv::Mat frame(long n, const std::function<void(long, cv::Mat)>& passed = {});
 
   // How the last frame() got there (for tests and the benchmark).
   struct Stats {
@@ -38,12 +42,13 @@ class VideoFrames {
  private:
   struct Decoder {
     cv::VideoCapture cap;
-    long at = -1;  // the frame the last grab() decoded; -1 before the first
+    long at = -1;        // the frame the last grab() decoded; -1 before the first
+    long returned = -1;  // the last frame frame() gave out from this decoder
     bool busy = false;
     long last_use = 0;
   };
   long cost(const Decoder& d, long n) const;  // frames to decode to reach n from where d is
-  cv::Mat decode(Decoder& d, long n);
+  cv::Mat decode(Decoder& d, long n, const std::function<void(long, cv::Mat)>& passed);
   void reopen(Decoder& d);
   bool grab_next(Decoder& d);
   std::filesystem::path path_;

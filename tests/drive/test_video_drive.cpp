@@ -5,11 +5,14 @@
 #include <sys/stat.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cstdlib>
+#include <map>
 #include <numeric>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 #include <random>
+#include <thread>
 
 #include "core/drive/drive.hpp"
 #include "core/drive/video_frames.hpp"
@@ -107,6 +110,15 @@ TEST_F(VideoDriveTest, H264WithBFramesRandomAccessIsExact) {
   for (long f = 151; f < 160; ++f) v.frame(f);
   EXPECT_EQ(v.stats().seeks, before.seeks);
   EXPECT_EQ(v.stats().decoded - before.decoded, 9);
+  // A jump hands over the frames it decoded on the way (for stepping back), each the right one.
+  std::map<long, cv::Mat> passed;
+  VideoFrames one(path, ix, 1);
+  one.frame(290, [&](long f, cv::Mat m) { passed[f] = m; });
+  EXPECT_FALSE(passed.empty());
+  for (const auto& [f, m] : passed) {
+    EXPECT_TRUE(f < 290 && f >= 290 - VideoFrames::kPassedKept) << f;
+    EXPECT_TRUE(same(m, ref[static_cast<std::size_t>(f)])) << "passed frame " << f;
+  }
 }
 
 // A video whose frames are not evenly spaced: 3 s of 25 fps, a 2 s pause, 3 s more. The
