@@ -108,7 +108,9 @@ TEST(AppFaults, KillDuringSaveRetrainAndRevertLeavesWholeFiles) {
     pid_t child = ::fork();
     ASSERT_GE(child, 0);
     if (child == 0) reviewer(ds, exe, 100u + static_cast<unsigned>(round));
-    std::this_thread::sleep_for(std::chrono::milliseconds(50 + timing() % 600));
+    // The kill moment scales with the build: the sanitized reviewer takes several times as long to
+    // reach a retraining, and the rounds must still land in the middle of one.
+    std::this_thread::sleep_for(std::chrono::duration<double>(test::budget((50 + timing() % 600) / 1000.0)));
     ::kill(child, SIGKILL);
     int status = 0;
     ::waitpid(child, &status, 0);

@@ -182,7 +182,9 @@ TEST(TmuxEndToEnd, CompareTheTwoSampleModels) {
   while (std::chrono::steady_clock::now() < jobs_end && t.screen().find("frames of T1_01") != std::string::npos)
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   t.keys(": w o r s t Space 5 Space d i f f Enter");
-  s = t.wait_for("with the largest |A - B|");
+  // The list fills in as both MC jobs reach T1_01's frames (it may open before they start, on a
+  // slow build or machine: the wait above sees no job yet then).
+  s = t.wait_for("A-B ", 120);
   ASSERT_NE(s.find("with the largest |A - B|"), std::string::npos) << s;
   EXPECT_NE(s.find("A-B "), std::string::npos) << s;
   t.keys("Enter");
