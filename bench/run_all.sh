@@ -54,7 +54,7 @@ t1=$(now)
 frames=$(jget "$work/sim.json" "d['frames']")
 sim_fps=$($py -c "print(f'{$frames/($t1-$t0):.1f}')")
 render_ns=$(bm bench_sim 'BM_sim_render/0$' real_time)
-png_ns=$(bm bench_sim 'BM_png_encode/6/0$' real_time)
+png_ns=$(bm bench_sim 'BM_png_encode/9/1$' real_time)  # the simulator's level 9 with RLE
 png_share=$($py -c "print(f'{$png_ns/($png_ns+$render_ns):.2f}')")
 row "sim: frames/s" "$sim_fps" "" "" "PNG share of a frame" "$png_share"
 
