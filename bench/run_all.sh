@@ -59,12 +59,16 @@ png_share=$($py -c "print(f'{$png_ns/($png_ns+$render_ns):.2f}')")
 row "sim: frames/s" "$sim_fps" "" "" "PNG share of a frame" "$png_share"
 
 echo "run_all: training (2 epochs, batch 64)" >&2
+t0=$(now)
 "$gd" train "$work/ds" --out "$work/m.gdm" --epochs 2 --batch 64 --json --quiet >"$work/train.json"
+t1=$(now)
 samples=$(jget "$work/train.json" "d['follow']['train_frames']*d['follow']['epochs_run']+d['overtake']['train_frames']*d['overtake']['epochs_run']")
 train_s=$(jget "$work/train.json" "d['seconds']")
 train_rate=$($py -c "print(f'{$samples/$train_s:.0f}')")
+wall_rate=$($py -c "print(f'{$samples/($t1-$t0):.0f}')")
 bm_train=$(bm bench_nn 'BM_train/threads:2/batch:64' 'img/s')
-row "train: samples/s (whole run)" "$train_rate" "BM_train 2 thr, batch 64" "$(printf %.0f "$bm_train")" "ratio (>= 0.85)" "$(ratio "$train_rate" "$bm_train")"
+row "train: samples/s (epochs+validation)" "$train_rate" "BM_train 2 thr, batch 64" "$(printf %.0f "$bm_train")" "ratio (>= 0.85)" "$(ratio "$train_rate" "$bm_train")"
+row "train: samples/s (the whole command)" "$wall_rate" "BM_train 2 thr, batch 64" "$(printf %.0f "$bm_train")" "ratio" "$(ratio "$wall_rate" "$bm_train")"
 
 echo "run_all: eval --mc 50" >&2
 t0=$(now)

@@ -61,6 +61,10 @@ RawGaze read_pupil_gaze(const std::string& path, const GazeReadOptions& o, Impor
 // within them invalid (read_pupil_gaze applies a blinks.csv beside gaze_positions.csv).
 RawGaze read_pupil_fixations(const std::string& path, const GazeReadOptions& o, ImportReport& report);
 void apply_pupil_blinks(RawGaze& raw, const std::string& blinks_path, ImportReport& report);
+// A Pupil norm_pos (origin bottom-left) and confidence into the sample (x, y top-left; valid or
+// not), counting each reason that makes it invalid.
+void set_pupil_point(double x, double y, double confidence, double min_confidence, const std::string& below,
+                     RawGazeSample& s, ImportReport& report);
 RawGaze read_tobii_csv_gaze(const std::string& path, const GazeReadOptions& o, ImportReport& report);
 // A Tobii fixation file (EMDAT's label,x,y,start,end,duration), which `--format tobii` reads too.
 bool is_tobii_fixation_header(std::string_view first_line);

@@ -48,6 +48,24 @@ static std::optional<Clock> pupil_recording_clock(const std::string& path, Impor
   return std::nullopt;
 }
 
+void set_pupil_point(double x, double y, double confidence, double min_confidence, const std::string& below,
+                     RawGazeSample& s, ImportReport& report) {
+  const double yt = 1.0 - y;  // norm_pos: origin bottom-left; gaze.csv: top-left
+  // A sample is counted under every reason that applies (docs/importers.md): "confidence below"
+  // counts every such sample, also those outside the frame.
+  const bool lost = !std::isfinite(x) || !std::isfinite(y);
+  const bool outside = !lost && (x < 0 || x > 1 || yt < 0 || yt > 1);
+  const bool unsure = confidence < min_confidence;
+  if (lost) report.invalid.add("position NaN or empty", s.line);
+  if (outside) report.invalid.add("outside the world frame", s.line);
+  if (unsure) report.invalid.add(below, s.line);
+  if (!lost && !outside && !unsure) {
+    s.valid = true;
+    s.x = static_cast<float>(x);
+    s.y = static_cast<float>(yt);
+  }
+}
+
 RawGaze read_pupil_gaze(const std::string& path, const GazeReadOptions& o, ImportReport& report) {
   const std::string expected_header =
       "a header with gaze_timestamp (or timestamp), world_index (or index), confidence, norm_pos_x, norm_pos_y";
@@ -108,20 +126,7 @@ RawGaze read_pupil_gaze(const std::string& path, const GazeReadOptions& o, Impor
     }
     double x, y;
     if (!rows.position(c_x, c_y, "norm_pos_x", "norm_pos_y", "a number (or empty or NaN when lost)", x, y)) continue;
-    const double yt = 1.0 - y;  // norm_pos: origin bottom-left; gaze.csv: top-left
-    // A sample is counted under every reason that applies (docs/importers.md): "confidence below"
-    // counts every such sample, also those outside the frame.
-    const bool lost = !std::isfinite(x) || !std::isfinite(y);
-    const bool outside = !lost && (x < 0 || x > 1 || yt < 0 || yt > 1);
-    const bool unsure = *conf < o.min_confidence;
-    if (lost) report.invalid.add("position NaN or empty", s.line);
-    if (outside) report.invalid.add("outside the world frame", s.line);
-    if (unsure) report.invalid.add(below, s.line);
-    if (!lost && !outside && !unsure) {
-      s.valid = true;
-      s.x = static_cast<float>(x);
-      s.y = static_cast<float>(yt);
-    }
+    set_pupil_point(x, y, *conf, o.min_confidence, below, s, report);
     raw.samples.push_back(s);
   }
   rows.throw_if_errors();

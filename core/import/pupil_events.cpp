@@ -51,18 +51,7 @@ RawGaze read_pupil_fixations(const std::string& path, const GazeReadOptions& o, 
     s.line = rows.line();
     if (c_index >= 0)
       if (auto i = parse_int(rows.field(c_index)); i && *i >= 0) s.index = static_cast<long>(*i);
-    const double yt = 1.0 - y;  // norm_pos: origin bottom-left
-    const bool lost = !std::isfinite(x) || !std::isfinite(y);
-    const bool outside = !lost && (x < 0 || x > 1 || yt < 0 || yt > 1);
-    const bool unsure = *conf < o.min_confidence;
-    if (lost) report.invalid.add("position NaN or empty", s.line);
-    if (outside) report.invalid.add("outside the world frame", s.line);
-    if (unsure) report.invalid.add(below, s.line);
-    if (!lost && !outside && !unsure) {
-      s.valid = true;
-      s.x = static_cast<float>(x);
-      s.y = static_cast<float>(yt);
-    }
+    set_pupil_point(x, y, *conf, o.min_confidence, below, s, report);
     const double d_s = *dur / 1000;
     const long steps = s.valid && d_s > 0 ? static_cast<long>(std::ceil(d_s / fixation_sample_step_s - 1e-9)) : 0;
     for (long k = 0; k <= steps; ++k) {
