@@ -41,6 +41,7 @@ std::vector<FrameRef> enumerate_frames(const std::vector<DriveInput>& drives, co
   std::vector<FrameRef> out;
   for (int i = 0; i < static_cast<int>(drives.size()); ++i) {
     const DriveInput& d = drives[static_cast<std::size_t>(i)];
+    if (!d.drive->has_images()) continue;  // nothing to learn from or predict on (callers say so once)
     const long n = d.drive->frame_count();
     const long val_start =
         single[static_cast<std::size_t>(i)] ? n - static_cast<long>(std::ceil(o.val_fraction * n)) : n;

@@ -27,6 +27,11 @@ TrainingSet TrainingSet::open(const fs::path& path, const TrainingSetOptions& o,
     data.add(d->folder_name()).add_value(d->frame_count());
     for (const auto& r : d->frames()) data.add_value(r.steering).add_value(r.t);
     labels.add(d->folder_name()).add(store.hash());
+    // Said once per drive, not once per frame: a drive without images has nothing to learn from.
+    if (!d->has_images())
+      problems.warning(d->path().string(), 0, "frames",
+                       "this drive has no images (frames: none): its " + std::to_string(d->frame_count()) +
+                           " frames are left out (training and evaluation need frames)");
     t.inputs_.push_back({d.get(), store.segments(), split});
     t.drives_.push_back(std::move(d));
   }

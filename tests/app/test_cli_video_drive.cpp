@@ -56,3 +56,30 @@ TEST(CliVideoDrive, TrainEvalGazeNetworkAndExportReadVideoDrives) {
 }
 
 }  // namespace
+
+namespace {
+
+// A drive without images in a dataset is said once, not once per frame, and the others train.
+TEST(CliFramelessDrive, TrainAndEvalSayOnceThatADriveHasNoImages) {
+  test::TempDir tmp;
+  const fs::path ds = tmp / "ds";
+  fixture::FixtureOptions o;
+  o.frames = 50;
+  fixture::write_fixture_dataset(ds, o);
+  fixture::FixtureOptions none = o;
+  none.kind = FrameKind::none;
+  none.track = "T1";
+  fixture::write_fixture_drive(ds / "T1_02", none);
+  auto t = gazedrop("train " + q(ds) + " --variant real --epochs 1 --batch 16 --out " + q(tmp / "m.gdm"));
+  ASSERT_EQ(t.exit_code, 0) << t.err;
+  const std::string said = "has no images (frames: none): its 50 frames are left out";
+  EXPECT_NE(t.err.find(said), std::string::npos) << t.err;
+  EXPECT_EQ(t.err.find(said), t.err.rfind(said)) << "said more than once:\n" << t.err;
+  EXPECT_EQ(t.err.find("(frame skipped)"), std::string::npos) << t.err;
+  auto e = gazedrop("eval " + q(ds) + " --model " + q(tmp / "m.gdm"));
+  ASSERT_EQ(e.exit_code, 0) << e.err;
+  EXPECT_EQ(e.err.find("(frame skipped)"), std::string::npos) << e.err;
+  EXPECT_NE(e.err.find(said), std::string::npos) << e.err;
+}
+
+}  // namespace
