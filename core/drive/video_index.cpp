@@ -191,12 +191,12 @@ std::optional<VideoIndex> parse_video_index(std::string_view bytes, const VideoS
     c.get(v);
     k = static_cast<long>(v);
   }
-  for (std::size_t i = 1; i < ix.pts_ms.size(); ++i)
-    if (!(ix.pts_ms[i] > ix.pts_ms[i - 1])) return std::nullopt;
+  for (std::size_t i = 0; i < ix.pts_ms.size(); ++i)
+    if (!std::isfinite(ix.pts_ms[i]) || (i > 0 && !(ix.pts_ms[i] > ix.pts_ms[i - 1]))) return std::nullopt;
   for (std::size_t i = 0; i < ix.keys.size(); ++i)
     if (ix.keys[i] < 0 || ix.keys[i] >= ix.frame_count() || (i > 0 && ix.keys[i] <= ix.keys[i - 1]))
       return std::nullopt;
-  if (ix.keys.empty() || w < 1 || h < 1) return std::nullopt;
+  if (ix.keys.empty() || w < 1 || h < 1 || w > max_image_side || h > max_image_side) return std::nullopt;
   return ix;
 }
 

@@ -4,7 +4,7 @@
 set(GAZEDROP_FUZZ_TARGETS
   drive_json frames_csv gaze_csv gaze_maps labels_json labels_journal dataset_json
   driving_model gaze_model gaze_cache prediction_cache
-  import_udacity import_pupil import_tobii_csv import_tobii_tsv import_dreyeve import_datad)
+  import_udacity import_pupil import_tobii_csv import_tobii_tsv import_dreyeve import_datad video_index)
 
 # The harnesses need the readers' parts, not the simulator, training or export (docs/architecture.md).
 set(reader_core gd_drive gd_labels gd_gaze gd_nn gd_import gd_infer)

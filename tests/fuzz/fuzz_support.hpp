@@ -8,6 +8,7 @@
 #include <string>
 #include <string_view>
 
+#include "core/drive/video_index.hpp"
 #include "core/util/fs.hpp"
 #include "core/util/problem.hpp"
 
@@ -35,6 +36,8 @@ std::filesystem::path write_fixed_drive(const std::string& name);
 // The cache names the cache harnesses read (and make_fuzz_seeds writes).
 inline constexpr const char* kGazeCacheModel = "0123456789abcdef-100";
 inline constexpr const char* kPredictionKey = "0123456789abcdef";
+// The video file the video_index harness's cache belongs to.
+inline const gd::VideoStamp kVideoStamp{"video.avi", 123456, 1700000000000000000};
 
 }  // namespace gd::fuzz
 

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 
+#include "core/drive/video_index.hpp"
 #include "core/gaze/gaze_cache.hpp"
 #include "core/infer/result_cache.hpp"
 #include "core/nn/driving_model.hpp"
@@ -71,6 +72,18 @@ int main(int argc, char** argv) {
   std::vector<FramePrediction> results(kFixedFrames);
   results[0] = {1.5f, 0, 1.25f, 0.5f, 10, 0.3f, false};
   results[2] = {-2.0f, 1, -1.75f, 0.25f, 10, 0.35f, true};
+  // A video index of 5 frames (the last untimed, as a B-frame decoder's end gives), two key frames.
+  VideoIndex vix;
+  vix.width = 64;
+  vix.height = 32;
+  vix.container_fps = 25;
+  vix.pts_ms = {0, 40, 80, 120, 160};
+  vix.keys = {0, 3};
+  vix.timed_frames = 4;
+  const std::string vbytes = video_index_bytes(vix, kVideoStamp);
+  fs::create_directories(corpus / "video_index");
+  write_bytes(corpus / "video_index" / "five-frames", std::string_view(vbytes).substr(0, vbytes.size() - 8));
+  std::printf("%s/video_index/five-frames\n", corpus.c_str());
   save_prediction_cache(drive_dir, kPredictionKey, results);
   put(corpus / "prediction_cache", "two-of-three-frames",
       read_file(drive_dir / ".gazedrop" / (std::string("predictions-") + kPredictionKey + ".bin")));
