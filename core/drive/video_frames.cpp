@@ -71,13 +71,16 @@ void VideoFrames::reopen(Decoder& d) {
   ++stats_.reopens;
 }
 
-// Decodes one frame and checks that it is the one after d.at.
-bool VideoFrames::grab_next(Decoder& d) {
+// Decodes one frame and checks that it is the one after d.at: false when nothing was decoded (d.at
+// unchanged) or another frame came (d.at is that frame, or -1 for a time the index does not know).
+bool VideoFrames::grab_next(Decoder& d, bool* decoded) {
+  if (decoded) *decoded = false;
   if (!d.cap.grab()) return false;
+  if (decoded) *decoded = true;
   const long want = d.at + 1;
   // The frames the decoder gives out at the end have no time: counted, not looked up.
   const long got = want >= index_.timed_frames ? want : index_.frame_at_pts(d.cap.get(cv::CAP_PROP_POS_MSEC));
-  d.at = got >= 0 ? got : want;
+  d.at = got;  // -1: a time the index does not know
   {
     std::lock_guard lock(mutex_);
     ++stats_.decoded;
@@ -144,13 +147,17 @@ cv::Mat VideoFrames::decode(Decoder& d, long n, const std::function<void(long, c
       cv::Mat m;
       if (d.cap.retrieve(m) && !m.empty()) passed(d.at, m.clone());
     }
-    if (!grab_next(d)) {
-      const long at = d.at;
+    const long before = d.at;
+    bool decoded = false;
+    if (!grab_next(d, &decoded)) {
+      const long got = d.at;
       d.at = -1;
       throw InputError(path_.string(), 0, where,
-                       at + 1 >= index_.frame_count() || d.at < 0
-                           ? "cannot decode the frame (the file ended or changed since it was indexed)"
-                           : "the decoder went from frame " + std::to_string(at) + " to another than the next");
+                       !decoded  ? "cannot decode the frame (the file ended or changed since it was indexed)"
+                       : got < 0 ? "the frame after " + std::to_string(before) +
+                                       " has a time the index does not know (the file changed since it was indexed?)"
+                                 : "the decoder went from frame " + std::to_string(before) + " to frame " +
+                                       std::to_string(got) + ", not the next (the file changed since it was indexed?)");
     }
   }
   cv::Mat out;

@@ -50,7 +50,7 @@ class VideoFrames {
   long cost(const Decoder& d, long n) const;  // frames to decode to reach n from where d is
   cv::Mat decode(Decoder& d, long n, const std::function<void(long, cv::Mat)>& passed);
   void reopen(Decoder& d);
-  bool grab_next(Decoder& d);
+  bool grab_next(Decoder& d, bool* decoded = nullptr);
   std::filesystem::path path_;
   VideoIndex index_;
   mutable std::mutex mutex_;

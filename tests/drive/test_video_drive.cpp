@@ -260,6 +260,24 @@ TEST_F(VideoDriveTest, AVideoShorterThanTheTableMarksTheMissingFramesBad) {
   EXPECT_THROW(d.image(17), InputError);
 }
 
+// A video replaced after it was indexed (here: shorter, other content) gives an error naming the
+// file and the frame, never a wrong frame or a crash.
+TEST_F(VideoDriveTest, AVideoChangedAfterIndexingIsAnErrorNotAWrongFrame) {
+  const fs::path path = tmp / "v.avi";
+  ASSERT_TRUE(write_video(path, "MJPG", 30));
+  VideoFrames v(path, build_video_index(path));
+  ASSERT_TRUE(write_video(path, "MJPG", 20, 12.5));  // other times, fewer frames
+  for (long f : {25L, 10L, 29L}) {
+    try {
+      const cv::Mat m = v.frame(f);
+      ADD_FAILURE() << "frame " << f << " of a changed video was given out";
+    } catch (const InputError& e) {
+      EXPECT_NE(e.problems().str().find("v.avi"), std::string::npos) << e.problems().str();
+      EXPECT_NE(e.problems().str().find("frame " + std::to_string(f)), std::string::npos) << e.problems().str();
+    }
+  }
+}
+
 TEST_F(VideoDriveTest, ThreadsReadingDifferentPlacesAllGetTheirFrames) {
   const fs::path path = tmp / "h.avi";
   ASSERT_TRUE(write_video(path, "MJPG", 120));
