@@ -317,7 +317,10 @@ void add_import_command(CLI::App& app, CommandTable& table) {
       });
   gs->add_option("--clock-zone", g->clock_zone,
                  "+HH:MM: the zone of a local wall clock (Udacity names, Tobii Studio), for --align clock when the "
-                 "other clock is UTC (local = UTC + zone)");
+                 "other clock is UTC (local = UTC + zone)")
+      ->check([](const std::string& v) {
+        return parse_zone_offset(v) ? std::string() : "expected +HH:MM or -HH:MM, e.g. +01:00, found '" + v + "'";
+      });
   gs->add_option("--min-confidence", g->o.read.min_confidence, "Pupil: samples below are kept with valid = 0")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();

@@ -242,13 +242,23 @@ TEST(CliImport, UsageErrorsExitTwoAndHelpNamesTheFlags) {
   EXPECT_EQ(gazedrop("import udacity log.csv --out d --camera top").exit_code, 2);
   auto r = gazedrop("import gaze --help");
   EXPECT_EQ(r.exit_code, 0);
-  for (const char* flag : {"--format", "--drive", "--align", "--offset", "--rate", "--frame-size", "--min-confidence",
-                           "--synthetic", "--force", "--json"})
+  for (const char* flag : {"--format", "--drive", "--align", "--clock-zone", "--offset", "--rate", "--frame-size",
+                           "--min-confidence", "--synthetic", "--force", "--json"})
     EXPECT_TRUE(contains(r.out, flag)) << flag << "\n" << r.out;
   EXPECT_TRUE(contains(r.out, "\"pairing\": \"synthetic\"")) << r.out;
   r = gazedrop("import udacity --help");
   for (const char* flag : {"--out", "--camera", "--steering-scale", "--skip-missing", "--force", "--fps", "--json"})
     EXPECT_TRUE(contains(r.out, flag)) << flag << "\n" << r.out;
+  r = gazedrop("import video --help");
+  for (const char* flag : {"--out", "--steering", "--steering-column", "--steering-unit", "--time-column", "--fps",
+                           "--offset", "--speed-column", "--overtake-column", "--json"})
+    EXPECT_TRUE(contains(r.out, flag)) << flag << "\n" << r.out;
+  r = gazedrop("import dreyeve --help");
+  for (const char* flag : {"--out", "--wheelbase", "--track", "--force", "--json"})
+    EXPECT_TRUE(contains(r.out, flag)) << flag << "\n" << r.out;
+  EXPECT_EQ(gazedrop("import video").exit_code, 2);
+  EXPECT_EQ(gazedrop("import video v.mp4 --out d --steering-unit").exit_code, 2);
+  EXPECT_EQ(gazedrop("import gaze --format pupil x --drive d --align clock --clock-zone 1h").exit_code, 2);
 }
 
 }  // namespace
