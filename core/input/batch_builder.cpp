@@ -13,35 +13,50 @@ BatchBuilder::BatchBuilder(const PreparedFrames& frames, float dp, int max_batch
   keep2_.ensure(nn::PilotNet::keep2_shape.with_n(max_batch).size());
   targets_.resize(static_cast<std::size_t>(max_batch));
   ids_.resize(static_cast<std::size_t>(max_batch));
-  scratch_.resize(frames.image_bytes());
-  gaze_.create(frames.spec().map_height, frames.spec().map_width, CV_32F);
+  set_pool(nullptr);
+}
+
+void BatchBuilder::set_pool(nn::ThreadPool* pool) {
+  pool_ = pool;
+  const std::size_t threads = static_cast<std::size_t>(pool ? pool->size() : 1);
+  scratch_.assign(threads, std::vector<float>(frames_.image_bytes()));
+  gaze_.resize(threads);
+  for (auto& g : gaze_) g.create(frames_.spec().map_height, frames_.spec().map_width, CV_32F);
+}
+
+void BatchBuilder::fill(int b, std::size_t i, const AugmentRanges* augment, std::uint64_t seed, std::uint64_t epoch,
+                        int thread) {
+  const std::size_t in = nn::PilotNet::input_shape.sample_size(), k1 = nn::PilotNet::keep1_shape.sample_size(),
+                    k2 = nn::PilotNet::keep2_shape.sample_size();
+  float* img = images_.data() + static_cast<std::size_t>(b) * in;
+  if (augment)
+    augment_into(frames_.image(i), in, draw_augment(*augment, seed, epoch, i), frames_.spec(),
+                 scratch_[static_cast<std::size_t>(thread)].data(), img);
+  else
+    nn::normalise_pixels(frames_.image(i), in, frames_.spec(), img);
+  float* keep1 = keep1_.data() + static_cast<std::size_t>(b) * k1;
+  float* keep2 = keep2_.data() + static_cast<std::size_t>(b) * k2;
+  if (const std::uint8_t* g = frames_.gaze(i)) {
+    cv::Mat& gaze = gaze_[static_cast<std::size_t>(thread)];
+    cv::Mat(frames_.spec().map_height, frames_.spec().map_width, CV_8U, const_cast<std::uint8_t*>(g))
+        .convertTo(gaze, CV_32F);
+    nn::pilotnet_keep_maps(gaze, dp_, keep1, keep2);
+  } else {
+    nn::pilotnet_constant_keep_maps(dp_, keep1, keep2);
+  }
+  targets_[static_cast<std::size_t>(b)] = frames_.refs()[i].steering;
+  ids_[static_cast<std::size_t>(b)] = static_cast<std::uint32_t>(i);
 }
 
 nn::PilotNetBatch BatchBuilder::build(std::span<const std::size_t> indices, const AugmentRanges* augment,
                                       std::uint64_t seed, std::uint64_t epoch) {
   const int n = static_cast<int>(indices.size());
   GD_CHECK(n > 0 && n <= max_batch_, "batch size out of range");
-  const std::size_t in = nn::PilotNet::input_shape.sample_size(), k1 = nn::PilotNet::keep1_shape.sample_size(),
-                    k2 = nn::PilotNet::keep2_shape.sample_size();
-  for (int b = 0; b < n; ++b) {
-    const std::size_t i = indices[static_cast<std::size_t>(b)];
-    float* img = images_.data() + static_cast<std::size_t>(b) * in;
-    if (augment)
-      augment_into(frames_.image(i), in, draw_augment(*augment, seed, epoch, i), frames_.spec(), scratch_.data(), img);
-    else
-      nn::normalise_pixels(frames_.image(i), in, frames_.spec(), img);
-    float* keep1 = keep1_.data() + static_cast<std::size_t>(b) * k1;
-    float* keep2 = keep2_.data() + static_cast<std::size_t>(b) * k2;
-    if (const std::uint8_t* g = frames_.gaze(i)) {
-      cv::Mat(frames_.spec().map_height, frames_.spec().map_width, CV_8U, const_cast<std::uint8_t*>(g))
-          .convertTo(gaze_, CV_32F);
-      nn::pilotnet_keep_maps(gaze_, dp_, keep1, keep2);
-    } else {
-      nn::pilotnet_constant_keep_maps(dp_, keep1, keep2);
-    }
-    targets_[static_cast<std::size_t>(b)] = frames_.refs()[i].steering;
-    ids_[static_cast<std::size_t>(b)] = static_cast<std::uint32_t>(i);
-  }
+  if (pool_ && pool_->size() > 1 && n > 1)
+    pool_->run(n,
+               [&](int b, int thread) { fill(b, indices[static_cast<std::size_t>(b)], augment, seed, epoch, thread); });
+  else
+    for (int b = 0; b < n; ++b) fill(b, indices[static_cast<std::size_t>(b)], augment, seed, epoch, 0);
   return {{images_.data(), nn::PilotNet::input_shape.with_n(n)},
           {keep1_.data(), nn::PilotNet::keep1_shape.with_n(n)},
           {keep2_.data(), nn::PilotNet::keep2_shape.with_n(n)}};

@@ -15,6 +15,9 @@ namespace gd {
 class BatchBuilder {
  public:
   BatchBuilder(const PreparedFrames& frames, float dp, int max_batch);
+  // Builds the samples of a batch on `pool` (the network's, idle between steps); each sample is
+  // computed alone, so the batch is the same whatever the thread count.
+  void set_pool(nn::ThreadPool* pool);
 
   // A batch of the frames at `indices` (into frames.refs()). With `augment`, the contrast, brightness
   // and gamma of each sample are drawn from (seed, epoch, index).
@@ -26,13 +29,16 @@ class BatchBuilder {
   float expected_drop_rate(int i) const;
 
  private:
+  void fill(int b, std::size_t i, const AugmentRanges* augment, std::uint64_t seed, std::uint64_t epoch, int thread);
   const PreparedFrames& frames_;
   float dp_;
   int max_batch_;
+  nn::ThreadPool* pool_ = nullptr;
   nn::FloatBuffer images_, keep1_, keep2_;
-  std::vector<float> targets_, scratch_;
+  std::vector<float> targets_;
   std::vector<std::uint32_t> ids_;
-  cv::Mat gaze_;
+  std::vector<std::vector<float>> scratch_;  // per thread
+  std::vector<cv::Mat> gaze_;                // per thread
 };
 
 }  // namespace gd

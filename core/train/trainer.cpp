@@ -48,6 +48,7 @@ double validation_mae(nn::PilotNet& net, const PreparedFrames& frames, std::span
   if (indices.empty()) return NAN;
   const int batch = 128;
   BatchBuilder b(frames, dp, batch);
+  b.set_pool(&net.pool());
   double sum = 0;
   for (std::size_t at = 0; at < indices.size(); at += batch) {
     auto chunk = indices.subspan(at, std::min<std::size_t>(batch, indices.size() - at));
@@ -69,6 +70,7 @@ static NetworkResult train_network(Run& run, nn::PilotNet& net, NetworkKind kind
   const char* name = to_string(kind);
   nn::Adam adam(net.parameters(), {o.learning_rate});
   BatchBuilder builder(frames, o.dp, o.batch);
+  builder.set_pool(&net.pool());
   net.reserve(o.batch);
   std::vector<float> best(net.parameters().values().begin(), net.parameters().values().end());
   nn::FloatBuffer dy(static_cast<std::size_t>(o.batch));

@@ -91,6 +91,27 @@ TEST_F(TrainerTest, SameSeedSameModel) {
   EXPECT_NE(x, z);
 }
 
+// The batches are built on the network's pool (augmentation and keep maps per sample): the model
+// is the same, byte for byte, on 1 thread and on 3.
+TEST_F(TrainerTest, TheThreadCountDoesNotChangeTheModel) {
+  TrainingSet d = data();
+  TrainOptions a = options("t1.gdm"), b = options("t3.gdm");
+  a.epochs = b.epochs = 2;
+  a.threads = 1;
+  b.threads = 3;
+  ASSERT_TRUE(a.augment);
+  train_driving_model(d, a, nullptr);
+  train_driving_model(d, b, nullptr);
+  nn::ModelFile fa = nn::ModelFile::read(a.out), fb = nn::ModelFile::read(b.out);
+  ASSERT_EQ(fa.tensors().size(), fb.tensors().size());
+  for (std::size_t i = 0; i < fa.tensors().size(); ++i) {
+    std::vector<float> x(fa.tensors()[i].count), y(fb.tensors()[i].count);
+    fa.copy_values(fa.tensors()[i], x.data());
+    fb.copy_values(fb.tensors()[i], y.data());
+    ASSERT_EQ(x, y) << fa.tensors()[i].name;
+  }
+}
+
 TEST_F(TrainerTest, TooFewOvertakeFramesLeavesTheOvertakeNetworkOut) {
   TrainingSet d = data();
   TrainOptions o = options("m.gdm");
