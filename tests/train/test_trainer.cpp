@@ -38,6 +38,18 @@ struct TrainerTest : ::testing::Test {
   }
 };
 
+// Every tensor of two model files, value for value.
+void expect_same_tensors(const fs::path& a, const fs::path& b) {
+  nn::ModelFile fa = nn::ModelFile::read(a), fb = nn::ModelFile::read(b);
+  ASSERT_EQ(fa.tensors().size(), fb.tensors().size());
+  for (std::size_t i = 0; i < fa.tensors().size(); ++i) {
+    std::vector<float> x(fa.tensors()[i].count), y(fb.tensors()[i].count);
+    fa.copy_values(fa.tensors()[i], x.data());
+    fb.copy_values(fb.tensors()[i], y.data());
+    ASSERT_EQ(x, y) << fa.tensors()[i].name;
+  }
+}
+
 TEST_F(TrainerTest, LearnsAndKeepsTheBestEpoch) {
   TrainingSet d = data();
   TrainOptions o = options("m.gdm");
@@ -72,14 +84,8 @@ TEST_F(TrainerTest, SameSeedSameModel) {
   a.epochs = b.epochs = 2;
   train_driving_model(d, a, nullptr);
   train_driving_model(d, b, nullptr);
-  nn::ModelFile fa = nn::ModelFile::read(a.out), fb = nn::ModelFile::read(b.out);
-  ASSERT_EQ(fa.tensors().size(), fb.tensors().size());
-  for (std::size_t i = 0; i < fa.tensors().size(); ++i) {
-    std::vector<float> x(fa.tensors()[i].count), y(fb.tensors()[i].count);
-    fa.copy_values(fa.tensors()[i], x.data());
-    fb.copy_values(fb.tensors()[i], y.data());
-    ASSERT_EQ(x, y) << fa.tensors()[i].name;
-  }
+  expect_same_tensors(a.out, b.out);
+  nn::ModelFile fa = nn::ModelFile::read(a.out);
   TrainOptions c = options("c.gdm");
   c.epochs = 2;
   c.seed = 2;
@@ -102,14 +108,7 @@ TEST_F(TrainerTest, TheThreadCountDoesNotChangeTheModel) {
   ASSERT_TRUE(a.augment);
   train_driving_model(d, a, nullptr);
   train_driving_model(d, b, nullptr);
-  nn::ModelFile fa = nn::ModelFile::read(a.out), fb = nn::ModelFile::read(b.out);
-  ASSERT_EQ(fa.tensors().size(), fb.tensors().size());
-  for (std::size_t i = 0; i < fa.tensors().size(); ++i) {
-    std::vector<float> x(fa.tensors()[i].count), y(fb.tensors()[i].count);
-    fa.copy_values(fa.tensors()[i], x.data());
-    fb.copy_values(fb.tensors()[i], y.data());
-    ASSERT_EQ(x, y) << fa.tensors()[i].name;
-  }
+  expect_same_tensors(a.out, b.out);
 }
 
 TEST_F(TrainerTest, TooFewOvertakeFramesLeavesTheOvertakeNetworkOut) {
