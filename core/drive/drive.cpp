@@ -51,11 +51,13 @@ std::string frame_file_stem(long frame) {
   return buf;
 }
 
-std::string Drive::folder_name() const {
-  auto p = dir_.lexically_normal();
+std::string folder_name_of(const std::filesystem::path& dir) {
+  auto p = dir.lexically_normal();
   if (p.filename().empty()) p = p.parent_path();
   return p.filename().string();
 }
+
+std::string Drive::folder_name() const { return folder_name_of(dir_); }
 
 double Drive::duration() const {
   if (rows_.empty()) return 0;

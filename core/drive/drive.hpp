@@ -133,6 +133,9 @@ class Drive {
 // the course"; empty when it was recorded in degrees (the simulator) or the block does not say.
 std::string steering_origin(const DriveMeta& meta);
 
+// The folder's own name, also for "dir/" and "dir/." (a drive's name: Drive::folder_name, importers).
+std::string folder_name_of(const std::filesystem::path& dir);
+
 // "000042" for frame 42: the six-digit names of frames/ and gaze_maps/.
 std::string frame_file_stem(long frame);
 

@@ -413,13 +413,7 @@ void DriveReader::check_video() {
   auto st = fs::status(video, ec);
   if (ec || !fs::exists(st)) return p_.error(file, 0, "", "video not found (drive.json video)");
   if (!fs::is_regular_file(st)) return p_.error(file, 0, "", "expected a regular file, found a FIFO, device or folder");
-  std::optional<VideoIndex> ix;
-  try {
-    ix = parse_video_index(read_file(video_index_cache_path(d_.dir_ / ".gazedrop"), 16ull * max_frame_count + 4096),
-                           video_stamp(video));
-  } catch (const InputError&) {
-    // no index yet
-  }
+  std::optional<VideoIndex> ix = read_cached_video_index(video, d_.dir_ / ".gazedrop");
   int w = 0, h = 0;
   if (ix) {
     w = ix->width, h = ix->height;

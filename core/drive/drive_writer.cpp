@@ -37,6 +37,19 @@ void write_whole_file(const fs::path& path, std::string_view content) {
   if (::close(fd) != 0) throw IoError(errno_message("close failed", path));
 }
 
+// A recording's file into the drive: hard-linked (the same inode, no space), else copied.
+void link_or_copy(const fs::path& source, const fs::path& path) {
+  std::error_code ec;
+  fs::remove(path, ec);
+  ec.clear();
+  fs::create_hard_link(source, path, ec);
+  if (ec) {
+    ec.clear();
+    fs::copy_file(source, path, fs::copy_options::overwrite_existing, ec);
+    if (ec) throw IoError(path.string() + ": cannot copy " + source.string() + ": " + ec.message());
+  }
+}
+
 }  // namespace
 
 DriveWriter::DriveWriter(fs::path dir, DriveMeta meta, bool force) : dir_(std::move(dir)), meta_(std::move(meta)) {
@@ -84,15 +97,8 @@ void DriveWriter::add_frame(const FrameRow& row, const cv::Mat& image) {
 }
 
 void DriveWriter::add_frame_file(const FrameRow& row, const fs::path& source) {
-  fs::path path = dir_ / "frames" / (frame_file_stem(static_cast<long>(rows_.size())) + "." + to_string(meta_.frames));
-  std::error_code ec;
-  fs::remove(path, ec);
-  fs::create_hard_link(source, path, ec);
-  if (ec) {
-    ec.clear();
-    fs::copy_file(source, path, fs::copy_options::overwrite_existing, ec);
-    if (ec) throw IoError(path.string() + ": cannot copy " + source.string() + ": " + ec.message());
-  }
+  link_or_copy(source,
+               dir_ / "frames" / (frame_file_stem(static_cast<long>(rows_.size())) + "." + to_string(meta_.frames)));
   rows_.push_back(row);
 }
 
@@ -116,16 +122,7 @@ void DriveWriter::add_video_frame(const FrameRow& row, const cv::Mat& image) {
 }
 
 void DriveWriter::set_video_file(const fs::path& source, const std::string& name) {
-  const fs::path path = dir_ / name;
-  std::error_code ec;
-  fs::remove(path, ec);
-  ec.clear();
-  fs::create_hard_link(source, path, ec);
-  if (ec) {
-    ec.clear();
-    fs::copy_file(source, path, fs::copy_options::overwrite_existing, ec);
-    if (ec) throw IoError(path.string() + ": cannot copy " + source.string() + ": " + ec.message());
-  }
+  link_or_copy(source, dir_ / name);
   meta_.video = name;
 }
 

@@ -18,10 +18,14 @@ VideoFrames::Stats VideoFrames::stats() const {
   return stats_;
 }
 
+bool VideoFrames::reaches_by_stepping(const Decoder& d, long n) const {
+  return d.at >= 0 && n >= d.at && index_.next_key_after(d.at) > n;
+}
+
 long VideoFrames::cost(const Decoder& d, long n) const {
   // Forward within the same GOP costs the frames in between; anything else a seek, which decodes
   // from the key frame at or before n.
-  if (d.at >= 0 && n >= d.at && index_.next_key_after(d.at) > n) return n - d.at;
+  if (reaches_by_stepping(d, n)) return n - d.at;
   auto it = std::upper_bound(index_.keys.begin(), index_.keys.end(), n);
   const long key = it == index_.keys.begin() ? 0 : *(it - 1);
   return n - key + 1 + 2;  // + the seek itself, worth a couple of frames
@@ -91,8 +95,7 @@ bool VideoFrames::grab_next(Decoder& d, bool* decoded) {
 cv::Mat VideoFrames::decode(Decoder& d, long n, const std::function<void(long, cv::Mat)>& passed) {
   const std::string where = "frame " + std::to_string(n);
   if (!d.cap.isOpened()) reopen(d);
-  const bool forward = d.at >= 0 && n > d.at && index_.next_key_after(d.at) > n;
-  if (!forward && n != d.at) {
+  if (!reaches_by_stepping(d, n)) {
     // Seek by time, a little before the target: OpenCV turns the time into a frame number at the
     // container's rate and decodes from the key frame before it; the times read back then say
     // which frame the decoder is really at.

@@ -47,6 +47,8 @@ class VideoFrames {
     bool busy = false;
     long last_use = 0;
   };
+  // Whether n is d's frame or after it in the same GOP: reached by decoding forward, no seek.
+  bool reaches_by_stepping(const Decoder& d, long n) const;
   long cost(const Decoder& d, long n) const;  // frames to decode to reach n from where d is
   cv::Mat decode(Decoder& d, long n, const std::function<void(long, cv::Mat)>& passed);
   void reopen(Decoder& d);

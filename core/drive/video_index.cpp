@@ -202,29 +202,36 @@ std::optional<VideoIndex> parse_video_index(std::string_view bytes, const VideoS
 
 fs::path video_index_cache_path(const fs::path& cache_dir) { return cache_dir / "video-index.bin"; }
 
+std::optional<VideoIndex> read_cached_video_index(const fs::path& video, const fs::path& cache_dir) {
+  const fs::path path = video_index_cache_path(cache_dir);
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) return std::nullopt;
+  try {
+    // At most 16 bytes per frame and key frame, plus the header.
+    return parse_video_index(read_file(path, 16ull * max_frame_count + 4096), video_stamp(video));
+  } catch (const InputError&) {
+    return std::nullopt;  // unreadable: rebuilt by the caller
+  }
+}
+
+bool save_video_index(const fs::path& video, const fs::path& cache_dir, const VideoIndex& index) {
+  std::error_code ec;
+  fs::create_directories(cache_dir, ec);
+  if (ec || !is_writable_directory(cache_dir)) return false;
+  try {
+    atomic_write_file(video_index_cache_path(cache_dir), video_index_bytes(index, video_stamp(video)));
+  } catch (const IoError&) {
+    return false;  // a full disk: the index still serves this process
+  }
+  return true;
+}
+
 VideoIndex load_or_build_video_index(const fs::path& video, const fs::path& cache_dir,
                                      const std::function<void(long, long)>& progress) {
   check_regular(video);
-  const VideoStamp stamp = video_stamp(video);
-  const fs::path path = video_index_cache_path(cache_dir);
-  std::error_code ec;
-  if (fs::is_regular_file(path, ec)) {
-    try {
-      // At most 16 bytes per frame and key frame, plus the header.
-      if (auto ix = parse_video_index(read_file(path, 16ull * max_frame_count + 4096), stamp)) return *ix;
-    } catch (const InputError&) {
-      // unreadable: rebuilt below
-    }
-  }
+  if (auto ix = read_cached_video_index(video, cache_dir)) return *ix;
   VideoIndex ix = build_video_index(video, progress);
-  fs::create_directories(cache_dir, ec);
-  if (!ec && is_writable_directory(cache_dir)) {
-    try {
-      atomic_write_file(path, video_index_bytes(ix, stamp));
-    } catch (const IoError&) {
-      // a full disk: the index still serves this process
-    }
-  }
+  save_video_index(video, cache_dir, ix);
   return ix;
 }
 

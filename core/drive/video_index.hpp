@@ -49,6 +49,12 @@ std::optional<VideoIndex> parse_video_index(std::string_view bytes, const VideoS
 
 // The cached index of `video` in `cache_dir` when it is current, else a new one, written to the
 // cache when the folder can be written (a read-only drive still works, building it each time).
+// The cached index of `video` when it is current (its stamp matches and it parses), else nothing.
+std::optional<VideoIndex> read_cached_video_index(const std::filesystem::path& video,
+                                                  const std::filesystem::path& cache_dir);
+// Writes the index of `video` to the cache when the folder can be written; false when it could not.
+bool save_video_index(const std::filesystem::path& video, const std::filesystem::path& cache_dir,
+                      const VideoIndex& index);
 VideoIndex load_or_build_video_index(const std::filesystem::path& video, const std::filesystem::path& cache_dir,
                                      const std::function<void(long, long)>& progress = {});
 std::filesystem::path video_index_cache_path(const std::filesystem::path& cache_dir);

@@ -7,6 +7,7 @@
 #include "core/import/clock.hpp"
 #include "core/import/data_rows.hpp"
 #include "core/util/format.hpp"
+#include "core/util/stats.hpp"
 
 namespace gd {
 
@@ -68,10 +69,9 @@ ImportReport import_datad_drive(const DatadDriveOptions& o) {
   if (rows.size() < 2)
     throw InputError(o.file.string(), 0, "", "expected at least 2 data rows, found " + std::to_string(rows.size()));
 
-  std::vector<double> steps;
-  for (std::size_t i = 1; i < rows.size(); ++i) steps.push_back(rows[i].t - rows[i - 1].t);
-  std::nth_element(steps.begin(), steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2), steps.end());
-  report.median_interval_s = steps[steps.size() / 2];
+  std::vector<double> times;
+  for (const FrameRow& r : rows) times.push_back(r.t);
+  report.median_interval_s = median_step(times);
   report.rate_hz = static_cast<double>(rows.size() - 1) / rows.back().t;
   // The mean rate, not the median step's: DATAD's steps are uneven (mostly 12 ms, some much longer),
   // and the drive's fps is what makes "1 s" in the TUI one second.
@@ -94,8 +94,7 @@ ImportReport import_datad_drive(const DatadDriveOptions& o) {
       static_cast<long>(std::count_if(samples.begin(), samples.end(), [](const GazeSample& s) { return s.valid; }));
 
   DriveMeta meta;
-  const fs::path out_norm = o.out.lexically_normal();
-  meta.name = out_norm.filename().empty() ? out_norm.parent_path().filename().string() : out_norm.filename().string();
+  meta.name = folder_name_of(o.out);
   meta.track = o.track;
   meta.source = "datad " + o.file.string();
   meta.fps = report.drive_rate_hz;

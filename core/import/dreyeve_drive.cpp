@@ -175,8 +175,7 @@ ImportReport import_dreyeve_drive(const DreyeveDriveOptions& o, const std::funct
   const std::vector<double> steer = steering_from_course(c.course_deg, c.speed_ms, kGarminFps, o.wheelbase_m, 12);
 
   DriveMeta meta;
-  const fs::path out_norm = o.out.lexically_normal();
-  meta.name = out_norm.filename().empty() ? out_norm.parent_path().filename().string() : out_norm.filename().string();
+  meta.name = folder_name_of(o.out);
   meta.track = o.track;
   meta.source = "dreyeve " + o.run_dir.lexically_normal().filename().string();
   meta.fps = kGarminFps;
@@ -209,12 +208,7 @@ ImportReport import_dreyeve_drive(const DreyeveDriveOptions& o, const std::funct
   report.rate_hz = kGarminFps;
   report.drive_rate_hz = kGarminFps;
   report.median_interval_s = 1 / kGarminFps;
-  if (video) {
-    fs::create_directories(o.out / ".gazedrop", ec);
-    if (!ec)
-      atomic_write_file(video_index_cache_path(o.out / ".gazedrop"),
-                        video_index_bytes(*ix, video_stamp(o.out / "video.avi")));
-  }
+  if (video) save_video_index(o.out / "video.avi", o.out / ".gazedrop", *ix);  // the drive's copy
 
   report.conversions.push_back(
       video ? "frames: video_garmin.avi (" + std::to_string(n) + " frames, " + std::to_string(meta.width) + "x" +

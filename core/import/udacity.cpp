@@ -337,8 +337,7 @@ long write_drive(const Images& im, const std::vector<double>& times, std::size_t
                  const ImportReport& report) {
   const ImageHeader& first = im.headers.front();
   DriveMeta meta;
-  fs::path out_norm = out.lexically_normal();
-  meta.name = out_norm.filename().empty() ? out_norm.parent_path().filename().string() : out_norm.filename().string();
+  meta.name = folder_name_of(out);
   meta.track = o.track;
   meta.source = "udacity " + o.log.string();
   meta.fps = report.drive_rate_hz;

@@ -11,6 +11,7 @@
 #include "core/labels/label_store.hpp"
 #include "core/util/format.hpp"
 #include "core/util/fs.hpp"
+#include "core/util/stats.hpp"
 
 namespace gd {
 
@@ -100,14 +101,6 @@ Signals read_signals(const VideoImportOptions& o, double steer_scale, double v_s
   data.throw_if_errors();
   if (s.rows.empty()) throw InputError(path, 0, "", "expected at least one data row, found none");
   return s;
-}
-
-double median_step(const std::vector<double>& t) {
-  std::vector<double> steps;
-  for (std::size_t i = 1; i < t.size(); ++i) steps.push_back(t[i] - t[i - 1]);
-  if (steps.empty()) return 0;
-  std::nth_element(steps.begin(), steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2), steps.end());
-  return steps[steps.size() / 2];
 }
 
 void add_uncovered(std::vector<std::pair<long, long>>& ranges, long frame) {
@@ -227,8 +220,7 @@ VideoImportResult import_video(const VideoImportOptions& o, const std::function<
   report.resampled = counts;
 
   DriveMeta meta;
-  const fs::path out_norm = o.out.lexically_normal();
-  meta.name = out_norm.filename().empty() ? out_norm.parent_path().filename().string() : out_norm.filename().string();
+  meta.name = folder_name_of(o.out);
   meta.track = o.track;
   meta.source = "video " + o.video.filename().string();
   meta.fps = report.drive_rate_hz;
@@ -254,9 +246,7 @@ VideoImportResult import_video(const VideoImportOptions& o, const std::function<
   writer.finish();
   report.written = n;
   // The index of the drive's own copy, so that the first open need not decode the video again.
-  const fs::path copy = o.out / ("video" + ext);
-  fs::create_directories(o.out / ".gazedrop", ec);
-  if (!ec) atomic_write_file(video_index_cache_path(o.out / ".gazedrop"), video_index_bytes(ix, video_stamp(copy)));
+  save_video_index(o.out / ("video" + ext), o.out / ".gazedrop", ix);
 
   if (!result.uncovered.empty()) {
     Problems p;

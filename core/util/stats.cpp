@@ -5,6 +5,15 @@
 
 namespace gd {
 
+double median_step(std::span<const double> times) {
+  std::vector<double> steps;
+  for (std::size_t i = 1; i < times.size(); ++i) steps.push_back(times[i] - times[i - 1]);
+  if (steps.empty()) return 0;
+  auto mid = steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2);
+  std::nth_element(steps.begin(), mid, steps.end());
+  return *mid;
+}
+
 Spread spread(std::span<const double> values) {
   Spread s;
   s.mean = s.sd = s.min = s.max = NAN;

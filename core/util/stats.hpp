@@ -12,6 +12,10 @@ struct Spread {
   double mean = 0, sd = 0, min = 0, max = 0;  // NaN when n == 0; sd is NaN when n < 2 (n - 1 divisor)
 };
 
+// The median of the steps between consecutive times (0 for fewer than two): a recording's nominal
+// interval, which pauses do not move as they move the mean.
+double median_step(std::span<const double> times);
+
 // Non-finite values are left out (a run that produced no figure), and counted out of n.
 Spread spread(std::span<const double> values);
 
