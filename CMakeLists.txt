@@ -37,6 +37,13 @@ find_package(Threads REQUIRED)
 set(CURSES_NEED_NCURSES TRUE)
 set(CURSES_NEED_WIDE TRUE)
 find_package(Curses REQUIRED)
+# Data-parallel training over MPI (docs/training.md, "Several processes"): on when Open MPI's
+# development files are there (tools/setup.sh installs them); without, training runs on one process.
+find_package(MPI COMPONENTS CXX QUIET)
+option(GAZEDROP_MPI "Train data-parallel over MPI when started by mpirun" ${MPI_CXX_FOUND})
+if(GAZEDROP_MPI AND NOT MPI_CXX_FOUND)
+  message(FATAL_ERROR "GAZEDROP_MPI is on but no MPI was found: apt-get install libopenmpi-dev openmpi-bin")
+endif()
 
 # Flags for our own targets only (not for third-party code).
 add_library(gazedrop_flags INTERFACE)

@@ -18,6 +18,7 @@ add_library(gazedrop_app STATIC
   command_eval.cpp
   command_export.cpp
   interrupt.cpp
+  processes.cpp
   command_sim.cpp
   command_drive.cpp
   model_policy.cpp
@@ -46,6 +47,10 @@ target_include_directories(gazedrop_app PRIVATE ${CURSES_INCLUDE_DIRS})
 target_compile_definitions(gazedrop_app PRIVATE NCURSES_WIDECHAR=1)
 target_link_libraries(gazedrop_app PUBLIC gazedrop_core gazedrop_views CLI11::CLI11 ${CURSES_LIBRARIES} PRIVATE gazedrop_flags)
 gd_use_pch(gazedrop_app)
+if(GAZEDROP_MPI)
+  target_compile_definitions(gazedrop_app PRIVATE GAZEDROP_WITH_MPI)
+  target_link_libraries(gazedrop_app PRIVATE MPI::MPI_CXX)
+endif()
 
 add_executable(gazedrop main.cpp)
 target_link_libraries(gazedrop PRIVATE gazedrop_app gazedrop_flags)

@@ -11,6 +11,7 @@
 
 #include "app/command_gaze.hpp"
 #include "app/interrupt.hpp"
+#include "app/processes.hpp"
 #include "core/train/gaze_trainer.hpp"
 #include "core/util/csv.hpp"
 #include "core/util/format.hpp"
@@ -24,7 +25,7 @@ namespace {
 
 struct GazeTrainArgs {
   std::string dataset, out, gan = "on", size = "128x64", widths = "16,32,64,64,64";
-  int epochs = 20, batch = 16, threads = 2;
+  int epochs = 20, batch = 16, threads = 2, shards = 0;
   double lr = 2e-4;
   std::uint64_t seed = 1;
   std::string augment;  // C,B,G ranges; empty = the trainer's defaults
@@ -50,7 +51,9 @@ std::array<int, 5> parse_widths(const std::string& text) {
   return w;
 }
 
-int run_gaze_train(const GazeTrainArgs& a) {
+int run_gaze_train(const GazeTrainArgs& a, Collective& procs) {
+  const bool speak = procs.rank() == 0;  // rank 0 speaks for the run
+  if (!speak) Progress::set_quiet(true);
   GazeTrainOptions o;
   if (a.gan != "on" && a.gan != "off") throw InputError("", 0, "--gan", "expected on or off, found '" + a.gan + "'");
   o.gan = a.gan == "on";
@@ -83,17 +86,24 @@ int run_gaze_train(const GazeTrainArgs& a) {
   }
   o.threads = a.threads;
   o.out = a.out;
+  o.collective = &procs;
+  const ShardPlan plan = ShardPlan::make(a.shards > 0 ? a.shards : default_shards(procs), procs, o.batch);
   std::error_code ec;
-  if (fs::exists(o.out, ec) && !a.force)
+  if (speak && fs::exists(o.out, ec) && !a.force)
     throw InputError(o.out.string(), 0, "", "exists already (use --force to replace it)");
   if (!fs::exists(a.dataset, ec))
     throw InputError(a.dataset, 0, "", "not found (expected a dataset or a drive folder)");
-  if (!o.out.parent_path().empty()) fs::create_directories(o.out.parent_path(), ec);
+  if (speak && !o.out.parent_path().empty()) fs::create_directories(o.out.parent_path(), ec);
 
   InterruptGuard interrupt;
   Problems problems;
-  std::cerr << "gazedrop gaze train: preparing the frames of " << a.dataset << " at " << o.config.width << "x"
-            << o.config.height << "\n";
+  if (speak) {
+    std::cerr << "gazedrop gaze train: preparing the frames of " << a.dataset << " at " << o.config.width << "x"
+              << o.config.height << "\n";
+    if (procs.size() > 1 || plan.shards > 1)
+      std::cerr << "  " << procs.size() << " process" << (procs.size() > 1 ? "es" : "") << ", " << plan.shards
+                << " shards of each batch (" << plan.local() << " per process; docs/training.md)\n";
+  }
   Progress prep("preparing", 1);
   GazeTrainingData data = GazeTrainingData::open(
       a.dataset, o.config, {}, problems,
@@ -101,36 +111,39 @@ int run_gaze_train(const GazeTrainArgs& a) {
         prep.set_total(total);
         prep.update(done);
       },
-      &InterruptGuard::flag(), o.threads);
+      &InterruptGuard::flag(), o.threads, plan);
   prep.finish();
-  if (!problems.empty()) print_problems(problems);
-  if (data.cancelled()) {
-    std::cerr << "gazedrop gaze train: interrupted while preparing; nothing was written\n";
+  print_problems_of_ranks(procs, problems);
+  if (any_rank(procs, data.cancelled())) {
+    if (speak) std::cerr << "gazedrop gaze train: interrupted while preparing; nothing was written\n";
     return exit_failed;
   }
-  std::cerr << "  frames: train " << data.train().size() << ", validation " << data.val().size() << " (seen tracks); "
-            << data.frames_without_gaze() << " without gaze (skipped), " << data.set().counts().excluded
-            << " excluded\n";
-  std::cerr << "  " << (o.gan ? "Pix2Pix (cGAN + " + shortest(o.lambda_l1) + " x L1)" : std::string("L1 only")) << ", "
-            << o.epochs << " epochs, batch " << o.batch << ", Adam lr " << shortest(o.learning_rate) << " beta1 "
-            << shortest(o.beta1) << ", seed " << o.seed << (o.augment ? "" : ", no augmentation") << "\n";
+  const std::vector<long> n = sum_over_ranks(procs, {static_cast<long>(data.train().size()),
+                                                     static_cast<long>(data.val().size()), data.frames_without_gaze()});
+  if (speak)
+    std::cerr << "  frames: train " << n[0] << ", validation " << n[1] << " (seen tracks); " << n[2]
+              << " without gaze (skipped), " << data.set().counts().excluded << " excluded\n";
+  if (speak)
+    std::cerr << "  " << (o.gan ? "Pix2Pix (cGAN + " + shortest(o.lambda_l1) + " x L1)" : std::string("L1 only"))
+              << ", " << o.epochs << " epochs, batch " << o.batch << ", Adam lr " << shortest(o.learning_rate)
+              << " beta1 " << shortest(o.beta1) << ", seed " << o.seed << (o.augment ? "" : ", no augmentation")
+              << "\n";
 
   const bool tty = ::isatty(2);
-  GazeTrainResult r = train_gaze_network(
-      data, o,
-      [&](const GazeTrainProgress& p) {
-        std::string gan =
-            o.gan && std::isfinite(p.d_loss) ? "  D " + fixed(p.d_loss, 3) + "  G " + fixed(p.g_gan, 3) : std::string();
-        if (p.epoch_end)
-          std::fprintf(stderr, "%sepoch %2d/%d  L1 %.4f%s  val KL %.4f  CC %.4f%s  %s elapsed, ETA %s\n",
-                       tty ? "\r\033[K" : "", p.epoch, p.epochs, p.l1, gan.c_str(), p.val_kl, p.val_cc,
-                       p.improved ? " (best, saved)" : "", format_duration(p.elapsed_s).c_str(),
-                       format_duration(p.eta_s).c_str());
-        else if (tty)
-          std::fprintf(stderr, "\r\033[Kepoch %2d/%d  step %ld/%ld  L1 %.4f%s  ETA %s", p.epoch, p.epochs, p.step,
-                       p.steps, p.l1, gan.c_str(), format_duration(p.eta_s).c_str());
-      },
-      &InterruptGuard::flag());
+  GazeTrainProgressFn show = [&](const GazeTrainProgress& p) {
+    std::string gan =
+        o.gan && std::isfinite(p.d_loss) ? "  D " + fixed(p.d_loss, 3) + "  G " + fixed(p.g_gan, 3) : std::string();
+    if (p.epoch_end)
+      std::fprintf(stderr, "%sepoch %2d/%d  L1 %.4f%s  val KL %.4f  CC %.4f%s  %s elapsed, ETA %s\n",
+                   tty ? "\r\033[K" : "", p.epoch, p.epochs, p.l1, gan.c_str(), p.val_kl, p.val_cc,
+                   p.improved ? " (best, saved)" : "", format_duration(p.elapsed_s).c_str(),
+                   format_duration(p.eta_s).c_str());
+    else if (tty)
+      std::fprintf(stderr, "\r\033[Kepoch %2d/%d  step %ld/%ld  L1 %.4f%s  ETA %s", p.epoch, p.epochs, p.step, p.steps,
+                   p.l1, gan.c_str(), format_duration(p.eta_s).c_str());
+  };
+  GazeTrainResult r = train_gaze_network(data, o, speak ? show : GazeTrainProgressFn(), &InterruptGuard::flag());
+  if (!speak) return r.interrupted ? exit_failed : exit_ok;
   json out = {{"model", r.out.string()},
               {"saved", r.saved},
               {"gan", o.gan},
@@ -199,7 +212,12 @@ void add_gaze_train_command(CLI::App& gaze, CommandTable& table) {
       "the best validation KL (held-out trial, else the last 15% of each seen drive) is kept and saved as it improves. "
       "Progress goes to stderr; Ctrl-C stops after the current step and keeps the best epoch so far.\n"
       "Then: gazedrop gaze estimate DATASET --model GAZEMODEL caches the estimated maps of every drive.");
-  table.add(sub, [a] { return guarded([&] { return run_gaze_train(*a); }); });
+  sub->add_option("--shards", a->shards,
+                  "Cut each batch into K shards, each computed on its own and summed in order: the model depends "
+                  "on K, not on the number of processes (default 1; under mpirun 8, or a multiple of the "
+                  "processes; docs/training.md)")
+      ->check(CLI::Range(1, 1024));
+  table.add(sub, [a] { return run_on_processes("gaze train", [&](Collective& c) { return run_gaze_train(*a, c); }); });
 }
 
 }  // namespace gd::app

@@ -8,6 +8,7 @@
 
 #include "app/command_table.hpp"
 #include "app/interrupt.hpp"
+#include "app/processes.hpp"
 #include "core/gaze/estimated_gaze.hpp"
 #include "core/input/gaze_provider.hpp"
 #include "core/train/trainer.hpp"
@@ -26,7 +27,7 @@ constexpr double kNearZeroBaseline = 0.9;
 struct TrainArgs {
   std::string dataset, out, variant, init, gaze_model;
   double dp = NAN, lr = NAN;
-  int epochs = 10, batch = 64, threads = 2, progress_fd = -1;
+  int epochs = 10, batch = 64, threads = 2, progress_fd = -1, shards = 0;
   long min_overtake = 200;
   std::uint64_t seed = 1;
   bool no_augment = false, force = false, json = false;
@@ -45,6 +46,7 @@ json network_json(const NetworkResult& r) {
 
 // A network whose validation MAE ends close to always steering 0 has most likely learnt a constant
 // (the plateau a high drop rate can hold it on): say so, since its file looks like any other.
+// On rank 0, over its share of the validation frames: a warning's estimate.
 void warn_if_near_zero_baseline(const TrainingSet& data, const TrainResult& r) {
   const auto& refs = data.frames().refs();
   auto check = [&](const char* name, const NetworkResult& n, NetworkKind kind) {
@@ -69,7 +71,10 @@ void warn_if_near_zero_baseline(const TrainingSet& data, const TrainResult& r) {
   check("overtake", r.overtake, NetworkKind::overtake);
 }
 
-int run_train(const TrainArgs& a) {
+int run_train(const TrainArgs& a, Collective& procs) {
+  const bool speak = procs.rank() == 0;  // rank 0 speaks for the run
+  if (!speak) Progress::set_quiet(true);
+  const int shards = a.shards > 0 ? a.shards : default_shards(procs);
   auto variant = nn::parse_dropout_variant(a.variant.empty() ? "real" : a.variant);
   if (!variant)
     throw InputError("", 0, "--variant", "expected uniform, real, estimated or blob, found '" + a.variant + "'");
@@ -96,8 +101,10 @@ int run_train(const TrainArgs& a) {
   o.augment = !a.no_augment;
   o.threads = a.threads;
   o.out = a.out;
+  o.collective = &procs;
+  const ShardPlan plan = ShardPlan::make(shards, procs, o.batch);
   std::error_code ec;
-  if (fs::exists(o.out, ec) && !a.force)
+  if (speak && fs::exists(o.out, ec) && !a.force)
     throw InputError(o.out.string(), 0, "", "exists already (use --force to replace it)");
   // The estimated variant: the gaze model's maps cached by `gazedrop gaze estimate`, else the model run on
   // the frames (estimated_maps_for).
@@ -106,15 +113,15 @@ int run_train(const TrainArgs& a) {
   if (o.variant == nn::DropoutVariant::estimated) {
     EstimatedMaps maps = estimated_maps_for(
         a.dataset, a.gaze_model.empty() ? std::nullopt : std::optional<fs::path>(a.gaze_model), true);
-    if (!maps.note.empty()) std::cerr << "gazedrop: " << maps.note << "\n";
+    if (!maps.note.empty() && speak) std::cerr << "gazedrop: " << maps.note << "\n";
     o.gaze_model = maps.identity;
     estimated = std::move(maps.fn);
-    std::cerr << "gazedrop train: estimated gaze maps of gaze model " << o.gaze_model << "\n";
+    if (speak) std::cerr << "gazedrop train: estimated gaze maps of gaze model " << o.gaze_model << "\n";
   }
-  if (!o.out.parent_path().empty()) fs::create_directories(o.out.parent_path(), ec);
+  if (speak && !o.out.parent_path().empty()) fs::create_directories(o.out.parent_path(), ec);
 
   InterruptGuard interrupt;
-  FILE* progress_pipe = a.progress_fd >= 0 ? ::fdopen(::dup(a.progress_fd), "w") : nullptr;
+  FILE* progress_pipe = speak && a.progress_fd >= 0 ? ::fdopen(::dup(a.progress_fd), "w") : nullptr;
   auto emit = [&](const json& j) {
     if (!progress_pipe) return;
     std::fputs((j.dump() + "\n").c_str(), progress_pipe);
@@ -126,12 +133,18 @@ int run_train(const TrainArgs& a) {
   so.threads = o.threads;
   so.test_frames = false;
   so.estimated = estimated;
+  so.shards = plan;
   if (o.init) {
     nn::ThreadPool pool(1);
     so.spec = nn::load_driving_model(*o.init, pool).info.input;
   }
-  std::cerr << "gazedrop train: preparing the frames of " << a.dataset << " (" << to_string(o.variant)
-            << " gaze maps)\n";
+  if (speak) {
+    std::cerr << "gazedrop train: preparing the frames of " << a.dataset << " (" << to_string(o.variant)
+              << " gaze maps)\n";
+    if (procs.size() > 1 || plan.shards > 1)
+      std::cerr << "  " << procs.size() << " process" << (procs.size() > 1 ? "es" : "") << ", " << plan.shards
+                << " shards of each batch (" << plan.local() << " per process; docs/training.md)\n";
+  }
   emit({{"event", "prepare"}});
   Progress prep("preparing", 1);
   TrainingSet data = TrainingSet::open(
@@ -142,28 +155,40 @@ int run_train(const TrainArgs& a) {
       },
       &InterruptGuard::flag());
   prep.finish();
-  if (!problems.empty()) print_problems(problems);
-  if (data.cancelled()) {
-    std::cerr << "gazedrop train: interrupted while preparing; nothing was written\n";
+  print_problems_of_ranks(procs, problems);
+  if (any_rank(procs, data.cancelled())) {
+    if (speak) std::cerr << "gazedrop train: interrupted while preparing; nothing was written\n";
     return exit_failed;
   }
-  const FrameSetCounts& c = data.counts();
-  std::cerr << "  frames: train " << c.frames[0][0] << " follow + " << c.frames[0][1] << " overtake, validation "
-            << c.frames[1][0] << " + " << c.frames[1][1] << "; " << c.excluded << " excluded, " << c.recovery
-            << " recovery; " << data.frames().fallback_count() << " without gaze (centre blob used)\n";
+  // Every rank's frames (each prepared its shards' only).
+  const FrameSetCounts& local = data.counts();
+  const std::vector<long> n =
+      sum_over_ranks(procs, {local.frames[0][0], local.frames[0][1], local.frames[1][0], local.frames[1][1],
+                             local.recovery, data.frames().fallback_count()});
+  FrameSetCounts c = local;
+  c.frames[0][0] = n[0];
+  c.frames[0][1] = n[1];
+  c.frames[1][0] = n[2];
+  c.frames[1][1] = n[3];
+  c.recovery = n[4];
+  if (speak)
+    std::cerr << "  frames: train " << c.frames[0][0] << " follow + " << c.frames[0][1] << " overtake, validation "
+              << c.frames[1][0] << " + " << c.frames[1][1] << "; " << c.excluded << " excluded, " << c.recovery
+              << " recovery; " << n[5] << " without gaze (centre blob used)\n";
   // Gaze laid over these frames from another recording is not the driver's: say so where it trains.
   std::vector<std::string> synthetic;
   for (const TrainingDrive& d : data.training_drives())
     if (d.pairing == "synthetic") synthetic.push_back(d.name);
-  if (!synthetic.empty()) {
+  if (speak && !synthetic.empty()) {
     std::string names;
     for (const auto& n : synthetic) names += (names.empty() ? "" : ", ") + n;
     std::cerr << "  gaze: " << synthetic.size() << " of " << data.training_drives().size()
               << " training drives have synthetic pairing (gaze from another recording): " << names << "\n";
   }
-  std::cerr << "  " << to_string(o.variant) << " dropout, dp " << shortest(o.dp) << ", " << o.epochs
-            << " epochs, batch " << o.batch << ", lr " << shortest(o.learning_rate) << ", seed " << o.seed
-            << (o.init ? ", from " + o.init->string() : "") << "\n";
+  if (speak)
+    std::cerr << "  " << to_string(o.variant) << " dropout, dp " << shortest(o.dp) << ", " << o.epochs
+              << " epochs, batch " << o.batch << ", lr " << shortest(o.learning_rate) << ", seed " << o.seed
+              << (o.init ? ", from " + o.init->string() : "") << "\n";
   emit({{"event", "frames"},
         {"train_follow", c.frames[0][0]},
         {"train_overtake", c.frames[0][1]},
@@ -172,36 +197,34 @@ int run_train(const TrainArgs& a) {
 
   const bool tty = ::isatty(2);
   double epoch_started = 0;  // elapsed_s at the end of the last epoch
-  TrainResult r = train_driving_model(
-      data, o,
-      [&](const TrainProgress& p) {
-        json j = {{"event", p.epoch_end ? "epoch" : "step"},
-                  {"network", p.network},
-                  {"epoch", p.epoch},
-                  {"epochs", p.epochs},
-                  {"step", p.step},
-                  {"steps", p.steps},
-                  {"loss", p.loss},
-                  {"elapsed_s", p.elapsed_s}};
-        if (std::isfinite(p.val_mae)) j["val_mae"] = p.val_mae;
-        if (std::isfinite(p.eta_s)) j["eta_s"] = p.eta_s;
-        emit(j);
-        if (p.epoch_end) {
-          // Samples/s over the whole epoch: training steps, validation and saving included.
-          const long samples = c.frames[0][p.network == "overtake" ? 1 : 0];
-          const double rate = samples / std::max(1e-9, p.elapsed_s - epoch_started);
-          epoch_started = p.elapsed_s;
-          std::fprintf(stderr,
-                       "%s%-8s epoch %2d/%d  loss %.5f  val MAE %.4f deg%s  %.0f samples/s  %s elapsed, ETA %s\n",
-                       tty ? "\r\033[K" : "", p.network.c_str(), p.epoch, p.epochs, p.loss, p.val_mae,
-                       p.improved ? " (best, saved)" : "", rate, format_duration(p.elapsed_s).c_str(),
-                       format_duration(p.eta_s).c_str());
-        } else if (tty) {
-          std::fprintf(stderr, "\r\033[K%-8s epoch %2d/%d  step %ld/%ld  loss %.5f  ETA %s", p.network.c_str(), p.epoch,
-                       p.epochs, p.step, p.steps, p.loss, format_duration(p.eta_s).c_str());
-        }
-      },
-      &InterruptGuard::flag());
+  TrainProgressFn show = [&](const TrainProgress& p) {
+    json j = {{"event", p.epoch_end ? "epoch" : "step"},
+              {"network", p.network},
+              {"epoch", p.epoch},
+              {"epochs", p.epochs},
+              {"step", p.step},
+              {"steps", p.steps},
+              {"loss", p.loss},
+              {"elapsed_s", p.elapsed_s}};
+    if (std::isfinite(p.val_mae)) j["val_mae"] = p.val_mae;
+    if (std::isfinite(p.eta_s)) j["eta_s"] = p.eta_s;
+    emit(j);
+    if (p.epoch_end) {
+      // Samples/s over the whole epoch: training steps, validation and saving included.
+      const long samples = c.frames[0][p.network == "overtake" ? 1 : 0];
+      const double rate = samples / std::max(1e-9, p.elapsed_s - epoch_started);
+      epoch_started = p.elapsed_s;
+      std::fprintf(stderr, "%s%-8s epoch %2d/%d  loss %.5f  val MAE %.4f deg%s  %.0f samples/s  %s elapsed, ETA %s\n",
+                   tty ? "\r\033[K" : "", p.network.c_str(), p.epoch, p.epochs, p.loss, p.val_mae,
+                   p.improved ? " (best, saved)" : "", rate, format_duration(p.elapsed_s).c_str(),
+                   format_duration(p.eta_s).c_str());
+    } else if (tty) {
+      std::fprintf(stderr, "\r\033[K%-8s epoch %2d/%d  step %ld/%ld  loss %.5f  ETA %s", p.network.c_str(), p.epoch,
+                   p.epochs, p.step, p.steps, p.loss, format_duration(p.eta_s).c_str());
+    }
+  };
+  TrainResult r = train_driving_model(data, o, speak ? show : TrainProgressFn(), &InterruptGuard::flag());
+  if (!speak) return r.interrupted ? exit_failed : exit_ok;
   warn_if_near_zero_baseline(data, r);
   json out = {{"model", r.out.string()},
               {"variant", to_string(o.variant)},
@@ -215,7 +238,7 @@ int run_train(const TrainArgs& a) {
   if (progress_pipe) std::fclose(progress_pipe);
   if (a.json) {
     std::cout << out.dump(2) << "\n";
-  } else {
+  } else if (a.progress_fd != 1) {  // progress on stdout (through mpirun) carries the result
     auto line = [](const char* name, const NetworkResult& n) {
       std::cout << "  " << name << ": ";
       if (!n.trained) {
@@ -273,7 +296,12 @@ void add_train_command(CLI::App& app, CommandTable& table) {
   sub->add_option("--progress-fd", a->progress_fd, "Also write progress as JSON lines to this file descriptor")
       ->group("");
   sub->footer("Progress and logs go to stderr; Ctrl-C stops after the current step and keeps the best epoch so far.");
-  table.add(sub, [a] { return guarded([&] { return run_train(*a); }); });
+  sub->add_option("--shards", a->shards,
+                  "Cut each batch into K shards, each computed on its own and summed in order: the model depends "
+                  "on K, not on the number of processes (default 1; under mpirun 8, or a multiple of the "
+                  "processes; docs/training.md)")
+      ->check(CLI::Range(1, 4096));
+  table.add(sub, [a] { return run_on_processes("train", [&](Collective& c) { return run_train(*a, c); }); });
 }
 
 }  // namespace gd::app

@@ -30,7 +30,7 @@ void BatchBuilder::fill(int b, std::size_t i, const AugmentRanges* augment, std:
                     k2 = nn::PilotNet::keep2_shape.sample_size();
   float* img = images_.data() + static_cast<std::size_t>(b) * in;
   if (augment)
-    augment_into(frames_.image(i), in, draw_augment(*augment, seed, epoch, i), frames_.spec(),
+    augment_into(frames_.image(i), in, draw_augment(*augment, seed, epoch, frames_.refs()[i].key), frames_.spec(),
                  scratch_[static_cast<std::size_t>(thread)].data(), img);
   else
     nn::normalise_pixels(frames_.image(i), in, frames_.spec(), img);
@@ -45,7 +45,7 @@ void BatchBuilder::fill(int b, std::size_t i, const AugmentRanges* augment, std:
     nn::pilotnet_constant_keep_maps(dp_, keep1, keep2);
   }
   targets_[static_cast<std::size_t>(b)] = frames_.refs()[i].steering;
-  ids_[static_cast<std::size_t>(b)] = static_cast<std::uint32_t>(i);
+  ids_[static_cast<std::size_t>(b)] = frames_.refs()[i].key;
 }
 
 nn::PilotNetBatch BatchBuilder::build(std::span<const std::size_t> indices, const AugmentRanges* augment,

@@ -60,6 +60,7 @@ std::vector<FrameRef> enumerate_frames(const std::vector<DriveInput>& drives, co
         r.split = SampleSplit::val;
       else
         r.split = SampleSplit::train;
+      r.key = static_cast<std::uint32_t>(out.size());
       out.push_back(r);
     }
   }

@@ -37,6 +37,9 @@ struct FrameRef {
   NetworkKind network = NetworkKind::follow;
   SampleSplit split = SampleSplit::train;
   bool recovery = false;
+  // Keys this frame's augmentation and dropout masks, and its shard (core/train/shards.hpp): its
+  // position in the list the frames were enumerated into, kept when others are dropped.
+  std::uint32_t key = 0;
 };
 
 struct FrameSetOptions {

@@ -1,1 +1,1 @@
-gd_part(train SOURCES training_set.cpp trainer.cpp gaze_trainer.cpp USES input)
+gd_part(train SOURCES training_set.cpp trainer.cpp gaze_trainer.cpp collective.cpp shards.cpp USES input)

@@ -10,10 +10,12 @@
 // `gaze eval` computes them) are measured and the model file is rewritten atomically when KL improved,
 // so a cancel leaves the best checkpoint on disk.
 #pragma once
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <filesystem>
 #include <functional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -30,9 +32,11 @@ class GazeTrainingData {
  public:
   using ProgressFn = PreparedFrames::ProgressFn;
   // `path` is a dataset folder (or one drive). Throws InputError for unreadable drives.
+  // With shards, only this rank's frames are prepared (docs/training.md, "Several processes").
   static GazeTrainingData open(const std::filesystem::path& path, const nn::GazeNetConfig& config,
                                const GazeMapSettings& real, Problems& problems, const ProgressFn& progress = nullptr,
-                               const std::atomic<bool>* cancel = nullptr, int threads = 2);
+                               const std::atomic<bool>* cancel = nullptr, int threads = 2,
+                               const ShardPlan& shards = {});
 
   const TrainingSet& set() const { return set_; }
   const nn::GazeNetConfig& config() const { return config_; }
@@ -74,6 +78,9 @@ struct GazeTrainOptions {
   AugmentRanges augment_ranges{0.5f, 0.3f, 0.7f};
   int threads = 2;
   std::filesystem::path out;
+  // The processes of the run (nullptr: this one alone); the data must have been opened with their
+  // shard plan. Rank 0 alone writes `out`.
+  Collective* collective = nullptr;
 };
 
 struct GazeTrainProgress {
@@ -112,5 +119,8 @@ struct GazeValidation {
 // The generator's validation KL and CC (deterministic mode) over `frames` of the data.
 GazeValidation validate_gaze(nn::GazeGenerator& generator, const GazeTrainingData& data,
                              const std::vector<std::size_t>& frames);
+// The sums behind the means: kl, cc, blob kl, blob cc, over batches of 32 in the order given.
+std::array<double, 4> gaze_validation_sums(nn::GazeGenerator& generator, const GazeTrainingData& data,
+                                           std::span<const std::size_t> frames);
 
 }  // namespace gd

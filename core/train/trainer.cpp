@@ -7,6 +7,7 @@
 
 #include "core/input/batch_builder.hpp"
 #include "core/nn/adam.hpp"
+#include "core/nn/check.hpp"
 #include "core/nn/loss.hpp"
 #include "core/util/clock.hpp"
 
@@ -14,12 +15,21 @@ namespace gd {
 
 namespace {
 
+// Every shard's frame counts, one row per shard: train follow, train overtake, val follow, val overtake.
+constexpr int kCountColumns = 4;
+int count_column(SampleSplit split, NetworkKind kind) {
+  return (split == SampleSplit::val ? 2 : 0) + (kind == NetworkKind::overtake ? 1 : 0);
+}
+
 struct Run {
   const TrainingSet& data;
   const TrainOptions& o;
   const TrainProgressFn& progress;
   const std::atomic<bool>* cancel;
   nn::ThreadPool& pool;
+  Collective& comm;
+  const ShardPlan& plan;
+  std::vector<long> shard_counts;  // shards x kCountColumns
   double start = now_s();
   long total_steps = 0, done_steps = 0;
   // Validation (and saving) after each epoch costs time that the steps do not show: the ETA adds
@@ -29,8 +39,21 @@ struct Run {
   long val_frames = 0;    // of the network in training
   int networks_left = 0;  // not started yet: each will validate its initial weights too
   double val_s = 0;
-  double step_s = 0;  // time spent in training steps
-  bool cancelled() const { return cancel && *cancel; }
+  double step_s = 0;     // time spent in training steps
+  bool stopped = false;  // a stop every rank has agreed on at a step's exchange
+  bool cancelled() const { return stopped; }
+  bool asked_to_stop() const { return cancel && *cancel; }  // here, not yet agreed
+  std::vector<long> sizes(SampleSplit split, NetworkKind kind) const {
+    std::vector<long> out;
+    for (int s = 0; s < plan.shards; ++s)
+      out.push_back(shard_counts[static_cast<std::size_t>(s * kCountColumns + count_column(split, kind))]);
+    return out;
+  }
+  long total(SampleSplit split, NetworkKind kind) const {
+    long n = 0;
+    for (long v : sizes(split, kind)) n += v;
+    return n;
+  }
   double eta() const {
     const double per_step = step_s / static_cast<double>(std::max(1L, done_steps));
     const double per_val =
@@ -40,12 +63,38 @@ struct Run {
   }
 };
 
-long steps_per_epoch(long frames, int batch) { return (frames + batch - 1) / batch; }
+long steps_per_epoch(const Run& run, NetworkKind kind) {
+  return ShardSteps(run.plan, run.o.batch, run.sizes(SampleSplit::train, kind)).steps();
+}
+
+std::vector<long> local_counts(const PreparedFrames& frames, const ShardPlan& plan) {
+  std::vector<long> counts(static_cast<std::size_t>(plan.local() * kCountColumns), 0);
+  for (const FrameRef& r : frames.refs())
+    if (r.split != SampleSplit::test)
+      ++counts[static_cast<std::size_t>((plan.shard_of(r.key) - plan.first()) * kCountColumns +
+                                        count_column(r.split, r.network))];
+  return counts;
+}
+
+// The validation MAE over every rank's share, summed per shard and the shards in order.
+double sharded_validation_mae(Run& run, nn::PilotNet& net, const std::vector<std::vector<std::size_t>>& val,
+                              long total) {
+  if (total == 0) return NAN;
+  ShardExchange ex(run.comm, run.plan, 0, 1);
+  for (int j = 0; j < run.plan.local(); ++j)
+    if (!val[static_cast<std::size_t>(j)].empty()) {
+      *ex.sums(j) = validation_error_sum(net, run.data.frames(), val[static_cast<std::size_t>(j)], run.o.dp);
+      ex.fill(j);
+    }
+  double sum = 0;
+  ex.exchange(false, nullptr, &sum);
+  return sum / static_cast<double>(total);
+}
 
 }  // namespace
 
-double validation_mae(nn::PilotNet& net, const PreparedFrames& frames, std::span<const std::size_t> indices, float dp) {
-  if (indices.empty()) return NAN;
+double validation_error_sum(nn::PilotNet& net, const PreparedFrames& frames, std::span<const std::size_t> indices,
+                            float dp) {
   const int batch = 128;
   BatchBuilder b(frames, dp, batch);
   b.set_pool(&net.pool());
@@ -55,18 +104,29 @@ double validation_mae(nn::PilotNet& net, const PreparedFrames& frames, std::span
     nn::ConstTensor y = net.predict(b.build(chunk));
     for (std::size_t i = 0; i < chunk.size(); ++i) sum += std::abs(y.data[i] - b.targets()[i]);
   }
-  return sum / static_cast<double>(indices.size());
+  return sum;
+}
+
+double validation_mae(nn::PilotNet& net, const PreparedFrames& frames, std::span<const std::size_t> indices, float dp) {
+  if (indices.empty()) return NAN;
+  return validation_error_sum(net, frames, indices, dp) / static_cast<double>(indices.size());
 }
 
 // Trains one network in place; `save` writes the model file with this network's best weights so far.
+// Each step: every local shard's share of the global batch through forward and backward on its own,
+// its gradient into the exchange, then every rank applies the same summed gradient (shards.hpp).
 static NetworkResult train_network(Run& run, nn::PilotNet& net, NetworkKind kind, bool fine_tune,
                                    const std::function<void()>& save) {
   const PreparedFrames& frames = run.data.frames();
   const TrainOptions& o = run.o;
+  const ShardPlan& plan = run.plan;
   NetworkResult r;
-  std::vector<std::size_t> train = frames.select(SampleSplit::train, kind), val = frames.select(SampleSplit::val, kind);
-  r.train_frames = static_cast<long>(train.size());
-  r.val_frames = static_cast<long>(val.size());
+  const std::vector<std::size_t> train_all = frames.select(SampleSplit::train, kind),
+                                 val_all = frames.select(SampleSplit::val, kind);
+  std::vector<std::vector<std::size_t>> train = split_by_shard(frames, train_all, plan),
+                                        val = split_by_shard(frames, val_all, plan);
+  r.train_frames = run.total(SampleSplit::train, kind);
+  r.val_frames = run.total(SampleSplit::val, kind);
   const char* name = to_string(kind);
   nn::Adam adam(net.parameters(), {o.learning_rate});
   BatchBuilder builder(frames, o.dp, o.batch);
@@ -74,35 +134,56 @@ static NetworkResult train_network(Run& run, nn::PilotNet& net, NetworkKind kind
   net.reserve(o.batch);
   std::vector<float> best(net.parameters().values().begin(), net.parameters().values().end());
   nn::FloatBuffer dy(static_cast<std::size_t>(o.batch));
+  std::span<float> grads = net.parameters().grads();
+  ShardExchange exchange(run.comm, plan, grads.size(), 1);
   run.val_frames = r.val_frames;
   run.batch = o.batch;
   run.networks_left = std::max(0, run.networks_left - 1);
-  r.initial_val_mae = validation_mae(net, frames, val, o.dp);
+  r.initial_val_mae = sharded_validation_mae(run, net, val, r.val_frames);
   // Fine-tuning never makes a network worse on validation: its starting weights are a candidate.
   double best_mae = fine_tune && std::isfinite(r.initial_val_mae) ? r.initial_val_mae : INFINITY;
-  std::mt19937_64 shuffle(o.seed * 1000003ull + static_cast<std::uint64_t>(kind));
-  const long steps = steps_per_epoch(r.train_frames, o.batch);
+  // One shuffle per shard; shard 0's is the classic run's.
+  std::vector<std::mt19937_64> shuffles;
+  for (int j = 0; j < plan.local(); ++j)
+    shuffles.emplace_back(o.seed * 1000003ull + static_cast<std::uint64_t>(kind) +
+                          static_cast<std::uint64_t>(plan.first() + j) * 0x9E3779B97F4A7C15ull);
+  const ShardSteps schedule(plan, o.batch, run.sizes(SampleSplit::train, kind));
+  const long steps = schedule.steps();
   for (int epoch = 1; epoch <= o.epochs && !run.cancelled(); ++epoch) {
-    std::shuffle(train.begin(), train.end(), shuffle);
+    for (int j = 0; j < plan.local(); ++j)
+      std::shuffle(train[static_cast<std::size_t>(j)].begin(), train[static_cast<std::size_t>(j)].end(),
+                   shuffles[static_cast<std::size_t>(j)]);
     double loss_sum = 0;
     long seen = 0;
     double last_report = 0;
     double steps_start = now_s();
-    for (long s = 0; s < steps && !run.cancelled(); ++s) {
-      std::size_t a = static_cast<std::size_t>(s * o.batch), n = std::min<std::size_t>(o.batch, train.size() - a);
-      std::span<const std::size_t> idx(train.data() + a, n);
-      nn::PilotNetBatch batch =
-          builder.build(idx, o.augment ? &o.augment_ranges : nullptr, o.seed, static_cast<std::uint64_t>(epoch));
-      nn::DropoutControl control{nn::DropoutMode::train, o.seed ^ (static_cast<std::uint64_t>(kind) << 40),
-                                 static_cast<std::uint32_t>((epoch - 1) * steps + s), builder.sample_ids()};
-      nn::ConstTensor y = net.forward(batch, control);
-      nn::Tensor g = dy.tensor(y.shape);
-      nn::LossValue loss = nn::mse_loss(y, builder.targets(), g);
-      net.parameters().zero_grad();
-      net.backward(g);
+    for (long s = 0; s < steps; ++s) {
+      const long n = schedule.samples(s);
+      for (int j = 0; j < plan.local(); ++j) {
+        const auto [a, b] = schedule.slice(plan.first() + j, s);
+        if (a == b) continue;
+        std::span<const std::size_t> idx(train[static_cast<std::size_t>(j)].data() + a, b - a);
+        nn::PilotNetBatch batch =
+            builder.build(idx, o.augment ? &o.augment_ranges : nullptr, o.seed, static_cast<std::uint64_t>(epoch));
+        nn::DropoutControl control{nn::DropoutMode::train, o.seed ^ (static_cast<std::uint64_t>(kind) << 40),
+                                   static_cast<std::uint32_t>((epoch - 1) * steps + s), builder.sample_ids()};
+        nn::ConstTensor y = net.forward(batch, control);
+        nn::Tensor g = dy.tensor(y.shape);
+        nn::LossValue loss = nn::mse_loss(y, builder.targets(), g, n);
+        net.parameters().zero_grad();
+        net.backward(g);
+        std::copy(grads.begin(), grads.end(), exchange.grad(j));
+        *exchange.sums(j) = loss.mse * static_cast<double>(b - a);
+        exchange.fill(j);
+      }
+      double step_loss = 0;
+      if (exchange.exchange(run.asked_to_stop(), grads.data(), &step_loss)) {
+        run.stopped = true;
+        break;
+      }
       adam.step(net.parameters());
-      loss_sum += loss.mse * static_cast<double>(n);
-      seen += static_cast<long>(n);
+      loss_sum += step_loss;
+      seen += n;
       ++run.done_steps;
       double t = now_s();
       run.step_s += t - steps_start;
@@ -124,7 +205,8 @@ static NetworkResult train_network(Run& run, nn::PilotNet& net, NetworkKind kind
     const double epoch_end_start = now_s();
     r.epochs_run = epoch;
     // Without validation frames the train loss decides (and says so in the note).
-    double mae = val.empty() ? std::sqrt(loss_sum / std::max(1L, seen)) : validation_mae(net, frames, val, o.dp);
+    double mae = r.val_frames == 0 ? std::sqrt(loss_sum / std::max(1L, seen))
+                                   : sharded_validation_mae(run, net, val, r.val_frames);
     bool improved = mae < best_mae;
     if (improved) {
       best_mae = mae;
@@ -151,7 +233,7 @@ static NetworkResult train_network(Run& run, nn::PilotNet& net, NetworkKind kind
   std::copy(best.begin(), best.end(), net.parameters().values().begin());
   r.best_val_mae = best_mae;
   r.trained = r.best_epoch > 0 || (fine_tune && std::isfinite(best_mae));
-  if (val.empty())
+  if (r.val_frames == 0)
     r.note = "no validation frames: the best epoch is chosen by the train loss";
   else if (fine_tune && r.best_epoch == 0 && r.epochs_run > 0)
     r.note = "no epoch beat the starting weights on validation: they are kept";
@@ -163,9 +245,15 @@ TrainResult train_driving_model(const TrainingSet& data, const TrainOptions& o, 
   const double t0 = now_s();
   const PreparedFrames& frames = data.frames();
   nn::ThreadPool pool(o.threads);
-  Run run{data, o, progress, cancel, pool};
-  const long follow_frames = static_cast<long>(frames.select(SampleSplit::train, NetworkKind::follow).size());
-  const long overtake_frames = static_cast<long>(frames.select(SampleSplit::train, NetworkKind::overtake).size());
+  Collective& comm = o.collective ? *o.collective : single_process();
+  GD_CHECK(data.shards().ranks == comm.size() && data.shards().rank == comm.rank(),
+           "the training data was prepared for another set of processes");
+  Run run{data,          o,
+          progress,      cancel,
+          pool,          comm,
+          data.shards(), gather_counts(comm, data.shards(), local_counts(frames, data.shards()), kCountColumns)};
+  const long follow_frames = run.total(SampleSplit::train, NetworkKind::follow);
+  const long overtake_frames = run.total(SampleSplit::train, NetworkKind::overtake);
   if (follow_frames == 0)
     throw InputError(data.path().string(), 0, "",
                      "no training frames for the follow network (frames outside overtake segments on seen tracks)");
@@ -193,6 +281,8 @@ TrainResult train_driving_model(const TrainingSet& data, const TrainOptions& o, 
                    {"init", o.init ? o.init->string() : ""},
                    {"dataset", data.path().string()},
                    {"min_overtake_frames", o.min_overtake_frames}};
+  // Part of the recipe, as the batch is: the model depends on the shards, not on the processes.
+  if (data.shards().shards > 1) info.training["shards"] = data.shards().shards;
   if (!o.gaze_model.empty()) info.training["gaze_model"] = o.gaze_model;
   // Provenance: which drives, by content, and how their gaze was paired with their frames.
   nlohmann::json drives = nlohmann::json::array();
@@ -215,13 +305,14 @@ TrainResult train_driving_model(const TrainingSet& data, const TrainOptions& o, 
           : nn::NetworkInfo{nn::NetworkStatus::not_trained, overtake_frames,
                             std::to_string(overtake_frames) + " overtake frames < " +
                                 std::to_string(o.min_overtake_frames) + ": the follow network serves overtake frames"};
-  run.total_steps = o.epochs * (steps_per_epoch(follow_frames, o.batch) +
-                                (train_overtake ? steps_per_epoch(overtake_frames, o.batch) : 0));
+  run.total_steps = o.epochs * (steps_per_epoch(run, NetworkKind::follow) +
+                                (train_overtake ? steps_per_epoch(run, NetworkKind::overtake) : 0));
   run.total_epoch_ends = o.epochs * (train_overtake ? 2 : 1);
   run.networks_left = train_overtake ? 2 : 1;
 
   // The checkpoint holds the best of each network so far (an untrained overtake network is left out).
   auto save = [&] {
+    if (comm.rank() != 0) return;  // the others hold the same weights
     nn::DrivingModelInfo i = info;
     bool overtake_ok = overtake && i.overtake.status != nn::NetworkStatus::initialised;
     if (!overtake_ok && i.overtake.status != nn::NetworkStatus::not_trained)

@@ -31,6 +31,9 @@ struct TrainOptions {
   std::filesystem::path out;
   int threads = 2;
   std::string gaze_model;  // the estimated variant: the identity of the gaze model whose maps it trained on
+  // The processes of the run (nullptr: this one alone). The data must have been opened with their
+  // shard plan; rank 0 alone writes `out` (docs/training.md, "Several processes").
+  Collective* collective = nullptr;
 };
 
 struct TrainProgress {
@@ -68,5 +71,8 @@ TrainResult train_driving_model(const TrainingSet& data, const TrainOptions& opt
 
 // Validation MAE (deterministic mode) of a network over prepared frames; NaN for no frames.
 double validation_mae(nn::PilotNet& net, const PreparedFrames& frames, std::span<const std::size_t> indices, float dp);
+// The sum of the absolute errors behind it, over batches of 128 in the order given.
+double validation_error_sum(nn::PilotNet& net, const PreparedFrames& frames, std::span<const std::size_t> indices,
+                            float dp);
 
 }  // namespace gd

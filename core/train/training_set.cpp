@@ -11,6 +11,7 @@ TrainingSet TrainingSet::open(const fs::path& path, const TrainingSetOptions& o,
                               const PreparedFrames::ProgressFn& progress, const std::atomic<bool>* cancel) {
   TrainingSet t;
   t.path_ = path;
+  t.shards_ = o.shards;
   std::vector<fs::path> dirs;
   std::optional<Dataset> ds;
   if (is_drive_folder(path)) {
@@ -41,6 +42,9 @@ TrainingSet TrainingSet::open(const fs::path& path, const TrainingSetOptions& o,
   std::erase_if(refs, [&](const FrameRef& r) {
     return (!o.test_frames && r.split == SampleSplit::test) || (!o.train_frames && r.split == SampleSplit::train);
   });
+  // Keys count the frames this command uses, before any shard is set aside.
+  for (std::size_t i = 0; i < refs.size(); ++i) refs[i].key = static_cast<std::uint32_t>(i);
+  if (o.shards.shards > 1) std::erase_if(refs, [&](const FrameRef& r) { return !o.shards.mine(r.key); });
   GazeProvider gaze(o.variant, o.spec, o.gaze, o.estimated);
   t.frames_ = PreparedFrames::build(t.inputs_, std::move(refs), o.spec, gaze, problems, progress, cancel, o.threads);
   t.cancelled_ = cancel && *cancel;

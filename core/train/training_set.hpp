@@ -11,6 +11,7 @@
 #include "core/drive/dataset.hpp"
 #include "core/drive/drive_hash.hpp"
 #include "core/input/frame_set.hpp"
+#include "core/train/shards.hpp"
 
 namespace gd {
 
@@ -23,6 +24,7 @@ struct TrainingSetOptions {
   int threads = 2;
   bool train_frames = true;  // prepare the training frames (eval does not need them)
   bool test_frames = true;   // prepare the unseen tracks' frames too (eval); training does not need them
+  ShardPlan shards;          // prepare only the frames of this rank's shards (docs/training.md)
 };
 
 // A drive a model was trained on, as its header records it (docs/model-format.md, "training").
@@ -43,12 +45,14 @@ class TrainingSet {
   const PreparedFrames& frames() const { return frames_; }
   const std::vector<DriveInput>& inputs() const { return inputs_; }
   const Drive& drive(int i) const { return *drives_[static_cast<std::size_t>(i)]; }
+  // Of the prepared frames: with shards, this rank's only.
   const FrameSetCounts& counts() const { return counts_; }
   const std::string& data_hash() const { return data_hash_; }
   const std::string& label_hash() const { return label_hash_; }
   // The drives of the seen tracks (those training takes frames from), in order.
   std::vector<TrainingDrive> training_drives() const;
   bool cancelled() const { return cancelled_; }
+  const ShardPlan& shards() const { return shards_; }
 
  private:
   std::filesystem::path path_;
@@ -58,6 +62,7 @@ class TrainingSet {
   FrameSetCounts counts_;
   std::string data_hash_, label_hash_;
   bool cancelled_ = false;
+  ShardPlan shards_;
 };
 
 }  // namespace gd

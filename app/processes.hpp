@@ -1,0 +1,37 @@
+// The processes of a training command: this one alone, or the ranks of an MPI job when mpirun
+// started it (docs/training.md, "Several processes"). Rank 0 speaks for the run: it prints the
+// progress and the result and writes the model; a rank that fails says which it is and why, and
+// stops every rank.
+#pragma once
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/train/collective.hpp"
+#include "core/util/problem.hpp"
+
+namespace gd::app {
+
+// True when an MPI launcher (mpirun, mpiexec, srun with PMIx) started this process.
+bool launched_by_mpi();
+bool built_with_mpi();
+
+// Runs `body` on the processes of the run: MPI's ranks when launched by mpirun (MPI is initialised
+// here and finalised after), else this process alone. Failures print as guarded() does, with the
+// rank named; with several ranks a failing one ends them all (MPI_Abort), so none waits forever.
+int run_on_processes(const std::string& command, const std::function<int(Collective&)>& body);
+
+// The shards of a run when --shards is not given: 1 without mpirun (the classic run); under mpirun 8,
+// or the smallest multiple of the processes above 8, so that 1, 2, 4 or 8 processes give one model.
+int default_shards(const Collective& c);
+
+// Every rank's sum of `values`, element by element (the same on every rank).
+std::vector<long> sum_over_ranks(Collective& c, std::vector<long> values);
+// Rank 0 prints its problems and then each other rank's that it did not have, once, named by rank;
+// the others print nothing. Every rank must call it.
+void print_problems_of_ranks(Collective& c, const Problems& problems);
+// True on every rank when any rank passed true.
+bool any_rank(Collective& c, bool value);
+
+}  // namespace gd::app

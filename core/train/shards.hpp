@@ -1,0 +1,88 @@
+// Shards: how a training run splits its frames and each batch so that the model does not depend on
+// how many processes train it (docs/training.md, "Several processes").
+//
+// A frame belongs to shard key % K (its key: its position in the dataset's frame list). Each global
+// batch of B takes a fixed share of B from every shard; each shard's gradient is computed on its own
+// (one forward and backward over its share), and the shards' gradients are summed in shard order.
+// A rank owns K / N consecutive shards and prepares only their frames. Since nothing of this depends
+// on N, 1, 2 or 4 processes with the same K compute the same sums, and so write the same model file.
+// With K = 1 the run is the classic one: one batch of B over one shuffled list.
+#pragma once
+#include <cstdint>
+#include <span>
+#include <utility>
+#include <vector>
+
+#include "core/input/frame_set.hpp"
+#include "core/train/collective.hpp"
+
+namespace gd {
+
+struct ShardPlan {
+  int shards = 1;  // K
+  int ranks = 1, rank = 0;
+
+  // Throws InputError (naming `option`) unless ranks divides shards and shards <= batch.
+  static ShardPlan make(int shards, const Collective& c, int batch, const char* option = "--shards");
+  int local() const { return shards / ranks; }
+  int first() const { return rank * local(); }
+  int shard_of(std::uint32_t key) const { return static_cast<int>(key % static_cast<std::uint32_t>(shards)); }
+  bool mine(std::uint32_t key) const {
+    const int s = shard_of(key);
+    return s >= first() && s < first() + local();
+  }
+  // The samples shard s gives each global batch of `batch`: the batch cut at multiples of batch / K.
+  int sub_batch(int s, int batch) const {
+    return static_cast<int>(static_cast<long>(batch) * (s + 1) / shards - static_cast<long>(batch) * s / shards);
+  }
+};
+
+// Per local shard, the entries of `indices` (into `frames`) that belong to it, in their order.
+std::vector<std::vector<std::size_t>> split_by_shard(const PreparedFrames& frames, std::span<const std::size_t> indices,
+                                                     const ShardPlan& plan);
+
+// Every shard's counts of `categories` things, from the local shards' (local() x categories, row per
+// shard): shards x categories, shard 0's row first.
+std::vector<long> gather_counts(Collective& c, const ShardPlan& plan, std::span<const long> local, int categories);
+
+// The steps of an epoch: step t takes [t * b_s, (t + 1) * b_s) of each shard s's list (b_s its
+// sub-batch), until the longest list is used up.
+class ShardSteps {
+ public:
+  ShardSteps(const ShardPlan& plan, int batch, std::vector<long> sizes);
+  long steps() const { return steps_; }
+  std::pair<std::size_t, std::size_t> slice(int shard, long step) const;
+  long samples(long step) const;  // over every shard
+
+ private:
+  std::vector<long> sizes_, sub_;
+  long steps_ = 0;
+};
+
+// One exchange of per-shard results: a gradient of `floats` floats and `sums` doubles per shard.
+// A rank fills the records of its shards that had samples; exchange() gathers every rank's and sums
+// the filled records in shard order.
+class ShardExchange {
+ public:
+  ShardExchange(Collective& c, const ShardPlan& plan, std::size_t floats, int sums);
+  float* grad(int local_shard);
+  double* sums(int local_shard);
+  void fill(int local_shard);  // this record holds a result (records start empty after each exchange)
+  // Writes the sum of the filled records into grad (floats, when any) and sums; true when any rank
+  // passed stop = true. Every rank gets the same.
+  bool exchange(bool stop, float* grad, double* sums);
+  std::size_t bytes_per_rank() const { return record_ * static_cast<std::size_t>(plan_.local()); }
+
+ private:
+  std::uint8_t* record(std::vector<std::uint8_t>& buf, int i) {
+    return buf.data() + record_ * static_cast<std::size_t>(i);
+  }
+  Collective& c_;
+  ShardPlan plan_;
+  std::size_t floats_;
+  int sums_;
+  std::size_t record_;  // header (filled, stop), sums, floats
+  std::vector<std::uint8_t> send_, recv_;
+};
+
+}  // namespace gd
