@@ -45,7 +45,7 @@ gd_test(test_cli app/test_cli_info.cpp app/test_cli_gaze.cpp app/test_cli_train.
         app/test_cli_drive.cpp app/test_report.cpp app/test_cli_provenance.cpp
         app/test_cli_video_drive.cpp)
 gd_test(test_export export/test_export.cpp export/test_chart.cpp export/test_gaze_trail.cpp)
-gd_test(test_train train/test_dataset.cpp train/test_trainer.cpp infer/test_predictor.cpp)
+gd_test(test_train train/test_dataset.cpp train/test_trainer.cpp train/test_shards.cpp infer/test_predictor.cpp)
 add_dependencies(test_cli gazedrop)
 gd_test(test_gaze_net train/test_gaze_trainer.cpp app/test_cli_gaze_net.cpp)
 add_dependencies(test_gaze_net gazedrop)

@@ -8,9 +8,10 @@ set -eu
 # corpus replays need no clang; clang-format (14) checks the formatting there. `--fuzz` adds clang
 # and libFuzzer for tools/fuzz.sh (docs/testing.md). ffmpeg (the command; OpenCV already brings its
 # libraries) makes the variable-frame-rate video that a video-drive test needs: OpenCV's VideoWriter
-# can only write a constant rate.
+# can only write a constant rate. Open MPI (libopenmpi-dev, openmpi-bin) builds and tests the
+# data-parallel training (docs/training.md, "Several processes").
 pkgs="g++ cmake make pkg-config libopencv-dev libeigen3-dev libncurses-dev nlohmann-json3-dev libcli11-dev
-      libgtest-dev libgmock-dev libbenchmark-dev tmux libopenblas0-pthread clang-format ffmpeg"
+      libgtest-dev libgmock-dev libbenchmark-dev tmux libopenblas0-pthread clang-format ffmpeg libopenmpi-dev openmpi-bin"
 [ "${1:-}" = --fuzz ] && pkgs="$pkgs clang-14 libclang-rt-14-dev"
 missing=""
 for p in $pkgs; do

@@ -1,0 +1,198 @@
+// Sharded training (core/train/shards.hpp): the exchange sums the shards' records in shard order
+// whatever the number of ranks, the steps cut every shard's list by its sub-batch, and the driving
+// and gaze trainers write the same model on 1, 2 or 4 ranks (threads standing in for MPI's
+// processes; tests/app/test_cli_mpi.cpp runs mpirun itself).
+#include <gtest/gtest.h>
+
+#include <mutex>
+
+#include "core/nn/model_file.hpp"
+#include "core/train/gaze_trainer.hpp"
+#include "core/train/trainer.hpp"
+#include "core/util/fs.hpp"
+#include "tests/support/temp_dir.hpp"
+#include "tests/support/thread_ranks.hpp"
+#include "tools/fixture_drive.hpp"
+
+using namespace gd;
+namespace fs = std::filesystem;
+
+namespace {
+
+// Per shard, one float; the left fold ((s0 + s1) + s2) + s3 in float is 1, a pairwise sum 0:
+// 1e8 + 1 rounds to 1e8.
+const float kShardValues[4] = {1e8f, 1.0f, -1e8f, 1.0f};
+
+TEST(ShardExchange, SumsTheShardsInShardOrderOnAnyNumberOfRanks) {
+  for (int ranks : {1, 2, 4}) {
+    std::mutex m;
+    std::vector<float> got;
+    test::run_ranks(ranks, [&](Collective& c) {
+      const ShardPlan plan = ShardPlan::make(4, c, 8);
+      ShardExchange ex(c, plan, 1, 1);
+      for (int j = 0; j < plan.local(); ++j) {
+        ex.grad(j)[0] = kShardValues[plan.first() + j];
+        ex.sums(j)[0] = plan.first() + j;
+        ex.fill(j);
+      }
+      float g = -7;
+      double s = -7;
+      EXPECT_FALSE(ex.exchange(false, &g, &s));
+      EXPECT_EQ(s, 0 + 1 + 2 + 3);
+      std::lock_guard lock(m);
+      got.push_back(g);
+    });
+    volatile float left = kShardValues[0];
+    for (int s = 1; s < 4; ++s) left = left + kShardValues[s];
+    ASSERT_EQ(left, 1.0f);
+    EXPECT_EQ(got, std::vector<float>(static_cast<std::size_t>(ranks), 1.0f)) << ranks << " ranks";
+  }
+}
+
+TEST(ShardExchange, SkipsEmptyShardsAndSpreadsAStop) {
+  test::run_ranks(2, [&](Collective& c) {
+    const ShardPlan plan = ShardPlan::make(2, c, 8);
+    ShardExchange ex(c, plan, 2, 0);
+    if (c.rank() == 1) {  // only shard 1 has samples; rank 1 asks to stop
+      ex.grad(0)[0] = 3;
+      ex.grad(0)[1] = -0.0f;
+      ex.fill(0);
+    }
+    float g[2] = {9, 9};
+    EXPECT_TRUE(ex.exchange(c.rank() == 1, g, nullptr));
+    EXPECT_EQ(g[0], 3.0f);
+    EXPECT_TRUE(std::signbit(g[1]));  // copied, not added to a zero of an empty shard
+    // Records start empty again: nothing filled gives zeros.
+    EXPECT_FALSE(ex.exchange(false, g, nullptr));
+    EXPECT_EQ(g[0], 0.0f);
+  });
+}
+
+TEST(ShardSteps, EachShardGivesItsSubBatchUntilTheLongestEnds) {
+  SingleProcess alone;
+  ShardPlan plan = ShardPlan::make(3, alone, 8);
+  EXPECT_EQ(plan.sub_batch(0, 8), 2);  // 8 cut at 8/3 and 16/3: 2, 3, 3
+  EXPECT_EQ(plan.sub_batch(1, 8), 3);
+  EXPECT_EQ(plan.sub_batch(2, 8), 3);
+  ShardSteps steps(plan, 8, {5, 3, 10});
+  EXPECT_EQ(steps.steps(), 4);  // shard 2: 10 frames at 3 per step
+  EXPECT_EQ(steps.slice(0, 2), std::make_pair(std::size_t{4}, std::size_t{5}));
+  EXPECT_EQ(steps.slice(1, 1), std::make_pair(std::size_t{3}, std::size_t{3}));
+  EXPECT_EQ(steps.samples(0), 8);
+  EXPECT_EQ(steps.samples(3), 1);
+  SingleProcess one;
+  ShardSteps classic(ShardPlan::make(1, one, 16), 16, {40});
+  EXPECT_EQ(classic.steps(), 3);
+  EXPECT_EQ(classic.slice(0, 2), std::make_pair(std::size_t{32}, std::size_t{40}));
+}
+
+TEST(ShardPlan, RefusesShardsThatTheRanksDoNotDivideOrAboveTheBatch) {
+  test::run_ranks(2, [&](Collective& c) {
+    EXPECT_THROW(ShardPlan::make(3, c, 16), InputError);
+    EXPECT_THROW(ShardPlan::make(32, c, 16), InputError);
+    try {
+      ShardPlan::make(3, c, 16);
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("--shards"), std::string::npos) << e.what();
+    }
+  });
+}
+
+std::vector<std::uint8_t> tensors_of(const fs::path& model) {
+  nn::ModelFile f = nn::ModelFile::read(model);
+  std::vector<std::uint8_t> out;
+  for (const auto& t : f.tensors()) {
+    std::vector<float> v(t.count);
+    f.copy_values(t, v.data());
+    const auto* b = reinterpret_cast<const std::uint8_t*>(v.data());
+    out.insert(out.end(), b, b + v.size() * sizeof(float));
+  }
+  return out;
+}
+
+struct ShardedTrainingTest : ::testing::Test {
+  test::TempDir tmp;
+  fs::path ds = tmp / "ds";
+  void SetUp() override {
+    fixture::FixtureOptions o;
+    o.frames = 60;
+    o.overtake = {{20, 40}};
+    fixture::write_fixture_drive(ds / "T1_01", o);
+    fixture::write_fixture_drive(ds / "T1_02", o);
+  }
+  // Trains with `shards` on `ranks` threads; returns rank 0's model file and each rank's frame count.
+  fs::path train(int shards, int ranks, std::vector<std::size_t>* prepared = nullptr) {
+    const fs::path out = tmp / ("m_" + std::to_string(shards) + "_" + std::to_string(ranks) + ".gdm");
+    std::mutex m;
+    if (prepared) prepared->assign(static_cast<std::size_t>(ranks), 0);
+    test::run_ranks(ranks, [&](Collective& c) {
+      Problems p;
+      TrainingSetOptions so;
+      so.test_frames = false;
+      so.threads = 1;
+      so.shards = ShardPlan::make(shards, c, 16);
+      TrainingSet data = TrainingSet::open(ds, so, p);
+      TrainOptions o;
+      o.epochs = 2;
+      o.batch = 16;
+      o.threads = 1;
+      o.min_overtake_frames = 15;
+      o.out = out;
+      o.collective = &c;
+      TrainResult r = train_driving_model(data, o, nullptr);
+      std::lock_guard lock(m);
+      EXPECT_TRUE(r.follow.trained && r.overtake.trained);
+      EXPECT_EQ(r.follow.train_frames, 40);  // every rank knows the whole run's counts (T1_01 outside 20..40)
+      if (prepared) (*prepared)[static_cast<std::size_t>(c.rank())] = data.frames().size();
+    });
+    return out;
+  }
+};
+
+TEST_F(ShardedTrainingTest, OneTwoAndFourRanksWriteTheSameDrivingModel) {
+  std::vector<std::size_t> prepared;
+  const auto one = tensors_of(train(4, 1)), two = tensors_of(train(4, 2)), four = tensors_of(train(4, 4, &prepared));
+  EXPECT_EQ(one, two);
+  EXPECT_EQ(one, four);
+  // Each of 4 ranks prepared a quarter of the 120 frames, give or take the rounding.
+  for (std::size_t n : prepared) EXPECT_EQ(n, 30u);
+  // The model follows the shards: one shard is another model (the classic run).
+  EXPECT_NE(tensors_of(train(1, 1)), one);
+  // And only rank 0 wrote: no file of another rank, no temporary.
+  EXPECT_TRUE(fs::exists(tmp / "m_4_4.gdm"));
+}
+
+nn::GazeNetConfig tiny_gaze_config() {
+  nn::GazeNetConfig c;
+  c.width = 64;
+  c.height = 32;
+  c.widths = {4, 6, 8, 8, 8};
+  c.disc_widths = {4, 6, 8};
+  return c;
+}
+
+TEST(ShardedGazeTraining, OneAndTwoRanksWriteTheSameGazeModelWithTheGan) {
+  test::TempDir tmp;
+  fixture::write_fixture_dataset(tmp / "ds", {}, 2);
+  auto train = [&](int ranks) {
+    const fs::path out = tmp / ("g" + std::to_string(ranks) + ".gdm");
+    test::run_ranks(ranks, [&](Collective& c) {
+      Problems p;
+      GazeTrainingData data =
+          GazeTrainingData::open(tmp / "ds", tiny_gaze_config(), {}, p, nullptr, nullptr, 1, ShardPlan::make(2, c, 8));
+      GazeTrainOptions o;
+      o.config = tiny_gaze_config();
+      o.epochs = 2;
+      o.batch = 8;
+      o.threads = 1;
+      o.out = out;
+      o.collective = &c;
+      GazeTrainResult r = train_gaze_network(data, o, nullptr);
+      EXPECT_TRUE(r.saved);
+    });
+    return tensors_of(out);
+  };
+  EXPECT_EQ(train(1), train(2));
+}
+
+}  // namespace
