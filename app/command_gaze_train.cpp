@@ -159,6 +159,9 @@ int run_gaze_train(const GazeTrainArgs& a, Collective& procs) {
               {"blob_val_kl", number(r.blob_val_kl)},
               {"blob_val_cc", number(r.blob_val_cc)},
               {"initial_val_kl", number(r.initial_val_kl)}};
+  if (procs.size() > 1 || plan.shards > 1)
+    out["processes"] = {
+        {"count", procs.size()}, {"shards", plan.shards}, {"bytes_sent_per_rank_per_step", r.bytes_sent_per_step}};
   if (a.json) {
     std::cout << out.dump(2) << "\n";
   } else {

@@ -2,6 +2,7 @@
 // model set on a dataset's seen tracks, keeping the best epoch by validation MAE.
 #include <unistd.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -46,20 +47,25 @@ json network_json(const NetworkResult& r) {
 
 // A network whose validation MAE ends close to always steering 0 has most likely learnt a constant
 // (the plateau a high drop rate can hold it on): say so, since its file looks like any other.
-// On rank 0, over its share of the validation frames: a warning's estimate.
-void warn_if_near_zero_baseline(const TrainingSet& data, const TrainResult& r) {
-  const auto& refs = data.frames().refs();
-  auto check = [&](const char* name, const NetworkResult& n, NetworkKind kind) {
-    if (!n.trained || !std::isfinite(n.best_val_mae)) return;
-    double zero = 0;
-    long count = 0;
-    for (const FrameRef& f : refs)
-      if (f.split == SampleSplit::val && f.network == kind) {
-        zero += std::fabs(f.steering);
-        ++count;
-      }
-    if (count == 0) return;
-    zero /= static_cast<double>(count);
+// The mean |steering| of each network's validation frames over every rank's share (NaN for none):
+// the error of always steering 0.
+std::array<double, 2> zero_baselines(Collective& procs, const TrainingSet& data) {
+  std::vector<double> sums(4, 0.0);  // |steering| follow, overtake; counts follow, overtake
+  for (const FrameRef& f : data.frames().refs())
+    if (f.split == SampleSplit::val) {
+      const std::size_t k = f.network == NetworkKind::overtake ? 1 : 0;
+      sums[k] += std::fabs(f.steering);
+      sums[2 + k] += 1;
+    }
+  sums = sum_doubles_over_ranks(procs, sums);
+  return {sums[2] > 0 ? sums[0] / sums[2] : NAN, sums[3] > 0 ? sums[1] / sums[3] : NAN};
+}
+
+// A network whose validation MAE ends close to always steering 0 has most likely learnt a constant
+// (the plateau a high drop rate can hold it on): say so, since its file looks like any other.
+void warn_if_near_zero_baseline(const std::array<double, 2>& zero, const TrainResult& r) {
+  auto check = [&](const char* name, const NetworkResult& n, double zero) {
+    if (!n.trained || !std::isfinite(n.best_val_mae) || !std::isfinite(zero)) return;
     if (n.best_val_mae < kNearZeroBaseline * zero) return;
     std::cerr
         << "gazedrop train: warning: the " << name << " network's validation MAE " << fixed(n.best_val_mae, 4)
@@ -67,8 +73,8 @@ void warn_if_near_zero_baseline(const TrainingSet& data, const TrainResult& r) {
         << "% of always steering 0 (" << fixed(zero, 4)
         << " deg): it has probably learnt a near-constant output; try another --seed, a lower --dp or more epochs\n";
   };
-  check("follow", r.follow, NetworkKind::follow);
-  check("overtake", r.overtake, NetworkKind::overtake);
+  check("follow", r.follow, zero[0]);
+  check("overtake", r.overtake, zero[1]);
 }
 
 int run_train(const TrainArgs& a, Collective& procs) {
@@ -224,8 +230,9 @@ int run_train(const TrainArgs& a, Collective& procs) {
     }
   };
   TrainResult r = train_driving_model(data, o, speak ? show : TrainProgressFn(), &InterruptGuard::flag());
+  const std::array<double, 2> zero = zero_baselines(procs, data);
   if (!speak) return r.interrupted ? exit_failed : exit_ok;
-  warn_if_near_zero_baseline(data, r);
+  warn_if_near_zero_baseline(zero, r);
   json out = {{"model", r.out.string()},
               {"variant", to_string(o.variant)},
               {"dp", o.dp},
@@ -234,6 +241,9 @@ int run_train(const TrainArgs& a, Collective& procs) {
               {"follow", network_json(r.follow)},
               {"overtake", network_json(r.overtake)},
               {"synthetic_gaze_drives", synthetic}};
+  if (procs.size() > 1 || plan.shards > 1)
+    out["processes"] = {
+        {"count", procs.size()}, {"shards", plan.shards}, {"bytes_sent_per_rank_per_step", r.bytes_sent_per_step}};
   emit({{"event", "done"}, {"result", out}});
   if (progress_pipe) std::fclose(progress_pipe);
   if (a.json) {

@@ -7,6 +7,7 @@
 #include <set>
 
 #include "app/cli_support.hpp"
+#include "core/nn/check.hpp"
 
 #ifdef GAZEDROP_WITH_MPI
 #include <mpi.h>
@@ -55,6 +56,11 @@ class MpiProcesses final : public Collective {
     const int count = static_cast<int>((bytes + 1023) / 1024);
     MPI_Allgather(send, count, unit, recv, count, unit, MPI_COMM_WORLD);
     MPI_Type_free(&unit);
+  }
+  void sendrecv(int partner, const void* send, std::size_t bytes, void* recv) override {
+    GD_CHECK(bytes <= static_cast<std::size_t>(INT32_MAX), "an MPI record above 2 GiB");
+    MPI_Sendrecv(send, static_cast<int>(bytes), MPI_BYTE, partner, 0, recv, static_cast<int>(bytes), MPI_BYTE, partner,
+                 0, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
   }
   [[noreturn]] void abort(int code) override {
     std::cerr.flush();
@@ -111,12 +117,23 @@ int default_shards(const Collective& c) {
   return (8 + n - 1) / n * n;
 }
 
-std::vector<long> sum_over_ranks(Collective& c, std::vector<long> values) {
-  std::vector<std::int64_t> send(values.begin(), values.end()), all(values.size() * static_cast<std::size_t>(c.size()));
-  c.allgather(send.data(), send.size() * sizeof(std::int64_t), all.data());
-  std::fill(values.begin(), values.end(), 0);
-  for (std::size_t i = 0; i < all.size(); ++i) values[i % values.size()] += static_cast<long>(all[i]);
+namespace {
+template <class Wire, class T>
+std::vector<T> sum_in_rank_order(Collective& c, std::vector<T> values) {
+  std::vector<Wire> send(values.begin(), values.end()), all(values.size() * static_cast<std::size_t>(c.size()));
+  c.allgather(send.data(), send.size() * sizeof(Wire), all.data());
+  std::fill(values.begin(), values.end(), T{});
+  for (std::size_t i = 0; i < all.size(); ++i) values[i % values.size()] += static_cast<T>(all[i]);
   return values;
+}
+}  // namespace
+
+std::vector<long> sum_over_ranks(Collective& c, std::vector<long> values) {
+  return sum_in_rank_order<std::int64_t>(c, std::move(values));
+}
+
+std::vector<double> sum_doubles_over_ranks(Collective& c, std::vector<double> values) {
+  return sum_in_rank_order<double>(c, std::move(values));
 }
 
 bool any_rank(Collective& c, bool value) { return sum_over_ranks(c, {value ? 1L : 0L})[0] > 0; }

@@ -26,8 +26,9 @@ int run_on_processes(const std::string& command, const std::function<int(Collect
 // or the smallest multiple of the processes above 8, so that 1, 2, 4 or 8 processes give one model.
 int default_shards(const Collective& c);
 
-// Every rank's sum of `values`, element by element (the same on every rank).
+// Every rank's sum of `values`, element by element, in rank order (the same on every rank).
 std::vector<long> sum_over_ranks(Collective& c, std::vector<long> values);
+std::vector<double> sum_doubles_over_ranks(Collective& c, std::vector<double> values);
 // Rank 0 prints its problems and then each other rank's that it did not have, once, named by rank;
 // the others print nothing. Every rank must call it.
 void print_problems_of_ranks(Collective& c, const Problems& problems);

@@ -2,6 +2,7 @@
 
 #include <cstdlib>
 #include <map>
+#include <sstream>
 
 #include "app/tui/flags.hpp"
 #include "core/util/json_file.hpp"
@@ -84,6 +85,10 @@ TuiConfig load_tui_config(const fs::path& path) {
     problems.error(f.path(), f.line_of("flag"), "flag", why);
   c.mc_passes = static_cast<int>(f.integer_field("mc_passes", false, 1, 1000, c.mc_passes));
   c.export_dir = f.string_field("export_dir", false, c.export_dir);
+  {
+    std::istringstream words(f.string_field("retrain_mpi", false, ""));
+    for (std::string w; words >> w;) c.retrain_mpi.push_back(w);
+  }
   if (j.contains("colors")) {
     if (j["colors"].is_boolean())
       c.colors = j["colors"].get<bool>();

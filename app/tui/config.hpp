@@ -1,7 +1,8 @@
 // The review TUI's settings file: $XDG_CONFIG_HOME/gazedrop/config.json (else ~/.config/gazedrop/
 // config.json), all keys optional:
 //   {"keys": {"delete_segment": ["d"], "step_forward": ["l", "Right"]},  // action -> keys (replaces its defaults)
-//    "flag": "var>p95", "mc_passes": 50, "export_dir": "gazedrop-export", "colors": true}
+//    "flag": "var>p95", "mc_passes": 50, "export_dir": "gazedrop-export", "colors": true,
+//    "retrain_mpi": "mpirun -np 4 --hostfile hosts"}  // :retrain's launcher, words split at spaces
 // Problems (bad JSON, unknown actions or keys, a key given to two actions) are reported at start and
 // the defaults are kept for what is wrong; NO_COLOR in the environment turns colours off too.
 #pragma once
@@ -19,8 +20,9 @@ struct TuiConfig {
   int mc_passes = 50;
   std::string export_dir = "gazedrop-export";
   bool colors = true;
-  std::filesystem::path path;         // where it was read from ("" = none)
-  std::vector<std::string> problems;  // to show at start
+  std::vector<std::string> retrain_mpi;  // empty: :retrain runs gazedrop train itself
+  std::filesystem::path path;            // where it was read from ("" = none)
+  std::vector<std::string> problems;     // to show at start
 };
 
 std::filesystem::path tui_config_path();

@@ -66,6 +66,7 @@ void Controller::apply_config(const TuiConfig& config) {
   state_.export_dir = config.export_dir;
   predictions_.set_mc_passes(config.mc_passes);
   compare_.set_mc_passes(config.mc_passes);
+  retrain_.set_launcher(config.retrain_mpi);
 }
 
 void Controller::jump_to_flagged(int direction, long n) {

@@ -65,6 +65,7 @@ void RetrainFlow::start(const DriveSession& s, int epochs, const std::function<b
   std::filesystem::path out = next_retrained_path(models);
   RetrainRequest r;
   r.executable = executable_;
+  r.launcher = launcher_;
   r.dataset = *s.dataset_dir;
   r.current_model = *current;
   r.out = out;

@@ -11,6 +11,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "app/tui/prediction_state.hpp"
 #include "app/tui/retrain_job.hpp"
@@ -28,6 +29,7 @@ class RetrainFlow {
 
   // The executable that retrains (default: this one, /proc/self/exe).
   void set_executable(std::filesystem::path exe) { executable_ = std::move(exe); }
+  void set_launcher(std::vector<std::string> words) { launcher_ = std::move(words); }
   const RetrainJob* job() const { return job_.get(); }
   bool running() const { return job_ && !job_->finished(); }
   // The output file of the running retraining ("retrained-2.gdm").
@@ -66,6 +68,7 @@ class RetrainFlow {
   std::optional<Decision> decision_;
   std::unique_ptr<RetrainJob> job_;
   std::filesystem::path executable_ = "/proc/self/exe";
+  std::vector<std::string> launcher_;  // the config's retrain_mpi
 };
 
 }  // namespace gd::app

@@ -24,10 +24,14 @@ RetrainJob::RetrainJob(RetrainRequest r) : req_(std::move(r)) {
   if (::pipe2(fds, O_CLOEXEC) != 0)
     throw IoError(errno_message("cannot create a pipe for the training progress", req_.log));
   try {
-    child_ =
-        spawn({req_.executable.string(), "train", req_.dataset.string(), "--init", req_.current_model.string(), "--out",
-               req_.out.string(), "--epochs", std::to_string(req_.epochs), "--threads", "1", "--progress-fd", "3"},
-              fds[1], -1);
+    std::vector<std::string> args = req_.launcher;
+    const bool launched = !args.empty();
+    for (std::string a : {req_.executable.string(), std::string("train"), req_.dataset.string(), std::string("--init"),
+                          req_.current_model.string(), std::string("--out"), req_.out.string(), std::string("--epochs"),
+                          std::to_string(req_.epochs), std::string("--threads"), std::string("1"),
+                          std::string("--progress-fd"), std::string(launched ? "1" : "3")})
+      args.push_back(std::move(a));
+    child_ = launched ? spawn(args, -1, fds[1]) : spawn(args, fds[1], -1);
   } catch (...) {
     ::close(fds[0]);
     ::close(fds[1]);
@@ -109,7 +113,8 @@ pid_t RetrainJob::spawn(const std::vector<std::string>& args, int progress_fd, i
   for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
   pid_t pid = -1;
-  int rc = ::posix_spawn(&pid, argv[0], &fa, &attr, argv.data(), environ);
+  // spawnp: a launcher (mpirun) is found on PATH; this gazedrop is given by its full path.
+  int rc = ::posix_spawnp(&pid, argv[0], &fa, &attr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&fa);
   posix_spawnattr_destroy(&attr);
   ::close(log);
@@ -117,7 +122,7 @@ pid_t RetrainJob::spawn(const std::vector<std::string>& args, int progress_fd, i
   if (out >= 0) ::close(out);
   if (rc != 0) {
     errno = rc;
-    throw IoError(errno_message("cannot start the training process", req_.executable));
+    throw IoError(errno_message("cannot start the training process", args.front()));
   }
   // Low priority (nice 10), set from here: posix_spawn has no attribute for it.
   [[maybe_unused]] int prio = ::setpriority(PRIO_PROCESS, static_cast<id_t>(pid), 10);

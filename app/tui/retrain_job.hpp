@@ -17,6 +17,9 @@ namespace gd::app {
 
 struct RetrainRequest {
   std::filesystem::path executable;  // this gazedrop
+  // Words before the train command line, e.g. mpirun -np 4 --hostfile hosts (docs/training.md);
+  // the progress then comes on the launcher's stdout, which mpirun forwards from rank 0.
+  std::vector<std::string> launcher;
   std::filesystem::path dataset, current_model, out, log;
   int epochs = 2;
 };

@@ -13,6 +13,8 @@ void SingleProcess::allgather(const void* send, std::size_t bytes, void* recv) {
   if (bytes > 0 && send != recv) std::memmove(recv, send, bytes);
 }
 
+void SingleProcess::sendrecv(int, const void* send, std::size_t bytes, void* recv) { allgather(send, bytes, recv); }
+
 void SingleProcess::abort(int code) { std::_Exit(code); }
 
 Collective& single_process() {

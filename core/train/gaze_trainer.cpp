@@ -271,6 +271,7 @@ GazeTrainResult train_gaze_network(const GazeTrainingData& data, const GazeTrain
   nn::FloatBuffer dmap_buf, dgan_buf, dz_buf, scratch(per);
   std::span<float> g_grads = g.parameters().grads(), d_grads = d.parameters().grads();
   ShardExchange d_exchange(comm, plan, d_grads.size(), 1), g_exchange(comm, plan, g_grads.size(), 2);
+  result.bytes_sent_per_step = (o.gan ? d_exchange.bytes_sent_per_rank() : 0) + g_exchange.bytes_sent_per_rank();
   double best_kl = INFINITY;
   const int constant_epochs = (o.epochs + 1) / 2, decay_epochs = o.epochs - constant_epochs;
   for (int epoch = 1; epoch <= o.epochs && !stopped; ++epoch) {

@@ -103,6 +103,7 @@ struct GazeTrainResult {
   bool interrupted = false;
   double seconds = 0;
   std::filesystem::path out;
+  std::size_t bytes_sent_per_step = 0;  // by each rank, in a run of several processes (both networks)
 };
 
 using GazeTrainProgressFn = std::function<void(const GazeTrainProgress&)>;

@@ -73,7 +73,17 @@ ShardExchange::ShardExchange(Collective& c, const ShardPlan& plan, std::size_t f
   record_ = kHeader + sizeof(double) * static_cast<std::size_t>(sums) + sizeof(float) * floats;
   record_ = (record_ + 15) / 16 * 16;
   send_.assign(record_ * static_cast<std::size_t>(plan.local()), 0);
-  recv_.assign(record_ * static_cast<std::size_t>(plan.shards), 0);
+  recv_.assign(record_ * static_cast<std::size_t>(recursive_doubling() ? 1 : plan.shards), 0);
+}
+
+bool ShardExchange::recursive_doubling() const { return (plan_.ranks & (plan_.ranks - 1)) == 0; }
+
+std::size_t ShardExchange::bytes_sent_per_rank() const {
+  if (plan_.ranks == 1) return 0;
+  if (!recursive_doubling()) return send_.size();
+  int rounds = 0;
+  for (int bit = 1; bit < plan_.ranks; bit <<= 1) ++rounds;
+  return record_ * static_cast<std::size_t>(rounds);
 }
 
 float* ShardExchange::grad(int i) {
@@ -84,30 +94,62 @@ double* ShardExchange::sums(int i) { return reinterpret_cast<double*>(record(sen
 
 void ShardExchange::fill(int i) { reinterpret_cast<RecordHeader*>(record(send_, i))->filled = 1; }
 
+void ShardExchange::combine(std::uint8_t* a, const std::uint8_t* b) const {
+  auto* ha = reinterpret_cast<RecordHeader*>(a);
+  const auto* hb = reinterpret_cast<const RecordHeader*>(b);
+  ha->stop = ha->stop || hb->stop;
+  if (!hb->filled) return;
+  if (!ha->filled) {
+    // Copied, not added to zeros: a run of one shard keeps its gradient bit for bit (-0 included).
+    std::memcpy(a + kHeader, b + kHeader, record_ - kHeader);
+    ha->filled = 1;
+    return;
+  }
+  auto* sa = reinterpret_cast<double*>(a + kHeader);
+  const auto* sb = reinterpret_cast<const double*>(b + kHeader);
+  for (int k = 0; k < sums_; ++k) sa[k] += sb[k];
+  const std::size_t at = kHeader + sizeof(double) * static_cast<std::size_t>(sums_);
+  auto* ga = reinterpret_cast<float*>(a + at);
+  const auto* gb = reinterpret_cast<const float*>(b + at);
+  for (std::size_t k = 0; k < floats_; ++k) ga[k] += gb[k];
+}
+
+void ShardExchange::tree_sum(std::vector<std::uint8_t>& buf, int lo, int hi) {
+  if (hi - lo < 2) return;
+  const int mid = lo + (hi - lo) / 2;
+  tree_sum(buf, lo, mid);
+  tree_sum(buf, mid, hi);
+  combine(record(buf, lo), record(buf, mid));
+}
+
 bool ShardExchange::exchange(bool stop, float* grad, double* sums) {
   for (int i = 0; i < plan_.local(); ++i) reinterpret_cast<RecordHeader*>(record(send_, i))->stop = stop;
-  c_.allgather(send_.data(), send_.size(), recv_.data());
-  bool any_stop = false, first = true;
-  std::fill(sums, sums + sums_, 0.0);
-  for (int s = 0; s < plan_.shards; ++s) {
-    const std::uint8_t* r = record(recv_, s);
-    const auto* h = reinterpret_cast<const RecordHeader*>(r);
-    any_stop = any_stop || h->stop;
-    if (!h->filled) continue;
-    const auto* rs = reinterpret_cast<const double*>(r + kHeader);
-    const auto* rg = reinterpret_cast<const float*>(r + kHeader + sizeof(double) * static_cast<std::size_t>(sums_));
-    // Shard order, the first record copied: a run of one shard gets its gradient bit for bit.
-    if (first) {
-      if (floats_) std::memcpy(grad, rg, sizeof(float) * floats_);
-      std::copy(rs, rs + sums_, sums);
-      first = false;
-    } else {
-      for (std::size_t k = 0; k < floats_; ++k) grad[k] += rg[k];
-      for (int k = 0; k < sums_; ++k) sums[k] += rs[k];
+  std::uint8_t* root = nullptr;
+  if (recursive_doubling()) {
+    // The ranks' blocks are the subtrees below the top log2 N levels: each rank sums its own, then
+    // round by round holds the subtree over 2, 4, ... ranks, adding its partner's neighbour subtree.
+    tree_sum(send_, 0, plan_.local());
+    root = record(send_, 0);
+    for (int bit = 1; bit < plan_.ranks; bit <<= 1) {
+      c_.sendrecv(plan_.rank ^ bit, root, record_, recv_.data());
+      combine(root, recv_.data());  // a + b == b + a in floats: both partners get the same bits
     }
+  } else {
+    c_.allgather(send_.data(), send_.size(), recv_.data());
+    tree_sum(recv_, 0, plan_.shards);
+    root = record(recv_, 0);
   }
-  if (first && floats_) std::memset(grad, 0, sizeof(float) * floats_);
-  for (int i = 0; i < plan_.local(); ++i) reinterpret_cast<RecordHeader*>(record(send_, i))->filled = 0;
+  const auto* h = reinterpret_cast<const RecordHeader*>(root);
+  const bool any_stop = h->stop;
+  if (h->filled) {
+    std::copy_n(reinterpret_cast<const double*>(root + kHeader), sums_, sums);
+    if (floats_)
+      std::memcpy(grad, root + kHeader + sizeof(double) * static_cast<std::size_t>(sums_), sizeof(float) * floats_);
+  } else {
+    std::fill(sums, sums + sums_, 0.0);
+    if (floats_) std::memset(grad, 0, sizeof(float) * floats_);
+  }
+  for (int i = 0; i < plan_.local(); ++i) *reinterpret_cast<RecordHeader*>(record(send_, i)) = {0, 0};
   return any_stop;
 }
 

@@ -3,10 +3,11 @@
 //
 // A frame belongs to shard key % K (its key: its position in the dataset's frame list). Each global
 // batch of B takes a fixed share of B from every shard; each shard's gradient is computed on its own
-// (one forward and backward over its share), and the shards' gradients are summed in shard order.
-// A rank owns K / N consecutive shards and prepares only their frames. Since nothing of this depends
-// on N, 1, 2 or 4 processes with the same K compute the same sums, and so write the same model file.
-// With K = 1 the run is the classic one: one batch of B over one shuffled list.
+// (one forward and backward over its share), and the shards' gradients are summed along a fixed
+// binary tree over the K shards. A rank owns K / N consecutive shards and prepares only their
+// frames. Since nothing of this depends on N, 1, 2 or 4 processes with the same K compute the same
+// sums, and so write the same model file. With K = 1 the run is the classic one: one batch of B over
+// one shuffled list.
 #pragma once
 #include <cstdint>
 #include <span>
@@ -60,23 +61,33 @@ class ShardSteps {
 };
 
 // One exchange of per-shard results: a gradient of `floats` floats and `sums` doubles per shard.
-// A rank fills the records of its shards that had samples; exchange() gathers every rank's and sums
-// the filled records in shard order.
+// A rank fills the records of its shards that had samples; exchange() sums the filled records of
+// every rank along the tree: a range of shards splits at its middle (rounded down), an empty shard
+// is left out. With N a power of two the ranks' blocks are subtrees: each rank sums its block, and
+// log2 N rounds of pairwise exchange (recursive doubling) add the blocks, one record sent per round.
+// Otherwise every rank gathers every record and sums the whole tree. Both give the same bits.
 class ShardExchange {
  public:
   ShardExchange(Collective& c, const ShardPlan& plan, std::size_t floats, int sums);
   float* grad(int local_shard);
   double* sums(int local_shard);
   void fill(int local_shard);  // this record holds a result (records start empty after each exchange)
-  // Writes the sum of the filled records into grad (floats, when any) and sums; true when any rank
-  // passed stop = true. Every rank gets the same.
+  // Writes the tree's sum of the filled records into grad (zeros when none) and sums; true when
+  // any rank passed stop = true. Every rank gets the same.
   bool exchange(bool stop, float* grad, double* sums);
-  std::size_t bytes_per_rank() const { return record_ * static_cast<std::size_t>(plan_.local()); }
+  // What one exchange sends from each rank.
+  std::size_t bytes_sent_per_rank() const;
+  std::size_t record_bytes() const { return record_; }
 
  private:
   std::uint8_t* record(std::vector<std::uint8_t>& buf, int i) {
     return buf.data() + record_ * static_cast<std::size_t>(i);
   }
+  // Adds record b into record a (both of this layout); an empty one is left out.
+  void combine(std::uint8_t* a, const std::uint8_t* b) const;
+  // Sums records [lo, hi) of buf into record lo, along the tree.
+  void tree_sum(std::vector<std::uint8_t>& buf, int lo, int hi);
+  bool recursive_doubling() const;
   Collective& c_;
   ShardPlan plan_;
   std::size_t floats_;

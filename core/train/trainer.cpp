@@ -41,6 +41,7 @@ struct Run {
   double val_s = 0;
   double step_s = 0;     // time spent in training steps
   bool stopped = false;  // a stop every rank has agreed on at a step's exchange
+  std::size_t bytes_sent_per_step = 0;
   bool cancelled() const { return stopped; }
   bool asked_to_stop() const { return cancel && *cancel; }  // here, not yet agreed
   std::vector<long> sizes(SampleSplit split, NetworkKind kind) const {
@@ -136,6 +137,7 @@ static NetworkResult train_network(Run& run, nn::PilotNet& net, NetworkKind kind
   nn::FloatBuffer dy(static_cast<std::size_t>(o.batch));
   std::span<float> grads = net.parameters().grads();
   ShardExchange exchange(run.comm, plan, grads.size(), 1);
+  run.bytes_sent_per_step = exchange.bytes_sent_per_rank();
   run.val_frames = r.val_frames;
   run.batch = o.batch;
   run.networks_left = std::max(0, run.networks_left - 1);
@@ -339,6 +341,7 @@ TrainResult train_driving_model(const TrainingSet& data, const TrainOptions& o, 
     result.overtake.train_frames = overtake_frames;
   }
   result.interrupted = run.cancelled();
+  result.bytes_sent_per_step = run.bytes_sent_per_step;
   info.metrics = {{"follow",
                    {{"val_mae_deg", result.follow.best_val_mae},
                     {"best_epoch", result.follow.best_epoch},

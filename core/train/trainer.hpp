@@ -61,6 +61,7 @@ struct TrainResult {
   bool interrupted = false;
   double seconds = 0;
   std::filesystem::path out;
+  std::size_t bytes_sent_per_step = 0;  // by each rank, in a run of several processes
 };
 
 using TrainProgressFn = std::function<void(const TrainProgress&)>;

@@ -29,6 +29,12 @@ class ThreadRanks {
                     all_.sends_[static_cast<std::size_t>(r)], bytes);
       all_.barrier_.arrive_and_wait();  // nobody changes its buffer before all have copied it
     }
+    void sendrecv(int partner, const void* send, std::size_t bytes, void* recv) override {
+      all_.sends_[static_cast<std::size_t>(rank_)] = send;
+      all_.barrier_.arrive_and_wait();  // every rank is in the same round of pairs
+      std::memcpy(recv, all_.sends_[static_cast<std::size_t>(partner)], bytes);
+      all_.barrier_.arrive_and_wait();
+    }
     [[noreturn]] void abort(int) override { throw std::runtime_error("a rank aborted the run"); }
 
    private:

@@ -19,34 +19,45 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Per shard, one float; the left fold ((s0 + s1) + s2) + s3 in float is 1, a pairwise sum 0:
-// 1e8 + 1 rounds to 1e8.
-const float kShardValues[4] = {1e8f, 1.0f, -1e8f, 1.0f};
+// The tree's sum, written again from its definition: a range splits at its middle, rounded down.
+float tree_sum(const std::vector<float>& v, std::size_t lo, std::size_t hi) {
+  if (hi - lo == 1) return v[lo];
+  const std::size_t mid = lo + (hi - lo) / 2;
+  return tree_sum(v, lo, mid) + tree_sum(v, mid, hi);
+}
 
-TEST(ShardExchange, SumsTheShardsInShardOrderOnAnyNumberOfRanks) {
-  for (int ranks : {1, 2, 4}) {
-    std::mutex m;
-    std::vector<float> got;
-    test::run_ranks(ranks, [&](Collective& c) {
-      const ShardPlan plan = ShardPlan::make(4, c, 8);
-      ShardExchange ex(c, plan, 1, 1);
-      for (int j = 0; j < plan.local(); ++j) {
-        ex.grad(j)[0] = kShardValues[plan.first() + j];
-        ex.sums(j)[0] = plan.first() + j;
-        ex.fill(j);
-      }
-      float g = -7;
-      double s = -7;
-      EXPECT_FALSE(ex.exchange(false, &g, &s));
-      EXPECT_EQ(s, 0 + 1 + 2 + 3);
-      std::lock_guard lock(m);
-      got.push_back(g);
-    });
-    volatile float left = kShardValues[0];
-    for (int s = 1; s < 4; ++s) left = left + kShardValues[s];
-    ASSERT_EQ(left, 1.0f);
-    EXPECT_EQ(got, std::vector<float>(static_cast<std::size_t>(ranks), 1.0f)) << ranks << " ranks";
-  }
+// Each rank of `ranks` fills its shards of `values` (one float each) and exchanges; every rank's sum.
+std::vector<float> exchanged(const std::vector<float>& values, int ranks) {
+  std::mutex m;
+  std::vector<float> got;
+  test::run_ranks(ranks, [&](Collective& c) {
+    const ShardPlan plan = ShardPlan::make(static_cast<int>(values.size()), c, 64);
+    ShardExchange ex(c, plan, 1, 1);
+    for (int j = 0; j < plan.local(); ++j) {
+      ex.grad(j)[0] = values[static_cast<std::size_t>(plan.first() + j)];
+      ex.sums(j)[0] = plan.first() + j;
+      ex.fill(j);
+    }
+    float g = -7;
+    double s = -7;
+    EXPECT_FALSE(ex.exchange(false, &g, &s));
+    EXPECT_EQ(s, static_cast<double>(values.size() * (values.size() - 1) / 2));
+    std::lock_guard lock(m);
+    got.push_back(g);
+  });
+  return got;
+}
+
+TEST(ShardExchange, SumsAlongTheTreeOnAnyNumberOfRanks) {
+  // 1e8 + 1 rounds to 1e8: the tree's (1e8 + 1) + (-1e8 + 1) is 0, the left fold's 1.
+  const std::vector<float> four = {1e8f, 1.0f, -1e8f, 1.0f};
+  ASSERT_EQ(tree_sum(four, 0, 4), 0.0f);
+  for (int ranks : {1, 2, 4}) EXPECT_EQ(exchanged(four, ranks), std::vector<float>(ranks, 0.0f)) << ranks << " ranks";
+  // Six shards of every magnitude: 2 ranks double recursively, 3 and 6 gather; the same bits.
+  std::vector<float> six;
+  for (int i = 0; i < 6; ++i) six.push_back(std::ldexp(1.0f + 0.37f * i, (i * 17) % 40 - 20) * (i % 2 ? -1 : 1));
+  const float want = tree_sum(six, 0, 6);
+  for (int ranks : {1, 2, 3, 6}) EXPECT_EQ(exchanged(six, ranks), std::vector<float>(ranks, want)) << ranks << " ranks";
 }
 
 TEST(ShardExchange, SkipsEmptyShardsAndSpreadsAStop) {
@@ -62,7 +73,7 @@ TEST(ShardExchange, SkipsEmptyShardsAndSpreadsAStop) {
     EXPECT_TRUE(ex.exchange(c.rank() == 1, g, nullptr));
     EXPECT_EQ(g[0], 3.0f);
     EXPECT_TRUE(std::signbit(g[1]));  // copied, not added to a zero of an empty shard
-    // Records start empty again: nothing filled gives zeros.
+    // Records start empty again: nothing filled gives zeros and no stop.
     EXPECT_FALSE(ex.exchange(false, g, nullptr));
     EXPECT_EQ(g[0], 0.0f);
   });

@@ -1,0 +1,121 @@
+// `mpirun -np 2 gazedrop train` and `gaze train` as a cluster user runs them (docs/training.md,
+// "Several processes"): the same model file as one process with the same shards, byte for byte; a
+// rank that cannot read its data or is killed stops every rank with a message; a SIGINT on any rank
+// stops all of them and keeps the best epoch. Skipped in a build without MPI.
+#include <gtest/gtest.h>
+
+#include "tests/support/cli.hpp"
+#include "tests/support/temp_dir.hpp"
+#include "tools/fixture_drive.hpp"
+
+using namespace gd;
+namespace fs = std::filesystem;
+
+namespace {
+
+using test::contains;
+using test::gazedrop;
+using test::q;
+
+// As CI runs it: as root, two ranks on a 2-core machine; `timeout` turns a hang into a failure. A
+// sanitizer build's leak check would report MPI's own allocations at exit.
+std::string mpirun(const std::string& ranks) {
+  return "ASAN_OPTIONS=detect_leaks=0 timeout 120 mpirun --allow-run-as-root --oversubscribe " + ranks;
+}
+std::string gazedrop_bin() { return std::string(GAZEDROP_BIN); }
+
+struct CliMpiTest : ::testing::Test {
+  test::TempDir tmp;
+  fs::path ds = tmp / "ds";
+  void SetUp() override {
+#ifndef GAZEDROP_TEST_MPI
+    GTEST_SKIP() << "built without MPI (GAZEDROP_MPI off)";
+#endif
+    ASSERT_EQ(test::run("command -v mpirun").exit_code, 0) << "built with MPI, but no mpirun on PATH (openmpi-bin)";
+    fixture::FixtureOptions o;
+    o.frames = 60;
+    o.overtake = {{20, 40}};
+    fixture::write_fixture_dataset(ds, o);
+  }
+  std::string train_args(const fs::path& out, const std::string& more = "") const {
+    return " train " + q(ds) + " --epochs 2 --batch 16 --threads 1 --min-overtake-frames 15 --out " + q(out) + more;
+  }
+};
+
+TEST_F(CliMpiTest, TwoProcessesWriteTheSingleProcessModelByteForByte) {
+  // Under mpirun the default is 8 shards; one process gives the same model with --shards 8.
+  auto one = gazedrop(train_args(tmp / "one.gdm", " --shards 8"));
+  ASSERT_EQ(one.exit_code, 0) << one.err;
+  auto two = test::run(mpirun("-np 2 ") + gazedrop_bin() + train_args(tmp / "two.gdm"));
+  ASSERT_EQ(two.exit_code, 0) << two.out << two.err;
+  EXPECT_TRUE(contains(two.err, "2 processes, 8 shards of each batch (4 per process")) << two.err;
+  // Rank 0 alone speaks: one result, one line per epoch.
+  EXPECT_EQ(two.out.find("wrote"), two.out.rfind("wrote")) << two.out;
+  EXPECT_EQ(two.err.find("follow   epoch  2/2"), two.err.rfind("follow   epoch  2/2")) << two.err;
+  EXPECT_EQ(test::read_text(tmp / "one.gdm"), test::read_text(tmp / "two.gdm"));
+  // And the counts it prints are the whole run's, not rank 0's share.
+  EXPECT_EQ(one.out.substr(one.out.find("follow:")), two.out.substr(two.out.find("follow:")));
+}
+
+TEST_F(CliMpiTest, TwoProcessesWriteTheSingleProcessGazeModel) {
+  const std::string args = " --epochs 1 --batch 8 --size 64x32 --widths 4,6,8,8,8 --threads 1 --shards 2 --out ";
+  auto one = gazedrop("gaze train " + q(ds) + args + q(tmp / "g1.gdm"));
+  ASSERT_EQ(one.exit_code, 0) << one.err;
+  auto two = test::run(mpirun("-np 2 ") + gazedrop_bin() + " gaze train " + q(ds) + args + q(tmp / "g2.gdm"));
+  ASSERT_EQ(two.exit_code, 0) << two.out << two.err;
+  EXPECT_EQ(test::read_text(tmp / "g1.gdm"), test::read_text(tmp / "g2.gdm"));
+}
+
+TEST_F(CliMpiTest, ARankThatCannotReadItsDataStopsEveryRankAndSaysWhich) {
+  // MPMD: rank 1 is given a dataset that is not there.
+  auto r = test::run(mpirun("-np 1 ") + gazedrop_bin() + train_args(tmp / "m.gdm") + " : -np 1 " + gazedrop_bin() +
+                     " train " + q(tmp / "missing") + " --epochs 2 --batch 16 --out " + q(tmp / "m.gdm"));
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.exit_code, 124) << "timed out: a rank waited for ever";
+  EXPECT_TRUE(contains(r.err, "gazedrop train: rank 1 of 2: cannot go on; stopping every process")) << r.err;
+  EXPECT_TRUE(contains(r.err, (tmp / "missing").string())) << r.err;
+  EXPECT_FALSE(fs::exists(tmp / "m.gdm"));
+}
+
+// A shell line that starts two ranks (rank 1 marked by its --out) and, once rank 0 has saved a
+// first epoch, sends `signal` to rank 1 alone, found by its MPI rank in its environment.
+std::string signal_rank_one(const std::string& mpi, const std::string& rank0, const std::string& rank1,
+                            const fs::path& saved, const std::string& signal) {
+  const std::string line = mpi + rank0 + " : -np 1 " + rank1 + " & m=$!; while [ ! -f " + q(saved) +
+                           " ]; do sleep 0.05; done; "
+                           "for p in $(pgrep -f 'gazedrop train'); do "
+                           "tr '\\0' '\\n' < /proc/$p/environ 2>/dev/null | grep -qx OMPI_COMM_WORLD_RANK=1 && kill -" +
+                           signal + " $p; done; wait $m; echo rc=$?";
+  return "sh -c " + test::shell_quote(line);
+}
+
+TEST_F(CliMpiTest, SigintOnOneRankStopsEveryRankAndKeepsTheBestEpoch) {
+  const fs::path out = tmp / "m.gdm";
+  const std::string rank0 =
+      gazedrop_bin() + " train " + q(ds) + " --epochs 1000 --batch 16 --threads 1 --out " + q(out);
+  const std::string rank1 =
+      gazedrop_bin() + " train " + q(ds) + " --epochs 1000 --batch 16 --threads 1 --out " + q(tmp / "rank1.gdm");
+  auto r = test::run(signal_rank_one(mpirun("-np 1 "), rank0, rank1, out, "INT"));
+  EXPECT_TRUE(contains(r.out, "rc=1")) << r.out << r.err;
+  EXPECT_TRUE(contains(r.err, "interrupted; " + out.string() + " holds the best epoch so far")) << r.err;
+  EXPECT_FALSE(contains(r.err, "epoch 1000/1000")) << r.err;
+  EXPECT_FALSE(fs::exists(tmp / "rank1.gdm"));  // only rank 0 writes
+  auto e = gazedrop("eval " + q(ds) + " --model " + q(out) + " --json");
+  EXPECT_EQ(e.exit_code, 0) << e.err;
+}
+
+TEST_F(CliMpiTest, AKilledRankStopsEveryRankAndTheModelStaysWhole) {
+  const fs::path out = tmp / "m.gdm";
+  const std::string rank0 =
+      gazedrop_bin() + " train " + q(ds) + " --epochs 1000 --batch 16 --threads 1 --out " + q(out);
+  const std::string rank1 =
+      gazedrop_bin() + " train " + q(ds) + " --epochs 1000 --batch 16 --threads 1 --out " + q(tmp / "rank1.gdm");
+  auto r = test::run(signal_rank_one(mpirun("-np 1 "), rank0, rank1, out, "KILL"));
+  EXPECT_FALSE(contains(r.out, "rc=0")) << r.out << r.err;
+  EXPECT_FALSE(contains(r.out, "rc=124")) << "timed out: rank 0 waited for ever\n" << r.err;
+  EXPECT_TRUE(contains(r.err, "signal 9") || contains(r.err, "Killed")) << r.err;  // mpirun names the rank
+  auto e = gazedrop("eval " + q(ds) + " --model " + q(out) + " --json");
+  EXPECT_EQ(e.exit_code, 0) << e.err;
+}
+
+}  // namespace
