@@ -44,9 +44,6 @@ add_dependencies(test_faults gazedrop)
 gd_test(test_cli app/test_cli_info.cpp app/test_cli_gaze.cpp app/test_cli_train.cpp app/test_cli_export.cpp
         app/test_cli_drive.cpp app/test_report.cpp app/test_cli_provenance.cpp
         app/test_cli_video_drive.cpp app/test_cli_mpi.cpp)
-if(GAZEDROP_MPI)
-  target_compile_definitions(test_cli PRIVATE GAZEDROP_TEST_MPI)
-endif()
 gd_test(test_export export/test_export.cpp export/test_chart.cpp export/test_gaze_trail.cpp)
 gd_test(test_train train/test_dataset.cpp train/test_trainer.cpp train/test_shards.cpp infer/test_predictor.cpp)
 add_dependencies(test_cli gazedrop)

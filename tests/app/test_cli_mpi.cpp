@@ -4,6 +4,7 @@
 // stops all of them and keeps the best epoch. Skipped in a build without MPI.
 #include <gtest/gtest.h>
 
+#include "app/processes.hpp"
 #include "tests/support/cli.hpp"
 #include "tests/support/temp_dir.hpp"
 #include "tools/fixture_drive.hpp"
@@ -28,9 +29,7 @@ struct CliMpiTest : ::testing::Test {
   test::TempDir tmp;
   fs::path ds = tmp / "ds";
   void SetUp() override {
-#ifndef GAZEDROP_TEST_MPI
-    GTEST_SKIP() << "built without MPI (GAZEDROP_MPI off)";
-#endif
+    if (!app::built_with_mpi()) GTEST_SKIP() << "built without MPI (GAZEDROP_MPI off)";
     ASSERT_EQ(test::run("command -v mpirun").exit_code, 0) << "built with MPI, but no mpirun on PATH (openmpi-bin)";
     fixture::FixtureOptions o;
     o.frames = 60;

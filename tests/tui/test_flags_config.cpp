@@ -83,9 +83,23 @@ TEST(TuiConfig, KeysFlagAndProblemsWithLines) {
   EXPECT_NE(all.find("colors: expected true or false"), std::string::npos) << all;
 }
 
+TEST(TuiConfig, RetrainLauncherIsSplitIntoWords) {
+  test::TempDir tmp;
+  test::write_text(tmp / "config.json", "{\"retrain_mpi\": \"  mpirun -np 4   --hostfile hosts \"}\n");
+  TuiConfig c = load_tui_config(tmp / "config.json");
+  EXPECT_TRUE(c.problems.empty());
+  EXPECT_EQ(c.retrain_mpi, (std::vector<std::string>{"mpirun", "-np", "4", "--hostfile", "hosts"}));
+  test::write_text(tmp / "config.json", "{\"retrain_mpi\": 4}\n");
+  TuiConfig bad = load_tui_config(tmp / "config.json");
+  ASSERT_EQ(bad.problems.size(), 1u);
+  EXPECT_NE(bad.problems[0].find("retrain_mpi"), std::string::npos) << bad.problems[0];
+  EXPECT_TRUE(bad.retrain_mpi.empty());
+}
+
 TEST(TuiConfig, MissingFileGivesDefaults) {
   TuiConfig c = load_tui_config("/nonexistent/gazedrop/config.json");
   EXPECT_TRUE(c.problems.empty());
+  EXPECT_TRUE(c.retrain_mpi.empty());
   EXPECT_EQ(c.keymap.lookup('x'), ui::Action::delete_segment);
   EXPECT_EQ(c.flag_rule, "var>p95");
 }

@@ -9,10 +9,12 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <future>
 #include <opencv2/core.hpp>
 #include <thread>
 
+#include "app/processes.hpp"
 #include "app/tui/controller.hpp"
 #include "app/tui/retrain_job.hpp"
 #include "core/drive/drive_lock.hpp"
@@ -93,6 +95,39 @@ TEST(TuiJobs, ChildrenStartWhileAnotherThreadRunsTheSystemBlas) {
   }
   ::alarm(0);
   EXPECT_GT(products.load(), 0);
+}
+
+// :retrain through the config's retrain_mpi: two ranks train under mpirun, the progress comes on
+// mpirun's standard output from rank 0, and the job ends with the retrained model evaluated.
+TEST(TuiJobs, RetrainThroughMpirunShowsProgressAndEnds) {
+  if (!app::built_with_mpi()) GTEST_SKIP() << "built without MPI (GAZEDROP_MPI off)";
+  test::TempDir tmp;
+  fixture::FixtureOptions o;
+  o.frames = 60;
+  fixture::write_fixture_dataset(tmp / "ds", o);
+  auto t = test::run(std::string(GAZEDROP_BIN) + " train " + test::shell_quote((tmp / "ds").string()) +
+                     " --epochs 1 --batch 16 --out " + test::shell_quote((tmp / "m.gdm").string()));
+  ASSERT_EQ(t.exit_code, 0) << t.err;
+  app::RetrainRequest r;
+  r.executable = GAZEDROP_BIN;
+  r.launcher = {"env", "ASAN_OPTIONS=detect_leaks=0", "mpirun", "--allow-run-as-root", "--oversubscribe", "-np", "2"};
+  r.dataset = tmp / "ds";
+  r.current_model = tmp / "m.gdm";
+  r.out = tmp / "r.gdm";
+  r.log = tmp / "r.log";
+  r.epochs = 2;
+  app::RetrainJob job(r);
+  const auto start = Clock::now();
+  while (!job.finished() && seconds_since(start) < test::budget(120)) {
+    job.poll();
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ASSERT_EQ(job.phase(), app::RetrainJob::Phase::done) << job.message() << "\n" << test::read_text(tmp / "r.log");
+  ASSERT_FALSE(job.epochs().empty());
+  EXPECT_EQ(job.epochs().back().epoch, 2);
+  EXPECT_TRUE(std::isfinite(job.after().seen));
+  EXPECT_NE(test::read_text(tmp / "r.log").find("2 processes, 8 shards"), std::string::npos)
+      << test::read_text(tmp / "r.log");
 }
 
 struct StuckWorkerTest : ::testing::Test {
