@@ -1,4 +1,4 @@
-// `mpirun -np 2 gazedrop train` and `gaze train` as a cluster user runs them (docs/training.md,
+// `mpirun -np N gazedrop train` and `gaze train` as a cluster user runs them (docs/training.md,
 // "Several processes"): the same model file as one process with the same shards, byte for byte; a
 // rank that cannot read its data or is killed stops every rank with a message; a SIGINT on any rank
 // stops all of them and keeps the best epoch. Skipped in a build without MPI.
@@ -41,7 +41,7 @@ struct CliMpiTest : ::testing::Test {
   }
 };
 
-TEST_F(CliMpiTest, TwoProcessesWriteTheSingleProcessModelByteForByte) {
+TEST_F(CliMpiTest, TwoAndFourProcessesWriteTheSingleProcessModelByteForByte) {
   // Under mpirun the default is 8 shards; one process gives the same model with --shards 8.
   auto one = gazedrop(train_args(tmp / "one.gdm", " --shards 8"));
   ASSERT_EQ(one.exit_code, 0) << one.err;
@@ -52,6 +52,9 @@ TEST_F(CliMpiTest, TwoProcessesWriteTheSingleProcessModelByteForByte) {
   EXPECT_EQ(two.out.find("wrote"), two.out.rfind("wrote")) << two.out;
   EXPECT_EQ(two.err.find("follow   epoch  2/2"), two.err.rfind("follow   epoch  2/2")) << two.err;
   EXPECT_EQ(test::read_text(tmp / "one.gdm"), test::read_text(tmp / "two.gdm"));
+  auto four = test::run(mpirun("-np 4 ") + gazedrop_bin() + train_args(tmp / "four.gdm"));
+  ASSERT_EQ(four.exit_code, 0) << four.out << four.err;
+  EXPECT_EQ(test::read_text(tmp / "one.gdm"), test::read_text(tmp / "four.gdm"));
   // And the counts it prints are the whole run's, not rank 0's share.
   EXPECT_EQ(one.out.substr(one.out.find("follow:")), two.out.substr(two.out.find("follow:")));
 }
