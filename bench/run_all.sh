@@ -6,6 +6,8 @@
 #           frames), samples/s over its whole run (decode, crop, gaze maps, augmentation, batching,
 #           validation) vs BM_train (2 threads, batch 64)
 #   eval:   gazedrop eval --mc 50 on the same dataset, frames/s vs BM_mc_T50 (2 threads, 16 images)
+#   gaze:   gazedrop gaze train (1 epoch) samples/s vs BM_gaze_train, and gaze estimate frames/s (the
+#           whole command: decoding and writing the caches included) vs BM_gaze_infer (2 threads, batch 16)
 #   sim:    gazedrop sim's frames/s, and the share of a frame's render + PNG encode spent encoding
 #           (bench_sim: BM_sim_render vs BM_png_encode at the simulator's level)
 #   tui:    bench_tui_latency's key-to-screen p99 while MC and a retraining run; the first screen of
@@ -23,7 +25,7 @@ while [ $# -gt 0 ]; do
     --seconds) seconds=$2; shift 2 ;;
     --work) work=$2; shift 2 ;;
     --keep) keep=1; shift ;;
-    -h|--help) sed -n 2,15p "$0"; exit 0 ;;
+    -h|--help) sed -n 2,17p "$0"; exit 0 ;;
     *) echo "run_all.sh: unknown argument $1 (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -78,6 +80,18 @@ eval_frames=$(jget "$work/eval.json" "d['seen']['frames']+d['unseen']['frames']"
 eval_rate=$($py -c "print(f'{$eval_frames/($t1-$t0):.1f}')")
 bm_mc=$(bm bench_nn 'BM_mc_T50/threads:2/images:16' 'img/s')
 row "eval --mc 50: frames/s" "$eval_rate" "BM_mc_T50 2 thr, 16 img" "$(printf %.1f "$bm_mc")" "ratio (>= 0.80)" "$(ratio "$eval_rate" "$bm_mc")"
+
+echo "run_all: gaze train (1 epoch, batch 16) and gaze estimate" >&2
+"$gd" gaze train "$work/ds" --out "$work/g.gdm" --epochs 1 --batch 16 --json --quiet >"$work/gtrain.json"
+gtrain_rate=$(jget "$work/gtrain.json" "d['train_frames']*d['epochs_run']/d['seconds']")
+bm_gtrain=$(bm bench_gaze_net 'BM_gaze_train/threads:2/batch:16' 'img/s')
+row "gaze train: samples/s" "$(printf %.1f "$gtrain_rate")" "BM_gaze_train 2 thr, b16" "$(printf %.1f "$bm_gtrain")" "ratio (>= 0.80)" "$(ratio "$gtrain_rate" "$bm_gtrain")"
+t0=$(now)
+"$gd" gaze estimate "$work/ds" --model "$work/g.gdm" --force --json --quiet >"$work/gest.json"
+t1=$(now)
+gest_rate=$($py -c "import json; print(json.load(open('$work/gest.json'))['frames_estimated']/($t1-$t0))")
+bm_ginfer=$(bm bench_gaze_net 'BM_gaze_infer/threads:2/batch:16' 'img/s')
+row "gaze estimate: frames/s" "$(printf %.1f "$gest_rate")" "BM_gaze_infer 2 thr, b16" "$(printf %.1f "$bm_ginfer")" "ratio (>= 0.80)" "$(ratio "$gest_rate" "$bm_ginfer")"
 
 echo "run_all: the TUI" >&2
 p99=$(bm bench_tui_latency 'BM_key_to_screen' p99_ms)
