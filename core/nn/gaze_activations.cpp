@@ -38,7 +38,15 @@ LeakyReLU::LeakyReLU(float slope) : slope_(slope) {
 void LeakyReLU::forward(ConstTensor in, Tensor out, ThreadPool& pool) {
   const float a = slope_;
   elementwise(in, out, pool, [a](const float* x, std::size_t n, float* y) {
-    for (std::size_t i = 0; i < n; ++i) y[i] = x[i] > 0.0f ? x[i] : a * x[i];
+    // The slope in a local, and ivdep (element i is read and written at i alone, also in place): the
+    // loop vectorizes to a compare and a blend. A load of the captured slope per element kept it
+    // scalar, with a branch on each sign.
+    const float slope = a;
+#pragma GCC ivdep
+    for (std::size_t i = 0; i < n; ++i) {
+      const float v = x[i];
+      y[i] = v > 0.0f ? v : slope * v;
+    }
   });
 }
 
@@ -46,7 +54,12 @@ void LeakyReLU::backward(ConstTensor, ConstTensor out, ConstTensor dout, Tensor 
   if (din.empty()) return;
   const float a = slope_;
   elementwise_backward(out, dout, din, pool, [a](const float* y, const float* dy, std::size_t n, float* dx) {
-    for (std::size_t i = 0; i < n; ++i) dx[i] = y[i] > 0.0f ? dy[i] : a * dy[i];
+    const float slope = a;
+#pragma GCC ivdep
+    for (std::size_t i = 0; i < n; ++i) {
+      const float g = dy[i];
+      dx[i] = y[i] > 0.0f ? g : slope * g;
+    }
   });
 }
 
