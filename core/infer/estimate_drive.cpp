@@ -12,20 +12,39 @@ EstimatedGazeMaps estimate_drive_gaze(const Drive& drive, nn::GazeEstimator& est
   std::vector<cv::Mat> frames, maps;
   std::vector<long> index;
   const long n = drive.frame_count();
+  // A batch's frames decode in parallel on the estimator's threads (idle until the batch runs); a
+  // video decodes in order on one, since its decoder steps from frame to frame.
+  nn::ThreadPool& pool = estimator.pool();
+  std::vector<std::shared_ptr<const cv::Mat>> decoded;
+  std::vector<Problems> failed;
   for (long at = 0; at < n; at += batch) {
     if (cancel && *cancel) return out;
+    const int count = static_cast<int>(std::min<long>(batch, n - at));
+    decoded.assign(static_cast<std::size_t>(count), nullptr);
+    failed.assign(static_cast<std::size_t>(count), Problems());
+    auto decode = [&](int i, int) {
+      try {
+        decoded[static_cast<std::size_t>(i)] = drive.image(at + i);
+      } catch (const InputError& e) {
+        failed[static_cast<std::size_t>(i)] = e.problems();
+      }
+    };
+    if (drive.is_video())
+      for (int i = 0; i < count; ++i) decode(i, 0);
+    else
+      pool.run(count, decode);
     frames.clear();
     index.clear();
-    for (long f = at; f < std::min(n, at + batch); ++f) {
-      try {
-        frames.push_back(*drive.image(f));
-        index.push_back(f);
-      } catch (const InputError& e) {
-        for (Problem p : e.problems().items()) {
-          p.severity = Severity::warning;
-          p.message += " (no estimated map for this frame)";
-          problems.add(p);
-        }
+    for (int i = 0; i < count; ++i) {
+      if (decoded[static_cast<std::size_t>(i)]) {
+        frames.push_back(*decoded[static_cast<std::size_t>(i)]);
+        index.push_back(at + i);
+        continue;
+      }
+      for (Problem p : failed[static_cast<std::size_t>(i)].items()) {
+        p.severity = Severity::warning;
+        p.message += " (no estimated map for this frame)";
+        problems.add(p);
       }
     }
     estimator.estimate(frames, maps);

@@ -188,7 +188,7 @@ void GazeEstimator::estimate(std::span<const cv::Mat> frames, std::vector<cv::Ma
   for (std::size_t at = 0; at < frames.size(); at += static_cast<std::size_t>(batch_)) {
     const int n = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(batch_), frames.size() - at));
     Tensor x = input_.tensor(model_.generator->input_shape(n));
-    for (int i = 0; i < n; ++i) prepare(frames[at + static_cast<std::size_t>(i)], x.sample(i));
+    pool_->run(n, [&](int i, int) { prepare(frames[at + static_cast<std::size_t>(i)], x.sample(i)); });
     ConstTensor y = model_.generator->predict(x);
     for (int i = 0; i < n; ++i) {
       cv::Mat m(c.height, c.width, CV_32F);

@@ -68,6 +68,7 @@ class GazeEstimator {
   const std::string& identity() const { return model_.identity; }
   const std::string& path() const { return model_.path; }
   GazeGenerator& generator() { return *model_.generator; }
+  ThreadPool& pool() { return *pool_; }  // idle between calls: callers may run their own tasks on it
 
   cv::Mat estimate(const cv::Mat& frame);
   // maps[i] = the estimate of frames[i] (maps is resized to frames.size()).
