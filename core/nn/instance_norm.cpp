@@ -6,6 +6,44 @@
 
 namespace gd::nn {
 
+namespace {
+
+// Eight running sums in lanes (one vector of doubles), added in a fixed order at the end: the same
+// result on every run and thread count; a single running sum kept the loop scalar.
+constexpr int kLanes = 8;
+
+double add_lanes(const double* lane) {
+  double total = 0;
+  for (int l = 0; l < kLanes; ++l) total += lane[l];
+  return total;
+}
+
+double sum_double(const float* x, int n) {
+  double lane[kLanes] = {};
+  int i = 0;
+  for (; i + kLanes <= n; i += kLanes)
+    for (int l = 0; l < kLanes; ++l) lane[l] += x[i + l];
+  for (; i < n; ++i) lane[i % kLanes] += x[i];
+  return add_lanes(lane);
+}
+
+double sum_squared_deviation(const float* x, int n, double mean) {
+  double lane[kLanes] = {};
+  int i = 0;
+  for (; i + kLanes <= n; i += kLanes)
+    for (int l = 0; l < kLanes; ++l) {
+      const double d = x[i + l] - mean;
+      lane[l] += d * d;
+    }
+  for (; i < n; ++i) {
+    const double d = x[i] - mean;
+    lane[i % kLanes] += d * d;
+  }
+  return add_lanes(lane);
+}
+
+}  // namespace
+
 InstanceNorm2D::InstanceNorm2D(ParameterArena& arena, const std::string& name, int channels, float eps)
     : channels_(channels), eps_(eps) {
   GD_CHECK(channels > 0 && eps > 0, "instance_norm sizes");
@@ -41,11 +79,8 @@ void InstanceNorm2D::forward(ConstTensor in, Tensor out, ThreadPool& pool) {
         const float* x = in.sample(s) + static_cast<std::size_t>(c) * hw;
         float* y = out.sample(s) + static_cast<std::size_t>(c) * hw;
         // Two passes in double: the planes are small, and the variance must not cancel.
-        double sum = 0;
-        for (int i = 0; i < hw; ++i) sum += x[i];
-        const double mean = sum / hw;
-        double sq = 0;
-        for (int i = 0; i < hw; ++i) sq += (x[i] - mean) * (x[i] - mean);
+        const double mean = sum_double(x, hw) / hw;
+        const double sq = sum_squared_deviation(x, hw, mean);
         const double rstd = 1.0 / std::sqrt(sq / hw + eps_);
         const std::size_t k = static_cast<std::size_t>(s) * channels_ + c;
         mean_[k] = static_cast<float>(mean);
