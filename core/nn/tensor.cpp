@@ -1,7 +1,5 @@
 #include "core/nn/tensor.hpp"
 
-#include <sys/mman.h>
-
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -9,6 +7,7 @@
 #include <new>
 
 #include "core/nn/check.hpp"
+#include "core/util/huge_pages.hpp"
 
 namespace gd::nn {
 
@@ -47,16 +46,13 @@ float* FloatBuffer::ensure(std::size_t n) {
   if (n <= capacity_ && data_) return data_.get();
   // Round up to whole 64-byte lines so that vector kernels may read the last line in full.
   std::size_t bytes = ((std::max<std::size_t>(n, 1) * sizeof(float) + 63) / 64) * 64;
-  // A large buffer (activations, gradients of a batch) goes on transparent huge pages where the
-  // kernel offers them (madvise mode): its first touch then faults once per 2 MB instead of once per
-  // 4 KB, and a page fault is expensive in a virtual machine (most of a training run's first
-  // epoch's page faults were these).
-  constexpr std::size_t huge = std::size_t{2} << 20;
-  const bool large = bytes >= huge;
-  if (large) bytes = (bytes + huge - 1) / huge * huge;
-  void* p = std::aligned_alloc(large ? huge : 64, bytes);
+  // A large buffer (a batch's activations, gradients) goes on huge pages (core/util/huge_pages.hpp):
+  // most of a training run's page faults were the first touches of these.
+  const bool large = bytes >= huge_page_bytes;
+  if (large) bytes = (bytes + huge_page_bytes - 1) / huge_page_bytes * huge_page_bytes;
+  void* p = std::aligned_alloc(large ? huge_page_bytes : 64, bytes);
   if (!p) throw std::bad_alloc();
-  if (large) ::madvise(p, bytes, MADV_HUGEPAGE);  // advice only: without THP nothing changes
+  if (large) advise_huge_pages(p, bytes);
   std::memset(p, 0, bytes);
   data_.reset(static_cast<float*>(p));
   capacity_ = bytes / sizeof(float);
