@@ -79,11 +79,16 @@ TEST_F(CliMpiTest, ARankThatCannotReadItsDataStopsEveryRankAndSaysWhich) {
   EXPECT_FALSE(fs::exists(tmp / "m.gdm"));
 }
 
-// A shell line that starts two ranks (rank 1 marked by its --out) and, once rank 0 has saved a
-// first epoch, sends `signal` to rank 1 alone, found by its MPI rank in its environment.
-std::string signal_rank_one(const std::string& mpi, const std::string& rank0, const std::string& rank1,
-                            const fs::path& saved, const std::string& signal) {
-  const std::string line = mpi + rank0 + " : -np 1 " + rank1 + " & m=$!; while [ ! -f " + q(saved) +
+// A shell line that starts two ranks of a long training into `out` (rank 1 marked by its own
+// --out) and, once rank 0 has saved a first epoch, sends `signal` to rank 1 alone, found by its MPI
+// rank in its environment.
+std::string signal_rank_one(const fs::path& ds, const fs::path& out, const fs::path& rank1_out,
+                            const std::string& signal) {
+  auto rank = [&](const fs::path& o) {
+    return gazedrop_bin() + " train " + q(ds) + " --epochs 1000 --batch 16 --threads 1 --out " + q(o);
+  };
+  const std::string line = mpirun("-np 1 ") + rank(out) + " : -np 1 " + rank(rank1_out) + " & m=$!; while [ ! -f " +
+                           q(out) +
                            " ]; do sleep 0.05; done; "
                            "for p in $(pgrep -f 'gazedrop train'); do "
                            "tr '\\0' '\\n' < /proc/$p/environ 2>/dev/null | grep -qx OMPI_COMM_WORLD_RANK=1 && kill -" +
@@ -93,11 +98,7 @@ std::string signal_rank_one(const std::string& mpi, const std::string& rank0, co
 
 TEST_F(CliMpiTest, SigintOnOneRankStopsEveryRankAndKeepsTheBestEpoch) {
   const fs::path out = tmp / "m.gdm";
-  const std::string rank0 =
-      gazedrop_bin() + " train " + q(ds) + " --epochs 1000 --batch 16 --threads 1 --out " + q(out);
-  const std::string rank1 =
-      gazedrop_bin() + " train " + q(ds) + " --epochs 1000 --batch 16 --threads 1 --out " + q(tmp / "rank1.gdm");
-  auto r = test::run(signal_rank_one(mpirun("-np 1 "), rank0, rank1, out, "INT"));
+  auto r = test::run(signal_rank_one(ds, out, tmp / "rank1.gdm", "INT"));
   EXPECT_TRUE(contains(r.out, "rc=1")) << r.out << r.err;
   EXPECT_TRUE(contains(r.err, "interrupted; " + out.string() + " holds the best epoch so far")) << r.err;
   EXPECT_FALSE(contains(r.err, "epoch 1000/1000")) << r.err;
@@ -108,11 +109,7 @@ TEST_F(CliMpiTest, SigintOnOneRankStopsEveryRankAndKeepsTheBestEpoch) {
 
 TEST_F(CliMpiTest, AKilledRankStopsEveryRankAndTheModelStaysWhole) {
   const fs::path out = tmp / "m.gdm";
-  const std::string rank0 =
-      gazedrop_bin() + " train " + q(ds) + " --epochs 1000 --batch 16 --threads 1 --out " + q(out);
-  const std::string rank1 =
-      gazedrop_bin() + " train " + q(ds) + " --epochs 1000 --batch 16 --threads 1 --out " + q(tmp / "rank1.gdm");
-  auto r = test::run(signal_rank_one(mpirun("-np 1 "), rank0, rank1, out, "KILL"));
+  auto r = test::run(signal_rank_one(ds, out, tmp / "rank1.gdm", "KILL"));
   EXPECT_FALSE(contains(r.out, "rc=0")) << r.out << r.err;
   EXPECT_FALSE(contains(r.out, "rc=124")) << "timed out: rank 0 waited for ever\n" << r.err;
   EXPECT_TRUE(contains(r.err, "signal 9") || contains(r.err, "Killed")) << r.err;  // mpirun names the rank

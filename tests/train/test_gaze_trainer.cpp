@@ -16,21 +16,13 @@
 #include "core/util/fs.hpp"
 #include "core/util/hash.hpp"
 #include "tests/support/temp_dir.hpp"
+#include "tests/support/tiny_gaze_net.hpp"
 #include "tools/fixture_drive.hpp"
 
 using namespace gd;
 namespace fs = std::filesystem;
 
 namespace {
-
-nn::GazeNetConfig tiny_config() {
-  nn::GazeNetConfig c;
-  c.width = 64;
-  c.height = 32;
-  c.widths = {4, 6, 8, 8, 8};
-  c.disc_widths = {4, 6, 8};
-  return c;
-}
 
 // Mean |G(x) - target| over the training frames, inputs without augmentation, dropout off.
 double train_l1(nn::GazeGenerator& g, const GazeTrainingData& data) {
@@ -56,7 +48,7 @@ struct GazeTrainerTest : ::testing::Test {
   }
   GazeTrainingData data() {
     Problems p;
-    return GazeTrainingData::open(ds, tiny_config(), {}, p, nullptr, nullptr, 1);
+    return GazeTrainingData::open(ds, test::tiny_gaze_config(), {}, p, nullptr, nullptr, 1);
   }
 };
 
@@ -66,7 +58,7 @@ TEST_F(GazeTrainerTest, L1TrainingLowersL1AndWritesALoadableModel) {
   EXPECT_GT(d.train().size(), 20u);
   EXPECT_GT(d.val().size(), 0u);
   GazeTrainOptions o;
-  o.config = tiny_config();
+  o.config = test::tiny_gaze_config();
   o.epochs = 10;
   o.batch = 8;
   o.gan = false;
@@ -99,7 +91,7 @@ TEST_F(GazeTrainerTest, L1TrainingLowersL1AndWritesALoadableModel) {
 TEST_F(GazeTrainerTest, GanTrainingRunsAndACancelWritesNothing) {
   GazeTrainingData d = data();
   GazeTrainOptions o;
-  o.config = tiny_config();
+  o.config = test::tiny_gaze_config();
   o.epochs = 1;
   o.batch = 8;
   o.threads = 1;
@@ -119,9 +111,9 @@ TEST_F(GazeTrainerTest, GanTrainingRunsAndACancelWritesNothing) {
 // A model with the tiny configuration and its initial weights (seed), saved.
 fs::path save_model(const fs::path& path, std::uint64_t seed) {
   nn::ThreadPool pool(1);
-  nn::GazeGenerator g(pool, tiny_config(), seed);
+  nn::GazeGenerator g(pool, test::tiny_gaze_config(), seed);
   nn::GazeModelInfo info;
-  info.config = tiny_config();
+  info.config = test::tiny_gaze_config();
   info.input = nn::gaze_input_spec(info.config);
   nn::save_gaze_model(path, info, g);
   return path;

@@ -12,6 +12,7 @@
 #include "core/util/fs.hpp"
 #include "tests/support/temp_dir.hpp"
 #include "tests/support/thread_ranks.hpp"
+#include "tests/support/tiny_gaze_net.hpp"
 #include "tools/fixture_drive.hpp"
 
 using namespace gd;
@@ -173,15 +174,6 @@ TEST_F(ShardedTrainingTest, OneTwoAndFourRanksWriteTheSameDrivingModel) {
   EXPECT_TRUE(fs::exists(tmp / "m_4_4.gdm"));
 }
 
-nn::GazeNetConfig tiny_gaze_config() {
-  nn::GazeNetConfig c;
-  c.width = 64;
-  c.height = 32;
-  c.widths = {4, 6, 8, 8, 8};
-  c.disc_widths = {4, 6, 8};
-  return c;
-}
-
 TEST(ShardedGazeTraining, OneAndTwoRanksWriteTheSameGazeModelWithTheGan) {
   test::TempDir tmp;
   fixture::write_fixture_dataset(tmp / "ds", {}, 2);
@@ -189,10 +181,10 @@ TEST(ShardedGazeTraining, OneAndTwoRanksWriteTheSameGazeModelWithTheGan) {
     const fs::path out = tmp / ("g" + std::to_string(ranks) + ".gdm");
     test::run_ranks(ranks, [&](Collective& c) {
       Problems p;
-      GazeTrainingData data =
-          GazeTrainingData::open(tmp / "ds", tiny_gaze_config(), {}, p, nullptr, nullptr, 1, ShardPlan::make(2, c, 8));
+      GazeTrainingData data = GazeTrainingData::open(tmp / "ds", test::tiny_gaze_config(), {}, p, nullptr, nullptr, 1,
+                                                     ShardPlan::make(2, c, 8));
       GazeTrainOptions o;
-      o.config = tiny_gaze_config();
+      o.config = test::tiny_gaze_config();
       o.epochs = 2;
       o.batch = 8;
       o.threads = 1;
