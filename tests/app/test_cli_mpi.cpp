@@ -80,8 +80,9 @@ TEST_F(CliMpiTest, ARankThatCannotReadItsDataStopsEveryRankAndSaysWhich) {
 }
 
 // A shell line that starts two ranks of a long training into `out` (rank 1 marked by its own
-// --out) and, once rank 0 has saved a first epoch, sends `signal` to rank 1 alone, found by its MPI
-// rank in its environment.
+// --out) and, once rank 0 has saved a first epoch, sends `signal` to rank 1 alone: the process whose
+// command line names rank1_out (this test's; other tests run their own mpirun beside it) and whose
+// environment says MPI rank 1 (not mpirun itself). The wait also ends when mpirun does.
 std::string signal_rank_one(const fs::path& ds, const fs::path& out, const fs::path& rank1_out,
                             const std::string& signal) {
   auto rank = [&](const fs::path& o) {
@@ -89,8 +90,10 @@ std::string signal_rank_one(const fs::path& ds, const fs::path& out, const fs::p
   };
   const std::string line = mpirun("-np 1 ") + rank(out) + " : -np 1 " + rank(rank1_out) + " & m=$!; while [ ! -f " +
                            q(out) +
-                           " ]; do sleep 0.05; done; "
-                           "for p in $(pgrep -f 'gazedrop train'); do "
+                           " ] && kill -0 $m 2>/dev/null; do sleep 0.05; done; "
+                           "for p in $(pgrep -f " +
+                           q(rank1_out) +
+                           "); do "
                            "tr '\\0' '\\n' < /proc/$p/environ 2>/dev/null | grep -qx OMPI_COMM_WORLD_RANK=1 && kill -" +
                            signal + " $p; done; wait $m; echo rc=$?";
   return "sh -c " + test::shell_quote(line);
