@@ -118,6 +118,7 @@ int run_gaze_train(const GazeTrainArgs& a, Collective& procs) {
     if (speak) std::cerr << "gazedrop gaze train: interrupted while preparing; nothing was written\n";
     return exit_failed;
   }
+  require_rank0_value(procs, "data and label hash", data.set().data_hash() + "/" + data.set().label_hash());
   const std::vector<long> n = sum_over_ranks(procs, {static_cast<long>(data.train().size()),
                                                      static_cast<long>(data.val().size()), data.frames_without_gaze()});
   if (speak)

@@ -166,6 +166,7 @@ int run_train(const TrainArgs& a, Collective& procs) {
     if (speak) std::cerr << "gazedrop train: interrupted while preparing; nothing was written\n";
     return exit_failed;
   }
+  require_rank0_value(procs, "data and label hash", data.data_hash() + "/" + data.label_hash());
   // Every rank's frames (each prepared its shards' only).
   const FrameSetCounts& local = data.counts();
   const std::vector<long> n =

@@ -136,6 +136,20 @@ std::vector<double> sum_doubles_over_ranks(Collective& c, std::vector<double> va
   return sum_in_rank_order<double>(c, std::move(values));
 }
 
+void require_rank0_value(Collective& c, const std::string& what, const std::string& value) {
+  if (c.size() == 1) return;
+  constexpr std::size_t width = 128;  // hashes and their like; a longer value is compared by its start
+  std::string mine = value.substr(0, width);
+  mine.resize(width, '\0');
+  std::string all(width * static_cast<std::size_t>(c.size()), '\0');
+  c.allgather(mine.data(), width, all.data());
+  const std::string rank0 = all.substr(0, width);
+  if (mine == rank0) return;
+  throw InputError("", 0, what,
+                   "expected rank 0's (" + std::string(rank0.c_str()) + "), found " + value +
+                       ": every rank must read the same dataset (the same path on a shared file system)");
+}
+
 bool any_rank(Collective& c, bool value) { return sum_over_ranks(c, {value ? 1L : 0L})[0] > 0; }
 
 void print_problems_of_ranks(Collective& c, const Problems& problems) {

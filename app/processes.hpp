@@ -34,5 +34,9 @@ std::vector<double> sum_doubles_over_ranks(Collective& c, std::vector<double> va
 void print_problems_of_ranks(Collective& c, const Problems& problems);
 // True on every rank when any rank passed true.
 bool any_rank(Collective& c, bool value);
+// Throws InputError on a rank whose `value` (e.g. the hash of the data it read) is not rank 0's,
+// naming `what` and both values; every rank must call it. A rank with the wrong data would
+// otherwise train its shards of another dataset and the model would silently mix the two.
+void require_rank0_value(Collective& c, const std::string& what, const std::string& value);
 
 }  // namespace gd::app

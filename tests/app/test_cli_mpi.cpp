@@ -79,6 +79,21 @@ TEST_F(CliMpiTest, ARankThatCannotReadItsDataStopsEveryRankAndSaysWhich) {
   EXPECT_FALSE(fs::exists(tmp / "m.gdm"));
 }
 
+TEST_F(CliMpiTest, ARankThatReadsAnotherDatasetStopsEveryRank) {
+  // Rank 1's copy of the dataset has one overtake segment fewer: a node without the shared path.
+  fixture::FixtureOptions o;
+  o.frames = 60;
+  fixture::write_fixture_dataset(tmp / "other", o);
+  auto r = test::run(mpirun("-np 1 ") + gazedrop_bin() + train_args(tmp / "m.gdm") + " : -np 1 " + gazedrop_bin() +
+                     " train " + q(tmp / "other") +
+                     " --epochs 2 --batch 16 --threads 1 --min-overtake-frames 15 --out " + q(tmp / "m.gdm"));
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.exit_code, 124) << "timed out: a rank waited for ever";
+  EXPECT_TRUE(contains(r.err, "rank 1 of 2: cannot go on")) << r.err;
+  EXPECT_TRUE(contains(r.err, "data and label hash: expected rank 0's")) << r.err;
+  EXPECT_FALSE(fs::exists(tmp / "m.gdm"));
+}
+
 // A shell line that starts two ranks of a long training into `out` (rank 1 marked by its own
 // --out) and, once rank 0 has saved a first epoch, sends `signal` to rank 1 alone: the process whose
 // command line names rank1_out (this test's; other tests run their own mpirun beside it) and whose
