@@ -19,9 +19,12 @@ using test::gazedrop;
 using test::q;
 
 // As CI runs it: as root, two ranks on a 2-core machine; `timeout` turns a hang into a failure. A
-// sanitizer build's leak check would report MPI's own allocations at exit.
+// sanitizer build's leak check would report MPI's own allocations at exit. Shared memory without
+// single-copy (CMA): a container that forbids ptrace between processes makes CMA fail.
 std::string mpirun(const std::string& ranks) {
-  return "ASAN_OPTIONS=detect_leaks=0 timeout 120 mpirun --allow-run-as-root --oversubscribe " + ranks;
+  return "ASAN_OPTIONS=detect_leaks=0 OMPI_MCA_btl_vader_single_copy_mechanism=none timeout 120 mpirun "
+         "--allow-run-as-root --oversubscribe " +
+         ranks;
 }
 std::string gazedrop_bin() { return std::string(GAZEDROP_BIN); }
 

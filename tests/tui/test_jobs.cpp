@@ -110,7 +110,14 @@ TEST(TuiJobs, RetrainThroughMpirunShowsProgressAndEnds) {
   ASSERT_EQ(t.exit_code, 0) << t.err;
   app::RetrainRequest r;
   r.executable = GAZEDROP_BIN;
-  r.launcher = {"env", "ASAN_OPTIONS=detect_leaks=0", "mpirun", "--allow-run-as-root", "--oversubscribe", "-np", "2"};
+  r.launcher = {"env",
+                "ASAN_OPTIONS=detect_leaks=0",
+                "OMPI_MCA_btl_vader_single_copy_mechanism=none",
+                "mpirun",
+                "--allow-run-as-root",
+                "--oversubscribe",
+                "-np",
+                "2"};
   r.dataset = tmp / "ds";
   r.current_model = tmp / "m.gdm";
   r.out = tmp / "r.gdm";
