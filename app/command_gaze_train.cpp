@@ -87,7 +87,7 @@ int run_gaze_train(const GazeTrainArgs& a, Collective& procs) {
   o.threads = a.threads;
   o.out = a.out;
   o.collective = &procs;
-  const ShardPlan plan = ShardPlan::make(a.shards > 0 ? a.shards : default_shards(procs), procs, o.batch);
+  const ShardPlan plan = shard_plan(procs, a.shards, o.batch);
   std::error_code ec;
   if (speak && fs::exists(o.out, ec) && !a.force)
     throw InputError(o.out.string(), 0, "", "exists already (use --force to replace it)");
@@ -100,9 +100,7 @@ int run_gaze_train(const GazeTrainArgs& a, Collective& procs) {
   if (speak) {
     std::cerr << "gazedrop gaze train: preparing the frames of " << a.dataset << " at " << o.config.width << "x"
               << o.config.height << "\n";
-    if (procs.size() > 1 || plan.shards > 1)
-      std::cerr << "  " << procs.size() << " process" << (procs.size() > 1 ? "es" : "") << ", " << plan.shards
-                << " shards of each batch (" << plan.local() << " per process; docs/training.md)\n";
+    say_processes(procs, plan);
   }
   Progress prep("preparing", 1);
   GazeTrainingData data = GazeTrainingData::open(
@@ -160,9 +158,7 @@ int run_gaze_train(const GazeTrainArgs& a, Collective& procs) {
               {"blob_val_kl", number(r.blob_val_kl)},
               {"blob_val_cc", number(r.blob_val_cc)},
               {"initial_val_kl", number(r.initial_val_kl)}};
-  if (procs.size() > 1 || plan.shards > 1)
-    out["processes"] = {
-        {"count", procs.size()}, {"shards", plan.shards}, {"bytes_sent_per_rank_per_step", r.bytes_sent_per_step}};
+  if (json p = processes_json(procs, plan, r.bytes_sent_per_step); !p.is_null()) out["processes"] = p;
   if (a.json) {
     std::cout << out.dump(2) << "\n";
   } else {
@@ -216,11 +212,7 @@ void add_gaze_train_command(CLI::App& gaze, CommandTable& table) {
       "the best validation KL (held-out trial, else the last 15% of each seen drive) is kept and saved as it improves. "
       "Progress goes to stderr; Ctrl-C stops after the current step and keeps the best epoch so far.\n"
       "Then: gazedrop gaze estimate DATASET --model GAZEMODEL caches the estimated maps of every drive.");
-  sub->add_option("--shards", a->shards,
-                  "Cut each batch into K shards, each computed on its own and summed in order: the model depends "
-                  "on K, not on the number of processes (default 1; under mpirun 8, or a multiple of the "
-                  "processes; docs/training.md)")
-      ->check(CLI::Range(1, 1024));
+  sub->add_option("--shards", a->shards, shards_help)->check(CLI::Range(1, 1024));
   table.add(sub, [a] { return run_on_processes("gaze train", [&](Collective& c) { return run_gaze_train(*a, c); }); });
 }
 

@@ -80,7 +80,6 @@ void warn_if_near_zero_baseline(const std::array<double, 2>& zero, const TrainRe
 int run_train(const TrainArgs& a, Collective& procs) {
   const bool speak = procs.rank() == 0;  // rank 0 speaks for the run
   if (!speak) Progress::set_quiet(true);
-  const int shards = a.shards > 0 ? a.shards : default_shards(procs);
   auto variant = nn::parse_dropout_variant(a.variant.empty() ? "real" : a.variant);
   if (!variant)
     throw InputError("", 0, "--variant", "expected uniform, real, estimated or blob, found '" + a.variant + "'");
@@ -108,7 +107,7 @@ int run_train(const TrainArgs& a, Collective& procs) {
   o.threads = a.threads;
   o.out = a.out;
   o.collective = &procs;
-  const ShardPlan plan = ShardPlan::make(shards, procs, o.batch);
+  const ShardPlan plan = shard_plan(procs, a.shards, o.batch);
   std::error_code ec;
   if (speak && fs::exists(o.out, ec) && !a.force)
     throw InputError(o.out.string(), 0, "", "exists already (use --force to replace it)");
@@ -147,9 +146,7 @@ int run_train(const TrainArgs& a, Collective& procs) {
   if (speak) {
     std::cerr << "gazedrop train: preparing the frames of " << a.dataset << " (" << to_string(o.variant)
               << " gaze maps)\n";
-    if (procs.size() > 1 || plan.shards > 1)
-      std::cerr << "  " << procs.size() << " process" << (procs.size() > 1 ? "es" : "") << ", " << plan.shards
-                << " shards of each batch (" << plan.local() << " per process; docs/training.md)\n";
+    say_processes(procs, plan);
   }
   emit({{"event", "prepare"}});
   Progress prep("preparing", 1);
@@ -242,9 +239,7 @@ int run_train(const TrainArgs& a, Collective& procs) {
               {"follow", network_json(r.follow)},
               {"overtake", network_json(r.overtake)},
               {"synthetic_gaze_drives", synthetic}};
-  if (procs.size() > 1 || plan.shards > 1)
-    out["processes"] = {
-        {"count", procs.size()}, {"shards", plan.shards}, {"bytes_sent_per_rank_per_step", r.bytes_sent_per_step}};
+  if (json p = processes_json(procs, plan, r.bytes_sent_per_step); !p.is_null()) out["processes"] = p;
   emit({{"event", "done"}, {"result", out}});
   if (progress_pipe) std::fclose(progress_pipe);
   if (a.json) {
@@ -307,11 +302,7 @@ void add_train_command(CLI::App& app, CommandTable& table) {
   sub->add_option("--progress-fd", a->progress_fd, "Also write progress as JSON lines to this file descriptor")
       ->group("");
   sub->footer("Progress and logs go to stderr; Ctrl-C stops after the current step and keeps the best epoch so far.");
-  sub->add_option("--shards", a->shards,
-                  "Cut each batch into K shards, each computed on its own and summed in order: the model depends "
-                  "on K, not on the number of processes (default 1; under mpirun 8, or a multiple of the "
-                  "processes; docs/training.md)")
-      ->check(CLI::Range(1, 4096));
+  sub->add_option("--shards", a->shards, shards_help)->check(CLI::Range(1, 4096));
   table.add(sub, [a] { return run_on_processes("train", [&](Collective& c) { return run_train(*a, c); }); });
 }
 

@@ -111,10 +111,25 @@ int run_on_processes(const std::string& command, const std::function<int(Collect
   return exit_failed;  // not reached
 }
 
-int default_shards(const Collective& c) {
-  if (!launched_by_mpi()) return 1;
+ShardPlan shard_plan(const Collective& c, int requested, int batch) {
   const int n = c.size();
-  return (8 + n - 1) / n * n;
+  const int fallback = launched_by_mpi() ? (8 + n - 1) / n * n : 1;
+  return ShardPlan::make(requested > 0 ? requested : fallback, c, batch);
+}
+
+const char* const shards_help =
+    "Cut each batch into K shards, each computed on its own and summed in a fixed order: the model depends on K, "
+    "not on the number of processes (default 1; under mpirun 8, or a multiple of the processes; docs/training.md)";
+
+void say_processes(const Collective& c, const ShardPlan& plan) {
+  if (c.size() == 1 && plan.shards == 1) return;
+  std::cerr << "  " << c.size() << " process" << (c.size() > 1 ? "es" : "") << ", " << plan.shards
+            << " shards of each batch (" << plan.local() << " per process; docs/training.md)\n";
+}
+
+nlohmann::json processes_json(const Collective& c, const ShardPlan& plan, std::size_t bytes_sent_per_step) {
+  if (c.size() == 1 && plan.shards == 1) return nullptr;
+  return {{"count", c.size()}, {"shards", plan.shards}, {"bytes_sent_per_rank_per_step", bytes_sent_per_step}};
 }
 
 namespace {

@@ -5,10 +5,11 @@
 #pragma once
 #include <functional>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
-#include "core/train/collective.hpp"
+#include "core/train/shards.hpp"
 #include "core/util/problem.hpp"
 
 namespace gd::app {
@@ -22,9 +23,18 @@ bool built_with_mpi();
 // rank named; with several ranks a failing one ends them all (MPI_Abort), so none waits forever.
 int run_on_processes(const std::string& command, const std::function<int(Collective&)>& body);
 
-// The shards of a run when --shards is not given: 1 without mpirun (the classic run); under mpirun 8,
-// or the smallest multiple of the processes above 8, so that 1, 2, 4 or 8 processes give one model.
-int default_shards(const Collective& c);
+// The shard plan of a training command: --shards K (`requested`, 0 when not given) or, by default,
+// 1 without mpirun (the classic run) and under mpirun 8, or the smallest multiple of the processes
+// above 8, so that 1, 2, 4 or 8 processes give one model. Throws InputError as ShardPlan::make.
+ShardPlan shard_plan(const Collective& c, int requested, int batch);
+// --shards' help, the same for train and gaze train.
+extern const char* const shards_help;
+// "  2 processes, 8 shards of each batch (4 per process; ...)" on stderr when there is more than
+// one of either; nothing for the classic run.
+void say_processes(const Collective& c, const ShardPlan& plan);
+// The result's "processes" object (count, shards, bytes sent per rank per step), or null for the
+// classic run.
+nlohmann::json processes_json(const Collective& c, const ShardPlan& plan, std::size_t bytes_sent_per_step);
 
 // Every rank's sum of `values`, element by element, in rank order (the same on every rank).
 std::vector<long> sum_over_ranks(Collective& c, std::vector<long> values);

@@ -11,30 +11,16 @@ then the generator's 100 x L1 + cGAN through the updated discriminator and its A
 Prints one JSON object: {workload: {"img_per_s", "median_s", "clean_blocks", "noisy"}}.
 usage: torch_gaze.py MODEL.gdm [--threads N] [--repeats R]
 """
-import argparse, json, os, statistics, struct, sys, time
+import argparse, json, os, statistics, sys, time
 
 import torch
 import torch.nn.functional as F
 
-MAGIC = b"\x89GDM\r\n\x1a\n"
 FOREIGN_MAX = 0.15  # cores other processes may use during a block that still counts
 
-
-def read_model(path):
-    data = open(path, "rb").read()
-    if data[:8] != MAGIC:
-        sys.exit(f"{path}: not a gazedrop model file")
-    _, h, _ = struct.unpack_from("<IIQ", data, 8)
-    header = json.loads(data[24:24 + h].decode("utf-8"))
-    s = 24 + h + (64 - (24 + h) % 64) % 64
-    tensors = {}
-    for t in header["tensors"]:
-        n = 1
-        for d in t["shape"]:
-            n *= d
-        tensors[t["name"]] = torch.frombuffer(bytearray(data[s + t["offset"]:s + t["offset"] + 4 * n]),
-                                              dtype=torch.float32).reshape(t["shape"])
-    return header, tensors
+# The model file's container, read as docs/model-format.md defines it (magic, sizes, CRC).
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tools"))
+from torch_golden import read_model_file  # noqa: E402
 
 
 class Generator(torch.nn.Module):
@@ -137,7 +123,8 @@ def main():
     a = ap.parse_args()
     torch.set_num_threads(a.threads)
     torch.manual_seed(1)
-    header, tensors = read_model(a.model)
+    header, arrays = read_model_file(a.model)
+    tensors = {k: torch.from_numpy(v) for k, v in arrays.items()}
     arch = header["architecture"]
     g = Generator(arch["layers"])
     g.load_state_dict({k: tensors["generator/" + k.split(".", 1)[1]] for k in g.state_dict()})

@@ -26,11 +26,9 @@ RetrainJob::RetrainJob(RetrainRequest r) : req_(std::move(r)) {
   try {
     std::vector<std::string> args = req_.launcher;
     const bool launched = !args.empty();
-    for (std::string a : {req_.executable.string(), std::string("train"), req_.dataset.string(), std::string("--init"),
-                          req_.current_model.string(), std::string("--out"), req_.out.string(), std::string("--epochs"),
-                          std::to_string(req_.epochs), std::string("--threads"), std::string("1"),
-                          std::string("--progress-fd"), std::string(launched ? "1" : "3")})
-      args.push_back(std::move(a));
+    args.insert(args.end(), {req_.executable.string(), "train", req_.dataset.string(), "--init",
+                             req_.current_model.string(), "--out", req_.out.string(), "--epochs",
+                             std::to_string(req_.epochs), "--threads", "1", "--progress-fd", launched ? "1" : "3"});
     child_ = launched ? spawn(args, -1, fds[1]) : spawn(args, fds[1], -1);
   } catch (...) {
     ::close(fds[0]);

@@ -120,15 +120,8 @@ PreparedFrames PreparedFrames::build(const std::vector<DriveInput>& drives, std:
   p.spec_ = spec;
   p.has_maps_ = gaze.variant() != nn::DropoutVariant::uniform;
   const std::size_t n = refs.size();
-  // Reserved, advised onto huge pages, then zeroed: the first touch faults per 2 MB, not per 4 KB.
-  p.images_.reserve(n * p.image_bytes());
-  advise_huge_pages(p.images_.data(), p.images_.capacity());
-  p.images_.assign(n * p.image_bytes(), 0);
-  if (p.has_maps_) {
-    p.maps_.reserve(n * p.map_bytes());
-    advise_huge_pages(p.maps_.data(), p.maps_.capacity());
-    p.maps_.assign(n * p.map_bytes(), 0);
-  }
+  assign_zeros_on_huge_pages(p.images_, n * p.image_bytes());
+  if (p.has_maps_) assign_zeros_on_huge_pages(p.maps_, n * p.map_bytes());
   std::vector<char> ok(n, 1), fallback(n, 0);
   std::atomic<long> done{0};
   std::mutex problems_mutex;

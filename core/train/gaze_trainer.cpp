@@ -169,19 +169,17 @@ struct GazeShards {
     }
   }
 
-  // Every rank's validation sums, per shard and the shards in order.
+  // Every rank's validation sums, per shard and the shards along the tree.
   GazeValidation validate(nn::GazeGenerator& g, const GazeTrainingData& data) {
     if (val_total == 0) return {};
-    ShardExchange ex(comm, plan, 0, 4);
-    for (int j = 0; j < plan.local(); ++j)
-      if (!val[static_cast<std::size_t>(j)].empty()) {
-        const std::array<double, 4> sums = gaze_validation_sums(g, data, val[static_cast<std::size_t>(j)]);
-        std::copy(sums.begin(), sums.end(), ex.sums(j));
-        ex.fill(j);
-      }
-    double sums[4];
-    ex.exchange(false, nullptr, sums);
-    return validation_from_sums(sums, val_total);
+    const std::vector<double> sums = sum_over_shards(comm, plan, 4, [&](int j, double* out) {
+      const auto& frames = val[static_cast<std::size_t>(j)];
+      if (frames.empty()) return false;
+      const std::array<double, 4> s = gaze_validation_sums(g, data, frames);
+      std::copy(s.begin(), s.end(), out);
+      return true;
+    });
+    return validation_from_sums(sums.data(), val_total);
   }
 };
 
@@ -256,11 +254,7 @@ GazeTrainResult train_gaze_network(const GazeTrainingData& data, const GazeTrain
   result.blob_val_kl = initial.blob_kl;
   result.blob_val_cc = initial.blob_cc;
 
-  // One shuffle per shard; shard 0's is the classic run's.
-  std::vector<std::mt19937_64> shuffles;
-  for (int j = 0; j < plan.local(); ++j)
-    shuffles.emplace_back(o.seed * 1000003ull + 17 +
-                          static_cast<std::uint64_t>(plan.first() + j) * 0x9E3779B97F4A7C15ull);
+  std::vector<std::mt19937_64> shuffles = shard_shuffles(plan, o.seed * 1000003ull + 17);
   const ShardSteps schedule(plan, o.batch, shards.train_sizes);
   const long steps = schedule.steps();
   const long total_steps = steps * o.epochs;
@@ -325,9 +319,7 @@ GazeTrainResult train_gaze_network(const GazeTrainingData& data, const GazeTrain
           d.backward(dz, {});
           const double fake_loss = nn::bce_with_logits_loss(d.forward(x, fake), 0.0f, dz, 0.5f * share(n));
           d.backward(dz, {});
-          std::copy(d_grads.begin(), d_grads.end(), d_exchange.grad(static_cast<int>(j)));
-          *d_exchange.sums(static_cast<int>(j)) = 0.5 * (real_loss + fake_loss) * n;
-          d_exchange.fill(static_cast<int>(j));
+          d_exchange.put(static_cast<int>(j), d_grads, {0.5 * (real_loss + fake_loss) * n});
         }
       }
       if (o.gan) {
@@ -362,10 +354,7 @@ GazeTrainResult train_gaze_network(const GazeTrainingData& data, const GazeTrain
           for (std::size_t k = 0; k < dmap.size(); ++k) dmap.data[k] += dgan.data[k];
         }
         g.backward(dmap);
-        std::copy(g_grads.begin(), g_grads.end(), g_exchange.grad(static_cast<int>(j)));
-        g_exchange.sums(static_cast<int>(j))[0] = l1 * n;
-        g_exchange.sums(static_cast<int>(j))[1] = gan * n;
-        g_exchange.fill(static_cast<int>(j));
+        g_exchange.put(static_cast<int>(j), g_grads, {l1 * n, gan * n});
       }
       double g_step[2];
       if (g_exchange.exchange(asked_to_stop(), g_grads.data(), g_step)) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstring>
 
+#include "core/nn/check.hpp"
 #include "core/util/problem.hpp"
 
 namespace gd {
@@ -86,13 +87,15 @@ std::size_t ShardExchange::bytes_sent_per_rank() const {
   return record_ * static_cast<std::size_t>(rounds);
 }
 
-float* ShardExchange::grad(int i) {
-  return reinterpret_cast<float*>(record(send_, i) + kHeader + sizeof(double) * static_cast<std::size_t>(sums_));
+std::size_t ShardExchange::grad_offset() const { return kHeader + sizeof(double) * static_cast<std::size_t>(sums_); }
+
+void ShardExchange::put(int i, std::span<const float> grad, std::span<const double> sums) {
+  GD_CHECK(grad.size() == floats_ && sums.size() == static_cast<std::size_t>(sums_), "shard record size");
+  std::uint8_t* r = record(send_, i);
+  std::copy(sums.begin(), sums.end(), reinterpret_cast<double*>(r + kHeader));
+  if (floats_) std::memcpy(r + grad_offset(), grad.data(), sizeof(float) * floats_);
+  reinterpret_cast<RecordHeader*>(r)->filled = 1;
 }
-
-double* ShardExchange::sums(int i) { return reinterpret_cast<double*>(record(send_, i) + kHeader); }
-
-void ShardExchange::fill(int i) { reinterpret_cast<RecordHeader*>(record(send_, i))->filled = 1; }
 
 void ShardExchange::combine(std::uint8_t* a, const std::uint8_t* b) const {
   auto* ha = reinterpret_cast<RecordHeader*>(a);
@@ -108,9 +111,8 @@ void ShardExchange::combine(std::uint8_t* a, const std::uint8_t* b) const {
   auto* sa = reinterpret_cast<double*>(a + kHeader);
   const auto* sb = reinterpret_cast<const double*>(b + kHeader);
   for (int k = 0; k < sums_; ++k) sa[k] += sb[k];
-  const std::size_t at = kHeader + sizeof(double) * static_cast<std::size_t>(sums_);
-  auto* ga = reinterpret_cast<float*>(a + at);
-  const auto* gb = reinterpret_cast<const float*>(b + at);
+  auto* ga = reinterpret_cast<float*>(a + grad_offset());
+  const auto* gb = reinterpret_cast<const float*>(b + grad_offset());
   for (std::size_t k = 0; k < floats_; ++k) ga[k] += gb[k];
 }
 
@@ -143,14 +145,32 @@ bool ShardExchange::exchange(bool stop, float* grad, double* sums) {
   const bool any_stop = h->stop;
   if (h->filled) {
     std::copy_n(reinterpret_cast<const double*>(root + kHeader), sums_, sums);
-    if (floats_)
-      std::memcpy(grad, root + kHeader + sizeof(double) * static_cast<std::size_t>(sums_), sizeof(float) * floats_);
+    if (floats_) std::memcpy(grad, root + grad_offset(), sizeof(float) * floats_);
   } else {
     std::fill(sums, sums + sums_, 0.0);
     if (floats_) std::memset(grad, 0, sizeof(float) * floats_);
   }
   for (int i = 0; i < plan_.local(); ++i) *reinterpret_cast<RecordHeader*>(record(send_, i)) = {0, 0};
   return any_stop;
+}
+
+std::vector<std::mt19937_64> shard_shuffles(const ShardPlan& plan, std::uint64_t base) {
+  std::vector<std::mt19937_64> out;
+  for (int j = 0; j < plan.local(); ++j)
+    out.emplace_back(base + static_cast<std::uint64_t>(plan.first() + j) * 0x9E3779B97F4A7C15ull);
+  return out;
+}
+
+std::vector<double> sum_over_shards(Collective& c, const ShardPlan& plan, int count,
+                                    const std::function<bool(int, double*)>& fill) {
+  ShardExchange ex(c, plan, 0, count);
+  std::vector<double> values(static_cast<std::size_t>(count));
+  for (int j = 0; j < plan.local(); ++j) {
+    std::fill(values.begin(), values.end(), 0.0);
+    if (fill(j, values.data())) ex.put(j, {}, values);
+  }
+  ex.exchange(false, nullptr, values.data());
+  return values;
 }
 
 }  // namespace gd

@@ -10,6 +10,9 @@
 // one shuffled list.
 #pragma once
 #include <cstdint>
+#include <functional>
+#include <initializer_list>
+#include <random>
 #include <span>
 #include <utility>
 #include <vector>
@@ -69,9 +72,12 @@ class ShardSteps {
 class ShardExchange {
  public:
   ShardExchange(Collective& c, const ShardPlan& plan, std::size_t floats, int sums);
-  float* grad(int local_shard);
-  double* sums(int local_shard);
-  void fill(int local_shard);  // this record holds a result (records start empty after each exchange)
+  // Local shard j's result: its gradient (`floats` floats, none when 0) and its sums. A record not
+  // put since the last exchange is an empty shard's.
+  void put(int local_shard, std::span<const float> grad, std::span<const double> sums);
+  void put(int local_shard, std::span<const float> grad, std::initializer_list<double> sums) {
+    put(local_shard, grad, std::span<const double>(sums.begin(), sums.size()));
+  }
   // Writes the tree's sum of the filled records into grad (zeros when none) and sums; true when
   // any rank passed stop = true. Every rank gets the same.
   bool exchange(bool stop, float* grad, double* sums);
@@ -83,6 +89,7 @@ class ShardExchange {
   std::uint8_t* record(std::vector<std::uint8_t>& buf, int i) {
     return buf.data() + record_ * static_cast<std::size_t>(i);
   }
+  std::size_t grad_offset() const;  // of the floats in a record, after the header and the sums
   // Adds record b into record a (both of this layout); an empty one is left out.
   void combine(std::uint8_t* a, const std::uint8_t* b) const;
   // Sums records [lo, hi) of buf into record lo, along the tree.
@@ -95,5 +102,14 @@ class ShardExchange {
   std::size_t record_;  // header (filled, stop), sums, floats
   std::vector<std::uint8_t> send_, recv_;
 };
+
+// The shuffles of the local shards' frame lists: shard s's generator is seeded base + s x a large
+// odd constant, so shard 0's is the classic run's (seeded `base`).
+std::vector<std::mt19937_64> shard_shuffles(const ShardPlan& plan, std::uint64_t base);
+
+// `count` sums over every rank's shards, added along the tree: fill(j, out) writes local shard j's
+// `count` values and returns false for a shard with nothing to add. Every rank gets the same.
+std::vector<double> sum_over_shards(Collective& c, const ShardPlan& plan, int count,
+                                    const std::function<bool(int local_shard, double* out)>& fill);
 
 }  // namespace gd

@@ -77,40 +77,41 @@ std::vector<long> local_counts(const PreparedFrames& frames, const ShardPlan& pl
   return counts;
 }
 
-// The validation MAE over every rank's share, summed per shard and the shards in order.
-double sharded_validation_mae(Run& run, nn::PilotNet& net, const std::vector<std::vector<std::size_t>>& val,
-                              long total) {
-  if (total == 0) return NAN;
-  ShardExchange ex(run.comm, run.plan, 0, 1);
-  for (int j = 0; j < run.plan.local(); ++j)
-    if (!val[static_cast<std::size_t>(j)].empty()) {
-      *ex.sums(j) = validation_error_sum(net, run.data.frames(), val[static_cast<std::size_t>(j)], run.o.dp);
-      ex.fill(j);
-    }
-  double sum = 0;
-  ex.exchange(false, nullptr, &sum);
-  return sum / static_cast<double>(total);
-}
+// Validation runs in batches of this many frames, built by a builder of that size.
+constexpr int kValidationBatch = 128;
 
-}  // namespace
-
-double validation_error_sum(nn::PilotNet& net, const PreparedFrames& frames, std::span<const std::size_t> indices,
-                            float dp) {
-  const int batch = 128;
-  BatchBuilder b(frames, dp, batch);
-  b.set_pool(&net.pool());
+// The sum of the absolute errors (deterministic mode) over `indices`, in batches in the order given.
+double validation_error_sum(nn::PilotNet& net, BatchBuilder& b, std::span<const std::size_t> indices) {
   double sum = 0;
-  for (std::size_t at = 0; at < indices.size(); at += batch) {
-    auto chunk = indices.subspan(at, std::min<std::size_t>(batch, indices.size() - at));
+  for (std::size_t at = 0; at < indices.size(); at += kValidationBatch) {
+    auto chunk = indices.subspan(at, std::min<std::size_t>(kValidationBatch, indices.size() - at));
     nn::ConstTensor y = net.predict(b.build(chunk));
     for (std::size_t i = 0; i < chunk.size(); ++i) sum += std::abs(y.data[i] - b.targets()[i]);
   }
   return sum;
 }
 
+// The validation MAE over every rank's share, summed per shard and the shards along the tree.
+double sharded_validation_mae(Run& run, nn::PilotNet& net, BatchBuilder& b,
+                              const std::vector<std::vector<std::size_t>>& val, long total) {
+  if (total == 0) return NAN;
+  return sum_over_shards(run.comm, run.plan, 1,
+                         [&](int j, double* sum) {
+                           const auto& frames = val[static_cast<std::size_t>(j)];
+                           if (frames.empty()) return false;
+                           *sum = validation_error_sum(net, b, frames);
+                           return true;
+                         })[0] /
+         static_cast<double>(total);
+}
+
+}  // namespace
+
 double validation_mae(nn::PilotNet& net, const PreparedFrames& frames, std::span<const std::size_t> indices, float dp) {
   if (indices.empty()) return NAN;
-  return validation_error_sum(net, frames, indices, dp) / static_cast<double>(indices.size());
+  BatchBuilder b(frames, dp, kValidationBatch);
+  b.set_pool(&net.pool());
+  return validation_error_sum(net, b, indices) / static_cast<double>(indices.size());
 }
 
 // Trains one network in place; `save` writes the model file with this network's best weights so far.
@@ -130,8 +131,9 @@ static NetworkResult train_network(Run& run, nn::PilotNet& net, NetworkKind kind
   r.val_frames = run.total(SampleSplit::val, kind);
   const char* name = to_string(kind);
   nn::Adam adam(net.parameters(), {o.learning_rate});
-  BatchBuilder builder(frames, o.dp, o.batch);
+  BatchBuilder builder(frames, o.dp, o.batch), val_builder(frames, o.dp, kValidationBatch);
   builder.set_pool(&net.pool());
+  val_builder.set_pool(&net.pool());  // one for every validation of this network
   net.reserve(o.batch);
   std::vector<float> best(net.parameters().values().begin(), net.parameters().values().end());
   nn::FloatBuffer dy(static_cast<std::size_t>(o.batch));
@@ -141,14 +143,10 @@ static NetworkResult train_network(Run& run, nn::PilotNet& net, NetworkKind kind
   run.val_frames = r.val_frames;
   run.batch = o.batch;
   run.networks_left = std::max(0, run.networks_left - 1);
-  r.initial_val_mae = sharded_validation_mae(run, net, val, r.val_frames);
+  r.initial_val_mae = sharded_validation_mae(run, net, val_builder, val, r.val_frames);
   // Fine-tuning never makes a network worse on validation: its starting weights are a candidate.
   double best_mae = fine_tune && std::isfinite(r.initial_val_mae) ? r.initial_val_mae : INFINITY;
-  // One shuffle per shard; shard 0's is the classic run's.
-  std::vector<std::mt19937_64> shuffles;
-  for (int j = 0; j < plan.local(); ++j)
-    shuffles.emplace_back(o.seed * 1000003ull + static_cast<std::uint64_t>(kind) +
-                          static_cast<std::uint64_t>(plan.first() + j) * 0x9E3779B97F4A7C15ull);
+  std::vector<std::mt19937_64> shuffles = shard_shuffles(plan, o.seed * 1000003ull + static_cast<std::uint64_t>(kind));
   const ShardSteps schedule(plan, o.batch, run.sizes(SampleSplit::train, kind));
   const long steps = schedule.steps();
   for (int epoch = 1; epoch <= o.epochs && !run.cancelled(); ++epoch) {
@@ -174,9 +172,7 @@ static NetworkResult train_network(Run& run, nn::PilotNet& net, NetworkKind kind
         nn::LossValue loss = nn::mse_loss(y, builder.targets(), g, n);
         net.parameters().zero_grad();
         net.backward(g);
-        std::copy(grads.begin(), grads.end(), exchange.grad(j));
-        *exchange.sums(j) = loss.mse * static_cast<double>(b - a);
-        exchange.fill(j);
+        exchange.put(j, grads, {loss.mse * static_cast<double>(b - a)});
       }
       double step_loss = 0;
       if (exchange.exchange(run.asked_to_stop(), grads.data(), &step_loss)) {
@@ -208,7 +204,7 @@ static NetworkResult train_network(Run& run, nn::PilotNet& net, NetworkKind kind
     r.epochs_run = epoch;
     // Without validation frames the train loss decides (and says so in the note).
     double mae = r.val_frames == 0 ? std::sqrt(loss_sum / std::max(1L, seen))
-                                   : sharded_validation_mae(run, net, val, r.val_frames);
+                                   : sharded_validation_mae(run, net, val_builder, val, r.val_frames);
     bool improved = mae < best_mae;
     if (improved) {
       best_mae = mae;

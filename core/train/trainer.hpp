@@ -72,8 +72,5 @@ TrainResult train_driving_model(const TrainingSet& data, const TrainOptions& opt
 
 // Validation MAE (deterministic mode) of a network over prepared frames; NaN for no frames.
 double validation_mae(nn::PilotNet& net, const PreparedFrames& frames, std::span<const std::size_t> indices, float dp);
-// The sum of the absolute errors behind it, over batches of 128 in the order given.
-double validation_error_sum(nn::PilotNet& net, const PreparedFrames& frames, std::span<const std::size_t> indices,
-                            float dp);
 
 }  // namespace gd

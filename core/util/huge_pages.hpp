@@ -4,6 +4,7 @@
 // full. Advice only: where the kernel offers no huge pages (THP "never"), nothing changes.
 #pragma once
 #include <cstddef>
+#include <vector>
 
 namespace gd {
 
@@ -11,5 +12,14 @@ constexpr std::size_t huge_page_bytes = std::size_t{2} << 20;
 
 // Advises the whole 2 MB pages inside [p, p + bytes), before they are first written.
 void advise_huge_pages(void* p, std::size_t bytes);
+
+// v = n zeros, its storage reserved and advised before the zeros touch it.
+template <class T>
+void assign_zeros_on_huge_pages(std::vector<T>& v, std::size_t n) {
+  v.clear();
+  v.reserve(n);
+  advise_huge_pages(v.data(), v.capacity() * sizeof(T));
+  v.assign(n, T{});
+}
 
 }  // namespace gd

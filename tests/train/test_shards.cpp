@@ -4,6 +4,7 @@
 // processes; tests/app/test_cli_mpi.cpp runs mpirun itself).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <mutex>
 
 #include "core/nn/model_file.hpp"
@@ -35,9 +36,8 @@ std::vector<float> exchanged(const std::vector<float>& values, int ranks) {
     const ShardPlan plan = ShardPlan::make(static_cast<int>(values.size()), c, 64);
     ShardExchange ex(c, plan, 1, 1);
     for (int j = 0; j < plan.local(); ++j) {
-      ex.grad(j)[0] = values[static_cast<std::size_t>(plan.first() + j)];
-      ex.sums(j)[0] = plan.first() + j;
-      ex.fill(j);
+      const float v = values[static_cast<std::size_t>(plan.first() + j)];
+      ex.put(j, {&v, 1}, {static_cast<double>(plan.first() + j)});
     }
     float g = -7;
     double s = -7;
@@ -66,9 +66,8 @@ TEST(ShardExchange, SkipsEmptyShardsAndSpreadsAStop) {
     const ShardPlan plan = ShardPlan::make(2, c, 8);
     ShardExchange ex(c, plan, 2, 0);
     if (c.rank() == 1) {  // only shard 1 has samples; rank 1 asks to stop
-      ex.grad(0)[0] = 3;
-      ex.grad(0)[1] = -0.0f;
-      ex.fill(0);
+      const float g[2] = {3, -0.0f};
+      ex.put(0, g, {});
     }
     float g[2] = {9, 9};
     EXPECT_TRUE(ex.exchange(c.rank() == 1, g, nullptr));
@@ -170,8 +169,11 @@ TEST_F(ShardedTrainingTest, OneTwoAndFourRanksWriteTheSameDrivingModel) {
   for (std::size_t n : prepared) EXPECT_EQ(n, 30u);
   // The model follows the shards: one shard is another model (the classic run).
   EXPECT_NE(tensors_of(train(1, 1)), one);
-  // And only rank 0 wrote: no file of another rank, no temporary.
-  EXPECT_TRUE(fs::exists(tmp / "m_4_4.gdm"));
+  // Every rank was given the same --out; the files are whole, with no temporary left beside them.
+  std::vector<std::string> left;
+  for (const auto& e : fs::directory_iterator(tmp.path())) left.push_back(e.path().filename().string());
+  std::sort(left.begin(), left.end());
+  EXPECT_EQ(left, (std::vector<std::string>{"ds", "m_1_1.gdm", "m_4_1.gdm", "m_4_2.gdm", "m_4_4.gdm"}));
 }
 
 TEST(ShardedGazeTraining, OneAndTwoRanksWriteTheSameGazeModelWithTheGan) {
