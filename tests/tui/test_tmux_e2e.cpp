@@ -39,18 +39,31 @@ class Tmux {
   void keys(const std::string& k) { test::run(base() + " send-keys -t e2e " + k); }
   std::string screen() { return test::run(base() + " capture-pane -p -t e2e").out; }
   // Polls the screen until it shows `text` (or the timeout passes); returns the last screen.
+  // A refresh of a big screen reaches tmux in several writes, so a capture can show the top of a new
+  // screen without its bottom: once `text` is there, wait for two equal captures (at most a second;
+  // a screen that MC keeps filling never settles).
   std::string wait_for(const std::string& text, double seconds = 10) {  // seconds in Release, scaled
     auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(test::budget(seconds));
     std::string s;
     while (std::chrono::steady_clock::now() < end) {
       s = screen();
-      if (s.find(text) != std::string::npos) return s;
+      if (s.find(text) != std::string::npos) return settled(s);
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
     }
     return s;
   }
 
  private:
+  std::string settled(std::string s) {
+    auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(test::budget(1));
+    while (std::chrono::steady_clock::now() < end) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      std::string next = screen();
+      if (next == s) return s;
+      s = std::move(next);
+    }
+    return s;
+  }
   static inline int next_id_ = 0;
   std::string socket_;
   fs::path cwd_;
