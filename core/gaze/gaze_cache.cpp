@@ -9,6 +9,7 @@
 #include "core/util/checked.hpp"
 #include "core/util/fs.hpp"
 #include "core/util/hash.hpp"
+#include "core/util/huge_pages.hpp"
 #include "core/util/json_parse.hpp"
 
 namespace gd {
@@ -121,6 +122,9 @@ std::optional<EstimatedGazeMaps> parse(const std::string& bytes, const std::stri
   const std::size_t at = sizeof kMagic + 4 + h;
   m.present.assign(bytes.begin() + static_cast<std::ptrdiff_t>(at),
                    bytes.begin() + static_cast<std::ptrdiff_t>(at + n));
+  m.values.clear();
+  m.values.reserve(n * per);
+  advise_huge_pages(m.values.data(), n * per * sizeof(std::uint16_t));
   m.values.resize(n * per);
   std::memcpy(m.values.data(), bytes.data() + at + n, 2 * n * per);  // little-endian bfloat16
   return m;
@@ -181,8 +185,10 @@ EstimatedGazeMaps::EstimatedGazeMaps(std::string identity, std::string file, con
       frames(drive.frame_count()),
       width(w),
       height(h),
-      present(static_cast<std::size_t>(drive.frame_count()), 0),
-      values(static_cast<std::size_t>(drive.frame_count()) * w * h, 0) {}
+      present(static_cast<std::size_t>(drive.frame_count()), 0) {
+  // Hundreds of MB for a long drive, written once: fault them in 2 MB pages (core/util/huge_pages.hpp).
+  assign_zeros_on_huge_pages(values, static_cast<std::size_t>(drive.frame_count()) * w * h);
+}
 
 long EstimatedGazeMaps::count() const { return static_cast<long>(std::count(present.begin(), present.end(), 1)); }
 
@@ -282,16 +288,20 @@ bool write_estimated_gaze_cache(const Drive& drive, const EstimatedGazeMaps& m, 
       {"format", kFormat},  {"model", m.model_identity}, {"model_file", m.model_file}, {"drive_stamp", m.drive_stamp},
       {"frames", m.frames}, {"width", m.width},          {"height", m.height}};
   const std::string h = header.dump();
-  std::string bytes(kMagic, sizeof kMagic);
-  bytes.reserve(sizeof kMagic + 4 + h.size() + m.present.size() + 2 * m.values.size() + 4);
-  put_u32(bytes, static_cast<std::uint32_t>(h.size()));
-  bytes += h;
-  bytes.append(reinterpret_cast<const char*>(m.present.data()), m.present.size());
-  bytes.append(reinterpret_cast<const char*>(m.values.data()), 2 * m.values.size());
-  put_u32(bytes, crc32(bytes.data(), bytes.size()));
+  // The maps (most of the file: 16 KB a frame at 128 x 64) go to the file from where they are, not
+  // through a copy of the whole file in one string.
+  std::string head(kMagic, sizeof kMagic);
+  put_u32(head, static_cast<std::uint32_t>(h.size()));
+  head += h;
+  const std::string_view present(reinterpret_cast<const char*>(m.present.data()), m.present.size());
+  const std::string_view values(reinterpret_cast<const char*>(m.values.data()), 2 * m.values.size());
+  std::string tail;
+  put_u32(tail,
+          crc32(values.data(), values.size(), crc32(present.data(), present.size(), crc32(head.data(), head.size()))));
+  const std::string_view pieces[] = {head, present, values, tail};
   // A folder that takes files but fails while writing one (a full disk) is an error, not a skip:
   // IoError, and the temporary file is gone (atomic_write_file).
-  atomic_write_file(estimated_gaze_cache_path(drive.path(), m.model_identity), bytes);
+  atomic_write_file(estimated_gaze_cache_path(drive.path(), m.model_identity), pieces);
   const auto files = cache_files_newest_first(drive.path());
   for (std::size_t i = kKeep; i < files.size(); ++i) fs::remove(files[i], ec);
   return true;

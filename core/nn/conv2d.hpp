@@ -4,6 +4,7 @@
 // of consecutive samples, run with the thread's workspace; weight gradients are summed per slot and the
 // slots reduced in order (SlotReduction, slot_reduction.hpp), so results do not depend on the thread count.
 #pragma once
+#include <span>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,13 @@ class Conv2D : public Layer {
   // in (N,Cin,H,W) -> out (N,Cout,(H-K)/s+1,(W-K)/s+1).
   void forward(ConstTensor in, Tensor out, ThreadPool& pool) override;
   void backward(ConstTensor in, ConstTensor out, ConstTensor dout, Tensor din, ThreadPool& pool) override;
+  // Row r of out = conv(in[inputs[r]] * masks[r]), masks (rows,1,H,W) multiplying every channel: a
+  // dropout's product fused into the phase split (bit for bit the same as forming it first). Direct
+  // and portable kernels only (kernels() != gemm).
+  void forward_masked(ConstTensor in, std::span<const int> inputs, ConstTensor masks, Tensor out, ThreadPool& pool);
+  // backward() of the convolution of in * masks (masks (N,1,H,W), row i of in with mask i), after a
+  // forward_masked with inputs 0..N-1; din is the gradient with respect to the product.
+  void backward_masked(ConstTensor in, ConstTensor masks, ConstTensor dout, Tensor din, ThreadPool& pool);
 
   int in_channels() const { return in_channels_; }
   int out_channels() const { return out_channels_; }
@@ -49,11 +57,16 @@ class Conv2D : public Layer {
   struct Workspace {
     FloatBuffer col, tmp, dcol;
     FloatBuffer xph, dyp, dyb, scratch;  // direct kernels
+    FloatBuffer masked_row;              // forward_masked: one input row times its mask
   };
   void ensure_workspaces(const kernels::ConvGeometry& g, int threads, int group, bool backward);
   const kernels::DirectPlan& plan(const kernels::ConvGeometry& g);
   void forward_direct(ConstTensor in, Tensor out, ThreadPool& pool, kernels::Isa isa);
-  void backward_direct(ConstTensor in, ConstTensor dout, Tensor din, ThreadPool& pool, kernels::Isa isa);
+  // Packs the forward weights and sizes every thread's workspace for plan p; returns the packed weights.
+  float* prepare_forward_direct(const kernels::DirectPlan& p, ThreadPool& pool);
+  // masks: none, or the (N,1,H,W) masks that multiply in (backward_masked).
+  void backward_direct(ConstTensor in, const ConstTensor* masks, ConstTensor dout, Tensor din, ThreadPool& pool,
+                       kernels::Isa isa);
 
   int in_channels_, out_channels_, kernel_, stride_;
   ParamId weight_id_, bias_id_;

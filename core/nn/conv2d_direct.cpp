@@ -41,9 +41,7 @@ const kernels::DirectPlan& Conv2D::plan(const kernels::ConvGeometry& g) {
   return plans_.back();
 }
 
-void Conv2D::forward_direct(ConstTensor in, Tensor out, ThreadPool& pool, kernels::Isa isa) {
-  const kernels::DirectPlan& p = plan(geometry(in.shape));
-  const int n = in.shape.n;
+float* Conv2D::prepare_forward_direct(const kernels::DirectPlan& p, ThreadPool& pool) {
   float* wf = packed_w_.ensure(std::max(p.wf_floats(), p.wx_floats()));
   kernels::pack_forward_weights(p, weight_, wf);
   if (static_cast<int>(workspaces_.size()) < pool.size()) workspaces_.resize(static_cast<std::size_t>(pool.size()));
@@ -52,10 +50,16 @@ void Conv2D::forward_direct(ConstTensor in, Tensor out, ThreadPool& pool, kernel
     ws.xph.ensure(p.xph_floats());
     ws.scratch.ensure(p.scratch_floats());
   }
+  return wf;
+}
+
+void Conv2D::forward_direct(ConstTensor in, Tensor out, ThreadPool& pool, kernels::Isa isa) {
+  const kernels::DirectPlan& p = plan(geometry(in.shape));
+  const float* wf = prepare_forward_direct(p, pool);
   // A sample per task: its phase-split input stays in the thread's cache. (Splitting one sample over
   // the threads by channel block measured slower at batch 1 than one thread: 0.49 vs 0.38 ms, the
   // pool's hand-offs cost more than a layer's work.)
-  pool.parallel_for(n, 1, [&](int begin, int end, int thread) {
+  pool.parallel_for(in.shape.n, 1, [&](int begin, int end, int thread) {
     auto& ws = workspaces_[static_cast<std::size_t>(thread)];
     for (int i = begin; i < end; ++i) {
       kernels::split_phases(p, in.sample(i), ws.xph.data());
@@ -64,7 +68,42 @@ void Conv2D::forward_direct(ConstTensor in, Tensor out, ThreadPool& pool, kernel
   });
 }
 
-void Conv2D::backward_direct(ConstTensor in, ConstTensor dout, Tensor din, ThreadPool& pool, kernels::Isa isa) {
+void Conv2D::forward_masked(ConstTensor in, std::span<const int> inputs, ConstTensor masks, Tensor out,
+                            ThreadPool& pool) {
+  GD_CHECK(weight_ != nullptr, "conv2d used before bind()");
+  GD_CHECK(kernels_ != ConvKernels::gemm, "conv2d forward_masked needs the direct kernels");
+  const int rows = static_cast<int>(inputs.size());
+  GD_CHECK(masks.shape == (Shape{rows, 1, in.shape.h, in.shape.w}), "conv2d mask shape (rows,1,H,W)");
+  GD_CHECK(out.shape == output_shape(in.shape.with_n(rows)), "conv2d output shape");
+  if (rows == 0) return;
+  const kernels::Isa isa = kernels_ == ConvKernels::direct ? kernels::Isa::best : kernels::Isa::portable;
+  const kernels::DirectPlan& p = plan(geometry(in.shape));
+  const float* wf = prepare_forward_direct(p, pool);
+  for (auto& ws : workspaces_) ws.masked_row.ensure(static_cast<std::size_t>(in.shape.w));
+  pool.parallel_for(rows, 1, [&](int begin, int end, int thread) {
+    auto& ws = workspaces_[static_cast<std::size_t>(thread)];
+    for (int r = begin; r < end; ++r) {
+      const int i = inputs[static_cast<std::size_t>(r)];
+      GD_CHECK(i >= 0 && i < in.shape.n, "conv2d forward_masked input index");
+      kernels::split_phases_masked(p, in.sample(i), masks.sample(r), ws.xph.data(), ws.masked_row.data());
+      kernels::direct_forward(p, isa, ws.xph.data(), wf, bias_, fused_relu_, out.sample(r));
+    }
+  });
+}
+
+void Conv2D::backward_masked(ConstTensor in, ConstTensor masks, ConstTensor dout, Tensor din, ThreadPool& pool) {
+  GD_CHECK(weight_ != nullptr, "conv2d used before bind()");
+  GD_CHECK(kernels_ != ConvKernels::gemm, "conv2d backward_masked needs the direct kernels");
+  GD_CHECK(masks.shape == (Shape{in.shape.n, 1, in.shape.h, in.shape.w}), "conv2d mask shape (N,1,H,W)");
+  GD_CHECK(dout.shape == output_shape(in.shape), "conv2d gradient shape");
+  GD_CHECK(din.empty() || din.shape == in.shape, "conv2d input gradient shape");
+  if (in.shape.n == 0) return;
+  backward_direct(in, &masks, dout, din, pool,
+                  kernels_ == ConvKernels::direct ? kernels::Isa::best : kernels::Isa::portable);
+}
+
+void Conv2D::backward_direct(ConstTensor in, const ConstTensor* masks, ConstTensor dout, Tensor din, ThreadPool& pool,
+                             kernels::Isa isa) {
   const kernels::DirectPlan& p = plan(geometry(in.shape));
   const int n = in.shape.n, group = direct_group(p), groups = (n + group - 1) / group;
   float* wx = nullptr;
@@ -79,6 +118,7 @@ void Conv2D::backward_direct(ConstTensor in, ConstTensor dout, Tensor din, Threa
     ws.dyb.ensure(p.dyb_floats() * static_cast<std::size_t>(group));
     if (!din.empty()) ws.dyp.ensure(p.dyp_floats());
     ws.scratch.ensure(p.scratch_floats());
+    if (masks) ws.masked_row.ensure(static_cast<std::size_t>(in.shape.w));
   }
   const std::size_t wcount = static_cast<std::size_t>(out_channels_) * p.g.patch();
   const int pixels = p.g.pixels();
@@ -89,7 +129,11 @@ void Conv2D::backward_direct(ConstTensor in, ConstTensor dout, Tensor din, Threa
     for (int k = g0; k < g1; ++k) {
       const int s0 = k * group, count = std::min(group, n - s0);
       for (int i = 0; i < count; ++i) {
-        kernels::split_phases(p, in.sample(s0 + i), ws.xph.data() + p.xph_floats() * static_cast<std::size_t>(i));
+        float* xph = ws.xph.data() + p.xph_floats() * static_cast<std::size_t>(i);
+        if (masks)
+          kernels::split_phases_masked(p, in.sample(s0 + i), masks->sample(s0 + i), xph, ws.masked_row.data());
+        else
+          kernels::split_phases(p, in.sample(s0 + i), xph);
         kernels::block_output_gradient(p, dout.sample(s0 + i),
                                        ws.dyb.data() + p.dyb_floats() * static_cast<std::size_t>(i));
         const float* dy = dout.sample(s0 + i);

@@ -38,11 +38,57 @@ void dropout_uniforms(std::uint64_t seed, std::uint32_t stream, std::uint32_t pa
   }
 }
 
-// The binary mask of one row straight from the generator (no U buffer): m[p] = K[p] > U[p].
+// Philox4x32-10 of 16 counters (i, sample, pass, stream), i = first .. first+15, side by side: the
+// loops over the 16 lanes vectorise (one scalar Philox per 4 pixels was most of a mask's cost). Each
+// lane is philox4x32_10 exactly.
+static void philox_16(std::uint32_t first, std::uint32_t sample, std::uint32_t pass, std::uint32_t stream,
+                      PhiloxKey key, std::uint32_t (&out)[4][16]) {
+  constexpr std::uint64_t m0 = 0xD2511F53u, m1 = 0xCD9E8D57u;
+  std::uint32_t c0[16], c1[16], c2[16], c3[16];
+  for (int l = 0; l < 16; ++l) {
+    c0[l] = first + static_cast<std::uint32_t>(l);
+    c1[l] = sample;
+    c2[l] = pass;
+    c3[l] = stream;
+  }
+  for (int round = 0; round < 10; ++round) {
+    if (round > 0) {
+      key[0] += 0x9E3779B9u;
+      key[1] += 0xBB67AE85u;
+    }
+    for (int l = 0; l < 16; ++l) {
+      const std::uint64_t p0 = m0 * c0[l], p1 = m1 * c2[l];
+      const std::uint32_t n0 = static_cast<std::uint32_t>(p1 >> 32) ^ c1[l] ^ key[0];
+      const std::uint32_t n2 = static_cast<std::uint32_t>(p0 >> 32) ^ c3[l] ^ key[1];
+      c1[l] = static_cast<std::uint32_t>(p1);
+      c3[l] = static_cast<std::uint32_t>(p0);
+      c0[l] = n0;
+      c2[l] = n2;
+    }
+  }
+  for (int l = 0; l < 16; ++l) {
+    out[0][l] = c0[l];
+    out[1][l] = c1[l];
+    out[2][l] = c2[l];
+    out[3][l] = c3[l];
+  }
+}
+
+// The binary mask of one row straight from the generator (no U buffer): m[p] = K[p] > U[p], U as
+// dropout_uniforms draws it.
 static void draw_mask(const float* k, int count, std::uint64_t seed, std::uint32_t stream, std::uint32_t pass,
                       std::uint32_t sample, float* m) {
   const PhiloxKey key = philox_key(seed);
-  for (int p = 0; p < count; p += 4) {
+  int p = 0;
+  for (; p + 64 <= count; p += 64) {
+    std::uint32_t r[4][16];
+    philox_16(static_cast<std::uint32_t>(p / 4), sample, pass, stream, key, r);
+    float u[64];  // pixel 4l + j takes word j of lane l
+    for (int j = 0; j < 4; ++j)
+      for (int l = 0; l < 16; ++l) u[4 * l + j] = uniform01(r[j][l]);
+    for (int i = 0; i < 64; ++i) m[p + i] = k[p + i] > u[i] ? 1.0f : 0.0f;
+  }
+  for (; p < count; p += 4) {
     PhiloxCounter r = philox4x32_10({static_cast<std::uint32_t>(p / 4), sample, pass, stream}, key);
     for (int j = 0; j < 4 && p + j < count; ++j)
       m[p + j] = k[p + j] > uniform01(r[static_cast<std::size_t>(j)]) ? 1.0f : 0.0f;
@@ -67,44 +113,72 @@ void ModulatedDropout::forward(ConstTensor in, ConstTensor keep, Tensor out, con
   forward_rows(in, keep, {rows_.data(), static_cast<std::size_t>(n)}, out, control.mode, control.seed, pool);
 }
 
+void ModulatedDropout::prepare_rows(int n, int h, int w, DropoutMode mode) {
+  const Shape mask_shape{n, 1, h, w};
+  if (mode == DropoutMode::frozen) {
+    GD_CHECK(multiplier_view_.shape == mask_shape, "frozen dropout needs a mask of shape (N,1,H,W)");
+    return;
+  }
+  multiplier_view_ = multiplier_.tensor(mask_shape);
+  if (rates_.size() < static_cast<std::size_t>(n)) rates_.resize(static_cast<std::size_t>(n));
+}
+
+void ModulatedDropout::draw_row(int r, const DropoutRow& row, ConstTensor keep, DropoutMode mode, std::uint64_t seed) {
+  GD_CHECK(row.keep >= 0 && row.keep < keep.shape.n, "dropout row index");
+  const int hw = keep.shape.h * keep.shape.w;
+  const float* k = keep.sample(row.keep);
+  float* m = multiplier_view_.sample(r);
+  if (mode == DropoutMode::train || mode == DropoutMode::mc)
+    draw_mask(k, hw, seed, stream_, row.pass, row.sample, m);
+  else if (mode == DropoutMode::deterministic)
+    std::memcpy(m, k, sizeof(float) * static_cast<std::size_t>(hw));
+  // In 8 partial double sums (lane l sums the pixels p = l mod 8 in order): one long chain of
+  // dependent adds cost more than the mask itself. Written as blocks of 8 so that it vectorises.
+  double ks[8] = {}, ms[8] = {};
+  int p = 0;
+  for (; p + 8 <= hw; p += 8)
+    for (int l = 0; l < 8; ++l) {
+      ks[l] += k[p + l];
+      ms[l] += m[p + l];
+    }
+  for (int l = 0; p < hw; ++p, ++l) {
+    ks[l] += k[p];
+    ms[l] += m[p];
+  }
+  double ksum = 0, msum = 0;
+  for (int l = 0; l < 8; ++l) {
+    ksum += ks[l];
+    msum += ms[l];
+  }
+  DropRate& rate = rates_[static_cast<std::size_t>(r)];
+  rate.expected = static_cast<float>(1.0 - ksum / hw);
+  rate.realised = mode == DropoutMode::deterministic ? rate.expected : static_cast<float>(1.0 - msum / hw);
+}
+
+void ModulatedDropout::draw_rows(ConstTensor keep, std::span<const DropoutRow> rows, DropoutMode mode,
+                                 std::uint64_t seed, ThreadPool& pool) {
+  GD_CHECK(keep.shape.c == 1, "keep map shape (N,1,H,W)");
+  const int n = static_cast<int>(rows.size());
+  prepare_rows(n, keep.shape.h, keep.shape.w, mode);
+  pool.parallel_for(n, 1, [&](int begin, int end, int) {
+    for (int r = begin; r < end; ++r) draw_row(r, rows[static_cast<std::size_t>(r)], keep, mode, seed);
+  });
+}
+
 void ModulatedDropout::forward_rows(ConstTensor in, ConstTensor keep, std::span<const DropoutRow> rows, Tensor out,
                                     DropoutMode mode, std::uint64_t seed, ThreadPool& pool) {
   const int n = static_cast<int>(rows.size());
   const Shape fs = in.shape;
   GD_CHECK(keep.shape.c == 1 && keep.shape.h == fs.h && keep.shape.w == fs.w, "keep map shape (N,1,H,W)");
   GD_CHECK(out.shape == fs.with_n(n), "dropout output shape");
-  const Shape mask_shape{n, 1, fs.h, fs.w};
-  if (mode == DropoutMode::frozen) {
-    GD_CHECK(multiplier_view_.shape == mask_shape, "frozen dropout needs a mask of shape (N,1,H,W)");
-  } else {
-    multiplier_view_ = multiplier_.tensor(mask_shape);
-    if (rates_.size() < static_cast<std::size_t>(n)) rates_.resize(static_cast<std::size_t>(n));
-  }
+  prepare_rows(n, fs.h, fs.w, mode);
   const int hw = fs.h * fs.w;
   pool.parallel_for(n, 1, [&](int begin, int end, int) {
     for (int r = begin; r < end; ++r) {
       const DropoutRow& row = rows[static_cast<std::size_t>(r)];
-      GD_CHECK(row.input >= 0 && row.input < fs.n && row.keep >= 0 && row.keep < keep.shape.n, "dropout row index");
-      const float* k = keep.sample(row.keep);
-      float* m = multiplier_view_.sample(r);
-      if (mode == DropoutMode::train || mode == DropoutMode::mc)
-        draw_mask(k, hw, seed, stream_, row.pass, row.sample, m);
-      else if (mode == DropoutMode::deterministic)
-        std::memcpy(m, k, sizeof(float) * static_cast<std::size_t>(hw));
-      // In 8 partial double sums: one long chain of dependent adds cost more than the mask itself.
-      double ks[8] = {}, ms[8] = {};
-      for (int p = 0; p < hw; ++p) {
-        ks[p % 8] += k[p];
-        ms[p % 8] += m[p];
-      }
-      double ksum = 0, msum = 0;
-      for (int l = 0; l < 8; ++l) {
-        ksum += ks[l];
-        msum += ms[l];
-      }
-      DropRate& rate = rates_[static_cast<std::size_t>(r)];
-      rate.expected = static_cast<float>(1.0 - ksum / hw);
-      rate.realised = mode == DropoutMode::deterministic ? rate.expected : static_cast<float>(1.0 - msum / hw);
+      GD_CHECK(row.input >= 0 && row.input < fs.n, "dropout row index");
+      draw_row(r, row, keep, mode, seed);
+      const float* m = multiplier_view_.sample(r);
       const float* x = in.sample(row.input);
       float* y = out.sample(r);
       for (int c = 0; c < fs.c; ++c) {

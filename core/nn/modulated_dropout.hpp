@@ -68,6 +68,10 @@ class ModulatedDropout : public Layer {
   // MC dropout uses it to run T passes of one stored input without copying it T times.
   void forward_rows(ConstTensor in, ConstTensor keep, std::span<const DropoutRow> rows, Tensor out, DropoutMode mode,
                     std::uint64_t seed, ThreadPool& pool);
+  // forward_rows without the product: draws the rows' masks (multiplier()) and drop rates only, for a
+  // consumer that applies them itself (Conv2D::forward_masked_rows, MC dropout).
+  void draw_rows(ConstTensor keep, std::span<const DropoutRow> rows, DropoutMode mode, std::uint64_t seed,
+                 ThreadPool& pool);
   // din = dout * (M or K of the last forward), per channel. din may be dout (in place).
   void backward(ConstTensor dout, Tensor din, ThreadPool& pool) const;
   // The same and the backward of the ReLU before this layer in one pass (one pass over the
@@ -90,6 +94,10 @@ class ModulatedDropout : public Layer {
   }
 
  private:
+  // The mask and drop rate of one row (r of rows) into multiplier_view_ and rates_.
+  void draw_row(int r, const DropoutRow& row, ConstTensor keep, DropoutMode mode, std::uint64_t seed);
+  // Sizes multiplier_view_ and rates_ for n rows of (h, w) (frozen: checks the caller's mask).
+  void prepare_rows(int n, int h, int w, DropoutMode mode);
   // dout times the mask, zero where relu_out is not positive (when given).
   void backward_masked(ConstTensor dout, const ConstTensor* relu_out, Tensor din, ThreadPool& pool) const;
   std::uint32_t stream_;

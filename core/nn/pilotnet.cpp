@@ -94,9 +94,7 @@ nlohmann::json PilotNet::architecture() {
 
 void PilotNet::ensure(int rows, bool backward) {
   for (auto [buf, s] : {std::pair{&a1_, a1_shape},
-                        {&d1_, a1_shape},
                         {&a2_, a2_shape},
-                        {&d2_, a2_shape},
                         {&a3_, a3_shape},
                         {&a4_, a4_shape},
                         {&a5_, a5_shape},
@@ -117,10 +115,15 @@ void PilotNet::ensure(int rows, bool backward) {
     buf->ensure(s.with_n(rows).size());
 }
 
+void PilotNet::ensure_row_index(int rows) {
+  for (int j = static_cast<int>(row_index_.size()); j < rows; ++j) row_index_.push_back(j);
+}
+
 void PilotNet::reserve(int batch) {
   ensure(batch, true);
   if (rows1_.size() < static_cast<std::size_t>(batch)) rows1_.resize(static_cast<std::size_t>(batch));
   if (rows2_.size() < static_cast<std::size_t>(batch)) rows2_.resize(static_cast<std::size_t>(batch));
+  ensure_row_index(batch);
 }
 
 static void check_batch(const PilotNetBatch& b) {
@@ -130,17 +133,21 @@ static void check_batch(const PilotNetBatch& b) {
   GD_CHECK(b.keep2.shape == PilotNet::keep2_shape.with_n(n), "PilotNet keep2 must be (N,1,14,47)");
 }
 
-void PilotNet::forward_tail(int rows, ConstTensor keep2, std::span<const DropoutRow> rows2, DropoutMode mode,
-                            std::uint64_t seed) {
+void PilotNet::forward_after_conv2(int rows, ConstTensor keep2, std::span<const DropoutRow> rows2, DropoutMode mode,
+                                   std::uint64_t seed, bool fuse_md2) {
   ThreadPool& pool = *pool_;
-  Tensor d1{d1_.data(), a1_shape.with_n(rows)}, a2{a2_.data(), a2_shape.with_n(rows)},
-      d2{d2_.data(), a2_shape.with_n(rows)}, a3{a3_.data(), a3_shape.with_n(rows)},
+  Tensor a2{a2_.data(), a2_shape.with_n(rows)}, a3{a3_.data(), a3_shape.with_n(rows)},
       a4{a4_.data(), a4_shape.with_n(rows)}, a5{a5_.data(), a5_shape.with_n(rows)},
       f1{f1_.data(), f1_shape.with_n(rows)}, f2{f2_.data(), f2_shape.with_n(rows)},
       f3{f3_.data(), f3_shape.with_n(rows)}, y{y_.data(), y_shape.with_n(rows)};
-  conv2_.forward(d1, a2, pool);  // ReLU fused (constructor)
-  md2_.forward_rows(a2, keep2, rows2, d2, mode, seed, pool);
-  conv3_.forward(d2, a3, pool);
+  if (fuse_md2) {
+    md2_.draw_rows(keep2, rows2, mode, seed, pool);
+    conv3_.forward_masked(a2, {row_index_.data(), static_cast<std::size_t>(rows)}, md2_.multiplier(), a3, pool);
+  } else {
+    Tensor d2{d2_.ensure(a2_shape.with_n(rows).size()), a2_shape.with_n(rows)};  // only without the fusion
+    md2_.forward_rows(a2, keep2, rows2, d2, mode, seed, pool);
+    conv3_.forward(d2, a3, pool);
+  }
   conv4_.forward(a3, a4, pool);
   conv5_.forward(a4, a5, pool);
   fc1_.forward(a5.reshaped(flat_shape.with_n(rows)), f1, pool);
@@ -157,13 +164,27 @@ ConstTensor PilotNet::forward(const PilotNetBatch& batch, const DropoutControl& 
   const int n = batch.images.shape.n;
   ensure(n, false);
   if (rows2_.size() < static_cast<std::size_t>(n)) rows2_.resize(static_cast<std::size_t>(n));
-  Tensor a1{a1_.data(), a1_shape.with_n(n)}, d1{d1_.data(), a1_shape.with_n(n)};
+  ensure_row_index(n);
+  Tensor a1{a1_.data(), a1_shape.with_n(n)};
   conv1_.forward(batch.images, a1, *pool_);  // ReLU fused
-  md1_.forward(a1, batch.keep1, d1, dropout, *pool_);
   for (int i = 0; i < n; ++i)
     rows2_[static_cast<std::size_t>(i)] = {i, i, dropout.pass,
                                            dropout.sample_ids ? dropout.sample_ids[i] : static_cast<std::uint32_t>(i)};
-  forward_tail(n, batch.keep2, {rows2_.data(), static_cast<std::size_t>(n)}, dropout.mode, dropout.seed);
+  const std::span<const DropoutRow> rows{rows2_.data(), static_cast<std::size_t>(n)};
+  // With the direct kernels conv2 and conv3 apply the dropout masks as they split their inputs into
+  // phases: the masked maps are never written, here or in backward (docs/nn-speed.md).
+  fuse_md1_ = conv2_.kernels() != ConvKernels::gemm;
+  fuse_md2_ = conv3_.kernels() != ConvKernels::gemm;
+  if (fuse_md1_) {
+    md1_.draw_rows(batch.keep1, rows, dropout.mode, dropout.seed, *pool_);
+    conv2_.forward_masked(a1, {row_index_.data(), static_cast<std::size_t>(n)}, md1_.multiplier(),
+                          Tensor{a2_.data(), a2_shape.with_n(n)}, *pool_);
+  } else {
+    Tensor d1{d1_.ensure(a1_shape.with_n(n).size()), a1_shape.with_n(n)};  // only without the fusion
+    md1_.forward(a1, batch.keep1, d1, dropout, *pool_);
+    conv2_.forward(d1, Tensor{a2_.data(), a2_shape.with_n(n)}, *pool_);
+  }
+  forward_after_conv2(n, batch.keep2, rows, dropout.mode, dropout.seed, fuse_md2_);
   rows_ = n;
   images_ = batch.images;
   backward_ready_ = true;
@@ -196,9 +217,15 @@ void PilotNet::backward(ConstTensor dloss_dy) {
   relu_.backward(a4, a4, g4, g4, pool);
   conv4_.backward(a3, a4, g4, g3, pool);
   relu_.backward(a3, a3, g3, g3, pool);
-  conv3_.backward(d2, a3, g3, g2, pool);         // g2 = dL/d(d2)
+  if (fuse_md2_)  // g2 = dL/d(d2)
+    conv3_.backward_masked(a2, md2_.multiplier(), g3, g2, pool);
+  else
+    conv3_.backward(d2, a3, g3, g2, pool);
   md2_.backward_through_relu(g2, a2, g2, pool);  // g2 = dL/d(conv2 output), through MD2 and ReLU
-  conv2_.backward(d1, a2, g2, g1, pool);         // g1 = dL/d(d1)
+  if (fuse_md1_)                                 // g1 = dL/d(d1)
+    conv2_.backward_masked(a1, md1_.multiplier(), g2, g1, pool);
+  else
+    conv2_.backward(d1, a2, g2, g1, pool);
   md1_.backward_through_relu(g1, a1, g1, pool);
   conv1_.backward(images_, a1, g1, Tensor{}, pool);
 }
@@ -218,6 +245,10 @@ void PilotNet::mc_forward(const PilotNetBatch& batch, const McOptions& options, 
   ensure(chunk, false);
   if (rows1_.size() < static_cast<std::size_t>(chunk)) rows1_.resize(static_cast<std::size_t>(chunk));
   if (rows2_.size() < static_cast<std::size_t>(chunk)) rows2_.resize(static_cast<std::size_t>(chunk));
+  if (mc_inputs_.size() < static_cast<std::size_t>(chunk)) mc_inputs_.resize(static_cast<std::size_t>(chunk));
+  ensure_row_index(chunk);
+  // As in forward(): the masked maps of the passes (MD1's is 291 KB a pass) are never written.
+  const bool fuse_md1 = conv2_.kernels() != ConvKernels::gemm, fuse_md2 = conv3_.kernels() != ConvKernels::gemm;
   for (long r0 = 0; r0 < total; r0 += chunk) {
     const int rows = static_cast<int>(std::min<long>(chunk, total - r0));
     for (int j = 0; j < rows; ++j) {
@@ -227,11 +258,20 @@ void PilotNet::mc_forward(const PilotNetBatch& batch, const McOptions& options, 
       const std::uint32_t id = options.sample_ids ? options.sample_ids[image] : static_cast<std::uint32_t>(image);
       rows1_[static_cast<std::size_t>(j)] = {image, image, pass, id};
       rows2_[static_cast<std::size_t>(j)] = {j, image, pass, id};
+      mc_inputs_[static_cast<std::size_t>(j)] = image;
     }
-    Tensor d1{d1_.data(), a1_shape.with_n(rows)};
-    md1_.forward_rows(prefix, batch.keep1, {rows1_.data(), static_cast<std::size_t>(rows)}, d1, DropoutMode::mc,
-                      options.seed, *pool_);
-    forward_tail(rows, batch.keep2, {rows2_.data(), static_cast<std::size_t>(rows)}, DropoutMode::mc, options.seed);
+    const std::span<const DropoutRow> rows1{rows1_.data(), static_cast<std::size_t>(rows)},
+        rows2{rows2_.data(), static_cast<std::size_t>(rows)};
+    if (fuse_md1) {
+      md1_.draw_rows(batch.keep1, rows1, DropoutMode::mc, options.seed, *pool_);
+      conv2_.forward_masked(prefix, {mc_inputs_.data(), static_cast<std::size_t>(rows)}, md1_.multiplier(),
+                            Tensor{a2_.data(), a2_shape.with_n(rows)}, *pool_);
+    } else {
+      Tensor d1{d1_.ensure(a1_shape.with_n(rows).size()), a1_shape.with_n(rows)};
+      md1_.forward_rows(prefix, batch.keep1, rows1, d1, DropoutMode::mc, options.seed, *pool_);
+      conv2_.forward(d1, Tensor{a2_.data(), a2_shape.with_n(rows)}, *pool_);
+    }
+    forward_after_conv2(rows, batch.keep2, rows2, DropoutMode::mc, options.seed, fuse_md2);
     std::memcpy(samples.data() + r0, y_.data(), sizeof(float) * static_cast<std::size_t>(rows));
   }
   rows_ = chunk;

@@ -92,10 +92,12 @@ class PilotNet {
 
  private:
   void ensure(int rows, bool backward);
+  void ensure_row_index(int rows);
   void bind_all();
-  // conv2 .. fc4 over `rows` rows of d1_, MD2 as `rows2` says.
-  void forward_tail(int rows, ConstTensor keep2, std::span<const DropoutRow> rows2, DropoutMode mode,
-                    std::uint64_t seed);
+  // MD2 .. fc4 over `rows` rows of a2_, MD2 as `rows2` says. fuse_md2: conv3 applies MD2's mask
+  // itself and d2_ is not written.
+  void forward_after_conv2(int rows, ConstTensor keep2, std::span<const DropoutRow> rows2, DropoutMode mode,
+                           std::uint64_t seed, bool fuse_md2 = false);
 
   ThreadPool* pool_;
   ParameterArena params_;
@@ -110,6 +112,11 @@ class PilotNet {
   FloatBuffer g1_, g2_, g3_, g4_, g5_, gf1_, gf2_, gf3_;
   FloatBuffer prefix_;  // MC: conv1 + ReLU of the images
   std::vector<DropoutRow> rows1_, rows2_;
+  std::vector<int> mc_inputs_;  // MC: the image of each (image, pass) row
+  std::vector<int> row_index_;  // 0, 1, 2, ...: rows that read their input in order
+  // The last forward let conv2 (conv3) apply MD1's (MD2's) mask itself: d1_ (d2_) was not written,
+  // and backward gives conv2 (conv3) the masks too. Needs the direct kernels on that conv.
+  bool fuse_md1_ = false, fuse_md2_ = false;
   int rows_ = 0;
   bool backward_ready_ = false;
   ConstTensor images_;

@@ -107,12 +107,16 @@ void fsync_directory(const std::filesystem::path& dir) {
 }
 
 void atomic_write_file(const std::filesystem::path& path, std::string_view content) {
+  atomic_write_file(path, std::span<const std::string_view>(&content, 1));
+}
+
+void atomic_write_file(const std::filesystem::path& path, std::span<const std::string_view> pieces) {
   std::filesystem::path dir = path.parent_path();
   std::filesystem::path tmp = dir / ("." + path.filename().string() + ".tmp." + std::to_string(::getpid()));
   int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) throw IoError(errno_message("cannot create temporary file", tmp));
   try {
-    write_all(fd, content, tmp);
+    for (std::string_view piece : pieces) write_all(fd, piece, tmp);
     if (::fsync(fd) != 0) throw IoError(errno_message("fsync failed", tmp));
   } catch (...) {
     ::close(fd);

@@ -3,6 +3,7 @@
 #pragma once
 #include <cstdint>
 #include <filesystem>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -50,6 +51,9 @@ std::string read_file(const std::filesystem::path& path, std::uint64_t max_bytes
 // Replaces `path` with `content` atomically: readers see the old or the new file, never a mix,
 // and after return the new content is durable. Throws IoError.
 void atomic_write_file(const std::filesystem::path& path, std::string_view content);
+// The same with the content given as consecutive pieces (a big file written without first copying
+// it into one string).
+void atomic_write_file(const std::filesystem::path& path, std::span<const std::string_view> pieces);
 
 // fsync(2) on a folder, so that a rename inside it is durable. Throws IoError.
 void fsync_directory(const std::filesystem::path& dir);

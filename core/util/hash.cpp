@@ -1,24 +1,42 @@
 #include "core/util/hash.hpp"
 
 #include <array>
+#include <bit>
+#include <cstring>
 
 namespace gd {
 
-static std::array<std::uint32_t, 256> make_crc_table() {
-  std::array<std::uint32_t, 256> t{};
+static_assert(std::endian::native == std::endian::little, "crc32 reads little-endian words");
+
+// Slicing-by-8 (Intel's; as in zlib and the Linux kernel): table k maps a byte that has k more bytes
+// after it in an 8-byte word, so 8 bytes take 8 lookups and no dependent shifts between them. The
+// byte-at-a-time loop ran at about 1.5 GB/s, a noticeable part of writing and reading a drive's gaze
+// cache (hundreds of MB); this one is several times faster. Little-endian words.
+static std::array<std::array<std::uint32_t, 256>, 8> make_crc_tables() {
+  std::array<std::array<std::uint32_t, 256>, 8> t{};
   for (std::uint32_t i = 0; i < 256; ++i) {
     std::uint32_t c = i;
     for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-    t[i] = c;
+    t[0][i] = c;
   }
+  for (std::uint32_t i = 0; i < 256; ++i)
+    for (std::size_t k = 1; k < 8; ++k) t[k][i] = (t[k - 1][i] >> 8) ^ t[0][t[k - 1][i] & 0xFF];
   return t;
 }
 
 std::uint32_t crc32(const void* data, std::size_t size, std::uint32_t crc) {
-  static const auto table = make_crc_table();
+  static const auto t = make_crc_tables();
   const auto* p = static_cast<const unsigned char*>(data);
   crc = ~crc;
-  for (std::size_t i = 0; i < size; ++i) crc = table[(crc ^ p[i]) & 0xFF] ^ (crc >> 8);
+  for (; size >= 8; size -= 8, p += 8) {
+    std::uint32_t lo, hi;
+    std::memcpy(&lo, p, 4);
+    std::memcpy(&hi, p + 4, 4);
+    lo ^= crc;
+    crc = t[7][lo & 0xFF] ^ t[6][(lo >> 8) & 0xFF] ^ t[5][(lo >> 16) & 0xFF] ^ t[4][lo >> 24] ^ t[3][hi & 0xFF] ^
+          t[2][(hi >> 8) & 0xFF] ^ t[1][(hi >> 16) & 0xFF] ^ t[0][hi >> 24];
+  }
+  for (; size > 0; --size, ++p) crc = t[0][(crc ^ *p) & 0xFF] ^ (crc >> 8);
   return ~crc;
 }
 

@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <functional>
 #include <memory>
 #include <random>
@@ -596,6 +597,48 @@ TEST(Layers, ConvFusedReluIsMaxOfZeroAndTheConvolution) {
         negative += plain[i] < 0;
       }
       EXPECT_GT(negative, 0);  // the case exercises the clamp
+    }
+}
+
+// A mask fused into the phase split gives the bits of the convolution of the product formed first,
+// for rows that read the inputs out of order and more than once (MC: T passes of one image), on
+// stride 2 (the AVX-512 phase split) and stride 1, with the direct and the portable kernels.
+TEST(Layers, ConvForwardMaskedIsTheConvolutionOfTheMaskedInput) {
+  ThreadPool pool(2);
+  for (ConvKernels k : {ConvKernels::direct, ConvKernels::portable})
+    for (int stride : {2, 1}) {
+      ParameterArena arena;
+      Conv2D conv(arena, "c", 3, 20, 5, stride);
+      arena.allocate();
+      conv.bind(arena);
+      auto p = random_vector(arena.values().size(), 21);
+      std::copy(p.begin(), p.end(), arena.values().begin());
+      conv.set_kernels(k);
+      conv.set_fused_relu(true);
+      const Shape in{2, 3, 15, 41};
+      const std::vector<int> inputs{1, 0, 1, 1, 0};
+      const int rows = static_cast<int>(inputs.size()), hw = in.h * in.w;
+      const Shape masks_shape{rows, 1, in.h, in.w}, out = conv.output_shape(in.with_n(rows));
+      auto x = random_vector(in.size(), 22, 0.0f, 1.0f);  // a ReLU's output
+      auto u = random_vector(masks_shape.size(), 23, 0.0f, 1.0f);
+      std::vector<float> m(u.size()), product(in.with_n(rows).size());
+      for (std::size_t i = 0; i < u.size(); ++i) m[i] = u[i] < 0.6f ? 1.0f : 0.0f;
+      for (int r = 0; r < rows; ++r)
+        for (int c = 0; c < in.c; ++c)
+          for (int q = 0; q < hw; ++q)
+            product[(static_cast<std::size_t>(r) * in.c + c) * hw + q] =
+                x[(static_cast<std::size_t>(inputs[r]) * in.c + c) * hw + q] * m[static_cast<std::size_t>(r) * hw + q];
+      std::vector<float> want(out.size()), got(out.size(), -1.0f);
+      conv.forward({product.data(), in.with_n(rows)}, {want.data(), out}, pool);
+      conv.forward_masked({x.data(), in}, inputs, {m.data(), masks_shape}, {got.data(), out}, pool);
+      int differ = 0;
+      for (std::size_t i = 0; i < want.size(); ++i) differ += std::memcmp(&want[i], &got[i], sizeof(float)) != 0;
+      EXPECT_EQ(differ, 0) << "stride " << stride << " kernels " << static_cast<int>(k);
+      // The masks matter: without them the output differs.
+      std::vector<float> unmasked(out.size());
+      std::vector<float> ones(m.size(), 1.0f);
+      conv.forward_masked({x.data(), in}, inputs, {ones.data(), masks_shape}, {unmasked.data(), out}, pool);
+      EXPECT_NE(unmasked, want);
     }
 }
 

@@ -151,29 +151,49 @@ void pack_dx_weights(const DirectPlan& p, const float* w, float* wx) {
         }
 }
 
+namespace {
+// One input row src (W floats) into its s phase rows at dst (s * pw floats).
+void split_row(const DirectPlan& p, SplitRow2Fn split2, const float* src, float* dst) {
+  const int s = p.g.stride, w = p.g.in_w;
+  if (split2) {
+    split2(src, w, p.pw, dst, dst + p.pw);
+    return;
+  }
+  for (int ph = 0; ph < s; ++ph) {
+    float* row = dst + static_cast<long>(ph) * p.pw;
+    int j = 0;
+    if (s == 1) {
+      const int n = std::min(w, p.pw);
+      std::memcpy(row, src, sizeof(float) * static_cast<std::size_t>(n));
+      j = n;
+    } else {
+      for (; j < p.pw && j * s + ph < w; ++j) row[j] = src[j * s + ph];
+    }
+    for (; j < p.pw; ++j) row[j] = 0.0f;
+  }
+}
+}  // namespace
+
 void split_phases(const DirectPlan& p, const float* x, float* xph) {
   const int s = p.g.stride, h = p.g.in_h, w = p.g.in_w;
   const SplitRow2Fn split2 = s == 2 ? avx512_split_row2() : nullptr;
   for (int ci = 0; ci < p.g.in_channels; ++ci)
     for (int y = 0; y < h; ++y) {
-      const float* src = x + (static_cast<long>(ci) * h + y) * w;
-      if (split2) {
-        float* row = xph + (static_cast<long>(ci) * h + y) * 2 * p.pw;
-        split2(src, w, p.pw, row, row + p.pw);
-        continue;
-      }
-      for (int ph = 0; ph < s; ++ph) {
-        float* row = xph + ((static_cast<long>(ci) * h + y) * s + ph) * p.pw;
-        int j = 0;
-        if (s == 1) {
-          const int n = std::min(w, p.pw);
-          std::memcpy(row, src, sizeof(float) * static_cast<std::size_t>(n));
-          j = n;
-        } else {
-          for (; j < p.pw && j * s + ph < w; ++j) row[j] = src[j * s + ph];
-        }
-        for (; j < p.pw; ++j) row[j] = 0.0f;
-      }
+      const long r = static_cast<long>(ci) * h + y;
+      split_row(p, split2, x + r * w, xph + r * s * p.pw);
+    }
+}
+
+void split_phases_masked(const DirectPlan& p, const float* x, const float* m, float* xph, float* row) {
+  const int s = p.g.stride, h = p.g.in_h, w = p.g.in_w;
+  const SplitRow2Fn split2 = s == 2 ? avx512_split_row2() : nullptr;
+  for (int ci = 0; ci < p.g.in_channels; ++ci)
+    for (int y = 0; y < h; ++y) {
+      const long r = static_cast<long>(ci) * h + y;
+      const float* src = x + r * w;
+      const float* my = m + static_cast<long>(y) * w;
+      for (int j = 0; j < w; ++j) row[j] = src[j] * my[j];
+      split_row(p, split2, row, xph + r * s * p.pw);
     }
 }
 

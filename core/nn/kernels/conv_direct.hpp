@@ -73,6 +73,9 @@ void pack_dx_weights(const DirectPlan& p, const float* w, float* wx);
 
 // One sample x (Cin,H,W) -> xph (xph_floats), one dy (Cout,OH,OW) -> dyp (dyp_floats).
 void split_phases(const DirectPlan& p, const float* x, float* xph);
+// The same for x * m, m (H,W) multiplying every channel (a dropout mask): bit for bit split_phases of
+// the product, without writing it. row: W floats of scratch.
+void split_phases_masked(const DirectPlan& p, const float* x, const float* m, float* xph, float* row);
 void pad_output_gradient(const DirectPlan& p, const float* dy, float* dyp);
 void block_output_gradient(const DirectPlan& p, const float* dy, float* dyb);
 
