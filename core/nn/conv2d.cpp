@@ -55,7 +55,7 @@ void Conv2D::forward(ConstTensor in, Tensor out, ThreadPool& pool) {
   const int n = in.shape.n;
   if (n == 0) return;
   if (kernels_ != ConvKernels::gemm) {
-    forward_direct(in, out, pool, kernels_ == ConvKernels::direct ? kernels::Isa::best : kernels::Isa::portable);
+    forward_direct_rows(in, {}, nullptr, out, pool);
     return;
   }
   const int group = group_size(g, n);

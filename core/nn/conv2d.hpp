@@ -4,6 +4,7 @@
 // of consecutive samples, run with the thread's workspace; weight gradients are summed per slot and the
 // slots reduced in order (SlotReduction, slot_reduction.hpp), so results do not depend on the thread count.
 #pragma once
+#include <deque>
 #include <span>
 #include <string>
 #include <vector>
@@ -56,14 +57,18 @@ class Conv2D : public Layer {
   int group_size(const kernels::ConvGeometry& g, int batch) const;
   struct Workspace {
     FloatBuffer col, tmp, dcol;
-    FloatBuffer xph, dyp, dyb, scratch;  // direct kernels
-    FloatBuffer masked_row;              // forward_masked: one input row times its mask
+    FloatBuffer xph, dyp, dyb, scratch;        // direct kernels
+    FloatBuffer masked_row;                    // one input row times its mask
+    FloatBuffer pair_xph, pair_row, pair_out;  // two samples side by side (pair_plan)
   };
   void ensure_workspaces(const kernels::ConvGeometry& g, int threads, int group, bool backward);
   const kernels::DirectPlan& plan(const kernels::ConvGeometry& g);
-  void forward_direct(ConstTensor in, Tensor out, ThreadPool& pool, kernels::Isa isa);
-  // Packs the forward weights and sizes every thread's workspace for plan p; returns the packed weights.
-  float* prepare_forward_direct(const kernels::DirectPlan& p, ThreadPool& pool);
+  // The plan for two samples side by side (kernels::split_phases_pair) when that needs at most 80% of
+  // the vectors of two single rows (conv3..conv5 of PilotNet: 3 instead of 4); nullptr otherwise.
+  const kernels::DirectPlan* pair_plan(const kernels::ConvGeometry& g);
+  // Row r of out = conv(in[inputs[r]] * masks[r]); inputs empty: in[r]; masks nullptr: no mask.
+  void forward_direct_rows(ConstTensor in, std::span<const int> inputs, const ConstTensor* masks, Tensor out,
+                           ThreadPool& pool);
   // masks: none, or the (N,1,H,W) masks that multiply in (backward_masked).
   void backward_direct(ConstTensor in, const ConstTensor* masks, ConstTensor dout, Tensor din, ThreadPool& pool,
                        kernels::Isa isa);
@@ -75,8 +80,9 @@ class Conv2D : public Layer {
   SlotReduction slot_grads_;           // weight and bias gradients per slot
   ConvKernels kernels_ = ConvKernels::direct;
   bool fused_relu_ = false;
-  std::vector<kernels::DirectPlan> plans_;  // one per input geometry seen (PilotNet: one)
-  FloatBuffer packed_w_;                    // weights packed for the direct kernels
+  std::deque<kernels::DirectPlan> plans_;  // one per input geometry seen (PilotNet: one, and its pair)
+  FloatBuffer packed_w_;                   // weights packed for the direct kernels
+  FloatBuffer packed_pair_w_;              // the same for the pair plan
 };
 
 }  // namespace gd::nn

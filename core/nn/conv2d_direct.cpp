@@ -2,6 +2,7 @@
 // phase-split inputs, and the batch-parallel loops. Kept apart from conv2d.cpp (the layer and its
 // im2col + GEMM path) so that the layer file stays small.
 #include <algorithm>
+#include <cstring>
 
 #include "core/nn/check.hpp"
 #include "core/nn/conv2d.hpp"
@@ -41,29 +42,77 @@ const kernels::DirectPlan& Conv2D::plan(const kernels::ConvGeometry& g) {
   return plans_.back();
 }
 
-float* Conv2D::prepare_forward_direct(const kernels::DirectPlan& p, ThreadPool& pool) {
-  float* wf = packed_w_.ensure(std::max(p.wf_floats(), p.wx_floats()));
-  kernels::pack_forward_weights(p, weight_, wf);
-  if (static_cast<int>(workspaces_.size()) < pool.size()) workspaces_.resize(static_cast<std::size_t>(pool.size()));
-  for (int t = 0; t < pool.size(); ++t) {
-    auto& ws = workspaces_[static_cast<std::size_t>(t)];
-    ws.xph.ensure(p.xph_floats());
-    ws.scratch.ensure(p.scratch_floats());
-  }
-  return wf;
+const kernels::DirectPlan* Conv2D::pair_plan(const kernels::ConvGeometry& g) {
+  kernels::ConvGeometry g2 = g;
+  g2.in_w = 2 * kernels::pair_width(g.in_w, g.stride);
+  const int single = (g.out_w() + 15) / 16, pair = (g2.out_w() + 15) / 16;
+  if (5 * pair > 4 * 2 * single) return nullptr;
+  return &plan(g2);
 }
 
-void Conv2D::forward_direct(ConstTensor in, Tensor out, ThreadPool& pool, kernels::Isa isa) {
-  const kernels::DirectPlan& p = plan(geometry(in.shape));
-  const float* wf = prepare_forward_direct(p, pool);
+void Conv2D::forward_direct_rows(ConstTensor in, std::span<const int> inputs, const ConstTensor* masks, Tensor out,
+                                 ThreadPool& pool) {
+  const kernels::Isa isa = kernels_ == ConvKernels::direct ? kernels::Isa::best : kernels::Isa::portable;
+  const int rows = out.shape.n;
+  const kernels::ConvGeometry g = geometry(in.shape);
+  const kernels::DirectPlan& p = plan(g);
+  const kernels::DirectPlan* p2 = rows >= 2 ? pair_plan(g) : nullptr;
+  const kernels::DirectPlan& used = p2 ? *p2 : p;
+  FloatBuffer& packed = p2 ? packed_pair_w_ : packed_w_;
+  float* wf = packed.ensure(std::max(used.wf_floats(), used.wx_floats()));
+  kernels::pack_forward_weights(used, weight_, wf);
+  const int wp = kernels::pair_width(g.in_w, g.stride), oh = g.out_h(), ow = g.out_w();
+  if (static_cast<int>(workspaces_.size()) < pool.size()) workspaces_.resize(static_cast<std::size_t>(pool.size()));
+  for (auto& ws : workspaces_) {
+    ws.scratch.ensure(used.scratch_floats());
+    if (p2) {
+      ws.pair_xph.ensure(p2->xph_floats());
+      ws.pair_row.ensure(static_cast<std::size_t>(2 * wp));
+      ws.pair_out.ensure(static_cast<std::size_t>(out_channels_) * oh * p2->g.out_w());
+    } else {
+      ws.xph.ensure(p.xph_floats());
+      if (masks) ws.masked_row.ensure(static_cast<std::size_t>(g.in_w));
+    }
+  }
+  auto x_of = [&](int r) {
+    const int i = inputs.empty() ? r : inputs[static_cast<std::size_t>(r)];
+    GD_CHECK(i >= 0 && i < in.shape.n, "conv2d input row index");
+    return in.sample(i);
+  };
+  auto m_of = [&](int r) -> const float* { return masks ? masks->sample(r) : nullptr; };
+  if (p2) {
+    // Two samples per task, side by side in one input row (kernels::split_phases_pair).
+    const int ow2 = p2->g.out_w(), shift = wp / g.stride;
+    pool.parallel_for((rows + 1) / 2, 1, [&](int begin, int end, int thread) {
+      auto& ws = workspaces_[static_cast<std::size_t>(thread)];
+      for (int k = begin; k < end; ++k) {
+        const int ra = 2 * k, rb = 2 * k + 1;
+        const bool two = rb < rows;
+        kernels::split_phases_pair(*p2, g.in_w, x_of(ra), m_of(ra), two ? x_of(rb) : nullptr, two ? m_of(rb) : nullptr,
+                                   ws.pair_xph.data(), ws.pair_row.data());
+        kernels::direct_forward(*p2, isa, ws.pair_xph.data(), wf, bias_, fused_relu_, ws.pair_out.data());
+        for (int side = 0; side < (two ? 2 : 1); ++side) {
+          float* y = out.sample(side == 0 ? ra : rb);
+          for (int row = 0; row < out_channels_ * oh; ++row)
+            std::memcpy(y + static_cast<long>(row) * ow,
+                        ws.pair_out.data() + static_cast<long>(row) * ow2 + side * shift,
+                        sizeof(float) * static_cast<std::size_t>(ow));
+        }
+      }
+    });
+    return;
+  }
   // A sample per task: its phase-split input stays in the thread's cache. (Splitting one sample over
   // the threads by channel block measured slower at batch 1 than one thread: 0.49 vs 0.38 ms, the
   // pool's hand-offs cost more than a layer's work.)
-  pool.parallel_for(in.shape.n, 1, [&](int begin, int end, int thread) {
+  pool.parallel_for(rows, 1, [&](int begin, int end, int thread) {
     auto& ws = workspaces_[static_cast<std::size_t>(thread)];
-    for (int i = begin; i < end; ++i) {
-      kernels::split_phases(p, in.sample(i), ws.xph.data());
-      kernels::direct_forward(p, isa, ws.xph.data(), wf, bias_, fused_relu_, out.sample(i));
+    for (int r = begin; r < end; ++r) {
+      if (masks)
+        kernels::split_phases_masked(p, x_of(r), m_of(r), ws.xph.data(), ws.masked_row.data());
+      else
+        kernels::split_phases(p, x_of(r), ws.xph.data());
+      kernels::direct_forward(p, isa, ws.xph.data(), wf, bias_, fused_relu_, out.sample(r));
     }
   });
 }
@@ -76,19 +125,7 @@ void Conv2D::forward_masked(ConstTensor in, std::span<const int> inputs, ConstTe
   GD_CHECK(masks.shape == (Shape{rows, 1, in.shape.h, in.shape.w}), "conv2d mask shape (rows,1,H,W)");
   GD_CHECK(out.shape == output_shape(in.shape.with_n(rows)), "conv2d output shape");
   if (rows == 0) return;
-  const kernels::Isa isa = kernels_ == ConvKernels::direct ? kernels::Isa::best : kernels::Isa::portable;
-  const kernels::DirectPlan& p = plan(geometry(in.shape));
-  const float* wf = prepare_forward_direct(p, pool);
-  for (auto& ws : workspaces_) ws.masked_row.ensure(static_cast<std::size_t>(in.shape.w));
-  pool.parallel_for(rows, 1, [&](int begin, int end, int thread) {
-    auto& ws = workspaces_[static_cast<std::size_t>(thread)];
-    for (int r = begin; r < end; ++r) {
-      const int i = inputs[static_cast<std::size_t>(r)];
-      GD_CHECK(i >= 0 && i < in.shape.n, "conv2d forward_masked input index");
-      kernels::split_phases_masked(p, in.sample(i), masks.sample(r), ws.xph.data(), ws.masked_row.data());
-      kernels::direct_forward(p, isa, ws.xph.data(), wf, bias_, fused_relu_, out.sample(r));
-    }
-  });
+  forward_direct_rows(in, inputs, &masks, out, pool);
 }
 
 void Conv2D::backward_masked(ConstTensor in, ConstTensor masks, ConstTensor dout, Tensor din, ThreadPool& pool) {

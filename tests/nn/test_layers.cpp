@@ -642,4 +642,48 @@ TEST(Layers, ConvForwardMaskedIsTheConvolutionOfTheMaskedInput) {
     }
 }
 
+// Short output rows run two samples side by side (Conv2D's pair plan): each sample's output has the
+// bits of that sample convolved alone (batch 1 takes the single-sample path), for PilotNet's conv3,
+// conv4 and conv5 shapes and an odd batch (the last sample has no partner), with and without masks.
+TEST(Layers, ConvTwoSamplesSideBySideGiveTheBitsOfEachAlone) {
+  ThreadPool pool(2);
+  struct Case {
+    int cin, cout, k, s, h, w;
+  };
+  for (const Case c : {Case{36, 48, 5, 2, 14, 47}, Case{48, 64, 3, 1, 5, 22}, Case{64, 64, 3, 1, 3, 20}})
+    for (ConvKernels k : {ConvKernels::direct, ConvKernels::portable}) {
+      ParameterArena arena;
+      Conv2D conv(arena, "c", c.cin, c.cout, c.k, c.s);
+      arena.allocate();
+      conv.bind(arena);
+      auto p = random_vector(arena.values().size(), 31);
+      std::copy(p.begin(), p.end(), arena.values().begin());
+      conv.set_kernels(k);
+      conv.set_fused_relu(true);
+      const int n = 5;
+      const Shape in{n, c.cin, c.h, c.w}, out = conv.output_shape(in), one_out = out.with_n(1);
+      auto x = random_vector(in.size(), 32, 0.0f, 1.0f);
+      auto u = random_vector(static_cast<std::size_t>(n) * c.h * c.w, 33, 0.0f, 1.0f);
+      std::vector<float> m(u.size());
+      for (std::size_t i = 0; i < u.size(); ++i) m[i] = u[i] < 0.5f ? 1.0f : 0.0f;
+      std::vector<int> rows(n);
+      for (int i = 0; i < n; ++i) rows[static_cast<std::size_t>(i)] = i;
+      std::vector<float> batch(out.size()), masked(out.size()), alone(one_out.size());
+      conv.forward({x.data(), in}, {batch.data(), out}, pool);
+      conv.forward_masked({x.data(), in}, rows, {m.data(), Shape{n, 1, c.h, c.w}}, {masked.data(), out}, pool);
+      for (int i = 0; i < n; ++i) {
+        const std::size_t at = static_cast<std::size_t>(i) * one_out.size();
+        conv.forward({x.data() + static_cast<std::size_t>(i) * in.with_n(1).size(), in.with_n(1)},
+                     {alone.data(), one_out}, pool);
+        EXPECT_EQ(std::memcmp(alone.data(), batch.data() + at, alone.size() * sizeof(float)), 0)
+            << "sample " << i << " of conv " << c.cin << "->" << c.cout;
+        conv.forward_masked({x.data(), in}, {&i, 1},
+                            {m.data() + static_cast<std::size_t>(i) * c.h * c.w, Shape{1, 1, c.h, c.w}},
+                            {alone.data(), one_out}, pool);
+        EXPECT_EQ(std::memcmp(alone.data(), masked.data() + at, alone.size() * sizeof(float)), 0)
+            << "masked sample " << i << " of conv " << c.cin << "->" << c.cout;
+      }
+    }
+}
+
 }  // namespace

@@ -197,6 +197,32 @@ void split_phases_masked(const DirectPlan& p, const float* x, const float* m, fl
     }
 }
 
+int pair_width(int w, int stride) { return ceil_div(w, stride) * stride; }
+
+void split_phases_pair(const DirectPlan& p2, int w, const float* xa, const float* ma, const float* xb, const float* mb,
+                       float* xph, float* row) {
+  const int s = p2.g.stride, h = p2.g.in_h, wp = pair_width(w, s);
+  GD_CHECK(p2.g.in_w == 2 * wp, "pair plan width");
+  const SplitRow2Fn split2 = s == 2 ? avx512_split_row2() : nullptr;
+  std::fill(row, row + 2 * wp, 0.0f);  // the pads stay 0
+  auto put = [w](const float* x, const float* m, float* dst) {
+    if (!x) {
+      std::fill(dst, dst + w, 0.0f);
+    } else if (m) {
+      for (int j = 0; j < w; ++j) dst[j] = x[j] * m[j];
+    } else {
+      std::memcpy(dst, x, sizeof(float) * static_cast<std::size_t>(w));
+    }
+  };
+  for (int ci = 0; ci < p2.g.in_channels; ++ci)
+    for (int y = 0; y < h; ++y) {
+      const long r = static_cast<long>(ci) * h + y;
+      put(xa ? xa + r * w : nullptr, ma ? ma + static_cast<long>(y) * w : nullptr, row);
+      put(xb ? xb + r * w : nullptr, mb ? mb + static_cast<long>(y) * w : nullptr, row + wp);
+      split_row(p2, split2, row, xph + r * s * p2.pw);
+    }
+}
+
 void pad_output_gradient(const DirectPlan& p, const float* dy, float* dyp) {
   const int oh = p.g.out_h(), ow = p.g.out_w();
   std::memset(dyp, 0, sizeof(float) * p.dyp_floats());

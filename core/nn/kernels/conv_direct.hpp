@@ -76,6 +76,15 @@ void split_phases(const DirectPlan& p, const float* x, float* xph);
 // The same for x * m, m (H,W) multiplying every channel (a dropout mask): bit for bit split_phases of
 // the product, without writing it. row: W floats of scratch.
 void split_phases_masked(const DirectPlan& p, const float* x, const float* m, float* xph, float* row);
+// Two samples side by side, for short output rows: a sample's row (w floats, times its mask m when m
+// is not nullptr) padded with zeros to pair_width(w, s), then the other's, form one input row of the
+// plan p2 made for width 2 * pair_width. A convolution over these rows computes both samples: a's
+// outputs are columns [0, OW) of each output row, b's [pair_width / s, pair_width / s + OW), each
+// with the bits of its own convolution (the same taps in the same order). xb nullptr: zeros.
+// row: 2 * pair_width floats of scratch.
+int pair_width(int w, int stride);
+void split_phases_pair(const DirectPlan& p2, int w, const float* xa, const float* ma, const float* xb, const float* mb,
+                       float* xph, float* row);
 void pad_output_gradient(const DirectPlan& p, const float* dy, float* dyp);
 void block_output_gradient(const DirectPlan& p, const float* dy, float* dyb);
 
