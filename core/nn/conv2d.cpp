@@ -80,8 +80,7 @@ void Conv2D::backward(ConstTensor in, ConstTensor out, ConstTensor dout, Tensor 
   const int n = in.shape.n;
   if (n == 0) return;
   if (kernels_ != ConvKernels::gemm) {
-    backward_direct(in, nullptr, dout, din, pool,
-                    kernels_ == ConvKernels::direct ? kernels::Isa::best : kernels::Isa::portable);
+    backward_direct(in, nullptr, dout, din, pool);
     return;
   }
   const int group = group_size(g, n), groups = (n + group - 1) / group;

@@ -70,8 +70,11 @@ class Conv2D : public Layer {
   void forward_direct_rows(ConstTensor in, std::span<const int> inputs, const ConstTensor* masks, Tensor out,
                            ThreadPool& pool);
   // masks: none, or the (N,1,H,W) masks that multiply in (backward_masked).
-  void backward_direct(ConstTensor in, const ConstTensor* masks, ConstTensor dout, Tensor din, ThreadPool& pool,
-                       kernels::Isa isa);
+  void backward_direct(ConstTensor in, const ConstTensor* masks, ConstTensor dout, Tensor din, ThreadPool& pool);
+  // The micro-kernels of kernels(): AVX-512 when compiled in for `direct`, the plain loops for `portable`.
+  kernels::Isa direct_isa() const {
+    return kernels_ == ConvKernels::direct ? kernels::Isa::best : kernels::Isa::portable;
+  }
 
   int in_channels_, out_channels_, kernel_, stride_;
   ParamId weight_id_, bias_id_;

@@ -52,7 +52,7 @@ const kernels::DirectPlan* Conv2D::pair_plan(const kernels::ConvGeometry& g) {
 
 void Conv2D::forward_direct_rows(ConstTensor in, std::span<const int> inputs, const ConstTensor* masks, Tensor out,
                                  ThreadPool& pool) {
-  const kernels::Isa isa = kernels_ == ConvKernels::direct ? kernels::Isa::best : kernels::Isa::portable;
+  const kernels::Isa isa = direct_isa();
   const int rows = out.shape.n;
   const kernels::ConvGeometry g = geometry(in.shape);
   const kernels::DirectPlan& p = plan(g);
@@ -135,12 +135,11 @@ void Conv2D::backward_masked(ConstTensor in, ConstTensor masks, ConstTensor dout
   GD_CHECK(dout.shape == output_shape(in.shape), "conv2d gradient shape");
   GD_CHECK(din.empty() || din.shape == in.shape, "conv2d input gradient shape");
   if (in.shape.n == 0) return;
-  backward_direct(in, &masks, dout, din, pool,
-                  kernels_ == ConvKernels::direct ? kernels::Isa::best : kernels::Isa::portable);
+  backward_direct(in, &masks, dout, din, pool);
 }
 
-void Conv2D::backward_direct(ConstTensor in, const ConstTensor* masks, ConstTensor dout, Tensor din, ThreadPool& pool,
-                             kernels::Isa isa) {
+void Conv2D::backward_direct(ConstTensor in, const ConstTensor* masks, ConstTensor dout, Tensor din, ThreadPool& pool) {
+  const kernels::Isa isa = direct_isa();
   const kernels::DirectPlan& p = plan(geometry(in.shape));
   const int n = in.shape.n, group = direct_group(p), groups = (n + group - 1) / group;
   float* wx = nullptr;
