@@ -122,10 +122,7 @@ std::optional<EstimatedGazeMaps> parse(const std::string& bytes, const std::stri
   const std::size_t at = sizeof kMagic + 4 + h;
   m.present.assign(bytes.begin() + static_cast<std::ptrdiff_t>(at),
                    bytes.begin() + static_cast<std::ptrdiff_t>(at + n));
-  m.values.clear();
-  m.values.reserve(n * per);
-  advise_huge_pages(m.values.data(), n * per * sizeof(std::uint16_t));
-  m.values.resize(n * per);
+  assign_zeros_on_huge_pages(m.values, n * per);
   std::memcpy(m.values.data(), bytes.data() + at + n, 2 * n * per);  // little-endian bfloat16
   return m;
 }

@@ -33,8 +33,8 @@ class Conv2D : public Layer {
   void forward(ConstTensor in, Tensor out, ThreadPool& pool) override;
   void backward(ConstTensor in, ConstTensor out, ConstTensor dout, Tensor din, ThreadPool& pool) override;
   // Row r of out = conv(in[inputs[r]] * masks[r]), masks (rows,1,H,W) multiplying every channel: a
-  // dropout's product fused into the phase split (bit for bit the same as forming it first). Direct
-  // and portable kernels only (kernels() != gemm).
+  // dropout's product fused into the phase split (bit for bit the same as forming it first). inputs
+  // empty: row r reads in[r]. Direct and portable kernels only (kernels() != gemm).
   void forward_masked(ConstTensor in, std::span<const int> inputs, ConstTensor masks, Tensor out, ThreadPool& pool);
   // backward() of the convolution of in * masks (masks (N,1,H,W), row i of in with mask i), after a
   // forward_masked with inputs 0..N-1; din is the gradient with respect to the product.

@@ -64,7 +64,6 @@ void Conv2D::forward_direct_rows(ConstTensor in, std::span<const int> inputs, co
   const int wp = kernels::pair_width(g.in_w, g.stride), oh = g.out_h(), ow = g.out_w();
   if (static_cast<int>(workspaces_.size()) < pool.size()) workspaces_.resize(static_cast<std::size_t>(pool.size()));
   for (auto& ws : workspaces_) {
-    ws.scratch.ensure(used.scratch_floats());
     if (p2) {
       ws.pair_xph.ensure(p2->xph_floats());
       ws.pair_row.ensure(static_cast<std::size_t>(2 * wp));
@@ -121,7 +120,9 @@ void Conv2D::forward_masked(ConstTensor in, std::span<const int> inputs, ConstTe
                             ThreadPool& pool) {
   GD_CHECK(weight_ != nullptr, "conv2d used before bind()");
   GD_CHECK(kernels_ != ConvKernels::gemm, "conv2d forward_masked needs the direct kernels");
-  const int rows = static_cast<int>(inputs.size());
+  const int rows = masks.shape.n;
+  GD_CHECK(inputs.empty() ? rows == in.shape.n : inputs.size() == static_cast<std::size_t>(rows),
+           "conv2d forward_masked: one input index per mask");
   GD_CHECK(masks.shape == (Shape{rows, 1, in.shape.h, in.shape.w}), "conv2d mask shape (rows,1,H,W)");
   GD_CHECK(out.shape == output_shape(in.shape.with_n(rows)), "conv2d output shape");
   if (rows == 0) return;

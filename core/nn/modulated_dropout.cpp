@@ -38,42 +38,6 @@ void dropout_uniforms(std::uint64_t seed, std::uint32_t stream, std::uint32_t pa
   }
 }
 
-// Philox4x32-10 of 16 counters (i, sample, pass, stream), i = first .. first+15, side by side: the
-// loops over the 16 lanes vectorise (one scalar Philox per 4 pixels was most of a mask's cost). Each
-// lane is philox4x32_10 exactly.
-static void philox_16(std::uint32_t first, std::uint32_t sample, std::uint32_t pass, std::uint32_t stream,
-                      PhiloxKey key, std::uint32_t (&out)[4][16]) {
-  constexpr std::uint64_t m0 = 0xD2511F53u, m1 = 0xCD9E8D57u;
-  std::uint32_t c0[16], c1[16], c2[16], c3[16];
-  for (int l = 0; l < 16; ++l) {
-    c0[l] = first + static_cast<std::uint32_t>(l);
-    c1[l] = sample;
-    c2[l] = pass;
-    c3[l] = stream;
-  }
-  for (int round = 0; round < 10; ++round) {
-    if (round > 0) {
-      key[0] += 0x9E3779B9u;
-      key[1] += 0xBB67AE85u;
-    }
-    for (int l = 0; l < 16; ++l) {
-      const std::uint64_t p0 = m0 * c0[l], p1 = m1 * c2[l];
-      const std::uint32_t n0 = static_cast<std::uint32_t>(p1 >> 32) ^ c1[l] ^ key[0];
-      const std::uint32_t n2 = static_cast<std::uint32_t>(p0 >> 32) ^ c3[l] ^ key[1];
-      c1[l] = static_cast<std::uint32_t>(p1);
-      c3[l] = static_cast<std::uint32_t>(p0);
-      c0[l] = n0;
-      c2[l] = n2;
-    }
-  }
-  for (int l = 0; l < 16; ++l) {
-    out[0][l] = c0[l];
-    out[1][l] = c1[l];
-    out[2][l] = c2[l];
-    out[3][l] = c3[l];
-  }
-}
-
 // The binary mask of one row straight from the generator (no U buffer): m[p] = K[p] > U[p], U as
 // dropout_uniforms draws it.
 static void draw_mask(const float* k, int count, std::uint64_t seed, std::uint32_t stream, std::uint32_t pass,
@@ -82,7 +46,7 @@ static void draw_mask(const float* k, int count, std::uint64_t seed, std::uint32
   int p = 0;
   for (; p + 64 <= count; p += 64) {
     std::uint32_t r[4][16];
-    philox_16(static_cast<std::uint32_t>(p / 4), sample, pass, stream, key, r);
+    philox4x32_10_x16({static_cast<std::uint32_t>(p / 4), sample, pass, stream}, key, r);
     float u[64];  // pixel 4l + j takes word j of lane l
     for (int j = 0; j < 4; ++j)
       for (int l = 0; l < 16; ++l) u[4 * l + j] = uniform01(r[j][l]);

@@ -69,7 +69,7 @@ class ModulatedDropout : public Layer {
   void forward_rows(ConstTensor in, ConstTensor keep, std::span<const DropoutRow> rows, Tensor out, DropoutMode mode,
                     std::uint64_t seed, ThreadPool& pool);
   // forward_rows without the product: draws the rows' masks (multiplier()) and drop rates only, for a
-  // consumer that applies them itself (Conv2D::forward_masked_rows, MC dropout).
+  // consumer that applies them itself (Conv2D::forward_masked).
   void draw_rows(ConstTensor keep, std::span<const DropoutRow> rows, DropoutMode mode, std::uint64_t seed,
                  ThreadPool& pool);
   // din = dout * (M or K of the last forward), per channel. din may be dout (in place).

@@ -115,15 +115,10 @@ void PilotNet::ensure(int rows, bool backward) {
     buf->ensure(s.with_n(rows).size());
 }
 
-void PilotNet::ensure_row_index(int rows) {
-  for (int j = static_cast<int>(row_index_.size()); j < rows; ++j) row_index_.push_back(j);
-}
-
 void PilotNet::reserve(int batch) {
   ensure(batch, true);
   if (rows1_.size() < static_cast<std::size_t>(batch)) rows1_.resize(static_cast<std::size_t>(batch));
   if (rows2_.size() < static_cast<std::size_t>(batch)) rows2_.resize(static_cast<std::size_t>(batch));
-  ensure_row_index(batch);
 }
 
 static void check_batch(const PilotNetBatch& b) {
@@ -131,6 +126,20 @@ static void check_batch(const PilotNetBatch& b) {
   GD_CHECK(b.images.shape == PilotNet::input_shape.with_n(n), "PilotNet images must be (N,1,66,200)");
   GD_CHECK(b.keep1.shape == PilotNet::keep1_shape.with_n(n), "PilotNet keep1 must be (N,1,31,98)");
   GD_CHECK(b.keep2.shape == PilotNet::keep2_shape.with_n(n), "PilotNet keep2 must be (N,1,14,47)");
+}
+
+void PilotNet::md1_conv2(ConstTensor x, std::span<const int> inputs, ConstTensor keep1,
+                         std::span<const DropoutRow> rows1, DropoutMode mode, std::uint64_t seed, bool fuse) {
+  const Shape a2s = a2_shape.with_n(static_cast<int>(rows1.size()));
+  if (fuse) {
+    md1_.draw_rows(keep1, rows1, mode, seed, *pool_);
+    conv2_.forward_masked(x, inputs, md1_.multiplier(), Tensor{a2_.data(), a2s}, *pool_);
+    return;
+  }
+  const Shape d1s = a1_shape.with_n(a2s.n);
+  Tensor d1{d1_.ensure(d1s.size()), d1s};
+  md1_.forward_rows(x, keep1, rows1, d1, mode, seed, *pool_);
+  conv2_.forward(d1, Tensor{a2_.data(), a2s}, *pool_);
 }
 
 void PilotNet::forward_after_conv2(int rows, ConstTensor keep2, std::span<const DropoutRow> rows2, DropoutMode mode,
@@ -142,7 +151,7 @@ void PilotNet::forward_after_conv2(int rows, ConstTensor keep2, std::span<const 
       f3{f3_.data(), f3_shape.with_n(rows)}, y{y_.data(), y_shape.with_n(rows)};
   if (fuse_md2) {
     md2_.draw_rows(keep2, rows2, mode, seed, pool);
-    conv3_.forward_masked(a2, {row_index_.data(), static_cast<std::size_t>(rows)}, md2_.multiplier(), a3, pool);
+    conv3_.forward_masked(a2, {}, md2_.multiplier(), a3, pool);
   } else {
     Tensor d2{d2_.ensure(a2_shape.with_n(rows).size()), a2_shape.with_n(rows)};  // only without the fusion
     md2_.forward_rows(a2, keep2, rows2, d2, mode, seed, pool);
@@ -164,7 +173,6 @@ ConstTensor PilotNet::forward(const PilotNetBatch& batch, const DropoutControl& 
   const int n = batch.images.shape.n;
   ensure(n, false);
   if (rows2_.size() < static_cast<std::size_t>(n)) rows2_.resize(static_cast<std::size_t>(n));
-  ensure_row_index(n);
   Tensor a1{a1_.data(), a1_shape.with_n(n)};
   conv1_.forward(batch.images, a1, *pool_);  // ReLU fused
   for (int i = 0; i < n; ++i)
@@ -175,15 +183,7 @@ ConstTensor PilotNet::forward(const PilotNetBatch& batch, const DropoutControl& 
   // phases: the masked maps are never written, here or in backward (docs/nn-speed.md).
   fuse_md1_ = conv2_.kernels() != ConvKernels::gemm;
   fuse_md2_ = conv3_.kernels() != ConvKernels::gemm;
-  if (fuse_md1_) {
-    md1_.draw_rows(batch.keep1, rows, dropout.mode, dropout.seed, *pool_);
-    conv2_.forward_masked(a1, {row_index_.data(), static_cast<std::size_t>(n)}, md1_.multiplier(),
-                          Tensor{a2_.data(), a2_shape.with_n(n)}, *pool_);
-  } else {
-    Tensor d1{d1_.ensure(a1_shape.with_n(n).size()), a1_shape.with_n(n)};  // only without the fusion
-    md1_.forward(a1, batch.keep1, d1, dropout, *pool_);
-    conv2_.forward(d1, Tensor{a2_.data(), a2_shape.with_n(n)}, *pool_);
-  }
+  md1_conv2(a1, {}, batch.keep1, rows, dropout.mode, dropout.seed, fuse_md1_);
   forward_after_conv2(n, batch.keep2, rows, dropout.mode, dropout.seed, fuse_md2_);
   rows_ = n;
   images_ = batch.images;
@@ -246,7 +246,6 @@ void PilotNet::mc_forward(const PilotNetBatch& batch, const McOptions& options, 
   if (rows1_.size() < static_cast<std::size_t>(chunk)) rows1_.resize(static_cast<std::size_t>(chunk));
   if (rows2_.size() < static_cast<std::size_t>(chunk)) rows2_.resize(static_cast<std::size_t>(chunk));
   if (mc_inputs_.size() < static_cast<std::size_t>(chunk)) mc_inputs_.resize(static_cast<std::size_t>(chunk));
-  ensure_row_index(chunk);
   // As in forward(): the masked maps of the passes (MD1's is 291 KB a pass) are never written.
   const bool fuse_md1 = conv2_.kernels() != ConvKernels::gemm, fuse_md2 = conv3_.kernels() != ConvKernels::gemm;
   for (long r0 = 0; r0 < total; r0 += chunk) {
@@ -262,15 +261,8 @@ void PilotNet::mc_forward(const PilotNetBatch& batch, const McOptions& options, 
     }
     const std::span<const DropoutRow> rows1{rows1_.data(), static_cast<std::size_t>(rows)},
         rows2{rows2_.data(), static_cast<std::size_t>(rows)};
-    if (fuse_md1) {
-      md1_.draw_rows(batch.keep1, rows1, DropoutMode::mc, options.seed, *pool_);
-      conv2_.forward_masked(prefix, {mc_inputs_.data(), static_cast<std::size_t>(rows)}, md1_.multiplier(),
-                            Tensor{a2_.data(), a2_shape.with_n(rows)}, *pool_);
-    } else {
-      Tensor d1{d1_.ensure(a1_shape.with_n(rows).size()), a1_shape.with_n(rows)};
-      md1_.forward_rows(prefix, batch.keep1, rows1, d1, DropoutMode::mc, options.seed, *pool_);
-      conv2_.forward(d1, Tensor{a2_.data(), a2_shape.with_n(rows)}, *pool_);
-    }
+    md1_conv2(prefix, {mc_inputs_.data(), static_cast<std::size_t>(rows)}, batch.keep1, rows1, DropoutMode::mc,
+              options.seed, fuse_md1);
     forward_after_conv2(rows, batch.keep2, rows2, DropoutMode::mc, options.seed, fuse_md2);
     std::memcpy(samples.data() + r0, y_.data(), sizeof(float) * static_cast<std::size_t>(rows));
   }

@@ -92,8 +92,11 @@ class PilotNet {
 
  private:
   void ensure(int rows, bool backward);
-  void ensure_row_index(int rows);
   void bind_all();
+  // MD1 and conv2 into a2_: row r of a2_ = conv2(x[inputs[r]] * mask of rows1[r]) (inputs empty: x[r]).
+  // fuse: conv2 applies the mask itself and d1_ is not written.
+  void md1_conv2(ConstTensor x, std::span<const int> inputs, ConstTensor keep1, std::span<const DropoutRow> rows1,
+                 DropoutMode mode, std::uint64_t seed, bool fuse);
   // MD2 .. fc4 over `rows` rows of a2_, MD2 as `rows2` says. fuse_md2: conv3 applies MD2's mask
   // itself and d2_ is not written.
   void forward_after_conv2(int rows, ConstTensor keep2, std::span<const DropoutRow> rows2, DropoutMode mode,
@@ -106,14 +109,14 @@ class PilotNet {
   ReLU relu_;
   ModulatedDropout md1_{md1_stream}, md2_{md2_stream};
 
-  // Activations (rows,...): a1 conv1+ReLU, d1 MD1, a2 conv2+ReLU, d2 MD2, a3..a5, f1..f3, y.
+  // Activations (rows,...): a1 conv1+ReLU, d1 MD1, a2 conv2+ReLU, d2 MD2, a3..a5, f1..f3, y (d1 and d2
+  // only where the masks are not fused into conv2 and conv3, i.e. with the GEMM kernels).
   FloatBuffer a1_, d1_, a2_, d2_, a3_, a4_, a5_, f1_, f2_, f3_, y_;
   // Gradients: g1 (of d1, then of a1, in place), g2 (of d2 then a2), g3..g5, gf1..gf3.
   FloatBuffer g1_, g2_, g3_, g4_, g5_, gf1_, gf2_, gf3_;
   FloatBuffer prefix_;  // MC: conv1 + ReLU of the images
   std::vector<DropoutRow> rows1_, rows2_;
   std::vector<int> mc_inputs_;  // MC: the image of each (image, pass) row
-  std::vector<int> row_index_;  // 0, 1, 2, ...: rows that read their input in order
   // The last forward let conv2 (conv3) apply MD1's (MD2's) mask itself: d1_ (d2_) was not written,
   // and backward gives conv2 (conv3) the masks too. Needs the direct kernels on that conv.
   bool fuse_md1_ = false, fuse_md2_ = false;

@@ -536,6 +536,18 @@ TEST(Layers, DirectKernelsAreAvx512WhenTheBuildTargetsIt) {
 #endif
 }
 
+// A Conv2D (Cin, Cout, K, stride) whose weights and bias are random_vector(seed).
+struct RandomConv {
+  ParameterArena arena;
+  Conv2D conv;
+  RandomConv(int cin, int cout, int k, int stride, std::uint64_t seed) : conv(arena, "c", cin, cout, k, stride) {
+    arena.allocate();
+    conv.bind(arena);
+    auto p = random_vector(arena.values().size(), seed);
+    std::copy(p.begin(), p.end(), arena.values().begin());
+  }
+};
+
 TEST(Layers, FlattenAndReluRunInPlace) {
   ThreadPool pool(2);
   auto x = random_vector(2 * 3 * 4 * 5, 3);
@@ -552,12 +564,9 @@ TEST(Layers, FlattenAndReluRunInPlace) {
 
 TEST(Layers, ConvWithoutInputGradientStillGivesWeightGradients) {
   ThreadPool pool(2);
-  ParameterArena arena;
-  Conv2D conv(arena, "c", 2, 3, 3, 1);
-  arena.allocate();
-  conv.bind(arena);
-  auto p = random_vector(arena.values().size(), 1);
-  std::copy(p.begin(), p.end(), arena.values().begin());
+  RandomConv random(2, 3, 3, 1, 1);
+  Conv2D& conv = random.conv;
+  ParameterArena& arena = random.arena;
   Shape in{3, 2, 6, 7}, out = conv.output_shape(in);
   auto x = random_vector(in.size(), 2), dy = random_vector(out.size(), 3);
   std::vector<float> y(out.size()), dx(in.size());
@@ -578,12 +587,8 @@ TEST(Layers, ConvFusedReluIsMaxOfZeroAndTheConvolution) {
   ThreadPool pool(2);
   for (ConvKernels k : {ConvKernels::direct, ConvKernels::portable, ConvKernels::gemm})
     for (int n : {1, 5}) {
-      ParameterArena arena;
-      Conv2D conv(arena, "c", 3, 20, 5, 2);
-      arena.allocate();
-      conv.bind(arena);
-      auto p = random_vector(arena.values().size(), 11);
-      std::copy(p.begin(), p.end(), arena.values().begin());
+      RandomConv random(3, 20, 5, 2, 11);
+      Conv2D& conv = random.conv;
       conv.set_kernels(k);
       Shape in{n, 3, 15, 40}, out = conv.output_shape(in);
       auto x = random_vector(in.size(), 12);
@@ -607,12 +612,8 @@ TEST(Layers, ConvForwardMaskedIsTheConvolutionOfTheMaskedInput) {
   ThreadPool pool(2);
   for (ConvKernels k : {ConvKernels::direct, ConvKernels::portable})
     for (int stride : {2, 1}) {
-      ParameterArena arena;
-      Conv2D conv(arena, "c", 3, 20, 5, stride);
-      arena.allocate();
-      conv.bind(arena);
-      auto p = random_vector(arena.values().size(), 21);
-      std::copy(p.begin(), p.end(), arena.values().begin());
+      RandomConv random(3, 20, 5, stride, 21);
+      Conv2D& conv = random.conv;
       conv.set_kernels(k);
       conv.set_fused_relu(true);
       const Shape in{2, 3, 15, 41};
@@ -652,12 +653,8 @@ TEST(Layers, ConvTwoSamplesSideBySideGiveTheBitsOfEachAlone) {
   };
   for (const Case c : {Case{36, 48, 5, 2, 14, 47}, Case{48, 64, 3, 1, 5, 22}, Case{64, 64, 3, 1, 3, 20}})
     for (ConvKernels k : {ConvKernels::direct, ConvKernels::portable}) {
-      ParameterArena arena;
-      Conv2D conv(arena, "c", c.cin, c.cout, c.k, c.s);
-      arena.allocate();
-      conv.bind(arena);
-      auto p = random_vector(arena.values().size(), 31);
-      std::copy(p.begin(), p.end(), arena.values().begin());
+      RandomConv random(c.cin, c.cout, c.k, c.s, 31);
+      Conv2D& conv = random.conv;
       conv.set_kernels(k);
       conv.set_fused_relu(true);
       const int n = 5;

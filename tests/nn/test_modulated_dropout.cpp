@@ -29,6 +29,21 @@ TEST(Philox, MatchesRandom123KnownAnswers) {
   EXPECT_LT(uniform01(0xffffffffu), 1.0f);
 }
 
+// The 16-lane generator is the scalar one (checked above against Random123) in every lane, also
+// where the first word wraps around 2^32.
+TEST(Philox, SixteenLanesAreTheScalarGeneratorPerCounter) {
+  for (PhiloxCounter c : {PhiloxCounter{0, 0, 0, 0}, PhiloxCounter{760, 12, 49, 0xD001},
+                          PhiloxCounter{0xfffffff8u, 0xffffffffu, 7, 0xD002}})
+    for (PhiloxKey k : {PhiloxKey{0, 0}, PhiloxKey{0xa4093822, 0x299f31d0}}) {
+      std::uint32_t out[4][16];
+      philox4x32_10_x16(c, k, out);
+      for (int l = 0; l < 16; ++l) {
+        const PhiloxCounter one = philox4x32_10({c[0] + static_cast<std::uint32_t>(l), c[1], c[2], c[3]}, k);
+        for (int j = 0; j < 4; ++j) EXPECT_EQ(out[j][l], one[static_cast<std::size_t>(j)]) << l << " " << j;
+      }
+    }
+}
+
 TEST(KeepMap, MatchesIndependentBilinearAndMinMax) {
   // Several gaze-map sizes onto both dropout layers' sizes (down- and up-sampling).
   for (auto [gh, gw] : {std::pair{66, 200}, {33, 100}, {120, 320}, {7, 9}, {14, 47}}) {
