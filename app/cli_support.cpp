@@ -14,7 +14,7 @@
 namespace gd::app {
 
 void print_problems(const Problems& problems) {
-  for (const auto& line : problems.lines()) std::cerr << line << "\n";
+  for (const auto& line : problems.lines()) std::cerr << (line + "\n");  // a line in one write (ranks share stderr)
 }
 
 nlohmann::json problems_json(const Problems& p) {

@@ -3,6 +3,7 @@
 // the model's identity (core/gaze/gaze_cache.hpp). A drive whose cache is already valid for the model is
 // skipped (unless --force); a cache folder that cannot be written is skipped with a note, a cache that
 // fails while being written (a full disk) is an error.
+#include <future>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
@@ -61,6 +62,34 @@ int run_gaze_estimate(const EstimateArgs& a) {
   InterruptGuard interrupt;
   Progress progress("estimating", total);
   long done = 0, estimated = 0;
+  // A drive's cache is written on a thread of its own while the next drive is estimated: the write
+  // (the CRC, some 65 MB, fsync) would otherwise leave one core idle for a fifth of a second a drive.
+  struct Written {
+    bool ok = false, failed = false;
+    long frames = 0;
+    std::string note;
+  };
+  std::future<Written> pending;  // the cache of pending_drive, reported in rows[pending_row]
+  const Drive* pending_drive = nullptr;
+  std::size_t pending_row = 0;
+  auto collect = [&] {
+    if (!pending.valid()) return;
+    const Written w = pending.get();
+    json& row = rows[pending_row];
+    if (w.failed) {
+      row["status"] = "failed";
+      row["note"] = w.note;
+      problems.error(row["cache"].get<std::string>(), 0, "", "cannot write the cache: " + w.note);
+    } else if (w.ok) {
+      row["status"] = "estimated";
+      row["frames"] = w.frames;
+      estimated += w.frames;
+    } else {
+      row["status"] = "skipped";
+      row["note"] = w.note;
+      problems.warning(pending_drive->path().string(), 0, "", w.note);
+    }
+  };
   for (const Drive& d : drives) {
     json row = {{"drive", d.folder_name()}};
     const fs::path cache = estimated_gaze_cache_path(d.path(), estimator.identity());
@@ -82,30 +111,30 @@ int run_gaze_estimate(const EstimateArgs& a) {
     EstimatedGazeMaps maps = estimate_drive_gaze(
         d, estimator, problems, [&](long k) { progress.update(before + k, d.folder_name()); }, &InterruptGuard::flag());
     if (InterruptGuard::flag()) {
+      collect();
       progress.finish();
       std::cerr << "gazedrop gaze estimate: interrupted; " << d.folder_name()
                 << " was not cached (the drives before it are)\n";
       return exit_failed;
     }
     done += d.frame_count();
-    std::string note;
-    try {
-      if (write_estimated_gaze_cache(d, maps, &note)) {
-        row["status"] = "estimated";
-        row["frames"] = maps.count();
-        estimated += maps.count();
-      } else {
-        row["status"] = "skipped";
-        row["note"] = note;
-        problems.warning(d.path().string(), 0, "", note);
-      }
-    } catch (const IoError& e) {  // e.g. a full disk: the user asked for this cache, it is an error
-      row["status"] = "failed";
-      row["note"] = e.what();
-      problems.error(cache.string(), 0, "", std::string("cannot write the cache: ") + e.what());
-    }
+    collect();
     rows.push_back(row);
+    pending_drive = &d;
+    pending_row = rows.size() - 1;
+    pending = std::async(std::launch::async, [&d, maps = std::move(maps)] {
+      Written w;
+      try {
+        w.ok = write_estimated_gaze_cache(d, maps, &w.note);
+        w.frames = maps.count();
+      } catch (const IoError& e) {  // e.g. a full disk: the user asked for this cache, it is an error
+        w.failed = true;
+        w.note = e.what();
+      }
+      return w;
+    });
   }
+  collect();
   progress.finish();
   print_problems(problems);
   if (a.json) {

@@ -102,10 +102,12 @@ int run_on_processes(const std::string& command, const std::function<int(Collect
   try {
     return body(c);
   } catch (const InputError& e) {
-    std::cerr << "gazedrop " << command << ": " << c.prefix() << "cannot go on; stopping every process:\n";
+    // Each line in one write: the ranks share mpirun's stderr, and a line written in pieces came out
+    // with another rank's line inside it.
+    std::cerr << ("gazedrop " + std::string(command) + ": " + c.prefix() + "cannot go on; stopping every process:\n");
     print_problems(e.problems());
   } catch (const std::exception& e) {
-    std::cerr << "gazedrop " << command << ": " << c.prefix() << e.what() << "; stopping every process\n";
+    std::cerr << ("gazedrop " + std::string(command) + ": " + c.prefix() + e.what() + "; stopping every process\n");
   }
   c.abort(exit_failed);
   return exit_failed;  // not reached
@@ -123,8 +125,9 @@ const char* const shards_help =
 
 void say_processes(const Collective& c, const ShardPlan& plan) {
   if (c.size() == 1 && plan.shards == 1) return;
-  std::cerr << "  " << c.size() << " process" << (c.size() > 1 ? "es" : "") << ", " << plan.shards
-            << " shards of each batch (" << plan.local() << " per process; docs/training.md)\n";
+  std::cerr << ("  " + std::to_string(c.size()) + " process" + (c.size() > 1 ? "es" : "") + ", " +
+                std::to_string(plan.shards) + " shards of each batch (" + std::to_string(plan.local()) +
+                " per process; docs/training.md)\n");  // one write, as above
 }
 
 nlohmann::json processes_json(const Collective& c, const ShardPlan& plan, std::size_t bytes_sent_per_step) {

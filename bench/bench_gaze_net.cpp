@@ -91,7 +91,7 @@ void BM_gaze_train(benchmark::State& state) {
     g.parameters().zero_grad();
     l1_loss({fake.data(), shape}, t.data(), {dmap.data(), shape}, 100.0f);
     bce_with_logits_loss(d.forward({x.data(), shape}, {fake.data(), shape}), 1.0f, {dz.data(), dshape});
-    d.backward({dz.data(), dshape}, {dgan.data(), shape});
+    d.backward_maps_only({dz.data(), dshape}, {dgan.data(), shape});
     for (std::size_t k = 0; k < dmap.size(); ++k) dmap[k] += dgan[k];
     g.backward({dmap.data(), shape});
     opt_g.step(g.parameters());

@@ -7,7 +7,8 @@ layer list gazedrop writes) and loaded with its weights; the discriminator, whic
 from docs/gaze-network.md ("Architecture"). Workloads, as in bench/bench_gaze_net.cpp: the
 generator's inference at batch 1 and 16, and a Pix2Pix training step at batch 16 (the generator
 forward with its dropout, the discriminator's BCE on the real and generated pairs and its Adam step,
-then the generator's 100 x L1 + cGAN through the updated discriminator and its Adam step).
+then the generator's 100 x L1 + cGAN through the updated discriminator, without the discriminator's
+weight gradients, and its Adam step).
 Prints one JSON object: {workload: {"img_per_s", "median_s", "clean_blocks", "noisy"}}.
 usage: torch_gaze.py MODEL.gdm [--threads N] [--repeats R]
 """
@@ -152,8 +153,10 @@ def main():
         (0.5 * (bce(zr, torch.ones_like(zr)) + bce(zf, torch.zeros_like(zf)))).backward()
         opt_d.step()
         opt_g.zero_grad()
+        d.requires_grad_(False)  # as Pix2Pix's set_requires_grad(netD, False): no D weight gradients
         zg = d(x, fake)
         (100 * F.l1_loss(fake, target) + bce(zg, torch.ones_like(zg))).backward()
+        d.requires_grad_(True)
         opt_g.step()
 
     t = bench(step, a.repeats)

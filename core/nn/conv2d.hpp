@@ -20,6 +20,10 @@ namespace gd::nn {
 // kernels, or im2col + Eigen GEMM (the engine before the direct kernels, kept for comparison). The tests
 // check all three against the plain-loop reference (core/nn/reference).
 enum class ConvKernels { direct, portable, gemm };
+// The micro-kernels of direct or portable: AVX-512 when compiled in for direct, the plain loops for portable.
+inline kernels::Isa direct_isa(ConvKernels k) {
+  return k == ConvKernels::direct ? kernels::Isa::best : kernels::Isa::portable;
+}
 
 class Conv2D : public Layer {
  public:
@@ -39,6 +43,11 @@ class Conv2D : public Layer {
   // backward() of the convolution of in * masks (masks (N,1,H,W), row i of in with mask i), after a
   // forward_masked with inputs 0..N-1; din is the gradient with respect to the product.
   void backward_masked(ConstTensor in, ConstTensor masks, ConstTensor dout, Tensor din, ThreadPool& pool);
+
+  // din alone, bit for bit backward()'s, without the parameters' gradients (a network whose input
+  // gradient is wanted but whose weights are not being trained in that pass: the discriminator in the
+  // generator's step). With kernels() == gemm this is backward(): the gradients are added as well.
+  void backward_input(ConstTensor in, ConstTensor dout, Tensor din, ThreadPool& pool);
 
   int in_channels() const { return in_channels_; }
   int out_channels() const { return out_channels_; }
@@ -71,10 +80,7 @@ class Conv2D : public Layer {
                            ThreadPool& pool);
   // masks: none, or the (N,1,H,W) masks that multiply in (backward_masked).
   void backward_direct(ConstTensor in, const ConstTensor* masks, ConstTensor dout, Tensor din, ThreadPool& pool);
-  // The micro-kernels of kernels(): AVX-512 when compiled in for `direct`, the plain loops for `portable`.
-  kernels::Isa direct_isa() const {
-    return kernels_ == ConvKernels::direct ? kernels::Isa::best : kernels::Isa::portable;
-  }
+  kernels::Isa direct_isa() const { return nn::direct_isa(kernels_); }
 
   int in_channels_, out_channels_, kernel_, stride_;
   ParamId weight_id_, bias_id_;

@@ -12,10 +12,14 @@ namespace gd::nn {
 namespace {
 // Samples per weight-gradient call: as many as keep their phase-split inputs and padded output
 // gradients within about 768 KiB (the 1 MiB L2 of the reference machine, docs/nn-speed.md), at most 32 (small layers:
-// the weight-gradient kernel reduces its registers once per call, so it wants many pixels per call).
-int direct_group(const kernels::DirectPlan& p) {
+// the weight-gradient kernel reduces its registers once per call, so it wants many pixels per call),
+// and at most half the batch, so that two threads share even the smallest layer (one group of 16
+// held a small layer's whole backward on one thread). A function of the batch and the plan only,
+// never of the thread count.
+int direct_group(const kernels::DirectPlan& p, int batch) {
   const std::size_t per = p.xph_floats() + p.dyb_floats();
-  return static_cast<int>(std::clamp<std::size_t>((192u * 1024u) / std::max<std::size_t>(per, 1), 1, 32));
+  const int fits = static_cast<int>(std::clamp<std::size_t>((192u * 1024u) / std::max<std::size_t>(per, 1), 1, 32));
+  return std::max(1, std::min(fits, (batch + 1) / 2));
 }
 // sum of x[0..n) in 16 interleaved partial sums (a plain float sum is one dependency chain that the
 // compiler may not vectorise; this one it does, and the order is fixed).
@@ -139,10 +143,37 @@ void Conv2D::backward_masked(ConstTensor in, ConstTensor masks, ConstTensor dout
   backward_direct(in, &masks, dout, din, pool);
 }
 
+void Conv2D::backward_input(ConstTensor in, ConstTensor dout, Tensor din, ThreadPool& pool) {
+  GD_CHECK(weight_ != nullptr, "conv2d used before bind()");
+  GD_CHECK(dout.shape == output_shape(in.shape), "conv2d gradient shape");
+  GD_CHECK(din.shape == in.shape, "conv2d input gradient shape");
+  if (kernels_ == ConvKernels::gemm) {
+    backward(in, dout, dout, din, pool);
+    return;
+  }
+  if (in.shape.n == 0) return;
+  const kernels::Isa isa = direct_isa();
+  const kernels::DirectPlan& p = plan(geometry(in.shape));
+  float* wx = packed_w_.ensure(std::max(p.wf_floats(), p.wx_floats()));
+  kernels::pack_dx_weights(p, weight_, wx);
+  if (static_cast<int>(workspaces_.size()) < pool.size()) workspaces_.resize(static_cast<std::size_t>(pool.size()));
+  for (auto& ws : workspaces_) {
+    ws.dyp.ensure(p.dyp_floats());
+    ws.scratch.ensure(p.scratch_floats());
+  }
+  pool.parallel_for(in.shape.n, 1, [&](int begin, int end, int thread) {
+    auto& ws = workspaces_[static_cast<std::size_t>(thread)];
+    for (int i = begin; i < end; ++i) {
+      kernels::pad_output_gradient(p, dout.sample(i), ws.dyp.data());
+      kernels::direct_backward_input(p, isa, ws.dyp.data(), wx, din.sample(i), ws.scratch.data());
+    }
+  });
+}
+
 void Conv2D::backward_direct(ConstTensor in, const ConstTensor* masks, ConstTensor dout, Tensor din, ThreadPool& pool) {
   const kernels::Isa isa = direct_isa();
   const kernels::DirectPlan& p = plan(geometry(in.shape));
-  const int n = in.shape.n, group = direct_group(p), groups = (n + group - 1) / group;
+  const int n = in.shape.n, group = direct_group(p, n), groups = (n + group - 1) / group;
   float* wx = nullptr;
   if (!din.empty()) {
     wx = packed_w_.ensure(std::max(p.wf_floats(), p.wx_floats()));

@@ -122,12 +122,49 @@ void ConvTranspose2D::ensure_workspaces(const ConvTransposeGeometry& g, int thre
   }
 }
 
+const kernels::TransposedPlan* ConvTranspose2D::direct_plan(const ConvTransposeGeometry& g) {
+  if (kernels_ == ConvKernels::gemm || g.stride != 2) return nullptr;
+  if (kernels_ == ConvKernels::direct && !kernels::avx512_compiled()) return nullptr;
+  const kernels::TransposedPlan* p = nullptr;
+  for (const auto& q : plans_)
+    if (q.in_h == g.in_h && q.in_w == g.in_w) p = &q;
+  if (!p) {
+    plans_.push_back(kernels::make_transposed_plan(g.in_channels, g.in_h, g.in_w, g.out_channels, g.kernel, g.padding));
+    p = &plans_.back();
+  }
+  // Narrow rows leave most of a vector idle; GEMM does better there (docs/nn-speed.md).
+  if (kernels_ == ConvKernels::direct && p->lane_use() < 0.75) return nullptr;
+  return p;
+}
+
+void ConvTranspose2D::forward_direct(const kernels::TransposedPlan& p, ConstTensor in, Tensor out, ThreadPool& pool) {
+  const kernels::Isa isa = direct_isa(kernels_);
+  float* wp = packed_w_.ensure(p.w_floats());
+  kernels::pack_transposed_weights(p, weight_, wp);
+  if (static_cast<int>(workspaces_.size()) < pool.size()) workspaces_.resize(static_cast<std::size_t>(pool.size()));
+  for (auto& ws : workspaces_) {
+    ws.xp.ensure(p.xp_floats());
+    ws.scratch.ensure(p.scratch_floats());
+  }
+  pool.parallel_for(in.shape.n, 1, [&](int begin, int end, int thread) {
+    auto& ws = workspaces_[static_cast<std::size_t>(thread)];
+    for (int i = begin; i < end; ++i) {
+      kernels::pad_transposed_input(p, in.sample(i), ws.xp.data());
+      kernels::transposed_forward(p, isa, ws.xp.data(), wp, bias_, out.sample(i), ws.scratch.data());
+    }
+  });
+}
+
 void ConvTranspose2D::forward(ConstTensor in, Tensor out, ThreadPool& pool) {
   GD_CHECK(weight_ != nullptr, "conv_transpose2d used before bind()");
   const auto g = geometry(in.shape);
   GD_CHECK(out.shape == output_shape(in.shape), "conv_transpose2d output shape");
   const int n = in.shape.n;
   if (n == 0) return;
+  if (const kernels::TransposedPlan* p = direct_plan(g)) {
+    forward_direct(*p, in, out, pool);
+    return;
+  }
   const int group = group_size(g, n);
   ensure_workspaces(g, pool.size(), group, false);
   const int plane = g.out_h() * g.out_w();

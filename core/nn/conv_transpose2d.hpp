@@ -6,10 +6,16 @@
 // Parallel over groups of consecutive samples (one GEMM per group, its inputs copied side by side); weight
 // gradients are summed per slot and the slots reduced in order (SlotReduction, slot_reduction.hpp), so
 // results do not depend on the thread count (as Conv2D).
+// A stride-2 forward pass runs on the direct kernels instead (kernels/conv_transposed_direct.hpp), one
+// sample per task, where their vectors are at least 3/4 full (the decoder's wide layers; see
+// docs/nn-speed.md).
 #pragma once
+#include <deque>
 #include <string>
 #include <vector>
 
+#include "core/nn/conv2d.hpp"
+#include "core/nn/kernels/conv_transposed_direct.hpp"
 #include "core/nn/layer.hpp"
 #include "core/nn/slot_reduction.hpp"
 
@@ -44,19 +50,29 @@ class ConvTranspose2D : public Layer {
   int padding() const { return padding_; }
   ParamId weight_id() const { return weight_id_; }
   ParamId bias_id() const { return bias_id_; }
+  // direct (the default): the direct kernels where they pay, else GEMM; portable: the portable direct
+  // kernels for every stride-2 forward pass (for the tests); gemm: always GEMM.
+  void set_kernels(ConvKernels k) { kernels_ = k; }
 
  private:
   ConvTransposeGeometry geometry(const Shape& in) const;
   struct Workspace {
     FloatBuffer x, col, dx;
+    FloatBuffer xp, scratch;  // the direct path's padded input and phase rows
   };
   void ensure_workspaces(const ConvTransposeGeometry& g, int threads, int group, bool backward);
+  // The direct path's plan for g when it is to be used, else nullptr.
+  const kernels::TransposedPlan* direct_plan(const ConvTransposeGeometry& g);
+  void forward_direct(const kernels::TransposedPlan& p, ConstTensor in, Tensor out, ThreadPool& pool);
 
   int in_channels_, out_channels_, kernel_, stride_, padding_;
   ParamId weight_id_, bias_id_;
   float *weight_ = nullptr, *bias_ = nullptr, *dweight_ = nullptr, *dbias_ = nullptr;
   std::vector<Workspace> workspaces_;  // per thread
-  SlotReduction slot_grads_;           // weight and bias gradients per slot
+  ConvKernels kernels_ = ConvKernels::direct;
+  std::deque<kernels::TransposedPlan> plans_;  // one per input geometry seen; a deque keeps them in place
+  FloatBuffer packed_w_;
+  SlotReduction slot_grads_;  // weight and bias gradients per slot
 };
 
 }  // namespace gd::nn

@@ -1,7 +1,11 @@
 #include "core/nn/gaze_activations.hpp"
 
 #include <algorithm>
+#include <bit>
+#include <climits>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 #include "core/nn/check.hpp"
 
@@ -27,6 +31,34 @@ void elementwise_backward(ConstTensor out, ConstTensor dout, Tensor din, ThreadP
   pool.parallel_for(out.shape.n, rows_grain(per), [&](int begin, int end, int) {
     fn(out.sample(begin), dout.sample(begin), per * static_cast<std::size_t>(end - begin), din.sample(begin));
   });
+}
+
+// y[0..16) = sigmoid(x[0..16)) within 3 ulp, in GCC's vector types (16 lanes whatever the ISA: one
+// AVX-512 register, or two or four narrower ones); std::exp is a scalar call per element. The sigmoid
+// takes exp of -|x| only (no overflow): Cephes' expf, z = n ln2 + r with |r| <= ln2/2 (ln2 in two
+// parts so that n ln2 is exact), a degree-7 polynomial for e^r, and 2^n put into the exponent bits;
+// exp(z) is 0 below -87.3 (where it would be subnormal) and NaN stays NaN. Pointers, not vector
+// arguments, so that no function's ABI depends on the ISA.
+void sigmoid16(const float* x, float* y) {
+  using f16 = float __attribute__((vector_size(64)));
+  using i16 = std::int32_t __attribute__((vector_size(64)));
+  f16 v;
+  std::memcpy(&v, x, sizeof v);
+  const f16 z = std::bit_cast<f16>(std::bit_cast<i16>(v) | INT32_MIN);  // -|v|
+  const f16 zc = z > -88.0f ? z : -88.0f;
+  const i16 k = __builtin_convertvector(zc * 1.44269504088896341f - 0.5f, i16);  // round(), as zc <= 0
+  const f16 n = __builtin_convertvector(k, f16);
+  const f16 r = (zc - n * 0.693359375f) + n * 2.12194440e-4f;
+  f16 p = r * 1.9875691500e-4f + 1.3981999507e-3f;
+  p = p * r + 8.3334519073e-3f;
+  p = p * r + 4.1665795894e-2f;
+  p = p * r + 1.6666665459e-1f;
+  p = p * r + 5.0000001201e-1f;
+  const f16 e0 = (p * r * r + r + 1.0f) * std::bit_cast<f16>((k + 127) << 23);
+  const f16 e1 = z < -87.3f ? 0.0f : e0;
+  const f16 e = z == z ? e1 : z;
+  const f16 out = (v >= 0.0f ? 1.0f : e) / (1.0f + e);
+  std::memcpy(y, &out, sizeof out);
 }
 
 }  // namespace
@@ -78,10 +110,13 @@ void Tanh::backward(ConstTensor, ConstTensor out, ConstTensor dout, Tensor din, 
 
 void Sigmoid::forward(ConstTensor in, Tensor out, ThreadPool& pool) {
   elementwise(in, out, pool, [](const float* x, std::size_t n, float* y) {
-    for (std::size_t i = 0; i < n; ++i) {
-      // exp of a non-positive argument only: no overflow for any x.
-      const float e = std::exp(-std::abs(x[i]));
-      y[i] = x[i] >= 0.0f ? 1.0f / (1.0f + e) : e / (1.0f + e);
+    std::size_t i = 0;
+    for (; i + 16 <= n; i += 16) sigmoid16(x + i, y + i);
+    if (i < n) {  // the tail through a zero-padded block, with the same arithmetic
+      float in[16] = {}, out[16];
+      std::memcpy(in, x + i, sizeof(float) * (n - i));
+      sigmoid16(in, out);
+      std::memcpy(y + i, out, sizeof(float) * (n - i));
     }
   });
 }

@@ -298,7 +298,14 @@ ConstTensor PatchDiscriminator::forward(ConstTensor images, ConstTensor maps) {
   return {conv_out_[3].data(), out_shape_[3]};
 }
 
-void PatchDiscriminator::backward(ConstTensor dlogits, Tensor dmaps) {
+void PatchDiscriminator::backward(ConstTensor dlogits, Tensor dmaps) { backward(dlogits, dmaps, true); }
+
+void PatchDiscriminator::backward_maps_only(ConstTensor dlogits, Tensor dmaps) {
+  GD_CHECK(!dmaps.empty(), "discriminator backward_maps_only needs dmaps");
+  backward(dlogits, dmaps, false);
+}
+
+void PatchDiscriminator::backward(ConstTensor dlogits, Tensor dmaps, bool weight_gradients) {
   GD_CHECK(backward_ready_, "discriminator backward without a forward");
   GD_CHECK(dlogits.shape == out_shape_[3], "discriminator dL/dlogits shape");
   ThreadPool& pool = *pool_;
@@ -322,7 +329,10 @@ void PatchDiscriminator::backward(ConstTensor dlogits, Tensor dmaps) {
     }
     const bool need_input = k > 0 || !dmaps.empty();
     Tensor g_xp = need_input ? g_xpad_[k].tensor(padded) : Tensor{};
-    conv_[k]->backward({xpad_[k].data(), padded}, c, g_conv, g_xp, pool);
+    if (weight_gradients)
+      conv_[k]->backward({xpad_[k].data(), padded}, c, g_conv, g_xp, pool);
+    else
+      conv_[k]->backward_input({xpad_[k].data(), padded}, g_conv, g_xp, pool);
     if (!need_input) break;
     if (k > 0) {
       Tensor g_prev = g_act_[k - 1].tensor(in_shape_[k]);

@@ -133,6 +133,11 @@ class PatchDiscriminator {
   // dL/dlogits of the last forward -> parameter gradients ADDED; dmaps (N,1,H,W), when not empty,
   // receives dL/dmaps (overwritten): the generator's adversarial gradient.
   void backward(ConstTensor dlogits, Tensor dmaps);
+  // dmaps, bit for bit backward()'s, without the convolutions' weight and bias gradients (the norms'
+  // small ones are still added): for the generator's step, where the discriminator is not trained
+  // (its gradients are zeroed before its own next step). Those gradients are about half of the
+  // discriminator's backward work.
+  void backward_maps_only(ConstTensor dlogits, Tensor dmaps);
 
  private:
   ThreadPool* pool_;
@@ -145,6 +150,7 @@ class PatchDiscriminator {
   ChannelConcat concat_;
   int n_ = 0;
   bool backward_ready_ = false;
+  void backward(ConstTensor dlogits, Tensor dmaps, bool weight_gradients);
   std::array<Shape, 4> in_shape_{}, out_shape_{};
   FloatBuffer pair_, g_pair_, g_image_;
   std::array<FloatBuffer, 4> xpad_, conv_out_, norm_out_, g_xpad_, g_conv_, g_act_;

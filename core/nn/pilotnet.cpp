@@ -128,18 +128,21 @@ static void check_batch(const PilotNetBatch& b) {
   GD_CHECK(b.keep2.shape == PilotNet::keep2_shape.with_n(n), "PilotNet keep2 must be (N,1,14,47)");
 }
 
-void PilotNet::md1_conv2(ConstTensor x, std::span<const int> inputs, ConstTensor keep1,
-                         std::span<const DropoutRow> rows1, DropoutMode mode, std::uint64_t seed, bool fuse) {
-  const Shape a2s = a2_shape.with_n(static_cast<int>(rows1.size()));
+// A modulated dropout then a convolution: out row r = conv(x[inputs[r]] * mask of rows[r]) (inputs
+// empty: x[r]). fuse: the convolution applies the mask in its phase split and d is not written;
+// otherwise the masked map goes to d first (the GEMM kernels).
+static void dropout_then_conv(ModulatedDropout& md, Conv2D& conv, ConstTensor x, std::span<const int> inputs,
+                              ConstTensor keep, std::span<const DropoutRow> rows, DropoutMode mode, std::uint64_t seed,
+                              bool fuse, FloatBuffer& d, Tensor out, ThreadPool& pool) {
   if (fuse) {
-    md1_.draw_rows(keep1, rows1, mode, seed, *pool_);
-    conv2_.forward_masked(x, inputs, md1_.multiplier(), Tensor{a2_.data(), a2s}, *pool_);
+    md.draw_rows(keep, rows, mode, seed, pool);
+    conv.forward_masked(x, inputs, md.multiplier(), out, pool);
     return;
   }
-  const Shape d1s = a1_shape.with_n(a2s.n);
-  Tensor d1{d1_.ensure(d1s.size()), d1s};
-  md1_.forward_rows(x, keep1, rows1, d1, mode, seed, *pool_);
-  conv2_.forward(d1, Tensor{a2_.data(), a2s}, *pool_);
+  const Shape ds = x.shape.with_n(out.shape.n);
+  Tensor masked{d.ensure(ds.size()), ds};
+  md.forward_rows(x, keep, rows, masked, mode, seed, pool);
+  conv.forward(masked, out, pool);
 }
 
 void PilotNet::forward_after_conv2(int rows, ConstTensor keep2, std::span<const DropoutRow> rows2, DropoutMode mode,
@@ -149,14 +152,7 @@ void PilotNet::forward_after_conv2(int rows, ConstTensor keep2, std::span<const 
       a4{a4_.data(), a4_shape.with_n(rows)}, a5{a5_.data(), a5_shape.with_n(rows)},
       f1{f1_.data(), f1_shape.with_n(rows)}, f2{f2_.data(), f2_shape.with_n(rows)},
       f3{f3_.data(), f3_shape.with_n(rows)}, y{y_.data(), y_shape.with_n(rows)};
-  if (fuse_md2) {
-    md2_.draw_rows(keep2, rows2, mode, seed, pool);
-    conv3_.forward_masked(a2, {}, md2_.multiplier(), a3, pool);
-  } else {
-    Tensor d2{d2_.ensure(a2_shape.with_n(rows).size()), a2_shape.with_n(rows)};  // only without the fusion
-    md2_.forward_rows(a2, keep2, rows2, d2, mode, seed, pool);
-    conv3_.forward(d2, a3, pool);
-  }
+  dropout_then_conv(md2_, conv3_, a2, {}, keep2, rows2, mode, seed, fuse_md2, d2_, a3, pool);
   conv4_.forward(a3, a4, pool);
   conv5_.forward(a4, a5, pool);
   fc1_.forward(a5.reshaped(flat_shape.with_n(rows)), f1, pool);
@@ -183,7 +179,8 @@ ConstTensor PilotNet::forward(const PilotNetBatch& batch, const DropoutControl& 
   // phases: the masked maps are never written, here or in backward (docs/nn-speed.md).
   fuse_md1_ = conv2_.kernels() != ConvKernels::gemm;
   fuse_md2_ = conv3_.kernels() != ConvKernels::gemm;
-  md1_conv2(a1, {}, batch.keep1, rows, dropout.mode, dropout.seed, fuse_md1_);
+  dropout_then_conv(md1_, conv2_, a1, {}, batch.keep1, rows, dropout.mode, dropout.seed, fuse_md1_, d1_,
+                    Tensor{a2_.data(), a2_shape.with_n(n)}, *pool_);
   forward_after_conv2(n, batch.keep2, rows, dropout.mode, dropout.seed, fuse_md2_);
   rows_ = n;
   images_ = batch.images;
@@ -261,8 +258,8 @@ void PilotNet::mc_forward(const PilotNetBatch& batch, const McOptions& options, 
     }
     const std::span<const DropoutRow> rows1{rows1_.data(), static_cast<std::size_t>(rows)},
         rows2{rows2_.data(), static_cast<std::size_t>(rows)};
-    md1_conv2(prefix, {mc_inputs_.data(), static_cast<std::size_t>(rows)}, batch.keep1, rows1, DropoutMode::mc,
-              options.seed, fuse_md1);
+    dropout_then_conv(md1_, conv2_, prefix, {mc_inputs_.data(), static_cast<std::size_t>(rows)}, batch.keep1, rows1,
+                      DropoutMode::mc, options.seed, fuse_md1, d1_, Tensor{a2_.data(), a2_shape.with_n(rows)}, *pool_);
     forward_after_conv2(rows, batch.keep2, rows2, DropoutMode::mc, options.seed, fuse_md2);
     std::memcpy(samples.data() + r0, y_.data(), sizeof(float) * static_cast<std::size_t>(rows));
   }

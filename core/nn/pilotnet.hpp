@@ -93,10 +93,6 @@ class PilotNet {
  private:
   void ensure(int rows, bool backward);
   void bind_all();
-  // MD1 and conv2 into a2_: row r of a2_ = conv2(x[inputs[r]] * mask of rows1[r]) (inputs empty: x[r]).
-  // fuse: conv2 applies the mask itself and d1_ is not written.
-  void md1_conv2(ConstTensor x, std::span<const int> inputs, ConstTensor keep1, std::span<const DropoutRow> rows1,
-                 DropoutMode mode, std::uint64_t seed, bool fuse);
   // MD2 .. fc4 over `rows` rows of a2_, MD2 as `rows2` says. fuse_md2: conv3 applies MD2's mask
   // itself and d2_ is not written.
   void forward_after_conv2(int rows, ConstTensor keep2, std::span<const DropoutRow> rows2, DropoutMode mode,

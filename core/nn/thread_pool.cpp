@@ -20,6 +20,7 @@ static constexpr auto spin_time = std::chrono::microseconds(50);
 ThreadPool::ThreadPool(int threads) {
   if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   size_ = threads;
+  blocks_ = std::make_unique<Block[]>(static_cast<std::size_t>(threads));
   workers_.reserve(static_cast<std::size_t>(threads - 1));
   for (int i = 1; i < threads; ++i) workers_.emplace_back([this, i] { worker_loop(i); });
 }
@@ -36,13 +37,17 @@ ThreadPool::~ThreadPool() {
 }
 
 void ThreadPool::work(int thread) {
-  while (true) {
-    const int task = next_task_.fetch_add(1, std::memory_order_relaxed);
-    if (task >= tasks_) return;
-    call_(ctx_, task, thread);
-    if (done_tasks_.fetch_add(1, std::memory_order_acq_rel) + 1 == tasks_) {
-      std::lock_guard<std::mutex> lock(mutex_);
-      done_cv_.notify_all();
+  // Its own block, then the others' in turn.
+  for (int i = 0; i < size_; ++i) {
+    Block& b = blocks_[static_cast<std::size_t>((thread + i) % size_)];
+    while (true) {
+      const int task = b.next.fetch_add(1, std::memory_order_relaxed);
+      if (task >= b.end) break;
+      call_(ctx_, task, thread);
+      if (done_tasks_.fetch_add(1, std::memory_order_acq_rel) + 1 == tasks_) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        done_cv_.notify_all();
+      }
     }
   }
 }
@@ -62,7 +67,11 @@ void ThreadPool::dispatch(int tasks, Call call, void* ctx) {
     call_ = call;
     ctx_ = ctx;
     tasks_ = tasks;
-    next_task_.store(0, std::memory_order_relaxed);
+    for (int t = 0; t < size_; ++t) {
+      Block& b = blocks_[static_cast<std::size_t>(t)];
+      b.next.store(static_cast<int>(static_cast<long>(tasks) * t / size_), std::memory_order_relaxed);
+      b.end = static_cast<int>(static_cast<long>(tasks) * (t + 1) / size_);
+    }
     done_tasks_.store(0, std::memory_order_relaxed);
     generation_.fetch_add(1, std::memory_order_release);
   }

@@ -1,8 +1,11 @@
 // A small persistent thread pool for the NN engine: size()-1 worker threads started once, plus the
 // calling thread; no allocation and no thread creation per call.
 //
-// Work is a set of tasks [0, n) that the threads claim dynamically (an atomic counter), so a thread
-// that the shared machine deschedules does not hold the others up. Callers make what a task computes
+// Work is a set of tasks [0, n) cut into one contiguous block per thread. Each thread claims the
+// tasks of its own block first (an atomic counter per block), then those left in the others' blocks,
+// so a thread that the shared machine deschedules does not hold the others up; and since layer after
+// layer gives a thread the same samples, it mostly reads what it wrote itself, from its own cache
+// (with one shared counter the samples went to either thread at random). Callers make what a task computes
 // independent of which thread runs it (a thread index is given only to pick a scratch buffer), and
 // reduce per-task results in task order: results are then bit for bit the same for any thread count.
 #pragma once
@@ -11,6 +14,7 @@
 #include <condition_variable>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <mutex>
 #include <thread>
 #include <type_traits>
@@ -70,7 +74,12 @@ class ThreadPool {
   void* ctx_ = nullptr;
   int tasks_ = 0;
   int active_ = 0;  // workers inside work(), guarded by mutex_
-  std::atomic<int> next_task_{0}, done_tasks_{0};
+  struct alignas(64) Block {
+    std::atomic<int> next{0};  // the block's next unclaimed task
+    int end = 0;
+  };
+  std::unique_ptr<Block[]> blocks_;  // size_ of them: thread t's block of the current job
+  std::atomic<int> done_tasks_{0};
   std::atomic<std::uint64_t> generation_{0};
   std::atomic<bool> in_run_{false};  // catches two callers at once (a programmer error)
   bool stop_ = false;

@@ -350,7 +350,7 @@ GazeTrainResult train_gaze_network(const GazeTrainingData& data, const GazeTrain
         double gan = 0;
         if (o.gan) {
           gan = nn::bce_with_logits_loss(d.forward(x, fake), 1.0f, dz, share(n));
-          d.backward(dz, dgan);
+          d.backward_maps_only(dz, dgan);  // its weights are not trained here
           for (std::size_t k = 0; k < dmap.size(); ++k) dmap.data[k] += dgan.data[k];
         }
         g.backward(dmap);

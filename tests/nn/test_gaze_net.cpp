@@ -306,6 +306,17 @@ TEST(GazeNet, DiscriminatorMatchesTheDoubleReferenceAndFiniteDifferences) {
   d.forward({x.data(), in}, {m.data(), in});
   d.backward({r.data(), d.output_shape(n)}, Tensor{});
   EXPECT_TRUE(std::equal(with.begin(), with.end(), d.parameters().grads().begin()));
+  // The maps' gradient alone is backward()'s bit for bit, and adds nothing to the convolutions'
+  // weight and bias gradients (the norms' are still added).
+  d.parameters().zero_grad();
+  d.forward({x.data(), in}, {m.data(), in});
+  std::vector<float> dmap_alone(in.size());
+  d.backward_maps_only({r.data(), d.output_shape(n)}, {dmap_alone.data(), in});
+  EXPECT_EQ(0, std::memcmp(dmap.data(), dmap_alone.data(), sizeof(float) * dmap.size()));
+  for (const auto& e : d.parameters().entries()) {
+    if (e.name.find("norm") != std::string::npos) continue;
+    for (float v : d.parameters().grads().subspan(e.offset, e.count)) ASSERT_EQ(v, 0.0f) << e.name;
+  }
 }
 
 TEST(GazeNet, AFramesMapDoesNotDependOnItsBatchOrTheThreadCount) {

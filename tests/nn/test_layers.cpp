@@ -16,6 +16,7 @@
 #include <cmath>
 #include <cstring>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <random>
 #include <string>
@@ -128,6 +129,7 @@ std::unique_ptr<Instance> make(const LayerCase& c, std::uint64_t seed) {
       break;
     case Op::conv_transpose:
       inst->layer = std::make_unique<ConvTranspose2D>(inst->arena, "up", c.in.c, c.out, c.k, c.stride, c.pad);
+      static_cast<ConvTranspose2D&>(*inst->layer).set_kernels(c.kernels);
       break;
     case Op::pad:
       inst->layer = std::make_unique<ZeroPad2D>(c.pad);
@@ -379,6 +381,19 @@ const LayerCase base_cases[] = {
      .out = 2, .k = 5, .stride = 2, .pad = 2},
     {.name = "conv_transpose_grouped_many", .op = Op::conv_transpose, .in = {37, 2, 2, 3},
      .out = 3, .k = 4, .stride = 2, .coords = 8, .pad = 1},
+    // Shapes for the direct kernels (rows of at least 3/4 full vectors): the decoder's dec2 and dec3,
+    // a partial vector and a partial channel block (19 = 10 + 9), an odd output width, and a row of
+    // five vectors (chunks 4 + 1).
+    {.name = "conv_transpose_dec2", .op = Op::conv_transpose, .in = {2, 64, 16, 32},
+     .out = 16, .k = 4, .stride = 2, .coords = 0, .pad = 1},
+    {.name = "conv_transpose_dec3", .op = Op::conv_transpose, .in = {3, 128, 8, 16},
+     .out = 32, .k = 4, .stride = 2, .coords = 0, .pad = 1},
+    {.name = "conv_transpose_cout19_partial_vector", .op = Op::conv_transpose, .in = {2, 6, 5, 24},
+     .out = 19, .k = 4, .stride = 2, .coords = 4, .pad = 1},
+    {.name = "conv_transpose_k5s2p2_odd_width", .op = Op::conv_transpose, .in = {2, 3, 4, 25},
+     .out = 5, .k = 5, .stride = 2, .coords = 4, .pad = 2},
+    {.name = "conv_transpose_k3s2p0_five_vectors", .op = Op::conv_transpose, .in = {2, 2, 3, 80},
+     .out = 3, .k = 3, .stride = 2, .coords = 4},
     {.name = "pad_p1", .op = Op::pad, .in = {2, 3, 5, 7}, .pad = 1},
     {.name = "pad_p2_enc3", .op = Op::pad, .in = {3, 16, 8, 16}, .coords = 8, .pad = 2},
     {.name = "instance_norm_small", .op = Op::instance_norm, .in = {3, 4, 5, 6}},
@@ -396,12 +411,13 @@ const LayerCase base_cases[] = {
 };
 // clang-format on
 
-// base_cases, plus each conv case again with the portable direct kernels and with im2col + GEMM.
+// base_cases, plus each conv and transposed conv case again with the portable direct kernels and with
+// im2col + GEMM.
 std::vector<LayerCase> all_cases() {
   std::vector<LayerCase> out;
   for (const LayerCase& c : base_cases) {
     out.push_back(c);
-    if (c.op != Op::conv) continue;
+    if (c.op != Op::conv && c.op != Op::conv_transpose) continue;
     for (auto [k, suffix] : {std::pair{ConvKernels::portable, "_portable"}, {ConvKernels::gemm, "_gemm"}}) {
       LayerCase v = c;
       v.kernels = k;
@@ -578,6 +594,29 @@ TEST(Layers, ConvWithoutInputGradientStillGivesWeightGradients) {
   EXPECT_LT(nmse(arena.grads().data(), with.data(), with.size()), 1e-14);
 }
 
+// backward_input gives backward()'s input gradient bit for bit and leaves the parameter gradients
+// alone, with the direct kernels (stride 1 and 2, one sample and a batch) and the portable ones.
+TEST(Layers, ConvInputGradientAloneIsBackwardsAndLeavesTheWeightGradients) {
+  ThreadPool pool(2);
+  for (ConvKernels k : {ConvKernels::direct, ConvKernels::portable})
+    for (int stride : {1, 2})
+      for (int n : {1, 5}) {
+        RandomConv random(3, 7, 4, stride, 11);
+        Conv2D& conv = random.conv;
+        conv.set_kernels(k);
+        Shape in{n, 3, 12, 21}, out = conv.output_shape(in);
+        auto x = random_vector(in.size(), 2), dy = random_vector(out.size(), 3);
+        std::vector<float> y(out.size()), dx(in.size()), dx_alone(in.size(), 7.0f);
+        conv.forward({x.data(), in}, {y.data(), out}, pool);
+        conv.backward({x.data(), in}, {y.data(), out}, {dy.data(), out}, {dx.data(), in}, pool);
+        const std::vector<float> grads(random.arena.grads().begin(), random.arena.grads().end());
+        conv.backward_input({x.data(), in}, {dy.data(), out}, {dx_alone.data(), in}, pool);
+        EXPECT_EQ(0, std::memcmp(dx.data(), dx_alone.data(), sizeof(float) * dx.size()))
+            << "stride " << stride << ", batch " << n;
+        EXPECT_TRUE(std::equal(grads.begin(), grads.end(), random.arena.grads().begin()));
+      }
+}
+
 }  // namespace
 
 namespace {
@@ -684,3 +723,42 @@ TEST(Layers, ConvTwoSamplesSideBySideGiveTheBitsOfEachAlone) {
 }
 
 }  // namespace
+
+TEST(Layers, SigmoidIsWithinFourUlpOfTheDoubleSigmoidEverywhereAndKeepsNan) {
+  // Every float exponent from 2^-30 to 2^7 with both signs, the edges of exp's range, and the
+  // specials; 1001 values, so that the last block of 16 is partial.
+  std::vector<float> x = {0.0f,
+                          -0.0f,
+                          87.3f,
+                          -87.3f,
+                          87.5f,
+                          -87.5f,
+                          88.0f,
+                          -88.0f,
+                          100.0f,
+                          -100.0f,
+                          std::numeric_limits<float>::infinity(),
+                          -std::numeric_limits<float>::infinity()};
+  std::mt19937 rng(3);
+  while (x.size() < 1000) {
+    const float m = std::uniform_real_distribution<float>(1.0f, 2.0f)(rng);
+    const int e = std::uniform_int_distribution<int>(-30, 6)(rng);
+    x.push_back((x.size() % 2 ? -1.0f : 1.0f) * std::ldexp(m, e));
+  }
+  x.push_back(std::numeric_limits<float>::quiet_NaN());
+  const Shape s{1, 1, 1, static_cast<int>(x.size())};
+  std::vector<float> y(x.size());
+  ThreadPool pool(1);
+  Sigmoid().forward({x.data(), s}, {y.data(), s}, pool);
+  for (std::size_t i = 0; i + 1 < x.size(); ++i) {
+    const double ref = 1.0 / (1.0 + std::exp(-static_cast<double>(x[i])));
+    const float rf = static_cast<float>(ref);
+    const double ulp = std::nextafter(rf, 2.0f) - rf;
+    // Below exp's normal range the sigmoid is 0 (the true value is under 2e-38).
+    if (ref < 2e-38)
+      EXPECT_LT(y[i], 2e-38f) << "x = " << x[i];
+    else
+      EXPECT_LE(std::abs(y[i] - ref), 4 * ulp) << "x = " << x[i];
+  }
+  EXPECT_TRUE(std::isnan(y.back()));
+}

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
+#include <thread>
 #include <vector>
 
 #include "core/nn/thread_pool.hpp"
@@ -51,4 +53,26 @@ TEST(ThreadPool, ManyBackToBackRunsLoseNothing) {
     total += sum;
   }
   EXPECT_GT(total, 0);
+}
+
+// Each thread starts on its own contiguous block of the tasks (so layer after layer it gets the same
+// samples): with 4 tasks on 2 threads, the worker's first task is 2, the first of its block. Task 0
+// (the caller's) waits until a task has started on the other thread, so the worker cannot find the
+// caller's block exhausted first.
+TEST(ThreadPool, EachThreadStartsOnItsOwnBlockOfTasks) {
+  ThreadPool pool(2);
+  for (int r = 0; r < 20; ++r) {
+    std::atomic<int> first_on_worker{-1};
+    pool.run(4, [&](int task, int thread) {
+      if (thread == 1) {
+        int none = -1;
+        first_on_worker.compare_exchange_strong(none, task);
+      }
+      if (task == 0) {
+        const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+        while (first_on_worker.load() < 0 && std::chrono::steady_clock::now() < until) std::this_thread::yield();
+      }
+    });
+    ASSERT_EQ(first_on_worker.load(), 2) << "run " << r;
+  }
 }

@@ -12,10 +12,6 @@ namespace gd::nn::kernels {
 
 namespace {
 
-int ceil_div(int a, int b) { return (a + b - 1) / b; }
-// The block size <= max_block that splits `total` into the fewest, most even blocks.
-int balanced(int total, int max_block) { return ceil_div(total, ceil_div(total, std::max(1, max_block))); }
-
 void tap_portable(int nv, int rc, const float* base, const int* src, const int* w, int taps, const float* wp,
                   const TapOut& out) {
   const int n = nv * 16;
@@ -54,7 +50,8 @@ void weight_grad_portable(int rcw, int kb, const WeightGradArgs& a, float* sums)
     }
 }
 
-// Runs the tap block (nv vectors, rc rows) with the ISA asked for.
+}  // namespace
+
 void run_taps(Isa isa, int nv, int rc, const float* base, const int* src, const int* w, int taps, const float* wp,
               const TapOut& out) {
   TapFn f = isa == Isa::best ? avx512_tap_kernel(nv, rc) : nullptr;
@@ -64,8 +61,6 @@ void run_taps(Isa isa, int nv, int rc, const float* base, const int* src, const 
     tap_portable(nv, rc, base, src, w, taps, wp, out);
 }
 
-}  // namespace
-
 bool avx512_compiled() { return avx512_tap_kernel(1, 1) != nullptr; }
 
 std::size_t DirectPlan::scratch_floats() const {
@@ -73,14 +68,12 @@ std::size_t DirectPlan::scratch_floats() const {
   return static_cast<std::size_t>(std::max(block, 2 * rci * nvx * 16));  // stride 2: both phases of a row
 }
 
-namespace {
 void merge_row2_portable(const float* even, const float* odd, int w, float* dst) {
   for (int j = 0; 2 * j < w; ++j) {
     dst[2 * j] = even[j];
     if (2 * j + 1 < w) dst[2 * j + 1] = odd[j];
   }
 }
-}  // namespace
 
 DirectPlan make_direct_plan(const ConvGeometry& g) {
   DirectPlan p;

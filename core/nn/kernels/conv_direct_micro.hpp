@@ -3,8 +3,15 @@
 // block of rcw output channels x kb kernel columns reduced over pixels). conv_direct.cpp holds the
 // portable versions; conv_direct_avx512.cpp the AVX-512 ones (nullptr when not compiled in).
 #pragma once
+#include <algorithm>
+
+#include "core/nn/kernels/conv_direct.hpp"
 
 namespace gd::nn::kernels {
+
+inline int ceil_div(int a, int b) { return (a + b - 1) / b; }
+// The block size <= max_block that splits `total` into the fewest, most even blocks.
+inline int balanced(int total, int max_block) { return ceil_div(total, ceil_div(total, std::max(1, max_block))); }
 
 // Where a tap block's sums go: dst[r*stride + c] = f(sum(r, c) + bias[r]) for r < rows, c < cols
 // (bias nullptr: no bias; f = max(0, .) when relu, else identity).
@@ -38,6 +45,7 @@ SplitRow2Fn avx512_split_row2();
 // The inverse for one dx row: dst[2j] = even[j] (2j < w), dst[2j+1] = odd[j] (2j+1 < w).
 using MergeRow2Fn = void (*)(const float* even, const float* odd, int w, float* dst);
 MergeRow2Fn avx512_merge_row2();
+void merge_row2_portable(const float* even, const float* odd, int w, float* dst);
 
 inline constexpr int max_tap_nv = 4, max_tap_rc = 28, max_w_rc = 15, max_w_kb = 5;
 
@@ -45,5 +53,9 @@ inline constexpr int max_tap_nv = 4, max_tap_rc = 28, max_w_rc = 15, max_w_kb = 
 // does not fit the register file.
 TapFn avx512_tap_kernel(int nv, int rc);
 WeightGradFn avx512_weight_grad_kernel(int rcw, int kb);
+
+// Runs the tap block (nv vectors, rc rows) with the ISA asked for.
+void run_taps(Isa isa, int nv, int rc, const float* base, const int* src, const int* w, int taps, const float* wp,
+              const TapOut& out);
 
 }  // namespace gd::nn::kernels
