@@ -12,14 +12,16 @@ namespace gd::nn {
 namespace {
 // Samples per weight-gradient call: as many as keep their phase-split inputs and padded output
 // gradients within about 768 KiB (the 1 MiB L2 of the reference machine, docs/nn-speed.md), at most 32 (small layers:
-// the weight-gradient kernel reduces its registers once per call, so it wants many pixels per call),
-// and at most half the batch, so that two threads share even the smallest layer (one group of 16
-// held a small layer's whole backward on one thread). A function of the batch and the plan only,
-// never of the thread count.
+// the weight-gradient kernel reduces its registers once per call, so it wants many pixels per call).
+// The batch is then cut into a multiple of 4 groups of equal size, so that 1, 2 or 4 threads get
+// equal shares (64 samples in groups of at most 22 were 3 groups, 2 on one thread and 1 on the
+// other). A function of the batch and the plan only, never of the thread count.
 int direct_group(const kernels::DirectPlan& p, int batch) {
   const std::size_t per = p.xph_floats() + p.dyb_floats();
   const int fits = static_cast<int>(std::clamp<std::size_t>((192u * 1024u) / std::max<std::size_t>(per, 1), 1, 32));
-  return std::max(1, std::min(fits, (batch + 1) / 2));
+  const int groups = (batch + fits - 1) / fits;
+  const int shares = std::min(batch, (groups + 3) / 4 * 4);
+  return std::max(1, (batch + shares - 1) / shares);
 }
 // sum of x[0..n) in 16 interleaved partial sums (a plain float sum is one dependency chain that the
 // compiler may not vectorise; this one it does, and the order is fixed).
