@@ -69,12 +69,15 @@ class Conv2D : public Layer {
     FloatBuffer xph, dyp, dyb, scratch;        // direct kernels
     FloatBuffer masked_row;                    // one input row times its mask
     FloatBuffer pair_xph, pair_row, pair_out;  // two samples side by side (pair_plan)
+    FloatBuffer pair_dyp, pair_dx;             // the same for the input gradient
   };
   void ensure_workspaces(const kernels::ConvGeometry& g, int threads, int group, bool backward);
   const kernels::DirectPlan& plan(const kernels::ConvGeometry& g);
   // The plan for two samples side by side (kernels::split_phases_pair) when that needs at most 80% of
   // the vectors of two single rows (conv3..conv5 of PilotNet: 3 instead of 4); nullptr otherwise.
-  const kernels::DirectPlan* pair_plan(const kernels::ConvGeometry& g);
+  // input_gradient: counted in the rows of dx's phases (kernels::pad_output_gradient_pair) instead of
+  // the output rows.
+  const kernels::DirectPlan* pair_plan(const kernels::ConvGeometry& g, bool input_gradient = false);
   // Row r of out = conv(in[inputs[r]] * masks[r]); inputs empty: in[r]; masks nullptr: no mask.
   void forward_direct_rows(ConstTensor in, std::span<const int> inputs, const ConstTensor* masks, Tensor out,
                            ThreadPool& pool);
@@ -92,6 +95,7 @@ class Conv2D : public Layer {
   std::deque<kernels::DirectPlan> plans_;  // one per input geometry seen (PilotNet: one, and its pair)
   FloatBuffer packed_w_;                   // weights packed for the direct kernels
   FloatBuffer packed_pair_w_;              // the same for the pair plan
+  FloatBuffer packed_pair_dx_;             // the pair plan's input-gradient weights (backward)
 };
 
 }  // namespace gd::nn

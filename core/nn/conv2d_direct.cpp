@@ -48,11 +48,14 @@ const kernels::DirectPlan& Conv2D::plan(const kernels::ConvGeometry& g) {
   return plans_.back();
 }
 
-const kernels::DirectPlan* Conv2D::pair_plan(const kernels::ConvGeometry& g) {
+const kernels::DirectPlan* Conv2D::pair_plan(const kernels::ConvGeometry& g, bool input_gradient) {
   kernels::ConvGeometry g2 = g;
   g2.in_w = 2 * kernels::pair_width(g.in_w, g.stride);
-  const int single = (g.out_w() + 15) / 16, pair = (g2.out_w() + 15) / 16;
-  if (5 * pair > 4 * 2 * single) return nullptr;
+  auto vectors = [&](const kernels::ConvGeometry& q) {
+    const int cols = input_gradient ? (q.in_w + q.stride - 1) / q.stride : q.out_w();
+    return (cols + 15) / 16;
+  };
+  if (5 * vectors(g2) > 4 * 2 * vectors(g)) return nullptr;
   return &plan(g2);
 }
 
@@ -181,14 +184,26 @@ void Conv2D::backward_direct(ConstTensor in, const ConstTensor* masks, ConstTens
     wx = packed_w_.ensure(std::max(p.wf_floats(), p.wx_floats()));
     kernels::pack_dx_weights(p, weight_, wx);
   }
+  // Input gradients two samples at a time (side by side) within a group, where that saves vectors.
+  const kernels::DirectPlan* p2 = wx && group >= 2 ? pair_plan(p.g, true) : nullptr;
+  float* wx2 = nullptr;
+  const int wp = kernels::pair_width(in.shape.w, stride_);
+  if (p2) {
+    wx2 = packed_pair_dx_.ensure(p2->wx_floats());
+    kernels::pack_dx_weights(*p2, weight_, wx2);
+  }
   if (static_cast<int>(workspaces_.size()) < pool.size()) workspaces_.resize(static_cast<std::size_t>(pool.size()));
   for (int t = 0; t < pool.size(); ++t) {
     auto& ws = workspaces_[static_cast<std::size_t>(t)];
     ws.xph.ensure(p.xph_floats() * static_cast<std::size_t>(group));
     ws.dyb.ensure(p.dyb_floats() * static_cast<std::size_t>(group));
     if (!din.empty()) ws.dyp.ensure(p.dyp_floats());
-    ws.scratch.ensure(p.scratch_floats());
+    ws.scratch.ensure(std::max(p.scratch_floats(), p2 ? p2->scratch_floats() : 0));
     if (masks) ws.masked_row.ensure(static_cast<std::size_t>(in.shape.w));
+    if (p2) {
+      ws.pair_dyp.ensure(p2->dyp_floats());
+      ws.pair_dx.ensure(static_cast<std::size_t>(in_channels_) * in.shape.h * 2 * wp);
+    }
   }
   const std::size_t wcount = static_cast<std::size_t>(out_channels_) * p.g.patch();
   const int pixels = p.g.pixels();
@@ -210,11 +225,22 @@ void Conv2D::backward_direct(ConstTensor in, const ConstTensor* masks, ConstTens
         for (int c = 0; c < out_channels_; ++c) db[c] += sum_floats(dy + static_cast<long>(c) * pixels, pixels);
       }
       kernels::direct_backward_weights(p, isa, ws.xph.data(), ws.dyb.data(), count, dw);
-      if (wx)
-        for (int i = 0; i < count; ++i) {
-          kernels::pad_output_gradient(p, dout.sample(s0 + i), ws.dyp.data());
-          kernels::direct_backward_input(p, isa, ws.dyp.data(), wx, din.sample(s0 + i), ws.scratch.data());
-        }
+      if (!wx) continue;
+      int i = 0;
+      for (; p2 && i + 1 < count; i += 2) {
+        const int a = s0 + i, w = in.shape.w;
+        kernels::pad_output_gradient_pair(*p2, p.g.out_w(), dout.sample(a), dout.sample(a + 1), ws.pair_dyp.data());
+        kernels::direct_backward_input(*p2, isa, ws.pair_dyp.data(), wx2, ws.pair_dx.data(), ws.scratch.data());
+        for (int row = 0; row < in_channels_ * in.shape.h; ++row)
+          for (int side = 0; side < 2; ++side)
+            std::memcpy(din.sample(a + side) + static_cast<long>(row) * w,
+                        ws.pair_dx.data() + static_cast<long>(row) * 2 * wp + side * wp,
+                        sizeof(float) * static_cast<std::size_t>(w));
+      }
+      for (; i < count; ++i) {
+        kernels::pad_output_gradient(p, dout.sample(s0 + i), ws.dyp.data());
+        kernels::direct_backward_input(p, isa, ws.dyp.data(), wx, din.sample(s0 + i), ws.scratch.data());
+      }
     }
   });
   slot_grads_.reduce_into(dweight_, 0, wcount);

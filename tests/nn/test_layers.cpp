@@ -31,6 +31,7 @@
 #include "core/nn/dropout.hpp"
 #include "core/nn/gaze_activations.hpp"
 #include "core/nn/instance_norm.hpp"
+#include "core/nn/kernels/conv_direct.hpp"
 #include "core/nn/modulated_dropout.hpp"
 #include "core/nn/pad2d.hpp"
 #include "core/nn/reference/reference_gaze_layers.hpp"
@@ -720,6 +721,73 @@ TEST(Layers, ConvTwoSamplesSideBySideGiveTheBitsOfEachAlone) {
             << "masked sample " << i << " of conv " << c.cin << "->" << c.cout;
       }
     }
+}
+
+// The input gradient of two samples side by side (kernels::pad_output_gradient_pair on the pair
+// plan) has, in each sample's columns, the bits of that sample's input gradient alone, with the
+// AVX-512 and the portable micro-kernels, for PilotNet's conv3..conv5 and an even-width stride 2.
+TEST(Layers, ConvInputGradientOfTwoSamplesSideBySideIsEachAlone) {
+  namespace k = gd::nn::kernels;
+  struct Case {
+    int cin, cout, kernel, s, h, w;
+  };
+  for (const Case c :
+       {Case{36, 48, 5, 2, 14, 47}, Case{48, 64, 3, 1, 5, 22}, Case{64, 64, 3, 1, 3, 20}, Case{5, 9, 4, 2, 9, 30}})
+    for (k::Isa isa : {k::Isa::best, k::Isa::portable}) {
+      const k::ConvGeometry g{c.cin, c.h, c.w, c.cout, c.kernel, c.s};
+      k::ConvGeometry g2 = g;
+      const int wp = k::pair_width(c.w, c.s);
+      g2.in_w = 2 * wp;
+      const k::DirectPlan p = k::make_direct_plan(g), p2 = k::make_direct_plan(g2);
+      const auto w = random_vector(static_cast<std::size_t>(c.cout) * c.cin * c.kernel * c.kernel, 41);
+      std::vector<float> wx(p.wx_floats()), wx2(p2.wx_floats());
+      k::pack_dx_weights(p, w.data(), wx.data());
+      k::pack_dx_weights(p2, w.data(), wx2.data());
+      const std::size_t dy_floats = static_cast<std::size_t>(c.cout) * g.out_h() * g.out_w();
+      const std::size_t dx_floats = static_cast<std::size_t>(c.cin) * c.h * c.w;
+      const auto dya = random_vector(dy_floats, 42), dyb = random_vector(dy_floats, 43);
+      std::vector<float> dyp(p.dyp_floats()), dyp2(p2.dyp_floats()), dx(dx_floats);
+      std::vector<float> dx2(static_cast<std::size_t>(c.cin) * c.h * 2 * wp, 9.0f);
+      std::vector<float> scratch(std::max(p.scratch_floats(), p2.scratch_floats()));
+      k::pad_output_gradient_pair(p2, g.out_w(), dya.data(), dyb.data(), dyp2.data());
+      k::direct_backward_input(p2, isa, dyp2.data(), wx2.data(), dx2.data(), scratch.data());
+      for (int side = 0; side < 2; ++side) {
+        k::pad_output_gradient(p, side == 0 ? dya.data() : dyb.data(), dyp.data());
+        k::direct_backward_input(p, isa, dyp.data(), wx.data(), dx.data(), scratch.data());
+        int differ = 0;
+        for (int row = 0; row < c.cin * c.h; ++row)
+          differ += std::memcmp(dx.data() + static_cast<std::size_t>(row) * c.w,
+                                dx2.data() + static_cast<std::size_t>(row) * 2 * wp + side * wp,
+                                sizeof(float) * static_cast<std::size_t>(c.w)) != 0;
+        EXPECT_EQ(differ, 0) << "side " << side << " of conv " << c.cin << "->" << c.cout << " isa "
+                             << static_cast<int>(isa);
+      }
+    }
+}
+
+// Conv2D's backward pass, which takes input gradients two at a time where that saves vectors, gives
+// each sample of a batch the input gradient of that sample alone (batch 1 runs singly).
+TEST(Layers, ConvBackwardOfABatchGivesEachSampleItsOwnInputGradient) {
+  ThreadPool pool(2);
+  struct Case {
+    int cin, cout, k, s, h, w;
+  };
+  for (const Case c : {Case{36, 48, 5, 2, 14, 47}, Case{48, 64, 3, 1, 5, 22}, Case{64, 64, 3, 1, 3, 20}}) {
+    RandomConv random(c.cin, c.cout, c.k, c.s, 51);
+    Conv2D& conv = random.conv;
+    const int n = 5;
+    const Shape in{n, c.cin, c.h, c.w}, out = conv.output_shape(in), one = in.with_n(1), one_out = out.with_n(1);
+    auto x = random_vector(in.size(), 52), dy = random_vector(out.size(), 53);
+    std::vector<float> y(out.size()), dx(in.size()), dx1(one.size());
+    conv.forward({x.data(), in}, {y.data(), out}, pool);
+    conv.backward({x.data(), in}, {y.data(), out}, {dy.data(), out}, {dx.data(), in}, pool);
+    for (int i = 0; i < n; ++i) {
+      conv.backward({x.data() + i * one.size(), one}, {y.data() + i * one_out.size(), one_out},
+                    {dy.data() + i * one_out.size(), one_out}, {dx1.data(), one}, pool);
+      EXPECT_EQ(std::memcmp(dx1.data(), dx.data() + i * one.size(), sizeof(float) * one.size()), 0)
+          << "sample " << i << " of conv " << c.cin << "->" << c.cout;
+    }
+  }
 }
 
 }  // namespace

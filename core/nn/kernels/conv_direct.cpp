@@ -225,6 +225,20 @@ void pad_output_gradient(const DirectPlan& p, const float* dy, float* dyp) {
                   sizeof(float) * static_cast<std::size_t>(ow));
 }
 
+void pad_output_gradient_pair(const DirectPlan& p2, int ow, const float* dya, const float* dyb, float* dyp) {
+  const int s = p2.g.stride, oh = p2.g.out_h(), shift = p2.g.in_w / 2 / s;
+  // b's left pad (the dyl columns before it) must fall on a's zeros, never on a's outputs.
+  GD_CHECK(p2.g.in_w % (2 * s) == 0 && shift - p2.dyl >= ow && shift + ow <= p2.g.out_w(), "pair plan width");
+  std::memset(dyp, 0, sizeof(float) * p2.dyp_floats());
+  for (int co = 0; co < p2.g.out_channels; ++co)
+    for (int oy = 0; oy < oh; ++oy) {
+      float* row = dyp + (static_cast<long>(co) * oh + oy) * p2.dyw + p2.dyl;
+      const long src = (static_cast<long>(co) * oh + oy) * ow;
+      std::memcpy(row, dya + src, sizeof(float) * static_cast<std::size_t>(ow));
+      std::memcpy(row + shift, dyb + src, sizeof(float) * static_cast<std::size_t>(ow));
+    }
+}
+
 void block_output_gradient(const DirectPlan& p, const float* dy, float* dyb) {
   const int oh = p.g.out_h(), ow = p.g.out_w(), cout = p.g.out_channels;
   std::memset(dyb, 0, sizeof(float) * p.dyb_floats());

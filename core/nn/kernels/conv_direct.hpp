@@ -86,6 +86,13 @@ int pair_width(int w, int stride);
 void split_phases_pair(const DirectPlan& p2, int w, const float* xa, const float* ma, const float* xb, const float* mb,
                        float* xph, float* row);
 void pad_output_gradient(const DirectPlan& p, const float* dy, float* dyp);
+// Two samples' output gradients (Cout,OH,ow each) side by side for the pair plan p2: a's at columns
+// [0, ow) of p2's output rows, b's at [pair_width / s, pair_width / s + ow), zeros between (the
+// columns that the pair's forward pass throws away). direct_backward_input(p2, ...) then puts a's dx
+// in columns [0, w) of each dx row (2 * pair_width floats) and b's in [pair_width, pair_width + w),
+// each with the bits of its own input gradient: the same taps in the same order, reading zeros where
+// the single sample reads its pads.
+void pad_output_gradient_pair(const DirectPlan& p2, int ow, const float* dya, const float* dyb, float* dyp);
 void block_output_gradient(const DirectPlan& p, const float* dy, float* dyb);
 
 // y (Cout,OH,OW) = conv(x) + b, then max(0, .) when relu.
