@@ -65,6 +65,26 @@ void tap_avx512(const float* base, const int* src, const int* w, int taps, const
   }
 }
 
+// The horizontal sums of 16 vectors in one: a transposed tree of 15 adds. Each level adds the same
+// lanes as _mm512_reduce_add_ps does (i + (i+8), then + 4, + 2, + 1), so every sum has its bits;
+// lane j holds the sum of v[(j % 4) * 4 + j / 4] (the permutation in weight_grad_avx512 undoes it).
+inline __m512 sum16(const __m512* v) {
+  __m512 s1[8], s2[4], s3[2];
+#pragma GCC unroll 8
+  for (int i = 0; i < 8; ++i)
+    s1[i] = _mm512_add_ps(_mm512_shuffle_f32x4(v[2 * i], v[2 * i + 1], 0x44),
+                          _mm512_shuffle_f32x4(v[2 * i], v[2 * i + 1], 0xEE));
+#pragma GCC unroll 4
+  for (int i = 0; i < 4; ++i)
+    s2[i] = _mm512_add_ps(_mm512_shuffle_f32x4(s1[2 * i], s1[2 * i + 1], 0x88),
+                          _mm512_shuffle_f32x4(s1[2 * i], s1[2 * i + 1], 0xDD));
+#pragma GCC unroll 2
+  for (int i = 0; i < 2; ++i)
+    s3[i] = _mm512_add_ps(_mm512_shuffle_ps(s2[2 * i], s2[2 * i + 1], 0x44),
+                          _mm512_shuffle_ps(s2[2 * i], s2[2 * i + 1], 0xEE));
+  return _mm512_add_ps(_mm512_shuffle_ps(s3[0], s3[1], 0x88), _mm512_shuffle_ps(s3[0], s3[1], 0xDD));
+}
+
 template <int RCW, int KB>
 void weight_grad_avx512(const WeightGradArgs& a, float* sums) {
   __m512 acc[RCW][KB];
@@ -90,10 +110,19 @@ void weight_grad_avx512(const WeightGradArgs& a, float* sums) {
       }
     }
   }
-#pragma GCC unroll 16
-  for (int r = 0; r < RCW; ++r)
-#pragma GCC unroll 8
-    for (int c = 0; c < KB; ++c) sums[r * KB + c] = _mm512_reduce_add_ps(acc[r][c]);
+  constexpr int n = RCW * KB, padded = (n + 15) / 16 * 16;
+  __m512 flat[padded];
+#pragma GCC unroll 32
+  for (int i = 0; i < padded; ++i) flat[i] = i < n ? acc[i / KB][i % KB] : _mm512_setzero_ps();
+  const __m512i order = _mm512_setr_epi32(0, 4, 8, 12, 1, 5, 9, 13, 2, 6, 10, 14, 3, 7, 11, 15);
+#pragma GCC unroll 2
+  for (int c0 = 0; c0 < n; c0 += 16) {
+    const __m512 r = _mm512_permutexvar_ps(order, sum16(flat + c0));
+    if (n - c0 >= 16)
+      _mm512_storeu_ps(sums + c0, r);
+    else
+      _mm512_mask_storeu_ps(sums + c0, static_cast<__mmask16>((1u << (n - c0)) - 1), r);
+  }
 }
 
 template <int NV, int RC>
