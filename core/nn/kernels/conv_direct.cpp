@@ -35,8 +35,8 @@ void tap_portable(int nv, int rc, const float* base, const int* src, const int* 
   }
 }
 
-void weight_grad_portable(int rcw, int kb, const WeightGradArgs& a, float* sums) {
-  for (int r = 0; r < rcw; ++r)
+void weight_grad_portable(int rcw, int kb, const WeightGradArgs& a) {
+  for (int r = 0; r < a.rows; ++r)
     for (int c = 0; c < kb; ++c) {
       float acc = 0;
       for (int i = 0; i < a.count; ++i)
@@ -46,7 +46,7 @@ void weight_grad_portable(int rcw, int kb, const WeightGradArgs& a, float* sums)
             const float* x = a.xph + i * a.xstride + oy * a.xrow + a.xkw[c] + 16 * v;
             for (int l = 0; l < 16; ++l) acc += d[l] * x[l];
           }
-      sums[r * kb + c] = acc;
+      a.dw[r * a.dw_row + c] += acc;
     }
 }
 
@@ -356,7 +356,7 @@ void direct_backward_weights(const DirectPlan& p, Isa isa, const float* xph, con
   a.oh = oh;
   a.nv = p.nv;
   const long block = static_cast<long>(oh) * p.nv * p.rcw * 16;
-  float sums[max_w_rc * 8];
+  a.dw_row = static_cast<long>(cin) * k * k;
   for (int cb = 0; cb < p.cpad / p.rcw; ++cb) {
     const int rows = std::min(p.rcw, cout - cb * p.rcw);
     a.dyb = dyb + cb * block;
@@ -366,15 +366,13 @@ void direct_backward_weights(const DirectPlan& p, Isa isa, const float* xph, con
         for (int kw0 = 0; kw0 < k; kw0 += p.kb) {
           const int kbc = std::min(p.kb, k - kw0);
           for (int c = 0; c < kbc; ++c) a.xkw[c] = ((kw0 + c) % s) * p.pw + (kw0 + c) / s;
+          a.dw = dw + ((static_cast<long>(cb * p.rcw) * cin + ci) * k + kh) * k + kw0;
+          a.rows = rows;
           WeightGradFn f = isa == Isa::best ? avx512_weight_grad_kernel(p.rcw, kbc) : nullptr;
           if (f)
-            f(a, sums);
+            f(a);
           else
-            weight_grad_portable(p.rcw, kbc, a, sums);
-          for (int r = 0; r < rows; ++r) {
-            float* d = dw + ((static_cast<long>(cb * p.rcw + r) * cin + ci) * k + kh) * k + kw0;
-            for (int c = 0; c < kbc; ++c) d[c] += sums[r * kbc + c];
-          }
+            weight_grad_portable(p.rcw, kbc, a);
         }
       }
   }

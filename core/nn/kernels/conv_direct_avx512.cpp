@@ -67,7 +67,8 @@ void tap_avx512(const float* base, const int* src, const int* w, int taps, const
 
 // The horizontal sums of 16 vectors in one: a transposed tree of 15 adds. Each level adds the same
 // lanes as _mm512_reduce_add_ps does (i + (i+8), then + 4, + 2, + 1), so every sum has its bits;
-// lane j holds the sum of v[(j % 4) * 4 + j / 4] (the permutation in weight_grad_avx512 undoes it).
+// lane j holds the sum of v[tree_vector(j)].
+constexpr int tree_lane(int vector) { return vector % 4 * 4 + vector / 4; }  // its own inverse
 inline __m512 sum16(const __m512* v) {
   __m512 s1[8], s2[4], s3[2];
 #pragma GCC unroll 8
@@ -85,8 +86,22 @@ inline __m512 sum16(const __m512* v) {
   return _mm512_add_ps(_mm512_shuffle_ps(s3[0], s3[1], 0x88), _mm512_shuffle_ps(s3[0], s3[1], 0xDD));
 }
 
+// For row r of a RCW x KB block whose sums are in two tree outputs (sums 0..15, 16..31): the
+// _mm512_permutex2var_ps indices that bring sum (r, c) to lane c.
 template <int RCW, int KB>
-void weight_grad_avx512(const WeightGradArgs& a, float* sums) {
+struct RowGather {
+  alignas(64) int idx[RCW][16] = {};
+  constexpr RowGather() {
+    for (int r = 0; r < RCW; ++r)
+      for (int c = 0; c < KB; ++c) {
+        const int i = r * KB + c;
+        idx[r][c] = i / 16 * 16 + tree_lane(i % 16);
+      }
+  }
+};
+
+template <int RCW, int KB>
+void weight_grad_avx512(const WeightGradArgs& a) {
   __m512 acc[RCW][KB];
 #pragma GCC unroll 16
   for (int r = 0; r < RCW; ++r)
@@ -110,18 +125,20 @@ void weight_grad_avx512(const WeightGradArgs& a, float* sums) {
       }
     }
   }
-  constexpr int n = RCW * KB, padded = (n + 15) / 16 * 16;
-  __m512 flat[padded];
+  static_assert(RCW * KB <= 32, "two tree outputs hold at most 32 sums");
+  constexpr int n = RCW * KB;
+  static constexpr RowGather<RCW, KB> gather;
+  __m512 flat[32];
 #pragma GCC unroll 32
-  for (int i = 0; i < padded; ++i) flat[i] = i < n ? acc[i / KB][i % KB] : _mm512_setzero_ps();
-  const __m512i order = _mm512_setr_epi32(0, 4, 8, 12, 1, 5, 9, 13, 2, 6, 10, 14, 3, 7, 11, 15);
-#pragma GCC unroll 2
-  for (int c0 = 0; c0 < n; c0 += 16) {
-    const __m512 r = _mm512_permutexvar_ps(order, sum16(flat + c0));
-    if (n - c0 >= 16)
-      _mm512_storeu_ps(sums + c0, r);
-    else
-      _mm512_mask_storeu_ps(sums + c0, static_cast<__mmask16>((1u << (n - c0)) - 1), r);
+  for (int i = 0; i < 32; ++i) flat[i] = i < n ? acc[i / KB][i % KB] : _mm512_setzero_ps();
+  const __m512 lo = sum16(flat), hi = n > 16 ? sum16(flat + 16) : _mm512_setzero_ps();
+  const __mmask16 cols = static_cast<__mmask16>((1u << KB) - 1);
+#pragma GCC unroll 16
+  for (int r = 0; r < RCW; ++r) {
+    if (r >= a.rows) break;
+    float* d = a.dw + r * a.dw_row;
+    const __m512 sum = _mm512_permutex2var_ps(lo, _mm512_load_si512(gather.idx[r]), hi);
+    _mm512_mask_storeu_ps(d, cols, _mm512_add_ps(_mm512_maskz_loadu_ps(cols, d), sum));
   }
 }
 

@@ -32,11 +32,14 @@ struct WeightGradArgs {
   long xstride, dystride;  // floats between consecutive samples
   long xrow;               // floats between output rows in xph (s*s*pw)
   int count, oh, nv;
-  int xkw[8];  // per kernel column of the block: (kw%s)*pw + kw/s
+  int xkw[8];   // per kernel column of the block: (kw%s)*pw + kw/s
+  float* dw;    // where sum(0, 0) is added
+  long dw_row;  // floats between the output channels' rows of dw
+  int rows;     // output channels of the block that exist (<= rcw)
 };
-// sums[r*kb + c] = sum over samples, output rows oy, vectors v and lanes l of
-// dyb[((oy*nv + v)*rcw + r)*16 + l] * xph[oy*xrow + xkw[c] + 16v + l].
-using WeightGradFn = void (*)(const WeightGradArgs& a, float* sums);
+// dw[r*dw_row + c] += sum(r, c), r < rows, c < kb, where sum(r, c) = the sum over samples, output
+// rows oy, vectors v and lanes l of dyb[((oy*nv + v)*rcw + r)*16 + l] * xph[oy*xrow + xkw[c] + 16v + l].
+using WeightGradFn = void (*)(const WeightGradArgs& a);
 
 // Stride-2 phase split of one input row: even[j] = src[2j], odd[j] = src[2j+1] for 2j+1 < w (even
 // also for 2j < w), j < pw; the rest of both rows 0.
