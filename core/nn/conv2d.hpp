@@ -69,18 +69,21 @@ class Conv2D : public Layer {
     FloatBuffer xph, dyp, dyb, scratch;        // direct kernels
     FloatBuffer masked_row;                    // one input row times its mask
     FloatBuffer pair_xph, pair_row, pair_out;  // two samples side by side (pair_plan)
-    FloatBuffer pair_dyp, pair_dx;             // the same for the input gradient
+    FloatBuffer pair_dyp;                      // the same for the input gradient
   };
   void ensure_workspaces(const kernels::ConvGeometry& g, int threads, int group, bool backward);
   const kernels::DirectPlan& plan(const kernels::ConvGeometry& g);
   // The plan for two samples side by side (kernels::split_phases_pair) when that needs at most 80% of
   // the vectors of two single rows (conv3..conv5 of PilotNet: 3 instead of 4); nullptr otherwise.
   // input_gradient: counted in the rows of dx's phases (kernels::pad_output_gradient_pair) instead of
-  // the output rows.
+  // the output rows, and at stride 2 taken for any saving.
   const kernels::DirectPlan* pair_plan(const kernels::ConvGeometry& g, bool input_gradient = false);
   // Row r of out = conv(in[inputs[r]] * masks[r]); inputs empty: in[r]; masks nullptr: no mask.
   void forward_direct_rows(ConstTensor in, std::span<const int> inputs, const ConstTensor* masks, Tensor out,
                            ThreadPool& pool);
+  // din of samples a and b, side by side on the pair plan p2 (kernels::pad_output_gradient_pair).
+  void pair_input_gradient(const kernels::DirectPlan& p2, kernels::Isa isa, const float* wx2, ConstTensor dout, int a,
+                           int b, Tensor din, Workspace& ws);
   // masks: none, or the (N,1,H,W) masks that multiply in (backward_masked).
   void backward_direct(ConstTensor in, const ConstTensor* masks, ConstTensor dout, Tensor din, ThreadPool& pool);
   kernels::Isa direct_isa() const { return nn::direct_isa(kernels_); }

@@ -55,7 +55,10 @@ const kernels::DirectPlan* Conv2D::pair_plan(const kernels::ConvGeometry& g, boo
     const int cols = input_gradient ? (q.in_w + q.stride - 1) / q.stride : q.out_w();
     return (cols + 15) / 16;
   };
-  if (5 * vectors(g2) > 4 * 2 * vectors(g)) return nullptr;
+  // A stride-2 input gradient merges the pair's rows straight into each sample's (no copy of the
+  // pair), so any saved vector counts there (conv2: 7 instead of 8).
+  const bool merged = input_gradient && g.stride == 2;
+  if (merged ? vectors(g2) >= 2 * vectors(g) : 5 * vectors(g2) > 4 * 2 * vectors(g)) return nullptr;
   return &plan(g2);
 }
 
@@ -175,6 +178,14 @@ void Conv2D::backward_input(ConstTensor in, ConstTensor dout, Tensor din, Thread
   });
 }
 
+void Conv2D::pair_input_gradient(const kernels::DirectPlan& p2, kernels::Isa isa, const float* wx2, ConstTensor dout,
+                                 int a, int b, Tensor din, Workspace& ws) {
+  const kernels::ConvGeometry g = geometry(din.shape);
+  kernels::pad_output_gradient_pair(p2, g.out_w(), dout.sample(a), dout.sample(b), ws.pair_dyp.data());
+  kernels::direct_backward_input_pair(p2, isa, ws.pair_dyp.data(), wx2, g.in_w, din.sample(a), din.sample(b),
+                                      ws.scratch.data());
+}
+
 void Conv2D::backward_direct(ConstTensor in, const ConstTensor* masks, ConstTensor dout, Tensor din, ThreadPool& pool) {
   const kernels::Isa isa = direct_isa();
   const kernels::DirectPlan& p = plan(geometry(in.shape));
@@ -184,10 +195,9 @@ void Conv2D::backward_direct(ConstTensor in, const ConstTensor* masks, ConstTens
     wx = packed_w_.ensure(std::max(p.wf_floats(), p.wx_floats()));
     kernels::pack_dx_weights(p, weight_, wx);
   }
-  // Input gradients two samples at a time (side by side) within a group, where that saves vectors.
-  const kernels::DirectPlan* p2 = wx && group >= 2 ? pair_plan(p.g, true) : nullptr;
+  // Input gradients two samples at a time, side by side, where that saves vectors.
+  const kernels::DirectPlan* p2 = wx && n >= 2 ? pair_plan(p.g, true) : nullptr;
   float* wx2 = nullptr;
-  const int wp = kernels::pair_width(in.shape.w, stride_);
   if (p2) {
     wx2 = packed_pair_dx_.ensure(p2->wx_floats());
     kernels::pack_dx_weights(*p2, weight_, wx2);
@@ -200,10 +210,7 @@ void Conv2D::backward_direct(ConstTensor in, const ConstTensor* masks, ConstTens
     if (!din.empty()) ws.dyp.ensure(p.dyp_floats());
     ws.scratch.ensure(std::max(p.scratch_floats(), p2 ? p2->scratch_floats() : 0));
     if (masks) ws.masked_row.ensure(static_cast<std::size_t>(in.shape.w));
-    if (p2) {
-      ws.pair_dyp.ensure(p2->dyp_floats());
-      ws.pair_dx.ensure(static_cast<std::size_t>(in_channels_) * in.shape.h * 2 * wp);
-    }
+    if (p2) ws.pair_dyp.ensure(p2->dyp_floats());
   }
   const std::size_t wcount = static_cast<std::size_t>(out_channels_) * p.g.patch();
   const int pixels = p.g.pixels();
@@ -211,6 +218,7 @@ void Conv2D::backward_direct(ConstTensor in, const ConstTensor* masks, ConstTens
   slot_grads_.run(pool, groups, wcount + out_channels_, [&](int g0, int g1, float* dw, int thread) {
     auto& ws = workspaces_[static_cast<std::size_t>(thread)];
     float* db = dw + wcount;
+    int pending = -1;
     for (int k = g0; k < g1; ++k) {
       const int s0 = k * group, count = std::min(group, n - s0);
       for (int i = 0; i < count; ++i) {
@@ -226,16 +234,17 @@ void Conv2D::backward_direct(ConstTensor in, const ConstTensor* masks, ConstTens
       }
       kernels::direct_backward_weights(p, isa, ws.xph.data(), ws.dyb.data(), count, dw);
       if (!wx) continue;
+      // Groups of one sample pair up across groups: a slot's even group waits for the next.
       int i = 0;
-      for (; p2 && i + 1 < count; i += 2) {
-        const int a = s0 + i, w = in.shape.w;
-        kernels::pad_output_gradient_pair(*p2, p.g.out_w(), dout.sample(a), dout.sample(a + 1), ws.pair_dyp.data());
-        kernels::direct_backward_input(*p2, isa, ws.pair_dyp.data(), wx2, ws.pair_dx.data(), ws.scratch.data());
-        for (int row = 0; row < in_channels_ * in.shape.h; ++row)
-          for (int side = 0; side < 2; ++side)
-            std::memcpy(din.sample(a + side) + static_cast<long>(row) * w,
-                        ws.pair_dx.data() + static_cast<long>(row) * 2 * wp + side * wp,
-                        sizeof(float) * static_cast<std::size_t>(w));
+      if (pending >= 0) {
+        pair_input_gradient(*p2, isa, wx2, dout, pending, s0, din, ws);
+        pending = -1;
+        i = 1;
+      }
+      for (; p2 && i + 1 < count; i += 2) pair_input_gradient(*p2, isa, wx2, dout, s0 + i, s0 + i + 1, din, ws);
+      if (p2 && group == 1 && i < count && k + 1 < g1) {
+        pending = s0 + i;
+        continue;
       }
       for (; i < count; ++i) {
         kernels::pad_output_gradient(p, dout.sample(s0 + i), ws.dyp.data());

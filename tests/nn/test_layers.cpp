@@ -725,7 +725,8 @@ TEST(Layers, ConvTwoSamplesSideBySideGiveTheBitsOfEachAlone) {
 
 // The input gradient of two samples side by side (kernels::pad_output_gradient_pair on the pair
 // plan) has, in each sample's columns, the bits of that sample's input gradient alone, with the
-// AVX-512 and the portable micro-kernels, for PilotNet's conv3..conv5 and an even-width stride 2.
+// AVX-512 and the portable micro-kernels, for PilotNet's conv2..conv5, an even-width stride 2 and a
+// stride 3 (the scattered rows).
 TEST(Layers, ConvInputGradientOfTwoSamplesSideBySideIsEachAlone) {
   namespace k = gd::nn::kernels;
   struct Case {
@@ -736,8 +737,7 @@ TEST(Layers, ConvInputGradientOfTwoSamplesSideBySideIsEachAlone) {
     for (k::Isa isa : {k::Isa::best, k::Isa::portable}) {
       const k::ConvGeometry g{c.cin, c.h, c.w, c.cout, c.kernel, c.s};
       k::ConvGeometry g2 = g;
-      const int wp = k::pair_width(c.w, c.s);
-      g2.in_w = 2 * wp;
+      g2.in_w = 2 * k::pair_width(c.w, c.s);
       const k::DirectPlan p = k::make_direct_plan(g), p2 = k::make_direct_plan(g2);
       const auto w = random_vector(static_cast<std::size_t>(c.cout) * c.cin * c.kernel * c.kernel, 41);
       std::vector<float> wx(p.wx_floats()), wx2(p2.wx_floats());
@@ -747,32 +747,32 @@ TEST(Layers, ConvInputGradientOfTwoSamplesSideBySideIsEachAlone) {
       const std::size_t dx_floats = static_cast<std::size_t>(c.cin) * c.h * c.w;
       const auto dya = random_vector(dy_floats, 42), dyb = random_vector(dy_floats, 43);
       std::vector<float> dyp(p.dyp_floats()), dyp2(p2.dyp_floats()), dx(dx_floats);
-      std::vector<float> dx2(static_cast<std::size_t>(c.cin) * c.h * 2 * wp, 9.0f);
+      std::vector<float> dxa(dx_floats, 9.0f), dxb(dx_floats, 9.0f);
       std::vector<float> scratch(std::max(p.scratch_floats(), p2.scratch_floats()));
       k::pad_output_gradient_pair(p2, g.out_w(), dya.data(), dyb.data(), dyp2.data());
-      k::direct_backward_input(p2, isa, dyp2.data(), wx2.data(), dx2.data(), scratch.data());
+      k::direct_backward_input_pair(p2, isa, dyp2.data(), wx2.data(), c.w, dxa.data(), dxb.data(), scratch.data());
       for (int side = 0; side < 2; ++side) {
         k::pad_output_gradient(p, side == 0 ? dya.data() : dyb.data(), dyp.data());
         k::direct_backward_input(p, isa, dyp.data(), wx.data(), dx.data(), scratch.data());
+        const std::vector<float>& got = side == 0 ? dxa : dxb;
         int differ = 0;
-        for (int row = 0; row < c.cin * c.h; ++row)
-          differ += std::memcmp(dx.data() + static_cast<std::size_t>(row) * c.w,
-                                dx2.data() + static_cast<std::size_t>(row) * 2 * wp + side * wp,
-                                sizeof(float) * static_cast<std::size_t>(c.w)) != 0;
+        for (std::size_t i = 0; i < dx_floats; ++i) differ += std::memcmp(&dx[i], &got[i], sizeof(float)) != 0;
         EXPECT_EQ(differ, 0) << "side " << side << " of conv " << c.cin << "->" << c.cout << " isa "
                              << static_cast<int>(isa);
       }
     }
 }
 
-// Conv2D's backward pass, which takes input gradients two at a time where that saves vectors, gives
-// each sample of a batch the input gradient of that sample alone (batch 1 runs singly).
+// Conv2D's backward pass, which takes input gradients two at a time where that saves vectors (within
+// a weight-gradient group, or across groups of one sample: conv2), gives each sample of a batch the
+// input gradient of that sample alone (batch 1 runs singly).
 TEST(Layers, ConvBackwardOfABatchGivesEachSampleItsOwnInputGradient) {
   ThreadPool pool(2);
   struct Case {
     int cin, cout, k, s, h, w;
   };
-  for (const Case c : {Case{36, 48, 5, 2, 14, 47}, Case{48, 64, 3, 1, 5, 22}, Case{64, 64, 3, 1, 3, 20}}) {
+  for (const Case c :
+       {Case{24, 36, 5, 2, 31, 98}, Case{36, 48, 5, 2, 14, 47}, Case{48, 64, 3, 1, 5, 22}, Case{64, 64, 3, 1, 3, 20}}) {
     RandomConv random(c.cin, c.cout, c.k, c.s, 51);
     Conv2D& conv = random.conv;
     const int n = 5;

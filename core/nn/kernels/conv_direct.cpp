@@ -281,15 +281,27 @@ void direct_forward_blocks(const DirectPlan& p, Isa isa, const float* xph, const
   }
 }
 
-void direct_backward_input(const DirectPlan& p, Isa isa, const float* dyp, const float* wx, float* dx, float* scratch) {
-  const int s = p.g.stride, h = p.g.in_h, w = p.g.in_w, cin = p.g.in_channels;
+namespace {
+
+// Where the input gradient's rows go: columns [0, w) of each computed dx row to sample a, and, for
+// two samples side by side (b not nullptr), columns [shift, shift + w) to sample b; a and b (Cin,H,w).
+struct DxDest {
+  float* a;
+  float* b;
+  int w, shift;
+  float* row(float* x, int c, int y, int h) const { return x + (static_cast<long>(c) * h + y) * w; }
+};
+
+void backward_input(const DirectPlan& p, Isa isa, const float* dyp, const float* wx, const DxDest& d, float* scratch) {
+  const int s = p.g.stride, h = p.g.in_h, cin = p.g.in_channels;
   const long wrows = static_cast<long>(p.g.out_channels) * p.g.kernel * p.g.kernel;
   for (int ib = 0; ib < p.ciblocks; ++ib) {
     const float* wp = wx + static_cast<long>(ib) * wrows * p.rci;
     const int rows = std::min(p.rci, cin - ib * p.rci);
     for (int y = 0; y < h; ++y) {
       if (s == 2) {
-        // Both phases of the row into scratch (even then odd, rci rows of L each), then interleaved.
+        // Both phases of the row into scratch (even then odd, rci rows of L each), then interleaved
+        // into each sample's row.
         const int L = p.nvx * 16;
         for (int ph = 0; ph < 2; ++ph) {
           const int t0 = p.dx_begin[static_cast<std::size_t>(y * 2 + ph)];
@@ -304,12 +316,14 @@ void direct_backward_input(const DirectPlan& p, Isa isa, const float* dyp, const
               for (int r = 0; r < rows; ++r) std::fill(rowbuf + r * L + j0, rowbuf + r * L + j0 + nvc * 16, 0.0f);
           }
         }
-        const MergeRow2Fn merge = isa == Isa::best ? avx512_merge_row2() : nullptr;
+        const MergeRow2Fn merge = (isa == Isa::best ? avx512_merge_row2() : nullptr);
         for (int r = 0; r < rows; ++r) {
-          float* dst = dx + (static_cast<long>(ib * p.rci + r) * h + y) * w;
           const float* even = scratch + static_cast<long>(r) * L;
           const float* odd = scratch + static_cast<long>(p.rci + r) * L;
-          (merge ? merge : merge_row2_portable)(even, odd, w, dst);
+          const int c = ib * p.rci + r;
+          (merge ? merge : merge_row2_portable)(even, odd, d.w, d.row(d.a, c, y, h));
+          if (d.b)
+            (merge ? merge : merge_row2_portable)(even + d.shift / 2, odd + d.shift / 2, d.w, d.row(d.b, c, y, h));
         }
         continue;
       }
@@ -317,32 +331,57 @@ void direct_backward_input(const DirectPlan& p, Isa isa, const float* dyp, const
         const int t0 = p.dx_begin[static_cast<std::size_t>(y * s + ph)];
         const int t1 = p.dx_begin[static_cast<std::size_t>(y * s + ph + 1)];
         for (int v0 = 0; v0 < p.nvx; v0 += max_tap_nv) {
-          const int nvc = std::min(max_tap_nv, p.nvx - v0), n = nvc * 16;
-          if (s == 1 && t1 > t0) {  // unit stride: the block's sums are dx itself
-            const int j0 = v0 * 16;
+          const int nvc = std::min(max_tap_nv, p.nvx - v0), n = nvc * 16, j0 = v0 * 16;
+          if (s == 1 && t1 > t0 && !d.b) {  // unit stride, one sample: the block's sums are dx itself
             run_taps(isa, nvc, p.rci, dyp + j0, p.dx_src.data() + t0, p.dx_w.data() + t0, t1 - t0, wp,
-                     TapOut{dx + (static_cast<long>(ib * p.rci) * h + y) * w + j0, static_cast<long>(h) * w, nullptr,
-                            rows, std::min(n, w - j0), false});
+                     TapOut{d.row(d.a, ib * p.rci, y, h) + j0, static_cast<long>(h) * d.w, nullptr, rows,
+                            std::min(n, d.w - j0), false});
             continue;
           }
           if (t1 > t0)
-            run_taps(isa, nvc, p.rci, dyp + v0 * 16, p.dx_src.data() + t0, p.dx_w.data() + t0, t1 - t0, wp,
+            run_taps(isa, nvc, p.rci, dyp + j0, p.dx_src.data() + t0, p.dx_w.data() + t0, t1 - t0, wp,
                      TapOut{scratch, n, nullptr, p.rci, n, false});
           else
             std::fill(scratch, scratch + static_cast<long>(p.rci) * n, 0.0f);
           for (int r = 0; r < rows; ++r) {
             const float* src = scratch + static_cast<long>(r) * n;
-            float* dst = dx + (static_cast<long>(ib * p.rci + r) * h + y) * w;
+            float* da = d.row(d.a, ib * p.rci + r, y, h);
+            float* db = d.b ? d.row(d.b, ib * p.rci + r, y, h) : nullptr;
+            if (s == 1) {  // two samples: the columns of each, in one piece
+              auto put = [&](float* dst, int first) {
+                const int c0 = std::max(j0, first), c1 = std::min(j0 + n, first + d.w);
+                if (c1 > c0)
+                  std::memcpy(dst + c0 - first, src + c0 - j0, sizeof(float) * static_cast<std::size_t>(c1 - c0));
+              };
+              put(da, 0);
+              put(db, d.shift);
+              continue;
+            }
             for (int l = 0; l < n; ++l) {
-              const int col = (v0 * 16 + l) * s + ph;
-              if (col >= w) break;
-              dst[col] = src[l];
+              const int col = (j0 + l) * s + ph;
+              if (col < d.w)
+                da[col] = src[l];
+              else if (db && col >= d.shift && col < d.shift + d.w)
+                db[col - d.shift] = src[l];
             }
           }
         }
       }
     }
   }
+}
+
+}  // namespace
+
+void direct_backward_input(const DirectPlan& p, Isa isa, const float* dyp, const float* wx, float* dx, float* scratch) {
+  backward_input(p, isa, dyp, wx, DxDest{dx, nullptr, p.g.in_w, 0}, scratch);
+}
+
+void direct_backward_input_pair(const DirectPlan& p2, Isa isa, const float* dyp, const float* wx, int w, float* dxa,
+                                float* dxb, float* scratch) {
+  const int wp = p2.g.in_w / 2;
+  GD_CHECK(wp == pair_width(w, p2.g.stride), "pair plan width");
+  backward_input(p2, isa, dyp, wx, DxDest{dxa, dxb, w, wp}, scratch);
 }
 
 void direct_backward_weights(const DirectPlan& p, Isa isa, const float* xph, const float* dyb, int count, float* dw) {

@@ -88,9 +88,8 @@ void split_phases_pair(const DirectPlan& p2, int w, const float* xa, const float
 void pad_output_gradient(const DirectPlan& p, const float* dy, float* dyp);
 // Two samples' output gradients (Cout,OH,ow each) side by side for the pair plan p2: a's at columns
 // [0, ow) of p2's output rows, b's at [pair_width / s, pair_width / s + ow), zeros between (the
-// columns that the pair's forward pass throws away). direct_backward_input(p2, ...) then puts a's dx
-// in columns [0, w) of each dx row (2 * pair_width floats) and b's in [pair_width, pair_width + w),
-// each with the bits of its own input gradient: the same taps in the same order, reading zeros where
+// columns that the pair's forward pass throws away). direct_backward_input_pair then gives each
+// sample the bits of its own input gradient: the same taps in the same order, reading zeros where
 // the single sample reads its pads.
 void pad_output_gradient_pair(const DirectPlan& p2, int ow, const float* dya, const float* dyb, float* dyp);
 void block_output_gradient(const DirectPlan& p, const float* dy, float* dyb);
@@ -104,6 +103,10 @@ void direct_forward_blocks(const DirectPlan& p, Isa isa, const float* xph, const
                            float* y, int cb0, int cb1);
 // dx (Cin,H,W) = the input gradient of one sample (overwritten).
 void direct_backward_input(const DirectPlan& p, Isa isa, const float* dyp, const float* wx, float* dx, float* scratch);
+// The same for two samples side by side (the pair plan p2 of a layer of input width w, dyp from
+// pad_output_gradient_pair): dxa and dxb (Cin,H,w each), written from the pair's rows directly.
+void direct_backward_input_pair(const DirectPlan& p2, Isa isa, const float* dyp, const float* wx, int w, float* dxa,
+                                float* dxb, float* scratch);
 // dw (Cout,Cin,K,K) += sum over the `count` samples (xph and dyb each of their plan size, consecutive)
 // of dy (x) x. Bias gradients are not included.
 void direct_backward_weights(const DirectPlan& p, Isa isa, const float* xph, const float* dyb, int count, float* dw);
