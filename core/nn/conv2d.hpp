@@ -81,9 +81,17 @@ class Conv2D : public Layer {
   // Row r of out = conv(in[inputs[r]] * masks[r]); inputs empty: in[r]; masks nullptr: no mask.
   void forward_direct_rows(ConstTensor in, std::span<const int> inputs, const ConstTensor* masks, Tensor out,
                            ThreadPool& pool);
-  // din of samples a and b, side by side on the pair plan p2 (kernels::pad_output_gradient_pair).
-  void pair_input_gradient(const kernels::DirectPlan& p2, kernels::Isa isa, const float* wx2, ConstTensor dout, int a,
-                           int b, Tensor din, Workspace& ws);
+  // An input-gradient pass's plans and packed weights: p2, the pair plan, where pairs save vectors.
+  struct DxPlan {
+    const kernels::DirectPlan *p = nullptr, *p2 = nullptr;
+    const float *wx = nullptr, *wx2 = nullptr;
+  };
+  // Packs the weights for plan p (and its pair plan when n >= 2) and sizes the threads' workspaces.
+  DxPlan prepare_input_gradient(const kernels::DirectPlan& p, int n, ThreadPool& pool);
+  // din of samples [first, first + count): two at a time side by side on x.p2 (each with the bits of
+  // its own, kernels::pad_output_gradient_pair), the rest one at a time.
+  void input_gradients(const DxPlan& x, kernels::Isa isa, ConstTensor dout, int first, int count, Tensor din,
+                       Workspace& ws);
   // masks: none, or the (N,1,H,W) masks that multiply in (backward_masked).
   void backward_direct(ConstTensor in, const ConstTensor* masks, ConstTensor dout, Tensor din, ThreadPool& pool);
   kernels::Isa direct_isa() const { return nn::direct_isa(kernels_); }

@@ -159,58 +159,63 @@ void Conv2D::backward_input(ConstTensor in, ConstTensor dout, Tensor din, Thread
     backward(in, dout, dout, din, pool);
     return;
   }
-  if (in.shape.n == 0) return;
+  const int n = in.shape.n;
+  if (n == 0) return;
   const kernels::Isa isa = direct_isa();
-  const kernels::DirectPlan& p = plan(geometry(in.shape));
-  float* wx = packed_w_.ensure(std::max(p.wf_floats(), p.wx_floats()));
-  kernels::pack_dx_weights(p, weight_, wx);
-  if (static_cast<int>(workspaces_.size()) < pool.size()) workspaces_.resize(static_cast<std::size_t>(pool.size()));
-  for (auto& ws : workspaces_) {
-    ws.dyp.ensure(p.dyp_floats());
-    ws.scratch.ensure(p.scratch_floats());
-  }
-  pool.parallel_for(in.shape.n, 1, [&](int begin, int end, int thread) {
-    auto& ws = workspaces_[static_cast<std::size_t>(thread)];
-    for (int i = begin; i < end; ++i) {
-      kernels::pad_output_gradient(p, dout.sample(i), ws.dyp.data());
-      kernels::direct_backward_input(p, isa, ws.dyp.data(), wx, din.sample(i), ws.scratch.data());
-    }
+  const DxPlan x = prepare_input_gradient(plan(geometry(in.shape)), n, pool);
+  const int step = x.p2 ? 2 : 1;  // a task per pair of samples, or per sample
+  pool.parallel_for((n + step - 1) / step, 1, [&](int begin, int end, int thread) {
+    const int first = begin * step;
+    input_gradients(x, isa, dout, first, std::min(n, end * step) - first, din,
+                    workspaces_[static_cast<std::size_t>(thread)]);
   });
 }
 
-void Conv2D::pair_input_gradient(const kernels::DirectPlan& p2, kernels::Isa isa, const float* wx2, ConstTensor dout,
-                                 int a, int b, Tensor din, Workspace& ws) {
-  const kernels::ConvGeometry g = geometry(din.shape);
-  kernels::pad_output_gradient_pair(p2, g.out_w(), dout.sample(a), dout.sample(b), ws.pair_dyp.data());
-  kernels::direct_backward_input_pair(p2, isa, ws.pair_dyp.data(), wx2, g.in_w, din.sample(a), din.sample(b),
-                                      ws.scratch.data());
+Conv2D::DxPlan Conv2D::prepare_input_gradient(const kernels::DirectPlan& p, int n, ThreadPool& pool) {
+  DxPlan x{&p, n >= 2 ? pair_plan(p.g, true) : nullptr, nullptr, nullptr};
+  float* wx = packed_w_.ensure(std::max(p.wf_floats(), p.wx_floats()));
+  kernels::pack_dx_weights(p, weight_, wx);
+  x.wx = wx;
+  if (x.p2) {
+    float* wx2 = packed_pair_dx_.ensure(x.p2->wx_floats());
+    kernels::pack_dx_weights(*x.p2, weight_, wx2);
+    x.wx2 = wx2;
+  }
+  if (static_cast<int>(workspaces_.size()) < pool.size()) workspaces_.resize(static_cast<std::size_t>(pool.size()));
+  for (auto& ws : workspaces_) {
+    ws.dyp.ensure(p.dyp_floats());
+    ws.scratch.ensure(std::max(p.scratch_floats(), x.p2 ? x.p2->scratch_floats() : 0));
+    if (x.p2) ws.pair_dyp.ensure(x.p2->dyp_floats());
+  }
+  return x;
+}
+
+void Conv2D::input_gradients(const DxPlan& x, kernels::Isa isa, ConstTensor dout, int first, int count, Tensor din,
+                             Workspace& ws) {
+  const kernels::DirectPlan& p = *x.p;
+  int i = first;
+  const int end = first + count;
+  for (; x.p2 && i + 1 < end; i += 2) {
+    kernels::pad_output_gradient_pair(*x.p2, p.g.out_w(), dout.sample(i), dout.sample(i + 1), ws.pair_dyp.data());
+    kernels::direct_backward_input_pair(*x.p2, isa, ws.pair_dyp.data(), x.wx2, p.g.in_w, din.sample(i),
+                                        din.sample(i + 1), ws.scratch.data());
+  }
+  for (; i < end; ++i) {
+    kernels::pad_output_gradient(p, dout.sample(i), ws.dyp.data());
+    kernels::direct_backward_input(p, isa, ws.dyp.data(), x.wx, din.sample(i), ws.scratch.data());
+  }
 }
 
 void Conv2D::backward_direct(ConstTensor in, const ConstTensor* masks, ConstTensor dout, Tensor din, ThreadPool& pool) {
   const kernels::Isa isa = direct_isa();
   const kernels::DirectPlan& p = plan(geometry(in.shape));
   const int n = in.shape.n, group = direct_group(p, n), groups = (n + group - 1) / group;
-  float* wx = nullptr;
-  if (!din.empty()) {
-    wx = packed_w_.ensure(std::max(p.wf_floats(), p.wx_floats()));
-    kernels::pack_dx_weights(p, weight_, wx);
-  }
-  // Input gradients two samples at a time, side by side, where that saves vectors.
-  const kernels::DirectPlan* p2 = wx && n >= 2 ? pair_plan(p.g, true) : nullptr;
-  float* wx2 = nullptr;
-  if (p2) {
-    wx2 = packed_pair_dx_.ensure(p2->wx_floats());
-    kernels::pack_dx_weights(*p2, weight_, wx2);
-  }
+  const DxPlan x = din.empty() ? DxPlan{} : prepare_input_gradient(p, n, pool);
   if (static_cast<int>(workspaces_.size()) < pool.size()) workspaces_.resize(static_cast<std::size_t>(pool.size()));
-  for (int t = 0; t < pool.size(); ++t) {
-    auto& ws = workspaces_[static_cast<std::size_t>(t)];
+  for (auto& ws : workspaces_) {
     ws.xph.ensure(p.xph_floats() * static_cast<std::size_t>(group));
     ws.dyb.ensure(p.dyb_floats() * static_cast<std::size_t>(group));
-    if (!din.empty()) ws.dyp.ensure(p.dyp_floats());
-    ws.scratch.ensure(std::max(p.scratch_floats(), p2 ? p2->scratch_floats() : 0));
     if (masks) ws.masked_row.ensure(static_cast<std::size_t>(in.shape.w));
-    if (p2) ws.pair_dyp.ensure(p2->dyp_floats());
   }
   const std::size_t wcount = static_cast<std::size_t>(out_channels_) * p.g.patch();
   const int pixels = p.g.pixels();
@@ -233,23 +238,14 @@ void Conv2D::backward_direct(ConstTensor in, const ConstTensor* masks, ConstTens
         for (int c = 0; c < out_channels_; ++c) db[c] += sum_floats(dy + static_cast<long>(c) * pixels, pixels);
       }
       kernels::direct_backward_weights(p, isa, ws.xph.data(), ws.dyb.data(), count, dw);
-      if (!wx) continue;
-      // Groups of one sample pair up across groups: a slot's even group waits for the next.
-      int i = 0;
-      if (pending >= 0) {
-        pair_input_gradient(*p2, isa, wx2, dout, pending, s0, din, ws);
-        pending = -1;
-        i = 1;
-      }
-      for (; p2 && i + 1 < count; i += 2) pair_input_gradient(*p2, isa, wx2, dout, s0 + i, s0 + i + 1, din, ws);
-      if (p2 && group == 1 && i < count && k + 1 < g1) {
-        pending = s0 + i;
-        continue;
-      }
-      for (; i < count; ++i) {
-        kernels::pad_output_gradient(p, dout.sample(s0 + i), ws.dyp.data());
-        kernels::direct_backward_input(p, isa, ws.dyp.data(), wx, din.sample(s0 + i), ws.scratch.data());
-      }
+      if (!x.p) continue;
+      // The samples since the one left waiting, if any; with groups of one sample a slot's even
+      // group waits for the next, so that the two pair up.
+      const int first = pending >= 0 ? pending : s0;
+      int end = s0 + count;
+      pending = -1;
+      if (x.p2 && group == 1 && (end - first) % 2 == 1 && k + 1 < g1) pending = --end;
+      input_gradients(x, isa, dout, first, end - first, din, ws);
     }
   });
   slot_grads_.reduce_into(dweight_, 0, wcount);

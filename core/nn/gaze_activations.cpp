@@ -33,8 +33,8 @@ void elementwise_backward(ConstTensor out, ConstTensor dout, Tensor din, ThreadP
   });
 }
 
-// y[0..16) = sigmoid(x[0..16)) within 3 ulp, in GCC's vector types (16 lanes whatever the ISA: one
-// AVX-512 register, or two or four narrower ones); std::exp is a scalar call per element. The sigmoid
+// y[0..16) = sigmoid(x[0..16)) within 4 ulp (a test checks every exponent), in GCC's vector types (16 lanes whatever
+// the ISA: one AVX-512 register, or two or four narrower ones); std::exp is a scalar call per element. The sigmoid
 // takes exp of -|x| only (no overflow): Cephes' expf, z = n ln2 + r with |r| <= ln2/2 (ln2 in two
 // parts so that n ln2 is exact), a degree-7 polynomial for e^r, and 2^n put into the exponent bits;
 // exp(z) is 0 below -87.3 (where it would be subnormal) and NaN stays NaN. Pointers, not vector

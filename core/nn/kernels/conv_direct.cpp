@@ -316,14 +316,13 @@ void backward_input(const DirectPlan& p, Isa isa, const float* dyp, const float*
               for (int r = 0; r < rows; ++r) std::fill(rowbuf + r * L + j0, rowbuf + r * L + j0 + nvc * 16, 0.0f);
           }
         }
-        const MergeRow2Fn merge = (isa == Isa::best ? avx512_merge_row2() : nullptr);
+        const MergeRow2Fn merge = merge_row2_for(isa);
         for (int r = 0; r < rows; ++r) {
           const float* even = scratch + static_cast<long>(r) * L;
           const float* odd = scratch + static_cast<long>(p.rci + r) * L;
           const int c = ib * p.rci + r;
-          (merge ? merge : merge_row2_portable)(even, odd, d.w, d.row(d.a, c, y, h));
-          if (d.b)
-            (merge ? merge : merge_row2_portable)(even + d.shift / 2, odd + d.shift / 2, d.w, d.row(d.b, c, y, h));
+          merge(even, odd, d.w, d.row(d.a, c, y, h));
+          if (d.b) merge(even + d.shift / 2, odd + d.shift / 2, d.w, d.row(d.b, c, y, h));
         }
         continue;
       }
@@ -399,6 +398,7 @@ void direct_backward_weights(const DirectPlan& p, Isa isa, const float* xph, con
   for (int cb = 0; cb < p.cpad / p.rcw; ++cb) {
     const int rows = std::min(p.rcw, cout - cb * p.rcw);
     a.dyb = dyb + cb * block;
+    a.rows = rows;
     for (int ci = 0; ci < cin; ++ci)
       for (int kh = 0; kh < k; ++kh) {
         a.xph = xph + (static_cast<long>(ci) * h + kh) * s * p.pw;
@@ -406,7 +406,6 @@ void direct_backward_weights(const DirectPlan& p, Isa isa, const float* xph, con
           const int kbc = std::min(p.kb, k - kw0);
           for (int c = 0; c < kbc; ++c) a.xkw[c] = ((kw0 + c) % s) * p.pw + (kw0 + c) / s;
           a.dw = dw + ((static_cast<long>(cb * p.rcw) * cin + ci) * k + kh) * k + kw0;
-          a.rows = rows;
           WeightGradFn f = isa == Isa::best ? avx512_weight_grad_kernel(p.rcw, kbc) : nullptr;
           if (f)
             f(a);

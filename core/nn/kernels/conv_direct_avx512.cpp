@@ -67,7 +67,7 @@ void tap_avx512(const float* base, const int* src, const int* w, int taps, const
 
 // The horizontal sums of 16 vectors in one: a transposed tree of 15 adds. Each level adds the same
 // lanes as _mm512_reduce_add_ps does (i + (i+8), then + 4, + 2, + 1), so every sum has its bits;
-// lane j holds the sum of v[tree_vector(j)].
+// the sum of v[i] lands in lane tree_lane(i).
 constexpr int tree_lane(int vector) { return vector % 4 * 4 + vector / 4; }  // its own inverse
 inline __m512 sum16(const __m512* v) {
   __m512 s1[8], s2[4], s3[2];

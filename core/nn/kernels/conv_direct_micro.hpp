@@ -49,6 +49,11 @@ SplitRow2Fn avx512_split_row2();
 using MergeRow2Fn = void (*)(const float* even, const float* odd, int w, float* dst);
 MergeRow2Fn avx512_merge_row2();
 void merge_row2_portable(const float* even, const float* odd, int w, float* dst);
+// The merge to use for isa: AVX-512 when asked for and compiled in, else the portable one.
+inline MergeRow2Fn merge_row2_for(Isa isa) {
+  const MergeRow2Fn f = isa == Isa::best ? avx512_merge_row2() : nullptr;
+  return f ? f : &merge_row2_portable;
+}
 
 inline constexpr int max_tap_nv = 4, max_tap_rc = 28, max_w_rc = 15, max_w_kb = 5;
 

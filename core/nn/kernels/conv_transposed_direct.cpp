@@ -80,7 +80,7 @@ void transposed_forward(const TransposedPlan& p, Isa isa, const float* xp, const
                         float* scratch) {
   const long wrows = static_cast<long>(p.in_channels) * p.kernel * p.kernel;
   const int L = p.nv * 16;
-  const MergeRow2Fn merge = isa == Isa::best ? avx512_merge_row2() : nullptr;
+  const MergeRow2Fn merge = merge_row2_for(isa);
   for (int cb = 0; cb < p.cblocks; ++cb) {
     const float* wc = wp + static_cast<long>(cb) * wrows * p.rc;
     const float* bc = bias ? bias + cb * p.rc : nullptr;
@@ -103,9 +103,8 @@ void transposed_forward(const TransposedPlan& p, Isa isa, const float* xp, const
         }
       }
       for (int r = 0; r < rows; ++r)
-        (merge ? merge : merge_row2_portable)(scratch + static_cast<long>(r) * L,
-                                              scratch + static_cast<long>(p.rc + r) * L, p.out_w,
-                                              y + (static_cast<long>(cb * p.rc + r) * p.out_h + oy) * p.out_w);
+        merge(scratch + static_cast<long>(r) * L, scratch + static_cast<long>(p.rc + r) * L, p.out_w,
+              y + (static_cast<long>(cb * p.rc + r) * p.out_h + oy) * p.out_w);
     }
   }
 }
