@@ -114,6 +114,7 @@ ordered_json summary_json(const sim::ClosedLoopSummary& s) {
           {"by_kind", {{"lane", s.lane}, {"off_road", s.off_road}, {"collision", s.collision}}},
           {"overtakes_started", s.overtakes_started},
           {"overtakes_succeeded", s.overtakes_succeeded},
+          {"overtakes_unfinished", s.overtakes_unfinished},
           {"overtake_success", num(s.overtake_success)},
           {"mean_distance_to_first_infraction_m", s.mean_distance_to_first},
           {"mean_distance_between_infractions_m", s.mean_distance_between},
@@ -138,10 +139,12 @@ void print_table(const DriveArgs& a, const std::string& who, const std::vector<s
     std::printf("%-8d %9.0f %8.3f %12zu %6ld %9ld %10ld %7d/%-2d\n", e.episode + 1, e.start_s, e.distance / 1000,
                 e.infractions.size(), lane, off, col, e.overtakes_succeeded, e.overtakes_started);
   }
-  const std::string success = s.overtakes_started > 0 ? fixed(100 * s.overtake_success, 1) + "%" : std::string("n/a");
+  const int finished = s.overtakes_started - s.overtakes_unfinished;
+  const std::string success = finished > 0 ? fixed(100 * s.overtake_success, 1) + "%" : std::string("n/a");
   std::cout << "\nTable 2 (closed loop)\n"
             << "  overtake success rate                   " << success << " (" << s.overtakes_succeeded << " of "
-            << s.overtakes_started << ")\n"
+            << finished << (s.overtakes_unfinished > 0 ? ", " + std::to_string(s.overtakes_unfinished) + " unfinished" : "")
+            << ")\n"
             << "  mean distance from start w/o infraction " << fixed(s.mean_distance_to_first, 0) << " m\n"
             << "  mean distance between infractions       " << (s.between_is_lower_bound ? ">= " : "")
             << fixed(s.mean_distance_between, 0) << " m\n"
@@ -243,6 +246,7 @@ int run_drive(const DriveArgs& a) {
                      {"frames", e.frames},
                      {"overtakes_started", e.overtakes_started},
                      {"overtakes_succeeded", e.overtakes_succeeded},
+                     {"overtakes_unfinished", e.overtakes_unfinished},
                      {"distance_without_infraction_m", e.distance_without_infraction()},
                      {"infractions", inf}});
     }

@@ -25,6 +25,7 @@ json summary_json(const std::vector<sim::EpisodeResult>& episodes) {
           {"collision", s.collision},
           {"overtakes_started", s.overtakes_started},
           {"overtakes_succeeded", s.overtakes_succeeded},
+          {"overtakes_unfinished", s.overtakes_unfinished},
           {"overtake_success", num(s.overtake_success)},
           {"distance_to_first_m", s.mean_distance_to_first},
           {"distance_between_m", s.mean_distance_between},

@@ -434,7 +434,8 @@ class Runner {
           const json& s = j["summary"];
           log_("closed loop " + id + ": " + fixed(s["infractions_per_km"].get<double>(), 2) + " infractions/km, " +
                std::to_string(s["overtakes_succeeded"].get<int>()) + "/" +
-               std::to_string(s["overtakes_started"].get<int>()) + " overtakes (" +
+               std::to_string(s["overtakes_started"].get<int>() - s["overtakes_unfinished"].get<int>()) +
+               " overtakes (" +
                fixed(j["seconds"].get<double>(), 0) + " s)");
         }
   }

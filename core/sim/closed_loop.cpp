@@ -18,8 +18,9 @@ namespace {
 
 // Episodes start within the first kStartRange metres of the track (after the first straight).
 constexpr double kStartMin = 300, kStartRange = 10000;
-// After an overtake command ends, the car has this long to settle into its lane before a lane
-// infraction can count (the expert releases the button as its own return completes).
+// The expert releases the overtake command as its return to the home lane begins. The car then has
+// until the expert's own return would be complete, and this long after, to get back within the lane
+// threshold before a lane infraction can count; getting back in time completes the overtake.
 constexpr double kSettleSeconds = 1.0;
 constexpr int kHomeLane = 1;
 
@@ -77,6 +78,7 @@ ClosedLoopSummary summarise(const std::vector<EpisodeResult>& episodes) {
     first += e.distance_without_infraction();
     s.overtakes_started += e.overtakes_started;
     s.overtakes_succeeded += e.overtakes_succeeded;
+    s.overtakes_unfinished += e.overtakes_unfinished;
     for (const InfractionEvent& i : e.infractions) {
       ++s.infractions;
       if (i.kind == InfractionKind::lane) ++s.lane;
@@ -89,8 +91,9 @@ ClosedLoopSummary summarise(const std::vector<EpisodeResult>& episodes) {
   s.between_is_lower_bound = s.infractions == 0;
   s.mean_distance_between = s.infractions == 0 ? metres : metres / static_cast<double>(s.infractions);
   s.infractions_per_km = s.km > 0 ? static_cast<double>(s.infractions) / s.km : 0;
-  s.overtake_success = s.overtakes_started > 0 ? static_cast<double>(s.overtakes_succeeded) / s.overtakes_started
-                                               : std::numeric_limits<double>::quiet_NaN();
+  const int finished = s.overtakes_started - s.overtakes_unfinished;
+  s.overtake_success =
+      finished > 0 ? static_cast<double>(s.overtakes_succeeded) / finished : std::numeric_limits<double>::quiet_NaN();
   return s;
 }
 
@@ -136,22 +139,32 @@ EpisodeResult run_episode(const ClosedLoopConfig& config, int episode, const Ste
   const double goal = config.km * 1000;
   // A car held up behind slow traffic for ever would never arrive: give up at 3x the cruise time.
   const long max_frames = std::lround(3 * goal / sc.cruise_speed() * config.fps) + 1;
-  bool in_overtake = false, attempt_clean = false;
-  double attempt_t0 = 0, settle_until = 0;
-  int completed_before = 0;
+  // An attempt is open from the command's start until the car is back home (success), an
+  // infraction, the timeout, or the end of the return window (failures).
+  bool in_overtake = false, attempt_open = false, returning = false;
+  // The timeout runs from the start and again each time the expert moves on to pass the next car.
+  double passing_since = 0, return_until = 0;
+  int passing_id = -1;
+  auto home_offset = [&](const EgoStatus& st) {
+    return std::fabs(st.lateral - Lanes::centre(expert.intent().home_lane));
+  };
   for (long frame = 0; sc.status().distance < goal && frame < max_frames; ++frame) {
     const ExpertDecision d = expert.decide(sc);
     const double t = sc.time();
     if (d.overtake_button && !in_overtake) {
       ++r.overtakes_started;
-      attempt_clean = true;
-      attempt_t0 = t;
-      completed_before = expert.intent().overtakes_completed;
+      attempt_open = true;
+      returning = false;
+      passing_since = t;
+      passing_id = expert.intent().overtaken_id;
     } else if (!d.overtake_button && in_overtake) {
-      const bool home =
-          std::fabs(sc.status().lateral - Lanes::centre(expert.intent().home_lane)) < config.lane_threshold;
-      if (attempt_clean && expert.intent().overtakes_completed > completed_before && home) ++r.overtakes_succeeded;
-      settle_until = t + kSettleSeconds;
+      returning = true;
+      return_until = t + kSettleSeconds;
+    }
+    if (returning && expert.intent().manoeuvre == Manoeuvre::change_back) return_until = t + kSettleSeconds;
+    if (in_overtake && expert.intent().overtaken_id != passing_id) {
+      passing_since = t;
+      passing_id = expert.intent().overtaken_id;
     }
     in_overtake = d.overtake_button;
     frame_tick = sc.tick();
@@ -163,30 +176,36 @@ EpisodeResult run_episode(const ClosedLoopConfig& config, int episode, const Ste
     sc.set_cruise_speed(d.cruise_speed);
     const EgoStatus& st = sc.step(command);
 
+    const bool back_home = home_offset(st) <= config.lane_threshold, in_manoeuvre = in_overtake || returning;
+    if (returning && (back_home || st.t >= return_until)) {
+      returning = false;
+      if (attempt_open && back_home) ++r.overtakes_succeeded;
+      attempt_open = false;
+    }
     std::optional<InfractionKind> kind;
     if (st.infraction == Infraction::collision)
       kind = InfractionKind::collision;
     else if (st.infraction == Infraction::off_road)
       kind = InfractionKind::off_road;
-    else if (!in_overtake && st.t >= settle_until &&
-             std::fabs(st.lateral - Lanes::centre(expert.intent().home_lane)) > config.lane_threshold)
+    else if (!in_overtake && !returning && !back_home)
       kind = InfractionKind::lane;
     InfractionEvent event;
     if (kind) {
-      event = {*kind, frame, st.distance, in_overtake};
+      event = {*kind, frame, st.distance, in_manoeuvre};
       r.infractions.push_back(event);
-      attempt_clean = false;
+      attempt_open = returning = false;
       const int home = expert.intent().home_lane;
       sc.respawn(home);
       expert.take_over(sc, home);
-    } else if (in_overtake && st.t - attempt_t0 > config.overtake_timeout) {
-      attempt_clean = false;  // the command is dropped; the attempt ends unsuccessful next frame
+    } else if (in_overtake && st.t - passing_since > config.overtake_timeout) {
+      attempt_open = false;  // the command is dropped; the attempt has failed
       expert.take_over(sc, expert.intent().home_lane);
     }
     r.frames = frame + 1;
     r.distance = sc.status().distance;
     if (observer) observer(r, {input, command, kind ? &r.infractions.back() : nullptr});
   }
+  if (attempt_open) ++r.overtakes_unfinished;
   if (gaze_out) *gaze_out = gaze.take_samples();
   return r;
 }

@@ -28,7 +28,7 @@ struct ClosedLoopConfig {
   double fps = 20;
   int width = 320, height = 160;
   double lane_threshold = 1.2;   // m of the body centre from the home lane's centre, outside overtakes
-  double overtake_timeout = 45;  // s of overtake command after which the attempt has failed
+  double overtake_timeout = 45;  // s of overtake command past one car after which the attempt has failed
   bool eye_tracker = false;      // simulate the driver's gaze (for policies that read it)
 };
 
@@ -63,7 +63,7 @@ struct InfractionEvent {
   InfractionKind kind = InfractionKind::lane;
   long frame = 0;
   double distance = 0;  // m from the episode's start
-  bool during_overtake = false;
+  bool during_overtake = false;  // during an attempt: the command on, or the return after it
 };
 
 struct EpisodeResult {
@@ -73,6 +73,7 @@ struct EpisodeResult {
   long frames = 0;
   std::vector<InfractionEvent> infractions;
   int overtakes_started = 0, overtakes_succeeded = 0;
+  int overtakes_unfinished = 0;  // still under way when the episode ended: neither success nor failure
   // The distance driven before the first infraction (the whole episode when there was none).
   double distance_without_infraction() const;
 };
@@ -82,8 +83,8 @@ struct ClosedLoopSummary {
   int episodes = 0;
   double km = 0;  // driven in all
   long infractions = 0, lane = 0, off_road = 0, collision = 0;
-  int overtakes_started = 0, overtakes_succeeded = 0;
-  double overtake_success = 0;          // succeeded / started (NaN without attempts)
+  int overtakes_started = 0, overtakes_succeeded = 0, overtakes_unfinished = 0;
+  double overtake_success = 0;          // succeeded / finished attempts (NaN without any)
   double mean_distance_to_first = 0;    // m, mean over episodes
   double mean_distance_between = 0;     // m: total distance / infractions (the total when none)
   bool between_is_lower_bound = false;  // no infraction: the true figure is at least this

@@ -132,7 +132,10 @@ void ExpertDriver::update_manoeuvre(const Scenario& sc) {
           return;
         }
       if (!lane_free(sc, home, 12, ahead)) break;
+      // The button goes up as the return begins: coming back is lane following towards the home
+      // lane, and when to come back depends on the car behind, which the camera cannot see.
       intent_.manoeuvre = Manoeuvre::change_back;
+      intent_.overtake_button = false;
       start_change(sc, Lanes::centre(intent_.target_lane), Lanes::centre(home));
       intent_.target_lane = home;
       break;
@@ -140,7 +143,6 @@ void ExpertDriver::update_manoeuvre(const Scenario& sc) {
     case Manoeuvre::change_back:
       if (s >= change_s0_ + change_length_) {
         intent_.manoeuvre = Manoeuvre::keep_lane;
-        intent_.overtake_button = false;
         intent_.overtaken_id = -1;
         ++intent_.overtakes_completed;
         cooldown_until_ = t + rng_.uniform(2.0, 4.0);

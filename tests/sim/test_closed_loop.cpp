@@ -52,9 +52,9 @@ TEST(ClosedLoop, TheExpertMakesNoInfractionOnAnyTrack) {
       EXPECT_TRUE(e.infractions.empty()) << name << " episode " << e.episode << ": " << e.infractions.size()
                                          << " infractions, first " << to_string(e.infractions.front().kind);
       EXPECT_GE(e.distance, 2000) << name;
-      // Every attempt succeeds but one still under way when the episode ends.
-      EXPECT_LE(e.overtakes_succeeded, e.overtakes_started) << name;
-      EXPECT_GE(e.overtakes_succeeded, e.overtakes_started - 1) << name;
+      // Every attempt succeeds but one still under way when the episode ends, which is not judged.
+      EXPECT_LE(e.overtakes_unfinished, 1) << name;
+      EXPECT_EQ(e.overtakes_succeeded, e.overtakes_started - e.overtakes_unfinished) << name;
     }
     const ClosedLoopSummary s = summarise(episodes);
     EXPECT_EQ(s.infractions, 0) << name;
@@ -63,13 +63,41 @@ TEST(ClosedLoop, TheExpertMakesNoInfractionOnAnyTrack) {
   }
 }
 
-TEST(ClosedLoop, TheExpertOvertakesSuccessfullyInTraffic) {
-  const auto episodes = run_closed_loop(closed_loop_config("T1", 3, TrafficDensity::light, 2), expert_policy());
-  const ClosedLoopSummary s = summarise(episodes);
-  EXPECT_GE(s.overtakes_started, 2);
-  // An attempt still under way when the episode ends is neither a success nor an infraction.
-  EXPECT_GE(s.overtakes_succeeded, s.overtakes_started - s.episodes);
-  EXPECT_EQ(s.infractions, 0);
+TEST(ClosedLoop, TheExpertCompletesEveryOvertakeInAnyTraffic) {
+  for (TrafficDensity traffic : {TrafficDensity::light, TrafficDensity::dense}) {
+    const auto episodes = run_closed_loop(closed_loop_config("T1", 3, traffic, 2), expert_policy());
+    const ClosedLoopSummary s = summarise(episodes);
+    EXPECT_GE(s.overtakes_started, 2);
+    // An attempt still under way when the episode ends is neither a success nor a failure.
+    EXPECT_LE(s.overtakes_unfinished, s.episodes);
+    EXPECT_EQ(s.overtakes_succeeded, s.overtakes_started - s.overtakes_unfinished);
+    EXPECT_DOUBLE_EQ(s.overtake_success, 1.0);
+    EXPECT_EQ(s.infractions, 0);
+  }
+}
+
+// The overtake command ends as the return begins; the car then has a few seconds to get back.
+TEST(ClosedLoop, ReturningLateFromAnOvertakeIsALaneInfraction) {
+  ClosedLoopConfig c = closed_loop_config("T1", 3, TrafficDensity::light, 1);
+  const auto expert = run_closed_loop(c, expert_policy());
+  ASSERT_GE(expert[0].overtakes_started - expert[0].overtakes_unfinished, 1);
+  // Holds the passing lane for 10 s after the command ends, then steers as the expert would.
+  double released = -1;
+  bool was_on = false;
+  auto lingering = [&](const PolicyFrame& f) {
+    if (was_on && !f.overtake()) released = f.t();
+    was_on = f.overtake();
+    if (released >= 0 && f.t() - released < 10) {
+      const double off = f.status().lateral - Lanes::centre(0);  // + right of the passing lane's centre
+      return -2.0 * off - 20.0 * f.status().heading_error_deg / 57.3;
+    }
+    return f.expert_steering();
+  };
+  const EpisodeResult r = run_episode(c, 0, lingering);
+  ASSERT_FALSE(r.infractions.empty());
+  EXPECT_EQ(r.infractions.front().kind, InfractionKind::lane);
+  EXPECT_TRUE(r.infractions.front().during_overtake);
+  EXPECT_EQ(r.overtakes_succeeded, 0);
 }
 
 TEST(ClosedLoop, StraightAheadLeavesTheLaneWhereTheGeometryPredicts) {
@@ -119,8 +147,9 @@ TEST(ClosedLoop, SummaryFollowsTheDefinitions) {
   a.overtakes_succeeded = 1;
   b.distance = 2000;
   b.infractions = {{InfractionKind::off_road, 70, 1200, false}};
-  b.overtakes_started = 2;
+  b.overtakes_started = 3;
   b.overtakes_succeeded = 2;
+  b.overtakes_unfinished = 1;  // not judged
   const ClosedLoopSummary s = summarise({a, b});
   EXPECT_DOUBLE_EQ(s.km, 4);
   EXPECT_EQ(s.infractions, 3);

@@ -70,7 +70,7 @@ TEST(Expert, SteersRightInRightCurvesAsTheRoadWheelAngle) {
   EXPECT_LT(err, 0.15);
 }
 
-TEST(Expert, OvertakesAreFlaggedForTheWholeManoeuvre) {
+TEST(Expert, OvertakesAreFlaggedFromTheChangeOutUntilTheReturnBegins) {
   int segments = 0;
   for (const char* name : {"T1", "T3"}) {
     const DriveLog log = simulate_drive(spec(name, 150, TrafficDensity::light), nullptr);
@@ -79,27 +79,33 @@ TEST(Expert, OvertakesAreFlaggedForTheWholeManoeuvre) {
     const auto& fr = log.frames;
     for (std::size_t i = 0; i < fr.size(); ++i) {
       if (!fr[i].row.overtake_button) {
-        // Outside the manoeuvre the car is in its home lane.
-        EXPECT_EQ(fr[i].status.lane, 1) << name << " t=" << fr[i].row.t;
+        // Outside the flagged part the car is in its home lane, or on its way back to it.
+        if (fr[i].intent.manoeuvre != Manoeuvre::change_back)
+          EXPECT_EQ(fr[i].status.lane, 1) << name << " t=" << fr[i].row.t;
         continue;
       }
       std::size_t j = i;
       while (j < fr.size() && fr[j].row.overtake_button) ++j;
       if (j == fr.size()) break;  // cut off by the end of the drive
       ++segments;
-      // Pressed while still centred in the home lane, released back in it...
+      // Pressed while still centred in the home lane...
       EXPECT_EQ(fr[i].status.lane, 1);
       EXPECT_LT(std::fabs(fr[i].status.lane_offset), 0.5);
-      EXPECT_EQ(fr[j - 1].status.lane, 1);
-      EXPECT_LT(std::fabs(fr[j].status.lane_offset), 0.5);
-      // ...having driven in the passing lane in between, past the car it was behind.
-      bool in_passing_lane = false;
-      for (std::size_t k = i; k < j; ++k) in_passing_lane = in_passing_lane || fr[k].status.lane == 0;
-      EXPECT_TRUE(in_passing_lane);
       EXPECT_EQ(fr[i].intent.manoeuvre, Manoeuvre::change_out);
       EXPECT_GE(fr[i].intent.overtaken_id, 0);
-      EXPECT_GT(static_cast<double>(j - i) / 20.0, 6.0);  // a manoeuvre of several seconds
+      // ...held in the passing lane, past the car it was behind...
+      EXPECT_EQ(fr[j - 1].status.lane, 0);
+      EXPECT_EQ(fr[j - 1].intent.manoeuvre, Manoeuvre::pass);
+      EXPECT_GT(static_cast<double>(j - i) / 20.0, 4.0);  // a manoeuvre of several seconds
       EXPECT_LT(static_cast<double>(j - i) / 20.0, 60.0);
+      // ...and released as the return begins, which ends centred in the home lane within 6 s.
+      EXPECT_EQ(fr[j].intent.manoeuvre, Manoeuvre::change_back);
+      std::size_t k = j;
+      while (k < fr.size() && fr[k].intent.manoeuvre == Manoeuvre::change_back) ++k;
+      if (k == fr.size()) break;
+      EXPECT_LE(static_cast<double>(k - j) / 20.0, 6.0);
+      EXPECT_EQ(fr[k].status.lane, 1);
+      EXPECT_LT(std::fabs(fr[k].status.lane_offset), 0.5);
       i = j;
     }
   }
