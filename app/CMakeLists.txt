@@ -22,10 +22,12 @@ add_library(gazedrop_app STATIC
   command_sim.cpp
   command_drive.cpp
   model_policy.cpp
+  episode_recorder.cpp
   command_report.cpp
   report/report_plan.cpp
   report/report_eval.cpp
   report/report_closed_loop.cpp
+  report/report_dagger.cpp
   report/report_runner.cpp
   report/report_writer.cpp
   tui/review_session.cpp

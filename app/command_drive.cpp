@@ -8,10 +8,9 @@
 #include <nlohmann/json.hpp>
 
 #include "app/command_table.hpp"
+#include "app/episode_recorder.hpp"
 #include "app/interrupt.hpp"
 #include "app/model_policy.hpp"
-#include "core/drive/drive_writer.hpp"
-#include "core/labels/label_store.hpp"
 #include "core/util/format.hpp"
 #include "core/util/fs.hpp"
 
@@ -29,81 +28,6 @@ struct DriveArgs {
   std::uint64_t seed = 1;
   bool json = false, force = false;
   std::string command_line;
-};
-
-std::string episode_name(const std::string& track, int e) {
-  char buf[16];
-  std::snprintf(buf, sizeof buf, "_e%02d", e + 1);
-  return track + buf;
-}
-
-// Writes one episode as a drive folder: the frames, the expert's steering as the reference label,
-// the overtake command, the policy's commands in closed_loop.csv, and each infraction as an
-// exclude segment (the second before it) so that training leaves the crash out.
-class EpisodeRecorder {
- public:
-  EpisodeRecorder(const fs::path& dir, const DriveArgs& a, const sim::ClosedLoopConfig& c, int episode,
-                  const ModelPolicy* model)
-      : dir_(dir), fps_(c.fps), model_(model) {
-    DriveMeta meta;
-    meta.name = dir.filename().string();
-    meta.track = c.track;
-    meta.source = a.command_line;
-    meta.fps = c.fps;
-    meta.width = c.width;
-    meta.height = c.height;
-    meta.gaze = GazeInfo{60, "simulated eye tracker", "recorded"};
-    meta.extra["closed_loop"] = {{"policy", a.model.empty() ? a.policy : a.model},
-                                 {"episode", episode + 1},
-                                 {"seed", c.seed},
-                                 {"km", c.km},
-                                 {"traffic", a.traffic}};
-    writer_ = std::make_unique<DriveWriter>(dir, meta, a.force);
-    writer_->set_png_strategy(3);  // RLE: see DriveWriter::set_png_strategy
-    table_ = "frame,t,command,prediction,mc_var,lateral,infraction\n";
-  }
-
-  void frame(const sim::ClosedLoopFrame& f) {
-    const sim::EgoStatus& st = f.input.status();
-    FrameRow row;
-    row.t = static_cast<double>(f.input.frame()) / fps_;
-    row.steering = std::round(f.input.expert_steering() * 1e4) / 1e4;
-    row.speed = std::round(st.speed * 1e3) / 1e3;
-    row.overtake_button = f.input.overtake();
-    writer_->add_frame(row, f.input.view());
-    overtake_.push_back(row.overtake_button);
-    const FramePrediction* p = model_ ? &model_->last() : nullptr;
-    table_ += std::to_string(f.input.frame()) + "," + shortest(row.t) + "," + shortest(f.command) + "," +
-              (p ? shortest(p->deterministic) : "") + "," + (p && p->mc_passes > 0 ? shortest(p->mc_var) : "") + "," +
-              shortest(std::round(st.lateral * 1e3) / 1e3 + 0.0) + "," +
-              (f.infraction ? to_string(f.infraction->kind) : "") + "\n";
-    if (f.infraction) infractions_.push_back(f.input.frame());
-  }
-
-  void finish(std::vector<GazeSample> gaze) {
-    writer_->set_gaze(std::move(gaze));
-    writer_->set_recovery_column(false);
-    writer_->finish();
-    atomic_write_file(dir_ / "closed_loop.csv", table_);
-    if (infractions_.empty()) return;
-    Problems problems;
-    const long n = static_cast<long>(overtake_.size());
-    LabelStore labels = LabelStore::open(dir_, n, overtake_, true, problems);
-    for (long f : infractions_) {
-      const long start = std::max(0L, f - std::lround(fps_)), end = std::min(n, f + 1);
-      labels.apply(LabelEdit::add({SegmentKind::exclude, start, end}));
-    }
-    labels.save();
-  }
-
- private:
-  fs::path dir_;
-  double fps_;
-  const ModelPolicy* model_;
-  std::unique_ptr<DriveWriter> writer_;
-  std::vector<bool> overtake_;
-  std::vector<long> infractions_;
-  std::string table_;
 };
 
 ordered_json summary_json(const sim::ClosedLoopSummary& s) {
@@ -218,7 +142,9 @@ int run_drive(const DriveArgs& a) {
   for (int e = 0; e < a.episodes; ++e) {
     std::unique_ptr<EpisodeRecorder> recorder;
     if (!a.record.empty())
-      recorder = std::make_unique<EpisodeRecorder>(fs::path(a.record) / episode_name(a.track, e), a, c, e, model.get());
+      recorder = std::make_unique<EpisodeRecorder>(fs::path(a.record) / episode_name(a.track, e),
+                                                   RecordingInfo{a.command_line, a.model.empty() ? a.policy : a.model, a.traffic},
+                                                   c, e, model.get(), a.force);
     std::vector<GazeSample> gaze;
     auto observe = [&](const sim::EpisodeResult& r, const sim::ClosedLoopFrame& f) {
       if (InterruptGuard::flag()) throw InputError("", 0, "", "interrupted");

@@ -25,7 +25,7 @@ namespace {
 
 struct GazeTrainArgs {
   std::string dataset, out, gan = "on", size = "128x64", widths = "16,32,64,64,64";
-  int epochs = 20, batch = 16, threads = 2, shards = 0;
+  int epochs = 20, batch = 16, threads = 2, shards = 0, frame_stride = 1;
   double lr = 2e-4;
   std::uint64_t seed = 1;
   std::string augment;  // C,B,G ranges; empty = the trainer's defaults
@@ -65,6 +65,7 @@ int run_gaze_train(const GazeTrainArgs& a, Collective& procs) {
   if (std::string p = nn::check_gaze_net_config(o.config); !p.empty())
     throw InputError("", 0, "--size", p.substr(p.find(':') + 2) + " (" + p.substr(0, p.find(':')) + ")");
   o.epochs = a.epochs;
+  o.frame_stride = a.frame_stride;
   o.batch = a.batch;
   o.learning_rate = static_cast<float>(a.lr);
   o.seed = a.seed;
@@ -189,6 +190,10 @@ void add_gaze_train_command(CLI::App& gaze, CommandTable& table) {
   sub->add_option("DATASET", a->dataset, "A dataset folder (or one drive)")->required();
   sub->add_option("--out", a->out, "The gaze model file to write (.gdm)")->required();
   sub->add_option("--epochs", a->epochs, "Epochs (default 20)")->check(CLI::Range(1, 100000));
+  sub->add_option("--frame-stride", a->frame_stride,
+                  "Train and validate on every N-th frame of each drive (default 1: all; neighbouring frames of a "
+                  "20 fps drive are near copies)")
+      ->check(CLI::Range(1, 1000));
   sub->add_option("--gan", a->gan,
                   "on: the Pix2Pix loss cGAN + 100 x L1 with the PatchGAN discriminator (default); "
                   "off: L1 alone");

@@ -21,7 +21,7 @@ namespace {
 
 struct ReportArgs {
   std::string dataset, out, gaze_model;
-  bool sim = false, quick = false, full = false, force = false, json = false;
+  bool sim = false, quick = false, standard = false, full = false, force = false, json = false;
   int seeds = 0, threads = 2;
   std::string command_line;
 };
@@ -54,10 +54,11 @@ std::string utc_now() {
 }
 
 int run_report_command(const ReportArgs& a) {
-  if (a.quick && a.full) throw InputError("", 0, "--quick/--full", "expected one of them, found both");
+  if (a.quick + a.standard + a.full > 1)
+    throw InputError("", 0, "--quick/--standard/--full", "expected one of them, found several");
   if (!a.dataset.empty() && a.sim) throw InputError("", 0, "--dataset/--sim", "expected one of them, found both");
   ReportInputs in;
-  in.plan = a.full ? full_plan() : quick_plan();
+  in.plan = a.full ? full_plan() : a.standard ? standard_plan() : quick_plan();
   if (a.seeds > 0) in.plan.seeds = first_seeds(a.seeds);
   in.plan.threads = a.threads;
   in.out = a.out;
@@ -112,8 +113,11 @@ void add_report_command(CLI::App& app, CommandTable& table) {
   sub->add_option("--dataset", a->dataset, "Your dataset instead of the simulator's (no closed loop then)");
   sub->add_flag("--sim", a->sim, "Simulate the dataset (the default)");
   sub->add_flag("--quick", a->quick, "About 30 minutes on two cores: 6000 frames, 3 seeds, dp 0.1..0.7 (the default)");
+  sub->add_flag("--standard", a->standard,
+                "About an hour: networks that drive (12,000 training frames, one DAgger round), the methods of "
+                "Table 2, 3 seeds, closed loop 2 km x 2 episodes per unseen track");
   sub->add_flag("--full", a->full, "Hours: 40,000 frames, 5 seeds, dp 0.1..0.8 in steps of 0.1");
-  sub->add_option("--seeds", a->seeds, "Seeds 1..N of the driving models (default 3 with --quick, 5 with --full)")
+  sub->add_option("--seeds", a->seeds, "Seeds 1..N of the driving models (default 3 with --quick and --standard, 5 with --full)")
       ->check(CLI::Range(1, 50));
   sub->add_option("--gaze-model", a->gaze_model, "Use this gaze network instead of training one");
   sub->add_option("--threads", a->threads, "Threads (default 2)")->check(CLI::Range(1, 64));

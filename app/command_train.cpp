@@ -30,6 +30,7 @@ struct TrainArgs {
   double dp = NAN, lr = NAN;
   int epochs = 10, batch = 64, threads = 2, progress_fd = -1, shards = 0;
   long min_overtake = 200;
+  std::string overtake_start = "follow";
   std::uint64_t seed = 1;
   bool no_augment = false, force = false, json = false;
 };
@@ -103,6 +104,7 @@ int run_train(const TrainArgs& a, Collective& procs) {
   o.learning_rate = static_cast<float>(std::isnan(a.lr) ? (a.init.empty() ? 1e-3 : 1e-4) : a.lr);
   o.seed = a.seed;
   o.min_overtake_frames = a.min_overtake;
+  o.overtake_from_follow = a.overtake_start == "follow";
   o.augment = !a.no_augment;
   o.threads = a.threads;
   o.out = a.out;
@@ -296,6 +298,10 @@ void add_train_command(CLI::App& app, CommandTable& table) {
   sub->add_option("--threads", a->threads, "Threads (default 2)")->check(CLI::Range(1, 64));
   sub->add_option("--min-overtake-frames", a->min_overtake,
                   "Train the overtake network only with this many frames (default 200)");
+  sub->add_option("--overtake-start", a->overtake_start,
+                  "A new overtake network starts from the trained follow network (follow, the default) or from "
+                  "random weights (scratch)")
+      ->check(CLI::IsMember({"follow", "scratch"}));
   sub->add_flag("--no-augment", a->no_augment, "No contrast/brightness/gamma augmentation");
   sub->add_flag("--force", a->force, "Replace MODEL when it exists");
   sub->add_flag("--json", a->json, "Print the result as JSON");

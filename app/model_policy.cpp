@@ -24,4 +24,17 @@ double ModelPolicy::steer(const sim::PolicyFrame& frame) {
   return last_.mc_passes > 0 ? last_.mc_mean : last_.deterministic;
 }
 
+std::unique_ptr<ModelPolicy> load_model_policy(const std::filesystem::path& model,
+                                               const std::filesystem::path& gaze_model, int threads) {
+  PredictionSettings ps;
+  ps.mc_passes = 0;
+  ps.threads = threads;
+  ps.batch = 1;
+  auto predictor = load_predictor(model, ps);
+  std::unique_ptr<nn::GazeEstimator> estimator;
+  if (predictor->gaze_variant() == nn::DropoutVariant::estimated)
+    estimator = std::make_unique<nn::GazeEstimator>(gaze_model, 1, 1);
+  return std::make_unique<ModelPolicy>(std::move(predictor), std::move(estimator));
+}
+
 }  // namespace gd::app

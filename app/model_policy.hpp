@@ -4,6 +4,7 @@
 // the steering. The real variant reads the simulated eye tracker; the estimated one runs the gaze
 // network on the frame.
 #pragma once
+#include <filesystem>
 #include <memory>
 
 #include "core/infer/predictor.hpp"
@@ -31,5 +32,10 @@ class ModelPolicy {
   GazeProvider gaze_;
   FramePrediction last_;
 };
+
+// The deterministic policy of a model file, with the gaze network of `gaze_model` for the estimated
+// variant (ignored for the others). Throws InputError for an unusable file.
+std::unique_ptr<ModelPolicy> load_model_policy(const std::filesystem::path& model,
+                                               const std::filesystem::path& gaze_model, int threads);
 
 }  // namespace gd::app

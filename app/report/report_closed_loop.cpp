@@ -47,15 +47,7 @@ json run_closed_loop_set(const std::string& policy_name, const std::filesystem::
   } else if (policy_name == "zero") {
     policy = sim::zero_policy();
   } else {
-    PredictionSettings ps;
-    ps.mc_passes = 0;
-    ps.threads = plan.threads;
-    ps.batch = 1;
-    auto predictor = load_predictor(policy_name, ps);
-    std::unique_ptr<nn::GazeEstimator> estimator;
-    if (predictor->gaze_variant() == nn::DropoutVariant::estimated)
-      estimator = std::make_unique<nn::GazeEstimator>(gaze_model, 1, 1);
-    model = std::make_unique<ModelPolicy>(std::move(predictor), std::move(estimator));
+    model = load_model_policy(policy_name, gaze_model, plan.threads);
     policy = model->policy();
   }
   json tracks = json::object();

@@ -21,8 +21,8 @@ std::vector<RunSpec> ReportPlan::runs() const {
     add(nn::DropoutVariant::uniform, uniform_dp, s);
     add(nn::DropoutVariant::real, gaze_dp, s);
     add(nn::DropoutVariant::estimated, gaze_dp, s);
-    add(nn::DropoutVariant::blob, gaze_dp, s);
-    add(nn::DropoutVariant::uniform, matched_uniform_dp, s);
+    if (blob) add(nn::DropoutVariant::blob, gaze_dp, s);
+    if (matched_uniform) add(nn::DropoutVariant::uniform, matched_uniform_dp, s);
     for (double dp : dp_sweep) {
       add(nn::DropoutVariant::uniform, dp, s);
       add(nn::DropoutVariant::real, dp, s);
@@ -38,6 +38,26 @@ std::vector<std::uint64_t> first_seeds(int n) {
 }
 
 ReportPlan quick_plan() { return ReportPlan{}; }
+
+// Networks that drive, in an hour: 4 x 100 s at 20 fps per seen track (12,000 training frames) with
+// 30% recovery frames, one DAgger round, and the methods of Table 2 only (docs/report.md).
+ReportPlan standard_plan() {
+  ReportPlan p;
+  p.name = "standard";
+  p.sim.trials = 4;
+  p.sim.seconds = 100;
+  p.sim.fps = 20;
+  p.sim.recovery = 0.3;
+  p.dp_sweep = {};
+  p.blob = false;
+  p.matched_uniform = false;
+  p.mc_stride = 8;
+  p.gaze_epochs = 8;
+  p.gaze_frame_stride = 4;
+  p.dagger.rounds = 1;
+  p.closed_loop_episodes = 2;
+  return p;
+}
 
 ReportPlan full_plan() {
   ReportPlan p;

@@ -9,6 +9,7 @@
 
 #include "app/cli_support.hpp"
 #include "app/report/report_closed_loop.hpp"
+#include "app/report/report_dagger.hpp"
 #include "app/report/report_eval.hpp"
 #include "core/gaze/estimated_gaze.hpp"
 #include "core/gaze/gaze_eval.hpp"
@@ -29,6 +30,8 @@ namespace {
 
 // A validation MAE above this share of always steering 0 means a network that learnt a constant.
 constexpr double kNearZeroBaseline = 0.9;
+// The closed-loop policy name of a method's model before its DAgger rounds.
+constexpr const char* kFirstRound = "@r0";
 
 double seconds_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
@@ -53,6 +56,15 @@ json plan_json(const ReportPlan& p) {
           {"mc_passes", p.mc_passes},
           {"mc_stride", p.mc_stride},
           {"gaze_epochs", p.gaze_epochs},
+          {"gaze_frame_stride", p.gaze_frame_stride},
+          {"blob", p.blob},
+          {"matched_uniform", p.matched_uniform},
+          {"overtake_from_follow", p.overtake_from_follow},
+          {"dagger",
+           {{"rounds", p.dagger.rounds},
+            {"km", p.dagger.km},
+            {"episodes", p.dagger.episodes},
+            {"traffic", p.dagger.traffic}}},
           {"gaze_gan", p.gaze_gan},
           {"closed_loop_km", p.closed_loop_km},
           {"closed_loop_episodes", p.closed_loop_episodes},
@@ -193,6 +205,7 @@ class Runner {
     }
     GazeTrainOptions o;
     o.epochs = in_.plan.gaze_epochs;
+    o.frame_stride = in_.plan.gaze_frame_stride;
     o.gan = in_.plan.gaze_gan;
     o.threads = in_.plan.threads;
     o.out = in_.out / "models" / "gaze.gdm";
@@ -263,9 +276,7 @@ class Runner {
     r_["table1"] = {{"tracks", tracks}, {"seen", group(g.seen)}, {"unseen", group(g.unseen)}};
   }
 
-  const TrainingSet& set(nn::DropoutVariant v) {
-    auto& s = sets_[v];
-    if (s) return *s;
+  TrainingSetOptions set_options(nn::DropoutVariant v) {
     TrainingSetOptions so;
     so.variant = v;
     so.threads = in_.plan.threads;
@@ -278,11 +289,80 @@ class Runner {
       }
       so.estimated = estimated_;
     }
+    return so;
+  }
+
+  const TrainingSet& set(nn::DropoutVariant v) {
+    auto& s = sets_[v];
+    if (s) return *s;
+    const TrainingSetOptions so = set_options(v);
     log_("preparing the frames with " + std::string(nn::to_string(v)) + " gaze maps");
     Problems problems;
     s = std::make_unique<TrainingSet>(TrainingSet::open(dataset_, so, problems, nullptr, cancel_));
     check_cancel();
     return *s;
+  }
+
+  std::vector<std::string> tracks_of(TrackSplit split) const {
+    Problems problems;
+    Dataset ds = Dataset::open(dataset_, problems);
+    std::vector<std::string> out;
+    for (const auto& t : in_.plan.sim.tracks)
+      if (ds.split_of(t) == split) out.push_back(t);
+    return out;
+  }
+
+  // DAgger after the first training (report_dagger.hpp): each round the model drives the seen tracks,
+  // and the model is trained again, by the same recipe from scratch, on the dataset plus every drive
+  // recorded so far. The first model stays beside it as <id>_r0.gdm for the comparison.
+  json dagger(const RunSpec& spec, const TrainOptions& o) {
+    json rounds = json::array();
+    if (in_.plan.dagger.rounds == 0 || !simulated_) return rounds;
+    const std::string id = spec.id();
+    fs::copy_file(o.out, model_path(id + "_r0"), fs::copy_options::overwrite_existing);
+    const auto gm = gaze_model();
+    std::vector<fs::path> recorded;
+    for (int k = 1; k <= in_.plan.dagger.rounds; ++k) {
+      DaggerRecording rec;
+      rec.tracks = tracks_of(TrackSplit::seen);
+      rec.traffic = in_.plan.dagger.traffic;
+      rec.km = in_.plan.dagger.km;
+      rec.episodes = in_.plan.dagger.episodes;
+      rec.seed = 1000 * spec.seed + static_cast<std::uint64_t>(k);
+      rec.threads = in_.plan.threads;
+      const auto t = std::chrono::steady_clock::now();
+      std::vector<fs::path> drives;
+      try {
+        drives = record_on_policy(o.out, gm ? *gm : fs::path(), rec,
+                                  in_.out / "dagger" / id / ("round" + std::to_string(k)), cancel_);
+      } catch (const InputError&) {
+        check_cancel();
+        throw;
+      }
+      recorded.insert(recorded.end(), drives.begin(), drives.end());
+      TrainingSetOptions so = set_options(spec.variant);
+      so.test_frames = false;
+      so.aggregated = recorded;
+      Problems problems;
+      TrainingSet data = TrainingSet::open(dataset_, so, problems, nullptr, cancel_);
+      check_cancel();
+      const double record_s = seconds_since(t);
+      TrainResult tr = train_driving_model(data, o, nullptr, cancel_);
+      check_cancel();
+      long frames = 0;
+      for (const auto& r : data.frames().refs()) frames += r.split == SampleSplit::train;
+      rounds.push_back({{"round", k},
+                        {"recorded_drives", drives.size()},
+                        {"train_frames", frames},
+                        {"follow_val_mae", std::isfinite(tr.follow.best_val_mae) ? json(tr.follow.best_val_mae)
+                                                                                 : json(nullptr)},
+                        {"record_seconds", record_s},
+                        {"train_seconds", seconds_since(t) - record_s}});
+      log_("  DAgger round " + std::to_string(k) + " of " + id + ": " + std::to_string(drives.size()) +
+           " drives recorded on the seen tracks, retrained on " + std::to_string(frames) + " frames (" +
+           fixed(seconds_since(t), 0) + " s)");
+    }
+    return rounds;
   }
 
   // Why a variant cannot be trained on this dataset, or empty.
@@ -324,12 +404,14 @@ class Runner {
       o.variant = spec.variant;
       o.dp = static_cast<float>(spec.dp);
       o.epochs = in_.plan.epochs;
+      o.overtake_from_follow = in_.plan.overtake_from_follow;
       o.seed = spec.seed;
       o.threads = in_.plan.threads;
       o.out = model_path(id);
       o.gaze_model = spec.variant == nn::DropoutVariant::estimated ? gaze_identity_ : "";
       TrainResult tr = train_driving_model(data, o, nullptr, cancel_);
       check_cancel();
+      const json rounds = dagger(spec, o);
       const double train_s = seconds_since(t);
       json e = evaluate_open_loop(o.out, data, open_loop(), cancel_);
       check_cancel();
@@ -343,6 +425,7 @@ class Runner {
           {"follow_val_mae", std::isfinite(tr.follow.best_val_mae) ? json(tr.follow.best_val_mae) : json(nullptr)},
           {"overtake_trained", tr.overtake.trained},
           {"eval", e}};
+      if (!rounds.empty()) run["dagger"] = rounds;
       const json& seen = e["seen"];
       run["near_zero"] = seen["mae"].is_number() && seen["zero_mae"].is_number() &&
                          seen["mae"].get<double>() >= kNearZeroBaseline * seen["zero_mae"].get<double>();
@@ -397,15 +480,20 @@ class Runner {
     std::vector<Policy> policies = {{"expert", ""}, {"zero", ""}};
     for (auto v : {nn::DropoutVariant::uniform, nn::DropoutVariant::real, nn::DropoutVariant::estimated})
       policies.push_back({std::string(nn::to_string(v)), ""});
+    // With DAgger, each method's first model too ("real@r0"): what the rounds changed.
+    if (in_.plan.dagger.rounds > 0)
+      for (auto v : {nn::DropoutVariant::uniform, nn::DropoutVariant::real, nn::DropoutVariant::estimated})
+        policies.push_back({std::string(nn::to_string(v)) + kFirstRound, ""});
     for (std::uint64_t seed : in_.plan.seeds)
       for (const std::string& traffic : in_.plan.closed_loop_traffic)
         for (const Policy& p : policies) {
           std::string policy = p.name, run_id;
           if (p.name != "expert" && p.name != "zero") {
-            const auto v = *nn::parse_dropout_variant(p.name);
+            const bool first_round = p.name.ends_with(kFirstRound);
+            const auto v = *nn::parse_dropout_variant(first_round ? p.name.substr(0, p.name.find('@')) : p.name);
             run_id = RunSpec{v, v == nn::DropoutVariant::uniform ? in_.plan.uniform_dp : in_.plan.gaze_dp, seed}.id();
             if (!r_["runs"].contains(run_id) || r_["runs"][run_id].contains("skipped")) continue;
-            policy = model_path(run_id).string();
+            policy = model_path(first_round ? run_id + "_r0" : run_id).string();
           }
           const std::string id = p.name + "|" + traffic + "|s" + std::to_string(seed);
           if (r_.contains("closed_loop") && r_["closed_loop"].contains(id)) continue;

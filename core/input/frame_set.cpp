@@ -26,7 +26,7 @@ std::vector<FrameRef> enumerate_frames(const std::vector<DriveInput>& drives, co
   // A seen track with several drives holds out its last drive (by folder name) for validation.
   std::map<std::string, std::vector<int>> seen_tracks;
   for (int i = 0; i < static_cast<int>(drives.size()); ++i)
-    if (drives[static_cast<std::size_t>(i)].track_split == TrackSplit::seen)
+    if (drives[static_cast<std::size_t>(i)].track_split == TrackSplit::seen && !drives[static_cast<std::size_t>(i)].train_only)
       seen_tracks[drives[static_cast<std::size_t>(i)].drive->meta().track].push_back(i);
   std::vector<bool> held_out(drives.size(), false);
   std::vector<bool> single(drives.size(), false);
@@ -56,7 +56,9 @@ std::vector<FrameRef> enumerate_frames(const std::vector<DriveInput>& drives, co
       r.steering = static_cast<float>(row.steering);
       r.recovery = row.recovery;
       r.network = in_segment(d.segments, f, SegmentKind::overtake) ? NetworkKind::overtake : NetworkKind::follow;
-      if (d.track_split == TrackSplit::unseen)
+      if (d.train_only)
+        r.split = SampleSplit::train;
+      else if (d.track_split == TrackSplit::unseen)
         r.split = SampleSplit::test;
       else if (held_out[static_cast<std::size_t>(i)] || f >= val_start)
         r.split = SampleSplit::val;

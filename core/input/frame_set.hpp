@@ -28,6 +28,7 @@ struct DriveInput {
   const Drive* drive = nullptr;
   Segments segments;
   TrackSplit track_split = TrackSplit::seen;
+  bool train_only = false;  // every frame trains (aggregated drives: never validation, never test)
 };
 
 struct FrameRef {

@@ -121,6 +121,7 @@ void ExpertDriver::update_manoeuvre(const Scenario& sc) {
       if (s >= change_s0_ + change_length_) intent_.manoeuvre = Manoeuvre::pass;
       break;
     case Manoeuvre::pass: {
+      if (intent_.recovery != RecoveryPhase::none) break;  // back in the passing lane first
       const Car* passed = sc.traffic().find(intent_.overtaken_id);
       const double back_gap = passed ? s - passed->s - 0.5 * (passed->length + sc.ego_spec().length) : 1e9;
       if (back_gap < pass_margin_) break;
@@ -156,7 +157,10 @@ void ExpertDriver::update_recovery(const Scenario& sc) {
   const EgoStatus& st = sc.status();
   switch (intent_.recovery) {
     case RecoveryPhase::none: {
-      if (options_.recovery_fraction <= 0 || intent_.manoeuvre != Manoeuvre::keep_lane || t < cooldown_until_) break;
+      // Drifts happen while keeping the lane and while passing (in the passing lane), so that both
+      // networks see their lane's way back.
+      const bool steady = intent_.manoeuvre == Manoeuvre::keep_lane || intent_.manoeuvre == Manoeuvre::pass;
+      if (options_.recovery_fraction <= 0 || !steady || t < cooldown_until_) break;
       if (std::fabs(st.lane_offset) > 0.4) break;
       // Start an episode when the flagged share has fallen behind the target by half an episode.
       const double expected = 4.0 * fps;
@@ -165,7 +169,7 @@ void ExpertDriver::update_recovery(const Scenario& sc) {
       if (deficit < 0.5 * expected || !rng_.chance(0.2)) break;
       // Drift to the side whose neighbouring lane is clear (and stays on the road).
       int side = rng_.chance(0.5) ? 1 : -1;
-      const int lane = intent_.home_lane;
+      const int lane = intent_.target_lane;
       auto side_ok = [&](int sd) {
         const int other = lane + sd;
         if (other < 0 || other >= Lanes::count) return true;  // towards the edge line: offset is capped below
@@ -219,7 +223,7 @@ ExpertDecision ExpertDriver::decide(const Scenario& sc) {
     // attentive expert would do in this state.
     const double ld_drift = std::clamp(0.7 * v, 10.0, 30.0);
     d.steering_deg =
-        pure_pursuit(sc, rear_s + ld_drift, Lanes::centre(intent_.home_lane) + drift_offset_) + steer_noise_.value();
+        pure_pursuit(sc, rear_s + ld_drift, Lanes::centre(intent_.target_lane) + drift_offset_) + steer_noise_.value();
   }
   d.overtake_button = intent_.overtake_button;
   const bool passing = intent_.manoeuvre == Manoeuvre::change_out || intent_.manoeuvre == Manoeuvre::pass;

@@ -16,7 +16,7 @@ TrackStyle t1() {
   t.seen = true;
   t.seed = 0x7101;
   t.cruise_speed = 29;
-  t.geometry = {80, 150, 450, 600, 1300, 150, 450, 80, 140, 0.3};
+  t.geometry = {80, 120, 400, 350, 1300, 150, 450, 80, 140, 0.3};
   Lighting& l = t.light;
   l.sky_top = 140;
   l.sky_horizon = 206;
@@ -52,8 +52,8 @@ TrackStyle t2() {
   t.title = "suburban, overcast: street lights, noise walls, houses";
   t.seen = true;
   t.seed = 0x7202;
-  t.cruise_speed = 27;
-  t.geometry = {60, 100, 300, 400, 800, 150, 350, 70, 110, 0.4};
+  t.cruise_speed = 24;
+  t.geometry = {60, 60, 250, 180, 700, 100, 300, 60, 100, 0.45};
   Lighting& l = t.light;
   l.sky_top = 176;
   l.sky_horizon = 190;

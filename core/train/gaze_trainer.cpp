@@ -137,6 +137,17 @@ GazeValidation validate_gaze(nn::GazeGenerator& generator, const GazeTrainingDat
 
 namespace {
 
+// The frames whose index within their drive is a multiple of `stride` (whatever the shards).
+std::vector<std::size_t> every_nth_frame(const GazeTrainingData& data, const std::vector<std::size_t>& frames,
+                                         int stride) {
+  if (stride <= 1) return frames;
+  std::vector<std::size_t> out;
+  const auto& refs = data.set().frames().refs();
+  for (std::size_t i : frames)
+    if (refs[i].frame % stride == 0) out.push_back(i);
+  return out;
+}
+
 // Every shard's counts: train frames (with a target), validation frames, frames without gaze.
 constexpr int kGazeCountColumns = 3;
 
@@ -147,11 +158,11 @@ struct GazeShards {
   std::vector<long> train_sizes;                     // per shard
   long train_total = 0, val_total = 0, without_gaze = 0;
 
-  GazeShards(Collective& c, const GazeTrainingData& data)
+  GazeShards(Collective& c, const GazeTrainingData& data, int stride)
       : comm(c),
         plan(data.set().shards()),
-        train(split_by_shard(data.set().frames(), data.train(), plan)),
-        val(split_by_shard(data.set().frames(), data.val(), plan)) {
+        train(split_by_shard(data.set().frames(), every_nth_frame(data, data.train(), stride), plan)),
+        val(split_by_shard(data.set().frames(), every_nth_frame(data, data.val(), stride), plan)) {
     std::vector<long> local(static_cast<std::size_t>(plan.local() * kGazeCountColumns), 0);
     for (int j = 0; j < plan.local(); ++j) {
       local[static_cast<std::size_t>(j * kGazeCountColumns)] =
@@ -194,7 +205,7 @@ GazeTrainResult train_gaze_network(const GazeTrainingData& data, const GazeTrain
   Collective& comm = o.collective ? *o.collective : single_process();
   GD_CHECK(data.set().shards().ranks == comm.size() && data.set().shards().rank == comm.rank(),
            "the gaze training data was prepared for another set of processes");
-  GazeShards shards(comm, data);
+  GazeShards shards(comm, data, o.frame_stride);
   const ShardPlan& plan = shards.plan;
   GazeTrainResult result;
   result.out = o.out;
@@ -233,6 +244,7 @@ GazeTrainResult train_gaze_network(const GazeTrainingData& data, const GazeTrain
       {"lr_decay", o.lr_decay ? "constant for the first half, then linear to 0" : "none"},
       {"seed", o.seed},
       {"augment", o.augment},
+      {"frame_stride", o.frame_stride},
       {"augment_ranges",
        {{"contrast", o.augment_ranges.contrast},
         {"brightness", o.augment_ranges.brightness},

@@ -72,6 +72,9 @@ struct GazeTrainOptions {
   bool lr_decay = true;  // constant for the first half of the epochs, then linear to 0
   std::uint64_t seed = 1;
   bool augment = true;
+  // Train and validate on every n-th frame of each drive only: at 20 fps neighbouring frames are
+  // near copies, so a stride buys epochs over more drives at the same cost.
+  int frame_stride = 1;
   // Wider than the driving model's: the unseen tracks' light (a city at dusk has half the mean
   // brightness of the seen tracks, fog a third less contrast) is out of reach of the driving
   // model's ranges, and the gaze network then fails there (docs/gaze-network.md, "Defaults").

@@ -278,7 +278,8 @@ TrainResult train_driving_model(const TrainingSet& data, const TrainOptions& o, 
                    {"augment", o.augment},
                    {"init", o.init ? o.init->string() : ""},
                    {"dataset", data.path().string()},
-                   {"min_overtake_frames", o.min_overtake_frames}};
+                   {"min_overtake_frames", o.min_overtake_frames},
+                   {"overtake_start", o.overtake_from_follow ? "follow" : "scratch"}};
   // Part of the recipe, as the batch is: the model depends on the shards, not on the processes.
   if (data.shards().shards > 1) info.training["shards"] = data.shards().shards;
   if (!o.gaze_model.empty()) info.training["gaze_model"] = o.gaze_model;
@@ -327,6 +328,10 @@ TrainResult train_driving_model(const TrainingSet& data, const TrainOptions& o, 
   });
   if (result.follow.trained) info.follow = {nn::NetworkStatus::trained, follow_frames, result.follow.note};
   if (train_overtake && !run.cancelled()) {
+    if (!fine_tune_overtake && o.overtake_from_follow) {
+      const auto from = follow->parameters().values();
+      std::copy(from.begin(), from.end(), overtake->parameters().values().begin());
+    }
     result.overtake = train_network(run, *overtake, NetworkKind::overtake, fine_tune_overtake, [&] {
       info.overtake = {nn::NetworkStatus::trained, overtake_frames, ""};
       save();

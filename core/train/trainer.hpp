@@ -25,6 +25,9 @@ struct TrainOptions {
   float learning_rate = 1e-3f;
   std::uint64_t seed = 1;
   long min_overtake_frames = 200;
+  // A new overtake network starts from the trained follow network's weights (it learns the lane
+  // change on features of twice the frames) instead of its own random ones (docs/training.md).
+  bool overtake_from_follow = true;
   bool augment = true;
   AugmentRanges augment_ranges;
   std::optional<std::filesystem::path> init;  // fine-tune this model instead of starting from scratch

@@ -20,8 +20,11 @@ TrainingSet TrainingSet::open(const fs::path& path, const TrainingSetOptions& o,
     ds.emplace(Dataset::open(path, problems));
     dirs = ds->drive_dirs();
   }
+  const std::size_t dataset_drives = dirs.size();
+  dirs.insert(dirs.end(), o.aggregated.begin(), o.aggregated.end());
   Fnv64 data, labels;
-  for (const auto& dir : dirs) {
+  for (std::size_t k = 0; k < dirs.size(); ++k) {
+    const fs::path& dir = dirs[k];
     auto d = std::make_unique<Drive>(Drive::open(dir, problems));
     LabelStore store = LabelStore::open_read_only(*d, problems);
     TrackSplit split = ds ? ds->split_of(d->meta().track) : TrackSplit::seen;
@@ -33,7 +36,7 @@ TrainingSet TrainingSet::open(const fs::path& path, const TrainingSetOptions& o,
       problems.warning(d->path().string(), 0, "frames",
                        "this drive has no images (frames: none): its " + std::to_string(d->frame_count()) +
                            " frames are left out (training and evaluation need frames)");
-    t.inputs_.push_back({d.get(), store.segments(), split});
+    t.inputs_.push_back({d.get(), store.segments(), split, k >= dataset_drives});
     t.drives_.push_back(std::move(d));
   }
   t.data_hash_ = data.hex();
@@ -55,7 +58,7 @@ TrainingSet TrainingSet::open(const fs::path& path, const TrainingSetOptions& o,
 std::vector<TrainingDrive> TrainingSet::training_drives() const {
   std::vector<TrainingDrive> out;
   for (const DriveInput& in : inputs_) {
-    if (in.track_split != TrackSplit::seen) continue;
+    if (in.track_split != TrackSplit::seen && !in.train_only) continue;
     const Drive& d = *in.drive;
     out.push_back({d.folder_name(), drive_content_hash(d), d.meta().gaze ? d.meta().gaze->pairing : "none"});
   }

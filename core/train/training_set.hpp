@@ -25,6 +25,10 @@ struct TrainingSetOptions {
   bool train_frames = true;  // prepare the training frames (eval does not need them)
   bool test_frames = true;   // prepare the unseen tracks' frames too (eval); training does not need them
   ShardPlan shards;          // prepare only the frames of this rank's shards (docs/training.md)
+  // Drives whose every frame trains, beside the dataset's: the expert's labels in the states a
+  // policy reached (DAgger, docs/closed-loop.md). They never validate, so the best epoch is still
+  // chosen on the dataset's own validation frames.
+  std::vector<std::filesystem::path> aggregated;
 };
 
 // A drive a model was trained on, as its header records it (docs/model-format.md, "training").

@@ -117,6 +117,37 @@ TEST(Report, TinyPlanRunsEveryExperimentWritesTheReportAndResumes) {
   }
 }
 
+// DAgger: each method's model drives the seen tracks, and the model is trained again on the dataset
+// plus the recorded drives, which only train (the validation frames stay the dataset's).
+TEST(Report, DaggerRoundsRecordOnTheSeenTracksAndTrainAgain) {
+  test::TempDir dir;
+  ReportInputs in;
+  in.out = dir / "rep";
+  in.plan = tiny_plan();
+  in.plan.dp_sweep = {};
+  in.plan.blob = in.plan.matched_uniform = false;
+  in.plan.dagger = {1, 0.2, 1, "light"};
+  in.command_line = "test";
+  json r = run_report(in, [](const std::string&) {});
+  ASSERT_TRUE(r.value("finished", false));
+  ASSERT_EQ(r["runs"].size(), 3u);  // uniform, real, estimated
+  for (const RunSpec& s : in.plan.runs()) {
+    const json& run = r["runs"][s.id()];
+    ASSERT_TRUE(run.contains("dagger")) << s.id();
+    ASSERT_EQ(run["dagger"].size(), 1u);
+    const json& round = run["dagger"][0];
+    EXPECT_EQ(round["recorded_drives"].get<int>(), 2) << s.id();  // one episode on each seen track
+    // The dataset's training frames (1 trial of 10 s per seen track: the last 15% validate) and the recorded ones.
+    EXPECT_GT(round["train_frames"].get<long>(), 2 * 85) << s.id();
+    EXPECT_TRUE(fs::exists(in.out / "models" / (s.id() + "_r0.gdm")));
+    for (const char* track : {"T1_e01", "T2_e01"}) {
+      const fs::path drive = in.out / "dagger" / s.id() / "round1" / track;
+      EXPECT_TRUE(fs::exists(drive / "frames.csv")) << drive;
+      EXPECT_TRUE(fs::exists(drive / "gaze.csv")) << drive;
+    }
+  }
+}
+
 TEST(Report, OtherSettingsInTheSameFolderAreRefusedWithoutForce) {
   test::TempDir dir;
   ReportInputs in;
@@ -145,9 +176,11 @@ TEST(Report, VerdictFollowsThePairedSigns) {
 TEST(Report, CommandLineRefusesContradictions) {
   test::TempDir dir;
   const std::string out = test::shell_quote((dir / "r").string());
-  auto both = test::run(std::string(GAZEDROP_BIN) + " report --quick --full --out " + out);
-  EXPECT_EQ(both.exit_code, 1);
-  EXPECT_NE(both.err.find("--quick/--full"), std::string::npos) << both.err;
+  for (const char* plans : {"--quick --full", "--standard --quick", "--full --standard"}) {
+    auto both = test::run(std::string(GAZEDROP_BIN) + " report " + plans + " --out " + out);
+    EXPECT_EQ(both.exit_code, 1) << plans;
+    EXPECT_NE(both.err.find("--quick/--standard/--full: expected one of them"), std::string::npos) << both.err;
+  }
   auto data = test::run(std::string(GAZEDROP_BIN) + " report --sim --dataset " + out + " --out " + out);
   EXPECT_EQ(data.exit_code, 1);
   EXPECT_NE(data.err.find("--dataset/--sim"), std::string::npos) << data.err;

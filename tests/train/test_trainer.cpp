@@ -127,6 +127,32 @@ TEST_F(TrainerTest, TooFewOvertakeFramesLeavesTheOvertakeNetworkOut) {
   EXPECT_FALSE(warnings.empty());
 }
 
+// A new overtake network starts from the trained follow network: with steps too small to move a
+// weight (lr 1e-30), the two networks come out equal; started from scratch they differ.
+TEST_F(TrainerTest, TheOvertakeNetworkStartsFromTheFollowNetwork) {
+  TrainingSet d = data();
+  nn::ThreadPool pool(1);
+  for (bool from_follow : {true, false}) {
+    TrainOptions o = options(from_follow ? "follow.gdm" : "scratch.gdm");
+    o.epochs = 1;
+    o.learning_rate = 1e-30f;
+    o.overtake_from_follow = from_follow;
+    TrainResult r = train_driving_model(d, o, nullptr);
+    ASSERT_TRUE(r.overtake.trained);
+    nn::DrivingModel m = nn::load_driving_model(o.out, pool);
+    ASSERT_TRUE(m.overtake);
+    const auto f = m.follow->parameters().values(), v = m.overtake->parameters().values();
+    ASSERT_EQ(f.size(), v.size());
+    double most = 0;  // the largest difference between a follow and an overtake weight
+    for (std::size_t i = 0; i < f.size(); ++i) most = std::max(most, static_cast<double>(std::fabs(f[i] - v[i])));
+    if (from_follow)
+      EXPECT_LT(most, 1e-20);  // a weight at 0 can still take a step of 1e-30
+    else
+      EXPECT_GT(most, 0.01);
+    EXPECT_EQ(m.info.training.value("overtake_start", ""), from_follow ? "follow" : "scratch");
+  }
+}
+
 TEST_F(TrainerTest, InitFineTunesFromTheGivenModel) {
   TrainingSet d = data();
   TrainOptions o = options("first.gdm");

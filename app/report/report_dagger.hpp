@@ -1,0 +1,31 @@
+// DAgger (Ross, Gordon and Bagnell, AISTATS 2011) for the report's standard plan: a model drives
+// the seen tracks in closed loop while the expert rides along, each episode is recorded as a drive
+// whose labels are the expert's steering in the states the model reached (docs/closed-loop.md,
+// "Recording"), and the next model trains on the dataset plus every drive recorded so far.
+#pragma once
+#include <atomic>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace gd::app {
+
+struct DaggerRecording {
+  std::vector<std::string> tracks;  // the seen tracks
+  std::string traffic = "light";
+  double km = 3;
+  int episodes = 2;
+  std::uint64_t seed = 1;  // the starts, traffic and expert timing
+  int threads = 2;
+};
+
+// Drives `model` (with `gaze_model` for the estimated variant) over the recording's episodes and
+// writes them as drives `dir/<track>_eNN`, replacing what is there. Returns the drive folders.
+// Throws InputError("interrupted") when `cancel` is set.
+std::vector<std::filesystem::path> record_on_policy(const std::filesystem::path& model,
+                                                    const std::filesystem::path& gaze_model,
+                                                    const DaggerRecording& plan, const std::filesystem::path& dir,
+                                                    const std::atomic<bool>* cancel = nullptr);
+
+}  // namespace gd::app
