@@ -436,9 +436,11 @@ class Runner {
       auto mae = [](const json& j) {
         return j["mae"].is_number() ? fixed(j["mae"].get<double>(), 4) : std::string("n/a");
       };
+      const double models_left_s = per * static_cast<double>(specs.size() - static_cast<std::size_t>(k));
       log_("[" + std::to_string(k) + "/" + std::to_string(specs.size()) + "] " + id + ": seen MAE " + mae(seen) +
            ", unseen MAE " + mae(e["unseen"]) + " deg (" + fixed(seconds_since(t), 0) + " s; models left ~" +
-           fixed(per * static_cast<double>(specs.size() - static_cast<std::size_t>(k)) / 60, 0) + " min)" +
+           fixed(models_left_s / 60, 0) + " min, the whole report ~" +
+           fixed((models_left_s + closed_loop_estimate_s()) / 60, 0) + " min more)" +
            (run["near_zero"].get<bool>() ? "  warning: near the always-zero baseline" : ""));
     }
   }
@@ -461,6 +463,16 @@ class Runner {
       log_("real-trained " + spec.id() + " with estimated test gaze: unseen MAE " +
            (e["unseen"]["mae"].is_number() ? fixed(e["unseen"]["mae"].get<double>(), 4) : std::string("n/a")));
     }
+  }
+
+  // What the closed loop will take, for the ETA: about 1.5 s of a model's driving per km on two cores
+  // (rendering, the network, the gaze network for the estimated variant), per policy that is a model.
+  double closed_loop_estimate_s() const {
+    if (!simulated_) return 0;
+    const double models = 3 * (in_.plan.dagger.rounds > 0 ? 2 : 1);
+    const double km = in_.plan.closed_loop_km * in_.plan.closed_loop_episodes * 3 *
+                      static_cast<double>(in_.plan.closed_loop_traffic.size() * in_.plan.seeds.size());
+    return 1.5 * models * km;
   }
 
   void closed_loop() {

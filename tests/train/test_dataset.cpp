@@ -92,6 +92,27 @@ TEST_F(FrameSetTest, SplitByLabelsExclusionAndTheValidationRule) {
   EXPECT_FLOAT_EQ(refs[3].steering, static_cast<float>(drives[0]->frames()[3].steering));
 }
 
+// Aggregated drives (DAgger's recordings) only train: they neither become the held-out drive of
+// their track, though their names sort last, nor take a single drive's validation share.
+TEST_F(FrameSetTest, AggregatedDrivesOnlyTrain) {
+  add("T1_01", "T1", TrackSplit::seen, {});
+  add("T1_02", "T1", TrackSplit::seen, {});
+  add("T2_01", "T2", TrackSplit::seen, {});
+  add("T1_e01", "T1", TrackSplit::seen, {{SegmentKind::exclude, 0, 4}});
+  add("T2_e01", "T2", TrackSplit::seen, {});
+  inputs[3].train_only = inputs[4].train_only = true;
+  auto refs = enumerate_frames(inputs);
+  auto count = [&](int drive, SampleSplit s) {
+    return std::count_if(refs.begin(), refs.end(), [&](const FrameRef& r) { return r.drive == drive && r.split == s; });
+  };
+  EXPECT_EQ(count(1, SampleSplit::val), 40);  // T1_02 is still T1's held-out drive
+  EXPECT_EQ(count(0, SampleSplit::val), 0);
+  EXPECT_EQ(count(2, SampleSplit::val), 6);  // T2_01 alone still validates on its last 15%
+  EXPECT_EQ(count(3, SampleSplit::train), 36);  // all but the excluded frames
+  EXPECT_EQ(count(4, SampleSplit::train), 40);
+  EXPECT_EQ(count(3, SampleSplit::val) + count(4, SampleSplit::val), 0);
+}
+
 TEST_F(FrameSetTest, PreparedFramesAreDeterministicAndSkipBrokenImages) {
   add("T1_01", "T1", TrackSplit::seen, {});
   test::write_text(tmp / "T1_01" / "frames" / "000007.png", "broken");

@@ -225,7 +225,7 @@ TEST(TmuxEndToEnd, At80x24TheStatsAndTheSegmentStayVisible) {
   EXPECT_NE(s.find("T1_01 (1/5)"), std::string::npos) << s;
   EXPECT_NE(s.find("Gaze vs real"), std::string::npos) << s;
   EXPECT_NE(s.find("centre blob"), std::string::npos) << s;
-  EXPECT_NE(s.find("segment       overtake 28-173"), std::string::npos) << s;
+  EXPECT_NE(s.find("segment       overtake 28-133"), std::string::npos) << s;
   EXPECT_NE(s.find("timeline  frames 0-239"), std::string::npos) << s;
   t.keys("q");
 }
@@ -336,7 +336,7 @@ TEST(TmuxEndToEnd, ACorruptJournalIsNamedOnTheStatusLine) {
   t.keys("q");
 }
 
-// An exclude inside an overtake (T2_01's overtake runs over frames 38..220): X cuts it out, u gives
+// An exclude inside an overtake (T2_01's overtake runs over frames 51..196): X cuts it out, u gives
 // the overtake back whole, Ctrl-r cuts again; after :q! the reopened drive says what the journal
 // gave back, and :w writes the cut into labels.json.
 TEST(TmuxEndToEnd, ExcludeInsideAnOvertakeIsCutOutAndSaved) {
@@ -348,21 +348,21 @@ TEST(TmuxEndToEnd, ExcludeInsideAnOvertakeIsCutOutAndSaved) {
     Tmux t(tmp.path());
     ASSERT_TRUE(t.start(std::string(GAZEDROP_BIN) + " review T2_01"));
     ASSERT_NE(t.wait_for("Frame 0 / 239").find("Frame 0 / 239"), std::string::npos) << t.screen();
-    t.keys("5 0 l i 1 0 l X");
-    std::string s = t.wait_for("exclude 50-60 added");
-    ASSERT_NE(s.find("exclude 50-60 added, cut out of overtake 38-220"), std::string::npos) << s;
+    t.keys("7 0 l i 1 0 l X");
+    std::string s = t.wait_for("exclude 70-80 added");
+    ASSERT_NE(s.find("exclude 70-80 added, cut out of overtake 51-196"), std::string::npos) << s;
     EXPECT_NE(s.find("[+] 1 unsaved"), std::string::npos) << s;
     t.keys("u");
-    s = t.wait_for("undid: exclude 50-60");
-    ASSERT_NE(s.find("undid: exclude 50-60"), std::string::npos) << s;
-    EXPECT_NE(s.find("overtake 38-220"), std::string::npos) << s;  // the segment under the cursor, whole
+    s = t.wait_for("undid: exclude 70-80");
+    ASSERT_NE(s.find("undid: exclude 70-80"), std::string::npos) << s;
+    EXPECT_NE(s.find("overtake 51-196"), std::string::npos) << s;  // the segment under the cursor, whole
     t.keys("C-r");
-    s = t.wait_for("redid: exclude 50-60");
-    ASSERT_NE(s.find("redid: exclude 50-60"), std::string::npos) << s;
+    s = t.wait_for("redid: exclude 70-80");
+    ASSERT_NE(s.find("redid: exclude 70-80"), std::string::npos) << s;
     EXPECT_NE(s.find("[+] 1 unsaved"), std::string::npos) << s;  // three journal entries, one net edit
     t.keys(": q ! Enter");
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
-    ASSERT_EQ(t.screen().find("Frame 60 / 239"), std::string::npos) << "gazedrop did not quit";
+    ASSERT_EQ(t.screen().find("Frame 80 / 239"), std::string::npos) << "gazedrop did not quit";
   }
   EXPECT_FALSE(fs::exists(tmp / "T2_01" / "labels.json"));
   Tmux t(tmp.path());
@@ -374,8 +374,8 @@ TEST(TmuxEndToEnd, ExcludeInsideAnOvertakeIsCutOutAndSaved) {
   ASSERT_NE(s.find("saved 1 drive"), std::string::npos) << s;
   t.keys("q");
   auto labels = nlohmann::json::parse(test::read_text(tmp / "T2_01" / "labels.json"));
-  const nlohmann::json want = nlohmann::json::parse(R"([{"kind":"overtake","start":38,"end":50},
-    {"kind":"exclude","start":50,"end":61},{"kind":"overtake","start":61,"end":221}])");
+  const nlohmann::json want = nlohmann::json::parse(R"([{"kind":"overtake","start":51,"end":70},
+    {"kind":"exclude","start":70,"end":81},{"kind":"overtake","start":81,"end":197}])");
   EXPECT_EQ(labels["segments"], want) << labels.dump();
 }
 
