@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "core/drive/drive_lock.hpp"
 #include "core/util/format.hpp"
 #include "core/util/fs.hpp"
 
@@ -60,6 +61,19 @@ DriveWriter::DriveWriter(fs::path dir, DriveMeta meta, bool force) : dir_(std::m
     if (!fs::is_empty(dir_, ec)) {
       if (!force)
         throw InputError(dir_.string(), 0, "", "the folder is not empty (use --force to replace the drive in it)");
+      // Labels are the user's work: --force replaces a drive's recorded files, never its labels. A
+      // labels file that is not a plain file (a FIFO, a link) counts as labels too.
+      for (const char* labels : {"labels.json", "labels.journal"}) {
+        const fs::path p = dir_ / labels;
+        const auto st = fs::symlink_status(p, ec);
+        if (!fs::exists(st)) continue;
+        if (!fs::is_regular_file(st) || fs::file_size(p, ec) > 0)
+          throw InputError(p.string(), 0, "",
+                           "the folder holds a drive with labels, which --force would delete; move them away or "
+                           "choose another folder");
+      }
+      // Probed, not held: the importers open the drive's labels as editors themselves.
+      if (fs::exists(fs::symlink_status(dir_ / ".lock", ec))) DriveLock::acquire(dir_);
       for (const char* name : {"drive.json", "frames.csv", "gaze.csv", "labels.json", "labels.journal", "video.avi"})
         fs::remove(dir_ / name, ec);
       fs::remove_all(dir_ / "frames", ec);

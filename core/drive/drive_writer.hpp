@@ -19,7 +19,9 @@ namespace gd {
 class DriveWriter {
  public:
   // Creates `dir`. A non-empty folder is refused (InputError) unless `force`, which replaces the
-  // drive files inside it. `meta.frame_count` is set by finish().
+  // drive files inside it -- but never the user's labels (labels.json, labels.journal), and never
+  // while an editor holds the drive's lock: both are refused too, before anything is removed.
+  // `meta.frame_count` is set by finish().
   DriveWriter(std::filesystem::path dir, DriveMeta meta, bool force = false);
   ~DriveWriter();
 

@@ -356,17 +356,11 @@ long write_drive(const Images& im, const std::vector<double>& times, std::size_t
   // The names are the recording machine's wall clock, in a zone they do not say.
   if (time_problem.empty())
     meta.extra["clock"] = to_json(make_clock(first_name_s + times[begin], "local", "the Udacity image names"));
-  // --force replaces a drive's files, but never the user's labels: those are moved away by hand.
   if (end - begin < im.kept.size()) {
     meta.extra["import"]["first_row_line"] = im.kept[begin].line;
     meta.extra["import"]["log_time_offset_s"] = times[begin];
   }
-  for (const char* labels : {"labels.json", "labels.journal"})
-    if (fs::exists(out / labels, ec) && fs::file_size(out / labels, ec) > 0)
-      throw InputError(
-          (out / labels).string(), 0, "",
-          "the folder holds a drive with labels, which --force would delete; move them away or choose another --out");
-  DriveWriter writer(out, meta, o.force);
+  DriveWriter writer(out, meta, o.force);  // --force never deletes labels (drive_writer.hpp)
   writer.set_recovery_column(false);
   long linked = 0;
   for (std::size_t i = begin; i < end; ++i) {

@@ -1,8 +1,10 @@
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/drive/drive.hpp"
+#include "core/drive/drive_lock.hpp"
 #include "core/drive/drive_writer.hpp"
 #include "tests/support/temp_dir.hpp"
 #include "tools/fixture_drive.hpp"
@@ -67,6 +69,48 @@ TEST(DriveWriter, RefusesNonEmptyFolderWithoutForce) {
   EXPECT_THROW(DriveWriter(tmp / "d", m, false), InputError);
   EXPECT_NO_THROW(DriveWriter(tmp / "d", m, true));
   EXPECT_FALSE(fs::exists(tmp / "d" / "frames.csv"));  // force cleared the old drive files
+}
+
+// --force replaces a drive's files but never its labels, nor a drive an editor holds: both are
+// refused before anything is removed.
+TEST(DriveWriter, ForceNeverDeletesLabelsNorALockedDrive) {
+  test::TempDir tmp;
+  DriveMeta m;
+  m.width = 4;
+  m.height = 4;
+  for (const char* labels : {"labels.json", "labels.journal"}) {
+    fixture::write_fixture_drive(tmp / labels);
+    test::write_text(tmp / labels / labels, "{}");
+    try {
+      DriveWriter(tmp / labels, m, true);
+      ADD_FAILURE() << labels << " was not protected";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("holds a drive with labels, which --force would delete"), std::string::npos)
+          << e.what();
+    }
+    EXPECT_TRUE(fs::exists(tmp / labels / labels));
+    EXPECT_TRUE(fs::exists(tmp / labels / "frames.csv"));  // nothing removed
+  }
+  // An empty journal (a TUI opened and quit) holds no edit.
+  fixture::write_fixture_drive(tmp / "empty");
+  test::write_text(tmp / "empty" / "labels.journal", "");
+  EXPECT_NO_THROW(DriveWriter(tmp / "empty", m, true));
+  // A FIFO in place of the journal counts as labels: never opened, never deleted.
+  fixture::write_fixture_drive(tmp / "fifo");
+  ASSERT_EQ(::mkfifo((tmp / "fifo" / "labels.journal").c_str(), 0600), 0);
+  EXPECT_THROW(DriveWriter(tmp / "fifo", m, true), InputError);
+  // A drive open in an editor (its lock held) is refused, naming the holder.
+  fixture::write_fixture_drive(tmp / "open");
+  DriveLock editor = DriveLock::acquire(tmp / "open");
+  try {
+    DriveWriter(tmp / "open", m, true);
+    ADD_FAILURE() << "a locked drive was replaced";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("is being edited by another gazedrop (pid"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(fs::exists(tmp / "open" / "frames.csv"));
+  editor.release();
+  EXPECT_NO_THROW(DriveWriter(tmp / "open", m, true));
 }
 
 TEST(DriveWriter, SameInputGivesSameBytes) {

@@ -174,6 +174,14 @@ TEST(CliImport, DatadMakesADriveWithoutFramesThatInfoAndExportRead) {
   auto ov = gazedrop("export " + q(d) + " --frames 0-1 --what overlay --out " + q(tmp / "ex2"));
   EXPECT_EQ(ov.exit_code, 1);
   EXPECT_TRUE(contains(ov.err, "this drive has no images")) << ov.err;
+  // --force never deletes labels: a reviewer's segments on a drive without frames stay.
+  test::write_text(d / "labels.json", R"({"format": "gazedrop-labels/1", "generation": 1, "segments": []})");
+  auto again = gazedrop("import datad " + q(fixture_path("datad_feature.csv")) + " --out " + q(d) +
+                        " --frame-size 5760x1010 --force");
+  EXPECT_EQ(again.exit_code, 1);
+  EXPECT_TRUE(contains(again.err, "which --force would delete")) << again.err;
+  EXPECT_TRUE(fs::exists(d / "labels.json"));
+  EXPECT_TRUE(fs::exists(d / "frames.csv"));
   // --frame-size is required: the screen's size is not in the file.
   auto none = gazedrop("import datad " + q(fixture_path("datad_feature.csv")) + " --out " + q(tmp / "x"));
   EXPECT_EQ(none.exit_code, 2) << none.err;

@@ -9,6 +9,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "core/drive/drive.hpp"
+#include "core/drive/drive_lock.hpp"
 #include "core/drive/video_frames.hpp"
 #include "core/import/video_import.hpp"
 #include "core/labels/label_store.hpp"
@@ -174,6 +175,31 @@ TEST_F(VideoImportTest, CommandLineReportAndJson) {
   auto again = test::gazedrop("import video " + test::q(video) + " --out " + test::q(tmp / "D"));
   EXPECT_EQ(again.exit_code, 1);
   EXPECT_TRUE(test::contains(again.err, "not empty")) << again.err;
+}
+
+// --force replaces a drive's video and signals, but never its labels, nor a drive open in the TUI.
+TEST_F(VideoImportTest, ForceNeverDeletesLabelsNorADriveBeingEdited) {
+  test::write_text(tmp / "sig.csv", "t,steering\n0,1\n2.5,3.5\n");
+  const std::string cmd = "import video " + test::q(video) + " --out " + test::q(tmp / "D") + " --steering " +
+                          test::q(tmp / "sig.csv") + " --time-column t --quiet --force";
+  ASSERT_EQ(test::gazedrop(cmd).exit_code, 0);
+  const std::string labels = test::read_text(tmp / "D" / "labels.json");  // the uncovered frames' exclude
+  auto r = test::gazedrop(cmd);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_TRUE(test::contains(r.err, "labels.json: the folder holds a drive with labels, which --force would delete"))
+      << r.err;
+  EXPECT_EQ(test::read_text(tmp / "D" / "labels.json"), labels);
+  EXPECT_TRUE(fs::exists(tmp / "D" / "video.avi"));
+  for (const char* f : {"labels.json", "labels.journal"}) fs::rename(tmp / "D" / f, tmp / f);
+  {
+    DriveLock editor = DriveLock::acquire(tmp / "D");
+    auto locked = test::gazedrop(cmd);
+    EXPECT_EQ(locked.exit_code, 1);
+    EXPECT_TRUE(test::contains(locked.err, "being edited by another gazedrop")) << locked.err;
+    EXPECT_TRUE(fs::exists(tmp / "D" / "video.avi"));
+  }
+  auto replaced = test::gazedrop(cmd);  // moved away and closed: replaced
+  EXPECT_EQ(replaced.exit_code, 0) << replaced.err;
 }
 
 }  // namespace

@@ -85,7 +85,7 @@ TEST(TmuxEndToEnd, StepMarkSaveExportQuit) {
   ASSERT_TRUE(t.start(std::string(GAZEDROP_BIN) + " review data"));
   std::string s = t.wait_for("Frame 0 / 239");
   ASSERT_NE(s.find("T1_01"), std::string::npos) << s;
-  EXPECT_NE(s.find("model real.gdm"), std::string::npos) << s;
+  EXPECT_NE(s.find("model estimated.gdm"), std::string::npos) << s;
 
   t.keys("2 0 l");
   s = t.wait_for("Frame 20 / 239");
@@ -145,10 +145,10 @@ TEST(TmuxEndToEnd, McFillsFlagJumpEditRetrainRevert) {
   EXPECT_TRUE(fs::exists(tmp / "data" / "models" / "retrained-1.gdm"));
   // Until the reviewer decides, the new model runs as A beside the old one as B, and the dataset
   // keeps the old one.
-  EXPECT_NE(s.find("A retrained-1.gdm  B real.gdm"), std::string::npos) << s;
+  EXPECT_NE(s.find("A retrained-1.gdm  B estimated.gdm"), std::string::npos) << s;
   EXPECT_NE(s.find(":model accept | :model reject"), std::string::npos) << s;
   auto ds = nlohmann::json::parse(test::read_text(tmp / "data" / "dataset.json"));
-  EXPECT_EQ(ds["model"], "models/real.gdm");
+  EXPECT_EQ(ds["model"], "models/estimated.gdm");
   auto labels = nlohmann::json::parse(test::read_text(tmp / "data" / "T1_01" / "labels.json"));
   bool found = false;
   for (const auto& seg : labels["segments"]) found = found || (seg["start"] == 0 && seg["end"] == 6);
@@ -160,23 +160,23 @@ TEST(TmuxEndToEnd, McFillsFlagJumpEditRetrainRevert) {
   ds = nlohmann::json::parse(test::read_text(tmp / "data" / "dataset.json"));
   EXPECT_EQ(ds["model"], "models/retrained-1.gdm");
   t.keys(": m o d e l Space r e v e r t Enter");
-  s = t.wait_for("back to models/real.gdm");
-  EXPECT_NE(s.find("back to models/real.gdm"), std::string::npos) << s;
+  s = t.wait_for("back to models/estimated.gdm");
+  EXPECT_NE(s.find("back to models/estimated.gdm"), std::string::npos) << s;
   ds = nlohmann::json::parse(test::read_text(tmp / "data" / "dataset.json"));
-  EXPECT_EQ(ds["model"], "models/real.gdm");
+  EXPECT_EQ(ds["model"], "models/estimated.gdm");
 
   // A second retraining, rejected: its file goes, the old model stays current.
   t.keys(": r e t r a i n Space e p o c h s = 1 Enter");
-  s = t.wait_for("A retrained-2.gdm  B real.gdm", 240);
-  ASSERT_NE(s.find("A retrained-2.gdm  B real.gdm"), std::string::npos) << s;
+  s = t.wait_for("A retrained-2.gdm  B estimated.gdm", 240);
+  ASSERT_NE(s.find("A retrained-2.gdm  B estimated.gdm"), std::string::npos) << s;
   t.keys(": m o d e l Space r e j e c t Enter");
   s = t.wait_for("retrained-2.gdm deleted");
-  EXPECT_NE(s.find("retrained-2.gdm deleted; real.gdm stays the current model"), std::string::npos) << s;
-  EXPECT_NE(s.find("model real.gdm"), std::string::npos) << s;
+  EXPECT_NE(s.find("retrained-2.gdm deleted; estimated.gdm stays the current model"), std::string::npos) << s;
+  EXPECT_NE(s.find("model estimated.gdm"), std::string::npos) << s;
   EXPECT_FALSE(fs::exists(tmp / "data" / "models" / "retrained-2.gdm"));
   EXPECT_FALSE(fs::exists(tmp / "data" / "models" / "retrained-2.log"));
   ds = nlohmann::json::parse(test::read_text(tmp / "data" / "dataset.json"));
-  EXPECT_EQ(ds["model"], "models/real.gdm");
+  EXPECT_EQ(ds["model"], "models/estimated.gdm");
   t.keys("q");
 }
 
@@ -186,8 +186,8 @@ TEST(TmuxEndToEnd, CompareTheTwoSampleModels) {
   copy_sample_data(tmp);
   Tmux t(tmp.path());
   ASSERT_TRUE(t.start(std::string(GAZEDROP_BIN) + " review data --compare data/models/uniform.gdm", 120, 40));
-  std::string s = t.wait_for("A real.gdm  B uniform.gdm");
-  ASSERT_NE(s.find("A real.gdm  B uniform.gdm"), std::string::npos) << s;
+  std::string s = t.wait_for("A estimated.gdm  B uniform.gdm");
+  ASSERT_NE(s.find("A estimated.gdm  B uniform.gdm"), std::string::npos) << s;
   EXPECT_NE(s.find("var A"), std::string::npos) << s;
   EXPECT_NE(s.find("var B"), std::string::npos) << s;
   // Both MC jobs finish (B's at lower priority), then the frames where the models disagree most.
@@ -207,7 +207,7 @@ TEST(TmuxEndToEnd, CompareTheTwoSampleModels) {
   std::cout << "[ compare view ]\n" << s << "\n";  // the screen, for the record
   t.keys(": c o m p a r e Space o f f Enter");
   s = t.wait_for("comparison ended");
-  EXPECT_NE(s.find("model real.gdm"), std::string::npos) << s;
+  EXPECT_NE(s.find("model estimated.gdm"), std::string::npos) << s;
   EXPECT_EQ(s.find("var B"), std::string::npos) << s;
   t.keys("q");
 }
