@@ -116,11 +116,33 @@ class Runner {
   void save() { atomic_write_file(file_, r_.dump(1) + "\n"); }
   fs::path model_path(const std::string& id) const { return in_.out / "models" / (id + ".gdm"); }
 
+  // A report writes only into a new or empty folder or a report's own: never over a user's files,
+  // never into a dataset (its drives, dataset.json and models are the user's).
+  void refuse_foreign_out() const {
+    std::error_code ec;
+    const fs::path out = fs::weakly_canonical(fs::absolute(in_.out), ec);
+    if (in_.dataset) {
+      const fs::path data = fs::weakly_canonical(fs::absolute(*in_.dataset), ec);
+      const fs::path rel = out.lexically_relative(data);
+      if (!rel.empty() && *rel.begin() != "..")
+        throw InputError(in_.out.string(), 0, "--out",
+                         "expected a folder outside the dataset " + in_.dataset->string() +
+                             ", found one inside it: a report never writes into a dataset");
+    }
+    if (is_dataset_folder(in_.out))
+      throw InputError(in_.out.string(), 0, "--out",
+                       "expected a new or empty folder, or a report's, found a dataset: a report never writes into one");
+    if (!fs::exists(file_, ec) && fs::is_directory(in_.out, ec) && !fs::is_empty(in_.out, ec))
+      throw InputError(in_.out.string(), 0, "--out",
+                       "expected a new or empty folder, or a report's (with results.json), found one with other files");
+  }
+
   void open_results() {
     json settings = {{"plan", plan_json(in_.plan)},
                      {"dataset", in_.dataset ? json(fs::absolute(*in_.dataset).string()) : json(nullptr)},
                      {"gaze_model", in_.gaze_model ? json(fs::absolute(*in_.gaze_model).string()) : json(nullptr)}};
     std::error_code ec;
+    refuse_foreign_out();
     if (fs::exists(file_, ec)) {
       json old = parse_json(read_file(file_, 256u << 20), file_.string());
       if (old.value("settings", json()) == settings) {

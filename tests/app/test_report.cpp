@@ -164,6 +164,41 @@ TEST(Report, OtherSettingsInTheSameFolderAreRefusedWithoutForce) {
   }
 }
 
+// A report never writes over a user's files: a non-empty folder that is not a report, a dataset, or
+// a folder inside the dataset given are refused before anything is written.
+TEST(Report, OutMustBeEmptyOrAReportAndNeverADataset) {
+  test::TempDir dir;
+  fixture::write_fixture_drive(dir / "ds" / "T1_01");
+  test::write_text(dir / "ds" / "dataset.json", R"({"format": "gazedrop-dataset/1", "seen": ["T1"], "unseen": []})");
+  fs::create_directories(dir / "mine");
+  test::write_text(dir / "mine" / "notes.txt", "mine");
+  struct Case {
+    fs::path out;
+    bool with_dataset;
+    const char* says;
+  };
+  for (const Case& c : {Case{dir / "mine", false, "found one with other files"},
+                        Case{dir / "ds", false, "found a dataset"},
+                        Case{dir / "ds", true, "a report never writes into a dataset"},
+                        Case{dir / "ds" / "report", true, "a report never writes into a dataset"}}) {
+    ReportInputs in;
+    in.out = c.out;
+    in.plan = tiny_plan();
+    if (c.with_dataset) in.dataset = dir / "ds";
+    try {
+      run_report(in, [](const std::string&) {});
+      ADD_FAILURE() << c.out << ": expected a refusal";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(c.says), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_EQ(test::read_text(dir / "mine" / "notes.txt"), "mine");
+  EXPECT_FALSE(fs::exists(dir / "mine" / "results.json"));
+  EXPECT_FALSE(fs::exists(dir / "ds" / "results.json"));
+  EXPECT_FALSE(fs::exists(dir / "ds" / "report"));
+  EXPECT_FALSE(fs::exists(dir / "ds" / "models"));
+}
+
 TEST(Report, VerdictFollowsThePairedSigns) {
   EXPECT_EQ(verdict({-3, -1, -20}, true), "holds on every seed");
   EXPECT_EQ(verdict({-30, 2, -1}, true), "holds on average, not on every seed");
