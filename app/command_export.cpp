@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "app/command_table.hpp"
+#include "app/interrupt.hpp"
 #include "core/drive/dataset.hpp"
 #include "core/export/export_job.hpp"
 #include "core/gaze/estimated_gaze.hpp"
@@ -137,10 +138,17 @@ int run_export_command(const ExportArgs& a) {
   }
   if (!problems.empty()) print_problems(problems);
   Progress progress("exporting", 1);
-  auto files = run_export(ctx, plan, [&](long done, long total) {
-    progress.set_total(total);
-    progress.update(done);
-  });
+  InterruptGuard interrupt;  // Ctrl-C or SIGTERM: stop before the next frame, nothing half written
+  ctx.cancel = &InterruptGuard::flag();
+  std::vector<fs::path> files;
+  try {
+    files = run_export(ctx, plan, [&](long done, long total) {
+      progress.set_total(total);
+      progress.update(done);
+    });
+  } catch (const ExportCancelled&) {
+    throw InputError("", 0, "", "interrupted: the files written before the signal stay; none is half written");
+  }
   progress.finish();
   if (a.json) {
     nlohmann::json j = nlohmann::json::array();

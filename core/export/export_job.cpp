@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
@@ -26,6 +27,23 @@ static std::string six(long f) {
   char b[16];
   std::snprintf(b, sizeof b, "%06ld", f);
   return b;
+}
+
+// The frames a written video really holds: its count if the last one decodes, else 0.
+static long readable_video_frames(const fs::path& file) {
+  // A broken file is the expected answer here, not news for the user's terminal.
+  const auto level = cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
+  struct Restore {
+    cv::utils::logging::LogLevel level;
+    ~Restore() { cv::utils::logging::setLogLevel(level); }
+  } restore{level};
+  cv::VideoCapture cap(file.string(), cv::CAP_OPENCV_MJPEG);
+  if (!cap.isOpened()) return 0;
+  const long n = std::lround(cap.get(cv::CAP_PROP_FRAME_COUNT));
+  cv::Mat last;
+  if (n <= 0 || !cap.set(cv::CAP_PROP_POS_FRAMES, static_cast<double>(n - 1)) || !cap.read(last) || last.empty())
+    return 0;
+  return n;
 }
 
 static const FramePrediction* known_at(const std::vector<FramePrediction>& v, long f) {
@@ -199,13 +217,21 @@ std::vector<fs::path> run_export(const DriveExportContext& c, const ExportPlan& 
       fs::path path = p.out / (name + span + "_overlay.avi");
       fs::path tmp = p.out / ("." + path.filename().string() + ".tmp.avi");
       cv::VideoWriter video;
+      // Whatever stops the video (a cancel, a full disk, an error), no partial file stays.
+      struct RemoveUnlessKept {
+        const fs::path& file;
+        cv::VideoWriter& video;
+        bool kept = false;
+        ~RemoveUnlessKept() {
+          if (kept) return;
+          video.release();
+          std::error_code e;
+          fs::remove(file, e);
+        }
+      } guard{tmp, video};
       double fps = c.drive->meta().fps > 0 ? c.drive->meta().fps : 10;
       for (long f = r.first; f <= r.last; ++f) {
-        if (c.cancel && *c.cancel) {
-          video.release();
-          fs::remove(tmp, ec);
-          throw ExportCancelled();
-        }
+        if (c.cancel && *c.cancel) throw ExportCancelled();
         cv::Mat frame = render_overlay(overlay_data(c, f, stats), oo);
         if (!video.isOpened() && !video.open(tmp.string(), cv::CAP_OPENCV_MJPEG,
                                              cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps, frame.size()))
@@ -213,8 +239,15 @@ std::vector<fs::path> run_export(const DriveExportContext& c, const ExportPlan& 
         video.write(frame);
       }
       video.release();
+      // OpenCV's writer does not report a failed write (a full disk): read the file back, every frame
+      // counted and the last one decoded, before it takes the final name.
+      const long want = r.last - r.first + 1;
+      if (const long got = readable_video_frames(tmp); got != want)
+        throw IoError(path.string() + ": write failed (a full disk?): the video holds " + std::to_string(got) + " of " +
+                      std::to_string(want) + " frames; nothing was kept");
       fs::rename(tmp, path, ec);
       if (ec) throw IoError(path.string() + ": cannot move the video into place: " + ec.message());
+      guard.kept = true;
       step(path);
     }
   }

@@ -222,6 +222,25 @@ TEST(AppFaults, FullDiskDuringGazeEstimateLeavesNoHalfCache) {
   EXPECT_TRUE(read_newest_estimated_gaze_cache(drive, &why)) << why << "\n" << again.err;
 }
 
+// OpenCV's video writer reports no failed write: a video that did not fit is found by reading it
+// back, and nothing is left (it used to keep 22 of 240 frames and exit 0).
+TEST(AppFaults, FullDiskDuringVideoExportLeavesNothingAndFails) {
+  test::TempDir tmp;
+  SmallDisk disk(tmp / "disk", "2m");
+  if (!disk.mounted) GTEST_SKIP() << "cannot mount a small tmpfs here (needs root)";
+  fixture::FixtureOptions o;
+  o.frames = 80;
+  fixture::write_fixture_drive(tmp / "T1_01", o);
+  auto r = gazedrop("export " + q(tmp / "T1_01") + " --what video --no-model --out " + q(disk.dir / "ex"));
+  EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
+  EXPECT_NE(r.err.find("write failed"), std::string::npos) << r.err;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(disk.dir / "ex", ec)) ADD_FAILURE() << "left behind: " << e.path();
+  // With room, the same export is whole.
+  auto ok = gazedrop("export " + q(tmp / "T1_01") + " --what video --no-model --out " + q(tmp / "ex"));
+  EXPECT_EQ(ok.exit_code, 0) << ok.err;
+}
+
 TEST(AppFaults, TruncatedOrForeignEstimatedGazeCacheIsIgnoredAndRebuilt) {
   test::TempDir tmp;
   fixture::FixtureOptions o;
