@@ -128,6 +128,7 @@ int run_drive(const DriveArgs& a) {
   } else {
     throw InputError("", 0, "--policy", "expected expert or zero, found '" + a.policy + "'");
   }
+  sim::validate(c);  // before --record makes a folder
   if (!a.record.empty()) {
     c.eye_tracker = true;  // the recorded drive carries gaze; it does not change the driving
     const fs::path out(a.record);
@@ -199,15 +200,17 @@ void add_drive_command(CLI::App& app, CommandTable& table) {
   sub->add_option("--model", a->model, "The driving model (.gdm) that steers");
   sub->add_option("--policy", a->policy, "A reference policy instead of a model: expert or zero (always straight)");
   sub->add_option("--track", a->track, "Track: T1..T5 (default T3, unseen)");
-  sub->add_option("--km", a->km, "Episode length along the road, km (default 2)");
-  sub->add_option("--episodes", a->episodes, "Episodes, each from its own start (default 1)");
+  sub->add_option("--km", a->km, "Episode length along the road, km (default 2)")->check(kFinite);
+  sub->add_option("--episodes", a->episodes, "Episodes, each from its own start (default 1)")
+      ->check(CLI::Range(1, 1000));
   sub->add_option("--traffic", a->traffic, "none, light (default) or dense");
-  sub->add_option("--seed", a->seed, "Seed of the start locations, traffic, expert and gaze (default 1)");
+  sub->add_option("--seed", a->seed, "Seed of the start locations, traffic, expert and gaze (default 1)")
+      ->check(kNotNegative);
   sub->add_option("--mc", a->mc, "Steer by the mean of T MC dropout passes (default 0: deterministic)")
       ->check(CLI::Range(0, 1000));
   sub->add_option("--test-gaze", a->test_gaze, "Gaze source at test time (default: the model's variant)");
   sub->add_option("--gaze-model", a->gaze_model, "The gaze network for the estimated variant");
-  sub->add_option("--fps", a->fps, "Frames per second (default 20; must divide 600)");
+  sub->add_option("--fps", a->fps, "Frames per second (default 20; must divide 600)")->check(kFinite);
   sub->add_option("--threads", a->threads, "Threads (default 2)")->check(CLI::Range(1, 64));
   sub->add_option("--record", a->record, "Write each episode as a drive folder into this folder");
   sub->add_flag("--force", a->force, "With --record: write into a folder that has files");

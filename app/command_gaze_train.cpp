@@ -202,7 +202,8 @@ void add_gaze_train_command(CLI::App& gaze, CommandTable& table) {
                   "Adam learning rate (default 0.0002; beta1 0.5), constant for the first half of the "
                   "epochs, then decayed linearly to 0")
       ->check(CLI::PositiveNumber);
-  sub->add_option("--seed", a->seed, "Seed of initialisation, shuffling, augmentation and dropout (default 1)");
+  sub->add_option("--seed", a->seed, "Seed of initialisation, shuffling, augmentation and dropout (default 1)")
+      ->check(kNotNegative);
   sub->add_option("--size", a->size, "Network input and output W x H, multiples of 32 (default 128x64)");
   sub->add_option("--widths", a->widths, "Encoder channels enc1..enc5 (default 16,32,64,64,64)");
   sub->add_option("--threads", a->threads, "Threads (default 2)")->check(CLI::Range(1, 64));

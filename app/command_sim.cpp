@@ -113,7 +113,9 @@ void add_sim_command(CLI::App& app, CommandTable& table) {
       ->delimiter(',');
   sub->add_option("--trials", o->trials, "Drives per track (folders <track>_01, _02, ...)")->capture_default_str();
   sub->add_option("--seconds", o->seconds, "Length of each drive, s")->required();
-  sub->add_option("--seed", o->seed, "Seed of the traffic, driver and gaze randomness (tracks are fixed)")->required();
+  sub->add_option("--seed", o->seed, "Seed of the traffic, driver and gaze randomness (tracks are fixed)")
+      ->required()
+      ->check(kNotNegative);
   sub->add_option("--fps", o->fps, "Frames per second; must divide 600")->capture_default_str();
   sub->add_option("--traffic", o->traffic, "Traffic density: none, light or dense")->capture_default_str();
   sub->add_option("--recovery", o->recovery, "Fraction of frames in recovery-from-drift episodes (flagged)")

@@ -102,6 +102,8 @@ int run_train(const TrainArgs& a, Collective& procs) {
   o.batch = a.batch;
   // Fine-tuning takes smaller steps, so that a few epochs on edited labels refine rather than relearn.
   o.learning_rate = static_cast<float>(std::isnan(a.lr) ? (a.init.empty() ? 1e-3 : 1e-4) : a.lr);
+  if (!std::isfinite(o.learning_rate))
+    throw InputError("", 0, "--lr", "expected a learning rate a float can hold (below 3.4e38), found " + shortest(a.lr));
   o.seed = a.seed;
   o.min_overtake_frames = a.min_overtake;
   o.overtake_from_follow = a.overtake_start == "follow";
@@ -287,11 +289,14 @@ void add_train_command(CLI::App& app, CommandTable& table) {
                   "dataset's gaze_model, else the newest cache)");
   sub->add_option("--dp", a->dp,
                   "Drop probability range: keep probability in [1-dp, 1]; default 0.7 for real, estimated "
-                  "and blob, 0.1 for uniform (the paper's); with --init, the model's");
+                  "and blob, 0.1 for uniform (the paper's); with --init, the model's")
+      ->check(kFinite);
   sub->add_option("--epochs", a->epochs, "Epochs per network (default 10)")->check(CLI::PositiveNumber);
   sub->add_option("--batch", a->batch, "Batch size (default 64)")->check(CLI::Range(1, 4096));
-  sub->add_option("--lr", a->lr, "Adam learning rate (default 0.001; 0.0001 with --init)")->check(CLI::PositiveNumber);
-  sub->add_option("--seed", a->seed, "Seed of initialisation, shuffling, augmentation and masks (default 1)");
+  sub->add_option("--lr", a->lr, "Adam learning rate (default 0.001; 0.0001 with --init)")
+      ->check(kFinite & CLI::PositiveNumber);
+  sub->add_option("--seed", a->seed, "Seed of initialisation, shuffling, augmentation and masks (default 1)")
+      ->check(kNotNegative);
   sub->add_option("--init", a->init,
                   "Fine-tune this model instead of starting from scratch (keeps its variant and dp; "
                   "an epoch is kept only when it beats the starting weights on validation)");

@@ -24,8 +24,15 @@ constexpr double kStartMin = 300, kStartRange = 10000;
 constexpr double kSettleSeconds = 1.0;
 constexpr int kHomeLane = 1;
 
+}  // namespace
+
 void validate(const ClosedLoopConfig& c) {
   Problems p;
+  try {
+    ticks_for_rate(c.fps, "--fps");
+  } catch (const InputError& e) {
+    p.append(e.problems());
+  }
   try {
     track_style(c.track);
   } catch (const InputError&) {
@@ -39,6 +46,8 @@ void validate(const ClosedLoopConfig& c) {
     p.error("", 0, "lane_threshold", "expected (0, 3.7] m, found " + shortest(c.lane_threshold));
   if (p.has_errors()) throw InputError(p);
 }
+
+namespace {
 
 double road_length(const ClosedLoopConfig& c) { return kStartMin + kStartRange + c.km * 1000 + 1500; }
 

@@ -100,6 +100,9 @@ struct ClosedLoopFrame {
 };
 using FrameObserver = std::function<void(const EpisodeResult& so_far, const ClosedLoopFrame& frame)>;
 
+// Throws InputError naming every bad field (--track, --km, --episodes, --fps), before anything runs.
+void validate(const ClosedLoopConfig& config);
+
 // The start of episode `e` along the track (m): drawn from (seed, e), the same for every policy.
 double episode_start(const ClosedLoopConfig& config, int episode);
 

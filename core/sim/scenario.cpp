@@ -18,6 +18,8 @@ double wrap_angle(double a) {
   return a;
 }
 
+}  // namespace
+
 int ticks_for_rate(double rate, const char* field) {
   const double ticks = Scenario::tick_rate / rate;
   const long rounded = std::lround(ticks);
@@ -27,6 +29,8 @@ int ticks_for_rate(double rate, const char* field) {
                          " (e.g. 10, 12, 15, 20, 24, 25, 30, 40, 50, 60), found " + shortest(rate));
   return static_cast<int>(rounded);
 }
+
+namespace {
 
 double cruise_of(const ScenarioConfig& c, const Track& t) {
   return c.cruise_speed > 0 ? c.cruise_speed : t.style().cruise_speed;

@@ -69,6 +69,10 @@ struct EgoStatus {
   double lead_gap = 1e9;
 };
 
+// The physics ticks per period of `rate` Hz; throws InputError naming `field` unless the rate divides
+// Scenario::tick_rate.
+int ticks_for_rate(double rate, const char* field);
+
 class Scenario {
  public:
   static constexpr int tick_rate = 600;  // physics ticks per second

@@ -62,6 +62,18 @@ TEST(CliDrive, UsageErrors) {
   auto model = gazedrop("drive --model /nonexistent/m.gdm");
   EXPECT_EQ(model.exit_code, 1);
   EXPECT_NE(model.err.find("/nonexistent/m.gdm"), std::string::npos) << model.err;
+  // No episode is no table of zeros; a seed of -1 is no 18446744073709551615.
+  for (const char* bad : {"--episodes 0", "--episodes -1", "--seed -1", "--km nan"}) {
+    auto r = gazedrop(std::string("drive --policy zero ") + bad);
+    EXPECT_EQ(r.exit_code, 2) << bad << ": " << r.out << r.err;
+  }
+  // A bad setting is refused before --record makes its folder, so the next good run is not refused.
+  test::TempDir tmp;
+  for (const char* bad : {"--fps 7", "--track T7"}) {
+    auto r = gazedrop(std::string("drive --policy expert --km 0.1 ") + bad + " --record " + q(tmp / "rec"));
+    EXPECT_EQ(r.exit_code, 1) << bad;
+    EXPECT_FALSE(fs::exists(tmp / "rec")) << bad;
+  }
 }
 
 TEST(CliDrive, ARecordedEpisodeOpensAndPredictsAsTheClosedLoopDid) {

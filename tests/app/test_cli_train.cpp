@@ -28,6 +28,23 @@ struct CliTrainTest : ::testing::Test {
   }
 };
 
+// A value that is no value is refused, not taken for the default (NaN was the 'not given' mark); a
+// run whose loss diverges is a failure with no model, not exit 0 without one.
+TEST_F(CliTrainTest, BadNumbersAndDivergenceAreFailures) {
+  for (const char* bad : {"--dp nan", "--lr nan", "--lr inf", "--seed -1"}) {
+    auto r = gazedrop("train " + q(ds) + " --epochs 1 --out " + q(tmp / "bad.gdm") + " " + bad);
+    EXPECT_EQ(r.exit_code, 2) << bad << ": " << r.err;
+  }
+  auto huge = gazedrop("train " + q(ds) + " --epochs 1 --lr 1e308 --out " + q(tmp / "bad.gdm"));
+  EXPECT_EQ(huge.exit_code, 1) << huge.err;
+  EXPECT_NE(huge.err.find("--lr: expected a learning rate a float can hold"), std::string::npos) << huge.err;
+  auto wild = gazedrop("train " + q(ds) + " --epochs 2 --batch 16 --lr 1e6 --out " + q(tmp / "bad.gdm"));
+  EXPECT_EQ(wild.exit_code, 1) << wild.err;
+  EXPECT_NE(wild.err.find("training diverged"), std::string::npos) << wild.err;
+  EXPECT_NE(wild.err.find("no model was written"), std::string::npos) << wild.err;
+  EXPECT_FALSE(fs::exists(tmp / "bad.gdm"));
+}
+
 TEST_F(CliTrainTest, TrainThenEvalWithJsonKeys) {
   auto t = gazedrop("train " + q(ds) + " --variant real --epochs 2 --batch 16 --out " + q(tmp / "m.gdm"));
   ASSERT_EQ(t.exit_code, 0) << t.err;
