@@ -67,7 +67,8 @@ void print_table(const DriveArgs& a, const std::string& who, const std::vector<s
   const std::string success = finished > 0 ? fixed(100 * s.overtake_success, 1) + "%" : std::string("n/a");
   std::cout << "\nTable 2 (closed loop)\n"
             << "  overtake success rate                   " << success << " (" << s.overtakes_succeeded << " of "
-            << finished << (s.overtakes_unfinished > 0 ? ", " + std::to_string(s.overtakes_unfinished) + " unfinished" : "")
+            << finished
+            << (s.overtakes_unfinished > 0 ? ", " + std::to_string(s.overtakes_unfinished) + " unfinished" : "")
             << ")\n"
             << "  mean distance from start w/o infraction " << fixed(s.mean_distance_to_first, 0) << " m\n"
             << "  mean distance between infractions       " << (s.between_is_lower_bound ? ">= " : "")
@@ -143,9 +144,9 @@ int run_drive(const DriveArgs& a) {
   for (int e = 0; e < a.episodes; ++e) {
     std::unique_ptr<EpisodeRecorder> recorder;
     if (!a.record.empty())
-      recorder = std::make_unique<EpisodeRecorder>(fs::path(a.record) / episode_name(a.track, e),
-                                                   RecordingInfo{a.command_line, a.model.empty() ? a.policy : a.model, a.traffic},
-                                                   c, e, model.get(), a.force);
+      recorder = std::make_unique<EpisodeRecorder>(
+          fs::path(a.record) / episode_name(a.track, e),
+          RecordingInfo{a.command_line, a.model.empty() ? a.policy : a.model, a.traffic}, c, e, model.get(), a.force);
     std::vector<GazeSample> gaze;
     auto observe = [&](const sim::EpisodeResult& r, const sim::ClosedLoopFrame& f) {
       if (InterruptGuard::flag()) throw InputError("", 0, "", "interrupted");

@@ -117,7 +117,8 @@ void add_report_command(CLI::App& app, CommandTable& table) {
                 "About an hour: networks that drive (12,000 training frames, one DAgger round), the methods of "
                 "Table 2, 3 seeds, closed loop 2 km x 2 episodes per unseen track");
   sub->add_flag("--full", a->full, "Hours: 40,000 frames, 5 seeds, dp 0.1..0.8 in steps of 0.1");
-  sub->add_option("--seeds", a->seeds, "Seeds 1..N of the driving models (default 3 with --quick and --standard, 5 with --full)")
+  sub->add_option("--seeds", a->seeds,
+                  "Seeds 1..N of the driving models (default 3 with --quick and --standard, 5 with --full)")
       ->check(CLI::Range(1, 50));
   sub->add_option("--gaze-model", a->gaze_model, "Use this gaze network instead of training one");
   sub->add_option("--threads", a->threads, "Threads (default 2)")->check(CLI::Range(1, 64));

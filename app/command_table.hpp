@@ -41,7 +41,9 @@ void add_report_command(CLI::App& app, CommandTable& table);  // app/command_rep
 
 // For a seed or another unsigned option: CLI11 would wrap "-1" to 18446744073709551615.
 inline const CLI::Validator kNotNegative(
-    [](std::string& s) { return s.find('-') == std::string::npos ? std::string() : "expected a number >= 0, found " + s; },
+    [](std::string& s) {
+      return s.find('-') == std::string::npos ? std::string() : "expected a number >= 0, found " + s;
+    },
     "UINT");
 // For a float option: CLI11 reads "nan" and "inf" as numbers.
 inline const CLI::Validator kFinite(

@@ -103,7 +103,8 @@ int run_train(const TrainArgs& a, Collective& procs) {
   // Fine-tuning takes smaller steps, so that a few epochs on edited labels refine rather than relearn.
   o.learning_rate = static_cast<float>(std::isnan(a.lr) ? (a.init.empty() ? 1e-3 : 1e-4) : a.lr);
   if (!std::isfinite(o.learning_rate))
-    throw InputError("", 0, "--lr", "expected a learning rate a float can hold (below 3.4e38), found " + shortest(a.lr));
+    throw InputError("", 0, "--lr",
+                     "expected a learning rate a float can hold (below 3.4e38), found " + shortest(a.lr));
   o.seed = a.seed;
   o.min_overtake_frames = a.min_overtake;
   o.overtake_from_follow = a.overtake_start == "follow";

@@ -28,11 +28,8 @@ EpisodeRecorder::EpisodeRecorder(const fs::path& dir, const RecordingInfo& info,
   meta.width = c.width;
   meta.height = c.height;
   meta.gaze = GazeInfo{60, "simulated eye tracker", "recorded"};
-  meta.extra["closed_loop"] = {{"policy", info.policy},
-                               {"episode", episode + 1},
-                               {"seed", c.seed},
-                               {"km", c.km},
-                               {"traffic", info.traffic}};
+  meta.extra["closed_loop"] = {
+      {"policy", info.policy}, {"episode", episode + 1}, {"seed", c.seed}, {"km", c.km}, {"traffic", info.traffic}};
   writer_ = std::make_unique<DriveWriter>(dir, meta, force);
   writer_->set_png_strategy(3);  // RLE: see DriveWriter::set_png_strategy
   table_ = "frame,t,command,prediction,mc_var,lateral,infraction\n";

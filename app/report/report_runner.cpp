@@ -130,8 +130,9 @@ class Runner {
                              ", found one inside it: a report never writes into a dataset");
     }
     if (is_dataset_folder(in_.out))
-      throw InputError(in_.out.string(), 0, "--out",
-                       "expected a new or empty folder, or a report's, found a dataset: a report never writes into one");
+      throw InputError(
+          in_.out.string(), 0, "--out",
+          "expected a new or empty folder, or a report's, found a dataset: a report never writes into one");
     if (!fs::exists(file_, ec) && fs::is_directory(in_.out, ec) && !fs::is_empty(in_.out, ec))
       throw InputError(in_.out.string(), 0, "--out",
                        "expected a new or empty folder, or a report's (with results.json), found one with other files");
@@ -373,13 +374,13 @@ class Runner {
       check_cancel();
       long frames = 0;
       for (const auto& r : data.frames().refs()) frames += r.split == SampleSplit::train;
-      rounds.push_back({{"round", k},
-                        {"recorded_drives", drives.size()},
-                        {"train_frames", frames},
-                        {"follow_val_mae", std::isfinite(tr.follow.best_val_mae) ? json(tr.follow.best_val_mae)
-                                                                                 : json(nullptr)},
-                        {"record_seconds", record_s},
-                        {"train_seconds", seconds_since(t) - record_s}});
+      rounds.push_back(
+          {{"round", k},
+           {"recorded_drives", drives.size()},
+           {"train_frames", frames},
+           {"follow_val_mae", std::isfinite(tr.follow.best_val_mae) ? json(tr.follow.best_val_mae) : json(nullptr)},
+           {"record_seconds", record_s},
+           {"train_seconds", seconds_since(t) - record_s}});
       log_("  DAgger round " + std::to_string(k) + " of " + id + ": " + std::to_string(drives.size()) +
            " drives recorded on the seen tracks, retrained on " + std::to_string(frames) + " frames (" +
            fixed(seconds_since(t), 0) + " s)");
@@ -557,8 +558,7 @@ class Runner {
           log_("closed loop " + id + ": " + fixed(s["infractions_per_km"].get<double>(), 2) + " infractions/km, " +
                std::to_string(s["overtakes_succeeded"].get<int>()) + "/" +
                std::to_string(s["overtakes_started"].get<int>() - s["overtakes_unfinished"].get<int>()) +
-               " overtakes (" +
-               fixed(j["seconds"].get<double>(), 0) + " s)");
+               " overtakes (" + fixed(j["seconds"].get<double>(), 0) + " s)");
         }
   }
 };

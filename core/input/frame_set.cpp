@@ -26,7 +26,8 @@ std::vector<FrameRef> enumerate_frames(const std::vector<DriveInput>& drives, co
   // A seen track with several drives holds out its last drive (by folder name) for validation.
   std::map<std::string, std::vector<int>> seen_tracks;
   for (int i = 0; i < static_cast<int>(drives.size()); ++i)
-    if (drives[static_cast<std::size_t>(i)].track_split == TrackSplit::seen && !drives[static_cast<std::size_t>(i)].train_only)
+    if (drives[static_cast<std::size_t>(i)].track_split == TrackSplit::seen &&
+        !drives[static_cast<std::size_t>(i)].train_only)
       seen_tracks[drives[static_cast<std::size_t>(i)].drive->meta().track].push_back(i);
   std::vector<bool> held_out(drives.size(), false);
   std::vector<bool> single(drives.size(), false);

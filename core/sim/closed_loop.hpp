@@ -62,7 +62,7 @@ using SteeringPolicy = std::function<double(const PolicyFrame&)>;
 struct InfractionEvent {
   InfractionKind kind = InfractionKind::lane;
   long frame = 0;
-  double distance = 0;  // m from the episode's start
+  double distance = 0;           // m from the episode's start
   bool during_overtake = false;  // during an attempt: the command on, or the return after it
 };
 

@@ -1,10 +1,11 @@
 // The expert driver: lane keeping by pure pursuit towards a point on the planned path one second
 // ahead, with small human-like wander and steering noise; overtaking (change to the left lane when
 // the gap to a slower car ahead closes and that lane is free, pass, return) with the overtake
-// button held from the start of the change out until the return begins; and recovery-from-drift episodes (the driver lets the car
-// drift off the lane centre, then steers back), scheduled so that about `recovery_fraction` of the
-// frames are flagged. It drives through the same step API as any other policy: decide(), then
-// Scenario::set_cruise_speed() and Scenario::step() with the decision's speed and steering.
+// button held from the start of the change out until the return begins; and recovery-from-drift
+// episodes (the driver lets the car drift off the lane centre, then steers back), scheduled so that
+// about `recovery_fraction` of the frames are flagged. It drives through the same step API as any
+// other policy: decide(), then Scenario::set_cruise_speed() and Scenario::step() with the
+// decision's speed and steering.
 #pragma once
 #include <cstdint>
 

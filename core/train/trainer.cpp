@@ -183,13 +183,13 @@ static NetworkResult train_network(Run& run, nn::PilotNet& net, NetworkKind kind
       }
       // Every rank sums the same losses, so every rank stops here alike.
       if (!std::isfinite(step_loss))
-        throw InputError("", 0, "--lr",
-                         std::string("training diverged: the ") + name + " network's loss became " +
-                             (std::isnan(step_loss) ? "NaN" : "infinite") + " at epoch " + std::to_string(epoch) +
-                             ", step " + std::to_string(s + 1) + " with a learning rate of " +
-                             shortest(o.learning_rate) + " (try a smaller --lr); " +
-                             (best_mae < INFINITY ? "the best epoch so far stays in the model file"
-                                                  : "no model was written"));
+        throw InputError(
+            "", 0, "--lr",
+            std::string("training diverged: the ") + name + " network's loss became " +
+                (std::isnan(step_loss) ? "NaN" : "infinite") + " at epoch " + std::to_string(epoch) + ", step " +
+                std::to_string(s + 1) + " with a learning rate of " + shortest(o.learning_rate) +
+                " (try a smaller --lr); " +
+                (best_mae < INFINITY ? "the best epoch so far stays in the model file" : "no model was written"));
       adam.step(net.parameters());
       loss_sum += step_loss;
       seen += n;

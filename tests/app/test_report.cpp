@@ -177,10 +177,10 @@ TEST(Report, OutMustBeEmptyOrAReportAndNeverADataset) {
     bool with_dataset;
     const char* says;
   };
-  for (const Case& c : {Case{dir / "mine", false, "found one with other files"},
-                        Case{dir / "ds", false, "found a dataset"},
-                        Case{dir / "ds", true, "a report never writes into a dataset"},
-                        Case{dir / "ds" / "report", true, "a report never writes into a dataset"}}) {
+  for (const Case& c :
+       {Case{dir / "mine", false, "found one with other files"}, Case{dir / "ds", false, "found a dataset"},
+        Case{dir / "ds", true, "a report never writes into a dataset"},
+        Case{dir / "ds" / "report", true, "a report never writes into a dataset"}}) {
     ReportInputs in;
     in.out = c.out;
     in.plan = tiny_plan();

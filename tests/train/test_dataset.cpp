@@ -107,7 +107,7 @@ TEST_F(FrameSetTest, AggregatedDrivesOnlyTrain) {
   };
   EXPECT_EQ(count(1, SampleSplit::val), 40);  // T1_02 is still T1's held-out drive
   EXPECT_EQ(count(0, SampleSplit::val), 0);
-  EXPECT_EQ(count(2, SampleSplit::val), 6);  // T2_01 alone still validates on its last 15%
+  EXPECT_EQ(count(2, SampleSplit::val), 6);     // T2_01 alone still validates on its last 15%
   EXPECT_EQ(count(3, SampleSplit::train), 36);  // all but the excluded frames
   EXPECT_EQ(count(4, SampleSplit::train), 40);
   EXPECT_EQ(count(3, SampleSplit::val) + count(4, SampleSplit::val), 0);
