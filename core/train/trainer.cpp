@@ -148,6 +148,7 @@ static NetworkResult train_network(Run& run, nn::PilotNet& net, NetworkKind kind
   r.initial_val_mae = sharded_validation_mae(run, net, val_builder, val, r.val_frames);
   // Fine-tuning never makes a network worse on validation: its starting weights are a candidate.
   double best_mae = fine_tune && std::isfinite(r.initial_val_mae) ? r.initial_val_mae : INFINITY;
+  std::string diverged;  // why the steps stopped early, when the loss went NaN or infinite
   std::vector<std::mt19937_64> shuffles = shard_shuffles(plan, o.seed * 1000003ull + static_cast<std::uint64_t>(kind));
   const ShardSteps schedule(plan, o.batch, run.sizes(SampleSplit::train, kind));
   const long steps = schedule.steps();
@@ -181,15 +182,16 @@ static NetworkResult train_network(Run& run, nn::PilotNet& net, NetworkKind kind
         run.stopped = true;
         break;
       }
-      // Every rank sums the same losses, so every rank stops here alike.
-      if (!std::isfinite(step_loss))
-        throw InputError(
-            "", 0, "--lr",
-            std::string("training diverged: the ") + name + " network's loss became " +
-                (std::isnan(step_loss) ? "NaN" : "infinite") + " at epoch " + std::to_string(epoch) + ", step " +
-                std::to_string(s + 1) + " with a learning rate of " + shortest(o.learning_rate) +
-                " (try a smaller --lr); " +
-                (best_mae < INFINITY ? "the best epoch so far stays in the model file" : "no model was written"));
+      // Every rank sums the same losses, so every rank stops here alike. With good weights to keep
+      // (an epoch, or --init's) the network stops there and keeps them; with none it is a failure.
+      if (!std::isfinite(step_loss)) {
+        diverged = std::string("training diverged: the ") + name + " network's loss became " +
+                   (std::isnan(step_loss) ? "NaN" : "infinite") + " at epoch " + std::to_string(epoch) + ", step " +
+                   std::to_string(s + 1) + " with a learning rate of " + shortest(o.learning_rate) +
+                   " (try a smaller --lr)";
+        if (best_mae == INFINITY) throw InputError("", 0, "--lr", diverged + "; no model was written");
+        break;
+      }
       adam.step(net.parameters());
       loss_sum += step_loss;
       seen += n;
@@ -210,7 +212,7 @@ static NetworkResult train_network(Run& run, nn::PilotNet& net, NetworkKind kind
                       .eta_s = run.eta()});
       }
     }
-    if (run.cancelled()) break;
+    if (run.cancelled() || !diverged.empty()) break;
     const double epoch_end_start = now_s();
     r.epochs_run = epoch;
     // Without validation frames the train loss decides (and says so in the note).
@@ -246,6 +248,10 @@ static NetworkResult train_network(Run& run, nn::PilotNet& net, NetworkKind kind
     r.note = "no validation frames: the best epoch is chosen by the train loss";
   else if (fine_tune && r.best_epoch == 0 && r.epochs_run > 0)
     r.note = "no epoch beat the starting weights on validation: they are kept";
+  if (!diverged.empty())
+    r.note = diverged + ": stopped, and the best weights so far (" +
+             (r.best_epoch > 0 ? "epoch " + std::to_string(r.best_epoch) : std::string("the starting ones")) +
+             ") are kept";
   return r;
 }
 

@@ -48,7 +48,7 @@ double offset_of(const test::TempDir& tmp, const fs::path& file) {
 
 TEST(Align, FindsTheOffsetOfAGazeClockFromTheSteering) {
   test::TempDir tmp;
-  auto sim = gazedrop("sim --out " + q(tmp / "sim") + " --tracks T1 --trials 1 --seconds 90 --seed 5 --fps 5");
+  auto sim = gazedrop("sim --out " + q(tmp / "sim") + " --tracks T1 --trials 1 --seconds 150 --seed 5 --fps 5");
   ASSERT_EQ(sim.exit_code, 0) << sim.err;
   Problems p;
   const Drive d = Drive::open(tmp / "sim" / "T1_01", p);
@@ -56,7 +56,8 @@ TEST(Align, FindsTheOffsetOfAGazeClockFromTheSteering) {
   write_pupil(d, 7.3, tmp / "late.csv");
   const double lead_error = offset_of(tmp, tmp / "whole.csv");  // the true offset is 0 here
   EXPECT_LT(std::abs(lead_error), 1.5) << "the simulated driver looks about 1 s ahead";
-  EXPECT_NEAR(offset_of(tmp, tmp / "late.csv") - lead_error, 7.3, 0.1);
+  // Within one frame period (0.2 s at 5 fps): the offsets tried step by frames.
+  EXPECT_NEAR(offset_of(tmp, tmp / "late.csv") - lead_error, 7.3, 0.2 + 1e-9);
   auto text = gazedrop("align " + q(tmp / "sim" / "T1_01") + " --gaze " + q(tmp / "late.csv") + " --format pupil");
   EXPECT_TRUE(contains(text.out, "import     gazedrop import gaze --format pupil")) << text.out;
   EXPECT_TRUE(contains(text.out, "--offset ")) << text.out;
