@@ -44,10 +44,16 @@ void link_or_copy(const fs::path& source, const fs::path& path) {
   fs::remove(path, ec);
   ec.clear();
   fs::create_hard_link(source, path, ec);
+  if (!ec) return;
+  // A copy goes to a hidden name first: a full disk leaves no partial video under the drive's name.
+  const fs::path tmp = path.parent_path() / ("." + path.filename().string() + ".tmp");
+  ec.clear();
+  fs::copy_file(source, tmp, fs::copy_options::overwrite_existing, ec);
+  if (!ec) fs::rename(tmp, path, ec);
   if (ec) {
-    ec.clear();
-    fs::copy_file(source, path, fs::copy_options::overwrite_existing, ec);
-    if (ec) throw IoError(path.string() + ": cannot copy " + source.string() + ": " + ec.message());
+    std::error_code ignored;
+    fs::remove(tmp, ignored);
+    throw IoError(path.string() + ": cannot copy " + source.string() + ": " + ec.message());
   }
 }
 
@@ -81,6 +87,7 @@ DriveWriter::DriveWriter(fs::path dir, DriveMeta meta, bool force) : dir_(std::m
       fs::remove_all(dir_ / ".gazedrop", ec);
     }
   }
+  created_ = !fs::exists(dir_, ec);
   fs::create_directories(dir_, ec);
   if (ec) throw IoError(dir_.string() + ": cannot create the folder: " + ec.message());
   if (meta_.frames != FrameKind::none && meta_.frames != FrameKind::video) {
@@ -199,7 +206,13 @@ void write_gaze_csv(const fs::path& dir, const std::vector<GazeSample>& samples)
   atomic_write_file(dir / "gaze.csv", gaze_csv_text(samples));
 }
 
-DriveWriter::~DriveWriter() = default;
+DriveWriter::~DriveWriter() {
+  if (!created_ || finished_) return;
+  // Stopped before finish() (a full disk, an error, a signal): a folder this writer made goes whole.
+  video_writer_.reset();
+  std::error_code ec;
+  fs::remove_all(dir_, ec);
+}
 
 void DriveWriter::finish() {
   if (video_writer_) video_writer_->release();
@@ -207,6 +220,7 @@ void DriveWriter::finish() {
   atomic_write_file(dir_ / "frames.csv", frames_csv_text(rows_, recovery_column_));
   if (has_gaze_) write_gaze_csv(dir_, gaze_);
   write_drive_json(dir_, meta_);
+  finished_ = true;
 }
 
 }  // namespace gd

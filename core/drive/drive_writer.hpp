@@ -40,6 +40,7 @@ class DriveWriter {
   void set_recovery_column(bool on) { recovery_column_ = on; }
 
   // Writes frames.csv, gaze.csv and, last, drive.json, so that a crash leaves no valid-looking drive.
+  // A writer destroyed before finish() removes the folder if it made it.
   void finish();
 
  private:
@@ -51,6 +52,7 @@ class DriveWriter {
   std::vector<GazeSample> gaze_;
   bool has_gaze_ = false;
   bool recovery_column_ = true;
+  bool created_ = false, finished_ = false;
   int png_compression_ = 6, png_strategy_ = -1, jpeg_quality_ = 92;
 };
 

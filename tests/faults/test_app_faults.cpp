@@ -241,6 +241,27 @@ TEST(AppFaults, FullDiskDuringVideoExportLeavesNothingAndFails) {
   EXPECT_EQ(ok.exit_code, 0) << ok.err;
 }
 
+// import video copies the video into the drive (across file systems no hard link is possible): a
+// copy that does not fit leaves neither a partial video nor the drive's folder.
+TEST(AppFaults, FullDiskDuringImportVideoLeavesNothing) {
+  test::TempDir tmp;
+  SmallDisk disk(tmp / "disk", "1m");
+  if (!disk.mounted) GTEST_SKIP() << "cannot mount a small tmpfs here (needs root)";
+  fixture::FixtureOptions o;
+  o.frames = 60;
+  fixture::write_fixture_drive(tmp / "T1_01", o);
+  ASSERT_EQ(gazedrop("export " + q(tmp / "T1_01") + " --what video --no-model --out " + q(tmp / "v")).exit_code, 0);
+  fs::path video;
+  for (const auto& e : fs::directory_iterator(tmp / "v")) video = e.path();
+  ASSERT_GT(fs::file_size(video), 1u << 20) << "the video must not fit the disk";
+  auto r = gazedrop("import video " + q(video) + " --out " + q(disk.dir / "D"));
+  EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
+  EXPECT_NE(r.err.find((disk.dir / "D" / "video.avi").string()), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(disk.dir / "D")) << "a partial drive was left";
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(disk.dir, ec)) ADD_FAILURE() << "left behind: " << e.path();
+}
+
 TEST(AppFaults, TruncatedOrForeignEstimatedGazeCacheIsIgnoredAndRebuilt) {
   test::TempDir tmp;
   fixture::FixtureOptions o;
