@@ -83,8 +83,13 @@ DriveReport inspect_drive(const fs::path& dir, bool deep, const Dataset* dataset
     r.unsaved = labels.unsaved_edits();
     r.label_source = labels.from_button() ? "derived from overtake_button"
                                           : "labels.json generation " + std::to_string(labels.generation());
-  } catch (const InputError&) {
-    r.label_source = "unreadable labels.json";
+  } catch (const InputError& e) {
+    // Said with the file and the reason; the summary shows what the overtake button gives.
+    r.problems.append(e.problems());
+    std::vector<bool> button;
+    for (const auto& row : r.drive->frames()) button.push_back(row.overtake_button);
+    r.segments = segments_from_button(button);
+    r.label_source = "labels unreadable (see problems): derived from overtake_button";
   }
   r.summary = summarize(*r.drive, r.segments);
   if (deep) r.deep = deep_check(*r.drive, r.problems);

@@ -22,6 +22,14 @@ JournalContents read_journal(const fs::path& path, Problems& problems) {
   JournalContents c;
   std::error_code ec;
   if (!fs::exists(path, ec)) return c;
+  // A FIFO would block the reader, a link to /dev/zero feed it for ever: only a file is a journal.
+  if (!fs::is_regular_file(path, ec))
+    throw InputError(path.string(), 0, "",
+                     std::string("expected the labels' journal, a regular file, found ") +
+                         (fs::is_fifo(path, ec)        ? "a FIFO"
+                          : fs::is_directory(path, ec) ? "a folder"
+                                                       : "a device or another special file") +
+                         "; move it away (the labels are labels.json, else the overtake button)");
   c.exists = true;
   std::string text = read_file(path, kMaxJournalBytes);
   const std::string file = path.string();

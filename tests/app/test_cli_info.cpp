@@ -25,6 +25,21 @@ TEST(CliInfo, SummarisesADrive) {
   EXPECT_NE(r.out.find("problems   none"), std::string::npos) << r.out;
 }
 
+// A labels.journal that is a FIFO blocked nothing and said nothing ("problems none", the button's
+// segments gone, a labels.json named that does not exist): now it is an error naming the journal,
+// and the segments are the overtake button's.
+TEST(CliInfo, AJournalThatIsAFifoIsAProblemNamingIt) {
+  test::TempDir tmp;
+  fixture::write_fixture_drive(tmp / "T1_01");
+  ASSERT_EQ(::mkfifo((tmp / "T1_01" / "labels.journal").c_str(), 0600), 0);
+  auto r = gazedrop("info " + test::shell_quote((tmp / "T1_01").string()));
+  EXPECT_NE(r.out.find("1 overtake (10 frames)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("labels.journal: expected the labels' journal, a regular file, found a FIFO"),
+            std::string::npos)
+      << r.out;
+  EXPECT_EQ(r.out.find("problems   none"), std::string::npos) << r.out;
+}
+
 TEST(CliInfo, JsonForADataset) {
   test::TempDir tmp;
   fixture::write_fixture_dataset(tmp.path());

@@ -1,6 +1,7 @@
 // The label store on disk: derived labels before the first save, journal replay by generation,
 // undo/redo across a reopen, torn tails, and the edit lock.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -34,6 +35,30 @@ TEST(LabelStore, OpeningWritesNothingAndDerivesFromTheButton) {
   LabelStore s = open_edit(d.path(), p);
   EXPECT_FALSE(fs::exists(d / "labels.json"));
   EXPECT_FALSE(fs::exists(d / "labels.journal"));
+}
+
+// A journal that is no file (a FIFO would block the reader, a link to /dev/zero feed it for ever) is
+// refused at once, naming it, by readers and editors alike.
+TEST(LabelStore, AJournalThatIsNoFileIsRefusedNamingIt) {
+  for (bool fifo : {true, false}) {
+    test::TempDir d;
+    if (fifo)
+      ASSERT_EQ(::mkfifo((d / "labels.journal").c_str(), 0600), 0);
+    else
+      fs::create_symlink("/dev/zero", d / "labels.journal");
+    for (bool edit : {false, true}) {
+      Problems p;
+      try {
+        LabelStore::open(d.path(), 100, kButton, edit, p);
+        ADD_FAILURE() << "accepted";
+      } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("labels.journal: expected the labels' journal, a regular file"),
+                  std::string::npos)
+            << e.what();
+        EXPECT_NE(std::string(e.what()).find(fifo ? "a FIFO" : "a device"), std::string::npos) << e.what();
+      }
+    }
+  }
 }
 
 TEST(LabelStore, EditIsInTheJournalBeforeItIsVisibleAndReplaysOnReopen) {
