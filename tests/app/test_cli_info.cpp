@@ -34,8 +34,7 @@ TEST(CliInfo, AJournalThatIsAFifoIsAProblemNamingIt) {
   ASSERT_EQ(::mkfifo((tmp / "T1_01" / "labels.journal").c_str(), 0600), 0);
   auto r = gazedrop("info " + test::shell_quote((tmp / "T1_01").string()));
   EXPECT_NE(r.out.find("1 overtake (10 frames)"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("labels.journal: expected the labels' journal, a regular file, found a FIFO"),
-            std::string::npos)
+  EXPECT_NE(r.out.find("labels.journal: expected the labels' journal, a regular file, found a FIFO"), std::string::npos)
       << r.out;
   EXPECT_EQ(r.out.find("problems   none"), std::string::npos) << r.out;
 }
