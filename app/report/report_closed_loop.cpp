@@ -35,11 +35,21 @@ json summary_json(const std::vector<sim::EpisodeResult>& episodes) {
 
 }  // namespace
 
+sim::ClosedLoopConfig closed_loop_config(const ClosedLoopPlan& plan, const std::string& track) {
+  auto traffic = sim::traffic_density_from_string(plan.traffic);
+  if (!traffic) throw InputError("", 0, "traffic", "expected none, light or dense, found '" + plan.traffic + "'");
+  sim::ClosedLoopConfig c;
+  c.track = track;
+  c.km = plan.km;
+  c.episodes = plan.episodes;
+  c.traffic = *traffic;
+  c.seed = plan.seed;
+  return c;
+}
+
 json run_closed_loop_set(const std::string& policy_name, const std::filesystem::path& gaze_model,
                          const ClosedLoopPlan& plan, const std::atomic<bool>* cancel) {
   const auto start = std::chrono::steady_clock::now();
-  auto traffic = sim::traffic_density_from_string(plan.traffic);
-  if (!traffic) throw InputError("", 0, "traffic", "expected none, light or dense, found '" + plan.traffic + "'");
   std::unique_ptr<ModelPolicy> model;
   sim::SteeringPolicy policy;
   if (policy_name == "expert") {
@@ -53,12 +63,7 @@ json run_closed_loop_set(const std::string& policy_name, const std::filesystem::
   json tracks = json::object();
   std::vector<sim::EpisodeResult> all;
   for (const std::string& track : plan.tracks) {
-    sim::ClosedLoopConfig c;
-    c.track = track;
-    c.km = plan.km;
-    c.episodes = plan.episodes;
-    c.traffic = *traffic;
-    c.seed = plan.seed;
+    sim::ClosedLoopConfig c = closed_loop_config(plan, track);
     c.eye_tracker = model && model->needs_eye_tracker();
     std::vector<sim::EpisodeResult> eps;
     for (int e = 0; e < plan.episodes; ++e) {

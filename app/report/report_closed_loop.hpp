@@ -9,16 +9,21 @@
 #include <string>
 #include <vector>
 
+#include "core/sim/closed_loop.hpp"
+
 namespace gd::app {
 
 struct ClosedLoopPlan {
-  std::vector<std::string> tracks;  // the unseen tracks
+  std::vector<std::string> tracks;  // the unseen tracks (DAgger's recordings: the seen ones)
   std::string traffic = "light";
   double km = 2;
   int episodes = 1;
   std::uint64_t seed = 1;
   int threads = 2;
 };
+
+// The simulator's episode settings of `plan` on one of its tracks; InputError for a bad traffic.
+sim::ClosedLoopConfig closed_loop_config(const ClosedLoopPlan& plan, const std::string& track);
 
 // `policy` is "expert", "zero", or a driving model file (with `gaze_model` for the estimated variant).
 // Returns {"tracks": {T: summary}, "summary": summary over every episode, "seconds": s}; a summary

@@ -8,22 +8,15 @@ namespace gd::app {
 
 namespace fs = std::filesystem;
 
-std::vector<fs::path> record_on_policy(const fs::path& model, const fs::path& gaze_model, const DaggerRecording& plan,
+std::vector<fs::path> record_on_policy(const fs::path& model, const fs::path& gaze_model, const ClosedLoopPlan& plan,
                                        const fs::path& dir, const std::atomic<bool>* cancel) {
-  auto traffic = sim::traffic_density_from_string(plan.traffic);
-  if (!traffic) throw InputError("", 0, "traffic", "expected none, light or dense, found '" + plan.traffic + "'");
   auto policy = load_model_policy(model, gaze_model, plan.threads);
   std::error_code ec;
   fs::remove_all(dir, ec);  // a round cut short is recorded again whole
   fs::create_directories(dir);
   std::vector<fs::path> out;
   for (const std::string& track : plan.tracks) {
-    sim::ClosedLoopConfig c;
-    c.track = track;
-    c.km = plan.km;
-    c.episodes = plan.episodes;
-    c.traffic = *traffic;
-    c.seed = plan.seed;
+    sim::ClosedLoopConfig c = closed_loop_config(plan, track);
     c.eye_tracker = true;  // the recorded drives carry gaze, for the gaze variants' maps
     for (int e = 0; e < plan.episodes; ++e) {
       const fs::path drive = dir / episode_name(track, e);

@@ -4,28 +4,20 @@
 // "Recording"), and the next model trains on the dataset plus every drive recorded so far.
 #pragma once
 #include <atomic>
-#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
 
+#include "app/report/report_closed_loop.hpp"
+
 namespace gd::app {
 
-struct DaggerRecording {
-  std::vector<std::string> tracks;  // the seen tracks
-  std::string traffic = "light";
-  double km = 3;
-  int episodes = 2;
-  std::uint64_t seed = 1;  // the starts, traffic and expert timing
-  int threads = 2;
-};
-
-// Drives `model` (with `gaze_model` for the estimated variant) over the recording's episodes and
-// writes them as drives `dir/<track>_eNN`, replacing what is there. Returns the drive folders.
-// Throws InputError("interrupted") when `cancel` is set.
+// Drives `model` (with `gaze_model` for the estimated variant) over the plan's episodes (on the seen
+// tracks) and writes them as drives `dir/<track>_eNN`, replacing what is there. Returns the drive
+// folders. Throws InputError("interrupted") when `cancel` is set.
 std::vector<std::filesystem::path> record_on_policy(const std::filesystem::path& model,
-                                                    const std::filesystem::path& gaze_model,
-                                                    const DaggerRecording& plan, const std::filesystem::path& dir,
+                                                    const std::filesystem::path& gaze_model, const ClosedLoopPlan& plan,
+                                                    const std::filesystem::path& dir,
                                                     const std::atomic<bool>* cancel = nullptr);
 
 }  // namespace gd::app

@@ -346,7 +346,7 @@ class Runner {
     const auto gm = gaze_model();
     std::vector<fs::path> recorded;
     for (int k = 1; k <= in_.plan.dagger.rounds; ++k) {
-      DaggerRecording rec;
+      ClosedLoopPlan rec;
       rec.tracks = tracks_of(TrackSplit::seen);
       rec.traffic = in_.plan.dagger.traffic;
       rec.km = in_.plan.dagger.km;
