@@ -113,9 +113,10 @@ void add_report_command(CLI::App& app, CommandTable& table) {
   sub->add_option("--dataset", a->dataset, "Your dataset instead of the simulator's (no closed loop then)");
   sub->add_flag("--sim", a->sim, "Simulate the dataset (the default)");
   sub->add_flag("--quick", a->quick, "About 30 minutes on two cores: 6000 frames, 3 seeds, dp 0.1..0.7 (the default)");
-  sub->add_flag("--standard", a->standard,
-                "About an hour: networks that drive (12,000 training frames, one DAgger round), the methods of "
-                "Table 2, 3 seeds, closed loop 2 km x 2 episodes per unseen track");
+  sub->add_flag(
+      "--standard", a->standard,
+      "About 90 minutes on two cores: networks that drive (12,000 training frames, one DAgger round), the methods of "
+      "Table 2, 3 seeds, closed loop 2 km x 2 episodes per unseen track");
   sub->add_flag("--full", a->full, "Hours: 40,000 frames, 5 seeds, dp 0.1..0.8 in steps of 0.1");
   sub->add_option("--seeds", a->seeds,
                   "Seeds 1..N of the driving models (default 3 with --quick and --standard, 5 with --full)")

@@ -39,8 +39,9 @@ std::vector<std::uint64_t> first_seeds(int n) {
 
 ReportPlan quick_plan() { return ReportPlan{}; }
 
-// Networks that drive, in an hour: 4 x 100 s at 20 fps per seen track (12,000 training frames) with
-// 30% recovery frames, one DAgger round, and the methods of Table 2 only (docs/report.md).
+// Networks that drive (93 min on two cores; the goal is an hour): 4 x 100 s at 20 fps per seen
+// track (12,000 training frames) with 30% recovery frames, one DAgger round, and the methods of
+// Table 2 only (docs/report.md).
 ReportPlan standard_plan() {
   ReportPlan p;
   p.name = "standard";

@@ -1,8 +1,8 @@
 // What `gazedrop report` runs: the simulated dataset (or the user's), the seeds, the dropout
 // settings of each experiment, the MC passes, the gaze network's training and the closed-loop
-// episodes. `--quick` is sized for 20 minutes on two cores, `--standard` for an hour with networks
-// that drive (DAgger on the seen tracks), `--full` approaches the paper's ~40,000 training images;
-// docs/report.md lists them.
+// episodes. `--quick` takes about half an hour on two cores, `--standard` (networks that drive,
+// DAgger on the seen tracks) 93 minutes measured against a goal of an hour, `--full` approaches
+// the paper's ~40,000 training images; docs/report.md lists them.
 #pragma once
 #include <cstdint>
 #include <string>
