@@ -58,7 +58,11 @@ int run_export_command(const ExportArgs& a) {
     Problems ignored;
     try {
       ds.emplace(Dataset::open(*dir, ignored));
-    } catch (const InputError&) {
+    } catch (const InputError& e) {
+      // Refused as info refuses it: the predictions would come from its model, so without
+      // --model (or --no-model) this export cannot do its work.
+      if (a.model.empty() && !a.no_model) throw;
+      print_problems(e.problems());
     }
   }
   ExportPlan plan;

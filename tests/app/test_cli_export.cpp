@@ -52,6 +52,23 @@ TEST_F(ExportFixture, CorruptGazeModelNamedByTheUserIsAnError) {
   EXPECT_EQ(ok.exit_code, 0) << ok.err;
 }
 
+// A dataset.json that info refuses (its model leaves the dataset) is refused by export too, with the
+// same message, unless --model or --no-model says where the predictions come from; it used to say
+// "the dataset names none" and exit 0 without predictions.
+TEST_F(ExportFixture, ARefusedDatasetJsonIsReportedAsInfoReportsIt) {
+  test::write_text(tmp / "dataset.json",
+                   R"({"format": "gazedrop-dataset/1", "seen": ["T1"], "unseen": [], "model": "../m.gdm"})");
+  auto r = gazedrop("export " + drive() + " --frames 0-0 --what overlay --out " + out());
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("dataset.json:1: model: expected a file path relative to the dataset and inside it"),
+            std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(tmp / "out"));
+  auto no_model = gazedrop("export " + drive() + " --frames 0-0 --what overlay --no-model --out " + out());
+  EXPECT_EQ(no_model.exit_code, 0) << no_model.err;
+  EXPECT_NE(no_model.err.find("leaves the dataset"), std::string::npos) << no_model.err;  // still said
+}
+
 TEST_F(ExportFixture, RangeWritesDecodableOverlaysAndATimeline) {
   auto r = gazedrop("export " + drive() + " --frames 3-4 --out " + out() + " --no-model --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
