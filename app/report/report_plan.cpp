@@ -45,9 +45,7 @@ ReportPlan quick_plan() { return ReportPlan{}; }
 ReportPlan standard_plan() {
   ReportPlan p;
   p.name = "standard";
-  p.sim.trials = 4;
-  p.sim.seconds = 100;
-  p.sim.fps = 20;
+  p.sim = full_plan().sim;  // the paper-scale data, with more recovery frames
   p.sim.recovery = 0.3;
   p.dp_sweep = {};
   p.blob = false;

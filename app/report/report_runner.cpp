@@ -6,6 +6,7 @@
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "app/cli_support.hpp"
 #include "app/report/report_closed_loop.hpp"
@@ -30,8 +31,6 @@ namespace {
 
 // A validation MAE above this share of always steering 0 means a network that learnt a constant.
 constexpr double kNearZeroBaseline = 0.9;
-// The closed-loop policy name of a method's model before its DAgger rounds.
-constexpr const char* kFirstRound = "@r0";
 
 double seconds_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
@@ -345,9 +344,10 @@ class Runner {
     fs::copy_file(o.out, model_path(id + "_r0"), fs::copy_options::overwrite_existing);
     const auto gm = gaze_model();
     std::vector<fs::path> recorded;
+    const std::vector<std::string> seen = tracks_of(TrackSplit::seen);
     for (int k = 1; k <= in_.plan.dagger.rounds; ++k) {
       ClosedLoopPlan rec;
-      rec.tracks = tracks_of(TrackSplit::seen);
+      rec.tracks = seen;
       rec.traffic = in_.plan.dagger.traffic;
       rec.km = in_.plan.dagger.km;
       rec.episodes = in_.plan.dagger.episodes;
@@ -504,31 +504,29 @@ class Runner {
           "the dataset is not the simulator's: closed-loop driving needs the simulator's tracks";
       return;
     }
-    Problems problems;
-    Dataset ds = Dataset::open(dataset_, problems);
-    std::vector<std::string> unseen;
-    for (const auto& t : in_.plan.sim.tracks)
-      if (ds.split_of(t) == TrackSplit::unseen) unseen.push_back(t);
+    const std::vector<std::string> unseen = tracks_of(TrackSplit::unseen);
+    // A reference (expert, zero) or a method's model; with DAgger also its first model ("real@r0"),
+    // to show what the rounds changed.
     struct Policy {
-      std::string name, run;
+      std::string name;
+      std::optional<nn::DropoutVariant> method;
+      bool first_round = false;
     };
-    std::vector<Policy> policies = {{"expert", ""}, {"zero", ""}};
-    for (auto v : {nn::DropoutVariant::uniform, nn::DropoutVariant::real, nn::DropoutVariant::estimated})
-      policies.push_back({std::string(nn::to_string(v)), ""});
-    // With DAgger, each method's first model too ("real@r0"): what the rounds changed.
-    if (in_.plan.dagger.rounds > 0)
+    std::vector<Policy> policies = {{"expert"}, {"zero"}};
+    for (bool first_round : {false, true}) {
+      if (first_round && in_.plan.dagger.rounds == 0) break;
       for (auto v : {nn::DropoutVariant::uniform, nn::DropoutVariant::real, nn::DropoutVariant::estimated})
-        policies.push_back({std::string(nn::to_string(v)) + kFirstRound, ""});
+        policies.push_back({std::string(nn::to_string(v)) + (first_round ? "@r0" : ""), v, first_round});
+    }
     for (std::uint64_t seed : in_.plan.seeds)
       for (const std::string& traffic : in_.plan.closed_loop_traffic)
         for (const Policy& p : policies) {
           std::string policy = p.name, run_id;
-          if (p.name != "expert" && p.name != "zero") {
-            const bool first_round = p.name.ends_with(kFirstRound);
-            const auto v = *nn::parse_dropout_variant(first_round ? p.name.substr(0, p.name.find('@')) : p.name);
+          if (p.method) {
+            const nn::DropoutVariant v = *p.method;
             run_id = RunSpec{v, v == nn::DropoutVariant::uniform ? in_.plan.uniform_dp : in_.plan.gaze_dp, seed}.id();
             if (!r_["runs"].contains(run_id) || r_["runs"][run_id].contains("skipped")) continue;
-            policy = model_path(first_round ? run_id + "_r0" : run_id).string();
+            policy = model_path(p.first_round ? run_id + "_r0" : run_id).string();
           }
           const std::string id = p.name + "|" + traffic + "|s" + std::to_string(seed);
           if (r_.contains("closed_loop") && r_["closed_loop"].contains(id)) continue;
